@@ -1,0 +1,24 @@
+// mechsynth: synthesis of planar mechanisms. Results go to stdout or files,
+// diagnostics to stderr; exit 0 success, 2 bad input, 3 numerical failure.
+#include <exception>
+#include <iostream>
+
+#include "apps/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mechsynth: planar mechanism simulation and synthesis"};
+  app.require_subcommand(1);
+  mechsynth::apps::addBenchCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  } catch (const std::exception& e) {
+    std::cerr << "mechsynth: " << e.what() << '\n';
+    return 3;
+  }
+  return 0;
+}

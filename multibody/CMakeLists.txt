@@ -1,0 +1,19 @@
+add_library(multibody
+  expression.cpp
+  model.cpp
+  geometry.cpp
+  constraints.cpp
+  forces.cpp
+  dof.cpp
+  equations.cpp
+  dense_linear_solver.cpp
+  simulator.cpp
+  derivative_check.cpp
+)
+target_include_directories(multibody PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(multibody PRIVATE ${KLU_INCLUDE_DIR})
+target_link_libraries(multibody
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::idas SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
+          SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu ${KLU_LIBRARY})
+target_compile_options(multibody PRIVATE ${MECHSYNTH_WARNINGS})

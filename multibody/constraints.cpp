@@ -1,0 +1,75 @@
+#include "multibody/constraints.hpp"
+
+namespace mechsynth::multibody {
+
+namespace {
+int moving(BodyIndex b) { return b.value - 1; }  // ground -> -1
+}  // namespace
+
+Constraints::Constraints(const Model& model) : nq_(model.nq()), nc_(model.nc()) {
+  for (const auto& j : model.joints())
+    rev_.push_back({moving(j.i), moving(j.j), model.attachment(j.i, j.at), model.attachment(j.j, j.at)});
+  for (const auto& d : model.drivers()) {
+    if (d.kind == Driver::Kind::BodyAngle) {
+      drv_.push_back({-1, moving(d.body), d.law});
+    } else {
+      const auto& j = model.joints()[d.joint.u()];
+      drv_.push_back({moving(j.i), moving(j.j), d.law});
+    }
+  }
+}
+
+void Constraints::phiT(double t, double* out) const {
+  int r = 2 * static_cast<int>(rev_.size());
+  for (int k = 0; k < r; ++k) out[k] = 0.0;
+  for (const auto& d : drv_) out[r++] = -d.law.derivative(1, t);
+}
+
+namespace {
+// A(phi_b) times column k of the attachment's ds/dp.
+Vec2<double> rotatedSp(const Geometry& g, const double* q, int b, int att, int k) {
+  const Vec2<double> ds(g.s_p(2 * att, k), g.s_p(2 * att + 1, k));
+  if (b < 0) return ds;
+  const double c = std::cos(q[3 * b + 2]), s = std::sin(q[3 * b + 2]);
+  return {c * ds.x() - s * ds.y(), s * ds.x() + c * ds.y()};
+}
+Vec2<double> perp(const Vec2<double>& a) { return {-a.y(), a.x()}; }
+}  // namespace
+
+void Constraints::addPhi_p(const Geometry& g, const double* q, int k, double* out) const {
+  int r = 0;
+  for (const auto& j : rev_) {
+    const Vec2<double> d = rotatedSp(g, q, j.bi, j.ai, k) - rotatedSp(g, q, j.bj, j.aj, k);
+    out[r++] += d.x();
+    out[r++] += d.y();
+  }
+  for (size_t d = 0; d < drv_.size(); ++d) out[r++] -= g.offset_p(static_cast<Eigen::Index>(d), k);
+}
+
+void Constraints::addPhiqV_p(const Geometry& g, const double* q, const double* v, int k, double* out) const {
+  int r = 0;
+  for (const auto& j : rev_) {
+    Vec2<double> d(0.0, 0.0);
+    if (j.bi >= 0) d += v[3 * j.bi + 2] * perp(rotatedSp(g, q, j.bi, j.ai, k));
+    if (j.bj >= 0) d -= v[3 * j.bj + 2] * perp(rotatedSp(g, q, j.bj, j.aj, k));
+    out[r++] += d.x();
+    out[r++] += d.y();
+  }
+}
+
+void Constraints::addPhiqTL_p(const Geometry& g, const double* q, const double* lambda, int k, double* out) const {
+  int r = 0;
+  for (const auto& j : rev_) {
+    const Vec2<double> l(lambda[r], lambda[r + 1]);
+    if (j.bi >= 0) out[3 * j.bi + 2] += perp(rotatedSp(g, q, j.bi, j.ai, k)).dot(l);
+    if (j.bj >= 0) out[3 * j.bj + 2] -= perp(rotatedSp(g, q, j.bj, j.aj, k)).dot(l);
+    r += 2;
+  }
+}
+
+double Constraints::driverAngle(const GeometryT<double>& g, int d, double t) const {
+  const auto& law = drv_[static_cast<size_t>(d)].law;
+  return g.driver_offset[static_cast<size_t>(d)] + law.derivative(0, t) - law.derivative(0, 0.0);
+}
+
+}  // namespace mechsynth::multibody

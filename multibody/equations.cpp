@@ -1,0 +1,173 @@
+#include "multibody/equations.hpp"
+
+#include <Eigen/Dense>
+
+namespace mechsynth::multibody {
+
+Equations::Equations(const Model& model)
+    : analysis_(model.analysis()),
+      nq_(model.nq()),
+      nc_(model.nc()),
+      n_(model.analysis() == Analysis::Kinematic ? model.nq() : 2 * model.nq() + 2 * model.nc()),
+      con_(model),
+      forces_(model) {}
+
+Eigen::VectorXd Equations::differentialMask() const {
+  Eigen::VectorXd id = Eigen::VectorXd::Zero(n_);
+  if (analysis_ == Analysis::Dynamic) id.head(2 * nq_).setOnes();
+  return id;
+}
+
+void Equations::residual(double t, const double* y, const double* yp, double* F) const {
+  const auto& g = geo_->value;
+  if (analysis_ == Analysis::Kinematic) {
+    con_.phi(g, y, t, F);
+    return;
+  }
+  const double* q = y;
+  const double* v = y + nq_;
+  const double* lambda = y + 2 * nq_;
+  const double* mu = y + 2 * nq_ + nc_;
+  double* Fq = F;
+  double* Fv = F + nq_;
+  double* Fl = F + 2 * nq_;
+  double* Fm = F + 2 * nq_ + nc_;
+  const Eigen::VectorXd& M = forces_.massDiagonal();
+  forces_.generalized(g, q, v, Fv);  // Fv = Q for now
+  for (int k = 0; k < nq_; ++k) {
+    Fq[k] = yp[k] - v[k];
+    Fv[k] = M(k) * yp[nq_ + k] - Fv[k];
+  }
+  con_.phiT(t, Fl);
+  con_.forEachPhiq(g, q, [&](int r, int c, double val) {
+    Fq[c] -= val * mu[r];
+    Fv[c] += val * lambda[r];
+    Fl[r] += val * v[c];
+  });
+  con_.phi(g, q, t, Fm);
+}
+
+void Equations::sensitivityResidual(double t, const double* y, const double* yp, int ns, const double* const* s,
+                                    const double* const* sp, double* const* out) const {
+  (void)yp;
+  const Geometry& geo = *geo_;
+  jac_.clear();
+  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) { jac_.push_back({r, c, v}); });
+  const Eigen::VectorXd& M = forces_.massDiagonal();
+  for (int k = 0; k < ns; ++k) {
+    double* o = out[k];
+    for (int r = 0; r < n_; ++r) o[r] = 0.0;
+    for (const auto& e : jac_) o[e.r] += e.v * s[k][e.c];  // F_y s (cj = 0 drops nothing but the y' part)
+    if (analysis_ == Analysis::Kinematic) {
+      con_.addPhi_p(geo, y, k, o);
+      continue;
+    }
+    const double* q = y;
+    const double* v = y + nq_;
+    const double* lambda = y + 2 * nq_;
+    const double* mu = y + 2 * nq_ + nc_;
+    for (int i = 0; i < nq_; ++i) {
+      o[i] += sp[k][i];                   // F_y' s': q' part
+      o[nq_ + i] += M(i) * sp[k][nq_ + i];  // M v' part
+    }
+    // F_p through the geometry.
+    std::vector<double> tmp(static_cast<size_t>(nq_), 0.0);
+    con_.addPhiqTL_p(geo, q, mu, k, tmp.data());
+    for (int i = 0; i < nq_; ++i) o[i] -= tmp[static_cast<size_t>(i)];
+    std::fill(tmp.begin(), tmp.end(), 0.0);
+    con_.addPhiqTL_p(geo, q, lambda, k, tmp.data());
+    for (int i = 0; i < nq_; ++i) o[nq_ + i] += tmp[static_cast<size_t>(i)];
+    std::fill(tmp.begin(), tmp.end(), 0.0);
+    forces_.addQ_p(geo, q, v, k, tmp.data());
+    for (int i = 0; i < nq_; ++i) o[nq_ + i] -= tmp[static_cast<size_t>(i)];
+    con_.addPhiqV_p(geo, q, v, k, o + 2 * nq_);
+    con_.addPhi_p(geo, q, k, o + 2 * nq_ + nc_);
+  }
+}
+
+namespace {
+
+using DualVector = Eigen::Matrix<Dual, Eigen::Dynamic, 1>;
+using DualMatrix = Eigen::Matrix<Dual, Eigen::Dynamic, Eigen::Dynamic>;
+
+double valueOf(const Dual& x) { return x.value(); }
+double derivOf(const Dual& x, Eigen::Index k) { return x.derivatives().size() > k ? x.derivatives()(k) : 0.0; }
+
+/// x = K^-1 b in dual numbers: K x = b and K dx = db - dK x.
+DualVector solveDual(const DualMatrix& K, const DualVector& b, int ns) {
+  const Eigen::MatrixXd Kv = K.unaryExpr([](const Dual& d) { return valueOf(d); });
+  const Eigen::VectorXd bv = b.unaryExpr([](const Dual& d) { return valueOf(d); });
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(Kv);
+  const Eigen::VectorXd x = lu.solve(bv);
+  Eigen::MatrixXd dx(x.size(), ns);
+  for (int k = 0; k < ns; ++k) {
+    const Eigen::MatrixXd dK = K.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+    const Eigen::VectorXd db = b.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+    dx.col(k) = lu.solve(db - dK * x);
+  }
+  DualVector out(x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) out(i) = Dual(x(i), dx.row(i).transpose());
+  return out;
+}
+
+}  // namespace
+
+void Equations::initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
+                              Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
+                              std::vector<Eigen::VectorXd>& sp) const {
+  const auto& sens = geo_->sens;
+  const int ns = static_cast<int>(sens.size());
+  const std::vector<Dual> pd = seedDuals(p, sens);
+  const GeometryT<Dual> g = evaluateGeometry<Dual>(model, std::span<const Dual>(pd));
+  const DualVector q0 = g.q0;
+
+  DualMatrix Phi_q = DualMatrix::Constant(nc_, nq_, Dual(0.0));
+  con_.forEachPhiq(g, q0.data(), [&](int r, int c, const Dual& v) { Phi_q(r, c) += v; });
+  Eigen::VectorXd phit(nc_);
+  con_.phiT(t0, phit.data());
+
+  DualVector qp0, vp0, lambda0;
+  if (analysis_ == Analysis::Kinematic) {
+    qp0 = solveDual(Phi_q, DualVector(-phit.cast<Dual>()), ns);
+  } else {
+    // Consistent velocities of least kinetic energy, then accelerations and multipliers:
+    //   [M Phi_q^T; Phi_q 0] [v; k] = [0; -Phi_t],  [M Phi_q^T; Phi_q 0] [v'; lambda] = [Q; gamma].
+    const int n = nq_ + nc_;
+    DualMatrix K = DualMatrix::Constant(n, n, Dual(0.0));
+    for (int k = 0; k < nq_; ++k) K(k, k) = Dual(forces_.massDiagonal()(k));
+    K.topRightCorner(nq_, nc_) = Phi_q.transpose();
+    K.bottomLeftCorner(nc_, nq_) = Phi_q;
+    DualVector rhs = DualVector::Constant(n, Dual(0.0));
+    for (int r = 0; r < nc_; ++r) rhs(nq_ + r) = Dual(-phit(r));
+    qp0 = solveDual(K, rhs, ns).head(nq_);
+    DualVector Q(nq_), gam(nc_);
+    forces_.generalized(g, q0.data(), qp0.data(), Q.data());
+    con_.gamma(g, q0.data(), qp0.data(), t0, gam.data());
+    rhs << Q, gam;
+    const DualVector sol = solveDual(K, rhs, ns);
+    vp0 = sol.head(nq_);
+    lambda0 = sol.tail(nc_);
+  }
+
+  // Pack [q, v, lambda, mu] (dynamic) or [q] (kinematic); mu(t0) = 0, algebraic rates 0.
+  DualVector yd = DualVector::Constant(n_, Dual(0.0)), ypd = DualVector::Constant(n_, Dual(0.0));
+  yd.head(nq_) = q0;
+  if (analysis_ == Analysis::Kinematic) {
+    ypd.head(nq_) = qp0;
+  } else {
+    yd.segment(nq_, nq_) = qp0;
+    yd.segment(2 * nq_, nc_) = lambda0;
+    ypd.head(nq_) = qp0;
+    ypd.segment(nq_, nq_) = vp0;
+  }
+  y = yd.unaryExpr([](const Dual& d) { return valueOf(d); });
+  yp = ypd.unaryExpr([](const Dual& d) { return valueOf(d); });
+  s.assign(static_cast<size_t>(ns), Eigen::VectorXd());
+  sp.assign(static_cast<size_t>(ns), Eigen::VectorXd());
+  for (int k = 0; k < ns; ++k) {
+    s[static_cast<size_t>(k)] = yd.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+    sp[static_cast<size_t>(k)] = ypd.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+  }
+}
+
+}  // namespace mechsynth::multibody

@@ -1,0 +1,87 @@
+// The DAE F(t, y, y') = 0 that IDAS integrates, its Jacobian
+// dF/dy + cj dF/dy', its sensitivity residual F_y s + F_y' s' + F_p, and its
+// consistent initial values — plain Eigen, no SUNDIALS (see simulator.hpp
+// for the two formulations).
+#pragma once
+
+#include <vector>
+
+#include "multibody/constraints.hpp"
+#include "multibody/forces.hpp"
+
+namespace mechsynth::multibody {
+
+class Equations {
+ public:
+  explicit Equations(const Model& model);
+
+  Analysis analysis() const { return analysis_; }
+  int size() const { return n_; }  ///< number of unknowns
+  int nq() const { return nq_; }
+  int nc() const { return nc_; }
+  const Constraints& constraints() const { return con_; }
+  const Forces& forces() const { return forces_; }
+  /// 1 for differential unknowns, 0 for algebraic ones.
+  Eigen::VectorXd differentialMask() const;
+
+  /// The geometry of the current run (must outlive the calls).
+  void setGeometry(const Geometry* g) { geo_ = g; }
+  const Geometry& geometry() const { return *geo_; }
+
+  void residual(double t, const double* y, const double* yp, double* F) const;
+  /// f(row, col, value) for each structural non-zero of dF/dy + cj dF/dy', in a fixed order.
+  template <class Fn>
+  void forEachJacobian(double t, const double* y, double cj, Fn&& f) const;
+  /// out_k = F_y s_k + F_y' s'_k + F_p_k for k = 0 .. ns-1.
+  void sensitivityResidual(double t, const double* y, const double* yp, int ns, const double* const* s,
+                           const double* const* sp, double* const* out) const;
+
+  /// Consistent y(t0), y'(t0) and, for the geometry's sensitivity parameters, s(t0), s'(t0).
+  void initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
+                     Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp) const;
+
+ private:
+  Analysis analysis_;
+  int nq_, nc_, n_;
+  Constraints con_;
+  Forces forces_;
+  const Geometry* geo_ = nullptr;
+  struct Entry {
+    int r, c;
+    double v;
+  };
+  mutable std::vector<Entry> jac_;  // scratch: structural entries of dF/dy (no cj part)
+};
+
+template <class Fn>
+void Equations::forEachJacobian(double t, const double* y, double cj, Fn&& f) const {
+  (void)t;
+  const auto& g = geo_->value;
+  if (analysis_ == Analysis::Kinematic) {
+    con_.forEachPhiq(g, y, f);
+    return;
+  }
+  const double* q = y;
+  const double* v = y + nq_;
+  const double* lambda = y + 2 * nq_;
+  const double* mu = y + 2 * nq_ + nc_;
+  const int iv = nq_, il = 2 * nq_, im = 2 * nq_ + nc_;
+  const Eigen::VectorXd& M = forces_.massDiagonal();
+  for (int k = 0; k < nq_; ++k) {
+    f(k, k, cj);
+    f(k, iv + k, -1.0);
+    f(iv + k, iv + k, cj * M(k));
+  }
+  con_.forEachPhiq(g, q, [&](int r, int c, double val) {
+    f(c, im + r, -val);      // -Phi_q^T mu
+    f(iv + c, il + r, val);  // Phi_q^T lambda
+    f(il + r, iv + c, val);  // Phi_q v
+    f(im + r, c, val);       // Phi
+  });
+  con_.forEachPhiqTL_q(g, q, mu, [&](int r, int c, double val) { f(r, c, -val); });
+  con_.forEachPhiqTL_q(g, q, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
+  con_.forEachPhiqV_q(g, q, v, [&](int r, int c, double val) { f(il + r, c, val); });
+  forces_.forEachJacobian(g, q, v, [&](int r, int c, double val) { f(iv + r, c, -val); });
+}
+
+}  // namespace mechsynth::multibody

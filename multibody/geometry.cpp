@@ -1,0 +1,119 @@
+#include "multibody/geometry.hpp"
+
+#include <cmath>
+
+namespace mechsynth::multibody {
+
+namespace {
+template <class S>
+Vec2<S> evalPoint(const PointExpr& e, std::span<const S> p) {
+  return Vec2<S>(e.x.eval<S>(p), e.y.eval<S>(p));
+}
+double value(double x) { return x; }
+double value(const Dual& x) { return x.value(); }
+}  // namespace
+
+template <class S>
+GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
+  using std::atan2, std::cos, std::sin, std::sqrt;
+  GeometryT<S> g;
+  const auto& bodies = model.bodies();
+  std::vector<Vec2<S>> world(model.points().size());
+  for (size_t k = 0; k < world.size(); ++k) world[k] = evalPoint<S>(model.points()[k].p0, p);
+
+  // Body frames: origin, and x axis from the first to the second point.
+  std::vector<Vec2<S>> origin(bodies.size(), Vec2<S>(S(0.0), S(0.0)));
+  std::vector<S> angle(bodies.size(), S(0.0));
+  g.q0.resize(model.nq());
+  for (size_t b = 1; b < bodies.size(); ++b) {
+    const Vec2<S> d = world[bodies[b].points[1].u()] - world[bodies[b].points[0].u()];
+    if (value(d.x()) == 0.0 && value(d.y()) == 0.0) {
+      g.degenerate = "body '" + bodies[b].name + "': its points '" + model.points()[bodies[b].points[0].u()].name +
+                     "' and '" + model.points()[bodies[b].points[1].u()].name + "' coincide";
+      angle[b] = S(0.0);
+    } else {
+      angle[b] = atan2(d.y(), d.x());
+    }
+    origin[b] = evalPoint<S>(model.frameOrigin(BodyIndex(static_cast<int>(b))), p);
+    g.q0(3 * static_cast<int>(b - 1) + 0) = origin[b].x();
+    g.q0(3 * static_cast<int>(b - 1) + 1) = origin[b].y();
+    g.q0(3 * static_cast<int>(b - 1) + 2) = angle[b];
+  }
+  g.s.reserve(model.attachments().size());
+  for (const auto& a : model.attachments()) {
+    const Vec2<S> d = world[a.point.u()] - origin[a.body.u()];
+    const S c = cos(angle[a.body.u()]), sn = sin(angle[a.body.u()]);
+    g.s.emplace_back(c * d.x() + sn * d.y(), -sn * d.x() + c * d.y());  // A(phi)^T d
+  }
+  for (const auto& drv : model.drivers()) {
+    if (drv.kind == Driver::Kind::BodyAngle) {
+      g.driver_offset.push_back(angle[drv.body.u()]);
+    } else {
+      const auto& j = model.joints()[drv.joint.u()];
+      g.driver_offset.push_back(S(angle[j.j.u()] - angle[j.i.u()]));
+    }
+  }
+  for (const auto& sp : model.springs()) {
+    if (sp.free_length) {
+      g.free_length.push_back(sp.free_length->eval<S>(p));
+    } else {
+      const Vec2<S> d = world[sp.b.u()] - world[sp.a.u()];
+      g.free_length.push_back(sqrt(d.x() * d.x() + d.y() * d.y()));
+    }
+  }
+  return g;
+}
+
+template GeometryT<double> evaluateGeometry(const Model&, std::span<const double>);
+template GeometryT<Dual> evaluateGeometry(const Model&, std::span<const Dual>);
+
+std::vector<Dual> seedDuals(std::span<const double> p, const std::vector<int>& sens) {
+  const auto ns = static_cast<Eigen::Index>(sens.size());
+  std::vector<Dual> d(p.size());
+  for (size_t k = 0; k < p.size(); ++k) d[k] = Dual(p[k], Eigen::VectorXd::Zero(ns));
+  for (Eigen::Index k = 0; k < ns; ++k) d[static_cast<size_t>(sens[static_cast<size_t>(k)])].derivatives()(k) = 1.0;
+  return d;
+}
+
+Geometry computeGeometry(const Model& model, std::span<const double> p, const std::vector<int>& sens) {
+  Geometry out;
+  out.sens = sens;
+  if (sens.empty()) {
+    out.value = evaluateGeometry<double>(model, p);
+    return out;
+  }
+  const std::vector<Dual> pd = seedDuals(p, sens);
+  const GeometryT<Dual> gd = evaluateGeometry<Dual>(model, std::span<const Dual>(pd));
+  const auto ns = static_cast<Eigen::Index>(sens.size());
+  auto grad = [ns](const Dual& x) -> Eigen::VectorXd {
+    // A dual that never met a parameter carries an empty gradient.
+    return x.derivatives().size() == ns ? Eigen::VectorXd(x.derivatives()) : Eigen::VectorXd::Zero(ns);
+  };
+  auto& v = out.value;
+  v.degenerate = gd.degenerate;
+  out.s_p.resize(2 * static_cast<Eigen::Index>(gd.s.size()), ns);
+  for (size_t k = 0; k < gd.s.size(); ++k) {
+    v.s.emplace_back(gd.s[k].x().value(), gd.s[k].y().value());
+    out.s_p.row(2 * static_cast<Eigen::Index>(k)) = grad(gd.s[k].x()).transpose();
+    out.s_p.row(2 * static_cast<Eigen::Index>(k) + 1) = grad(gd.s[k].y()).transpose();
+  }
+  out.offset_p.resize(static_cast<Eigen::Index>(gd.driver_offset.size()), ns);
+  for (size_t k = 0; k < gd.driver_offset.size(); ++k) {
+    v.driver_offset.push_back(gd.driver_offset[k].value());
+    out.offset_p.row(static_cast<Eigen::Index>(k)) = grad(gd.driver_offset[k]).transpose();
+  }
+  out.length_p.resize(static_cast<Eigen::Index>(gd.free_length.size()), ns);
+  for (size_t k = 0; k < gd.free_length.size(); ++k) {
+    v.free_length.push_back(gd.free_length[k].value());
+    out.length_p.row(static_cast<Eigen::Index>(k)) = grad(gd.free_length[k]).transpose();
+  }
+  v.q0.resize(gd.q0.size());
+  out.q0_p.resize(gd.q0.size(), ns);
+  for (Eigen::Index k = 0; k < gd.q0.size(); ++k) {
+    v.q0(k) = gd.q0(k).value();
+    out.q0_p.row(k) = grad(gd.q0(k)).transpose();
+  }
+  return out;
+}
+
+}  // namespace mechsynth::multibody

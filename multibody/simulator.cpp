@@ -1,0 +1,463 @@
+// IDAS glue: memory, tolerances, the linear solver and the callbacks, kept
+// in this one file behind RAII. Callbacks never let an exception cross into
+// C: they store it and return -1.
+#include "multibody/simulator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <sstream>
+#include <stdexcept>
+
+#include <idas/idas.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+
+#include "multibody/dense_linear_solver.hpp"
+#include "multibody/dof.hpp"
+#include "multibody/equations.hpp"
+
+namespace mechsynth::multibody {
+
+bool SimulatorOptions::isValid(std::string* why) const {
+  auto fail = [&](const char* msg) {
+    if (why) *why = msg;
+    return false;
+  };
+  if (!(rtol > 0.0) || !(atol > 0.0) || !(atol_multipliers > 0.0)) return fail("tolerances must be positive");
+  if (!(initial_step > 0.0)) return fail("initial_step must be positive");
+  if (max_steps < 1) return fail("max_steps must be at least 1");
+  if (!(singular_threshold >= 0.0)) return fail("singular_threshold must be non-negative");
+  for (size_t k = 1; k < times.size(); ++k)
+    if (!(times[k] > times[k - 1])) return fail("output times must increase strictly");
+  return true;
+}
+
+std::string SimulationSummary::briefReport() const {
+  std::ostringstream os;
+  os << (analysis == Analysis::Kinematic ? "kinematic" : "dynamic") << " analysis: ";
+  switch (termination) {
+    case Termination::Success: os << "completed"; break;
+    case Termination::Singular: os << "SINGULAR"; break;
+    case Termination::Failure: os << "FAILED"; break;
+  }
+  os << " at t = " << t_end << " s";
+  if (!driver_angles.empty()) {
+    os << " (driver angle";
+    for (double a : driver_angles) os << ' ' << a * 180.0 / M_PI;
+    os << " deg)";
+  }
+  if (!cause.empty()) os << ": " << cause;
+  os << "; " << ida_flag << ", " << steps << " steps, " << residual_evals << " residuals, " << jacobian_evals
+     << " Jacobians, " << newton_iterations << " Newton iterations, " << newton_failures << " Newton failures, "
+     << error_test_failures << " error-test failures, " << wall_s * 1e6 << " us";
+  return os.str();
+}
+
+struct Simulator::Impl {
+  const Model& model;
+  SimulatorOptions opt;
+  Equations eq;
+  std::vector<int> sens;
+  std::vector<double> times;
+  bool sparse = false;
+  Geometry geo;
+  std::vector<std::pair<int, int>> output_attachment;  // (moving body or -1, attachment)
+
+  SUNContext ctx = nullptr;
+  void* ida = nullptr;
+  N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, yptmp = nullptr, id = nullptr, atol = nullptr;
+  N_Vector* yS = nullptr;
+  N_Vector* ypS = nullptr;
+  N_Vector* ySout = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  std::exception_ptr error;
+  // Sparse pattern: slot of each Jacobian entry in emission order, and the CSC arrays.
+  std::vector<int> slot;
+  std::vector<sunindextype> colptr, rowval;
+
+  Impl(const Model& m, SimulatorOptions o) : model(m), opt(std::move(o)), eq(m) {
+    std::string why;
+    if (!opt.isValid(&why)) throw std::invalid_argument("simulator options: " + why);
+    if (opt.sensitivities) {
+      if (opt.sens_parameters.empty()) {
+        for (int k = 0; k < m.np(); ++k) sens.push_back(k);
+      } else {
+        for (const auto& name : opt.sens_parameters) {
+          auto k = m.findParameter(name);
+          if (!k) throw std::invalid_argument("sensitivity parameter '" + name + "' is not a parameter of the model");
+          sens.push_back(k->value);
+        }
+      }
+      if (sens.empty()) throw std::invalid_argument("sensitivities requested but the model has no parameter");
+    }
+    times = opt.times;
+    if (times.empty()) {
+      const auto& sp = m.span();
+      for (int k = 0; k < sp.samples; ++k)
+        times.push_back(sp.t0 + (sp.t1 - sp.t0) * k / (sp.samples - 1));
+    }
+    if (times.size() < 2) throw std::invalid_argument("simulator options: need at least two output times");
+    for (auto p : m.outputs()) {
+      for (size_t b = 1; b < m.bodies().size(); ++b) {
+        const int a = m.attachment(BodyIndex(static_cast<int>(b)), p);
+        if (a >= 0) {
+          output_attachment.emplace_back(static_cast<int>(b) - 1, a);
+          break;
+        }
+      }
+    }
+    sparse = opt.linear_solver == LinearSolverKind::Sparse ||
+             (opt.linear_solver == LinearSolverKind::Auto && eq.size() > 60);
+    create();
+  }
+
+  ~Impl() { destroy(); }
+
+  void check(int flag, const char* what) {
+    if (flag < 0) throw std::runtime_error(std::string("IDAS: ") + what + " failed: " + IDAGetReturnFlagName(flag));
+  }
+
+  static Impl& self(void* user) { return *static_cast<Impl*>(user); }
+
+  static int res(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
+    auto& s = self(user);
+    try {
+      s.eq.residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
+      for (int k = 0; k < s.eq.size(); ++k)
+        if (!std::isfinite(NV_Ith_S(r, k))) return 1;  // recoverable: IDAS cuts the step
+      return 0;
+    } catch (...) {
+      s.error = std::current_exception();
+      return -1;
+    }
+  }
+
+  static int jacDense(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J, void* user, N_Vector,
+                      N_Vector, N_Vector) {
+    auto& s = self(user);
+    try {
+      double* data = SM_DATA_D(J);
+      const sunindextype ld = SM_ROWS_D(J);
+      s.eq.forEachJacobian(t, N_VGetArrayPointer(y), cj, [&](int r, int c, double v) { data[c * ld + r] += v; });
+      return 0;
+    } catch (...) {
+      s.error = std::current_exception();
+      return -1;
+    }
+  }
+
+  static int jacSparse(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J, void* user, N_Vector,
+                       N_Vector, N_Vector) {
+    auto& s = self(user);
+    try {
+      // IDAS zeroes the whole matrix, index arrays included: rewrite the pattern.
+      std::copy(s.colptr.begin(), s.colptr.end(), SM_INDEXPTRS_S(J));
+      std::copy(s.rowval.begin(), s.rowval.end(), SM_INDEXVALS_S(J));
+      double* data = SM_DATA_S(J);
+      size_t k = 0;
+      s.eq.forEachJacobian(t, N_VGetArrayPointer(y), cj, [&](int, int, double v) { data[s.slot[k++]] += v; });
+      return 0;
+    } catch (...) {
+      s.error = std::current_exception();
+      return -1;
+    }
+  }
+
+  static int resS(int ns, realtype t, N_Vector y, N_Vector yp, N_Vector, N_Vector* yS, N_Vector* ypS,
+                  N_Vector* rS, void* user, N_Vector, N_Vector, N_Vector) {
+    auto& s = self(user);
+    try {
+      std::vector<const double*> sv(static_cast<size_t>(ns)), spv(static_cast<size_t>(ns));
+      std::vector<double*> out(static_cast<size_t>(ns));
+      for (int k = 0; k < ns; ++k) {
+        sv[static_cast<size_t>(k)] = N_VGetArrayPointer(yS[k]);
+        spv[static_cast<size_t>(k)] = N_VGetArrayPointer(ypS[k]);
+        out[static_cast<size_t>(k)] = N_VGetArrayPointer(rS[k]);
+      }
+      s.eq.sensitivityResidual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), ns, sv.data(), spv.data(),
+                               out.data());
+      return 0;
+    } catch (...) {
+      s.error = std::current_exception();
+      return -1;
+    }
+  }
+
+  void buildSparsePattern() {
+    // The structure does not depend on values: emit once at the nominal geometry.
+    std::vector<std::pair<int, int>> entries;
+    Eigen::VectorXd y0 = Eigen::VectorXd::Zero(eq.size());
+    const std::vector<double> p0 = model.nominal();
+    Geometry g = computeGeometry(model, p0, {});
+    eq.setGeometry(&g);
+    eq.forEachJacobian(0.0, y0.data(), 1.0, [&](int r, int c, double) { entries.emplace_back(c, r); });
+    eq.setGeometry(nullptr);
+    std::vector<std::pair<int, int>> unique = entries;
+    std::sort(unique.begin(), unique.end());
+    unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+    colptr.assign(static_cast<size_t>(eq.size()) + 1, 0);
+    rowval.clear();
+    for (const auto& [c, r] : unique) {
+      ++colptr[static_cast<size_t>(c) + 1];
+      rowval.push_back(r);
+    }
+    for (size_t c = 0; c < static_cast<size_t>(eq.size()); ++c) colptr[c + 1] += colptr[c];
+    slot.clear();
+    for (const auto& e : entries)
+      slot.push_back(static_cast<int>(std::lower_bound(unique.begin(), unique.end(), e) - unique.begin()));
+  }
+
+  void create() {
+    const auto n = static_cast<sunindextype>(eq.size());
+    if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+    y = N_VNew_Serial(n, ctx);
+    yp = N_VClone(y);
+    ytmp = N_VClone(y);
+    yptmp = N_VClone(y);
+    id = N_VClone(y);
+    atol = N_VClone(y);
+    ida = IDACreate(ctx);
+    if (!ida) throw std::runtime_error("IDACreate failed");
+    N_VConst(0.0, y);
+    N_VConst(0.0, yp);
+    check(IDAInit(ida, res, times.front(), y, yp), "IDAInit");
+    check(IDASetUserData(ida, this), "IDASetUserData");
+    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(atol), n).setConstant(opt.atol);
+    if (eq.analysis() == Analysis::Dynamic) {
+      Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(atol), n).tail(2 * eq.nc()).setConstant(opt.atol_multipliers);
+      Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(id), n) = eq.differentialMask();
+      check(IDASetId(ida, id), "IDASetId");
+      check(IDASetSuppressAlg(ida, SUNTRUE), "IDASetSuppressAlg");
+    }
+    check(IDASVtolerances(ida, opt.rtol, atol), "IDASVtolerances");
+    if (sparse) {
+      buildSparsePattern();
+      A = SUNSparseMatrix(n, n, static_cast<sunindextype>(rowval.size()), CSC_MAT, ctx);
+      LS = SUNLinSol_KLU(y, A, ctx);
+      check(IDASetLinearSolver(ida, LS, A), "IDASetLinearSolver");
+      check(IDASetJacFn(ida, jacSparse), "IDASetJacFn");
+    } else {
+      A = SUNDenseMatrix(n, n, ctx);
+      LS = newEigenDenseSolver(static_cast<int>(n), ctx);
+      check(IDASetLinearSolver(ida, LS, A), "IDASetLinearSolver");
+      check(IDASetJacFn(ida, jacDense), "IDASetJacFn");
+    }
+    check(IDASetMaxNumSteps(ida, opt.max_steps), "IDASetMaxNumSteps");
+    check(IDASetInitStep(ida, opt.initial_step), "IDASetInitStep");
+    // The Jacobian changes along the motion: refactor whenever cj moves at all.
+    check(IDASetDeltaCjLSetup(ida, 1e-6), "IDASetDeltaCjLSetup");
+    if (!sens.empty()) {
+      const int ns = static_cast<int>(sens.size());
+      yS = N_VCloneVectorArray(ns, y);
+      ypS = N_VCloneVectorArray(ns, y);
+      ySout = N_VCloneVectorArray(ns, y);
+      for (int k = 0; k < ns; ++k) {
+        N_VConst(0.0, yS[k]);
+        N_VConst(0.0, ypS[k]);
+      }
+      check(IDASensInit(ida, ns, IDA_STAGGERED, resS, yS, ypS), "IDASensInit");
+      std::vector<double> atolS(static_cast<size_t>(ns), opt.atol);
+      check(IDASensSStolerances(ida, opt.rtol, atolS.data()), "IDASensSStolerances");
+    }
+  }
+
+  void destroy() {
+    if (ida) IDAFree(&ida);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (yS) N_VDestroyVectorArray(yS, static_cast<int>(sens.size()));
+    if (ypS) N_VDestroyVectorArray(ypS, static_cast<int>(sens.size()));
+    if (ySout) N_VDestroyVectorArray(ySout, static_cast<int>(sens.size()));
+    for (N_Vector v : {y, yp, ytmp, yptmp, id, atol})
+      if (v) N_VDestroy(v);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+
+  /// Stores the state in ytmp (and, with sensitivities, ySout) as output row `row`.
+  /// `interpolated`: the rates come from IDAS's history (false at t0, before any step).
+  void recordSample(SimulationResult& r, Eigen::Index row, double t, bool interpolated) {
+    const int nq = eq.nq();
+    const double* yv = N_VGetArrayPointer(ytmp);
+    r.t(row) = t;
+    r.q.row(row) = Eigen::Map<const Eigen::VectorXd>(yv, nq).transpose();
+    if (eq.analysis() == Analysis::Dynamic) {
+      r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(yv + nq, nq).transpose();
+      r.lambda.row(row) = Eigen::Map<const Eigen::VectorXd>(yv + 2 * nq, eq.nc()).transpose();
+    } else {
+      // q' from the first derivative of IDAS's interpolant (at t0, the exact initial rate).
+      if (interpolated) IDAGetDky(ida, t, 1, yptmp);
+      r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(interpolated ? yptmp : yp), nq).transpose();
+    }
+    for (size_t o = 0; o < output_attachment.size(); ++o) {
+      const auto [b, a] = output_attachment[o];
+      const auto& s = geo.value.s[static_cast<size_t>(a)];
+      const double c = std::cos(yv[3 * b + 2]), sn = std::sin(yv[3 * b + 2]);
+      r.points(row, 2 * static_cast<Eigen::Index>(o)) = yv[3 * b] + c * s.x() - sn * s.y();
+      r.points(row, 2 * static_cast<Eigen::Index>(o) + 1) = yv[3 * b + 1] + sn * s.x() + c * s.y();
+    }
+    if (sens.empty()) return;
+    if (interpolated) IDAGetSensDky(ida, t, 0, ySout);
+    for (size_t k = 0; k < sens.size(); ++k) {
+      const double* sv = N_VGetArrayPointer(interpolated ? ySout[k] : yS[k]);
+      r.dq[k].row(row) = Eigen::Map<const Eigen::VectorXd>(sv, nq).transpose();
+      for (size_t o = 0; o < output_attachment.size(); ++o) {
+        // d(r + A s)/dp = dr + perp(A s) dphi + A ds
+        const auto [b, a] = output_attachment[o];
+        const auto& s = geo.value.s[static_cast<size_t>(a)];
+        const double c = std::cos(yv[3 * b + 2]), sn = std::sin(yv[3 * b + 2]);
+        const double ax = c * s.x() - sn * s.y(), ay = sn * s.x() + c * s.y();
+        const double dsx = geo.s_p(2 * a, static_cast<Eigen::Index>(k));
+        const double dsy = geo.s_p(2 * a + 1, static_cast<Eigen::Index>(k));
+        const double dphi = sv[3 * b + 2];
+        r.dpoints[k](row, 2 * static_cast<Eigen::Index>(o)) = sv[3 * b] - ay * dphi + c * dsx - sn * dsy;
+        r.dpoints[k](row, 2 * static_cast<Eigen::Index>(o) + 1) = sv[3 * b + 1] + ax * dphi + sn * dsx + c * dsy;
+      }
+    }
+  }
+
+  void fillCounters(SimulationSummary& s) {
+    long v = 0;
+    IDAGetNumSteps(ida, &v), s.steps = v;
+    IDAGetNumResEvals(ida, &v), s.residual_evals = v;
+    IDAGetNumJacEvals(ida, &v), s.jacobian_evals = v;
+    IDAGetNumLinSolvSetups(ida, &v), s.linear_setups = v;
+    IDAGetNumNonlinSolvIters(ida, &v), s.newton_iterations = v;
+    IDAGetNumNonlinSolvConvFails(ida, &v), s.newton_failures = v;
+    IDAGetNumErrTestFails(ida, &v), s.error_test_failures = v;
+  }
+
+  SimulationResult run(std::span<const double> p) {
+    const auto start = std::chrono::steady_clock::now();
+    if (static_cast<int>(p.size()) != model.np())
+      throw std::invalid_argument("expected " + std::to_string(model.np()) + " parameter values, got " +
+                                  std::to_string(p.size()));
+    SimulationResult r;
+    r.sens = sens;
+    auto& sum = r.summary;
+    sum.analysis = eq.analysis();
+    const auto nt = static_cast<Eigen::Index>(times.size());
+    const int nq = eq.nq();
+    r.t.resize(nt);
+    r.q.resize(nt, nq);
+    r.v.resize(nt, nq);
+    r.points.resize(nt, 2 * static_cast<Eigen::Index>(output_attachment.size()));
+    if (eq.analysis() == Analysis::Dynamic) r.lambda.resize(nt, eq.nc());
+    r.dq.assign(sens.size(), Eigen::MatrixXd(nt, nq));
+    r.dpoints.assign(sens.size(), Eigen::MatrixXd(nt, r.points.cols()));
+
+    auto finish = [&](Eigen::Index rows) {
+      r.t.conservativeResize(rows);
+      r.q.conservativeResize(rows, Eigen::NoChange);
+      r.v.conservativeResize(rows, Eigen::NoChange);
+      r.points.conservativeResize(rows, Eigen::NoChange);
+      if (r.lambda.size()) r.lambda.conservativeResize(rows, Eigen::NoChange);
+      for (auto& m : r.dq) m.conservativeResize(rows, Eigen::NoChange);
+      for (auto& m : r.dpoints) m.conservativeResize(rows, Eigen::NoChange);
+      if (!geo.value.q0.size()) geo.value.q0 = Eigen::VectorXd::Zero(nq);
+      for (int d = 0; d < static_cast<int>(model.drivers().size()); ++d)
+        sum.driver_angles.push_back(geo.value.driver_offset.empty() ? 0.0
+                                                                    : eq.constraints().driverAngle(geo.value, d, sum.t_end));
+      sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return std::move(r);
+    };
+
+    geo = computeGeometry(model, p, sens);
+    sum.t_end = times.front();
+    if (!geo.value.degenerate.empty()) {
+      sum.termination = Termination::Singular;
+      sum.cause = "degenerate geometry: " + geo.value.degenerate;
+      sum.ida_flag = "none";
+      return finish(0);
+    }
+    eq.setGeometry(&geo);
+    sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, geo.value.q0.data());
+    if (sum.singularity_measure < opt.singular_threshold) {
+      sum.termination = Termination::Singular;
+      sum.cause = singularCause(sum.singularity_measure);
+      sum.ida_flag = "none";
+      return finish(0);
+    }
+
+    Eigen::VectorXd y0, yp0;
+    std::vector<Eigen::VectorXd> s0, sp0;
+    eq.initialValues(model, p, times.front(), y0, yp0, s0, sp0);
+    const auto n = static_cast<Eigen::Index>(eq.size());
+    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(y), n) = y0;
+    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yp), n) = yp0;
+    check(IDAReInit(ida, times.front(), y, yp), "IDAReInit");
+    if (!sens.empty()) {
+      for (size_t k = 0; k < sens.size(); ++k) {
+        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yS[k]), n) = s0[k];
+        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(ypS[k]), n) = sp0[k];
+      }
+      check(IDASensReInit(ida, IDA_STAGGERED, yS, ypS), "IDASensReInit");
+      check(IDASetSensErrCon(ida, SUNTRUE), "IDASetSensErrCon");  // IDASensReInit may leave it off
+    }
+    check(IDASetStopTime(ida, times.back()), "IDASetStopTime");
+    error = nullptr;
+
+    // First sample: the initial state itself.
+    N_VScale(1.0, y, ytmp);
+    Eigen::Index row = 0;
+    recordSample(r, row++, times.front(), false);
+
+    double tret = times.front();
+    int flag = IDA_SUCCESS;
+    while (row < nt) {
+      flag = IDASolve(ida, times.back(), &tret, ytmp, yp, IDA_ONE_STEP);
+      if (error) std::rethrow_exception(error);
+      if (flag < 0) break;
+      // Outputs passed by this step, interpolated from IDAS's history.
+      while (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
+        const double t = times[static_cast<size_t>(row)];
+        IDAGetDky(ida, std::min(t, tret), 0, ytmp);
+        recordSample(r, row++, t, true);
+      }
+      IDAGetDky(ida, tret, 0, ytmp);
+      sum.t_end = tret;
+      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, N_VGetArrayPointer(ytmp));
+      if (sum.singularity_measure < opt.singular_threshold) {
+        flag = IDA_SUCCESS;
+        sum.termination = Termination::Singular;
+        sum.cause = singularCause(sum.singularity_measure);
+        break;
+      }
+      if (flag == IDA_TSTOP_RETURN) break;
+    }
+    fillCounters(sum);
+    sum.ida_flag = IDAGetReturnFlagName(flag);
+    if (flag < 0) {
+      // Close to a dead centre the solution's rates grow without bound and IDAS
+      // fails just before the threshold is reached: say so.
+      sum.termination = sum.singularity_measure < 1e-3 ? Termination::Singular : Termination::Failure;
+      sum.cause = sum.termination == Termination::Singular
+                      ? singularCause(sum.singularity_measure)
+                      : std::string("integrator failure (") + sum.ida_flag + ")";
+    } else if (row < nt && sum.termination == Termination::Success) {
+      sum.termination = Termination::Failure;
+      sum.cause = "stopped before the last output time";
+    }
+    return finish(row);
+  }
+
+  std::string singularCause(double measure) const {
+    std::ostringstream os;
+    os << "singular configuration (dead centre or lost assembly): Phi_q loses rank, measure " << measure;
+    return os.str();
+  }
+};
+
+
+Simulator::Simulator(const Model& model, SimulatorOptions options)
+    : impl_(std::make_unique<Impl>(model, std::move(options))) {}
+Simulator::~Simulator() = default;
+SimulationResult Simulator::run(std::span<const double> p) { return impl_->run(p); }
+const Model& Simulator::model() const { return impl_->model; }
+const SimulatorOptions& Simulator::options() const { return impl_->opt; }
+
+}  // namespace mechsynth::multibody

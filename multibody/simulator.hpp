@@ -1,0 +1,90 @@
+// Simulator: integrates a Model's equations with SUNDIALS IDAS and, on
+// request, their forward sensitivities with respect to chosen parameters.
+//
+// Kinematic analysis (DOF = 0): y = q, F = Phi(q, t) = 0 (all algebraic;
+//   Jacobian Phi_q; sensitivity residual Phi_q s + Phi_p).
+// Dynamic analysis (DOF > 0), stabilised index-2 GGL form, y = [q, v, lambda, mu]:
+//   q' - v - Phi_q^T mu = 0,  M v' + Phi_q^T lambda - Q = 0,
+//   Phi_q v + Phi_t = 0,      Phi = 0,
+//   with lambda, mu algebraic and excluded from the error test.
+// Initial values come from the geometry at t0 (every parameter set is
+// assembled there by construction); initial velocities are the consistent
+// ones of least kinetic energy, and all initial sensitivities are exact
+// derivatives of that construction (dual numbers).
+// SUNDIALS stays private to simulator.cpp.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "multibody/model.hpp"
+
+namespace mechsynth::multibody {
+
+enum class LinearSolverKind { Auto, Dense, Sparse };
+
+struct SimulatorOptions {
+  double rtol = 1e-9;            ///< relative tolerance
+  double atol = 1e-9;            ///< absolute tolerance on q and v [length, rad (/s)]
+  double atol_multipliers = 1e3; ///< absolute tolerance on lambda and mu (loose, see design)
+  bool sensitivities = false;    ///< compute d(outputs)/dp
+  std::vector<std::string> sens_parameters;  ///< names; empty: every parameter
+  LinearSolverKind linear_solver = LinearSolverKind::Auto;  ///< Auto: dense up to 60 unknowns
+  double initial_step = 1e-5;    ///< [s]
+  long max_steps = 200000;
+  /// Singular when sqrt(det(G G^T)) of the row-normalised Phi_q falls below this.
+  double singular_threshold = 1e-9;
+  std::vector<double> times;     ///< output instants [s]; empty: the model's span
+  bool isValid(std::string* why) const;
+};
+
+enum class Termination { Success, Singular, Failure };
+
+struct SimulationSummary {
+  Termination termination = Termination::Success;
+  Analysis analysis = Analysis::Kinematic;
+  std::string cause;          ///< empty on success
+  std::string ida_flag;       ///< IDAS return flag name
+  double t_end = 0.0;         ///< last time reached [s]
+  std::vector<double> driver_angles;  ///< at t_end [rad]
+  double singularity_measure = 0.0;   ///< at t_end
+  long steps = 0, residual_evals = 0, jacobian_evals = 0, linear_setups = 0;
+  long newton_iterations = 0, newton_failures = 0, error_test_failures = 0;
+  double wall_s = 0.0;
+  bool ok() const { return termination == Termination::Success; }
+  std::string briefReport() const;
+};
+
+struct SimulationResult {
+  Eigen::VectorXd t;        ///< (nt) output instants reached [s]
+  Eigen::MatrixXd q;        ///< (nt x nq) body coordinates [length, rad], phi continuous
+  Eigen::MatrixXd v;        ///< (nt x nq) body velocities [length/s, rad/s]
+  Eigen::MatrixXd points;   ///< (nt x 2 outputs) output points, x then y [length]
+  Eigen::MatrixXd lambda;   ///< (nt x nc) constraint multipliers (dynamic analysis)
+  std::vector<int> sens;    ///< parameter indices of the sensitivities
+  std::vector<Eigen::MatrixXd> dq;       ///< (ns) each nt x nq
+  std::vector<Eigen::MatrixXd> dpoints;  ///< (ns) each nt x 2 outputs
+  SimulationSummary summary;
+};
+
+class Simulator {
+ public:
+  /// Throws std::invalid_argument when the options are not valid for the model.
+  explicit Simulator(const Model& model, SimulatorOptions options = {});
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  /// One run at parameters p (np values). Never throws for a singular mechanism.
+  SimulationResult run(std::span<const double> p);
+  const Model& model() const;
+  const SimulatorOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mechsynth::multibody

@@ -1,0 +1,10 @@
+add_executable(mechsynth_tests
+  main.cpp
+  multibody/test_model.cpp
+  multibody/test_fourbar_kinematics.cpp
+  multibody/test_dynamics.cpp
+  multibody/test_singular.cpp
+)
+target_link_libraries(mechsynth_tests PRIVATE synth doctest::doctest)
+target_compile_options(mechsynth_tests PRIVATE ${MECHSYNTH_WARNINGS})
+add_test(NAME mechsynth_tests COMMAND mechsynth_tests)
