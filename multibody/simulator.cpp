@@ -29,6 +29,7 @@ bool SimulatorOptions::isValid(std::string* why) const {
   };
   if (!(rtol > 0.0) || !(atol > 0.0) || !(atol_multipliers > 0.0)) return fail("tolerances must be positive");
   if (!(initial_step > 0.0)) return fail("initial_step must be positive");
+  if (!(min_step_fraction > 0.0 && min_step_fraction < 1e-3)) return fail("min_step_fraction must be in (0, 1e-3)");
   if (max_steps < 1) return fail("max_steps must be at least 1");
   if (!(singular_threshold >= 0.0)) return fail("singular_threshold must be non-negative");
   for (size_t k = 1; k < times.size(); ++k)
@@ -51,7 +52,7 @@ std::string SimulationSummary::briefReport() const {
     os << " deg)";
   }
   if (!cause.empty()) os << ": " << cause;
-  os << "; " << ida_flag << ", " << steps << " steps, " << residual_evals << " residuals, " << jacobian_evals
+  os << "; singularity measure " << singularity_measure << "; " << ida_flag << ", " << steps << " steps, " << residual_evals << " residuals, " << jacobian_evals
      << " Jacobians, " << newton_iterations << " Newton iterations, " << newton_failures << " Newton failures, "
      << error_test_failures << " error-test failures, " << wall_s * 1e6 << " us";
   return os.str();
@@ -123,6 +124,12 @@ struct Simulator::Impl {
   }
 
   static Impl& self(void* user) { return *static_cast<Impl*>(user); }
+
+  // IDAS's messages go into the summary, not to stderr.
+  std::string ida_message;
+  static void errorHandler(int, const char*, const char* function, char* msg, void* user) {
+    self(user).ida_message = std::string(function) + ": " + msg;
+  }
 
   static int res(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
     auto& s = self(user);
@@ -249,6 +256,10 @@ struct Simulator::Impl {
     }
     check(IDASetMaxNumSteps(ida, opt.max_steps), "IDASetMaxNumSteps");
     check(IDASetInitStep(ida, opt.initial_step), "IDASetInitStep");
+    // Near a dead centre the rates grow like 1/sqrt(distance): without a floor
+    // IDAS would crawl towards it in millions of steps.
+    check(IDASetMinStep(ida, opt.min_step_fraction * (times.back() - times.front())), "IDASetMinStep");
+    check(IDASetErrHandlerFn(ida, errorHandler, this), "IDASetErrHandlerFn");
     // The Jacobian changes along the motion: refactor whenever cj moves at all.
     check(IDASetDeltaCjLSetup(ida, 1e-6), "IDASetDeltaCjLSetup");
     if (!sens.empty()) {
@@ -400,6 +411,7 @@ struct Simulator::Impl {
     }
     check(IDASetStopTime(ida, times.back()), "IDASetStopTime");
     error = nullptr;
+    ida_message.clear();
 
     // First sample: the initial state itself.
     N_VScale(1.0, y, ytmp);
@@ -437,7 +449,7 @@ struct Simulator::Impl {
       sum.termination = sum.singularity_measure < 1e-3 ? Termination::Singular : Termination::Failure;
       sum.cause = sum.termination == Termination::Singular
                       ? singularCause(sum.singularity_measure)
-                      : std::string("integrator failure (") + sum.ida_flag + ")";
+                      : std::string("integrator failure: ") + ida_message;
     } else if (row < nt && sum.termination == Termination::Success) {
       sum.termination = Termination::Failure;
       sum.cause = "stopped before the last output time";

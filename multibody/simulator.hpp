@@ -34,6 +34,7 @@ struct SimulatorOptions {
   LinearSolverKind linear_solver = LinearSolverKind::Auto;  ///< Auto: dense up to 60 unknowns
   double initial_step = 1e-5;    ///< [s]
   long max_steps = 200000;
+  double min_step_fraction = 1e-9;  ///< smallest step, as a fraction of the span
   /// Singular when sqrt(det(G G^T)) of the row-normalised Phi_q falls below this.
   double singular_threshold = 1e-9;
   std::vector<double> times;     ///< output instants [s]; empty: the model's span

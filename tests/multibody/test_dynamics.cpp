@@ -1,2 +1,234 @@
+// Dynamic analysis (GGL index-2 form) against closed forms and conservation
+// laws: a compound pendulum's large-amplitude period (elliptic integral),
+// energy of a double pendulum and of a four-bar swinging under gravity,
+// a spring and a torque (work-energy), and constraint drift.
 #include <doctest/doctest.h>
-#include "multibody/model.hpp"
+
+#include <cmath>
+
+#include "multibody/constraints.hpp"
+#include "multibody/forces.hpp"
+#include "multibody/simulator.hpp"
+
+using namespace mechsynth::multibody;
+
+namespace {
+
+constexpr double kG = 9810.0;  // mm/s^2
+
+// Complete elliptic integral of the first kind K(k) by the arithmetic-geometric mean.
+double ellipticK(double k) {
+  double a = 1.0, b = std::sqrt(1.0 - k * k);
+  for (int i = 0; i < 30; ++i) {
+    const double an = 0.5 * (a + b);
+    b = std::sqrt(a * b);
+    a = an;
+  }
+  return M_PI / (2.0 * a);
+}
+
+std::vector<double> uniformTimes(double t1, int n) {
+  std::vector<double> t;
+  for (int k = 0; k < n; ++k) t.push_back(t1 * k / (n - 1));
+  return t;
+}
+
+struct EnergyReport {
+  double max_drift = 0.0;     // max |E(t) - E(0)| - work of torques
+  double max_kinetic = 0.0;
+  double max_phi = 0.0;       // max |Phi| at the outputs
+};
+
+EnergyReport energy(const Model& m, const SimulationResult& r) {
+  const std::vector<double> p = m.nominal();
+  const Geometry g = computeGeometry(m, p, {});
+  const Forces f(m);
+  const Constraints c(m);
+  EnergyReport e;
+  double E0 = 0.0;
+  Eigen::VectorXd phi(m.nc());
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    const Eigen::VectorXd q = r.q.row(k).transpose(), v = r.v.row(k).transpose();
+    const double T = f.kineticEnergy(v.data());
+    double E = T + f.potentialEnergy(g.value, q.data());
+    for (const auto& tq : m.torques()) {
+      const int col = 3 * (tq.body.value - 1) + 2;
+      E -= tq.value * (r.q(k, col) - r.q(0, col));
+    }
+    if (k == 0) E0 = E;
+    e.max_drift = std::max(e.max_drift, std::abs(E - E0));
+    e.max_kinetic = std::max(e.max_kinetic, T);
+    c.phi(g.value, q.data(), r.t(k), phi.data());
+    e.max_phi = std::max(e.max_phi, phi.cwiseAbs().maxCoeff());
+  }
+  return e;
+}
+
+SimulatorOptions tight(double t1, int n) {
+  SimulatorOptions o;
+  o.rtol = 1e-11;
+  o.atol = 1e-10;
+  o.times = uniformTimes(t1, n);
+  return o;
+}
+
+Model pendulum(double L, double theta0, double m, double Jc) {
+  ModelBuilder b;
+  const auto O = b.addPoint("O", {0.0, 0.0});
+  const auto C = b.addPoint("C", {L * std::sin(theta0), -L * std::cos(theta0)});
+  const auto rod = b.addBody("rod", {O, C}, MassProperties{m, Jc, b.point(C)});
+  b.addRevolute("pivot", O, kGround, rod);
+  b.setGravity({0.0, -kG});
+  return b.build();
+}
+
+}  // namespace
+
+TEST_CASE("compound pendulum: large-amplitude period matches the elliptic-integral closed form") {
+  const double L = 1000.0, theta0 = 120.0 * M_PI / 180.0, m = 2.0, Jc = 0.1 * m * L * L;
+  const Model model = pendulum(L, theta0, m, Jc);
+  CHECK(model.analysis() == Analysis::Dynamic);
+  CHECK(model.dof() == 1);
+  // T = 4 sqrt(I_O / (m g L)) K(sin(theta0 / 2)), I_O = Jc + m L^2
+  const double period = 4.0 * std::sqrt((Jc + m * L * L) / (m * kG * L)) * ellipticK(std::sin(theta0 / 2.0));
+  Simulator sim(model, tight(2.2 * period, 4001));
+  const SimulationResult r = sim.run(model.nominal());
+  REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
+  // Upward crossings of the bottom (phi = -pi/2) located on the cubic Hermite
+  // interpolant of (phi, omega) between samples.
+  std::vector<double> crossings;
+  for (Eigen::Index k = 0; k + 1 < r.t.size(); ++k) {
+    const double h = r.t(k + 1) - r.t(k);
+    const double f0 = r.q(k, 2) + M_PI / 2, f1 = r.q(k + 1, 2) + M_PI / 2;
+    const double d0 = r.v(k, 2) * h, d1 = r.v(k + 1, 2) * h;
+    if (!(f0 < 0.0 && f1 >= 0.0)) continue;
+    auto H = [&](double s) {
+      const double s2 = s * s, s3 = s2 * s;
+      return (2 * s3 - 3 * s2 + 1) * f0 + (s3 - 2 * s2 + s) * d0 + (-2 * s3 + 3 * s2) * f1 + (s3 - s2) * d1;
+    };
+    double lo = 0.0, hi = 1.0;
+    for (int it = 0; it < 60; ++it) (H(0.5 * (lo + hi)) < 0.0 ? lo : hi) = 0.5 * (lo + hi);
+    crossings.push_back(r.t(k) + 0.5 * (lo + hi) * h);
+  }
+  REQUIRE(crossings.size() >= 2);
+  const double measured = crossings[1] - crossings[0];
+  MESSAGE("period: closed form " << period << " s, simulated " << measured << " s, relative error "
+                                 << std::abs(measured - period) / period);
+  CHECK(std::abs(measured - period) / period < 1e-6);
+  const EnergyReport e = energy(model, r);
+  CHECK(e.max_drift / e.max_kinetic < 1e-6);
+  CHECK(e.max_phi < 1e-8);
+}
+
+TEST_CASE("double pendulum: energy conserved over 10 s, constraints held") {
+  ModelBuilder b;
+  const auto O = b.addPoint("O", {0.0, 0.0});
+  const auto A = b.addPoint("A", {500.0, 0.0});
+  const auto B = b.addPoint("B", {500.0 + 400.0 * std::cos(0.5), 400.0 * std::sin(0.5)});
+  const auto upper = b.addBody("upper", {O, A}, MassProperties{1.0, 1.0 * 500 * 500 / 12.0, std::nullopt});
+  const auto lower = b.addBody("lower", {A, B}, MassProperties{0.8, 0.8 * 400 * 400 / 12.0, std::nullopt});
+  b.addRevolute("O", O, kGround, upper);
+  b.addRevolute("A", A, upper, lower);
+  b.setGravity({0.0, -kG});
+  const Model model = b.build();
+  CHECK(model.dof() == 2);
+  Simulator sim(model, tight(10.0, 2001));
+  const SimulationResult r = sim.run(model.nominal());
+  REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
+  const EnergyReport e = energy(model, r);
+  MESSAGE("double pendulum: energy drift / max kinetic = " << e.max_drift / e.max_kinetic << ", max |Phi| = "
+                                                           << e.max_phi << " mm; " << r.summary.briefReport());
+  CHECK(e.max_drift / e.max_kinetic < 1e-6);
+  CHECK(e.max_phi < 1e-8);
+}
+
+namespace {
+Model swingingFourBar(bool withSpringAndTorque, double damping = 0.0) {
+  ModelBuilder b;
+  const auto O1 = b.addPoint("O1", {0.0, 0.0});
+  const auto O2 = b.addPoint("O2", {270.0, 40.0});
+  const auto A = b.addPoint("A", {70.0, 120.0});
+  const auto B = b.addPoint("B", {270.0, 120.0});
+  const auto crank = b.addBody("crank", {O1, A}, MassProperties{0.3, 0.3 * 140 * 140 / 12.0, std::nullopt});
+  const auto coupler = b.addBody("coupler", {A, B}, MassProperties{0.6, 0.6 * 200 * 200 / 12.0, std::nullopt});
+  const auto rocker = b.addBody("rocker", {O2, B}, MassProperties{0.2, 0.2 * 80 * 80 / 12.0, std::nullopt});
+  b.addRevolute("O1", O1, kGround, crank);
+  b.addRevolute("A", A, crank, coupler);
+  b.addRevolute("B", B, coupler, rocker);
+  b.addRevolute("O2", O2, rocker, kGround);
+  b.setGravity({0.0, -kG});
+  if (withSpringAndTorque) {
+    const auto S = b.addPoint("S", {100.0, 200.0});
+    (void)S;
+    b.addSpringDamper({"spring", A, S, coupler, kGround, 5.0, damping, Expr(60.0)});
+    b.addTorque("motor", crank, 2000.0);
+  }
+  return b.build();
+}
+}  // namespace
+
+TEST_CASE("four-bar swinging under gravity: energy conserved over 10 s") {
+  const Model model = swingingFourBar(false);
+  CHECK(model.dof() == 1);
+  Simulator sim(model, tight(10.0, 2001));
+  const SimulationResult r = sim.run(model.nominal());
+  REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
+  const EnergyReport e = energy(model, r);
+  MESSAGE("four-bar: energy drift / max kinetic = " << e.max_drift / e.max_kinetic << ", max |Phi| = " << e.max_phi);
+  CHECK(e.max_drift / e.max_kinetic < 1e-6);
+  CHECK(e.max_phi < 1e-8);
+}
+
+TEST_CASE("four-bar with a spring and a torque: work-energy balance; damping dissipates") {
+  const Model model = swingingFourBar(true);
+  Simulator sim(model, tight(2.0, 801));
+  const SimulationResult r = sim.run(model.nominal());
+  REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
+  const EnergyReport e = energy(model, r);
+  MESSAGE("spring + torque: |E - E0 - work| / max kinetic = " << e.max_drift / e.max_kinetic);
+  CHECK(e.max_drift / e.max_kinetic < 1e-6);
+
+  const Model damped = swingingFourBar(true, 0.5);
+  Simulator simd(damped, tight(2.0, 801));
+  const SimulationResult rd = simd.run(damped.nominal());
+  REQUIRE(rd.summary.ok());
+  const EnergyReport ed = energy(damped, rd);
+  CHECK(ed.max_drift / ed.max_kinetic > 1e-3);  // the damper takes energy out
+}
+
+TEST_CASE("dynamic analysis: sensitivities agree with central differences") {
+  const Model model = [] {
+    ModelBuilder b;
+    const Expr L = b.addParameter("L", 800.0, 500.0, 1000.0);
+    const Expr a = b.addParameter("a", 1.0, 0.5, 1.5);
+    const auto O = b.addPoint("O", {0.0, 0.0});
+    const auto C = b.addPoint("C", {L * sin(a), -L * cos(a)});
+    const auto rod = b.addBody("rod", {O, C}, MassProperties{1.0, 5e4, std::nullopt});
+    b.addRevolute("pivot", O, kGround, rod);
+    b.setGravity({0.0, -kG});
+    b.addOutput(C);
+    b.setSpan({0.0, 1.0, 201});
+    return b.build();
+  }();
+  SimulatorOptions o;
+  o.rtol = 1e-11;
+  o.atol = 1e-10;
+  o.sensitivities = true;
+  Simulator sim(model, o);
+  const SimulationResult r = sim.run(model.nominal());
+  REQUIRE(r.summary.ok());
+  // central differences of whole runs
+  o.sensitivities = false;
+  Simulator plain(model, o);
+  for (int k = 0; k < 2; ++k) {
+    std::vector<double> pp = model.nominal(), pm = model.nominal();
+    const double h = k == 0 ? 0.05 : 5e-5;
+    pp[static_cast<size_t>(k)] += h;
+    pm[static_cast<size_t>(k)] -= h;
+    const Eigen::MatrixXd fd = (plain.run(pp).points - plain.run(pm).points) / (2 * h);
+    const double err = (fd - r.dpoints[static_cast<size_t>(k)]).cwiseAbs().maxCoeff();
+    const double scale = r.dpoints[static_cast<size_t>(k)].cwiseAbs().maxCoeff();
+    MESSAGE("parameter " << k << ": max |sens - fd| = " << err << " of " << scale);
+    CHECK(err / scale < 1e-5);
+  }
+}

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Installs what mechsynth needs to build and test on Debian 12, as root.
+# Only missing packages are installed; nothing else on the system changes.
+set -euo pipefail
+packages=(cmake g++ make libsundials-dev libsuitesparse-dev libeigen3-dev libnlopt-cxx-dev
+          doctest-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing: ${missing[*]}" >&2
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
