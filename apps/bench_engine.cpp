@@ -57,14 +57,15 @@ int runEngineBench(const EngineBenchOptions& o) {
 
   long steps = 0, failures = 0;
   volatile double sink = 0.0;
+  SimulationResult r;  // reused: a dataset generator runs the same way
   const double nosens = medianMicros(o.cases, o.repeats, [&](int c) {
-    const auto r = plain.run(sets[static_cast<size_t>(c)]);
+    plain.run(sets[static_cast<size_t>(c)], r);
     sink = sink + r.points(0, 0);
     failures += !r.summary.ok();
     steps += r.summary.steps;
   });
   const double sens = medianMicros(o.cases, o.repeats, [&](int c) {
-    const auto r = withSens.run(sets[static_cast<size_t>(c)]);
+    withSens.run(sets[static_cast<size_t>(c)], r);
     sink = sink + r.dpoints[0](1, 0);
     failures += !r.summary.ok();
   });

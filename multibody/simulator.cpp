@@ -19,6 +19,7 @@
 #include "multibody/dense_linear_solver.hpp"
 #include "multibody/dof.hpp"
 #include "multibody/equations.hpp"
+#include "multibody/fast_nvector.hpp"
 
 namespace mechsynth::multibody {
 
@@ -222,7 +223,7 @@ struct Simulator::Impl {
   void create() {
     const auto n = static_cast<sunindextype>(eq.size());
     if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
-    y = N_VNew_Serial(n, ctx);
+    y = newFastSerialVector(n, ctx);
     yp = N_VClone(y);
     ytmp = N_VClone(y);
     yptmp = N_VClone(y);
@@ -342,13 +343,13 @@ struct Simulator::Impl {
     IDAGetNumErrTestFails(ida, &v), s.error_test_failures = v;
   }
 
-  SimulationResult run(std::span<const double> p) {
+  void run(std::span<const double> p, SimulationResult& r) {
     const auto start = std::chrono::steady_clock::now();
     if (static_cast<int>(p.size()) != model.np())
       throw std::invalid_argument("expected " + std::to_string(model.np()) + " parameter values, got " +
                                   std::to_string(p.size()));
-    SimulationResult r;
     r.sens = sens;
+    r.summary = SimulationSummary();
     auto& sum = r.summary;
     sum.analysis = eq.analysis();
     const auto nt = static_cast<Eigen::Index>(times.size());
@@ -358,15 +359,17 @@ struct Simulator::Impl {
     r.v.resize(nt, nq);
     r.points.resize(nt, 2 * static_cast<Eigen::Index>(output_attachment.size()));
     if (eq.analysis() == Analysis::Dynamic) r.lambda.resize(nt, eq.nc());
-    r.dq.assign(sens.size(), Eigen::MatrixXd(nt, nq));
-    r.dpoints.assign(sens.size(), Eigen::MatrixXd(nt, r.points.cols()));
+    r.dq.resize(sens.size());
+    r.dpoints.resize(sens.size());
+    for (auto& m : r.dq) m.resize(nt, nq);
+    for (auto& m : r.dpoints) m.resize(nt, r.points.cols());
 
     auto finish = [&](Eigen::Index rows) {
       r.t.conservativeResize(rows);
       r.q.conservativeResize(rows, Eigen::NoChange);
       r.v.conservativeResize(rows, Eigen::NoChange);
       r.points.conservativeResize(rows, Eigen::NoChange);
-      if (r.lambda.size()) r.lambda.conservativeResize(rows, Eigen::NoChange);
+      if (eq.analysis() == Analysis::Dynamic) r.lambda.conservativeResize(rows, Eigen::NoChange);
       for (auto& m : r.dq) m.conservativeResize(rows, Eigen::NoChange);
       for (auto& m : r.dpoints) m.conservativeResize(rows, Eigen::NoChange);
       if (!geo.value.q0.size()) geo.value.q0 = Eigen::VectorXd::Zero(nq);
@@ -374,7 +377,6 @@ struct Simulator::Impl {
         sum.driver_angles.push_back(geo.value.driver_offset.empty() ? 0.0
                                                                     : eq.constraints().driverAngle(geo.value, d, sum.t_end));
       sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      return std::move(r);
     };
 
     geo = computeGeometry(model, p, sens);
@@ -383,7 +385,8 @@ struct Simulator::Impl {
       sum.termination = Termination::Singular;
       sum.cause = "degenerate geometry: " + geo.value.degenerate;
       sum.ida_flag = "none";
-      return finish(0);
+      finish(0);
+      return;
     }
     eq.setGeometry(&geo);
     sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, geo.value.q0.data());
@@ -391,7 +394,8 @@ struct Simulator::Impl {
       sum.termination = Termination::Singular;
       sum.cause = singularCause(sum.singularity_measure);
       sum.ida_flag = "none";
-      return finish(0);
+      finish(0);
+      return;
     }
 
     Eigen::VectorXd y0, yp0;
@@ -454,7 +458,7 @@ struct Simulator::Impl {
       sum.termination = Termination::Failure;
       sum.cause = "stopped before the last output time";
     }
-    return finish(row);
+    finish(row);
   }
 
   std::string singularCause(double measure) const {
@@ -468,7 +472,12 @@ struct Simulator::Impl {
 Simulator::Simulator(const Model& model, SimulatorOptions options)
     : impl_(std::make_unique<Impl>(model, std::move(options))) {}
 Simulator::~Simulator() = default;
-SimulationResult Simulator::run(std::span<const double> p) { return impl_->run(p); }
+SimulationResult Simulator::run(std::span<const double> p) {
+  SimulationResult r;
+  impl_->run(p, r);
+  return r;
+}
+void Simulator::run(std::span<const double> p, SimulationResult& out) { impl_->run(p, out); }
 const Model& Simulator::model() const { return impl_->model; }
 const SimulatorOptions& Simulator::options() const { return impl_->opt; }
 

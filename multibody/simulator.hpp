@@ -80,6 +80,8 @@ class Simulator {
 
   /// One run at parameters p (np values). Never throws for a singular mechanism.
   SimulationResult run(std::span<const double> p);
+  /// The same, reusing `out`'s storage (no allocation when the sizes repeat).
+  void run(std::span<const double> p, SimulationResult& out);
   const Model& model() const;
   const SimulatorOptions& options() const;
 

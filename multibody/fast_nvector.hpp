@@ -1,0 +1,15 @@
+// A serial N_Vector whose arithmetic is compiled with the project's
+// optimisation: Debian's SUNDIALS is built without it, and IDAS spends about
+// half its time in vector operations on vectors of 10-40 entries. The vector
+// is SUNDIALS' own serial vector (same content, so N_VGetArrayPointer and
+// every other serial routine still work) with the hot operations, fused and
+// vector-array ones included, replaced; clones inherit the replacements.
+#pragma once
+
+#include <nvector/nvector_serial.h>
+
+namespace mechsynth::multibody {
+
+N_Vector newFastSerialVector(sunindextype length, SUNContext ctx);
+
+}  // namespace mechsynth::multibody
