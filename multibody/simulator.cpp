@@ -71,7 +71,7 @@ struct Simulator::Impl {
 
   SUNContext ctx = nullptr;
   void* ida = nullptr;
-  N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, yptmp = nullptr, id = nullptr, atol = nullptr;
+  N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, id = nullptr, atol = nullptr;
   N_Vector* yS = nullptr;
   N_Vector* ypS = nullptr;
   N_Vector* ySout = nullptr;
@@ -226,7 +226,6 @@ struct Simulator::Impl {
     y = newFastSerialVector(n, ctx);
     yp = N_VClone(y);
     ytmp = N_VClone(y);
-    yptmp = N_VClone(y);
     id = N_VClone(y);
     atol = N_VClone(y);
     ida = IDACreate(ctx);
@@ -243,6 +242,11 @@ struct Simulator::Impl {
       check(IDASetSuppressAlg(ida, SUNTRUE), "IDASetSuppressAlg");
     }
     check(IDASVtolerances(ida, opt.rtol, atol), "IDASVtolerances");
+    Dy.resize(n, 6);  // BDF orders 1..5
+    ys.resize(n);
+    yds.resize(n);
+    Ds.assign(sens.size(), Eigen::MatrixXd(n, 6));
+    ss.assign(sens.size(), Eigen::VectorXd(n));
     if (sparse) {
       buildSparsePattern();
       A = SUNSparseMatrix(n, n, static_cast<sunindextype>(rowval.size()), CSC_MAT, ctx);
@@ -285,51 +289,95 @@ struct Simulator::Impl {
     if (yS) N_VDestroyVectorArray(yS, static_cast<int>(sens.size()));
     if (ypS) N_VDestroyVectorArray(ypS, static_cast<int>(sens.size()));
     if (ySout) N_VDestroyVectorArray(ySout, static_cast<int>(sens.size()));
-    for (N_Vector v : {y, yp, ytmp, yptmp, id, atol})
+    for (N_Vector v : {y, yp, ytmp, id, atol})
       if (v) N_VDestroy(v);
     if (ctx) SUNContext_Free(&ctx);
   }
 
-  /// Stores the state in ytmp (and, with sensitivities, ySout) as output row `row`.
-  /// `interpolated`: the rates come from IDAS's history (false at t0, before any step).
-  void recordSample(SimulationResult& r, Eigen::Index row, double t, bool interpolated) {
+  // IDAS's interpolant over the last step as a Taylor polynomial about its
+  // end tn: y(t) = sum_k D_k (t - tn)^k with D_k = y^(k)(tn) / k!, exact for
+  // its degree (the order used). Loading it costs order + 1 IDAGetDky calls
+  // per step instead of one or two per output instant.
+  Eigen::MatrixXd Dy;                // (n x order+1)
+  std::vector<Eigen::MatrixXd> Ds;   // (ns) each n x order+1
+  int taylor_order = 0;
+  double taylor_tn = 0.0;
+  Eigen::VectorXd ys, yds;           // y and y' at an output instant
+  std::vector<Eigen::VectorXd> ss;   // sensitivities at an output instant
+
+  void loadTaylor(double tn) {
+    int k = 0;
+    IDAGetLastOrder(ida, &k);
+    taylor_order = k;
+    taylor_tn = tn;
+    const auto n = static_cast<Eigen::Index>(eq.size());
+    double fact = 1.0;
+    for (int j = 0; j <= k; ++j) {
+      if (j > 0) fact *= j;
+      IDAGetDky(ida, tn, j, ytmp);
+      Dy.col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ytmp), n) / fact;
+      if (sens.empty()) continue;
+      IDAGetSensDky(ida, tn, j, ySout);
+      for (size_t i = 0; i < sens.size(); ++i)
+        Ds[i].col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ySout[i]), n) / fact;
+    }
+  }
+
+  void evalTaylor(double t) {
+    const double dt = t - taylor_tn;
+    const Eigen::Index n = Dy.rows();
+    const int K = taylor_order;
+    for (Eigen::Index r = 0; r < n; ++r) {  // Horner for y and y'
+      double v = Dy(r, K), d = 0.0;
+      for (int j = K - 1; j >= 0; --j) {
+        d = d * dt + v;
+        v = v * dt + Dy(r, j);
+      }
+      ys(r) = v;
+      yds(r) = d;
+    }
+    for (size_t i = 0; i < sens.size(); ++i) {
+      const Eigen::MatrixXd& D = Ds[i];
+      for (Eigen::Index r = 0; r < n; ++r) {
+        double v = D(r, K);
+        for (int j = K - 1; j >= 0; --j) v = v * dt + D(r, j);
+        ss[i](r) = v;
+      }
+    }
+  }
+
+  /// Stores output row `row` from y (n), q' (nq, kinematic) and the sensitivities (ns x n).
+  void recordSample(SimulationResult& r, Eigen::Index row, double t, const double* yv, const double* qdot,
+                    const std::vector<const double*>& sv_all) {
     const int nq = eq.nq();
-    const double* yv = N_VGetArrayPointer(ytmp);
     r.t(row) = t;
     r.q.row(row) = Eigen::Map<const Eigen::VectorXd>(yv, nq).transpose();
     if (eq.analysis() == Analysis::Dynamic) {
       r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(yv + nq, nq).transpose();
       r.lambda.row(row) = Eigen::Map<const Eigen::VectorXd>(yv + 2 * nq, eq.nc()).transpose();
     } else {
-      // q' from the first derivative of IDAS's interpolant (at t0, the exact initial rate).
-      if (interpolated) IDAGetDky(ida, t, 1, yptmp);
-      r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(interpolated ? yptmp : yp), nq).transpose();
+      r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(qdot, nq).transpose();
     }
     for (size_t o = 0; o < output_attachment.size(); ++o) {
       const auto [b, a] = output_attachment[o];
       const auto& s = geo.value.s[static_cast<size_t>(a)];
       const double c = std::cos(yv[3 * b + 2]), sn = std::sin(yv[3 * b + 2]);
-      r.points(row, 2 * static_cast<Eigen::Index>(o)) = yv[3 * b] + c * s.x() - sn * s.y();
-      r.points(row, 2 * static_cast<Eigen::Index>(o) + 1) = yv[3 * b + 1] + sn * s.x() + c * s.y();
-    }
-    if (sens.empty()) return;
-    if (interpolated) IDAGetSensDky(ida, t, 0, ySout);
-    for (size_t k = 0; k < sens.size(); ++k) {
-      const double* sv = N_VGetArrayPointer(interpolated ? ySout[k] : yS[k]);
-      r.dq[k].row(row) = Eigen::Map<const Eigen::VectorXd>(sv, nq).transpose();
-      for (size_t o = 0; o < output_attachment.size(); ++o) {
+      const double ax = c * s.x() - sn * s.y(), ay = sn * s.x() + c * s.y();
+      const auto col = 2 * static_cast<Eigen::Index>(o);
+      r.points(row, col) = yv[3 * b] + ax;
+      r.points(row, col + 1) = yv[3 * b + 1] + ay;
+      for (size_t k = 0; k < sv_all.size(); ++k) {
         // d(r + A s)/dp = dr + perp(A s) dphi + A ds
-        const auto [b, a] = output_attachment[o];
-        const auto& s = geo.value.s[static_cast<size_t>(a)];
-        const double c = std::cos(yv[3 * b + 2]), sn = std::sin(yv[3 * b + 2]);
-        const double ax = c * s.x() - sn * s.y(), ay = sn * s.x() + c * s.y();
+        const double* sv = sv_all[k];
         const double dsx = geo.s_p(2 * a, static_cast<Eigen::Index>(k));
         const double dsy = geo.s_p(2 * a + 1, static_cast<Eigen::Index>(k));
         const double dphi = sv[3 * b + 2];
-        r.dpoints[k](row, 2 * static_cast<Eigen::Index>(o)) = sv[3 * b] - ay * dphi + c * dsx - sn * dsy;
-        r.dpoints[k](row, 2 * static_cast<Eigen::Index>(o) + 1) = sv[3 * b + 1] + ax * dphi + sn * dsx + c * dsy;
+        r.dpoints[k](row, col) = sv[3 * b] - ay * dphi + c * dsx - sn * dsy;
+        r.dpoints[k](row, col + 1) = sv[3 * b + 1] + ax * dphi + sn * dsx + c * dsy;
       }
     }
+    for (size_t k = 0; k < sv_all.size(); ++k)
+      r.dq[k].row(row) = Eigen::Map<const Eigen::VectorXd>(sv_all[k], nq).transpose();
   }
 
   void fillCounters(SimulationSummary& s) {
@@ -418,9 +466,11 @@ struct Simulator::Impl {
     ida_message.clear();
 
     // First sample: the initial state itself.
-    N_VScale(1.0, y, ytmp);
     Eigen::Index row = 0;
-    recordSample(r, row++, times.front(), false);
+    std::vector<const double*> sptr(sens.size());
+    for (size_t k = 0; k < sens.size(); ++k) sptr[k] = s0[k].data();
+    recordSample(r, row++, times.front(), y0.data(), yp0.data(), sptr);
+    for (size_t k = 0; k < sens.size(); ++k) sptr[k] = ss[k].data();
 
     double tret = times.front();
     int flag = IDA_SUCCESS;
@@ -429,14 +479,14 @@ struct Simulator::Impl {
       if (error) std::rethrow_exception(error);
       if (flag < 0) break;
       // Outputs passed by this step, interpolated from IDAS's history.
+      loadTaylor(tret);
       while (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
         const double t = times[static_cast<size_t>(row)];
-        IDAGetDky(ida, std::min(t, tret), 0, ytmp);
-        recordSample(r, row++, t, true);
+        evalTaylor(std::min(t, tret));
+        recordSample(r, row++, t, ys.data(), yds.data(), sptr);
       }
-      IDAGetDky(ida, tret, 0, ytmp);
       sum.t_end = tret;
-      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, N_VGetArrayPointer(ytmp));
+      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, Dy.col(0).data());
       if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
         sum.termination = Termination::Singular;
