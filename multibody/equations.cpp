@@ -71,7 +71,8 @@ void Equations::sensitivityResidual(double t, const double* y, const double* yp,
       o[nq_ + i] += M(i) * sp[k][nq_ + i];  // M v' part
     }
     // F_p through the geometry.
-    std::vector<double> tmp(static_cast<size_t>(nq_), 0.0);
+    auto& tmp = scratch_;
+    tmp.assign(static_cast<size_t>(nq_), 0.0);
     con_.addPhiqTL_p(geo, q, mu, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[i] -= tmp[static_cast<size_t>(i)];
     std::fill(tmp.begin(), tmp.end(), 0.0);

@@ -51,6 +51,7 @@ class Equations {
     double v;
   };
   mutable std::vector<Entry> jac_;  // scratch: structural entries of dF/dy (no cj part)
+  mutable std::vector<double> scratch_;
 };
 
 template <class Fn>

@@ -78,6 +78,8 @@ struct Simulator::Impl {
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   std::exception_ptr error;
+  std::vector<const double*> sens_in, sens_rate_in;
+  std::vector<double*> sens_out;
   // Sparse pattern: slot of each Jacobian entry in emission order, and the CSC arrays.
   std::vector<int> slot;
   std::vector<sunindextype> colptr, rowval;
@@ -180,8 +182,12 @@ struct Simulator::Impl {
                   N_Vector* rS, void* user, N_Vector, N_Vector, N_Vector) {
     auto& s = self(user);
     try {
-      std::vector<const double*> sv(static_cast<size_t>(ns)), spv(static_cast<size_t>(ns));
-      std::vector<double*> out(static_cast<size_t>(ns));
+      auto& sv = s.sens_in;  // members: no allocation per call
+      auto& spv = s.sens_rate_in;
+      auto& out = s.sens_out;
+      sv.resize(static_cast<size_t>(ns));
+      spv.resize(static_cast<size_t>(ns));
+      out.resize(static_cast<size_t>(ns));
       for (int k = 0; k < ns; ++k) {
         sv[static_cast<size_t>(k)] = N_VGetArrayPointer(yS[k]);
         spv[static_cast<size_t>(k)] = N_VGetArrayPointer(ypS[k]);
