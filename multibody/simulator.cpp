@@ -426,10 +426,8 @@ struct Simulator::Impl {
       if (eq.analysis() == Analysis::Dynamic) r.lambda.conservativeResize(rows, Eigen::NoChange);
       for (auto& m : r.dq) m.conservativeResize(rows, Eigen::NoChange);
       for (auto& m : r.dpoints) m.conservativeResize(rows, Eigen::NoChange);
-      if (!geo.value.q0.size()) geo.value.q0 = Eigen::VectorXd::Zero(nq);
-      for (int d = 0; d < static_cast<int>(model.drivers().size()); ++d)
-        sum.driver_angles.push_back(geo.value.driver_offset.empty() ? 0.0
-                                                                    : eq.constraints().driverAngle(geo.value, d, sum.t_end));
+      for (int d = 0; d < static_cast<int>(geo.value.driver_offset.size()); ++d)
+        sum.driver_angles.push_back(eq.constraints().driverAngle(geo.value, d, sum.t_end));
       sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
 
