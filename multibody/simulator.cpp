@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <exception>
 #include <sstream>
@@ -22,6 +23,16 @@
 #include "multibody/fast_nvector.hpp"
 
 namespace mechsynth::multibody {
+
+namespace {
+// IDAGetReturnFlagName returns a malloc'd string that the caller frees.
+std::string flagName(int flag) {
+  char* name = IDAGetReturnFlagName(flag);
+  std::string out = name ? name : "unknown";
+  free(name);
+  return out;
+}
+}  // namespace
 
 bool SimulatorOptions::isValid(std::string* why) const {
   auto fail = [&](const char* msg) {
@@ -55,7 +66,7 @@ std::string SimulationSummary::briefReport() const {
   if (!cause.empty()) os << ": " << cause;
   os << "; singularity measure " << singularity_measure << "; " << ida_flag << ", " << steps << " steps, " << residual_evals << " residuals, " << jacobian_evals
      << " Jacobians, " << newton_iterations << " Newton iterations, " << newton_failures << " Newton failures, "
-     << error_test_failures << " error-test failures, " << wall_s * 1e6 << " us";
+     << error_test_failures << " error-test failures, order " << last_order << ", " << wall_s * 1e6 << " us";
   return os.str();
 }
 
@@ -123,7 +134,7 @@ struct Simulator::Impl {
   ~Impl() { destroy(); }
 
   void check(int flag, const char* what) {
-    if (flag < 0) throw std::runtime_error(std::string("IDAS: ") + what + " failed: " + IDAGetReturnFlagName(flag));
+    if (flag < 0) throw std::runtime_error(std::string("IDAS: ") + what + " failed: " + flagName(flag));
   }
 
   static Impl& self(void* user) { return *static_cast<Impl*>(user); }
@@ -395,6 +406,8 @@ struct Simulator::Impl {
     IDAGetNumNonlinSolvIters(ida, &v), s.newton_iterations = v;
     IDAGetNumNonlinSolvConvFails(ida, &v), s.newton_failures = v;
     IDAGetNumErrTestFails(ida, &v), s.error_test_failures = v;
+    int k = 0;
+    IDAGetLastOrder(ida, &k), s.last_order = k;
   }
 
   void run(std::span<const double> p, SimulationResult& r) {
@@ -500,7 +513,7 @@ struct Simulator::Impl {
       if (flag == IDA_TSTOP_RETURN) break;
     }
     fillCounters(sum);
-    sum.ida_flag = IDAGetReturnFlagName(flag);
+    sum.ida_flag = flagName(flag);
     if (flag < 0) {
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
