@@ -16,7 +16,12 @@ if(MECHSYNTH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS idas nvecserial sunmatrixdense sunmatrixsparse sunlinsolklu)
+# Prefer the optimised SUNDIALS that scripts/build-sundials.sh makes from
+# Debian's source package; Debian's binary package (unoptimised) also works.
+set(MECHSYNTH_SUNDIALS_PREFIX "${PROJECT_SOURCE_DIR}/.deps/sundials" CACHE PATH "optimised SUNDIALS prefix")
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS idas nvecserial sunmatrixdense sunmatrixsparse sunlinsolklu
+             HINTS "${MECHSYNTH_SUNDIALS_PREFIX}")
+message(STATUS "SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 find_package(doctest REQUIRED)

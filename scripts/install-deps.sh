@@ -2,7 +2,7 @@
 # Installs what mechsynth needs to build and test on Debian 12, as root.
 # Only missing packages are installed; nothing else on the system changes.
 set -euo pipefail
-packages=(cmake g++ make libsundials-dev libsuitesparse-dev libeigen3-dev libnlopt-cxx-dev
+packages=(cmake g++ make dpkg-dev libsundials-dev libsuitesparse-dev libeigen3-dev libnlopt-cxx-dev
           doctest-dev libcli11-dev nlohmann-json3-dev clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
@@ -13,3 +13,6 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get update -qq
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
+
+# An optimised build of the same SUNDIALS, from Debian's source package.
+bash "$(dirname "$0")/build-sundials.sh"
