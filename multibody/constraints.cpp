@@ -27,42 +27,42 @@ void Constraints::phiT(double t, double* out) const {
 
 namespace {
 // A(phi_b) times column k of the attachment's ds/dp.
-Vec2<double> rotatedSp(const Geometry& g, const double* q, int b, int att, int k) {
+Vec2<double> rotatedSp(const Geometry& g, const Frames<double>& fr, int b, int att, int k) {
   const Vec2<double> ds(g.s_p(2 * att, k), g.s_p(2 * att + 1, k));
   if (b < 0) return ds;
-  const double c = std::cos(q[3 * b + 2]), s = std::sin(q[3 * b + 2]);
+  const double c = fr[static_cast<size_t>(b)].x(), s = fr[static_cast<size_t>(b)].y();
   return {c * ds.x() - s * ds.y(), s * ds.x() + c * ds.y()};
 }
 Vec2<double> perp(const Vec2<double>& a) { return {-a.y(), a.x()}; }
 }  // namespace
 
-void Constraints::addPhi_p(const Geometry& g, const double* q, int k, double* out) const {
+void Constraints::addPhi_p(const Geometry& g, const Frames<double>& fr, int k, double* out) const {
   int r = 0;
   for (const auto& j : rev_) {
-    const Vec2<double> d = rotatedSp(g, q, j.bi, j.ai, k) - rotatedSp(g, q, j.bj, j.aj, k);
+    const Vec2<double> d = rotatedSp(g, fr, j.bi, j.ai, k) - rotatedSp(g, fr, j.bj, j.aj, k);
     out[r++] += d.x();
     out[r++] += d.y();
   }
   for (size_t d = 0; d < drv_.size(); ++d) out[r++] -= g.offset_p(static_cast<Eigen::Index>(d), k);
 }
 
-void Constraints::addPhiqV_p(const Geometry& g, const double* q, const double* v, int k, double* out) const {
+void Constraints::addPhiqV_p(const Geometry& g, const Frames<double>& fr, const double* v, int k, double* out) const {
   int r = 0;
   for (const auto& j : rev_) {
     Vec2<double> d(0.0, 0.0);
-    if (j.bi >= 0) d += v[3 * j.bi + 2] * perp(rotatedSp(g, q, j.bi, j.ai, k));
-    if (j.bj >= 0) d -= v[3 * j.bj + 2] * perp(rotatedSp(g, q, j.bj, j.aj, k));
+    if (j.bi >= 0) d += v[3 * j.bi + 2] * perp(rotatedSp(g, fr, j.bi, j.ai, k));
+    if (j.bj >= 0) d -= v[3 * j.bj + 2] * perp(rotatedSp(g, fr, j.bj, j.aj, k));
     out[r++] += d.x();
     out[r++] += d.y();
   }
 }
 
-void Constraints::addPhiqTL_p(const Geometry& g, const double* q, const double* lambda, int k, double* out) const {
+void Constraints::addPhiqTL_p(const Geometry& g, const Frames<double>& fr, const double* lambda, int k, double* out) const {
   int r = 0;
   for (const auto& j : rev_) {
     const Vec2<double> l(lambda[r], lambda[r + 1]);
-    if (j.bi >= 0) out[3 * j.bi + 2] += perp(rotatedSp(g, q, j.bi, j.ai, k)).dot(l);
-    if (j.bj >= 0) out[3 * j.bj + 2] -= perp(rotatedSp(g, q, j.bj, j.aj, k)).dot(l);
+    if (j.bi >= 0) out[3 * j.bi + 2] += perp(rotatedSp(g, fr, j.bi, j.ai, k)).dot(l);
+    if (j.bj >= 0) out[3 * j.bj + 2] -= perp(rotatedSp(g, fr, j.bj, j.aj, k)).dot(l);
     r += 2;
   }
 }

@@ -7,7 +7,9 @@ namespace mechsynth::multibody {
 namespace {
 Eigen::MatrixXd denseJacobian(const Constraints& c, const GeometryT<double>& g, const double* q) {
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(c.nc(), c.nq());
-  c.forEachPhiq(g, q, [&](int r, int k, double v) { J(r, k) += v; });
+  Frames<double> f;
+  c.frames(q, f);
+  c.forEachPhiq(g, f, [&](int r, int k, double v) { J(r, k) += v; });
   return J;
 }
 }  // namespace

@@ -20,8 +20,9 @@ Eigen::VectorXd Equations::differentialMask() const {
 
 void Equations::residual(double t, const double* y, const double* yp, double* F) const {
   const auto& g = geo_->value;
+  con_.frames(y, frames_);
   if (analysis_ == Analysis::Kinematic) {
-    con_.phi(g, y, t, F);
+    con_.phi(g, y, frames_, t, F);
     return;
   }
   const double* q = y;
@@ -39,12 +40,12 @@ void Equations::residual(double t, const double* y, const double* yp, double* F)
     Fv[k] = M(k) * yp[nq_ + k] - Fv[k];
   }
   con_.phiT(t, Fl);
-  con_.forEachPhiq(g, q, [&](int r, int c, double val) {
+  con_.forEachPhiq(g, frames_, [&](int r, int c, double val) {
     Fq[c] -= val * mu[r];
     Fv[c] += val * lambda[r];
     Fl[r] += val * v[c];
   });
-  con_.phi(g, q, t, Fm);
+  con_.phi(g, q, frames_, t, Fm);
 }
 
 void Equations::sensitivityResidual(double t, const double* y, const double* yp, int ns, const double* const* s,
@@ -52,14 +53,14 @@ void Equations::sensitivityResidual(double t, const double* y, const double* yp,
   (void)yp;
   const Geometry& geo = *geo_;
   jac_.clear();
-  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) { jac_.push_back({r, c, v}); });
+  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) { jac_.push_back({r, c, v}); });  // sets frames_
   const Eigen::VectorXd& M = forces_.massDiagonal();
   for (int k = 0; k < ns; ++k) {
     double* o = out[k];
     for (int r = 0; r < n_; ++r) o[r] = 0.0;
     for (const auto& e : jac_) o[e.r] += e.v * s[k][e.c];  // F_y s (cj = 0 drops nothing but the y' part)
     if (analysis_ == Analysis::Kinematic) {
-      con_.addPhi_p(geo, y, k, o);
+      con_.addPhi_p(geo, frames_, k, o);
       continue;
     }
     const double* q = y;
@@ -73,16 +74,16 @@ void Equations::sensitivityResidual(double t, const double* y, const double* yp,
     // F_p through the geometry.
     auto& tmp = scratch_;
     tmp.assign(static_cast<size_t>(nq_), 0.0);
-    con_.addPhiqTL_p(geo, q, mu, k, tmp.data());
+    con_.addPhiqTL_p(geo, frames_, mu, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[i] -= tmp[static_cast<size_t>(i)];
     std::fill(tmp.begin(), tmp.end(), 0.0);
-    con_.addPhiqTL_p(geo, q, lambda, k, tmp.data());
+    con_.addPhiqTL_p(geo, frames_, lambda, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[nq_ + i] += tmp[static_cast<size_t>(i)];
     std::fill(tmp.begin(), tmp.end(), 0.0);
     forces_.addQ_p(geo, q, v, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[nq_ + i] -= tmp[static_cast<size_t>(i)];
-    con_.addPhiqV_p(geo, q, v, k, o + 2 * nq_);
-    con_.addPhi_p(geo, q, k, o + 2 * nq_ + nc_);
+    con_.addPhiqV_p(geo, frames_, v, k, o + 2 * nq_);
+    con_.addPhi_p(geo, frames_, k, o + 2 * nq_ + nc_);
   }
 }
 
@@ -122,8 +123,10 @@ void Equations::initialValues(const Model& model, std::span<const double> p, dou
   const GeometryT<Dual> g = evaluateGeometry<Dual>(model, std::span<const Dual>(pd));
   const DualVector q0 = g.q0;
 
+  Frames<Dual> f0;
+  con_.frames(q0.data(), f0);
   DualMatrix Phi_q = DualMatrix::Constant(nc_, nq_, Dual(0.0));
-  con_.forEachPhiq(g, q0.data(), [&](int r, int c, const Dual& v) { Phi_q(r, c) += v; });
+  con_.forEachPhiq(g, f0, [&](int r, int c, const Dual& v) { Phi_q(r, c) += v; });
   Eigen::VectorXd phit(nc_);
   con_.phiT(t0, phit.data());
 
@@ -143,7 +146,7 @@ void Equations::initialValues(const Model& model, std::span<const double> p, dou
     qp0 = solveDual(K, rhs, ns).head(nq_);
     DualVector Q(nq_), gam(nc_);
     forces_.generalized(g, q0.data(), qp0.data(), Q.data());
-    con_.gamma(g, q0.data(), qp0.data(), t0, gam.data());
+    con_.gamma(g, f0, qp0.data(), t0, gam.data());
     rhs << Q, gam;
     const DualVector sol = solveDual(K, rhs, ns);
     vp0 = sol.head(nq_);

@@ -52,14 +52,16 @@ class Equations {
   };
   mutable std::vector<Entry> jac_;  // scratch: structural entries of dF/dy (no cj part)
   mutable std::vector<double> scratch_;
+  mutable Frames<double> frames_;  // body rotations of the current evaluation
 };
 
 template <class Fn>
 void Equations::forEachJacobian(double t, const double* y, double cj, Fn&& f) const {
   (void)t;
   const auto& g = geo_->value;
+  con_.frames(y, frames_);
   if (analysis_ == Analysis::Kinematic) {
-    con_.forEachPhiq(g, y, f);
+    con_.forEachPhiq(g, frames_, f);
     return;
   }
   const double* q = y;
@@ -73,15 +75,15 @@ void Equations::forEachJacobian(double t, const double* y, double cj, Fn&& f) co
     f(k, iv + k, -1.0);
     f(iv + k, iv + k, cj * M(k));
   }
-  con_.forEachPhiq(g, q, [&](int r, int c, double val) {
+  con_.forEachPhiq(g, frames_, [&](int r, int c, double val) {
     f(c, im + r, -val);      // -Phi_q^T mu
     f(iv + c, il + r, val);  // Phi_q^T lambda
     f(il + r, iv + c, val);  // Phi_q v
     f(im + r, c, val);       // Phi
   });
-  con_.forEachPhiqTL_q(g, q, mu, [&](int r, int c, double val) { f(r, c, -val); });
-  con_.forEachPhiqTL_q(g, q, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
-  con_.forEachPhiqV_q(g, q, v, [&](int r, int c, double val) { f(il + r, c, val); });
+  con_.forEachPhiqTL_q(g, frames_, mu, [&](int r, int c, double val) { f(r, c, -val); });
+  con_.forEachPhiqTL_q(g, frames_, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
+  con_.forEachPhiqV_q(g, frames_, v, [&](int r, int c, double val) { f(il + r, c, val); });
   forces_.forEachJacobian(g, q, v, [&](int r, int c, double val) { f(iv + r, c, -val); });
 }
 

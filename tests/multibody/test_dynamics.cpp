@@ -58,7 +58,9 @@ EnergyReport energy(const Model& m, const SimulationResult& r) {
     if (k == 0) E0 = E;
     e.max_drift = std::max(e.max_drift, std::abs(E - E0));
     e.max_kinetic = std::max(e.max_kinetic, T);
-    c.phi(g.value, q.data(), r.t(k), phi.data());
+    Frames<double> fr;
+    c.frames(q.data(), fr);
+    c.phi(g.value, q.data(), fr, r.t(k), phi.data());
     e.max_phi = std::max(e.max_phi, phi.cwiseAbs().maxCoeff());
   }
   return e;
