@@ -1,6 +1,9 @@
 #include "multibody/dense_linear_solver.hpp"
 
-#include <Eigen/Dense>
+#include <cmath>
+#include <utility>
+#include <vector>
+
 #include <sunmatrix/sunmatrix_dense.h>
 
 namespace mechsynth::multibody {
@@ -8,8 +11,10 @@ namespace mechsynth::multibody {
 namespace {
 
 struct Content {
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
   int n;
+  double* lu = nullptr;  // the factorised SUNDenseMatrix data (column-major)
+  std::vector<int> pivot;
+  double measure = 0.0;
   sunindextype last_flag = 0;
 };
 Content& content(SUNLinearSolver S) { return *static_cast<Content*>(S->content); }
@@ -18,19 +23,68 @@ SUNLinearSolver_Type getType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 
 int setup(SUNLinearSolver S, SUNMatrix A) {
   auto& c = content(S);
-  const Eigen::Map<const Eigen::MatrixXd> M(SM_DATA_D(A), c.n, c.n);
-  c.lu.compute(M);
-  // A zero pivot is a recoverable failure: IDAS retries with a smaller step.
-  const double piv = c.lu.matrixLU().diagonal().cwiseAbs().minCoeff();
-  c.last_flag = (piv > 0.0 && std::isfinite(piv)) ? 0 : 1;
-  return c.last_flag == 0 ? SUNLS_SUCCESS : SUNLS_LUFACT_FAIL;
+  const int n = c.n;
+  double* a = SM_DATA_D(A);
+  c.lu = a;
+  // log of prod_i |row_i| for the measure, before the rows are overwritten
+  double log_rows = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double s = 0.0;
+    for (int j = 0; j < n; ++j) s += a[i + j * n] * a[i + j * n];
+    log_rows += 0.5 * std::log(s);
+  }
+  double log_det = 0.0;
+  for (int k = 0; k < n; ++k) {
+    int p = k;
+    double best = std::abs(a[k + k * n]);
+    for (int i = k + 1; i < n; ++i)
+      if (std::abs(a[i + k * n]) > best) best = std::abs(a[i + k * n]), p = i;
+    c.pivot[static_cast<size_t>(k)] = p;
+    if (!(best > 0.0) || !std::isfinite(best)) {
+      c.measure = 0.0;
+      c.last_flag = k + 1;
+      return SUNLS_LUFACT_FAIL;  // recoverable: IDAS retries with a smaller step
+    }
+    if (p != k)
+      for (int j = 0; j < n; ++j) std::swap(a[k + j * n], a[p + j * n]);
+    log_det += std::log(best);
+    const double inv = 1.0 / a[k + k * n];
+    for (int i = k + 1; i < n; ++i) a[i + k * n] *= inv;
+    for (int j = k + 1; j < n; ++j) {
+      const double akj = a[k + j * n];
+      if (akj == 0.0) continue;
+      double* col = a + j * n;
+      const double* lk = a + k * n;
+      for (int i = k + 1; i < n; ++i) col[i] -= lk[i] * akj;
+    }
+  }
+  c.measure = std::exp(log_det - log_rows);
+  c.last_flag = 0;
+  return SUNLS_SUCCESS;
 }
 
 int solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
   auto& c = content(S);
-  Eigen::Map<Eigen::VectorXd> xv(N_VGetArrayPointer(x), c.n);
-  const Eigen::Map<const Eigen::VectorXd> bv(N_VGetArrayPointer(b), c.n);
-  xv = c.lu.solve(bv);
+  const int n = c.n;
+  const double* a = c.lu;
+  double* xv = N_VGetArrayPointer(x);
+  const double* bv = N_VGetArrayPointer(b);
+  if (xv != bv)
+    for (int i = 0; i < n; ++i) xv[i] = bv[i];
+  for (int k = 0; k < n; ++k) {
+    const int p = c.pivot[static_cast<size_t>(k)];
+    if (p != k) std::swap(xv[k], xv[p]);
+  }
+  for (int j = 0; j < n; ++j) {  // L y = P b (unit diagonal)
+    const double yj = xv[j];
+    if (yj == 0.0) continue;
+    for (int i = j + 1; i < n; ++i) xv[i] -= a[i + j * n] * yj;
+  }
+  for (int j = n - 1; j >= 0; --j) {  // U x = y
+    xv[j] /= a[j + j * n];
+    const double xj = xv[j];
+    for (int i = 0; i < j; ++i) xv[i] -= a[i + j * n] * xj;
+  }
   return SUNLS_SUCCESS;
 }
 
@@ -46,7 +100,7 @@ int freeSolver(SUNLinearSolver S) {
 
 }  // namespace
 
-SUNLinearSolver newEigenDenseSolver(int n, SUNContext ctx) {
+SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx) {
   SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
   if (!S) return nullptr;
   S->ops->gettype = getType;
@@ -54,8 +108,10 @@ SUNLinearSolver newEigenDenseSolver(int n, SUNContext ctx) {
   S->ops->solve = solve;
   S->ops->lastflag = lastFlag;
   S->ops->free = freeSolver;
-  S->content = new Content{Eigen::PartialPivLU<Eigen::MatrixXd>(n), n};
+  S->content = new Content{n, nullptr, std::vector<int>(static_cast<size_t>(n)), 0.0, 0};
   return S;
 }
+
+double smallDenseMeasure(SUNLinearSolver S) { return content(S).measure; }
 
 }  // namespace mechsynth::multibody

@@ -1,12 +1,19 @@
-// A SUNLinearSolver for small dense systems: Eigen's partial-pivot LU on the
-// SUNDenseMatrix that IDAS fills. SUNDIALS' own dense solver spends much of
-// its time in an unoptimised back-substitution (see design notes).
+// A SUNLinearSolver for small dense systems: LU with partial pivoting in
+// place on the SUNDenseMatrix that IDAS fills, in plain loops that the
+// compiler optimises (SUNDIALS' dense solver spent much of its time in an
+// unoptimised back-substitution, and Eigen's general LU is tuned for large
+// blocks). Each factorisation also yields the row-normalised determinant
+// |det A| / prod_i |row_i(A)|, which for kinematic analysis (A = Phi_q) is
+// the singularity measure, free of charge.
 #pragma once
 
 #include <sundials/sundials_linearsolver.h>
 
 namespace mechsynth::multibody {
 
-SUNLinearSolver newEigenDenseSolver(int n, SUNContext ctx);
+SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx);
+
+/// The row-normalised |det| of the matrix last factorised (0 if singular).
+double smallDenseMeasure(SUNLinearSolver S);
 
 }  // namespace mechsynth::multibody

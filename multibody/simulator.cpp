@@ -272,7 +272,7 @@ struct Simulator::Impl {
       check(IDASetJacFn(ida, jacSparse), "IDASetJacFn");
     } else {
       A = SUNDenseMatrix(n, n, ctx);
-      LS = newEigenDenseSolver(static_cast<int>(n), ctx);
+      LS = newSmallDenseSolver(static_cast<int>(n), ctx);
       check(IDASetLinearSolver(ida, LS, A), "IDASetLinearSolver");
       check(IDASetJacFn(ida, jacDense), "IDASetJacFn");
     }
@@ -482,6 +482,7 @@ struct Simulator::Impl {
     error = nullptr;
     ida_message.clear();
 
+    Dy.col(0) = y0;  // the state that a failure in the first step reports on
     // First sample: the initial state itself.
     Eigen::Index row = 0;
     std::vector<const double*> sptr(sens.size());
@@ -503,7 +504,7 @@ struct Simulator::Impl {
         recordSample(r, row++, t, ys.data(), yds.data(), sptr);
       }
       sum.t_end = tret;
-      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, Dy.col(0).data());
+      sum.singularity_measure = measureAt(Dy.col(0).data());
       if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
         sum.termination = Termination::Singular;
@@ -515,6 +516,7 @@ struct Simulator::Impl {
     fillCounters(sum);
     sum.ida_flag = flagName(flag);
     if (flag < 0) {
+      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, Dy.col(0).data());
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
       sum.termination = sum.singularity_measure < 1e-3 ? Termination::Singular : Termination::Failure;
@@ -526,6 +528,17 @@ struct Simulator::Impl {
       sum.cause = "stopped before the last output time";
     }
     finish(row);
+  }
+
+  /// The singularity measure at the step just taken. For kinematic analysis
+  /// with the dense solver, the last factorisation of Phi_q already holds it
+  /// (possibly a few steps old): evaluate afresh only when it is close.
+  double measureAt(const double* q) const {
+    if (eq.analysis() == Analysis::Kinematic && !sparse) {
+      const double m = smallDenseMeasure(LS);
+      if (m > 1e3 * opt.singular_threshold) return m;
+    }
+    return singularityMeasure(eq.constraints(), geo.value, q);
   }
 
   std::string singularCause(double measure) const {
