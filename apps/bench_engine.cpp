@@ -52,6 +52,7 @@ int runEngineBench(const EngineBenchOptions& o) {
   Simulator plain(model, plainOpt);
   SimulatorOptions sensOpt;
   sensOpt.sensitivities = true;
+  sensOpt.body_sensitivities = false;  // d E / dp is what is timed
   Simulator withSens(model, sensOpt);
   const synth::FourBarClosedForm cf;
 

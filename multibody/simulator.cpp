@@ -262,8 +262,15 @@ struct Simulator::Impl {
     Dy.resize(n, 6);  // BDF orders 1..5
     ys.resize(n);
     yds.resize(n);
-    Ds.assign(sens.size(), Eigen::MatrixXd(n, 6));
-    ss.assign(sens.size(), Eigen::VectorXd(n));
+    ss.assign(sens.size(), Eigen::VectorXd::Zero(n));
+    for (auto* M : {&S0, &Sd0, &S1, &Sd1}) M->setZero(n, static_cast<Eigen::Index>(sens.size()));
+    if (opt.body_sensitivities) {
+      for (int r = 0; r < eq.nq(); ++r) sens_rows.push_back(r);
+    } else {
+      for (const auto& [b, a] : output_attachment)
+        for (int c = 0; c < 3; ++c)
+          if (std::find(sens_rows.begin(), sens_rows.end(), 3 * b + c) == sens_rows.end()) sens_rows.push_back(3 * b + c);
+    }
     if (sparse) {
       buildSparsePattern();
       A = SUNSparseMatrix(n, n, static_cast<sunindextype>(rowval.size()), CSC_MAT, ctx);
@@ -316,11 +323,43 @@ struct Simulator::Impl {
   // its degree (the order used). Loading it costs order + 1 IDAGetDky calls
   // per step instead of one or two per output instant.
   Eigen::MatrixXd Dy;                // (n x order+1)
-  std::vector<Eigen::MatrixXd> Ds;   // (ns) each n x order+1
   int taylor_order = 0;
   double taylor_tn = 0.0;
   Eigen::VectorXd ys, yds;           // y and y' at an output instant
+  Eigen::VectorXd last_good;         // y at the last successful step
   std::vector<Eigen::VectorXd> ss;   // sensitivities at an output instant
+
+  // Sensitivities between step ends by cubic Hermite interpolation of s and
+  // s' at both ends: 2 IDAGetSensDky calls per step instead of order + 1
+  // (they dominate the cost with 6 parameters). The step sizes IDAS picks
+  // for its order-k error test keep the interpolation error far below it.
+  Eigen::MatrixXd S0, Sd0, S1, Sd1;  // (n x ns) s and s' at the previous and last step end
+  double ts0 = 0.0, ts1 = 0.0;
+  std::vector<int> sens_rows;        // components of s that outputs need
+
+  void loadSensitivityEnd(double tn) {
+    std::swap(S0, S1);
+    std::swap(Sd0, Sd1);
+    ts0 = ts1;
+    ts1 = tn;
+    const auto n = static_cast<Eigen::Index>(eq.size());
+    IDAGetSensDky(ida, tn, 0, ySout);
+    for (size_t i = 0; i < sens.size(); ++i)
+      S1.col(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ySout[i]), n);
+    IDAGetSensDky(ida, tn, 1, ySout);
+    for (size_t i = 0; i < sens.size(); ++i)
+      Sd1.col(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ySout[i]), n);
+  }
+
+  void evalSensitivities(double t) {
+    const double h = ts1 - ts0, u = h > 0.0 ? (t - ts0) / h : 1.0;
+    const double u2 = u * u, u3 = u2 * u;
+    const double h00 = 2 * u3 - 3 * u2 + 1, h10 = (u3 - 2 * u2 + u) * h, h01 = -2 * u3 + 3 * u2, h11 = (u3 - u2) * h;
+    for (size_t i = 0; i < sens.size(); ++i) {
+      const auto c = static_cast<Eigen::Index>(i);
+      for (int r : sens_rows) ss[i](r) = h00 * S0(r, c) + h10 * Sd0(r, c) + h01 * S1(r, c) + h11 * Sd1(r, c);
+    }
+  }
 
   void loadTaylor(double tn) {
     int k = 0;
@@ -333,10 +372,6 @@ struct Simulator::Impl {
       if (j > 0) fact *= j;
       IDAGetDky(ida, tn, j, ytmp);
       Dy.col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ytmp), n) / fact;
-      if (sens.empty()) continue;
-      IDAGetSensDky(ida, tn, j, ySout);
-      for (size_t i = 0; i < sens.size(); ++i)
-        Ds[i].col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ySout[i]), n) / fact;
     }
   }
 
@@ -352,14 +387,6 @@ struct Simulator::Impl {
       }
       ys(r) = v;
       yds(r) = d;
-    }
-    for (size_t i = 0; i < sens.size(); ++i) {
-      const Eigen::MatrixXd& D = Ds[i];
-      for (Eigen::Index r = 0; r < n; ++r) {
-        double v = D(r, K);
-        for (int j = K - 1; j >= 0; --j) v = v * dt + D(r, j);
-        ss[i](r) = v;
-      }
     }
   }
 
@@ -393,8 +420,9 @@ struct Simulator::Impl {
         r.dpoints[k](row, col + 1) = sv[3 * b + 1] + ax * dphi + sn * dsx + c * dsy;
       }
     }
-    for (size_t k = 0; k < sv_all.size(); ++k)
-      r.dq[k].row(row) = Eigen::Map<const Eigen::VectorXd>(sv_all[k], nq).transpose();
+    if (opt.body_sensitivities)
+      for (size_t k = 0; k < sv_all.size(); ++k)
+        r.dq[k].row(row) = Eigen::Map<const Eigen::VectorXd>(sv_all[k], nq).transpose();
   }
 
   void fillCounters(SimulationSummary& s) {
@@ -426,7 +454,7 @@ struct Simulator::Impl {
     r.v.resize(nt, nq);
     r.points.resize(nt, 2 * static_cast<Eigen::Index>(output_attachment.size()));
     if (eq.analysis() == Analysis::Dynamic) r.lambda.resize(nt, eq.nc());
-    r.dq.resize(sens.size());
+    r.dq.resize(opt.body_sensitivities ? sens.size() : 0);
     r.dpoints.resize(sens.size());
     for (auto& m : r.dq) m.resize(nt, nq);
     for (auto& m : r.dpoints) m.resize(nt, r.points.cols());
@@ -482,11 +510,16 @@ struct Simulator::Impl {
     error = nullptr;
     ida_message.clear();
 
-    Dy.col(0) = y0;  // the state that a failure in the first step reports on
+    last_good = y0;  // the state that a failure in the first step reports on
     // First sample: the initial state itself.
     Eigen::Index row = 0;
     std::vector<const double*> sptr(sens.size());
-    for (size_t k = 0; k < sens.size(); ++k) sptr[k] = s0[k].data();
+    for (size_t k = 0; k < sens.size(); ++k) {
+      sptr[k] = s0[k].data();
+      S1.col(static_cast<Eigen::Index>(k)) = s0[k];
+      Sd1.col(static_cast<Eigen::Index>(k)) = sp0[k];
+    }
+    ts1 = times.front();
     recordSample(r, row++, times.front(), y0.data(), yp0.data(), sptr);
     for (size_t k = 0; k < sens.size(); ++k) sptr[k] = ss[k].data();
 
@@ -496,15 +529,18 @@ struct Simulator::Impl {
       flag = IDASolve(ida, times.back(), &tret, ytmp, yp, IDA_ONE_STEP);
       if (error) std::rethrow_exception(error);
       if (flag < 0) break;
+      last_good = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ytmp), n);  // y(tret)
       // Outputs passed by this step, interpolated from IDAS's history.
-      loadTaylor(tret);
+      if (!sens.empty()) loadSensitivityEnd(tret);
+      if (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) loadTaylor(tret);
       while (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
         const double t = times[static_cast<size_t>(row)];
         evalTaylor(std::min(t, tret));
+        if (!sens.empty()) evalSensitivities(std::min(t, tret));
         recordSample(r, row++, t, ys.data(), yds.data(), sptr);
       }
       sum.t_end = tret;
-      sum.singularity_measure = measureAt(Dy.col(0).data());
+      sum.singularity_measure = measureAt(last_good.data());
       if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
         sum.termination = Termination::Singular;
@@ -516,7 +552,7 @@ struct Simulator::Impl {
     fillCounters(sum);
     sum.ida_flag = flagName(flag);
     if (flag < 0) {
-      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, Dy.col(0).data());
+      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, last_good.data());
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
       sum.termination = sum.singularity_measure < 1e-3 ? Termination::Singular : Termination::Failure;

@@ -31,6 +31,7 @@ struct SimulatorOptions {
   double atol_multipliers = 1e3; ///< absolute tolerance on lambda and mu (loose, see design)
   bool sensitivities = false;    ///< compute d(outputs)/dp
   std::vector<std::string> sens_parameters;  ///< names; empty: every parameter
+  bool body_sensitivities = true;  ///< also record d q / dp (not only d outputs / dp)
   LinearSolverKind linear_solver = LinearSolverKind::Auto;  ///< Auto: dense up to 60 unknowns
   double initial_step = 1e-5;    ///< [s]
   long max_steps = 200000;
@@ -66,7 +67,7 @@ struct SimulationResult {
   Eigen::MatrixXd points;   ///< (nt x 2 outputs) output points, x then y [length]
   Eigen::MatrixXd lambda;   ///< (nt x nc) constraint multipliers (dynamic analysis)
   std::vector<int> sens;    ///< parameter indices of the sensitivities
-  std::vector<Eigen::MatrixXd> dq;       ///< (ns) each nt x nq
+  std::vector<Eigen::MatrixXd> dq;       ///< (ns) each nt x nq; empty unless body_sensitivities
   std::vector<Eigen::MatrixXd> dpoints;  ///< (ns) each nt x 2 outputs
   SimulationSummary summary;
 };
