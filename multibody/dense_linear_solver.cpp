@@ -14,6 +14,7 @@ struct Content {
   int n;
   double* lu = nullptr;  // the factorised SUNDenseMatrix data (column-major)
   std::vector<int> pivot;
+  std::vector<double> inv_diag;  // 1 / U_kk: multiplications instead of divisions in solve
   double measure = 0.0;
   sunindextype last_flag = 0;
 };
@@ -49,6 +50,7 @@ int setup(SUNLinearSolver S, SUNMatrix A) {
       for (int j = 0; j < n; ++j) std::swap(a[k + j * n], a[p + j * n]);
     log_det += std::log(best);
     const double inv = 1.0 / a[k + k * n];
+    c.inv_diag[static_cast<size_t>(k)] = inv;
     for (int i = k + 1; i < n; ++i) a[i + k * n] *= inv;
     for (int j = k + 1; j < n; ++j) {
       const double akj = a[k + j * n];
@@ -80,8 +82,9 @@ int solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
     if (yj == 0.0) continue;
     for (int i = j + 1; i < n; ++i) xv[i] -= a[i + j * n] * yj;
   }
+  const double* inv = c.inv_diag.data();
   for (int j = n - 1; j >= 0; --j) {  // U x = y
-    xv[j] /= a[j + j * n];
+    xv[j] *= inv[j];
     const double xj = xv[j];
     for (int i = 0; i < j; ++i) xv[i] -= a[i + j * n] * xj;
   }
@@ -108,7 +111,8 @@ SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx) {
   S->ops->solve = solve;
   S->ops->lastflag = lastFlag;
   S->ops->free = freeSolver;
-  S->content = new Content{n, nullptr, std::vector<int>(static_cast<size_t>(n)), 0.0, 0};
+  S->content = new Content{n, nullptr, std::vector<int>(static_cast<size_t>(n)),
+                           std::vector<double>(static_cast<size_t>(n)), 0.0, 0};
   return S;
 }
 

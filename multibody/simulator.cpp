@@ -66,7 +66,9 @@ std::string SimulationSummary::briefReport() const {
   if (!cause.empty()) os << ": " << cause;
   os << "; singularity measure " << singularity_measure << "; " << ida_flag << ", " << steps << " steps, " << residual_evals << " residuals, " << jacobian_evals
      << " Jacobians, " << newton_iterations << " Newton iterations, " << newton_failures << " Newton failures, "
-     << error_test_failures << " error-test failures, order " << last_order << ", " << wall_s * 1e6 << " us";
+     << error_test_failures << " error-test failures, order " << last_order;
+  if (sens_newton_iterations) os << ", " << sens_newton_iterations << " sensitivity Newton iterations";
+  os << ", " << wall_s * 1e6 << " us";
   return os.str();
 }
 
@@ -436,6 +438,10 @@ struct Simulator::Impl {
     IDAGetNumErrTestFails(ida, &v), s.error_test_failures = v;
     int k = 0;
     IDAGetLastOrder(ida, &k), s.last_order = k;
+    if (!sens.empty()) {
+      IDAGetSensNumNonlinSolvIters(ida, &v), s.sens_newton_iterations = v;
+      IDAGetSensNumResEvals(ida, &v), s.sens_residual_evals = v;
+    }
   }
 
   void run(std::span<const double> p, SimulationResult& r) {
