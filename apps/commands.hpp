@@ -1,11 +1,22 @@
 // Subcommands of the mechsynth command line, one file each.
 #pragma once
 
+#include <stdexcept>
+#include <string>
+
 #include <CLI/CLI.hpp>
 
 namespace mechsynth::apps {
 
+/// Ends the program with `code` (2 bad input, 3 numerical failure) and the message on stderr.
+struct ExitError : std::runtime_error {
+  ExitError(int code_, const std::string& message) : std::runtime_error(message), code(code_) {}
+  int code;
+};
+
 /// `mechsynth bench engine`: engine speed against the closed form.
 void addBenchCommand(CLI::App& app);
+/// `mechsynth simulate MODEL ...`: one run with CSV, JSON and SVG output.
+void addSimulateCommand(CLI::App& app);
 
 }  // namespace mechsynth::apps

@@ -4,10 +4,12 @@
 #include <iostream>
 
 #include "apps/commands.hpp"
+#include "multibody/linkage_lexer.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"mechsynth: planar mechanism simulation and synthesis"};
   app.require_subcommand(1);
+  mechsynth::apps::addSimulateCommand(app);
   mechsynth::apps::addBenchCommand(app);
   try {
     app.parse(argc, argv);
@@ -16,6 +18,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
+  } catch (const mechsynth::apps::ExitError& e) {
+    std::cerr << e.what() << '\n';
+    return e.code;
+  } catch (const mechsynth::multibody::LinkageError& e) {
+    std::cerr << e.what() << '\n';
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "mechsynth: " << e.what() << '\n';
     return 3;

@@ -10,6 +10,10 @@ add_library(multibody
   fast_nvector.cpp
   simulator.cpp
   derivative_check.cpp
+  inverse_dynamics.cpp
+  linkage_lexer.cpp
+  linkage_parser.cpp
+  linkage_writer.cpp
 )
 target_include_directories(multibody PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(multibody PRIVATE ${KLU_INCLUDE_DIR})

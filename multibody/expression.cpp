@@ -1,5 +1,7 @@
 #include "multibody/expression.hpp"
 
+#include "multibody/jet.hpp"
+
 #include <cmath>
 #include <sstream>
 
@@ -120,6 +122,7 @@ S Expr::eval(std::span<const S> p) const {
 }
 template double Expr::eval<double>(std::span<const double>) const;
 template Dual Expr::eval<Dual>(std::span<const Dual>) const;
+template Jet2 Expr::eval<Jet2>(std::span<const Jet2>) const;
 
 bool Expr::isConstant() const { return constantNode(node_.get()); }
 

@@ -25,6 +25,9 @@ class Forces {
   /// Q(q, v) -> out (nq), templated so that initial conditions can be differentiated.
   template <class S>
   void generalized(const GeometryT<S>& g, const S* q, const S* v, S* out) const;
+  /// The springs' part of Q, added to out (valid for any body frames).
+  template <class S>
+  void addSprings(const GeometryT<S>& g, const S* q, const S* v, S* out) const;
   /// f(row, col, dQ/dq) and f(row, nq + col, dQ/dv) for the springs' non-zeros.
   template <class F>
   void forEachJacobian(const GeometryT<double>& g, const double* q, const double* v, F&& f) const;
@@ -77,6 +80,11 @@ void Forces::springKernel(const Spring& sp, const S* qa, const S* qb, const S* v
 template <class S>
 void Forces::generalized(const GeometryT<S>& g, const S* q, const S* v, S* out) const {
   for (int k = 0; k < nq_; ++k) out[k] = S(gravity_(k) + torque_(k));
+  addSprings(g, q, v, out);
+}
+
+template <class S>
+void Forces::addSprings(const GeometryT<S>& g, const S* q, const S* v, S* out) const {
   const S zero3[3] = {S(0.0), S(0.0), S(0.0)};
   for (size_t n = 0; n < springs_.size(); ++n) {
     const auto& sp = springs_[n];

@@ -19,7 +19,13 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   GeometryT<S> g;
   const auto& bodies = model.bodies();
   std::vector<Vec2<S>> world(model.points().size());
-  for (size_t k = 0; k < world.size(); ++k) world[k] = evalPoint<S>(model.points()[k].p0, p);
+  for (size_t k = 0; k < world.size(); ++k) {
+    world[k] = evalPoint<S>(model.points()[k].p0, p);
+    if (g.degenerate.empty() && !(std::isfinite(value(world[k].x())) && std::isfinite(value(world[k].y())))) {
+      g.degenerate = "point '" + model.points()[k].name + "' is not defined (no real value) at these parameters";
+      g.degenerate_subject = "point:" + model.points()[k].name;
+    }
+  }
 
   // Body frames: origin, and x axis from the first to the second point.
   std::vector<Vec2<S>> origin(bodies.size(), Vec2<S>(S(0.0), S(0.0)));
@@ -27,9 +33,10 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   g.q0.resize(model.nq());
   for (size_t b = 1; b < bodies.size(); ++b) {
     const Vec2<S> d = world[bodies[b].points[1].u()] - world[bodies[b].points[0].u()];
-    if (value(d.x()) == 0.0 && value(d.y()) == 0.0) {
+    if (value(d.x()) == 0.0 && value(d.y()) == 0.0 && g.degenerate.empty()) {
       g.degenerate = "body '" + bodies[b].name + "': its points '" + model.points()[bodies[b].points[0].u()].name +
                      "' and '" + model.points()[bodies[b].points[1].u()].name + "' coincide";
+      g.degenerate_subject = "body:" + bodies[b].name;
       angle[b] = S(0.0);
     } else {
       angle[b] = atan2(d.y(), d.x());
@@ -91,6 +98,7 @@ Geometry computeGeometry(const Model& model, std::span<const double> p, const st
   };
   auto& v = out.value;
   v.degenerate = gd.degenerate;
+  v.degenerate_subject = gd.degenerate_subject;
   out.s_p.resize(2 * static_cast<Eigen::Index>(gd.s.size()), ns);
   for (size_t k = 0; k < gd.s.size(); ++k) {
     v.s.emplace_back(gd.s[k].x().value(), gd.s[k].y().value());

@@ -23,6 +23,7 @@ struct GeometryT {
   std::vector<S> free_length;     ///< (springs) [length]
   Eigen::Matrix<S, Eigen::Dynamic, 1> q0;  ///< (nq) body coordinates at t = 0 [length, rad]
   std::string degenerate;         ///< non-empty: why the geometry cannot be used
+  std::string degenerate_subject; ///< "body:name" of the degenerate body
 };
 
 template <class S>

@@ -6,6 +6,7 @@
 
 #include "multibody/constraints.hpp"
 #include "multibody/dof.hpp"
+#include "multibody/jet.hpp"
 
 namespace mechsynth::multibody {
 
@@ -26,6 +27,11 @@ double MotionLaw::derivative(int k, double t) const {
       if (k == 0) return a * std::sin(w * t + ph);
       if (k == 1) return a * w * std::cos(w * t + ph);
       return -a * w * w * std::sin(w * t + ph);
+    }
+    case Kind::Expression: {
+      const Jet2 tt(t, 1.0, 0.0);
+      const Jet2 v = f->eval<Jet2>(std::span<const Jet2>(&tt, 1));
+      return k == 0 ? v.v : (k == 1 ? v.d : v.dd);
     }
   }
   return 0.0;
@@ -90,9 +96,11 @@ void ModelBuilder::claimName(Kind kind, const std::string& name) {
 
 Expr ModelBuilder::addParameter(const std::string& name, double nominal, double lower, double upper, double step) {
   claimName(kValue, name);
-  if (!(lower <= upper)) throw ModelError("parameter '" + name + "': empty range");
-  if (nominal < lower || nominal > upper) throw ModelError("parameter '" + name + "': nominal value outside its range");
-  if (step < 0.0) throw ModelError("parameter '" + name + "': negative grid step");
+  const std::string subject = "parameter:" + name;
+  if (!(lower <= upper)) throw ModelError("parameter '" + name + "': empty range", subject);
+  if (nominal < lower || nominal > upper)
+    throw ModelError("parameter '" + name + "': nominal value outside its range", subject);
+  if (step < 0.0) throw ModelError("parameter '" + name + "': negative grid step", subject);
   m_.parameters_.push_back({name, nominal, lower, upper, step});
   return Expr::parameter(static_cast<int>(m_.parameters_.size()) - 1);
 }
@@ -210,13 +218,16 @@ Model ModelBuilder::build() const {
     const bool joined = std::any_of(m.joints_.begin(), m.joints_.end(), [&](const RevoluteJoint& j) {
       return j.i.u() == b || j.j.u() == b;
     });
-    if (!joined) throw ModelError("body '" + m.bodies_[b].name + "' is not connected by any joint");
+    if (!joined)
+      throw ModelError("body '" + m.bodies_[b].name + "' is not connected by any joint", "body:" + m.bodies_[b].name);
   }
   for (auto p : m.outputs_) {
     const bool carried = std::any_of(m.bodies_.begin() + 1, m.bodies_.end(), [&](const Body& b) {
       return std::find(b.points.begin(), b.points.end(), p) != b.points.end();
     });
-    if (!carried) throw ModelError("output point '" + m.points_[p.u()].name + "' is not on a moving body");
+    if (!carried)
+      throw ModelError("output point '" + m.points_[p.u()].name + "' is not on a moving body",
+                       "point:" + m.points_[p.u()].name);
   }
 
   // Attachments: every point of every body.
@@ -233,13 +244,16 @@ Model ModelBuilder::build() const {
   for (size_t b = 1; b < nb; ++b) m.frame_origin_[b] = m.points_[m.bodies_[b].points[0].u()].p0;
   const std::vector<double> p0 = m.nominal();
   const auto g = evaluateGeometry<double>(m, std::span<const double>(p0));
-  if (!g.degenerate.empty()) throw ModelError(g.degenerate + " at the nominal parameters");
+  if (!g.degenerate.empty()) throw ModelError(g.degenerate + " at the nominal parameters", g.degenerate_subject);
   const Constraints c(m);
   const DofReport dof = analyseDof(c, g);
   if (!dof.redundant.empty()) {
     std::string names;
     for (int r : dof.redundant) names += (names.empty() ? "" : ", ") + m.constraintName(r);
-    throw ModelError("redundant or conflicting constraints: " + names);
+    const int r0 = dof.redundant.front(), nrev = 2 * static_cast<int>(m.joints_.size());
+    throw ModelError("redundant or conflicting constraints: " + names,
+                     r0 < nrev ? "joint:" + m.joints_[static_cast<size_t>(r0 / 2)].name
+                               : "driver:" + m.drivers_[static_cast<size_t>(r0 - nrev)].name);
   }
   m.dof_ = dof.dof;
   m.analysis_ = dof.dof == 0 ? Analysis::Kinematic : Analysis::Dynamic;
@@ -248,7 +262,9 @@ Model ModelBuilder::build() const {
       const auto& body = m.bodies_[b];
       if (!body.mass)
         throw ModelError("body '" + body.name + "' needs a mass and inertia: the model has " + std::to_string(dof.dof) +
-                         " degree(s) of freedom, so it is analysed dynamically");
+                             " degree(s) of freedom left by its joints and drivers, so it is analysed dynamically"
+                             " (add " + std::to_string(dof.dof) + " driver(s) for kinematic analysis)",
+                         "body:" + body.name);
       if (body.mass->com) {
         m.frame_origin_[b] = *body.mass->com;
       } else {

@@ -37,9 +37,13 @@ using DriverIndex = Index<struct DriverTag>;
 
 inline constexpr BodyIndex kGround{0};
 
-/// Thrown by ModelBuilder::build() and by lookups for an invalid model.
+/// Thrown by ModelBuilder for an invalid model. `subject` names the element
+/// at fault as "kind:name" (kind: parameter, point, body, joint, driver,
+/// force), so that a file reader can point at its line.
 struct ModelError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+  explicit ModelError(const std::string& message, std::string subject_ = "")
+      : std::runtime_error(message), subject(std::move(subject_)) {}
+  std::string subject;
 };
 
 struct Parameter {
@@ -75,16 +79,22 @@ struct RevoluteJoint {
 
 /// Prescribed motion f(t) [rad]; a driver imposes angle(t) = angle(0) + f(t) - f(0).
 struct MotionLaw {
-  enum class Kind { ConstantSpeed, Polynomial, Harmonic } kind = Kind::ConstantSpeed;
+  enum class Kind { ConstantSpeed, Polynomial, Harmonic, Expression } kind = Kind::ConstantSpeed;
   /// ConstantSpeed: {omega [rad/s]}; Polynomial: {c0, c1, ...} with f = sum c_k t^k;
   /// Harmonic: {amplitude [rad], omega [rad/s], phase [rad]} with f = a sin(omega t + phase).
   std::vector<double> c;
+  /// Expression: f(t) with t as parameter 0 and no other parameter [rad].
+  std::optional<Expr> f;
 
-  static MotionLaw constantSpeed(double omega) { return {Kind::ConstantSpeed, {omega}}; }
-  static MotionLaw polynomial(std::vector<double> coefficients) { return {Kind::Polynomial, std::move(coefficients)}; }
-  static MotionLaw harmonic(double amplitude, double omega, double phase) {
-    return {Kind::Harmonic, {amplitude, omega, phase}};
+  static MotionLaw constantSpeed(double omega) { return {Kind::ConstantSpeed, {omega}, std::nullopt}; }
+  static MotionLaw polynomial(std::vector<double> coefficients) {
+    return {Kind::Polynomial, std::move(coefficients), std::nullopt};
   }
+  static MotionLaw harmonic(double amplitude, double omega, double phase) {
+    return {Kind::Harmonic, {amplitude, omega, phase}, std::nullopt};
+  }
+  /// f(t) given as an expression in t = Expr::parameter(0).
+  static MotionLaw expression(Expr f) { return {Kind::Expression, {}, std::move(f)}; }
   /// d^k f / dt^k at t, k = 0, 1, 2.
   double derivative(int k, double t) const;
 };
@@ -192,6 +202,8 @@ class ModelBuilder {
   PointIndex addPoint(const std::string& name, const PointExpr& p0);
   /// The world position expression of a point at t = 0.
   const PointExpr& point(PointIndex p) const { return m_.points_.at(p.u()).p0; }
+  /// The points a body added so far carries.
+  const std::vector<PointIndex>& bodyPoints(BodyIndex b) const { return m_.bodies_.at(b.u()).points; }
   BodyIndex addBody(const std::string& name, const std::vector<PointIndex>& points,
                     std::optional<MassProperties> mass = std::nullopt);
   JointIndex addRevolute(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j);

@@ -105,7 +105,7 @@ TEST_CASE("builder errors name what is wrong") {
 }
 
 TEST_CASE("harmonic and polynomial drivers impose angle(0) + f(t) - f(0)") {
-  for (const MotionLaw law : {MotionLaw::harmonic(0.3, 5.0, 0.4), MotionLaw::polynomial({1.0, 0.2, -0.5, 0.1})}) {
+  for (const MotionLaw& law : {MotionLaw::harmonic(0.3, 5.0, 0.4), MotionLaw::polynomial({1.0, 0.2, -0.5, 0.1})}) {
     auto b = fourBar([&](ModelBuilder& mb, BodyIndex crank, BodyIndex, JointIndex) {
       mb.addBodyAngleDriver("motor", crank, law);
     });

@@ -1,0 +1,111 @@
+// `mechsynth simulate MODEL [--set NAME=VALUE]... [--csv PATH] [--json PATH]
+// [--svg PATH] [--sensitivities] [--check-derivatives]`
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "apps/commands.hpp"
+#include "apps/files.hpp"
+#include "apps/simulation_report.hpp"
+#include "multibody/derivative_check.hpp"
+#include "multibody/linkage_format.hpp"
+#include "multibody/simulator.hpp"
+
+namespace mechsynth::apps {
+
+namespace {
+
+struct SimulateOptions {
+  std::string model;
+  std::vector<std::string> sets;
+  std::string csv, json, svg;
+  bool sensitivities = false;
+  bool check_derivatives = false;
+  int ghosts = 6;
+  double rtol = 1e-9, atol = 1e-9;
+};
+
+// Applies NAME=VALUE overrides to the nominal parameters; bad input exits 2.
+std::vector<double> parameterValues(const multibody::Model& m, const std::vector<std::string>& sets) {
+  std::vector<double> p = m.nominal();
+  for (const auto& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) throw ExitError(2, "--set " + s + ": expected NAME=VALUE");
+    const std::string name = s.substr(0, eq), text = s.substr(eq + 1);
+    const auto k = m.findParameter(name);
+    if (!k) {
+      const std::string near = multibody::nearestName(name, m.parameterNames());
+      throw ExitError(2, "--set " + s + ": the model has no parameter '" + name + "'" +
+                             (near.empty() ? "" : "; did you mean '" + near + "'?"));
+    }
+    double v = 0.0;
+    size_t used = 0;
+    try {
+      v = std::stod(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != text.size() || text.empty() || !std::isfinite(v))
+      throw ExitError(2, "--set " + s + ": '" + text + "' is not a number");
+    const auto& q = m.parameters()[k->u()];
+    if (v < q.lower || v > q.upper)
+      throw ExitError(2, "--set " + s + ": outside the range [" + std::to_string(q.lower) + ", " +
+                             std::to_string(q.upper) + "] of '" + name + "'");
+    p[k->u()] = v;
+  }
+  return p;
+}
+
+int runSimulate(const SimulateOptions& o) {
+  using namespace mechsynth::multibody;
+  const Model model = loadLinkage(o.model);
+  const std::vector<double> p = parameterValues(model, o.sets);
+  SimulatorOptions so;
+  so.rtol = o.rtol;
+  so.atol = o.atol;
+  so.sensitivities = o.sensitivities && model.np() > 0;
+  if (o.sensitivities && model.np() == 0) std::cerr << "note: the model has no parameters; no sensitivities\n";
+  Simulator sim(model, so);
+  const SimulationResult r = sim.run(p);
+  // Whatever was computed is written, even when the run ended early.
+  if (!o.csv.empty()) writeFileAtomically(o.csv, simulationCsv(model, r));
+  if (!o.json.empty()) writeFileAtomically(o.json, simulationJson(model, p, r).dump(1) + "\n");
+  if (!o.svg.empty()) writeFileAtomically(o.svg, mechanismSvg(model, p, r, o.ghosts));
+  std::cerr << r.summary.briefReport() << '\n';
+  if (o.check_derivatives) {
+    if (model.np() == 0) throw ExitError(2, "--check-derivatives: the model has no parameters");
+    const DerivativeCheck d = checkDerivatives(model, p, so);
+    std::cout << d.report() << '\n';
+    if (!d.ok || d.relative() > 1e-4) throw ExitError(3, "derivative check failed");
+  }
+  if (!r.summary.ok()) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6g", r.summary.t_end);
+    std::string angles;
+    for (double a : r.summary.driver_angles) angles += " " + std::to_string(a * 180.0 / M_PI);
+    throw ExitError(3, "numerical failure at t = " + std::string(buf) + " s" +
+                           (angles.empty() ? "" : " (driver angle" + angles + " deg)") + ": " + r.summary.cause);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void addSimulateCommand(CLI::App& app) {
+  auto o = std::make_shared<SimulateOptions>();
+  auto* cmd = app.add_subcommand("simulate", "simulate a linkage file; CSV, JSON and SVG results");
+  cmd->add_option("model", o->model, "linkage file")->required();
+  cmd->add_option("--set", o->sets, "parameter value NAME=VALUE (repeatable)");
+  cmd->add_option("--csv", o->csv, "write the time series (t, points, bodies, sensitivities)");
+  cmd->add_option("--json", o->json, "write the model and run summary, driver torques, energy");
+  cmd->add_option("--svg", o->svg, "draw the mechanism and the traced output points");
+  cmd->add_flag("--sensitivities", o->sensitivities, "also compute d(points)/d(parameters)");
+  cmd->add_flag("--check-derivatives", o->check_derivatives, "compare sensitivities with central differences");
+  cmd->add_option("--ghosts", o->ghosts, "intermediate poses drawn in the SVG")->check(CLI::Range(0, 100));
+  cmd->add_option("--rtol", o->rtol, "relative tolerance")->check(CLI::PositiveNumber);
+  cmd->add_option("--atol", o->atol, "absolute tolerance [model units]")->check(CLI::PositiveNumber);
+  cmd->callback([o] { runSimulate(*o); });
+}
+
+}  // namespace mechsynth::apps

@@ -1,0 +1,223 @@
+#include "apps/simulation_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "apps/svg.hpp"
+#include "multibody/constraints.hpp"
+#include "multibody/forces.hpp"
+#include "multibody/geometry.hpp"
+#include "multibody/inverse_dynamics.hpp"
+
+namespace mechsynth::apps {
+
+using namespace mechsynth::multibody;
+
+namespace {
+std::string full(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// World position of point `pt` on body `b` (1-based; 0 = ground) at output row k.
+Vec2<double> world(const Model& m, const Geometry& g, const SimulationResult& r, Eigen::Index k, int b, PointIndex pt) {
+  const int a = m.attachment(BodyIndex(b), pt);
+  const Vec2<double>& s = g.value.s[static_cast<size_t>(a)];
+  if (b == 0) return s;
+  const int o = 3 * (b - 1);
+  const double c = std::cos(r.q(k, o + 2)), sn = std::sin(r.q(k, o + 2));
+  return {r.q(k, o) + c * s.x() - sn * s.y(), r.q(k, o + 1) + sn * s.x() + c * s.y()};
+}
+
+const char* terminationName(Termination t) {
+  switch (t) {
+    case Termination::Success: return "success";
+    case Termination::Singular: return "singular";
+    case Termination::Failure: return "failure";
+  }
+  return "?";
+}
+}  // namespace
+
+std::string simulationCsv(const Model& m, const SimulationResult& r) {
+  std::string out = "t";
+  for (auto o : m.outputs()) out += "," + m.points()[o.u()].name + ".x," + m.points()[o.u()].name + ".y";
+  for (size_t b = 1; b < m.bodies().size(); ++b) {
+    const auto& n = m.bodies()[b].name;
+    out += "," + n + ".x," + n + ".y," + n + ".phi";
+  }
+  for (size_t o = 0; o < m.outputs().size(); ++o)
+    for (int k : r.sens) {
+      const auto& P = m.points()[m.outputs()[o].u()].name;
+      const auto& q = m.parameters()[static_cast<size_t>(k)].name;
+      out += ",d" + P + ".x/d" + q + ",d" + P + ".y/d" + q;
+    }
+  out += '\n';
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    out += full(r.t(k));
+    for (Eigen::Index c = 0; c < r.points.cols(); ++c) out += "," + full(r.points(k, c));
+    for (Eigen::Index c = 0; c < r.q.cols(); ++c) out += "," + full(r.q(k, c));
+    for (Eigen::Index o = 0; o < static_cast<Eigen::Index>(m.outputs().size()); ++o)
+      for (size_t s = 0; s < r.sens.size(); ++s)
+        out += "," + full(r.dpoints[s](k, 2 * o)) + "," + full(r.dpoints[s](k, 2 * o + 1));
+    out += '\n';
+  }
+  return out;
+}
+
+nlohmann::json simulationJson(const Model& m, std::span<const double> p, const SimulationResult& r) {
+  using nlohmann::json;
+  json j;
+  json model;
+  model["analysis"] = m.analysis() == Analysis::Kinematic ? "kinematic" : "dynamic";
+  model["dof"] = m.dof();
+  model["length_unit"] = m.lengthUnit();
+  for (size_t b = 1; b < m.bodies().size(); ++b) {
+    json body{{"name", m.bodies()[b].name}};
+    for (auto pt : m.bodies()[b].points) body["points"].push_back(m.points()[pt.u()].name);
+    if (m.bodies()[b].mass) body["mass"] = m.bodies()[b].mass->mass, body["inertia"] = m.bodies()[b].mass->inertia;
+    model["bodies"].push_back(body);
+  }
+  for (const auto& jt : m.joints())
+    model["joints"].push_back({{"name", jt.name}, {"point", m.points()[jt.at.u()].name},
+                               {"bodies", {m.bodies()[jt.i.u()].name, m.bodies()[jt.j.u()].name}}});
+  for (size_t k = 0; k < m.parameters().size(); ++k) {
+    const auto& q = m.parameters()[k];
+    model["parameters"].push_back(
+        {{"name", q.name}, {"value", p[k]}, {"lower", q.lower}, {"upper", q.upper}, {"step", q.step}});
+  }
+  j["model"] = model;
+  const auto& s = r.summary;
+  json run{{"termination", terminationName(s.termination)},
+           {"cause", s.cause},
+           {"ida_flag", s.ida_flag},
+           {"t_end", s.t_end},
+           {"samples", r.t.size()},
+           {"steps", s.steps},
+           {"residual_evals", s.residual_evals},
+           {"jacobian_evals", s.jacobian_evals},
+           {"newton_iterations", s.newton_iterations},
+           {"newton_failures", s.newton_failures},
+           {"error_test_failures", s.error_test_failures},
+           {"singularity_measure", s.singularity_measure},
+           {"wall_s", s.wall_s},
+           {"sensitivities", r.sens.size()}};
+  for (size_t d = 0; d < m.drivers().size() && d < s.driver_angles.size(); ++d)
+    run["driver_angles_deg"][m.drivers()[d].name] = s.driver_angles[d] * 180.0 / M_PI;
+  j["run"] = run;
+
+  // Driver torques: the multipliers of dynamic analysis, or inverse dynamics of
+  // a kinematic run when the bodies have masses.
+  const bool masses = std::any_of(m.bodies().begin() + 1, m.bodies().end(), [](const Body& b) { return b.mass.has_value(); });
+  if (!m.drivers().empty() && r.t.size() > 0 && (m.analysis() == Analysis::Dynamic || masses)) {
+    const Eigen::MatrixXd lambda = m.analysis() == Analysis::Dynamic ? r.lambda : kinematicMultipliers(m, p, r);
+    const Eigen::MatrixXd tau = driverTorques(m, lambda);
+    for (size_t d = 0; d < m.drivers().size(); ++d) {
+      std::vector<double> v(static_cast<size_t>(tau.rows()));
+      for (Eigen::Index k = 0; k < tau.rows(); ++k) v[static_cast<size_t>(k)] = tau(k, static_cast<Eigen::Index>(d));
+      j["driver_torques"][m.drivers()[d].name] = v;
+    }
+  }
+  if (m.analysis() == Analysis::Dynamic && r.t.size() > 0) {
+    const Geometry g = computeGeometry(m, p, {});
+    const Forces f(m);
+    double E0 = 0.0, drift = 0.0, Tmax = 0.0;
+    for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+      const Eigen::VectorXd q = r.q.row(k).transpose(), v = r.v.row(k).transpose();
+      const double T = f.kineticEnergy(v.data());
+      double E = T + f.potentialEnergy(g.value, q.data());
+      for (const auto& tq : m.torques()) {
+        const int c = 3 * (tq.body.value - 1) + 2;
+        E -= tq.value * (r.q(k, c) - r.q(0, c));
+      }
+      if (k == 0) E0 = E;
+      drift = std::max(drift, std::abs(E - E0));
+      Tmax = std::max(Tmax, T);
+    }
+    j["energy"] = {{"initial", E0}, {"max_drift", drift}, {"max_kinetic", Tmax},
+                   {"relative_drift", Tmax > 0 ? drift / Tmax : 0.0},
+                   {"note", "kinetic + potential (gravity, springs) - work of constant torques; dampers dissipate"}};
+  }
+  return j;
+}
+
+std::string mechanismSvg(const Model& m, std::span<const double> p, const SimulationResult& r, int ghosts) {
+  const Geometry g = computeGeometry(m, p, {});
+  std::vector<double> xs, ys;
+  const Eigen::Index nt = r.t.size();
+  auto bodyPolygon = [&](size_t b, Eigen::Index k, std::vector<double>& x, std::vector<double>& y) {
+    x.clear(), y.clear();
+    for (auto pt : m.bodies()[b].points) {
+      const Vec2<double> w = world(m, g, r, k, static_cast<int>(b), pt);
+      x.push_back(w.x()), y.push_back(w.y());
+    }
+  };
+  std::vector<double> bx, by;
+  for (Eigen::Index k = 0; k < nt; ++k)
+    for (size_t b = 1; b < m.bodies().size(); ++b) {
+      bodyPolygon(b, k, bx, by);
+      xs.insert(xs.end(), bx.begin(), bx.end());
+      ys.insert(ys.end(), by.begin(), by.end());
+    }
+  for (auto pt : m.bodies()[0].points) {
+    const auto& s = g.value.s[static_cast<size_t>(m.attachment(kGround, pt))];
+    xs.push_back(s.x()), ys.push_back(s.y());
+  }
+  const auto [x0, x1] = paddedRange(xs);
+  const auto [y0, y1] = paddedRange(ys);
+  SvgCanvas c(x0, x1, y0, y1);
+  char t0[32];
+  std::snprintf(t0, sizeof t0, "%g", r.t.size() ? r.t(0) : m.span().t0);
+  c.title(r.summary.ok() ? std::string("mechanism at t = ") + t0 + " s and traced outputs"
+                         : "run ended early: " + r.summary.cause.substr(0, 80));
+  c.axisLabels("x [" + m.lengthUnit() + "]", "y [" + m.lengthUnit() + "]");
+  static const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  const int n = static_cast<int>(nt);
+  for (int gk = 1; gk <= ghosts && n > 1; ++gk) {
+    const Eigen::Index k = static_cast<Eigen::Index>(static_cast<double>(gk) * (n - 1) / (ghosts + 1));
+    for (size_t b = 1; b < m.bodies().size(); ++b) {
+      bodyPolygon(b, k, bx, by);
+      Style s{"#999", 1.0, "none", 0.45, ""};
+      if (bx.size() > 2) c.polygon(bx, by, s); else c.polyline(bx, by, s);
+    }
+  }
+  std::vector<std::pair<std::string, Style>> legend;
+  for (size_t o = 0; o < m.outputs().size(); ++o) {
+    std::vector<double> tx(static_cast<size_t>(nt)), ty(static_cast<size_t>(nt));
+    for (Eigen::Index k = 0; k < nt; ++k)
+      tx[static_cast<size_t>(k)] = r.points(k, 2 * static_cast<Eigen::Index>(o)),
+      ty[static_cast<size_t>(k)] = r.points(k, 2 * static_cast<Eigen::Index>(o) + 1);
+    Style s{colors[o % 6], 2.0, "none", 1.0, ""};
+    c.polyline(tx, ty, s);
+    legend.emplace_back("trace of " + m.points()[m.outputs()[o].u()].name, s);
+  }
+  if (nt > 0) {
+    for (size_t b = 1; b < m.bodies().size(); ++b) {
+      bodyPolygon(b, 0, bx, by);
+      Style s{"#222", 2.5, bx.size() > 2 ? "#dde6f0" : "none", 0.9, ""};
+      if (bx.size() > 2) c.polygon(bx, by, s); else c.polyline(bx, by, s);
+    }
+    for (const auto& j : m.joints()) {
+      const int b = j.i.value != 0 ? j.i.value : j.j.value;
+      const Vec2<double> w = world(m, g, r, 0, b, j.at);
+      if (j.i.value == 0 || j.j.value == 0) c.triangle(w.x(), w.y(), 7, Style{"#222", 1.2, "#bbb", 1.0, ""});
+      c.circle(w.x(), w.y(), 3.5, Style{"#222", 1.2, "white", 1.0, ""});
+    }
+    for (const auto& pt : m.points()) {
+      for (size_t b = 1; b < m.bodies().size(); ++b) {
+        const auto& bp = m.bodies()[b].points;
+        if (std::find(bp.begin(), bp.end(), PointIndex(static_cast<int>(&pt - &m.points()[0]))) == bp.end()) continue;
+        const Vec2<double> w = world(m, g, r, 0, static_cast<int>(b), PointIndex(static_cast<int>(&pt - &m.points()[0])));
+        c.text(w.x(), w.y(), pt.name, 11);
+        break;
+      }
+    }
+  }
+  legend.emplace_back("mechanism at t0", Style{"#222", 2.5, "none", 1.0, ""});
+  if (ghosts > 0) legend.emplace_back("intermediate poses", Style{"#999", 1.0, "none", 0.6, ""});
+  c.legend(legend);
+  return c.str();
+}
+
+}  // namespace mechsynth::apps

@@ -1,0 +1,26 @@
+// What `mechsynth simulate` writes: the CSV of a run, its JSON summary and
+// the SVG of the mechanism with its traced output points.
+#pragma once
+
+#include <span>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "multibody/simulator.hpp"
+
+namespace mechsynth::apps {
+
+/// Columns t; P.x, P.y per output point; B.x, B.y, B.phi per body; and with
+/// sensitivities dP.x/dq, dP.y/dq per output and parameter. Full precision.
+std::string simulationCsv(const multibody::Model& m, const multibody::SimulationResult& r);
+
+/// Model summary, run summary, energy (dynamic) and driver torques.
+nlohmann::json simulationJson(const multibody::Model& m, std::span<const double> p,
+                              const multibody::SimulationResult& r);
+
+/// The mechanism at t0 with the traced outputs and `ghosts` lighter intermediate poses.
+std::string mechanismSvg(const multibody::Model& m, std::span<const double> p, const multibody::SimulationResult& r,
+                         int ghosts);
+
+}  // namespace mechsynth::apps

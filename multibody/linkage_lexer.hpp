@@ -1,0 +1,36 @@
+// Tokens of the linkage text format (see examples/README.md): names,
+// numbers, punctuation, ends of lines; '#' starts a comment.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mechsynth::multibody {
+
+struct SourceLocation {
+  int line = 0, col = 0;  ///< 1-based
+};
+
+/// A bad linkage file: what() reads "file:line:col: message".
+struct LinkageError : std::runtime_error {
+  LinkageError(const std::string& file, SourceLocation at, const std::string& message)
+      : std::runtime_error(file + ":" + std::to_string(at.line) + ":" + std::to_string(at.col) + ": " + message),
+        where(at) {}
+  SourceLocation where;
+};
+
+struct Token {
+  enum class Kind { Name, Number, Punct, EndOfLine, EndOfFile } kind;
+  std::string text;     ///< the name or punctuation ("..", "(", "@", ...)
+  double number = 0.0;  ///< Number
+  SourceLocation at;
+  bool is(const char* p) const { return kind == Kind::Punct && text == p; }
+  bool isName(const char* n) const { return kind == Kind::Name && text == n; }
+};
+
+/// Splits the whole text into tokens; throws LinkageError on a stray character.
+std::vector<Token> tokenize(std::string_view text, const std::string& file);
+
+}  // namespace mechsynth::multibody
