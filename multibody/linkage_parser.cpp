@@ -265,6 +265,10 @@ class Reader {
   };
 
   Value eval(const Ast& a, const Scope& sc, int depth = 0);
+  // Angles in the file's unit to radians and back (no factor in radians, so
+  // that writing and reading a model is a fixed point).
+  Expr toRadians(const Expr& e) const { return angle_scale_ == 1.0 ? e : e * Expr(angle_scale_); }
+  Expr fromRadians(const Expr& e) const { return angle_scale_ == 1.0 ? e : e / Expr(angle_scale_); }
   Expr scalar(const Ast& a, const Scope& sc, const char* what) {
     Value v = eval(a, sc);
     if (v.vector) fail(a.at, std::string("expected a number for ") + what + ", found a point");
@@ -424,13 +428,12 @@ Value Reader::eval(const Ast& a, const Scope& sc, int depth) {
         if (!v[k].vector) fail(a.args[k]->at, "'" + a.name + "' needs a point here, found a number");
         return v[k].v;
       };
-      const Expr toRad(angle_scale_);
       const std::string& f = a.name;
-      if (f == "sin") return {false, sin(needScalar(0) * toRad), {}};
-      if (f == "cos") return {false, cos(needScalar(0) * toRad), {}};
-      if (f == "tan") return {false, tan(needScalar(0) * toRad), {}};
+      if (f == "sin") return {false, sin(toRadians(needScalar(0))), {}};
+      if (f == "cos") return {false, cos(toRadians(needScalar(0))), {}};
+      if (f == "tan") return {false, tan(toRadians(needScalar(0))), {}};
       if (f == "sqrt") return {false, sqrt(needScalar(0)), {}};
-      if (f == "atan2") return {false, atan2(needScalar(0), needScalar(1)) / toRad, {}};
+      if (f == "atan2") return {false, fromRadians(atan2(needScalar(0), needScalar(1))), {}};
       if (f == "hypot") return {false, hypot(needScalar(0), needScalar(1)), {}};
       if (f == "norm") {
         const PointExpr p = needVector(0);
@@ -452,7 +455,7 @@ Value Reader::eval(const Ast& a, const Scope& sc, int depth) {
         return {true, Expr(), {P.x + (k * d.x - sgn * h * d.y) / L, P.y + (k * d.y + sgn * h * d.x) / L}};
       }
       // polar(r, angle)
-      const Expr r = needScalar(0), ang = needScalar(1) * toRad;
+      const Expr r = needScalar(0), ang = toRadians(needScalar(1));
       return {true, Expr(), {r * cos(ang), r * sin(ang)}};
     }
   }
@@ -606,7 +609,7 @@ void Reader::drive(Cursor& c) {
   c.expectPunct("=");
   const AstPtr law = c.expression();
   c.expectEnd();
-  const Expr f = scalar(*law, Scope{true, false, false}, "the drive law") * Expr(angle_scale_);
+  const Expr f = toRadians(scalar(*law, Scope{true, false, false}, "the drive law"));
   MotionLaw m = MotionLaw::expression(f);
   // Reject laws that are not finite at t = 0 (division by t, sqrt of negative...).
   if (!std::isfinite(m.derivative(0, 0.0)) || !std::isfinite(m.derivative(2, 0.0)))

@@ -4,7 +4,9 @@ add_executable(mechsynth_tests
   multibody/test_fourbar_kinematics.cpp
   multibody/test_dynamics.cpp
   multibody/test_singular.cpp
+  multibody/test_linkage_format.cpp
 )
+target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mechsynth_tests PRIVATE synth doctest::doctest)
 target_compile_options(mechsynth_tests PRIVATE ${MECHSYNTH_WARNINGS})
 add_test(NAME mechsynth_tests COMMAND mechsynth_tests)
