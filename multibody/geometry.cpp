@@ -22,7 +22,7 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   for (size_t k = 0; k < world.size(); ++k) {
     world[k] = evalPoint<S>(model.points()[k].p0, p);
     if (g.degenerate.empty() && !(std::isfinite(value(world[k].x())) && std::isfinite(value(world[k].y())))) {
-      g.degenerate = "point '" + model.points()[k].name + "' is not defined (no real value) at these parameters";
+      g.degenerate = "point '" + model.points()[k].name + "' has no real value (an intersection that does not exist?)";
       g.degenerate_subject = "point:" + model.points()[k].name;
     }
   }

@@ -64,7 +64,7 @@ std::string SimulationSummary::briefReport() const {
     os << " deg)";
   }
   if (!cause.empty()) os << ": " << cause;
-  os << "; singularity measure " << singularity_measure << "; " << ida_flag << ", " << steps << " steps, " << residual_evals << " residuals, " << jacobian_evals
+  os << "; singularity measure " << singularity_measure << " (1 at the start); " << ida_flag << ", " << steps << " steps, " << residual_evals << " residuals, " << jacobian_evals
      << " Jacobians, " << newton_iterations << " Newton iterations, " << newton_failures << " Newton failures, "
      << error_test_failures << " error-test failures, order " << last_order;
   if (sens_newton_iterations) os << ", " << sens_newton_iterations << " sensitivity Newton iterations";
@@ -488,15 +488,18 @@ struct Simulator::Impl {
       return;
     }
     eq.setGeometry(&geo);
-    sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, geo.value.q0.data());
-    if (sum.singularity_measure < opt.singular_threshold) {
+    // A start at a singular configuration: rank loss of Phi_q(q0), judged row
+    // by row relative to each row's size (scale-free).
+    const DofReport rank0 = analyseDof(eq.constraints(), geo.value);
+    if (!rank0.redundant.empty()) {
       sum.termination = Termination::Singular;
-      sum.cause = singularCause(sum.singularity_measure);
+      sum.cause = "singular configuration at the start: Phi_q loses rank (" + model.constraintName(rank0.redundant[0]) + ")";
       sum.ida_flag = "none";
       finish(0);
       return;
     }
-
+    measure0 = singularityMeasure(eq.constraints(), geo.value, geo.value.q0.data());
+    sum.singularity_measure = 1.0;
     Eigen::VectorXd y0, yp0;
     std::vector<Eigen::VectorXd> s0, sp0;
     eq.initialValues(model, p, times.front(), y0, yp0, s0, sp0);
@@ -558,10 +561,10 @@ struct Simulator::Impl {
     fillCounters(sum);
     sum.ida_flag = flagName(flag);
     if (flag < 0) {
-      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, last_good.data());
+      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, last_good.data()) / measure0;
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
-      sum.termination = sum.singularity_measure < 1e-3 ? Termination::Singular : Termination::Failure;
+      sum.termination = sum.singularity_measure < 0.1 ? Termination::Singular : Termination::Failure;
       sum.cause = sum.termination == Termination::Singular
                       ? singularCause(sum.singularity_measure)
                       : std::string("integrator failure: ") + ida_message;
@@ -572,20 +575,23 @@ struct Simulator::Impl {
     finish(row);
   }
 
-  /// The singularity measure at the step just taken. For kinematic analysis
-  /// with the dense solver, the last factorisation of Phi_q already holds it
-  /// (possibly a few steps old): evaluate afresh only when it is close.
+  /// The singularity measure at the step just taken, relative to its value at
+  /// t0 (so that it does not depend on the mechanism's size). For kinematic
+  /// analysis with the dense solver, the last factorisation of Phi_q already
+  /// holds it (possibly a few steps old): evaluate afresh only when it is close.
+  double measure0 = 1.0;
   double measureAt(const double* q) const {
     if (eq.analysis() == Analysis::Kinematic && !sparse) {
-      const double m = smallDenseMeasure(LS);
+      const double m = smallDenseMeasure(LS) / measure0;
       if (m > 1e3 * opt.singular_threshold) return m;
     }
-    return singularityMeasure(eq.constraints(), geo.value, q);
+    return singularityMeasure(eq.constraints(), geo.value, q) / measure0;
   }
 
   std::string singularCause(double measure) const {
     std::ostringstream os;
-    os << "singular configuration (dead centre or lost assembly): Phi_q loses rank, measure " << measure;
+    os << "singular configuration (dead centre or lost assembly): Phi_q loses rank (measure " << measure
+       << " of its value at the start)";
     return os.str();
   }
 };

@@ -36,8 +36,9 @@ struct SimulatorOptions {
   double initial_step = 1e-5;    ///< [s]
   long max_steps = 200000;
   double min_step_fraction = 1e-9;  ///< smallest step, as a fraction of the span
-  /// Singular when sqrt(det(G G^T)) of the row-normalised Phi_q falls below this.
-  double singular_threshold = 1e-9;
+  /// Singular when sqrt(det(G G^T)) of the row-normalised Phi_q falls below
+  /// this fraction of its value at the start.
+  double singular_threshold = 1e-6;
   std::vector<double> times;     ///< output instants [s]; empty: the model's span
   bool isValid(std::string* why) const;
 };
@@ -51,7 +52,7 @@ struct SimulationSummary {
   std::string ida_flag;       ///< IDAS return flag name
   double t_end = 0.0;         ///< last time reached [s]
   std::vector<double> driver_angles;  ///< at t_end [rad]
-  double singularity_measure = 0.0;   ///< at t_end
+  double singularity_measure = 0.0;   ///< at t_end, relative to t0
   long steps = 0, residual_evals = 0, jacobian_evals = 0, linear_setups = 0;
   long newton_iterations = 0, newton_failures = 0, error_test_failures = 0;
   int last_order = 0;  ///< BDF order of the last step

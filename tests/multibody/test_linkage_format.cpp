@@ -170,7 +170,7 @@ TEST_CASE("malformed files: file:line:col and the problem, never a crash") {
       {"", "f.linkage:1:1:", "the file defines no body"},
       {"# only a comment\n\n", "f.linkage:1:1:", "the file defines no body"},
       {replace(fb, "point B = (280, 120)", "point B = (1e999, 120)"), "f.linkage:6:12:", "out of range"},
-      {replace(fb, "point B = (280, 120)", "point B = intersect(A, 1, O2, 1, 1)"), "f.linkage:6:7:", "is not defined (no real value)"},
+      {replace(fb, "point B = (280, 120)", "point B = intersect(A, 1, O2, 1, 1)"), "f.linkage:6:7:", "has no real value"},
       {replace(fb, "body crank O1 A", "body ground O1 A"), "f.linkage:7:6:", "'ground' is a reserved name"},
       {replace(fb, "simulate t = 0 .. 1 samples 11", "simulate t = 0 .. 1 samples 11\nsimulate t = 0 .. 2 samples 11"), "f.linkage:16:10:", "a second 'simulate'"},
       {"point\n", "f.linkage:1:1:", "expected a name after 'point'"},
