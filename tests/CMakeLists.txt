@@ -5,8 +5,11 @@ add_executable(mechsynth_tests
   multibody/test_dynamics.cpp
   multibody/test_singular.cpp
   multibody/test_linkage_format.cpp
+  apps/test_simulate_cli.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(mechsynth_tests PRIVATE synth doctest::doctest)
+target_link_libraries(mechsynth_tests PRIVATE synth doctest::doctest nlohmann_json::nlohmann_json)
+target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_BINARY="$<TARGET_FILE:mechsynth>")
+add_dependencies(mechsynth_tests mechsynth)
 target_compile_options(mechsynth_tests PRIVATE ${MECHSYNTH_WARNINGS})
 add_test(NAME mechsynth_tests COMMAND mechsynth_tests)

@@ -1,0 +1,245 @@
+// Every example through `mechsynth simulate`, each with a key number checked
+// against a closed form or a conservation law; exit codes and messages for
+// bad input and singular mechanisms.
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "synth/fourbar_closed_form.hpp"
+#include "synth/paper_case.hpp"
+
+namespace fs = std::filesystem;
+using namespace mechsynth;
+
+namespace {
+
+const std::string kBin = MECHSYNTH_BINARY;
+const std::string kExamples = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+
+struct Run {
+  int code;
+  std::string err;
+};
+
+fs::path scratch() {
+  static const fs::path dir = [] {
+    const fs::path d = fs::temp_directory_path() / ("mechsynth_cli_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+Run runCli(const std::string& args) {
+  const fs::path err = scratch() / "stderr.txt";
+  const std::string cmd = kBin + " " + args + " >" + (scratch() / "stdout.txt").string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+struct Csv {
+  std::map<std::string, std::vector<double>> col;
+  const std::vector<double>& operator[](const std::string& c) const {
+    const auto it = col.find(c);
+    REQUIRE_MESSAGE(it != col.end(), "no column " << c);
+    return it->second;
+  }
+};
+
+Csv readCsv(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) names.push_back(c);
+  Csv csv;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    size_t k = 0;
+    for (std::string c; std::getline(ls, c, ','); ++k) csv.col[names.at(k)].push_back(std::stod(c));
+  }
+  return csv;
+}
+
+nlohmann::json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+Run simulateExample(const std::string& name, const std::string& extra = "") {
+  const fs::path base = scratch() / name;
+  const Run r = runCli("simulate " + kExamples + name + ".linkage --csv " + base.string() + ".csv --json " +
+                          base.string() + ".json --svg " + base.string() + ".svg " + extra);
+  CHECK_MESSAGE(r.code == 0, name << ": " << r.err);
+  std::ifstream svg(base.string() + ".svg");
+  std::string head;
+  std::getline(svg, head);
+  CHECK(head.rfind("<svg", 0) == 0);
+  return r;
+}
+
+double ellipticK(double k) {
+  double a = 1.0, b = std::sqrt(1.0 - k * k);
+  for (int i = 0; i < 30; ++i) {
+    const double an = 0.5 * (a + b);
+    b = std::sqrt(a * b);
+    a = an;
+  }
+  return M_PI / (2.0 * a);
+}
+
+}  // namespace
+
+TEST_CASE("simulate fourbar_paper --set ... --sensitivities reproduces the closed form and its Jacobian") {
+  std::mt19937_64 rng(99);
+  const char* names[6] = {"xA", "yA", "xB", "yB", "xO2", "yO2"};
+  const synth::FourBarClosedForm cf;
+  for (const auto& p : synth::sampleValidPaperSets(rng, 8)) {
+    std::string sets;
+    for (int k = 0; k < 6; ++k) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, " --set %s=%.17g", names[k], p[static_cast<size_t>(k)]);
+      sets += buf;
+    }
+    const fs::path out = scratch() / "fb.csv";
+    const Run r = runCli("simulate " + kExamples + "fourbar_paper.linkage" + sets + " --csv " + out.string() +
+                            " --sensitivities");
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    const Csv csv = readCsv(out);
+    Eigen::MatrixXd E, J;
+    REQUIRE(cf.trajectoryJacobian(p, E, J));
+    REQUIRE(csv["E.x"].size() == 500);
+    double eE = 0.0, eJ = 0.0;
+    for (size_t i = 0; i < 500; ++i) {
+      eE = std::max({eE, std::abs(csv["E.x"][i] - E(static_cast<Eigen::Index>(i), 0)),
+                     std::abs(csv["E.y"][i] - E(static_cast<Eigen::Index>(i), 1))});
+      for (int k = 0; k < 6; ++k) {
+        const std::string q = names[k];
+        eJ = std::max({eJ, std::abs(csv["dE.x/d" + q][i] - J(2 * static_cast<Eigen::Index>(i), k)),
+                       std::abs(csv["dE.y/d" + q][i] - J(2 * static_cast<Eigen::Index>(i) + 1, k))});
+      }
+    }
+    CHECK(eE < 1e-6);
+    CHECK(eJ / J.cwiseAbs().maxCoeff() < 1e-6);
+  }
+}
+
+TEST_CASE("example: pendulum period against the elliptic integral, energy conserved") {
+  simulateExample("pendulum", "--rtol 1e-11 --atol 1e-10");
+  const Csv c = readCsv(scratch() / "pendulum.csv");
+  // upward crossings of the bottom (phi = -90 deg), linear between samples:
+  // at the bottom the angular acceleration vanishes, so the error is third order
+  std::vector<double> up;
+  const auto& t = c["t"];
+  const auto& phi = c["rod.phi"];
+  for (size_t k = 0; k + 1 < t.size(); ++k) {
+    const double f0 = phi[k] + M_PI / 2, f1 = phi[k + 1] + M_PI / 2;
+    if (f0 < 0 && f1 >= 0) up.push_back(t[k] + (t[k + 1] - t[k]) * (-f0) / (f1 - f0));
+  }
+  REQUIRE(up.size() >= 2);
+  const double m = 2, L = 1000, J = 200000, g = 9810, th0 = 120 * M_PI / 180;
+  const double period = 4 * std::sqrt((J + m * L * L) / (m * g * L)) * ellipticK(std::sin(th0 / 2));
+  MESSAGE("pendulum period " << up[1] - up[0] << " s, closed form " << period << " s");
+  CHECK(std::abs(up[1] - up[0] - period) / period < 1e-6);
+  const auto j = readJson(scratch() / "pendulum.json");
+  CHECK(j["energy"]["relative_drift"].get<double>() < 1e-6);
+}
+
+TEST_CASE("examples: energy conserved (double pendulum, four-bar under gravity, spring and torque)") {
+  for (const char* name : {"double_pendulum", "fourbar_gravity", "crank_rocker_spring"}) {
+    simulateExample(name);
+    const auto j = readJson(scratch() / (std::string(name) + ".json"));
+    const double drift = j["energy"]["relative_drift"].get<double>();
+    MESSAGE(name << ": relative energy drift " << drift);
+    CHECK(drift < 1e-6);
+    CHECK(j["run"]["termination"] == "success");
+  }
+}
+
+TEST_CASE("example: the Peaucellier-Lipkin point stays on its line within 1e-9") {
+  simulateExample("peaucellier", "--rtol 1e-12 --atol 1e-12");
+  const Csv c = readCsv(scratch() / "peaucellier.csv");
+  double dev = 0.0;
+  for (double x : c["P.x"]) dev = std::max(dev, std::abs(x - 262.5));  // (l^2 - s^2) / (2 r)
+  MESSAGE("Peaucellier: max |P.x - 262.5| = " << dev << " mm");
+  CHECK(dev < 1e-9);
+  CHECK(c["P.x"].size() == 241);
+}
+
+TEST_CASE("example: the Chebyshev lambda's coupler point matches the four-bar closed form") {
+  simulateExample("chebyshev_lambda", "--rtol 1e-11 --atol 1e-11");
+  const Csv c = readCsv(scratch() / "chebyshev_lambda.csv");
+  // P = A + 2 (B - A) = 4 E - 3 A with E the coupler midpoint of the closed form
+  const double Bx = c["P.x"][0] / 2, By = (c["P.y"][0] + 100) / 2;
+  const synth::FourBarClosedForm cf(721, 2 * M_PI, 1.0);
+  Eigen::MatrixXd E;
+  const std::array<double, 6> p{0, 100, Bx, By, 200, 0};
+  cf.trajectory(p, E);
+  double err = 0.0;
+  for (Eigen::Index k = 0; k < 721; ++k) {
+    const double th = M_PI / 2 + 2 * M_PI * cf.times()[static_cast<size_t>(k)];
+    const double Ax = 100 * std::cos(th), Ay = 100 * std::sin(th);
+    err = std::max({err, std::abs(c["P.x"][static_cast<size_t>(k)] - (4 * E(k, 0) - 3 * Ax)),
+                    std::abs(c["P.y"][static_cast<size_t>(k)] - (4 * E(k, 1) - 3 * Ay))});
+  }
+  MESSAGE("lambda: max |P - closed form| = " << err << " mm");
+  CHECK(err < 1e-6);
+}
+
+TEST_CASE("examples: six-bars and Jansen's leg close their paths after a full crank turn") {
+  for (const char* name : {"watt_sixbar", "stephenson_sixbar", "jansen_leg"}) {
+    simulateExample(name);
+    const Csv c = readCsv(scratch() / (std::string(name) + ".csv"));
+    double gap = 0.0, span = 0.0;
+    for (const auto& [col, v] : c.col) {
+      if (col.size() < 3 || (col.compare(col.size() - 2, 2, ".x") != 0 && col.compare(col.size() - 2, 2, ".y") != 0))
+        continue;
+      gap = std::max(gap, std::abs(v.back() - v.front()));
+      span = std::max(span, *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end()));
+    }
+    MESSAGE(name << ": path closes within " << gap << " mm (it spans " << span << " mm)");
+    CHECK(gap < 1e-6);
+    CHECK(span > 10.0);
+  }
+}
+
+TEST_CASE("simulate: bad input exits 2 with file:line:col; a singular mechanism exits 3 with time and angle") {
+  const fs::path bad = scratch() / "bad.linkage";
+  std::ofstream(bad) << "param x = 1 in [0, 2]\npoint A = (x, y)\n";
+  Run r = runCli("simulate " + bad.string());
+  CHECK(r.code == 2);
+  CHECK(r.err.find(bad.string() + ":2:15: unknown name 'y'") != std::string::npos);
+  r = runCli("simulate " + kExamples + "fourbar_paper.linkage --set xa=3");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("did you mean 'xA'?") != std::string::npos);
+  r = runCli("simulate " + kExamples + "fourbar_paper.linkage --set xA=500");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("outside the range") != std::string::npos);
+  r = runCli("simulate /nonexistent.linkage");
+  CHECK(r.code == 2);
+  // the centre of the Table-1 box locks up before 30 degrees
+  const fs::path csv = scratch() / "singular.csv";
+  r = runCli("simulate " + kExamples + "fourbar_paper.linkage --set xB=270 --set xO2=270 --csv " + csv.string());
+  CHECK(r.code == 3);
+  CHECK(r.err.find("numerical failure at t = ") != std::string::npos);
+  CHECK(r.err.find("driver angle") != std::string::npos);
+  CHECK(r.err.find("singular configuration") != std::string::npos);
+  const Csv c = readCsv(csv);  // what was computed before the dead centre is kept
+  CHECK(c["t"].size() > 100);
+  CHECK(c["t"].size() < 500);
+  CHECK(runCli("simulate --help").code == 0);
+}
