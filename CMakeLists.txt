@@ -19,6 +19,20 @@ endif()
 # Prefer the optimised SUNDIALS that scripts/build-sundials.sh makes from
 # Debian's source package; Debian's binary package (unoptimised) also works.
 set(MECHSYNTH_SUNDIALS_PREFIX "${PROJECT_SOURCE_DIR}/.deps/sundials" CACHE PATH "optimised SUNDIALS prefix")
+# A libFuzzer build of the linkage parser alone (clang; see .ci/run).
+option(MECHSYNTH_FUZZ "Build only the parser fuzz target (needs clang)" OFF)
+if(MECHSYNTH_FUZZ)
+  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+  add_executable(fuzz_linkage tests/fuzz/fuzz_linkage.cpp
+    multibody/expression.cpp multibody/model.cpp multibody/geometry.cpp multibody/constraints.cpp
+    multibody/dof.cpp multibody/linkage_lexer.cpp multibody/linkage_parser.cpp multibody/linkage_writer.cpp)
+  target_include_directories(fuzz_linkage PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(fuzz_linkage PRIVATE Eigen3::Eigen)
+  target_compile_options(fuzz_linkage PRIVATE -fsanitize=fuzzer,address,undefined -g)
+  target_link_options(fuzz_linkage PRIVATE -fsanitize=fuzzer,address,undefined)
+  return()
+endif()
+
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS idas nvecserial sunmatrixdense sunmatrixsparse sunlinsolklu
              HINTS "${MECHSYNTH_SUNDIALS_PREFIX}")
 message(STATUS "SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")

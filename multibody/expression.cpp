@@ -2,8 +2,10 @@
 
 #include "multibody/jet.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <unordered_map>
 
 namespace mechsynth::multibody {
 
@@ -20,71 +22,48 @@ Expr Expr::parameter(int index) {
   return Expr(std::make_shared<const Node>(Node{Op::Parameter, 0.0, index, {}, {}}));
 }
 
-Expr Expr::make(Op op, const Expr& a, const Expr& b) {
-  return Expr(std::make_shared<const Node>(Node{op, 0.0, -1, a.node_, b.node_}));
+Expr Expr::make(Op op, const Expr& a, const Expr* b) {
+  return Expr(std::make_shared<const Node>(Node{op, 0.0, -1, a.node_, b ? b->node_ : nullptr}));
 }
 
 Expr operator-(const Expr& a) { return Expr::make(Op::Neg, a); }
-Expr operator+(const Expr& a, const Expr& b) { return Expr::make(Op::Add, a, b); }
-Expr operator-(const Expr& a, const Expr& b) { return Expr::make(Op::Sub, a, b); }
-Expr operator*(const Expr& a, const Expr& b) { return Expr::make(Op::Mul, a, b); }
-Expr operator/(const Expr& a, const Expr& b) { return Expr::make(Op::Div, a, b); }
+Expr operator+(const Expr& a, const Expr& b) { return Expr::make(Op::Add, a, &b); }
+Expr operator-(const Expr& a, const Expr& b) { return Expr::make(Op::Sub, a, &b); }
+Expr operator*(const Expr& a, const Expr& b) { return Expr::make(Op::Mul, a, &b); }
+Expr operator/(const Expr& a, const Expr& b) { return Expr::make(Op::Div, a, &b); }
 Expr sin(const Expr& a) { return Expr::make(Op::Sin, a); }
 Expr cos(const Expr& a) { return Expr::make(Op::Cos, a); }
 Expr tan(const Expr& a) { return Expr::make(Op::Tan, a); }
 Expr sqrt(const Expr& a) { return Expr::make(Op::Sqrt, a); }
-Expr atan2(const Expr& y, const Expr& x) { return Expr::make(Op::Atan2, y, x); }
-Expr hypot(const Expr& a, const Expr& b) { return Expr::make(Op::Hypot, a, b); }
+Expr atan2(const Expr& y, const Expr& x) { return Expr::make(Op::Atan2, y, &x); }
+Expr hypot(const Expr& a, const Expr& b) { return Expr::make(Op::Hypot, a, &b); }
 
 namespace {
 
-template <class S>
-S evalNode(const void* raw, std::span<const S> p) {
-  const auto& n = *static_cast<const Expr::Node*>(raw);
-  using std::sin, std::cos, std::tan, std::sqrt, std::atan2;
-  auto A = [&] { return evalNode<S>(n.a.get(), p); };
-  auto B = [&] { return evalNode<S>(n.b.get(), p); };
-  switch (n.op) {
-    case Op::Constant: return S(n.value);
-    case Op::Parameter: return p[static_cast<size_t>(n.index)];
-    case Op::Neg: return S(-A());
-    case Op::Add: return S(A() + B());
-    case Op::Sub: return S(A() - B());
-    case Op::Mul: return S(A() * B());
-    case Op::Div: return S(A() / B());
-    case Op::Sin: return S(sin(A()));
-    case Op::Cos: return S(cos(A()));
-    case Op::Tan: return S(tan(A()));
-    case Op::Sqrt: return S(sqrt(A()));
-    case Op::Atan2: return S(atan2(A(), B()));
-    case Op::Hypot: {
-      const S a = A(), b = B();
-      return S(sqrt(a * a + b * b));
+using Named = std::vector<std::pair<Expr, std::string>>;
+using NamedMap = std::unordered_map<const void*, std::string>;
+
+void print(std::ostream& os, const Expr::Node* n, const std::vector<std::string>& names, const NamedMap& named,
+           bool root) {
+  if (!root)
+    if (auto it = named.find(n); it != named.end()) {
+      os << it->second;
+      return;
     }
-  }
-  return S(0.0);
-}
-
-bool constantNode(const Expr::Node* n) {
-  if (!n) return true;
-  if (n->op == Op::Parameter) return false;
-  return constantNode(n->a.get()) && constantNode(n->b.get());
-}
-
-void print(std::ostream& os, const Expr::Node* n, const std::vector<std::string>& names) {
+  auto sub = [&](const Expr::Node* c) { print(os, c, names, named, false); };
   auto bin = [&](const char* s) {
     os << '(';
-    print(os, n->a.get(), names);
+    sub(n->a.get());
     os << ' ' << s << ' ';
-    print(os, n->b.get(), names);
+    sub(n->b.get());
     os << ')';
   };
   auto fn = [&](const char* s) {
     os << s << '(';
-    print(os, n->a.get(), names);
+    sub(n->a.get());
     if (n->b) {
       os << ", ";
-      print(os, n->b.get(), names);
+      sub(n->b.get());
     }
     os << ')';
   };
@@ -100,7 +79,7 @@ void print(std::ostream& os, const Expr::Node* n, const std::vector<std::string>
       os << (n->index < static_cast<int>(names.size()) ? names[static_cast<size_t>(n->index)]
                                                         : "p" + std::to_string(n->index));
       break;
-    case Op::Neg: os << "-"; print(os, n->a.get(), names); break;
+    case Op::Neg: os << "-"; sub(n->a.get()); break;
     case Op::Add: bin("+"); break;
     case Op::Sub: bin("-"); break;
     case Op::Mul: bin("*"); break;
@@ -116,19 +95,90 @@ void print(std::ostream& os, const Expr::Node* n, const std::vector<std::string>
 
 }  // namespace
 
+ExprTape::ExprTape(const std::vector<Expr>& roots) {
+  // Iterative post-order over the DAG; each distinct node gets one slot.
+  std::unordered_map<const Expr::Node*, int> slot;
+  std::vector<std::pair<const Expr::Node*, bool>> stack;
+  for (const auto& r : roots) {
+    stack.emplace_back(static_cast<const Expr::Node*>(r.id()), false);
+    while (!stack.empty()) {
+      auto [n, expanded] = stack.back();
+      stack.pop_back();
+      if (slot.count(n)) continue;
+      if (!expanded) {
+        stack.emplace_back(n, true);
+        if (n->b && !slot.count(n->b.get())) stack.emplace_back(n->b.get(), false);
+        if (n->a && !slot.count(n->a.get())) stack.emplace_back(n->a.get(), false);
+        continue;
+      }
+      Instr in;
+      in.op = n->op;
+      in.value = n->value;
+      in.index = n->index;
+      if (n->a) in.a = slot.at(n->a.get());
+      if (n->b) in.b = slot.at(n->b.get());
+      slot[n] = static_cast<int>(code_.size());
+      code_.push_back(in);
+    }
+    roots_.push_back(slot.at(static_cast<const Expr::Node*>(r.id())));
+  }
+}
+
+bool ExprTape::usesParameters() const {
+  return std::any_of(code_.begin(), code_.end(), [](const Instr& i) { return i.op == Op::Parameter; });
+}
+
+template <class S>
+void ExprTape::eval(std::span<const S> p, std::vector<S>& w, S* out) const {
+  using std::sin, std::cos, std::tan, std::sqrt, std::atan2;
+  w.resize(code_.size());
+  for (size_t k = 0; k < code_.size(); ++k) {
+    const Instr& in = code_[k];
+    const S* A = in.a >= 0 ? &w[static_cast<size_t>(in.a)] : nullptr;
+    const S* B = in.b >= 0 ? &w[static_cast<size_t>(in.b)] : nullptr;
+    switch (in.op) {
+      case Op::Constant: w[k] = S(in.value); break;
+      case Op::Parameter:
+        w[k] = static_cast<size_t>(in.index) < p.size() ? p[static_cast<size_t>(in.index)] : S(std::nan(""));
+        break;
+      case Op::Neg: w[k] = S(-*A); break;
+      case Op::Add: w[k] = S(*A + *B); break;
+      case Op::Sub: w[k] = S(*A - *B); break;
+      case Op::Mul: w[k] = S(*A * *B); break;
+      case Op::Div: w[k] = S(*A / *B); break;
+      case Op::Sin: w[k] = S(sin(*A)); break;
+      case Op::Cos: w[k] = S(cos(*A)); break;
+      case Op::Tan: w[k] = S(tan(*A)); break;
+      case Op::Sqrt: w[k] = S(sqrt(*A)); break;
+      case Op::Atan2: w[k] = S(atan2(*A, *B)); break;
+      case Op::Hypot: w[k] = S(sqrt(*A * *A + *B * *B)); break;
+    }
+  }
+  for (size_t r = 0; r < roots_.size(); ++r) out[r] = w[static_cast<size_t>(roots_[r])];
+}
+template void ExprTape::eval<double>(std::span<const double>, std::vector<double>&, double*) const;
+template void ExprTape::eval<Dual>(std::span<const Dual>, std::vector<Dual>&, Dual*) const;
+template void ExprTape::eval<Jet2>(std::span<const Jet2>, std::vector<Jet2>&, Jet2*) const;
+
 template <class S>
 S Expr::eval(std::span<const S> p) const {
-  return evalNode<S>(node_.get(), p);
+  const ExprTape tape({*this});
+  std::vector<S> work;
+  S out;
+  tape.eval<S>(p, work, &out);
+  return out;
 }
 template double Expr::eval<double>(std::span<const double>) const;
 template Dual Expr::eval<Dual>(std::span<const Dual>) const;
 template Jet2 Expr::eval<Jet2>(std::span<const Jet2>) const;
 
-bool Expr::isConstant() const { return constantNode(node_.get()); }
+bool Expr::isConstant() const { return !ExprTape({*this}).usesParameters(); }
 
-std::string Expr::toString(const std::vector<std::string>& names) const {
+std::string Expr::toString(const std::vector<std::string>& names, const Named& named) const {
+  NamedMap map;
+  for (const auto& [e, label] : named) map.emplace(e.id(), label);  // the first name of a node wins
   std::ostringstream os;
-  print(os, node_.get(), names);
+  print(os, node_.get(), names, map, true);
   return os.str();
 }
 

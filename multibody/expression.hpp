@@ -26,14 +26,19 @@ class Expr {
   Expr(double value = 0.0);  // NOLINT: a number is an expression
   static Expr parameter(int index);
 
-  /// Value of the expression for the parameter vector p (double or Dual).
+  /// Value of the expression for the parameter vector p (double, Dual or Jet2);
+  /// shared subexpressions are evaluated once (see ExprTape).
   template <class S>
   S eval(std::span<const S> p) const;
 
   /// True when the expression does not depend on any parameter.
   bool isConstant() const;
-  /// The expression as text, with parameter names taken from `names`.
-  std::string toString(const std::vector<std::string>& names) const;
+  /// The expression as text, with parameter names taken from `names`;
+  /// subexpressions found in `named` (by identity) are written as their name.
+  std::string toString(const std::vector<std::string>& names,
+                       const std::vector<std::pair<Expr, std::string>>& named = {}) const;
+  /// Identity of the shared node (equal for copies of one expression).
+  const void* id() const { return node_.get(); }
 
   friend Expr operator-(const Expr& a);
   friend Expr operator+(const Expr& a, const Expr& b);
@@ -51,8 +56,33 @@ class Expr {
 
  private:
   Expr(std::shared_ptr<const Node> node) : node_(std::move(node)) {}
-  static Expr make(Op op, const Expr& a, const Expr& b = Expr());
+  static Expr make(Op op, const Expr& a, const Expr* b = nullptr);  // b: binary operations only
   std::shared_ptr<const Node> node_;
+};
+
+/// Expressions compiled into one linear program: shared subexpressions (a
+/// point used by other points) appear once, so evaluation is linear in the
+/// number of distinct nodes, iterative (no recursion), and fast enough to run
+/// once per simulation.
+class ExprTape {
+ public:
+  ExprTape() = default;
+  explicit ExprTape(const std::vector<Expr>& roots);
+  /// out[k] = roots[k](p); `work` is scratch of any size.
+  template <class S>
+  void eval(std::span<const S> p, std::vector<S>& work, S* out) const;
+  size_t size() const { return code_.size(); }
+  bool usesParameters() const;
+
+ private:
+  struct Instr {
+    Op op;
+    int a = -1, b = -1;  // operand slots
+    double value = 0.0;  // Constant
+    int index = -1;      // Parameter
+  };
+  std::vector<Instr> code_;
+  std::vector<int> roots_;
 };
 
 /// A planar point whose coordinates are expressions [model length unit].

@@ -5,10 +5,6 @@
 namespace mechsynth::multibody {
 
 namespace {
-template <class S>
-Vec2<S> evalPoint(const PointExpr& e, std::span<const S> p) {
-  return Vec2<S>(e.x.eval<S>(p), e.y.eval<S>(p));
-}
 double value(double x) { return x; }
 double value(const Dual& x) { return x.value(); }
 }  // namespace
@@ -18,9 +14,14 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   using std::atan2, std::cos, std::sin, std::sqrt;
   GeometryT<S> g;
   const auto& bodies = model.bodies();
+  // One pass over the compiled geometry: points, frame origins, free lengths.
+  const ExprTape& tape = model.geometryTape();
+  thread_local std::vector<S> work, values;
+  values.resize(2 * model.points().size() + 2 * (bodies.size() - 1) + model.springs().size());
+  tape.eval<S>(p, work, values.data());
   std::vector<Vec2<S>> world(model.points().size());
   for (size_t k = 0; k < world.size(); ++k) {
-    world[k] = evalPoint<S>(model.points()[k].p0, p);
+    world[k] = Vec2<S>(values[2 * k], values[2 * k + 1]);
     if (g.degenerate.empty() && !(std::isfinite(value(world[k].x())) && std::isfinite(value(world[k].y())))) {
       g.degenerate = "point '" + model.points()[k].name + "' has no real value (an intersection that does not exist?)";
       g.degenerate_subject = "point:" + model.points()[k].name;
@@ -41,7 +42,8 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
     } else {
       angle[b] = atan2(d.y(), d.x());
     }
-    origin[b] = evalPoint<S>(model.frameOrigin(BodyIndex(static_cast<int>(b))), p);
+    const size_t o = 2 * world.size() + 2 * (b - 1);
+    origin[b] = Vec2<S>(values[o], values[o + 1]);
     g.q0(3 * static_cast<int>(b - 1) + 0) = origin[b].x();
     g.q0(3 * static_cast<int>(b - 1) + 1) = origin[b].y();
     g.q0(3 * static_cast<int>(b - 1) + 2) = angle[b];
@@ -60,9 +62,10 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
       g.driver_offset.push_back(S(angle[j.j.u()] - angle[j.i.u()]));
     }
   }
+  size_t next_length = 2 * world.size() + 2 * (bodies.size() - 1);
   for (const auto& sp : model.springs()) {
     if (sp.free_length) {
-      g.free_length.push_back(sp.free_length->eval<S>(p));
+      g.free_length.push_back(values[next_length++]);
     } else {
       const Vec2<S> d = world[sp.b.u()] - world[sp.a.u()];
       g.free_length.push_back(sqrt(d.x() * d.x() + d.y() * d.y()));

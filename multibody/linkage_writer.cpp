@@ -51,7 +51,13 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
     os << '\n';
   }
   os << '\n';
-  auto point = [&](const PointExpr& e) { return "(" + e.x.toString(names) + ", " + e.y.toString(names) + ")"; };
+  // Points refer to other points by name (P.x, P.y) where they share an
+  // expression, so the text stays as small as the model.
+  std::vector<std::pair<Expr, std::string>> named;
+  for (const auto& pt : m.points()) named.emplace_back(pt.p0.x, pt.name + ".x"), named.emplace_back(pt.p0.y, pt.name + ".y");
+  auto point = [&](const PointExpr& e) {
+    return "(" + e.x.toString(names, named) + ", " + e.y.toString(names, named) + ")";
+  };
   for (const auto& pt : m.points()) os << "point " << pt.name << " = " << point(pt.p0) << '\n';
   os << '\n';
   const auto& bodies = m.bodies();
@@ -80,7 +86,7 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
     os << "spring " << s.name << ' ' << m.points()[s.a.u()].name << '@' << bodies[s.body_a.u()].name << ' '
        << m.points()[s.b.u()].name << '@' << bodies[s.body_b.u()].name << " stiffness " << number(s.stiffness);
     if (s.damping > 0) os << " damping " << number(s.damping);
-    if (s.free_length) os << " length " << s.free_length->toString(names);
+    if (s.free_length) os << " length " << s.free_length->toString(names, named);
     os << '\n';
   }
   for (const auto& t : m.torques()) os << "torque " << t.name << ' ' << bodies[t.body.u()].name << ' ' << number(t.value) << '\n';

@@ -73,6 +73,15 @@ std::optional<BodyIndex> Model::findBody(const std::string& name) const {
 
 int Model::attachment(BodyIndex b, PointIndex p) const { return attachment_of_.at(b.u()).at(p.u()); }
 
+void Model::compileGeometry() {
+  std::vector<Expr> roots;
+  for (const auto& p : points_) roots.insert(roots.end(), {p.p0.x, p.p0.y});
+  for (size_t b = 1; b < bodies_.size(); ++b) roots.insert(roots.end(), {frame_origin_[b].x, frame_origin_[b].y});
+  for (const auto& s : springs_)
+    if (s.free_length) roots.push_back(*s.free_length);
+  geometry_tape_ = ExprTape(roots);
+}
+
 std::string Model::constraintName(int row) const {
   const int nrev = 2 * static_cast<int>(joints_.size());
   if (row < nrev)
@@ -242,6 +251,7 @@ Model ModelBuilder::build() const {
   // does not depend on where the frames sit).
   m.frame_origin_.assign(nb, PointExpr{0.0, 0.0});
   for (size_t b = 1; b < nb; ++b) m.frame_origin_[b] = m.points_[m.bodies_[b].points[0].u()].p0;
+  m.compileGeometry();
   const std::vector<double> p0 = m.nominal();
   const auto g = evaluateGeometry<double>(m, std::span<const double>(p0));
   if (!g.degenerate.empty()) throw ModelError(g.degenerate + " at the nominal parameters", g.degenerate_subject);
@@ -273,6 +283,7 @@ Model ModelBuilder::build() const {
         m.frame_origin_[b] = sum / Expr(static_cast<double>(body.points.size()));
       }
     }
+    m.compileGeometry();
   }
   return m;
 }

@@ -172,6 +172,9 @@ class Model {
   const PointExpr& frameOrigin(BodyIndex b) const { return frame_origin_[b.u()]; }
   /// The name of constraint row r (e.g. "revolute A (x)", "driver crank").
   std::string constraintName(int row) const;
+  /// Every point (x, y), then every moving body's frame origin (x, y), then
+  /// every given spring free length, compiled into one program.
+  const ExprTape& geometryTape() const { return geometry_tape_; }
 
  private:
   friend class ModelBuilder;
@@ -192,6 +195,8 @@ class Model {
   std::vector<Attachment> attachments_;
   std::vector<std::vector<int>> attachment_of_;  // [body][point] -> attachment or -1
   std::vector<PointExpr> frame_origin_;
+  ExprTape geometry_tape_;
+  void compileGeometry();
 };
 
 /// Builds and validates a Model. Every add returns the new element's index.

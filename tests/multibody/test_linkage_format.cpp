@@ -188,3 +188,21 @@ TEST_CASE("a missing file is a clear error") {
   CHECK_THROWS_WITH_AS(loadLinkage("/nonexistent/x.linkage"), "/nonexistent/x.linkage:0:0: cannot read the file",
                        LinkageError);
 }
+
+TEST_CASE("every example: write -> read is a fixed point and simulates the same") {
+  for (const char* name : {"fourbar_paper", "pendulum", "double_pendulum", "fourbar_gravity", "crank_rocker_spring",
+                           "watt_sixbar", "stephenson_sixbar", "jansen_leg", "peaucellier", "chebyshev_lambda"}) {
+    const Model m = loadLinkage(std::string(MECHSYNTH_SOURCE_DIR) + "/examples/" + name + ".linkage");
+    const std::string text = writeLinkage(m);
+    CHECK_MESSAGE(text.size() < 20000, name << " writes " << text.size() << " bytes");
+    const Model back = parseLinkage(text, name);
+    CHECK(writeLinkage(back) == text);
+    SimulatorOptions o;
+    o.times = {0.0, 0.1, 0.2};
+    Simulator a(m, o), b(back, o);
+    const auto ra = a.run(m.nominal()), rb = b.run(back.nominal());
+    REQUIRE_MESSAGE(ra.summary.ok(), name);
+    REQUIRE(rb.summary.ok());
+    CHECK_MESSAGE((ra.q - rb.q).cwiseAbs().maxCoeff() < 1e-9, name);
+  }
+}
