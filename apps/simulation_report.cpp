@@ -110,8 +110,19 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
   // Driver torques: the multipliers of dynamic analysis, or inverse dynamics of
   // a kinematic run when the bodies have masses.
   const bool masses = std::any_of(m.bodies().begin() + 1, m.bodies().end(), [](const Body& b) { return b.mass.has_value(); });
-  if (!m.drivers().empty() && r.t.size() > 0 && (m.analysis() == Analysis::Dynamic || masses)) {
+  if (r.t.size() > 0 && (m.analysis() == Analysis::Dynamic || masses)) {
     const Eigen::MatrixXd lambda = m.analysis() == Analysis::Dynamic ? r.lambda : kinematicMultipliers(m, p, r);
+    // Revolute k's rows carry +I for body i and -I for body j: it pushes body j with +lambda_k.
+    for (size_t k = 0; k < m.joints().size(); ++k) {
+      const auto& jt = m.joints()[k];
+      std::vector<double> fx, fy;
+      for (Eigen::Index row = 0; row < lambda.rows(); ++row) {
+        fx.push_back(lambda(row, 2 * static_cast<Eigen::Index>(k)));
+        fy.push_back(lambda(row, 2 * static_cast<Eigen::Index>(k) + 1));
+      }
+      j["joint_forces"][jt.name] = {{"on", m.bodies()[jt.j.u()].name}, {"from", m.bodies()[jt.i.u()].name},
+                                    {"fx", fx}, {"fy", fy}};
+    }
     const Eigen::MatrixXd tau = driverTorques(m, lambda);
     for (size_t d = 0; d < m.drivers().size(); ++d) {
       std::vector<double> v(static_cast<size_t>(tau.rows()));

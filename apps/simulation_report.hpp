@@ -15,7 +15,8 @@ namespace mechsynth::apps {
 /// sensitivities dP.x/dq, dP.y/dq per output and parameter. Full precision.
 std::string simulationCsv(const multibody::Model& m, const multibody::SimulationResult& r);
 
-/// Model summary, run summary, energy (dynamic) and driver torques.
+/// Model summary, run summary, energy (dynamic), joint forces and driver torques
+/// (from the multipliers, or by inverse dynamics for a kinematic model with masses).
 nlohmann::json simulationJson(const multibody::Model& m, std::span<const double> p,
                               const multibody::SimulationResult& r);
 

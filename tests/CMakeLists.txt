@@ -5,6 +5,7 @@ add_executable(mechsynth_tests
   multibody/test_dynamics.cpp
   multibody/test_singular.cpp
   multibody/test_linkage_format.cpp
+  multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -17,6 +17,7 @@
 
 #include "synth/fourbar_closed_form.hpp"
 #include "synth/paper_case.hpp"
+#include "../multibody/malformed_linkages.hpp"
 
 namespace fs = std::filesystem;
 using namespace mechsynth;
@@ -242,4 +243,17 @@ TEST_CASE("simulate: bad input exits 2 with file:line:col; a singular mechanism 
   CHECK(c["t"].size() > 100);
   CHECK(c["t"].size() < 500);
   CHECK(runCli("simulate --help").code == 0);
+}
+
+TEST_CASE("simulate: every malformed file exits 2 with its file:line:col message") {
+  const auto cases = testing::malformedLinkages();
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const fs::path f = scratch() / "f.linkage";
+    std::ofstream(f, std::ios::binary) << cases[k].text;
+    const Run r = runCli("simulate " + f.string());
+    CHECK_MESSAGE(r.code == 2, "case " << k << ": exit " << r.code << ", " << r.err);
+    const std::string where = f.string() + cases[k].where.substr(std::string("f.linkage").size());
+    CHECK_MESSAGE(r.err.find(where) != std::string::npos, "case " << k << ": " << r.err);
+    CHECK_MESSAGE(r.err.find(cases[k].what) != std::string::npos, "case " << k << ": " << r.err);
+  }
 }
