@@ -54,10 +54,11 @@ std::string simulationCsv(const Model& m, const SimulationResult& r) {
       out += ",d" + P + ".x/d" + q + ",d" + P + ".y/d" + q;
     }
   out += '\n';
+  const double angle = m.angleUnit() == "deg" ? 180.0 / M_PI : 1.0;  // phi in the model's unit
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
     out += full(r.t(k));
     for (Eigen::Index c = 0; c < r.points.cols(); ++c) out += "," + full(r.points(k, c));
-    for (Eigen::Index c = 0; c < r.q.cols(); ++c) out += "," + full(r.q(k, c));
+    for (Eigen::Index c = 0; c < r.q.cols(); ++c) out += "," + full(c % 3 == 2 ? r.q(k, c) * angle : r.q(k, c));
     for (Eigen::Index o = 0; o < static_cast<Eigen::Index>(m.outputs().size()); ++o)
       for (size_t s = 0; s < r.sens.size(); ++s)
         out += "," + full(r.dpoints[s](k, 2 * o)) + "," + full(r.dpoints[s](k, 2 * o + 1));
@@ -73,6 +74,7 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
   model["analysis"] = m.analysis() == Analysis::Kinematic ? "kinematic" : "dynamic";
   model["dof"] = m.dof();
   model["length_unit"] = m.lengthUnit();
+  model["angle_unit"] = m.angleUnit();
   for (size_t b = 1; b < m.bodies().size(); ++b) {
     json body{{"name", m.bodies()[b].name}};
     for (auto pt : m.bodies()[b].points) body["points"].push_back(m.points()[pt.u()].name);

@@ -12,7 +12,8 @@
 namespace mechsynth::apps {
 
 /// Columns t; P.x, P.y per output point; B.x, B.y, B.phi per body; and with
-/// sensitivities dP.x/dq, dP.y/dq per output and parameter. Full precision.
+/// sensitivities dP.x/dq, dP.y/dq per output and parameter. Full precision,
+/// in the model's units (phi in its angle unit).
 std::string simulationCsv(const multibody::Model& m, const multibody::SimulationResult& r);
 
 /// Model summary, run summary, energy (dynamic), joint forces and driver torques

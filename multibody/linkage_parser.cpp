@@ -309,7 +309,11 @@ class Reader {
 
   std::string file_;
   std::vector<Statement> statements_;
-  ModelBuilder b_;
+  ModelBuilder b_ = [] {
+    ModelBuilder b;
+    b.setAngleUnit("deg");  // the file's default
+    return b;
+  }();
   double angle_scale_ = M_PI / 180.0;  // degrees unless `units angle rad`
   std::map<std::string, SourceLocation> defined_;  // "kind:name" -> where
   std::map<std::string, Expr> params_;
@@ -491,6 +495,7 @@ void Reader::units(Cursor& c) {
       if (unit.text == "deg") angle_scale_ = M_PI / 180.0;
       else if (unit.text == "rad") angle_scale_ = 1.0;
       else c.fail(unit, "angle unit must be deg or rad, found '" + unit.text + "'");
+      b_.setAngleUnit(unit.text);
     } else if (what.text == "time") {
       if (unit.text != "s") c.fail(unit, "time unit must be s, found '" + unit.text + "'");
     } else if (what.text != "mass") {

@@ -205,6 +205,11 @@ void ModelBuilder::setSpan(TimeSpan span) {
 
 void ModelBuilder::setLengthUnit(std::string unit) { m_.length_unit_ = std::move(unit); }
 
+void ModelBuilder::setAngleUnit(std::string unit) {
+  if (unit != "deg" && unit != "rad") throw ModelError("angle unit must be deg or rad");
+  m_.angle_unit_ = std::move(unit);
+}
+
 Model ModelBuilder::build() const {
   Model m = m_;
   const size_t nb = m.bodies_.size();

@@ -152,6 +152,8 @@ class Model {
   const std::vector<PointIndex>& outputs() const { return outputs_; }
   const TimeSpan& span() const { return span_; }
   const std::string& lengthUnit() const { return length_unit_; }
+  /// The unit angles are shown in ("deg" or "rad"); internally always radians.
+  const std::string& angleUnit() const { return angle_unit_; }
 
   Analysis analysis() const { return analysis_; }
   int dof() const { return dof_; }  ///< degrees of freedom left by joints and drivers
@@ -189,6 +191,7 @@ class Model {
   std::vector<PointIndex> outputs_;
   TimeSpan span_;
   std::string length_unit_ = "mm";
+  std::string angle_unit_ = "rad";
 
   Analysis analysis_ = Analysis::Kinematic;
   int dof_ = 0;
@@ -220,6 +223,7 @@ class ModelBuilder {
   void addOutput(PointIndex p);
   void setSpan(TimeSpan span);
   void setLengthUnit(std::string unit);
+  void setAngleUnit(std::string unit);  ///< "deg" or "rad": how angles are shown
 
   /// Validates and returns the model; throws ModelError naming what is wrong.
   Model build() const;

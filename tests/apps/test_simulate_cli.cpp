@@ -146,9 +146,9 @@ TEST_CASE("example: pendulum period against the elliptic integral, energy conser
   // at the bottom the angular acceleration vanishes, so the error is third order
   std::vector<double> up;
   const auto& t = c["t"];
-  const auto& phi = c["rod.phi"];
+  const auto& phi = c["rod.phi"];  // degrees, the file's angle unit
   for (size_t k = 0; k + 1 < t.size(); ++k) {
-    const double f0 = phi[k] + M_PI / 2, f1 = phi[k + 1] + M_PI / 2;
+    const double f0 = phi[k] + 90, f1 = phi[k + 1] + 90;
     if (f0 < 0 && f1 >= 0) up.push_back(t[k] + (t[k + 1] - t[k]) * (-f0) / (f1 - f0));
   }
   REQUIRE(up.size() >= 2);
