@@ -2,9 +2,9 @@ add_executable(mechsynth
   main.cpp
   bench_engine.cpp
   simulate.cpp
+  dataset.cpp
   simulation_report.cpp
   svg.cpp
-  files.cpp
 )
 target_link_libraries(mechsynth PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(mechsynth PRIVATE ${MECHSYNTH_WARNINGS})

@@ -18,5 +18,7 @@ struct ExitError : std::runtime_error {
 void addBenchCommand(CLI::App& app);
 /// `mechsynth simulate MODEL ...`: one run with CSV, JSON and SVG output.
 void addSimulateCommand(CLI::App& app);
+/// `mechsynth dataset MODEL ...`: training sets as .npy files.
+void addDatasetCommand(CLI::App& app);
 
 }  // namespace mechsynth::apps

@@ -30,7 +30,9 @@ double MotionLaw::derivative(int k, double t) const {
     }
     case Kind::Expression: {
       const Jet2 tt(t, 1.0, 0.0);
-      const Jet2 v = f->eval<Jet2>(std::span<const Jet2>(&tt, 1));
+      thread_local std::vector<Jet2> work;
+      Jet2 v;
+      tape->eval<Jet2>(std::span<const Jet2>(&tt, 1), work, &v);
       return k == 0 ? v.v : (k == 1 ? v.d : v.dd);
     }
   }

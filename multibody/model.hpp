@@ -10,6 +10,7 @@
 // (so that the mass matrix is constant and diagonal).
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -85,16 +86,20 @@ struct MotionLaw {
   std::vector<double> c;
   /// Expression: f(t) with t as parameter 0 and no other parameter [rad].
   std::optional<Expr> f;
+  std::shared_ptr<const ExprTape> tape;  ///< f compiled once (evaluated every residual)
 
-  static MotionLaw constantSpeed(double omega) { return {Kind::ConstantSpeed, {omega}, std::nullopt}; }
+  static MotionLaw constantSpeed(double omega) { return {Kind::ConstantSpeed, {omega}, std::nullopt, nullptr}; }
   static MotionLaw polynomial(std::vector<double> coefficients) {
-    return {Kind::Polynomial, std::move(coefficients), std::nullopt};
+    return {Kind::Polynomial, std::move(coefficients), std::nullopt, nullptr};
   }
   static MotionLaw harmonic(double amplitude, double omega, double phase) {
-    return {Kind::Harmonic, {amplitude, omega, phase}, std::nullopt};
+    return {Kind::Harmonic, {amplitude, omega, phase}, std::nullopt, nullptr};
   }
   /// f(t) given as an expression in t = Expr::parameter(0).
-  static MotionLaw expression(Expr f) { return {Kind::Expression, {}, std::move(f)}; }
+  static MotionLaw expression(Expr f) {
+    auto tape = std::make_shared<const ExprTape>(std::vector<Expr>{f});
+    return {Kind::Expression, {}, std::move(f), std::move(tape)};
+  }
   /// d^k f / dt^k at t, k = 0, 1, 2.
   double derivative(int k, double t) const;
 };

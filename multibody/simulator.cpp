@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include <idas/idas.h>
+#include <sundials/sundials_version.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -596,6 +597,12 @@ struct Simulator::Impl {
   }
 };
 
+
+std::string sundialsVersion() {
+  char v[64] = {0};
+  SUNDIALSGetVersion(v, sizeof v);
+  return v;
+}
 
 Simulator::Simulator(const Model& model, SimulatorOptions options)
     : impl_(std::make_unique<Impl>(model, std::move(options))) {}

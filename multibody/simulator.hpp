@@ -74,6 +74,9 @@ struct SimulationResult {
   SimulationSummary summary;
 };
 
+/// The SUNDIALS version the engine was built with.
+std::string sundialsVersion();
+
 class Simulator {
  public:
   /// Throws std::invalid_argument when the options are not valid for the model.

@@ -1,7 +1,12 @@
 add_library(synth
   paper_case.cpp
   fourbar_closed_form.cpp
+  atomic_file.cpp
+  npy.cpp
+  parameter_space.cpp
+  dataset.cpp
+  progress.cpp
 )
 target_include_directories(synth PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(synth PUBLIC multibody)
+target_link_libraries(synth PUBLIC multibody nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(synth PRIVATE ${MECHSYNTH_WARNINGS})

@@ -7,6 +7,7 @@ add_executable(mechsynth_tests
   multibody/test_linkage_format.cpp
   multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
+  synth/test_dataset.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(mechsynth_tests PRIVATE synth doctest::doctest nlohmann_json::nlohmann_json)

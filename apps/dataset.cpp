@@ -1,0 +1,76 @@
+// `mechsynth dataset MODEL (--grid | --random N) [--seed S] --out DIR
+// [--threads T] [--shard K/M] [--limit N]`: a training set (see synth/dataset.hpp).
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "apps/commands.hpp"
+#include "multibody/linkage_format.hpp"
+#include "synth/dataset.hpp"
+
+namespace mechsynth::apps {
+
+namespace {
+
+struct DatasetCommand {
+  std::string model, out, shard = "0/1";
+  bool grid = false;
+  int64_t random = -1;
+  synth::DatasetOptions opt;
+};
+
+void parseShard(const std::string& s, synth::DatasetOptions& o) {
+  const auto slash = s.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("");
+    size_t a = 0, b = 0;
+    o.shard = std::stoi(s.substr(0, slash), &a);
+    o.shards = std::stoi(s.substr(slash + 1), &b);
+    if (a != slash || b != s.size() - slash - 1 || o.shards < 1 || o.shard < 0 || o.shard >= o.shards)
+      throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw ExitError(2, "--shard " + s + ": expected K/M with 0 <= K < M (the sets whose number is K mod M)");
+  }
+}
+
+int runDataset(DatasetCommand& c) {
+  if (c.grid == (c.random >= 0)) throw ExitError(2, "give exactly one of --grid and --random N");
+  const multibody::Model model = multibody::loadLinkage(c.model);
+  std::ifstream in(c.model, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  auto& o = c.opt;
+  o.mode = c.grid ? synth::DatasetOptions::Mode::Grid : synth::DatasetOptions::Mode::Random;
+  o.random_count = c.random;
+  o.out = c.out;
+  parseShard(c.shard, o);
+  const synth::DatasetSummary s = synth::generateDataset(model, text.str(), c.model, o);
+  if (s.already_complete) std::cerr << "'" << c.out << "' is already complete; nothing to do\n";
+  std::cout << "sets " << s.requested << ", valid " << s.valid << ", singular " << s.singular;
+  for (const auto& [cause, n] : s.causes) std::cout << " (" << cause << ": " << n << ")";
+  std::cout << "; " << s.chunks << " chunks, " << s.chunks_reused << " reused; " << s.wall_s << " s -> " << c.out
+            << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void addDatasetCommand(CLI::App& app) {
+  auto c = std::make_shared<DatasetCommand>();
+  auto* cmd = app.add_subcommand("dataset", "simulate a grid or random sample of a model's parameters into .npy files");
+  cmd->add_option("model", c->model, "linkage file")->required();
+  cmd->add_flag("--grid", c->grid, "every set of the parameters' grid (ranges and steps)");
+  cmd->add_option("--random", c->random, "N uniform random sets in the ranges")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", c->opt.seed, "seed of the random sets");
+  cmd->add_option("--out", c->out, "output folder (a rerun resumes it)")->required();
+  cmd->add_option("--threads", c->opt.threads, "worker threads")->check(CLI::Range(1, 256));
+  cmd->add_option("--shard", c->shard, "K/M: only the sets whose number is K mod M");
+  cmd->add_option("--limit", c->opt.limit, "at most N sets of the shard")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--chunk", c->opt.chunk, "sets per resumable chunk")->check(CLI::Range(1, 10000000));
+  cmd->add_flag("--keep-chunks", c->opt.keep_chunks, "keep the chunk files after joining them");
+  cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
+  cmd->callback([c] { runDataset(*c); });
+}
+
+}  // namespace mechsynth::apps

@@ -1,0 +1,392 @@
+#include "synth/dataset.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "synth/atomic_file.hpp"
+#include "synth/parameter_space.hpp"
+#include "synth/progress.hpp"
+
+namespace fs = std::filesystem;
+
+namespace mechsynth::synth {
+
+using multibody::Model;
+using multibody::SimulationResult;
+using multibody::Simulator;
+
+namespace {
+
+constexpr char kChunkMagic[8] = {'M', 'S', 'C', 'H', 'U', 'N', 'K', '1'};
+
+uint64_t fnv1a(const void* data, size_t n, uint64_t h = 0xcbf29ce484222325ULL) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t k = 0; k < n; ++k) h = (h ^ p[k]) * 0x100000001b3ULL;
+  return h;
+}
+
+std::string hex(uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// One finished chunk: the valid sets of positions [first, first + count) of this shard.
+struct Chunk {
+  int64_t first = 0, count = 0;
+  std::vector<int64_t> index;
+  std::vector<double> params;
+  std::vector<float> traj;
+  std::map<std::string, int64_t> causes;
+  int64_t valid() const { return static_cast<int64_t>(index.size()); }
+};
+
+// Binary layout: magic, first, count, valid, P, T2, ncauses, {len, name, n}...,
+// index[valid], params[valid*P], traj[valid*T2], fnv1a of all that.
+std::string encode(const Chunk& c, int64_t P, int64_t T2) {
+  std::string b(kChunkMagic, 8);
+  auto put = [&](int64_t v) { b.append(reinterpret_cast<const char*>(&v), 8); };
+  put(c.first), put(c.count), put(c.valid()), put(P), put(T2), put(static_cast<int64_t>(c.causes.size()));
+  for (const auto& [name, n] : c.causes) {
+    put(static_cast<int64_t>(name.size()));
+    b += name;
+    put(n);
+  }
+  b.append(reinterpret_cast<const char*>(c.index.data()), c.index.size() * 8);
+  b.append(reinterpret_cast<const char*>(c.params.data()), c.params.size() * 8);
+  b.append(reinterpret_cast<const char*>(c.traj.data()), c.traj.size() * 4);
+  const uint64_t h = fnv1a(b.data(), b.size());
+  b.append(reinterpret_cast<const char*>(&h), 8);
+  return b;
+}
+
+// Reads a chunk file; false if it is missing, truncated, foreign or corrupt
+// (then it is simply computed again).
+bool decode(const fs::path& path, int64_t P, int64_t T2, Chunk& c, bool headerOnly = false) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (b.size() < 8 + 6 * 8 + 8 || std::memcmp(b.data(), kChunkMagic, 8) != 0) return false;
+  uint64_t h = 0;
+  std::memcpy(&h, b.data() + b.size() - 8, 8);
+  if (fnv1a(b.data(), b.size() - 8) != h) return false;
+  size_t pos = 8;
+  auto get = [&](int64_t& v) {
+    if (pos + 8 > b.size() - 8) return false;
+    std::memcpy(&v, b.data() + pos, 8);
+    pos += 8;
+    return true;
+  };
+  int64_t valid = 0, p = 0, t2 = 0, ncauses = 0;
+  if (!get(c.first) || !get(c.count) || !get(valid) || !get(p) || !get(t2) || !get(ncauses)) return false;
+  if (p != P || t2 != T2 || valid < 0 || valid > c.count || ncauses < 0 || ncauses > 64) return false;
+  c.causes.clear();
+  for (int64_t k = 0; k < ncauses; ++k) {
+    int64_t len = 0, n = 0;
+    if (!get(len) || len < 0 || pos + static_cast<size_t>(len) > b.size()) return false;
+    std::string name = b.substr(pos, static_cast<size_t>(len));
+    pos += static_cast<size_t>(len);
+    if (!get(n)) return false;
+    c.causes[name] = n;
+  }
+  const size_t need = static_cast<size_t>(valid) * (8 + 8 * static_cast<size_t>(P) + 4 * static_cast<size_t>(T2));
+  if (pos + need + 8 != b.size()) return false;
+  if (headerOnly) {
+    c.index.assign(static_cast<size_t>(valid), 0);
+    return true;
+  }
+  c.index.resize(static_cast<size_t>(valid));
+  c.params.resize(static_cast<size_t>(valid * P));
+  c.traj.resize(static_cast<size_t>(valid * T2));
+  std::memcpy(c.index.data(), b.data() + pos, c.index.size() * 8);
+  pos += c.index.size() * 8;
+  std::memcpy(c.params.data(), b.data() + pos, c.params.size() * 8);
+  pos += c.params.size() * 8;
+  std::memcpy(c.traj.data(), b.data() + pos, c.traj.size() * 4);
+  return true;
+}
+
+fs::path chunkPath(const fs::path& dir, int64_t k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "chunk_%08lld.bin", static_cast<long long>(k));
+  return dir / name;
+}
+
+}  // namespace
+
+std::string singularCategory(const multibody::SimulationSummary& s) {
+  const std::string& c = s.cause;
+  if (c.rfind("degenerate geometry", 0) == 0) return "degenerate geometry";
+  if (c.rfind("singular configuration at the start", 0) == 0) return "singular at the start";
+  if (s.termination == multibody::Termination::Singular) return "dead centre or lost assembly";
+  if (c.rfind("integrator failure", 0) == 0) return "integrator failure";
+  return "other failure";
+}
+
+std::string DatasetOptions::describe() const {
+  std::ostringstream os;
+  os << (mode == Mode::Grid ? "grid" : "random " + std::to_string(random_count) + " seed " + std::to_string(seed))
+     << ", shard " << shard << "/" << shards << ", limit " << limit << ", chunk " << chunk;
+  return os.str();
+}
+
+DatasetSummary generateDataset(const Model& model, const std::string& model_text, const std::string& model_path,
+                               const DatasetOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards) throw std::invalid_argument("shard must be K/M with 0 <= K < M");
+  if (o.threads < 1) throw std::invalid_argument("threads must be at least 1");
+  if (o.chunk < 1) throw std::invalid_argument("chunk must be at least 1");
+  if (model.outputs().empty()) throw std::invalid_argument("the model has no output point to store");
+  const ParameterSpace space = o.mode == DatasetOptions::Mode::Grid
+                                   ? ParameterSpace::grid(model)
+                                   : ParameterSpace::random(model, o.random_count, o.seed);
+  const int64_t inShard = space.size() > o.shard ? (space.size() - o.shard + o.shards - 1) / o.shards : 0;
+  const int64_t total = o.limit >= 0 ? std::min(inShard, o.limit) : inShard;
+  const int64_t P = model.np();
+  const auto nt = static_cast<int64_t>(o.simulator.times.empty() ? model.span().samples : o.simulator.times.size());
+  const int64_t T2 = nt * 2 * static_cast<int64_t>(model.outputs().size());
+  const int64_t nchunks = (total + o.chunk - 1) / o.chunk;
+
+  // The job's identity: a folder holds one job, which a rerun resumes.
+  const fs::path dir(o.out), chunks = dir / "chunks";
+  std::error_code ec;
+  fs::create_directories(chunks, ec);
+  if (ec) throw std::runtime_error("cannot create '" + chunks.string() + "': " + ec.message());
+  nlohmann::json job{{"model_hash", hex(fnv1a(model_text.data(), model_text.size()))},
+                     {"job", o.describe()},
+                     {"sets", total},
+                     {"rtol", o.simulator.rtol},
+                     {"atol", o.simulator.atol}};
+  const fs::path jobFile = dir / "job.json";
+  if (fs::exists(jobFile)) {
+    std::ifstream in(jobFile);
+    nlohmann::json old;
+    try {
+      in >> old;
+    } catch (const std::exception&) {
+      old = nullptr;
+    }
+    if (old != job)
+      throw std::runtime_error("'" + dir.string() + "' holds another dataset job (" +
+                               (old.is_object() ? old.value("job", std::string("?")) : std::string("unreadable")) +
+                               "); choose another --out or remove it");
+  } else {
+    writeFileAtomically(jobFile.string(), job.dump(1) + "\n");
+  }
+
+  DatasetSummary sum;
+  sum.requested = total;
+  sum.chunks = nchunks;
+  if (fs::exists(dir / "meta.json") && !fs::exists(chunks / "incomplete")) {
+    std::ifstream in(dir / "meta.json");
+    nlohmann::json meta;
+    in >> meta;
+    sum.valid = meta["counts"]["valid"];
+    sum.singular = meta["counts"]["singular"];
+    for (auto& [k, v] : meta["counts"]["singular_by_cause"].items()) sum.causes[k] = v;
+    sum.already_complete = true;
+    return sum;
+  }
+  writeFileAtomically((chunks / "incomplete").string(), "chunks of an unfinished job\n");
+
+  // Which chunks are already done (complete and intact)?
+  std::vector<char> done(static_cast<size_t>(nchunks), 0);
+  int64_t reusedSets = 0;
+  for (int64_t k = 0; k < nchunks; ++k) {
+    Chunk c;
+    if (decode(chunkPath(chunks, k), P, T2, c, true) && c.first == k * o.chunk &&
+        c.count == std::min(o.chunk, total - k * o.chunk)) {
+      done[static_cast<size_t>(k)] = 1;
+      ++sum.chunks_reused;
+      reusedSets += c.count;
+    }
+  }
+
+  std::atomic<int64_t> nextChunk{0}, setsDone{reusedSets};
+  std::exception_ptr failure;
+  std::mutex failureMutex;
+  auto worker = [&] {
+    try {
+      Simulator sim(model, o.simulator);
+      SimulationResult r;
+      std::vector<double> p(static_cast<size_t>(P));
+      for (int64_t k; (k = nextChunk++) < nchunks;) {
+        if (done[static_cast<size_t>(k)]) continue;
+        Chunk c;
+        c.first = k * o.chunk;
+        c.count = std::min(o.chunk, total - c.first);
+        for (int64_t j = c.first; j < c.first + c.count; ++j) {
+          const int64_t index = o.shard + j * o.shards;
+          space.at(index, p.data());
+          sim.run(p, r);
+          if (!r.summary.ok()) {
+            ++c.causes[singularCategory(r.summary)];
+            continue;
+          }
+          c.index.push_back(index);
+          c.params.insert(c.params.end(), p.begin(), p.end());
+          for (Eigen::Index t = 0; t < r.points.rows(); ++t)
+            for (Eigen::Index q = 0; q < r.points.cols(); ++q) c.traj.push_back(static_cast<float>(r.points(t, q)));
+          ++setsDone;
+        }
+        setsDone += c.count - c.valid();
+        writeFileAtomically(chunkPath(chunks, k).string(), encode(c, P, T2));
+        {
+          std::lock_guard<std::mutex> lock(failureMutex);
+          if (failure) return;
+        }
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failureMutex);
+      if (!failure) failure = std::current_exception();
+      nextChunk = nchunks;  // the others stop after their chunk
+    }
+  };
+  ProgressBar bar("simulating", total, o.progress);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < o.threads; ++t) pool.emplace_back(worker);
+  std::atomic<bool> finished{false};
+  std::thread reporter([&] {
+    while (!finished) {
+      bar.update(setsDone.load());
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  for (auto& t : pool) t.join();
+  finished = true;
+  reporter.join();
+  if (failure) std::rethrow_exception(failure);
+  bar.finish(setsDone.load());
+
+  // Join the chunks, in order, into the final files.
+  std::vector<int64_t> valid(static_cast<size_t>(nchunks));
+  for (int64_t k = 0; k < nchunks; ++k) {
+    Chunk c;
+    if (!decode(chunkPath(chunks, k), P, T2, c, true))
+      throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
+    valid[static_cast<size_t>(k)] = c.valid();
+    sum.valid += c.valid();
+    for (const auto& [name, n] : c.causes) sum.causes[name] += n, sum.singular += n;
+  }
+  {
+    AtomicFile fp((dir / "params.npy").string()), ft((dir / "trajectories.npy").string()),
+        fi((dir / "index.npy").string());
+    fp.write(npyHeader(NpyType::Float64, {sum.valid, P}));
+    ft.write(npyHeader(NpyType::Float32, {sum.valid, nt, 2 * static_cast<int64_t>(model.outputs().size())}));
+    fi.write(npyHeader(NpyType::Int64, {sum.valid}));
+    for (int64_t k = 0; k < nchunks; ++k) {
+      Chunk c;
+      decode(chunkPath(chunks, k), P, T2, c);
+      fp.write(c.params.data(), c.params.size() * 8);
+      ft.write(c.traj.data(), c.traj.size() * 4);
+      fi.write(c.index.data(), c.index.size() * 8);
+    }
+    fp.commit();
+    ft.commit();
+    fi.commit();
+  }
+  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  nlohmann::json meta;
+  meta["model"] = {{"file", model_path}, {"fnv1a64", job["model_hash"]}};
+  for (const auto& q : model.parameters())
+    meta["parameters"].push_back({{"name", q.name}, {"lower", q.lower}, {"upper", q.upper}, {"step", q.step}});
+  std::vector<double> times = o.simulator.times;
+  if (times.empty())
+    for (int k = 0; k < model.span().samples; ++k)
+      times.push_back(model.span().t0 + (model.span().t1 - model.span().t0) * k / (model.span().samples - 1));
+  meta["times"] = times;
+  for (auto p0 : model.outputs()) meta["outputs"].push_back(model.points()[p0.u()].name);
+  meta["sets"] = {{"kind", o.mode == DatasetOptions::Mode::Grid ? "grid" : "random"},
+                  {"description", space.describe()},
+                  {"seed", o.seed},
+                  {"shard", o.shard},
+                  {"shards", o.shards},
+                  {"limit", o.limit},
+                  {"index_rule", "set number = shard + k * shards, k = 0, 1, ..."}};
+  meta["counts"] = {{"requested", sum.requested}, {"valid", sum.valid}, {"singular", sum.singular},
+                    {"singular_by_cause", sum.causes}};
+  meta["files"] = {{"params.npy", "valid x parameters, float64"},
+                   {"trajectories.npy", "valid x samples x (2 outputs), float32, x then y"},
+                   {"index.npy", "valid, int64: each row's set number"}};
+  meta["tolerances"] = {{"rtol", o.simulator.rtol}, {"atol", o.simulator.atol}};
+  meta["versions"] = {{"mechsynth", "0.1.0"}, {"sundials", multibody::sundialsVersion()}};
+  meta["threads"] = o.threads;
+  meta["wall_s"] = sum.wall_s;
+  meta["chunks_reused"] = sum.chunks_reused;
+  writeFileAtomically((dir / "meta.json").string(), meta.dump(1) + "\n");
+  // The final files are in place: the chunks are no longer needed.
+  fs::remove(chunks / "incomplete");
+  if (!o.keep_chunks) fs::remove_all(chunks, ec);
+  return sum;
+}
+
+// ---------------------------------------------------------------------------
+
+DatasetReader::DatasetReader(const std::vector<std::string>& folders) {
+  if (folders.empty()) throw std::invalid_argument("no dataset folder given");
+  for (const auto& f : folders) {
+    const fs::path d(f);
+    std::ifstream in(d / "meta.json");
+    if (!in) throw std::runtime_error("'" + f + "' is not a finished dataset (no meta.json)");
+    nlohmann::json meta;
+    in >> meta;
+    std::vector<std::string> names;
+    for (const auto& p : meta["parameters"]) names.push_back(p["name"]);
+    if (parts_.empty()) names_ = names;
+    else if (names != names_) throw std::runtime_error("'" + f + "' has other parameters than '" + folders[0] + "'");
+    Part part{NpyArray((d / "params.npy").string()), NpyArray((d / "trajectories.npy").string()),
+              NpyArray((d / "index.npy").string()), size_};
+    if (part.params.rows() != part.trajectories.rows() || part.params.rows() != part.index.rows() ||
+        part.params.type() != NpyType::Float64 || part.trajectories.type() != NpyType::Float32 ||
+        part.index.type() != NpyType::Int64)
+      throw std::runtime_error("'" + f + "': the arrays do not match");
+    if (parts_.empty()) {
+      params_ = static_cast<int>(part.params.rowSize());
+      traj_ = part.trajectories.rowSize();
+    } else if (part.params.rowSize() != params_ || part.trajectories.rowSize() != traj_) {
+      throw std::runtime_error("'" + f + "': other array shapes than '" + folders[0] + "'");
+    }
+    size_ += part.params.rows();
+    parts_.push_back(std::move(part));
+  }
+}
+
+const DatasetReader::Part& DatasetReader::part(int64_t i, int64_t& local) const {
+  if (i < 0 || i >= size_) throw std::out_of_range("dataset row out of range");
+  size_t k = parts_.size() - 1;
+  while (parts_[k].first > i) --k;
+  local = i - parts_[k].first;
+  return parts_[k];
+}
+
+const double* DatasetReader::params(int64_t i) const {
+  int64_t l = 0;
+  const Part& p = part(i, l);
+  return p.params.data<double>() + l * params_;
+}
+
+const float* DatasetReader::trajectory(int64_t i) const {
+  int64_t l = 0;
+  const Part& p = part(i, l);
+  return p.trajectories.data<float>() + l * traj_;
+}
+
+int64_t DatasetReader::index(int64_t i) const {
+  int64_t l = 0;
+  const Part& p = part(i, l);
+  return p.index.data<int64_t>()[l];
+}
+
+}  // namespace mechsynth::synth

@@ -1,0 +1,80 @@
+// Training sets at scale: every parameter set of a grid or of seeded random
+// draws simulated by the multibody engine, singular ones dropped and counted
+// by cause, the rest stored as .npy for numpy and for the trainer.
+//
+// The job is cut into chunks of consecutive sets (of this shard). Worker
+// threads take chunk numbers from a shared counter, each with its own
+// Simulator, and write each finished chunk atomically with a checksum, so
+// memory stays bounded (threads x chunk) and a killed run resumes from the
+// chunks on disk. The chunks are then joined in order into the final files,
+// so the output does not depend on the thread count. A shard K/M takes the
+// sets whose number is K mod M: M machines (later M MPI ranks) each make one.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "multibody/simulator.hpp"
+#include "synth/npy.hpp"
+
+namespace mechsynth::synth {
+
+struct DatasetOptions {
+  enum class Mode { Grid, Random } mode = Mode::Random;
+  int64_t random_count = 0;  ///< Random: number of draws
+  uint64_t seed = 1;         ///< Random: seed
+  std::string out;           ///< output folder
+  int threads = 1;
+  int shard = 0, shards = 1;  ///< take sets with number = shard (mod shards)
+  int64_t limit = -1;         ///< at most this many sets of the shard (-1: all)
+  int64_t chunk = 4096;       ///< sets per chunk file
+  bool progress = true;       ///< progress bar on stderr
+  bool keep_chunks = false;   ///< keep the chunk files after joining
+  multibody::SimulatorOptions simulator;
+  std::string describe() const;
+};
+
+struct DatasetSummary {
+  int64_t requested = 0, valid = 0, singular = 0;
+  std::map<std::string, int64_t> causes;  ///< singular sets by cause
+  int64_t chunks = 0, chunks_reused = 0;
+  double wall_s = 0.0;
+  bool already_complete = false;
+};
+
+/// Runs (or resumes) the job; throws std::runtime_error with a clear message
+/// for an unwritable folder, a full disk, or a folder that holds another job.
+DatasetSummary generateDataset(const multibody::Model& model, const std::string& model_text,
+                               const std::string& model_path, const DatasetOptions& options);
+
+/// The singular-set category of a run's summary ("dead centre", "degenerate", ...).
+std::string singularCategory(const multibody::SimulationSummary& s);
+
+/// One or more dataset folders read as one, memory-mapped (never loaded whole).
+class DatasetReader {
+ public:
+  explicit DatasetReader(const std::vector<std::string>& folders);
+  int64_t size() const { return size_; }
+  int parameters() const { return params_; }
+  int64_t trajectoryFloats() const { return traj_; }  ///< per set (samples x 2 outputs)
+  /// Row i: its parameters (P doubles), trajectory (T x 2 floats) and index.
+  const double* params(int64_t i) const;
+  const float* trajectory(int64_t i) const;
+  int64_t index(int64_t i) const;
+  const std::vector<std::string>& parameterNames() const { return names_; }
+
+ private:
+  struct Part {
+    NpyArray params, trajectories, index;
+    int64_t first;
+  };
+  const Part& part(int64_t i, int64_t& local) const;
+  std::vector<Part> parts_;
+  std::vector<std::string> names_;
+  int64_t size_ = 0, traj_ = 0;
+  int params_ = 0;
+};
+
+}  // namespace mechsynth::synth

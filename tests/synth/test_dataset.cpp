@@ -1,0 +1,203 @@
+// Training sets: stored trajectories against the closed form, the valid /
+// singular split against the closed-form classification, thread-count and
+// shard invariance, resumption after kills, and clear errors.
+#include <doctest/doctest.h>
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "multibody/linkage_format.hpp"
+#include "synth/dataset.hpp"
+#include "synth/parameter_space.hpp"
+#include "synth/fourbar_closed_form.hpp"
+#include "synth/paper_case.hpp"
+
+namespace fs = std::filesystem;
+using namespace mechsynth;
+
+extern char** environ;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("mechsynth_ds_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+std::string fileBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+const std::string kModelPath = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/fourbar_paper.linkage";
+
+synth::DatasetSummary make(const fs::path& out, int64_t n, int threads, int shard = 0, int shards = 1) {
+  const multibody::Model m = multibody::loadLinkage(kModelPath);
+  synth::DatasetOptions o;
+  o.mode = synth::DatasetOptions::Mode::Random;
+  o.random_count = n;
+  o.seed = 7;
+  o.out = out.string();
+  o.threads = threads;
+  o.shard = shard;
+  o.shards = shards;
+  o.chunk = 500;
+  o.progress = false;
+  return synth::generateDataset(m, fileBytes(kModelPath), kModelPath, o);
+}
+
+// Smallest |sin(transmission angle)| over a fine sampling of the 30 degrees.
+double minSinMu(const std::array<double, 6>& p) {
+  const double ux = p[2] - p[0], uy = p[3] - p[1], wx = p[2] - p[4], wy = p[3] - p[5];
+  const double L2 = std::hypot(ux, uy), L3 = std::hypot(wx, wy);
+  double best = 1.0;
+  for (int k = 0; k <= 20000; ++k) {
+    const double th = M_PI / 6 * k / 20000.0, c = std::cos(th), s = std::sin(th);
+    const double ax = p[0] * c - p[1] * s - p[4], ay = p[0] * s + p[1] * c - p[5];
+    const double Q = ax * ax + ay * ay;
+    const double cmu = (L2 * L2 + L3 * L3 - Q) / (2 * L2 * L3);
+    best = std::min(best, std::sqrt(std::max(0.0, 1 - cmu * cmu)) * (std::abs(cmu) <= 1 ? 1 : 0));
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("2,000 random sets: stored trajectories and the valid/singular split agree with the closed form") {
+  const fs::path out = scratch("random2000");
+  const auto s = make(out, 2000, 2);
+  CHECK(s.requested == 2000);
+  CHECK(s.valid + s.singular == 2000);
+  const synth::DatasetReader ds({out.string()});
+  REQUIRE(ds.size() == s.valid);
+  REQUIRE(ds.trajectoryFloats() == 1000);
+  const synth::FourBarClosedForm cf;
+  double worst = 0.0;
+  std::set<int64_t> stored;
+  for (int64_t i = 0; i < ds.size(); ++i) {
+    std::array<double, 6> p{};
+    std::copy(ds.params(i), ds.params(i) + 6, p.begin());
+    Eigen::MatrixXd E;
+    cf.trajectory(p, E);
+    const float* t = ds.trajectory(i);
+    for (int k = 0; k < 500; ++k)
+      worst = std::max({worst, std::abs(t[2 * k] - E(k, 0)), std::abs(t[2 * k + 1] - E(k, 1))});
+    stored.insert(ds.index(i));
+  }
+  MESSAGE("max |stored - closed form| = " << worst << " mm (float32)");
+  CHECK(worst < 1e-4);
+  // the split: regenerate each set from its number and classify it in closed form
+  const multibody::Model m = multibody::loadLinkage(kModelPath);
+  const auto space = synth::ParameterSpace::random(m, 2000, 7);
+  int disagree = 0, disagreeFar = 0;
+  for (int64_t i = 0; i < 2000; ++i) {
+    std::array<double, 6> p{};
+    space.at(i, p.data());
+    const bool engineValid = stored.count(i) > 0;
+    if (engineValid == !cf.singular(p)) continue;
+    ++disagree;
+    const double margin = minSinMu(p);
+    MESSAGE("set " << i << ": engine " << (engineValid ? "valid" : "singular") << ", closed form "
+                   << (engineValid ? "singular" : "valid") << ", min |sin mu| = " << margin);
+    if (margin > 1e-3) ++disagreeFar;
+  }
+  MESSAGE(disagree << " of 2000 sets classified differently, all within a hair of a dead centre");
+  CHECK(disagree <= 4);
+  CHECK(disagreeFar == 0);
+}
+
+TEST_CASE("20,000 random sets: one thread and two threads give identical files; shards add up") {
+  const fs::path one = scratch("t1"), two = scratch("t2");
+  make(one, 20000, 1);
+  make(two, 20000, 2);
+  for (const char* f : {"params.npy", "trajectories.npy", "index.npy"})
+    CHECK_MESSAGE(fileBytes(one / f) == fileBytes(two / f), f);
+  CHECK(!fs::exists(one / "chunks"));
+  // shard 0/2 and 1/2 together hold exactly the sets of the whole
+  const fs::path s0 = scratch("s0"), s1 = scratch("s1");
+  make(s0, 20000, 2, 0, 2);
+  make(s1, 20000, 2, 1, 2);
+  const synth::DatasetReader whole({one.string()}), halves({s0.string(), s1.string()});
+  CHECK(halves.size() == whole.size());
+  std::set<int64_t> a, b;
+  for (int64_t i = 0; i < whole.size(); ++i) a.insert(whole.index(i));
+  for (int64_t i = 0; i < halves.size(); ++i) b.insert(halves.index(i));
+  CHECK(a == b);
+  // a finished job is not redone
+  const auto again = make(two, 20000, 2);
+  CHECK(again.already_complete);
+}
+
+TEST_CASE("a run killed twice at random moments and resumed gives byte-identical files") {
+  const fs::path ref = scratch("ref"), out = scratch("killed");
+  make(ref, 20000, 2);
+  const std::string bin = MECHSYNTH_BINARY;
+  std::vector<std::string> args = {bin, "dataset", kModelPath, "--random", "20000", "--seed", "7", "--out",
+                                   out.string(), "--threads", "2", "--chunk", "500", "--no-progress"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<int> delay(150, 900);
+  int killed = 0;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    pid_t pid = 0;
+    REQUIRE(posix_spawn(&pid, bin.c_str(), nullptr, nullptr, argv.data(), environ) == 0);
+    if (attempt < 2) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay(rng)));
+      if (::kill(pid, SIGKILL) == 0) ++killed;
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (attempt == 2) CHECK((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+  }
+  CHECK(killed == 2);
+  for (const char* f : {"params.npy", "trajectories.npy", "index.npy"})
+    CHECK_MESSAGE(fileBytes(ref / f) == fileBytes(out / f), f);
+  std::ifstream meta(out / "meta.json");
+  std::string text((std::istreambuf_iterator<char>(meta)), std::istreambuf_iterator<char>());
+  CHECK(text.find("\"chunks_reused\"") != std::string::npos);
+}
+
+TEST_CASE("dataset errors are clear: an unwritable folder, a folder holding another job") {
+  CHECK_THROWS_WITH_AS(make("/proc/mechsynth_cannot_write", 10, 1), doctest::Contains("cannot create"),
+                       std::runtime_error);
+  const fs::path out = scratch("other");
+  make(out, 100, 1);
+  CHECK_THROWS_WITH_AS(make(out, 200, 1), doctest::Contains("holds another dataset job"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(synth::DatasetReader({scratch("empty").string()}), doctest::Contains("no meta.json"),
+                       std::runtime_error);
+}
+
+TEST_CASE("npy files carry a standard header that the reader maps back") {
+  const std::string h = synth::npyHeader(synth::NpyType::Float32, {3, 500, 2});
+  CHECK(h.size() % 64 == 0);
+  CHECK(h.substr(0, 6) == "\x93NUMPY");
+  CHECK(h.find("{'descr': '<f4', 'fortran_order': False, 'shape': (3, 500, 2), }") != std::string::npos);
+  CHECK(synth::npyHeader(synth::NpyType::Int64, {7}).find("'shape': (7,)") != std::string::npos);
+  const fs::path f = scratch("a.npy");
+  {
+    std::ofstream o(f, std::ios::binary);
+    o << synth::npyHeader(synth::NpyType::Float64, {2, 3});
+    const double v[6] = {1, 2, 3, 4, 5, 6};
+    o.write(reinterpret_cast<const char*>(v), sizeof v);
+  }
+  const synth::NpyArray a(f.string());
+  CHECK(a.rows() == 2);
+  CHECK(a.rowSize() == 3);
+  CHECK(a.data<double>()[4] == 5.0);
+  std::ofstream(f, std::ios::binary | std::ios::app);  // no-op
+  fs::resize_file(f, fs::file_size(f) - 8);
+  CHECK_THROWS_WITH_AS(synth::NpyArray(f.string()), doctest::Contains("truncated"), std::runtime_error);
+}
