@@ -1,14 +1,19 @@
 // `mechsynth bench engine`: median microseconds per 500-sample trajectory of
 // the reference four-bar, through IDAS without and with the 6 sensitivities,
 // on one core, against the closed form timed in the same run.
+// `mechsynth bench dataset`: the dataset job on 1 % of the Table-1 grid.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <filesystem>
 #include <random>
+#include <unistd.h>
 
 #include "apps/commands.hpp"
 #include "multibody/simulator.hpp"
+#include "multibody/linkage_format.hpp"
+#include "synth/dataset.hpp"
 #include "synth/fourbar_closed_form.hpp"
 #include "synth/paper_case.hpp"
 
@@ -91,6 +96,40 @@ int runEngineBench(const EngineBenchOptions& o) {
   return failures == 0 ? 0 : 3;
 }
 
+struct DatasetBenchOptions {
+  int shards = 100;  // 1 % of the grid
+  int threads = 2;
+};
+
+// The Table-1 grid restricted to 1 % by --shard, on 2 threads, I/O included.
+int runDatasetBench(const DatasetBenchOptions& b) {
+  namespace fs = std::filesystem;
+  const multibody::Model model = synth::paperFourBar();
+  const fs::path out = fs::temp_directory_path() / ("mechsynth_bench_dataset_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  synth::DatasetOptions o;
+  o.mode = synth::DatasetOptions::Mode::Grid;
+  o.out = out.string();
+  o.threads = b.threads;
+  o.shard = 0;
+  o.shards = b.shards;
+  const std::string text = multibody::writeLinkage(model);
+  const auto t0 = std::chrono::steady_clock::now();
+  const synth::DatasetSummary s = synth::generateDataset(model, text, "(built-in reference four-bar)", o);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  fs::remove_all(out);
+  const double grid = 7593750.0;
+  const double rate = static_cast<double>(s.requested) / wall;
+  const double singular = static_cast<double>(s.singular) / static_cast<double>(s.requested);
+  std::printf("reference four-bar, Table-1 grid, shard 0/%d: %lld sets, %lld valid, %lld singular", b.shards,
+              static_cast<long long>(s.requested), static_cast<long long>(s.valid), static_cast<long long>(s.singular));
+  for (const auto& [cause, n] : s.causes) std::printf(" (%s: %lld)", cause.c_str(), static_cast<long long>(n));
+  std::printf("\n  %d threads, %.2f s with I/O; closed-form singular fraction of the whole grid: 0.4735\n", b.threads,
+              wall);
+  std::printf("bench dataset: sims_per_s=%.0f singular_fraction=%.4f full_grid_s=%.0f\n", rate, singular, grid / rate);
+  return 0;
+}
+
 }  // namespace
 
 void addBenchCommand(CLI::App& app) {
@@ -105,6 +144,11 @@ void addBenchCommand(CLI::App& app) {
     const int rc = runEngineBench(*opt);
     if (rc != 0) throw CLI::RuntimeError(rc);
   });
+  auto dopt = std::make_shared<DatasetBenchOptions>();
+  auto* dataset = bench->add_subcommand("dataset", "dataset throughput on 1 % of the Table-1 grid");
+  dataset->add_option("--shards", dopt->shards, "use shard 0 of this many")->check(CLI::Range(1, 1000000));
+  dataset->add_option("--threads", dopt->threads, "worker threads")->check(CLI::Range(1, 256));
+  dataset->callback([dopt] { runDatasetBench(*dopt); });
 }
 
 }  // namespace mechsynth::apps

@@ -227,7 +227,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
         c.first = k * o.chunk;
         c.count = std::min(o.chunk, total - c.first);
         for (int64_t j = c.first; j < c.first + c.count; ++j) {
-          const int64_t index = o.shard + j * o.shards;
+          const int64_t index = space.shuffled(o.shard + j * o.shards);
           space.at(index, p.data());
           sim.run(p, r);
           if (!r.summary.ok()) {
@@ -308,13 +308,16 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       times.push_back(model.span().t0 + (model.span().t1 - model.span().t0) * k / (model.span().samples - 1));
   meta["times"] = times;
   for (auto p0 : model.outputs()) meta["outputs"].push_back(model.points()[p0.u()].name);
-  meta["sets"] = {{"kind", o.mode == DatasetOptions::Mode::Grid ? "grid" : "random"},
+  const std::string kind = o.mode == DatasetOptions::Mode::Grid ? "grid" : "random";
+  meta["sets"] = {{"kind", kind},
                   {"description", space.describe()},
                   {"seed", o.seed},
                   {"shard", o.shard},
                   {"shards", o.shards},
                   {"limit", o.limit},
-                  {"index_rule", "set number = shard + k * shards, k = 0, 1, ..."}};
+                  {"index_rule", kind == "grid" ? "set number = feistel(shard + k * shards), a fixed permutation "
+                                                     "of the grid (synth/parameter_space.hpp), k = 0, 1, ..."
+                                               : "set number = shard + k * shards, k = 0, 1, ..."}};
   meta["counts"] = {{"requested", sum.requested}, {"valid", sum.valid}, {"singular", sum.singular},
                     {"singular_by_cause", sum.causes}};
   meta["files"] = {{"params.npy", "valid x parameters, float64"},

@@ -8,7 +8,9 @@
 // memory stays bounded (threads x chunk) and a killed run resumes from the
 // chunks on disk. The chunks are then joined in order into the final files,
 // so the output does not depend on the thread count. A shard K/M takes the
-// sets whose number is K mod M: M machines (later M MPI ranks) each make one.
+// positions K mod M of the sets' order (for a grid, a fixed permutation that
+// spreads every shard over the whole grid): M machines (later M MPI ranks)
+// each make one, and a reader takes the M folders together.
 #pragma once
 
 #include <cstdint>

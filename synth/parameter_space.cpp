@@ -25,7 +25,26 @@ ParameterSpace ParameterSpace::grid(const multibody::Model& model) {
     if (s.size_ > std::numeric_limits<int64_t>::max() / n) throw std::invalid_argument("the grid has more than 2^63 sets");
     s.size_ *= n;
   }
+  while ((int64_t{1} << (2 * s.half_bits_)) < s.size_) ++s.half_bits_;
   return s;
+}
+
+int64_t ParameterSpace::shuffled(int64_t i) const {
+  if (random_ || size_ <= 1) return i;
+  const int k = half_bits_;
+  const uint64_t mask = (uint64_t{1} << k) - 1;
+  uint64_t x = static_cast<uint64_t>(i);
+  do {  // cycle-walking: a permutation of [0, 4^k) restricted to [0, size)
+    uint64_t L = x >> k, R = x & mask;
+    for (uint64_t round = 0; round < 4; ++round) {
+      const uint64_t F = splitmix64(R ^ (round << 56) ^ 0x6a09e667f3bcc909ULL) & mask;
+      const uint64_t next = L ^ F;
+      L = R;
+      R = next;
+    }
+    x = (L << k) | R;
+  } while (x >= static_cast<uint64_t>(size_));
+  return static_cast<int64_t>(x);
 }
 
 ParameterSpace ParameterSpace::random(const multibody::Model& model, int64_t n, uint64_t seed) {

@@ -24,6 +24,12 @@ class ParameterSpace {
   int dimension() const { return static_cast<int>(lower_.size()); }
   /// p (dimension values) = set number `index`.
   void at(int64_t index, double* p) const;
+  /// The set number at position i of the order shards are cut from. For a
+  /// grid it is a fixed pseudo-random permutation (a 4-round Feistel network
+  /// on the next power of four, cycle-walking into [0, size)), so that any
+  /// shard "K mod M" is an unbiased sample of the whole grid instead of
+  /// aliasing with its strides; random draws keep i.
+  int64_t shuffled(int64_t i) const;
   std::string describe() const;
 
  private:
@@ -32,6 +38,7 @@ class ParameterSpace {
   int64_t size_ = 0;
   std::vector<double> lower_, upper_, step_;
   std::vector<int64_t> counts_;
+  int half_bits_ = 0;  // the Feistel network permutes [0, 4^half_bits)
 };
 
 /// SplitMix64: a counter-based 64-bit generator (Steele, Lea & Flood 2014).

@@ -201,3 +201,35 @@ TEST_CASE("npy files carry a standard header that the reader maps back") {
   fs::resize_file(f, fs::file_size(f) - 8);
   CHECK_THROWS_WITH_AS(synth::NpyArray(f.string()), doctest::Contains("truncated"), std::runtime_error);
 }
+
+TEST_CASE("the grid order is a permutation, and a 1 % shard samples the grid without bias") {
+  multibody::ModelBuilder b;
+  const auto a = b.addParameter("a", 0, 0, 6, 1), c = b.addParameter("c", 0, 0, 4, 1), d = b.addParameter("d", 0, 0, 2, 1);
+  const auto O = b.addPoint("O", {0.0, 0.0});
+  const auto P = b.addPoint("P", {a + 10.0, c + d});
+  const auto bar = b.addBody("bar", {O, P});
+  b.addRevolute("O", O, multibody::kGround, bar);
+  b.addBodyAngleDriver("motor", bar, multibody::MotionLaw::constantSpeed(1.0));
+  const auto space = synth::ParameterSpace::grid(b.build());
+  REQUIRE(space.size() == 7 * 5 * 3);
+  std::set<int64_t> seen;
+  for (int64_t i = 0; i < space.size(); ++i) seen.insert(space.shuffled(i));
+  CHECK(seen.size() == 105);
+  CHECK(*seen.rbegin() == 104);
+  // On the Table-1 grid, positions 0, 100, 200, ... hit the closed-form singular
+  // fraction of the whole grid (0.4735) within sampling error.
+  const multibody::Model m = synth::paperFourBar();
+  const auto grid = synth::ParameterSpace::grid(m);
+  CHECK(grid.size() == 7593750);
+  const synth::FourBarClosedForm cf;
+  int singular = 0;
+  const int n = 20000;
+  for (int64_t j = 0; j < n; ++j) {
+    std::array<double, 6> p{};
+    grid.at(grid.shuffled(j * 100), p.data());
+    singular += cf.singular(p);
+  }
+  const double f = static_cast<double>(singular) / n;
+  MESSAGE("singular fraction of the 1 % shard's first " << n << " sets: " << f);
+  CHECK(std::abs(f - 0.4735) < 0.015);  // 4 sigma of the binomial sampling error
+}
