@@ -4,8 +4,7 @@
 #include <cstdio>
 
 #include "apps/svg.hpp"
-#include "multibody/constraints.hpp"
-#include "multibody/forces.hpp"
+#include "multibody/energy.hpp"
 #include "multibody/geometry.hpp"
 #include "multibody/inverse_dynamics.hpp"
 
@@ -133,23 +132,9 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
     }
   }
   if (m.analysis() == Analysis::Dynamic && r.t.size() > 0) {
-    const Geometry g = computeGeometry(m, p, {});
-    const Forces f(m);
-    double E0 = 0.0, drift = 0.0, Tmax = 0.0;
-    for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-      const Eigen::VectorXd q = r.q.row(k).transpose(), v = r.v.row(k).transpose();
-      const double T = f.kineticEnergy(v.data());
-      double E = T + f.potentialEnergy(g.value, q.data());
-      for (const auto& tq : m.torques()) {
-        const int c = 3 * (tq.body.value - 1) + 2;
-        E -= tq.value * (r.q(k, c) - r.q(0, c));
-      }
-      if (k == 0) E0 = E;
-      drift = std::max(drift, std::abs(E - E0));
-      Tmax = std::max(Tmax, T);
-    }
-    j["energy"] = {{"initial", E0}, {"max_drift", drift}, {"max_kinetic", Tmax},
-                   {"relative_drift", Tmax > 0 ? drift / Tmax : 0.0},
+    const EnergyBalance e = energyBalance(m, p, r);
+    j["energy"] = {{"initial", e.initial}, {"max_drift", e.max_drift}, {"max_kinetic", e.max_kinetic},
+                   {"relative_drift", e.relative()},
                    {"note", "kinetic + potential (gravity, springs) - work of constant torques; dampers dissipate"}};
   }
   return j;

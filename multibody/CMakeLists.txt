@@ -11,6 +11,7 @@ add_library(multibody
   simulator.cpp
   derivative_check.cpp
   inverse_dynamics.cpp
+  energy.cpp
   linkage_lexer.cpp
   linkage_parser.cpp
   linkage_writer.cpp

@@ -120,32 +120,20 @@ class Cursor {
   void depth(int d, const Token& at) const {
     if (d > kMaxDepth) fail(at, "expression nested too deeply");
   }
-  AstPtr sum(int d) {
+  // Left-associative binary levels: sum of products of unaries.
+  AstPtr sum(int d) { return binaryLevel(d, "+", "-", &Cursor::product); }
+  AstPtr product(int d) { return binaryLevel(d, "*", "/", &Cursor::unary); }
+  AstPtr binaryLevel(int d, const char* op1, const char* op2, AstPtr (Cursor::*operand)(int)) {
     depth(d, peek());
-    AstPtr left = product(d + 1);
-    while (peek().is("+") || peek().is("-")) {
+    AstPtr left = (this->*operand)(d + 1);
+    while (peek().is(op1) || peek().is(op2)) {
       const Token& op = next();
       auto n = std::make_unique<Ast>();
       n->kind = Ast::Binary;
       n->op = op.text[0];
       n->at = op.at;
       n->args.push_back(std::move(left));
-      n->args.push_back(product(d + 1));
-      left = std::move(n);
-    }
-    return left;
-  }
-  AstPtr product(int d) {
-    depth(d, peek());
-    AstPtr left = unary(d + 1);
-    while (peek().is("*") || peek().is("/")) {
-      const Token& op = next();
-      auto n = std::make_unique<Ast>();
-      n->kind = Ast::Binary;
-      n->op = op.text[0];
-      n->at = op.at;
-      n->args.push_back(std::move(left));
-      n->args.push_back(unary(d + 1));
+      n->args.push_back((this->*operand)(d + 1));
       left = std::move(n);
     }
     return left;

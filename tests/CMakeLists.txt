@@ -10,6 +10,7 @@ add_executable(mechsynth_tests
   synth/test_dataset.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(mechsynth_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mechsynth_tests PRIVATE synth doctest::doctest nlohmann_json::nlohmann_json)
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_BINARY="$<TARGET_FILE:mechsynth>")
 add_dependencies(mechsynth_tests mechsynth)

@@ -3,6 +3,8 @@
 // bad input and singular mechanisms.
 #include <doctest/doctest.h>
 
+#include "closed_forms.hpp"
+
 #include <sys/wait.h>
 
 #include <cmath>
@@ -93,15 +95,6 @@ Run simulateExample(const std::string& name, const std::string& extra = "") {
   return r;
 }
 
-double ellipticK(double k) {
-  double a = 1.0, b = std::sqrt(1.0 - k * k);
-  for (int i = 0; i < 30; ++i) {
-    const double an = 0.5 * (a + b);
-    b = std::sqrt(a * b);
-    a = an;
-  }
-  return M_PI / (2.0 * a);
-}
 
 }  // namespace
 
@@ -153,7 +146,7 @@ TEST_CASE("example: pendulum period against the elliptic integral, energy conser
   }
   REQUIRE(up.size() >= 2);
   const double m = 2, L = 1000, J = 200000, g = 9810, th0 = 120 * M_PI / 180;
-  const double period = 4 * std::sqrt((J + m * L * L) / (m * g * L)) * ellipticK(std::sin(th0 / 2));
+  const double period = 4 * std::sqrt((J + m * L * L) / (m * g * L)) * mechsynth::testing::ellipticK(std::sin(th0 / 2));
   MESSAGE("pendulum period " << up[1] - up[0] << " s, closed form " << period << " s");
   CHECK(std::abs(up[1] - up[0] - period) / period < 1e-6);
   const auto j = readJson(scratch() / "pendulum.json");

@@ -4,10 +4,12 @@
 // a spring and a torque (work-energy), and constraint drift.
 #include <doctest/doctest.h>
 
+#include "closed_forms.hpp"
+
 #include <cmath>
 
 #include "multibody/constraints.hpp"
-#include "multibody/forces.hpp"
+#include "multibody/energy.hpp"
 #include "multibody/simulator.hpp"
 
 using namespace mechsynth::multibody;
@@ -16,16 +18,6 @@ namespace {
 
 constexpr double kG = 9810.0;  // mm/s^2
 
-// Complete elliptic integral of the first kind K(k) by the arithmetic-geometric mean.
-double ellipticK(double k) {
-  double a = 1.0, b = std::sqrt(1.0 - k * k);
-  for (int i = 0; i < 30; ++i) {
-    const double an = 0.5 * (a + b);
-    b = std::sqrt(a * b);
-    a = an;
-  }
-  return M_PI / (2.0 * a);
-}
 
 std::vector<double> uniformTimes(double t1, int n) {
   std::vector<double> t;
@@ -41,23 +33,13 @@ struct EnergyReport {
 
 EnergyReport energy(const Model& m, const SimulationResult& r) {
   const std::vector<double> p = m.nominal();
+  const EnergyBalance b = energyBalance(m, p, r);
+  EnergyReport e{b.max_drift, b.max_kinetic, 0.0};
   const Geometry g = computeGeometry(m, p, {});
-  const Forces f(m);
   const Constraints c(m);
-  EnergyReport e;
-  double E0 = 0.0;
   Eigen::VectorXd phi(m.nc());
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
-    const Eigen::VectorXd q = r.q.row(k).transpose(), v = r.v.row(k).transpose();
-    const double T = f.kineticEnergy(v.data());
-    double E = T + f.potentialEnergy(g.value, q.data());
-    for (const auto& tq : m.torques()) {
-      const int col = 3 * (tq.body.value - 1) + 2;
-      E -= tq.value * (r.q(k, col) - r.q(0, col));
-    }
-    if (k == 0) E0 = E;
-    e.max_drift = std::max(e.max_drift, std::abs(E - E0));
-    e.max_kinetic = std::max(e.max_kinetic, T);
+    const Eigen::VectorXd q = r.q.row(k).transpose();
     Frames<double> fr;
     c.frames(q.data(), fr);
     c.phi(g.value, q.data(), fr, r.t(k), phi.data());
@@ -92,7 +74,7 @@ TEST_CASE("compound pendulum: large-amplitude period matches the elliptic-integr
   CHECK(model.analysis() == Analysis::Dynamic);
   CHECK(model.dof() == 1);
   // T = 4 sqrt(I_O / (m g L)) K(sin(theta0 / 2)), I_O = Jc + m L^2
-  const double period = 4.0 * std::sqrt((Jc + m * L * L) / (m * kG * L)) * ellipticK(std::sin(theta0 / 2.0));
+  const double period = 4.0 * std::sqrt((Jc + m * L * L) / (m * kG * L)) * mechsynth::testing::ellipticK(std::sin(theta0 / 2.0));
   Simulator sim(model, tight(2.2 * period, 4001));
   const SimulationResult r = sim.run(model.nominal());
   REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
