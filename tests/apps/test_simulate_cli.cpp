@@ -87,7 +87,7 @@ Run simulateExample(const std::string& name, const std::string& extra = "") {
   const fs::path base = scratch() / name;
   const Run r = runCli("simulate " + kExamples + name + ".linkage --csv " + base.string() + ".csv --json " +
                           base.string() + ".json --svg " + base.string() + ".svg " + extra);
-  CHECK_MESSAGE(r.code == 0, name << ": " << r.err);
+  CHECK_MESSAGE(r.code == 0, std::string(name) << ": " << r.err);
   std::ifstream svg(base.string() + ".svg");
   std::string head;
   std::getline(svg, head);
@@ -158,7 +158,7 @@ TEST_CASE("examples: energy conserved (double pendulum, four-bar under gravity, 
     simulateExample(name);
     const auto j = readJson(scratch() / (std::string(name) + ".json"));
     const double drift = j["energy"]["relative_drift"].get<double>();
-    MESSAGE(name << ": relative energy drift " << drift);
+    MESSAGE(std::string(name) << ": relative energy drift " << drift);
     CHECK(drift < 1e-6);
     CHECK(j["run"]["termination"] == "success");
   }
@@ -205,7 +205,7 @@ TEST_CASE("examples: six-bars and Jansen's leg close their paths after a full cr
       gap = std::max(gap, std::abs(v.back() - v.front()));
       span = std::max(span, *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end()));
     }
-    MESSAGE(name << ": path closes within " << gap << " mm (it spans " << span << " mm)");
+    MESSAGE(std::string(name) << ": path closes within " << gap << " mm (it spans " << span << " mm)");
     CHECK(gap < 1e-6);
     CHECK(span > 10.0);
   }
