@@ -161,8 +161,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   // The job's identity: a folder holds one job, which a rerun resumes.
   const fs::path dir(o.out), chunks = dir / "chunks";
   std::error_code ec;
-  fs::create_directories(chunks, ec);
-  if (ec) throw std::runtime_error("cannot create '" + chunks.string() + "': " + ec.message());
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
   nlohmann::json job{{"model_hash", hex(fnv1a(model_text.data(), model_text.size()))},
                      {"job", o.describe()},
                      {"sets", total},
@@ -198,6 +198,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
     sum.already_complete = true;
     return sum;
   }
+  fs::create_directories(chunks, ec);
+  if (ec) throw std::runtime_error("cannot create '" + chunks.string() + "': " + ec.message());
   writeFileAtomically((chunks / "incomplete").string(), "chunks of an unfinished job\n");
 
   // Which chunks are already done (complete and intact)?
