@@ -48,6 +48,7 @@ find_library(KLU_LIBRARY klu REQUIRED)
 set(MECHSYNTH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 add_subdirectory(multibody)
+add_subdirectory(surrogate)
 add_subdirectory(synth)
 add_subdirectory(apps)
 

@@ -8,10 +8,11 @@ add_executable(mechsynth_tests
   multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
   synth/test_dataset.cpp
+  surrogate/test_layers.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(mechsynth_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mechsynth_tests PRIVATE synth doctest::doctest nlohmann_json::nlohmann_json)
+target_link_libraries(mechsynth_tests PRIVATE synth surrogate doctest::doctest nlohmann_json::nlohmann_json)
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_BINARY="$<TARGET_FILE:mechsynth>")
 add_dependencies(mechsynth_tests mechsynth)
 target_compile_options(mechsynth_tests PRIVATE ${MECHSYNTH_WARNINGS})

@@ -1,0 +1,88 @@
+// A chain of layers; forward keeps every layer's input and cache, backward
+// runs the chain in reverse. The paper's network is a named preset.
+#pragma once
+
+#include <stdexcept>
+#include <utility>
+
+#include "surrogate/activation.hpp"
+#include "surrogate/dense.hpp"
+#include "surrogate/gru.hpp"
+#include "surrogate/max_pool1d.hpp"
+#include "surrogate/separable_conv1d.hpp"
+
+namespace mechsynth::surrogate {
+
+template <class S>
+struct Trace {
+  std::vector<Seq<S>> inputs;  ///< the input of each layer
+  std::vector<Cache<S>> caches;
+  Seq<S> output;
+};
+
+template <class S>
+class Sequential {
+ public:
+  Sequential& add(std::unique_ptr<Layer<S>> l) {
+    layers_.push_back(std::move(l));
+    return *this;
+  }
+  void forward(const Seq<S>& in, Trace<S>& tr) const {
+    const size_t n = layers_.size();
+    if (n == 0) throw std::logic_error("empty network");
+    tr.inputs.resize(n);
+    tr.caches.resize(n);
+    tr.inputs[0] = in;
+    for (size_t k = 0; k < n; ++k) layers_[k]->forward(tr.inputs[k], k + 1 < n ? tr.inputs[k + 1] : tr.output, tr.caches[k]);
+  }
+  /// grads (one vector per layer, each like that layer's weights()) += d loss / d weights.
+  void backward(const Trace<S>& tr, const Seq<S>& dout, std::vector<std::vector<Seq<S>>>& grads) const {
+    Seq<S> d = dout, dn;
+    for (size_t k = layers_.size(); k-- > 0;) {
+      layers_[k]->backward(tr.inputs[k], d, tr.caches[k], dn, grads[k]);
+      d.swap(dn);
+    }
+  }
+  /// Zeroed gradients shaped like the weights.
+  std::vector<std::vector<Seq<S>>> zeroGradients() const {
+    std::vector<std::vector<Seq<S>>> g(layers_.size());
+    for (size_t k = 0; k < layers_.size(); ++k)
+      for (const auto* w : std::as_const(*layers_[k]).weights()) g[k].push_back(Seq<S>::Zero(w->rows(), w->cols()));
+    return g;
+  }
+  std::vector<Seq<S>*> weights() {
+    std::vector<Seq<S>*> w;
+    for (auto& l : layers_)
+      for (auto* p : l->weights()) w.push_back(p);
+    return w;
+  }
+  long parameterCount() const {
+    long n = 0;
+    for (const auto& l : layers_) n += l->parameterCount();
+    return n;
+  }
+  size_t size() const { return layers_.size(); }
+  const Layer<S>& layer(size_t k) const { return *layers_[k]; }
+
+ private:
+  std::vector<std::unique_ptr<Layer<S>>> layers_;
+};
+
+struct PaperNetworkOptions {
+  int steps = 500, channels = 2, filters = 32, kernel = 5, pool = 2, gru1 = 64, gru2 = 16, outputs = 6;
+};
+
+/// SeparableConv1D -> ReLU -> MaxPool1D -> GRU(sequences) -> GRU(last) -> Dense (spec section 3.3).
+template <class S>
+Sequential<S> paperNetwork(const PaperNetworkOptions& o = {}) {
+  Sequential<S> net;
+  net.add(std::make_unique<SeparableConv1D<S>>(o.channels, o.filters, o.kernel))
+      .add(std::make_unique<Activation<S>>(ActivationKind::Relu))
+      .add(std::make_unique<MaxPool1D<S>>(o.pool))
+      .add(std::make_unique<GRU<S>>(o.filters, o.gru1, true))
+      .add(std::make_unique<GRU<S>>(o.gru1, o.gru2, false))
+      .add(std::make_unique<Dense<S>>(o.gru2, o.outputs));
+  return net;
+}
+
+}  // namespace mechsynth::surrogate
