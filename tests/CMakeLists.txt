@@ -9,6 +9,7 @@ add_executable(mechsynth_tests
   apps/test_simulate_cli.cpp
   synth/test_dataset.cpp
   surrogate/test_layers.cpp
+  surrogate/test_training_parts.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(mechsynth_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,57 @@
+// Adam (Kingma & Ba) with Keras' defaults, and plain SGD. The state is kept
+// per weight array, and the step counter advances once per step (not once
+// per array: the bias correction must see the true step number).
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "surrogate/layer.hpp"
+
+namespace mechsynth::surrogate {
+
+struct AdamOptions {
+  double learning_rate = 1e-3, beta1 = 0.9, beta2 = 0.999, epsilon = 1e-7;
+  double clip_norm = 0.0;  ///< > 0: scale the whole gradient to at most this norm
+};
+
+template <class S>
+class Adam {
+ public:
+  explicit Adam(AdamOptions o = {}) : o_(o) {}
+
+  /// One step: w -= lr * mhat / (sqrt(vhat) + eps) for every array.
+  void step(const std::vector<Seq<S>*>& weights, const std::vector<const Seq<S>*>& grads) {
+    if (m_.empty())
+      for (const auto* w : weights) m_.push_back(Seq<S>::Zero(w->rows(), w->cols())), v_.push_back(m_.back());
+    ++t_;
+    double scale = 1.0;
+    if (o_.clip_norm > 0) {
+      double n2 = 0;
+      for (const auto* g : grads) n2 += static_cast<double>(g->squaredNorm());
+      if (std::sqrt(n2) > o_.clip_norm) scale = o_.clip_norm / std::sqrt(n2);
+    }
+    const double c1 = 1 - std::pow(o_.beta1, static_cast<double>(t_)), c2 = 1 - std::pow(o_.beta2, static_cast<double>(t_));
+    const auto b1 = static_cast<S>(o_.beta1), b2 = static_cast<S>(o_.beta2);
+    for (size_t k = 0; k < weights.size(); ++k) {
+      const auto g = (grads[k]->array() * static_cast<S>(scale)).eval();
+      m_[k].array() = b1 * m_[k].array() + (S(1) - b1) * g;
+      v_[k].array() = b2 * v_[k].array() + (S(1) - b2) * g.square();
+      weights[k]->array() -= static_cast<S>(o_.learning_rate) * (m_[k].array() / static_cast<S>(c1)) /
+                             ((v_[k].array() / static_cast<S>(c2)).sqrt() + static_cast<S>(o_.epsilon));
+    }
+  }
+  long steps() const { return t_; }
+  void setLearningRate(double lr) { o_.learning_rate = lr; }
+  /// The state, for checkpoints.
+  std::vector<Seq<S>>& moments1() { return m_; }
+  std::vector<Seq<S>>& moments2() { return v_; }
+  void setSteps(long t) { t_ = t; }
+
+ private:
+  AdamOptions o_;
+  std::vector<Seq<S>> m_, v_;
+  long t_ = 0;
+};
+
+}  // namespace mechsynth::surrogate

@@ -1,0 +1,120 @@
+#include "surrogate/model_file.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace mechsynth::surrogate {
+
+namespace {
+
+constexpr char kMagic[8] = {'M', 'S', 'N', 'E', 'T', 0, 0, 1};
+
+uint64_t fnv1a(const char* p, size_t n) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (size_t k = 0; k < n; ++k) h = (h ^ static_cast<unsigned char>(p[k])) * 0x100000001b3ULL;
+  return h;
+}
+
+std::string header(const SurrogateModel& m) {
+  std::ostringstream os;
+  os.precision(17);
+  const auto& a = m.arch;
+  os << "arch paper " << a.steps << ' ' << a.channels << ' ' << a.filters << ' ' << a.kernel << ' ' << a.pool << ' '
+     << a.gru1 << ' ' << a.gru2 << ' ' << a.outputs << '\n';
+  os << "outputs " << m.names.size();
+  for (size_t k = 0; k < m.names.size(); ++k) os << ' ' << m.names[k] << ' ' << m.lower[k] << ' ' << m.upper[k];
+  os << "\ninput " << m.input_offset.size();
+  for (size_t k = 0; k < m.input_offset.size(); ++k) os << ' ' << m.input_offset[k] << ' ' << m.input_scale[k];
+  os << '\n';
+  return os.str();
+}
+
+}  // namespace
+
+void saveModel(const std::string& path, const SurrogateModel& m) {
+  if (m.names.size() != m.lower.size() || m.names.size() != m.upper.size() ||
+      m.input_offset.size() != m.input_scale.size())
+    throw std::invalid_argument("saveModel: inconsistent normalisation");
+  std::string b(kMagic, 8);
+  const std::string h = header(m);
+  const auto hl = static_cast<uint32_t>(h.size());
+  b.append(reinterpret_cast<const char*>(&hl), 4);
+  b += h;
+  for (const auto* w : const_cast<Sequential<float>&>(m.net).weights()) {
+    const auto r = static_cast<uint32_t>(w->rows()), c = static_cast<uint32_t>(w->cols());
+    b.append(reinterpret_cast<const char*>(&r), 4);
+    b.append(reinterpret_cast<const char*>(&c), 4);
+    b.append(reinterpret_cast<const char*>(w->data()), static_cast<size_t>(w->size()) * 4);
+  }
+  const uint64_t sum = fnv1a(b.data(), b.size());
+  b.append(reinterpret_cast<const char*>(&sum), 8);
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out.write(b.data(), static_cast<std::streamsize>(b.size()));
+    out.flush();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + path + "'");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot replace '" + path + "'");
+  }
+}
+
+SurrogateModel loadModel(const std::string& path) {
+  auto fail = [&](const std::string& why) -> SurrogateModel { throw std::runtime_error(path + ": " + why); };
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail("cannot read the file");
+  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (b.size() < 8 || std::memcmp(b.data(), kMagic, 5) != 0) return fail("not a mechsynth network file");
+  if (std::memcmp(b.data(), kMagic, 8) != 0) return fail("unsupported network file version");
+  if (b.size() < 8 + 4 + 8) return fail("truncated");
+  uint64_t sum = 0;
+  std::memcpy(&sum, b.data() + b.size() - 8, 8);
+  if (fnv1a(b.data(), b.size() - 8) != sum) return fail("truncated or corrupt (checksum mismatch)");
+  uint32_t hl = 0;
+  std::memcpy(&hl, b.data() + 8, 4);
+  if (12 + static_cast<size_t>(hl) + 8 > b.size()) return fail("truncated header");
+  std::istringstream hs(b.substr(12, hl));
+  SurrogateModel m;
+  std::string key, kind;
+  auto& a = m.arch;
+  if (!(hs >> key >> kind >> a.steps >> a.channels >> a.filters >> a.kernel >> a.pool >> a.gru1 >> a.gru2 >> a.outputs) ||
+      key != "arch" || kind != "paper")
+    return fail("bad architecture line");
+  size_t n = 0;
+  if (!(hs >> key >> n) || key != "outputs" || n > 1000) return fail("bad outputs line");
+  m.names.resize(n), m.lower.resize(n), m.upper.resize(n);
+  for (size_t k = 0; k < n; ++k)
+    if (!(hs >> m.names[k] >> m.lower[k] >> m.upper[k])) return fail("bad outputs line");
+  if (!(hs >> key >> n) || key != "input" || n > 1000) return fail("bad input line");
+  m.input_offset.resize(n), m.input_scale.resize(n);
+  for (size_t k = 0; k < n; ++k)
+    if (!(hs >> m.input_offset[k] >> m.input_scale[k])) return fail("bad input line");
+  m.net = paperNetwork<float>(a);
+  size_t pos = 12 + hl;
+  for (auto* w : m.net.weights()) {
+    uint32_t r = 0, c = 0;
+    if (pos + 8 > b.size() - 8) return fail("truncated weights");
+    std::memcpy(&r, b.data() + pos, 4);
+    std::memcpy(&c, b.data() + pos + 4, 4);
+    pos += 8;
+    if (r != w->rows() || c != w->cols()) return fail("weights do not match the architecture");
+    const size_t bytes = static_cast<size_t>(r) * c * 4;
+    if (pos + bytes > b.size() - 8) return fail("truncated weights");
+    std::memcpy(w->data(), b.data() + pos, bytes);
+    pos += bytes;
+  }
+  if (pos != b.size() - 8) return fail("trailing bytes after the weights");
+  return m;
+}
+
+}  // namespace mechsynth::surrogate

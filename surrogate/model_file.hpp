@@ -1,0 +1,26 @@
+// A trained surrogate in one file: architecture, weights (float32), the
+// input normalisation and the output parameters' names and ranges, behind a
+// versioned header and a checksum. A truncated, corrupt or foreign file is a
+// clear error, never a crash or a half-loaded network.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "surrogate/sequential.hpp"
+
+namespace mechsynth::surrogate {
+
+struct SurrogateModel {
+  PaperNetworkOptions arch;
+  Sequential<float> net = paperNetwork<float>(arch);
+  std::vector<double> input_offset, input_scale;  ///< per channel: x' = (x - offset) / scale
+  std::vector<std::string> names;                 ///< output parameters
+  std::vector<double> lower, upper;               ///< outputs are (p - lower) / (upper - lower)
+};
+
+void saveModel(const std::string& path, const SurrogateModel& m);
+/// Throws std::runtime_error naming the file and what is wrong with it.
+SurrogateModel loadModel(const std::string& path);
+
+}  // namespace mechsynth::surrogate
