@@ -1,7 +1,9 @@
 // Initialisation, Adam and the model file.
 #include <doctest/doctest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <random>
 #include <fstream>
 #include <unistd.h>
 
@@ -80,5 +82,49 @@ TEST_CASE("model file: save and load give the same network; bad files are clear 
   CHECK_THROWS_WITH_AS(loadModel((dir / "foreign.msnet").string()), doctest::Contains("not a mechsynth network file"),
                        std::runtime_error);
   CHECK_THROWS_WITH_AS(loadModel((dir / "missing.msnet").string()), doctest::Contains("cannot read"), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the paper network's forward pass matches the PyTorch peer within 1e-5 (where python3-torch exists)") {
+  namespace fs = std::filesystem;
+  const fs::path peers = fs::path(MECHSYNTH_SOURCE_DIR).parent_path() / "shared" / "peers";
+  if (!fs::exists(peers / "torch_paper_net.py") || std::system("/usr/bin/python3 -c 'import torch' 2>/dev/null") != 0) {
+    MESSAGE("python3-torch or the peer is not here: equivalence not checked");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("mechsynth_torch_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  SurrogateModel m;
+  initialisePaperNetwork(m.net, m.arch, 11);
+  // non-zero biases too, so that every mapped array matters
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<float> u(-0.2f, 0.2f);
+  for (auto* w : m.net.weights())
+    if (w->rows() <= 2)
+      for (Eigen::Index k = 0; k < w->size(); ++k) w->data()[k] = u(rng);
+  m.names = {"a", "b", "c", "d", "e", "f"};
+  m.lower.assign(6, 0.0);
+  m.upper.assign(6, 1.0);
+  m.input_offset = {0, 0};
+  m.input_scale = {1, 1};
+  saveModel((dir / "net.msnet").string(), m);
+  Seq<float> x(500, 2);
+  for (Eigen::Index k = 0; k < x.size(); ++k) x.data()[k] = std::sin(0.37f * static_cast<float>(k));
+  {
+    std::ofstream f(dir / "x.f32", std::ios::binary);
+    f.write(reinterpret_cast<const char*>(x.data()), static_cast<std::streamsize>(x.size() * 4));
+  }
+  const std::string cmd = "/usr/bin/python3 " + std::string(MECHSYNTH_SOURCE_DIR) +
+                          "/tests/surrogate/torch_equivalence.py " + peers.string() + " " + (dir / "net.msnet").string() +
+                          " " + (dir / "x.f32").string() + " " + (dir / "y.f32").string();
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  float y[6] = {};
+  std::ifstream(dir / "y.f32", std::ios::binary).read(reinterpret_cast<char*>(y), sizeof y);
+  Trace<float> tr;
+  m.net.forward(x, tr);
+  double worst = 0.0;
+  for (int k = 0; k < 6; ++k) worst = std::max(worst, static_cast<double>(std::abs(tr.output(0, k) - y[k])));
+  MESSAGE("max |mechsynth - PyTorch| = " << worst << " (outputs of order " << tr.output.cwiseAbs().maxCoeff() << ")");
+  CHECK(worst < 1e-5);
   fs::remove_all(dir);
 }
