@@ -6,7 +6,8 @@ add_library(synth
   parameter_space.cpp
   dataset.cpp
   progress.cpp
+  simulator_physics.cpp
 )
 target_include_directories(synth PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(synth PUBLIC multibody nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(synth PUBLIC multibody surrogate nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(synth PRIVATE ${MECHSYNTH_WARNINGS})

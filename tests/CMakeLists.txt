@@ -8,6 +8,7 @@ add_executable(mechsynth_tests
   multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
   synth/test_dataset.cpp
+  synth/test_physics_term.cpp
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
 )
