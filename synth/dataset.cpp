@@ -202,14 +202,20 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   if (ec) throw std::runtime_error("cannot create '" + chunks.string() + "': " + ec.message());
   writeFileAtomically((chunks / "incomplete").string(), "chunks of an unfinished job\n");
 
-  // Which chunks are already done (complete and intact)?
+  // Which chunks are already done (complete and intact)? Each chunk's counts
+  // are kept from here or from the worker that writes it, so that joining
+  // reads every chunk only once.
   std::vector<char> done(static_cast<size_t>(nchunks), 0);
+  std::vector<int64_t> validOf(static_cast<size_t>(nchunks), 0);
+  std::vector<std::map<std::string, int64_t>> causesOf(static_cast<size_t>(nchunks));
   int64_t reusedSets = 0;
   for (int64_t k = 0; k < nchunks; ++k) {
     Chunk c;
     if (decode(chunkPath(chunks, k), P, T2, c, true) && c.first == k * o.chunk &&
         c.count == std::min(o.chunk, total - k * o.chunk)) {
       done[static_cast<size_t>(k)] = 1;
+      validOf[static_cast<size_t>(k)] = c.valid();
+      causesOf[static_cast<size_t>(k)] = c.causes;
       ++sum.chunks_reused;
       reusedSets += c.count;
     }
@@ -244,6 +250,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
         }
         setsDone += c.count - c.valid();
         writeFileAtomically(chunkPath(chunks, k).string(), encode(c, P, T2));
+        validOf[static_cast<size_t>(k)] = c.valid();  // each k belongs to one worker
+        causesOf[static_cast<size_t>(k)] = c.causes;
         {
           std::lock_guard<std::mutex> lock(failureMutex);
           if (failure) return;
@@ -272,14 +280,9 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   bar.finish(setsDone.load());
 
   // Join the chunks, in order, into the final files.
-  std::vector<int64_t> valid(static_cast<size_t>(nchunks));
   for (int64_t k = 0; k < nchunks; ++k) {
-    Chunk c;
-    if (!decode(chunkPath(chunks, k), P, T2, c, true))
-      throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
-    valid[static_cast<size_t>(k)] = c.valid();
-    sum.valid += c.valid();
-    for (const auto& [name, n] : c.causes) sum.causes[name] += n, sum.singular += n;
+    sum.valid += validOf[static_cast<size_t>(k)];
+    for (const auto& [name, n] : causesOf[static_cast<size_t>(k)]) sum.causes[name] += n, sum.singular += n;
   }
   {
     AtomicFile fp((dir / "params.npy").string()), ft((dir / "trajectories.npy").string()),
@@ -289,7 +292,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
     fi.write(npyHeader(NpyType::Int64, {sum.valid}));
     for (int64_t k = 0; k < nchunks; ++k) {
       Chunk c;
-      decode(chunkPath(chunks, k), P, T2, c);
+      if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid() != validOf[static_cast<size_t>(k)])
+        throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
       fp.write(c.params.data(), c.params.size() * 8);
       ft.write(c.traj.data(), c.traj.size() * 4);
       fi.write(c.index.data(), c.index.size() * 8);
