@@ -681,7 +681,9 @@ void Reader::gravity(Cursor& c) {
   const AstPtr e = c.expression();
   c.expectEnd();
   const PointExpr g = vector(*e, Scope{false, false, false}, "gravity");
-  b_.setGravity({g.x.eval<double>(std::span<const double>()), g.y.eval<double>(std::span<const double>())});
+  const Eigen::Vector2d gv(g.x.eval<double>(std::span<const double>()), g.y.eval<double>(std::span<const double>()));
+  if (!gv.allFinite()) fail(e->at, "gravity is not a finite vector");
+  b_.setGravity(gv);
 }
 
 void Reader::simulate(Cursor& c) {

@@ -86,6 +86,7 @@ inline std::vector<MalformedCase> malformedLinkages() {
       {"point\n", "f.linkage:1:1:", "expected a name after 'point'"},
       {std::string("point A = (0, 0)\x01\n"), "f.linkage:1:17:", "unexpected byte 1"},
       {replace(fb, "output B", "output B\nbody loose A B"), "f.linkage:17:6:", "body 'loose' is not connected by any joint"},
+      {replace(fb, "output B", "output B\ngravity (0, -981/0)"), "f.linkage:17:9:", "gravity is not a finite vector"},
   };
 }
 
