@@ -20,7 +20,6 @@ class Forces {
 
   /// Diagonal of the mass matrix (nq).
   const Eigen::VectorXd& massDiagonal() const { return mass_; }
-  bool hasForces() const { return !springs_.empty() || !torque_.isZero() || !gravity_.isZero(); }
 
   /// Q(q, v) -> out (nq), templated so that initial conditions can be differentiated.
   template <class S>

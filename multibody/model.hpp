@@ -175,8 +175,6 @@ class Model {
   // Derived layout, fixed at build().
   const std::vector<Attachment>& attachments() const { return attachments_; }
   int attachment(BodyIndex b, PointIndex p) const;  ///< index in attachments(), -1 if none
-  /// The frame origin expression of a moving body at t = 0.
-  const PointExpr& frameOrigin(BodyIndex b) const { return frame_origin_[b.u()]; }
   /// The name of constraint row r (e.g. "revolute A (x)", "driver crank").
   std::string constraintName(int row) const;
   /// Every point (x, y), then every moving body's frame origin (x, y), then
