@@ -9,6 +9,12 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# The network's matrix products and gates run 2-3x faster with the machine's
+# vector units (AVX2/FMA); switch off for a binary that must run elsewhere.
+option(MECHSYNTH_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+if(MECHSYNTH_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 option(MECHSYNTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(MECHSYNTH_SANITIZE)
@@ -46,6 +52,10 @@ find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)
 
 set(MECHSYNTH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(MECHSYNTH_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 warns inside its own avx512fintrin.h when Eigen uses AVX-512 (GCC bug 105593).
+  list(APPEND MECHSYNTH_WARNINGS -Wno-maybe-uninitialized)
+endif()
 
 add_subdirectory(multibody)
 add_subdirectory(surrogate)

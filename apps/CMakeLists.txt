@@ -1,6 +1,7 @@
 add_executable(mechsynth
   main.cpp
   bench_engine.cpp
+  bench_train.cpp
   simulate.cpp
   dataset.cpp
   simulation_report.cpp
@@ -8,3 +9,4 @@ add_executable(mechsynth
 )
 target_link_libraries(mechsynth PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(mechsynth PRIVATE ${MECHSYNTH_WARNINGS})
+target_compile_definitions(mechsynth PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -149,6 +149,7 @@ void addBenchCommand(CLI::App& app) {
   dataset->add_option("--shards", dopt->shards, "use shard 0 of this many")->check(CLI::Range(1, 1000000));
   dataset->add_option("--threads", dopt->threads, "worker threads")->check(CLI::Range(1, 256));
   dataset->callback([dopt] { runDatasetBench(*dopt); });
+  addTrainBench(*bench);
 }
 
 }  // namespace mechsynth::apps

@@ -16,6 +16,8 @@ struct ExitError : std::runtime_error {
 
 /// `mechsynth bench engine`: engine speed against the closed form.
 void addBenchCommand(CLI::App& app);
+/// `mechsynth bench train` (bench_train.cpp), added by addBenchCommand.
+void addTrainBench(CLI::App& bench);
 /// `mechsynth simulate MODEL ...`: one run with CSV, JSON and SVG output.
 void addSimulateCommand(CLI::App& app);
 /// `mechsynth dataset MODEL ...`: training sets as .npy files.

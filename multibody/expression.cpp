@@ -76,8 +76,8 @@ void print(std::ostream& os, const Expr::Node* n, const std::vector<std::string>
       break;
     }
     case Op::Parameter:
-      os << (n->index < static_cast<int>(names.size()) ? names[static_cast<size_t>(n->index)]
-                                                        : "p" + std::to_string(n->index));
+      if (n->index < static_cast<int>(names.size())) os << names[static_cast<size_t>(n->index)];
+      else os << 'p' << n->index;
       break;
     case Op::Neg: os << "-"; sub(n->a.get()); break;
     case Op::Add: bin("+"); break;

@@ -56,7 +56,12 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
   std::vector<std::pair<Expr, std::string>> named;
   for (const auto& pt : m.points()) named.emplace_back(pt.p0.x, pt.name + ".x"), named.emplace_back(pt.p0.y, pt.name + ".y");
   auto point = [&](const PointExpr& e) {
-    return "(" + e.x.toString(names, named) + ", " + e.y.toString(names, named) + ")";
+    std::string s(1, '(');  // (appending, not "(" + ...: GCC 12's -Wrestrict false positive, bug 105651)
+    s += e.x.toString(names, named);
+    s += ", ";
+    s += e.y.toString(names, named);
+    s += ')';
+    return s;
   };
   for (const auto& pt : m.points()) os << "point " << pt.name << " = " << point(pt.p0) << '\n';
   os << '\n';

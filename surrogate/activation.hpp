@@ -15,7 +15,7 @@ class Activation final : public Layer<S> {
     return k_ == ActivationKind::Relu ? "ReLU" : k_ == ActivationKind::Tanh ? "tanh" : "linear";
   }
   std::pair<int, int> outputShape(int steps, int channels) const override { return {steps, channels}; }
-  void forward(const Seq<S>& in, Seq<S>& out, Cache<S>&) const override {
+  void forward(const Seq<S>& in, Seq<S>& out, Cache<S>&, Eigen::Index = 1) const override {
     switch (k_) {
       case ActivationKind::Relu: out = in.cwiseMax(S(0)); break;
       case ActivationKind::Tanh: out = in.array().tanh().matrix(); break;
@@ -23,7 +23,7 @@ class Activation final : public Layer<S> {
     }
   }
   void backward(const Seq<S>& in, const Seq<S>& dout, const Cache<S>&, Seq<S>& din,
-                std::vector<Seq<S>>&) const override {
+                std::vector<Seq<S>>&, Eigen::Index = 1) const override {
     switch (k_) {
       case ActivationKind::Relu: din = (in.array() > S(0)).select(dout, S(0)); break;
       case ActivationKind::Tanh: din = dout.array() * (S(1) - in.array().tanh().square()); break;

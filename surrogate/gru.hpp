@@ -4,9 +4,9 @@
 //   h_t = z * h_{t-1} + (1 - z) * c,   h_{-1} = 0,
 // with W: in x 3u, U: u x 3u, b: 2 x 3u (row 0 input, row 1 recurrent bias),
 // gate blocks in Keras' order z, r, h. Returns every h_t or only the last.
+// A batch walks its n samples in lockstep: each instant is one n x u block,
+// so the recurrent product is a matrix product and the gates vectorise.
 #pragma once
-
-#include <cmath>
 
 #include "surrogate/layer.hpp"
 
@@ -26,58 +26,65 @@ class GRU final : public Layer<S> {
   }
   std::pair<int, int> outputShape(int steps, int) const override { return {sequences_ ? steps : 1, u_}; }
 
-  // cache: H (T+1 x u, row 0 = h_{-1}), Z, R, C, UH (T x u)
-  void forward(const Seq<S>& in, Seq<S>& out, Cache<S>& cache) const override {
-    const Eigen::Index T = in.rows(), u = u_;
+  // cache: H ((T+1) n x u, first block = h_{-1}), Z, R, C, UH (T n x u)
+  void forward(const Seq<S>& in, Seq<S>& out, Cache<S>& cache, Eigen::Index n = 1) const override {
+    const Eigen::Index T = in.rows() / n, u = u_;
     cache.m.resize(5);
     Seq<S>&H = cache.m[0], &Z = cache.m[1], &R = cache.m[2], &C = cache.m[3], &UH = cache.m[4];
-    H.setZero(T + 1, u);
-    Z.resize(T, u), R.resize(T, u), C.resize(T, u), UH.resize(T, u);
-    Seq<S> X = in * W_;  // all input projections at once
+    H.resize((T + 1) * n, u);
+    H.topRows(n).setZero();
+    Z.resize(T * n, u), R.resize(T * n, u), C.resize(T * n, u), UH.resize(T * n, u);
+    Seq<S> X(T * n, 3 * u);  // all input projections at once
+    X.noalias() = in * W_;
     X.rowwise() += b_.row(0);
-    Eigen::Matrix<S, 1, Eigen::Dynamic> hu(3 * u);
+    Seq<S> hu(n, 3 * u);
     for (Eigen::Index t = 0; t < T; ++t) {
-      hu.noalias() = H.row(t) * U_;
-      hu += b_.row(1);
-      for (Eigen::Index j = 0; j < u; ++j) {
-        const S z = sigmoid(X(t, j) + hu(j)), r = sigmoid(X(t, u + j) + hu(u + j));
-        const S c = std::tanh(X(t, 2 * u + j) + r * hu(2 * u + j));
-        Z(t, j) = z, R(t, j) = r, C(t, j) = c, UH(t, j) = hu(2 * u + j);
-        H(t + 1, j) = z * H(t, j) + (S(1) - z) * c;
-      }
+      const Eigen::Index r0 = t * n;
+      hu.noalias() = H.middleRows(r0, n) * U_;
+      hu.rowwise() += b_.row(1);
+      const auto x = X.middleRows(r0, n);
+      auto z = Z.middleRows(r0, n).array(), r = R.middleRows(r0, n).array(), c = C.middleRows(r0, n).array();
+      z = (x.leftCols(u) + hu.leftCols(u)).array().logistic();
+      r = (x.middleCols(u, u) + hu.middleCols(u, u)).array().logistic();
+      UH.middleRows(r0, n) = hu.rightCols(u);
+      c = (x.rightCols(u).array() + r * hu.rightCols(u).array()).tanh();
+      H.middleRows(r0 + n, n).array() = z * H.middleRows(r0, n).array() + (S(1) - z) * c;
     }
-    out = sequences_ ? Seq<S>(H.bottomRows(T)) : Seq<S>(H.bottomRows(1));
+    out = sequences_ ? Seq<S>(H.bottomRows(T * n)) : Seq<S>(H.bottomRows(n));
   }
 
   void backward(const Seq<S>& in, const Seq<S>& dout, const Cache<S>& cache, Seq<S>& din,
-                std::vector<Seq<S>>& g) const override {
+                std::vector<Seq<S>>& g, Eigen::Index n = 1) const override {
     const Seq<S>&H = cache.m[0], &Z = cache.m[1], &R = cache.m[2], &C = cache.m[3], &UH = cache.m[4];
-    const Eigen::Index T = in.rows(), u = u_;
-    Seq<S> dX(T, 3 * u);  // d(pre-activations) of the input projections
-    Eigen::Matrix<S, 1, Eigen::Dynamic> dh = Eigen::Matrix<S, 1, Eigen::Dynamic>::Zero(u), dhu(3 * u);
+    const Eigen::Index T = in.rows() / n, u = u_;
+    Seq<S> dX(T * n, 3 * u), dHU(T * n, 3 * u);  // d(pre-activations): input and recurrent projections
+    Seq<S> dh = Seq<S>::Zero(n, u), dz(n, u), dc(n, u);
     for (Eigen::Index t = T - 1; t >= 0; --t) {
-      if (sequences_) dh += dout.row(t);
-      else if (t == T - 1) dh += dout.row(0);
-      for (Eigen::Index j = 0; j < u; ++j) {
-        const S z = Z(t, j), r = R(t, j), c = C(t, j);
-        const S dz = dh(j) * (H(t, j) - c), dc = dh(j) * (S(1) - z);
-        const S dah = dc * (S(1) - c * c);
-        const S daz = dz * z * (S(1) - z), dar = dah * UH(t, j) * r * (S(1) - r);
-        dX(t, j) = daz, dX(t, u + j) = dar, dX(t, 2 * u + j) = dah;
-        dhu(j) = daz, dhu(u + j) = dar, dhu(2 * u + j) = dah * r;
-      }
-      g[1].noalias() += H.row(t).transpose() * dhu;
-      g[2].row(1) += dhu;
-      dh = dh.cwiseProduct(Z.row(t)) + dhu * U_.transpose();
+      const Eigen::Index r0 = t * n;
+      if (sequences_) dh += dout.middleRows(r0, n);
+      else if (t == T - 1) dh += dout;
+      const auto z = Z.middleRows(r0, n).array(), r = R.middleRows(r0, n).array(), c = C.middleRows(r0, n).array();
+      dz.array() = dh.array() * (H.middleRows(r0, n).array() - c);
+      dc.array() = dh.array() * (S(1) - z) * (S(1) - c * c);  // d(candidate pre-activation)
+      auto dx = dX.middleRows(r0, n);
+      auto dhu = dHU.middleRows(r0, n);
+      dx.leftCols(u).array() = dz.array() * z * (S(1) - z);
+      dx.middleCols(u, u).array() = dc.array() * UH.middleRows(r0, n).array() * r * (S(1) - r);
+      dx.rightCols(u) = dc;
+      dhu.leftCols(2 * u) = dx.leftCols(2 * u);
+      dhu.rightCols(u).array() = dc.array() * r;
+      dh.array() *= z;
+      dh.noalias() += dhu * U_.transpose();
     }
+    g[1].noalias() += H.topRows(T * n).transpose() * dHU;
+    g[2].row(1) += dHU.colwise().sum();
     g[0].noalias() += in.transpose() * dX;
     g[2].row(0) += dX.colwise().sum();
-    din = dX * W_.transpose();
+    din.noalias() = dX * W_.transpose();
   }
   std::vector<Seq<S>*> weights() override { return {&W_, &U_, &b_}; }
 
  private:
-  static S sigmoid(S x) { return S(1) / (S(1) + std::exp(-x)); }
   int u_;
   bool sequences_;
   Seq<S> W_, U_, b_;

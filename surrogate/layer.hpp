@@ -3,8 +3,11 @@
 // so one network serves many threads (one cache per sample).
 //
 // Layout: a sample is a sequence, time x channels, row-major (channels of one
-// instant contiguous), so the recurrent layers walk rows. A vector is a
-// 1 x n sequence. Scalar S is float for training and double for the
+// instant contiguous), so the recurrent layers walk rows. A batch of n
+// samples interleaves them time-major: row t n + b is instant t of sample b,
+// so one instant of the whole batch is a contiguous n x channels block and
+// the recurrent products become matrix-matrix products. A vector is a
+// 1 x channels sequence. Scalar S is float for training and double for the
 // gradient checks.
 #pragma once
 
@@ -32,10 +35,11 @@ class Layer {
   virtual std::string name() const = 0;
   /// The output shape for an input of `steps` x `channels`.
   virtual std::pair<int, int> outputShape(int steps, int channels) const = 0;
-  virtual void forward(const Seq<S>& in, Seq<S>& out, Cache<S>& cache) const = 0;
+  /// `in` holds a batch of n samples (rows = steps x n, see above).
+  virtual void forward(const Seq<S>& in, Seq<S>& out, Cache<S>& cache, Eigen::Index n = 1) const = 0;
   /// din = dL/din and grads (same layout as weights(), added to) from dout = dL/dout.
   virtual void backward(const Seq<S>& in, const Seq<S>& dout, const Cache<S>& cache, Seq<S>& din,
-                        std::vector<Seq<S>>& grads) const = 0;
+                        std::vector<Seq<S>>& grads, Eigen::Index n = 1) const = 0;
   /// The trainable arrays.
   virtual std::vector<Seq<S>*> weights() = 0;
   std::vector<const Seq<S>*> weights() const {

@@ -1,5 +1,7 @@
 #include "surrogate/model_file.hpp"
 
+#include "surrogate/bytes.hpp"
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -13,12 +15,6 @@ namespace mechsynth::surrogate {
 namespace {
 
 constexpr char kMagic[8] = {'M', 'S', 'N', 'E', 'T', 0, 0, 1};
-
-uint64_t fnv1a(const char* p, size_t n) {
-  uint64_t h = 0xcbf29ce484222325ULL;
-  for (size_t k = 0; k < n; ++k) h = (h ^ static_cast<unsigned char>(p[k])) * 0x100000001b3ULL;
-  return h;
-}
 
 std::string header(const SurrogateModel& m) {
   std::ostringstream os;
@@ -36,7 +32,7 @@ std::string header(const SurrogateModel& m) {
 
 }  // namespace
 
-void saveModel(const std::string& path, const SurrogateModel& m) {
+std::string encodeModel(const SurrogateModel& m) {
   if (m.names.size() != m.lower.size() || m.names.size() != m.upper.size() ||
       m.input_offset.size() != m.input_scale.size())
     throw std::invalid_argument("saveModel: inconsistent normalisation");
@@ -53,6 +49,11 @@ void saveModel(const std::string& path, const SurrogateModel& m) {
   }
   const uint64_t sum = fnv1a(b.data(), b.size());
   b.append(reinterpret_cast<const char*>(&sum), 8);
+  return b;
+}
+
+void saveModel(const std::string& path, const SurrogateModel& m) {
+  const std::string b = encodeModel(m);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary);
@@ -70,10 +71,13 @@ void saveModel(const std::string& path, const SurrogateModel& m) {
 }
 
 SurrogateModel loadModel(const std::string& path) {
-  auto fail = [&](const std::string& why) -> SurrogateModel { throw std::runtime_error(path + ": " + why); };
   std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("cannot read the file");
-  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in) throw std::runtime_error(path + ": cannot read the file");
+  return decodeModel(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path);
+}
+
+SurrogateModel decodeModel(const std::string& b, const std::string& path) {
+  auto fail = [&](const std::string& why) -> SurrogateModel { throw std::runtime_error(path + ": " + why); };
   if (b.size() < 8 || std::memcmp(b.data(), kMagic, 5) != 0) return fail("not a mechsynth network file");
   if (std::memcmp(b.data(), kMagic, 8) != 0) return fail("unsupported network file version");
   if (b.size() < 8 + 4 + 8) return fail("truncated");

@@ -19,8 +19,12 @@ struct SurrogateModel {
   std::vector<double> lower, upper;               ///< outputs are (p - lower) / (upper - lower)
 };
 
+/// Written atomically (temporary file, then rename).
 void saveModel(const std::string& path, const SurrogateModel& m);
 /// Throws std::runtime_error naming the file and what is wrong with it.
 SurrogateModel loadModel(const std::string& path);
+/// The file's bytes, and back (`name` for messages); checkpoints embed them.
+std::string encodeModel(const SurrogateModel& m);
+SurrogateModel decodeModel(const std::string& bytes, const std::string& name);
 
 }  // namespace mechsynth::surrogate

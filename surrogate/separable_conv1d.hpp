@@ -1,7 +1,8 @@
 // SeparableConv1D with 'valid' padding, stride 1, depth multiplier 1:
 // a depthwise convolution (one kernel of `kernel` taps per channel),
 //   y[t, c] = sum_k in[t + k, c] D[k, c],   t = 0 .. T - kernel,
-// then a pointwise one, out = y P + b (P: channels x filters).
+// then a pointwise one, out = y P + b (P: channels x filters). In a batch
+// (rows t n + b) tap k of every sample is the same shift by k n rows.
 #pragma once
 
 #include "surrogate/layer.hpp"
@@ -19,26 +20,27 @@ class SeparableConv1D final : public Layer<S> {
   std::pair<int, int> outputShape(int steps, int) const override {
     return {steps - static_cast<int>(D_.rows()) + 1, static_cast<int>(P_.cols())};
   }
-  void forward(const Seq<S>& in, Seq<S>& out, Cache<S>& cache) const override {
-    const Eigen::Index K = D_.rows(), T = in.rows() - K + 1;
+  void forward(const Seq<S>& in, Seq<S>& out, Cache<S>& cache, Eigen::Index n = 1) const override {
+    const Eigen::Index K = D_.rows(), rows = (in.rows() / n - K + 1) * n;
     cache.m.resize(1);
     Seq<S>& y = cache.m[0];
-    y.setZero(T, in.cols());
-    for (Eigen::Index k = 0; k < K; ++k) y += (in.middleRows(k, T).array().rowwise() * D_.row(k).array()).matrix();
-    out = y * P_;
+    y.setZero(rows, in.cols());
+    for (Eigen::Index k = 0; k < K; ++k)
+      y += (in.middleRows(k * n, rows).array().rowwise() * D_.row(k).array()).matrix();
+    out.noalias() = y * P_;
     out.rowwise() += b_.row(0);
   }
   void backward(const Seq<S>& in, const Seq<S>& dout, const Cache<S>& cache, Seq<S>& din,
-                std::vector<Seq<S>>& g) const override {
+                std::vector<Seq<S>>& g, Eigen::Index n = 1) const override {
     const Seq<S>& y = cache.m[0];
-    const Eigen::Index K = D_.rows(), T = y.rows();
-    g[1] += y.transpose() * dout;
+    const Eigen::Index K = D_.rows(), rows = y.rows();
+    g[1].noalias() += y.transpose() * dout;
     g[2] += dout.colwise().sum();
     const Seq<S> dy = dout * P_.transpose();
     din.setZero(in.rows(), in.cols());
     for (Eigen::Index k = 0; k < K; ++k) {
-      g[0].row(k) += (in.middleRows(k, T).array() * dy.array()).colwise().sum().matrix();
-      din.middleRows(k, T) += (dy.array().rowwise() * D_.row(k).array()).matrix();
+      g[0].row(k) += (in.middleRows(k * n, rows).array() * dy.array()).colwise().sum().matrix();
+      din.middleRows(k * n, rows) += (dy.array().rowwise() * D_.row(k).array()).matrix();
     }
   }
   std::vector<Seq<S>*> weights() override { return {&D_, &P_, &b_}; }

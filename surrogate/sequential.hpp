@@ -27,19 +27,21 @@ class Sequential {
     layers_.push_back(std::move(l));
     return *this;
   }
-  void forward(const Seq<S>& in, Trace<S>& tr) const {
-    const size_t n = layers_.size();
-    if (n == 0) throw std::logic_error("empty network");
-    tr.inputs.resize(n);
-    tr.caches.resize(n);
+  /// `in` is a batch of n samples (layout in layer.hpp); tr.output has n rows.
+  void forward(const Seq<S>& in, Trace<S>& tr, Eigen::Index n = 1) const {
+    const size_t L = layers_.size();
+    if (L == 0) throw std::logic_error("empty network");
+    tr.inputs.resize(L);
+    tr.caches.resize(L);
     tr.inputs[0] = in;
-    for (size_t k = 0; k < n; ++k) layers_[k]->forward(tr.inputs[k], k + 1 < n ? tr.inputs[k + 1] : tr.output, tr.caches[k]);
+    for (size_t k = 0; k < L; ++k) layers_[k]->forward(tr.inputs[k], k + 1 < L ? tr.inputs[k + 1] : tr.output, tr.caches[k], n);
   }
   /// grads (one vector per layer, each like that layer's weights()) += d loss / d weights.
-  void backward(const Trace<S>& tr, const Seq<S>& dout, std::vector<std::vector<Seq<S>>>& grads) const {
+  void backward(const Trace<S>& tr, const Seq<S>& dout, std::vector<std::vector<Seq<S>>>& grads,
+                Eigen::Index n = 1) const {
     Seq<S> d = dout, dn;
     for (size_t k = layers_.size(); k-- > 0;) {
-      layers_[k]->backward(tr.inputs[k], d, tr.caches[k], dn, grads[k]);
+      layers_[k]->backward(tr.inputs[k], d, tr.caches[k], dn, grads[k], n);
       d.swap(dn);
     }
   }

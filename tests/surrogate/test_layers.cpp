@@ -19,21 +19,21 @@ void randomize(Seq<D>& m, std::mt19937_64& rng, double scale = 0.5) {
 
 // loss = sum(out .* G); returns the largest relative error of the analytic
 // gradients (input and every weight) against central differences.
-double gradientError(Layer<D>& layer, Seq<D> in, std::mt19937_64& rng) {
+double gradientError(Layer<D>& layer, Seq<D> in, std::mt19937_64& rng, Eigen::Index n = 1) {
   for (auto* w : layer.weights()) randomize(*w, rng);
   Seq<D> out;
   Cache<D> cache;
-  layer.forward(in, out, cache);
+  layer.forward(in, out, cache, n);
   Seq<D> G(out.rows(), out.cols());
   randomize(G, rng, 1.0);
   Seq<D> din;
   std::vector<Seq<D>> grads;
   for (auto* w : layer.weights()) grads.push_back(Seq<D>::Zero(w->rows(), w->cols()));
-  layer.backward(in, G, cache, din, grads);
+  layer.backward(in, G, cache, din, grads, n);
   auto loss = [&] {
     Seq<D> o;
     Cache<D> c;
-    layer.forward(in, o, c);
+    layer.forward(in, o, c, n);
     return (o.array() * G.array()).sum();
   };
   double worst = 0.0;
@@ -73,6 +73,43 @@ TEST_CASE("layer gradients agree with central differences (double, 1e-7)") {
   GRU<D> seq(3, 4, true), last(3, 4, false);
   CHECK(gradientError(seq, x, rng) < 1e-7);
   CHECK(gradientError(last, x, rng) < 1e-7);
+  // the same 12 rows as a batch of 3 samples of 4 instants
+  for (Layer<D>* l : std::initializer_list<Layer<D>*>{&dense, &conv, &pool, &relu, &seq, &last}) {
+    CAPTURE(l->name());
+    CHECK(gradientError(*l, x, rng, 3) < 1e-7);
+  }
+}
+
+TEST_CASE("a batch is its samples side by side: same outputs, gradients summed (1e-12)") {
+  PaperNetworkOptions o;
+  o.steps = 40;
+  auto net = paperNetwork<D>(o);
+  std::mt19937_64 rng(5);
+  for (auto* w : net.weights()) randomize(*w, rng, 0.3);
+  const Eigen::Index n = 3, T = o.steps;
+  std::vector<Seq<D>> xs(n), gs(n);
+  Seq<D> batch(T * n, 2), G(n, 6);
+  for (Eigen::Index b = 0; b < n; ++b) {
+    xs[b].resize(T, 2), gs[b].resize(1, 6);
+    randomize(xs[b], rng, 1.0), randomize(gs[b], rng, 1.0);
+    for (Eigen::Index t = 0; t < T; ++t) batch.row(t * n + b) = xs[b].row(t);
+    G.row(b) = gs[b];
+  }
+  Trace<D> tb;
+  net.forward(batch, tb, n);
+  auto gb = net.zeroGradients(), g1 = net.zeroGradients();
+  net.backward(tb, G, gb, n);
+  double out = 0, grad = 0;
+  for (Eigen::Index b = 0; b < n; ++b) {
+    Trace<D> t;
+    net.forward(xs[b], t);
+    out = std::max(out, (t.output - tb.output.row(b)).cwiseAbs().maxCoeff());
+    net.backward(t, gs[b], g1);
+  }
+  for (size_t k = 0; k < gb.size(); ++k)
+    for (size_t j = 0; j < gb[k].size(); ++j) grad = std::max(grad, (gb[k][j] - g1[k][j]).cwiseAbs().maxCoeff());
+  CHECK(out < 1e-12);
+  CHECK(grad < 1e-12);
 }
 
 TEST_CASE("forward passes against hand-computed values") {

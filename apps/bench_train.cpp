@@ -1,0 +1,143 @@
+// `mechsynth bench train`: the paper network's training throughput (batch
+// 64, 2 threads) against the PyTorch peer run in the same invocation, the
+// latency of one inference, and the physics term's overhead: epoch time at
+// lambda = 0.3 over lambda = 0 on the same valid four-bar sets.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.hpp"
+#include "synth/paper_case.hpp"
+#include "synth/simulator_physics.hpp"
+#include "surrogate/trainer.hpp"
+
+namespace mechsynth::apps {
+
+namespace {
+
+struct TrainBenchOptions {
+  int samples = 1280, batch = 64, threads = 2, repeats = 3;
+  bool peer = true;
+  std::string peer_script = MECHSYNTH_SOURCE_DIR "/../shared/peers/torch_paper_net.py";
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The peer's median training samples/s at batch 64, or 0 where it cannot run.
+double peerSamplesPerSecond(const TrainBenchOptions& o) {
+  namespace fs = std::filesystem;
+  if (!o.peer || !fs::exists(o.peer_script)) return 0.0;
+  if (std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") != 0) return 0.0;
+  const fs::path json = fs::temp_directory_path() / ("mechsynth_peer_" + std::to_string(::getpid()) + ".json");
+  // OpenBLAS instead of Debian's reference BLAS, as the peer's own notes say
+  const std::string cmd = "LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/openblas-pthread OPENBLAS_NUM_THREADS=" +
+                          std::to_string(o.threads) + " /usr/bin/python3 '" + o.peer_script + "' --threads " +
+                          std::to_string(o.threads) + " --reps 5 --json '" + json.string() + "' >&2";
+  if (std::system(cmd.c_str()) != 0) return 0.0;
+  std::ifstream in(json);
+  nlohmann::json j;
+  in >> j;
+  fs::remove(json);
+  return j["train"][std::to_string(o.batch)]["median"].get<double>();
+}
+
+int runTrainBench(const TrainBenchOptions& o) {
+  using namespace mechsynth::surrogate;
+  const multibody::Model model = synth::paperFourBar();
+  std::mt19937_64 rng(7);
+  const auto sets = synth::sampleValidPaperSets(rng, o.samples);
+  multibody::Simulator sim(model, {});
+  multibody::SimulationResult r;
+  MemoryTrainingData data(2 * synth::kPaperSamples, 6);
+  std::vector<float> traj(2 * synth::kPaperSamples);
+  for (const auto& p : sets) {
+    sim.run(p, r);
+    if (!r.summary.ok()) continue;
+    for (int k = 0; k < synth::kPaperSamples; ++k)
+      traj[2 * k] = static_cast<float>(r.points(k, 0)), traj[2 * k + 1] = static_cast<float>(r.points(k, 1));
+    data.add(traj.data(), p.data());
+  }
+  const synth::SimulatorPhysics physics(model);
+  auto makeModel = [] {
+    SurrogateModel m;
+    m.names = {"xA", "yA", "xB", "yB", "xO2", "yO2"};
+    m.lower.assign(synth::kPaperLower.begin(), synth::kPaperLower.end());
+    m.upper.assign(synth::kPaperUpper.begin(), synth::kPaperUpper.end());
+    return m;
+  };
+  // alternate the two losses so that both see the same machine noise
+  auto epochSeconds = [&](double lambda, double& physicsShare) {
+    SurrogateModel m = makeModel();
+    TrainOptions t;
+    t.lambda = lambda, t.batch = o.batch, t.threads = o.threads, t.validation_fraction = 0, t.rmse_samples = 0;
+    Trainer trainer(m, data, &physics, t);
+    trainer.initialise();
+    const EpochStats s = trainer.trainEpoch();
+    physicsShare = static_cast<double>(s.invalid);
+    return s.train_s;
+  };
+  std::vector<double> t0, t3;
+  double invalid = 0, unused = 0;
+  for (int k = 0; k < o.repeats; ++k) {
+    t0.push_back(epochSeconds(0.0, unused));
+    t3.push_back(epochSeconds(0.3, invalid));
+  }
+  const double n = static_cast<double>(data.size());
+  const double rate = n / median(t0), overhead = median(t3) / median(t0);
+  // one trajectory, as a user's query
+  SurrogateModel m = makeModel();
+  {
+    TrainOptions t;
+    t.lambda = 0, t.validation_fraction = 0, t.rmse_samples = 0;
+    Trainer trainer(m, data, nullptr, t);
+    trainer.initialise();
+  }
+  std::vector<double> infer;
+  volatile double sink = 0;
+  for (int k = 0; k < 200; ++k) {
+    const auto a = std::chrono::steady_clock::now();
+    sink = sink + predict(m, data.trajectory(k % data.size()))[0];
+    infer.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+  }
+  const double inferMs = median(infer);
+  const double peer = peerSamplesPerSecond(o);
+  std::printf("paper network (%ld weights), batch %d, %d threads, %lld valid four-bar sets, median of %d epochs\n",
+              m.net.parameterCount(), o.batch, o.threads, static_cast<long long>(data.size()), o.repeats);
+  std::printf("  training, lambda = 0      %8.1f samples/s  (epoch %.3f s)\n", rate, median(t0));
+  std::printf("  training, lambda = 0.3    %8.1f samples/s  (epoch %.3f s; %.0f invalid predictions in the last)\n",
+              n / median(t3), median(t3), invalid);
+  std::printf("  physics overhead          %8.3f x  (paper: about 5 x)\n", overhead);
+  std::printf("  inference, one trajectory %8.3f ms  (one thread)\n", inferMs);
+  if (peer > 0) std::printf("  PyTorch peer, batch %d    %8.1f samples/s  (ratio %.2f)\n", o.batch, peer, rate / peer);
+  else std::printf("  PyTorch peer: not run (python3-torch or the peer script missing)\n");
+  std::printf("bench train: samples_per_s=%.1f peer_samples_per_s=%.1f infer_one_ms=%.3f physics_overhead=%.3f\n", rate,
+              peer, inferMs, overhead);
+  return 0;
+}
+
+}  // namespace
+
+void addTrainBench(CLI::App& bench) {
+  auto o = std::make_shared<TrainBenchOptions>();
+  auto* c = bench.add_subcommand("train", "network training and inference vs the PyTorch peer; physics overhead");
+  c->add_option("--samples", o->samples, "random valid four-bar sets per epoch")->check(CLI::Range(64, 1000000));
+  c->add_option("--batch", o->batch, "batch size")->check(CLI::Range(1, 4096));
+  c->add_option("--threads", o->threads, "threads")->check(CLI::Range(1, 256));
+  c->add_option("--repeats", o->repeats, "epochs per loss (the median is kept)")->check(CLI::Range(1, 100));
+  c->add_flag("!--no-peer", o->peer, "skip the PyTorch peer");
+  c->add_option("--peer-script", o->peer_script, "the peer benchmark script");
+  c->callback([o] { runTrainBench(*o); });
+}
+
+}  // namespace mechsynth::apps

@@ -1,0 +1,345 @@
+#include "surrogate/trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "surrogate/bytes.hpp"
+#include "surrogate/init.hpp"
+
+namespace mechsynth::surrogate {
+
+namespace {
+
+uint64_t splitmix64(uint64_t& s) {
+  uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+/// Fisher-Yates with our own generator, so the order is the same with any standard library.
+void shuffle(std::vector<int64_t>& v, uint64_t seed, uint64_t stream) {
+  uint64_t s = seed * 0x9e3779b97f4a7c15ULL ^ (stream + 0x632be59bd9b4e019ULL);
+  for (size_t i = v.size(); i > 1; --i) {
+    const auto j = static_cast<size_t>(splitmix64(s) % i);  // bias ~ i / 2^64
+    std::swap(v[i - 1], v[j]);
+  }
+}
+
+constexpr char kMagic[8] = {'M', 'S', 'C', 'K', 'P', 'T', 0, 1};
+constexpr uint64_t kSplitStream = 1, kEpochStream = 1000;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+std::string TrainOptions::describe() const {
+  std::ostringstream os;
+  os.precision(10);
+  os << "lambda=" << lambda << " batch=" << batch << " lr=" << adam.learning_rate << " lr_decay=" << lr_decay
+     << " clip_norm=" << adam.clip_norm << " seed=" << seed << " threads=" << threads
+     << " validation=" << validation_fraction << " rmse_samples=" << rmse_samples
+     << " length_scale_mm=" << length_scale
+     << " | L = (1-lambda) mean_i sum_j (a_ij-u_ij)^2 + lambda mean_i mean_k |E_ik-Ehat_ik|^2/s^2,"
+        " u = (p-lower)/(upper-lower), singular prediction -> data term";
+  return os.str();
+}
+
+struct Trainer::Workspace {
+  Trace<float> trace;
+  Seq<float> dout;
+  std::vector<std::vector<Seq<float>>> grads;
+  std::vector<const float*> inputs;
+};
+
+struct Trainer::PartResult {
+  double data = 0, physics = 0, total = 0;
+  int64_t valid = 0, invalid = 0;
+  std::vector<double> rmse;  ///< per valid sample, mm (validation)
+  void add(const PartResult& o) {
+    data += o.data, physics += o.physics, total += o.total, valid += o.valid, invalid += o.invalid;
+    rmse.insert(rmse.end(), o.rmse.begin(), o.rmse.end());
+  }
+};
+
+Trainer::Trainer(SurrogateModel& model, const TrainingData& data, const PhysicsTerm* physics, TrainOptions options)
+    : model_(model), data_(data), physics_(physics), o_(options), adam_(options.adam), pool_(options.threads) {
+  if (!physics_ && (o_.lambda > 0 || o_.rmse_samples > 0))
+    throw std::invalid_argument("a physics term is needed for lambda > 0 or the validation RMSE");
+  if (o_.lambda < 0 || o_.lambda > 1) throw std::invalid_argument("lambda must be in [0, 1]");
+  if (o_.batch < 1) throw std::invalid_argument("the batch size must be at least 1");
+  const int64_t P = static_cast<int64_t>(model_.names.size());
+  if (data_.trajectoryFloats() != 2 * model_.arch.steps || P != model_.arch.outputs || P < 1)
+    throw std::invalid_argument("the network's shape does not match the data");
+  for (int k = 0; k < pool_.size(); ++k) {
+    ws_.push_back(std::make_unique<Workspace>());
+    ws_.back()->grads = model_.net.zeroGradients();
+  }
+  std::vector<int64_t> all(static_cast<size_t>(data_.size()));
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int64_t>(i);
+  shuffle(all, o_.seed, kSplitStream);
+  const auto nval = static_cast<size_t>(std::llround(o_.validation_fraction * static_cast<double>(all.size())));
+  val_.assign(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(nval));
+  train_.assign(all.begin() + static_cast<std::ptrdiff_t>(nval), all.end());
+  if (train_.empty()) throw std::invalid_argument("no training samples left after the validation split");
+}
+
+Trainer::~Trainer() = default;
+
+void Trainer::initialise() {
+  initialisePaperNetwork(model_.net, model_.arch, o_.seed);
+  // per channel mean and standard deviation over the training split
+  double s[2] = {0, 0}, q[2] = {0, 0};
+  const int64_t F = data_.trajectoryFloats();
+  for (const int64_t i : train_) {
+    const float* t = data_.trajectory(i);
+    for (int64_t k = 0; k < F; ++k) s[k % 2] += t[k], q[k % 2] += static_cast<double>(t[k]) * t[k];
+  }
+  const double n = static_cast<double>(train_.size()) * static_cast<double>(F / 2);
+  model_.input_offset.assign(2, 0.0), model_.input_scale.assign(2, 1.0);
+  for (int c = 0; c < 2; ++c) {
+    model_.input_offset[c] = s[c] / n;
+    const double var = q[c] / n - (s[c] / n) * (s[c] / n);
+    model_.input_scale[c] = var > 1e-12 ? std::sqrt(var) : 1.0;
+  }
+  adam_ = Adam<float>(o_.adam);
+  history_.clear();
+}
+
+Seq<float> batchInput(const SurrogateModel& m, const float* const* traj, Eigen::Index n, Eigen::Index steps) {
+  Seq<float> in(steps * n, 2);
+  const float o0 = static_cast<float>(m.input_offset[0]), o1 = static_cast<float>(m.input_offset[1]);
+  const float s0 = static_cast<float>(1.0 / m.input_scale[0]), s1 = static_cast<float>(1.0 / m.input_scale[1]);
+  for (Eigen::Index b = 0; b < n; ++b)
+    for (Eigen::Index t = 0; t < steps; ++t) {
+      in(t * n + b, 0) = (traj[b][2 * t] - o0) * s0;
+      in(t * n + b, 1) = (traj[b][2 * t + 1] - o1) * s1;
+    }
+  return in;
+}
+
+std::vector<double> predict(const SurrogateModel& m, const float* trajectory) {
+  Trace<float> tr;
+  m.net.forward(batchInput(m, &trajectory, 1, m.arch.steps), tr, 1);
+  std::vector<double> p(m.names.size());
+  for (size_t j = 0; j < p.size(); ++j)
+    p[j] = m.lower[j] + static_cast<double>(tr.output(0, static_cast<Eigen::Index>(j))) * (m.upper[j] - m.lower[j]);
+  return p;
+}
+
+// One worker's part of a batch: forward, per-sample losses and dL/du, and
+// (when training) backward into ws.grads. `batch` is the whole batch's size,
+// the N of the means.
+void Trainer::part(const int64_t* rows, int64_t count, int64_t batch, Workspace& ws, PartResult& r, bool train,
+                   bool physics) {
+  r = PartResult{};
+  if (count == 0) return;
+  const auto n = static_cast<Eigen::Index>(count);
+  const Eigen::Index P = model_.arch.outputs, T = model_.arch.steps;
+  ws.inputs.resize(static_cast<size_t>(count));
+  for (int64_t b = 0; b < count; ++b) ws.inputs[static_cast<size_t>(b)] = data_.trajectory(rows[b]);
+  model_.net.forward(batchInput(model_, ws.inputs.data(), n, T), ws.trace, n);
+  ws.dout.resize(n, P);
+  const double lambda = o_.lambda;
+  std::vector<double> u(static_cast<size_t>(P));
+  Eigen::VectorXd gdata(P), gphys;
+  for (Eigen::Index b = 0; b < n; ++b) {
+    const double* a = data_.params(rows[b]);
+    double d = 0;
+    for (Eigen::Index j = 0; j < P; ++j) {
+      const auto J = static_cast<size_t>(j);
+      u[J] = static_cast<double>(ws.trace.output(b, j));
+      const double e = u[J] - (a[J] - model_.lower[J]) / (model_.upper[J] - model_.lower[J]);
+      d += e * e;
+      gdata(j) = 2 * e;
+    }
+    double phi = 0, loss = d;
+    Eigen::VectorXd g = gdata;
+    if (physics) {
+      const std::span<const float> target(ws.inputs[static_cast<size_t>(b)], static_cast<size_t>(2 * T));
+      if (physicsLoss(*physics_, u, model_.lower, model_.upper, target, o_.length_scale, phi, gphys)) {
+        loss = (1 - lambda) * d + lambda * phi;
+        g = (1 - lambda) * gdata + lambda * gphys;
+        r.physics += phi, ++r.valid;
+        if (!train) r.rmse.push_back(o_.length_scale * std::sqrt(phi));
+      } else {
+        ++r.invalid;  // fall back to the data term (see the header)
+      }
+    }
+    r.data += d, r.total += loss;
+    ws.dout.row(b) = (g / static_cast<double>(batch)).cast<float>().transpose();
+  }
+  if (!train) return;
+  for (auto& layer : ws.grads)
+    for (auto& w : layer) w.setZero();
+  model_.net.backward(ws.trace, ws.dout, ws.grads, n);
+}
+
+void Trainer::runBatch(const int64_t* rows, int64_t count, PartResult& total) {
+  const int W = pool_.size();
+  std::vector<PartResult> parts(static_cast<size_t>(W));
+  pool_.run([&](int k) {
+    const int64_t b = count * k / W, e = count * (k + 1) / W;
+    part(rows + b, e - b, count, *ws_[static_cast<size_t>(k)], parts[static_cast<size_t>(k)], true,
+         o_.lambda > 0);
+  });
+  PartResult sum;
+  for (const auto& p : parts) sum.add(p);
+  auto& g = ws_[0]->grads;  // the sum in worker order
+  for (int k = 1; k < W; ++k)
+    for (size_t l = 0; l < g.size(); ++l)
+      for (size_t j = 0; j < g[l].size(); ++j) g[l][j] += ws_[static_cast<size_t>(k)]->grads[l][j];
+  bool finite = std::isfinite(sum.total);
+  std::vector<const Seq<float>*> gp;
+  for (const auto& layer : g)
+    for (const auto& w : layer) finite = finite && w.allFinite(), gp.push_back(&w);
+  if (!finite) throw TrainingDiverged("the loss or its gradient is not finite");
+  adam_.step(model_.net.weights(), gp);
+  total.add(sum);
+}
+
+EpochStats Trainer::trainEpoch(const std::function<void(int64_t, int64_t)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  EpochStats s;
+  s.epoch = epochsDone() + 1;
+  s.learning_rate = o_.adam.learning_rate * std::pow(o_.lr_decay, s.epoch - 1);
+  adam_.setLearningRate(s.learning_rate);
+  std::vector<int64_t> order = train_;
+  shuffle(order, o_.seed, kEpochStream + static_cast<uint64_t>(s.epoch));
+  const auto N = static_cast<int64_t>(order.size()), B = static_cast<int64_t>(o_.batch);
+  PartResult sum;
+  for (int64_t b = 0; b < N; b += B) {
+    try {
+      runBatch(order.data() + b, std::min(B, N - b), sum);
+    } catch (const TrainingDiverged& e) {
+      throw TrainingDiverged("epoch " + std::to_string(s.epoch) + ", batch " + std::to_string(b / B + 1) + ": " +
+                             e.what());
+    }
+    if (progress) progress(std::min(b + B, N), N);
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  s.data = sum.data / static_cast<double>(N);
+  s.total = sum.total / static_cast<double>(N);
+  s.physics = sum.valid ? sum.physics / static_cast<double>(sum.valid) : 0.0;
+  s.invalid = sum.invalid;
+  s.train_s = std::chrono::duration<double>(t1 - t0).count();
+  s.samples_per_s = static_cast<double>(N) / s.train_s;
+  validate(s);
+  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  history_.push_back(s);
+  return s;
+}
+
+void Trainer::validate(EpochStats& s) {
+  const int W = pool_.size();
+  auto evaluate = [&](const int64_t* rows, int64_t count, bool physics, PartResult& total) {
+    constexpr int64_t kChunk = 256;
+    for (int64_t c = 0; c < count; c += kChunk) {
+      const int64_t m = std::min(kChunk, count - c);
+      std::vector<PartResult> parts(static_cast<size_t>(W));
+      pool_.run([&](int k) {
+        const int64_t b = m * k / W, e = m * (k + 1) / W;
+        part(rows + c + b, e - b, m, *ws_[static_cast<size_t>(k)], parts[static_cast<size_t>(k)], false, physics);
+      });
+      for (const auto& p : parts) total.add(p);
+    }
+  };
+  PartResult all, subset;
+  evaluate(val_.data(), static_cast<int64_t>(val_.size()), false, all);
+  const int64_t R = std::min<int64_t>(o_.rmse_samples, static_cast<int64_t>(val_.size()));
+  if (physics_ && R > 0) evaluate(val_.data(), R, true, subset);
+  s.val_data = val_.empty() ? 0.0 : all.data / static_cast<double>(val_.size());
+  s.val_physics = subset.valid ? subset.physics / static_cast<double>(subset.valid) : 0.0;
+  s.val_total = (1 - o_.lambda) * s.val_data + o_.lambda * s.val_physics;
+  s.val_invalid = subset.invalid;
+  double m2 = 0;
+  for (const double r : subset.rmse) m2 += r;
+  s.val_rmse_mm = subset.rmse.empty() ? 0.0 : m2 / static_cast<double>(subset.rmse.size());
+  s.val_rmse_median_mm = median(subset.rmse);
+}
+
+// --- checkpoints -------------------------------------------------------------
+
+std::string Trainer::identity() const {
+  const int64_t P = model_.arch.outputs;
+  uint64_t h = 0;
+  for (int64_t i = 0; i < data_.size(); ++i)
+    h ^= fnv1a(reinterpret_cast<const char*>(data_.params(i)), static_cast<size_t>(P) * sizeof(double)) + static_cast<uint64_t>(i);
+  std::ostringstream os;
+  os << o_.describe() << " | data " << data_.size() << " sets, hash " << std::hex << h;
+  return os.str();
+}
+
+namespace {
+constexpr int kStatsFields = 16;
+void putStats(ByteWriter& w, const EpochStats& s) {
+  const double v[kStatsFields] = {double(s.epoch), s.data, s.physics, s.total, double(s.invalid), s.val_data,
+                                  s.val_physics, s.val_total, s.val_rmse_mm, s.val_rmse_median_mm,
+                                  double(s.val_invalid), s.train_s, s.wall_s, s.samples_per_s, s.learning_rate, 0.0};
+  for (double x : v) w.value(x);
+}
+EpochStats getStats(ByteReader& r) {
+  double v[kStatsFields];
+  for (double& x : v) x = r.value<double>();
+  EpochStats s;
+  s.epoch = static_cast<int>(v[0]), s.data = v[1], s.physics = v[2], s.total = v[3];
+  s.invalid = static_cast<int64_t>(v[4]), s.val_data = v[5], s.val_physics = v[6], s.val_total = v[7];
+  s.val_rmse_mm = v[8], s.val_rmse_median_mm = v[9], s.val_invalid = static_cast<int64_t>(v[10]);
+  s.train_s = v[11], s.wall_s = v[12], s.samples_per_s = v[13], s.learning_rate = v[14];
+  return s;
+}
+}  // namespace
+
+std::string Trainer::checkpoint() const {
+  ByteWriter w;
+  w.string(std::string(kMagic, 8));
+  w.string(identity());
+  w.string(encodeModel(model_));
+  w.value<int64_t>(adam_.steps());
+  auto& adam = const_cast<Adam<float>&>(adam_);
+  w.value<uint64_t>(adam.moments1().size());
+  for (size_t k = 0; k < adam.moments1().size(); ++k) w.array(adam.moments1()[k]), w.array(adam.moments2()[k]);
+  w.value<uint64_t>(history_.size());
+  for (const auto& s : history_) putStats(w, s);
+  std::string b = w.bytes();
+  const uint64_t sum = fnv1a(b.data(), b.size());
+  b.append(reinterpret_cast<const char*>(&sum), 8);
+  return b;
+}
+
+void Trainer::restore(const std::string& b, const std::string& name) {
+  if (b.size() < 16) throw std::runtime_error(name + ": not a mechsynth checkpoint (too short)");
+  uint64_t sum = 0;
+  std::memcpy(&sum, b.data() + b.size() - 8, 8);
+  ByteReader r(b, 0, b.size() - 8, name);
+  if (r.string() != std::string(kMagic, 8)) throw std::runtime_error(name + ": not a mechsynth checkpoint");
+  if (fnv1a(b.data(), b.size() - 8) != sum) throw std::runtime_error(name + ": truncated or corrupt (checksum mismatch)");
+  const std::string id = r.string();
+  if (id != identity())
+    throw std::runtime_error(name + ": made with other options or data\n  checkpoint: " + id + "\n  this run:   " +
+                             identity());
+  SurrogateModel m = decodeModel(r.string(), name);
+  if (m.net.parameterCount() != model_.net.parameterCount() || m.names != model_.names)
+    throw std::runtime_error(name + ": the checkpoint's network differs from this run's");
+  const auto steps = r.value<int64_t>();
+  const auto arrays = r.value<uint64_t>();
+  Adam<float> adam(o_.adam);
+  for (uint64_t k = 0; k < arrays; ++k) adam.moments1().push_back(r.array()), adam.moments2().push_back(r.array());
+  adam.setSteps(steps);
+  const auto epochs = r.value<uint64_t>();
+  std::vector<EpochStats> history;
+  for (uint64_t k = 0; k < epochs; ++k) history.push_back(getStats(r));
+  if (!r.atEnd()) throw std::runtime_error(name + ": trailing bytes");
+  model_ = std::move(m);
+  adam_ = std::move(adam);
+  history_ = std::move(history);
+}
+
+}  // namespace mechsynth::surrogate
