@@ -4,6 +4,7 @@ add_executable(mechsynth
   bench_train.cpp
   simulate.cpp
   dataset.cpp
+  train.cpp
   simulation_report.cpp
   svg.cpp
 )

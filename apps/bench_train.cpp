@@ -25,6 +25,7 @@ namespace {
 
 struct TrainBenchOptions {
   int samples = 1280, batch = 64, threads = 2, repeats = 3;
+  double physics_tol = 1e-9;
   bool peer = true;
   std::string peer_script = MECHSYNTH_SOURCE_DIR "/../shared/peers/torch_paper_net.py";
 };
@@ -68,7 +69,9 @@ int runTrainBench(const TrainBenchOptions& o) {
       traj[2 * k] = static_cast<float>(r.points(k, 0)), traj[2 * k + 1] = static_cast<float>(r.points(k, 1));
     data.add(traj.data(), p.data());
   }
-  const synth::SimulatorPhysics physics(model);
+  multibody::SimulatorOptions so;
+  so.rtol = so.atol = o.physics_tol;
+  const synth::SimulatorPhysics physics(model, so);
   auto makeModel = [] {
     SurrogateModel m;
     m.names = {"xA", "yA", "xB", "yB", "xO2", "yO2"};
@@ -135,6 +138,7 @@ void addTrainBench(CLI::App& bench) {
   c->add_option("--batch", o->batch, "batch size")->check(CLI::Range(1, 4096));
   c->add_option("--threads", o->threads, "threads")->check(CLI::Range(1, 256));
   c->add_option("--repeats", o->repeats, "epochs per loss (the median is kept)")->check(CLI::Range(1, 100));
+  c->add_option("--physics-tol", o->physics_tol, "the physics term's IDAS rtol = atol");
   c->add_flag("!--no-peer", o->peer, "skip the PyTorch peer");
   c->add_option("--peer-script", o->peer_script, "the peer benchmark script");
   c->callback([o] { runTrainBench(*o); });

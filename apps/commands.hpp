@@ -22,5 +22,7 @@ void addTrainBench(CLI::App& bench);
 void addSimulateCommand(CLI::App& app);
 /// `mechsynth dataset MODEL ...`: training sets as .npy files.
 void addDatasetCommand(CLI::App& app);
+/// `mechsynth train DATA_DIR... --out MODEL`: the inverse network.
+void addTrainCommand(CLI::App& app);
 
 }  // namespace mechsynth::apps

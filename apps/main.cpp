@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   mechsynth::apps::addSimulateCommand(app);
   mechsynth::apps::addDatasetCommand(app);
+  mechsynth::apps::addTrainCommand(app);
   mechsynth::apps::addBenchCommand(app);
   try {
     app.parse(argc, argv);

@@ -34,10 +34,12 @@ class GRU final : public Layer<S> {
     H.resize((T + 1) * n, u);
     H.topRows(n).setZero();
     Z.resize(T * n, u), R.resize(T * n, u), C.resize(T * n, u), UH.resize(T * n, u);
-    Seq<S> X(T * n, 3 * u);  // all input projections at once
+    cache.scratch.resize(4);  // X, hu; backward's dX, dHU
+    Seq<S>& X = cache.scratch[0];  // all input projections at once
     X.noalias() = in * W_;
     X.rowwise() += b_.row(0);
-    Seq<S> hu(n, 3 * u);
+    Seq<S>& hu = cache.scratch[1];
+    hu.resize(n, 3 * u);
     for (Eigen::Index t = 0; t < T; ++t) {
       const Eigen::Index r0 = t * n;
       hu.noalias() = H.middleRows(r0, n) * U_;
@@ -50,14 +52,18 @@ class GRU final : public Layer<S> {
       c = (x.rightCols(u).array() + r * hu.rightCols(u).array()).tanh();
       H.middleRows(r0 + n, n).array() = z * H.middleRows(r0, n).array() + (S(1) - z) * c;
     }
-    out = sequences_ ? Seq<S>(H.bottomRows(T * n)) : Seq<S>(H.bottomRows(n));
+    if (sequences_) out = H.bottomRows(T * n);
+    else out = H.bottomRows(n);
   }
 
   void backward(const Seq<S>& in, const Seq<S>& dout, const Cache<S>& cache, Seq<S>& din,
                 std::vector<Seq<S>>& g, Eigen::Index n = 1) const override {
     const Seq<S>&H = cache.m[0], &Z = cache.m[1], &R = cache.m[2], &C = cache.m[3], &UH = cache.m[4];
     const Eigen::Index T = in.rows() / n, u = u_;
-    Seq<S> dX(T * n, 3 * u), dHU(T * n, 3 * u);  // d(pre-activations): input and recurrent projections
+    // d(pre-activations) of the input and the recurrent projections
+    cache.scratch.resize(4);
+    Seq<S>&dX = cache.scratch[2], &dHU = cache.scratch[3];
+    dX.resize(T * n, 3 * u), dHU.resize(T * n, 3 * u);
     Seq<S> dh = Seq<S>::Zero(n, u), dz(n, u), dc(n, u);
     for (Eigen::Index t = T - 1; t >= 0; --t) {
       const Eigen::Index r0 = t * n;

@@ -22,10 +22,14 @@ namespace mechsynth::surrogate {
 template <class S>
 using Seq = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-/// What forward keeps for backward (its meaning is the layer's own).
+/// What forward keeps for backward (its meaning is the layer's own), and
+/// scratch arrays that forward and backward reuse from call to call (one
+/// cache per thread, so large temporaries are not reallocated, and
+/// page-faulted in, on every batch).
 template <class S>
 struct Cache {
   std::vector<Seq<S>> m;
+  mutable std::vector<Seq<S>> scratch;
 };
 
 template <class S>

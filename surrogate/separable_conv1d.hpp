@@ -36,7 +36,9 @@ class SeparableConv1D final : public Layer<S> {
     const Eigen::Index K = D_.rows(), rows = y.rows();
     g[1].noalias() += y.transpose() * dout;
     g[2] += dout.colwise().sum();
-    const Seq<S> dy = dout * P_.transpose();
+    cache.scratch.resize(1);
+    Seq<S>& dy = cache.scratch[0];
+    dy.noalias() = dout * P_.transpose();
     din.setZero(in.rows(), in.cols());
     for (Eigen::Index k = 0; k < K; ++k) {
       g[0].row(k) += (in.middleRows(k * n, rows).array() * dy.array()).colwise().sum().matrix();

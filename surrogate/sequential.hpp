@@ -18,6 +18,7 @@ struct Trace {
   std::vector<Seq<S>> inputs;  ///< the input of each layer
   std::vector<Cache<S>> caches;
   Seq<S> output;
+  mutable Seq<S> d, dn;  ///< backward's running gradient (reused)
 };
 
 template <class S>
@@ -39,10 +40,10 @@ class Sequential {
   /// grads (one vector per layer, each like that layer's weights()) += d loss / d weights.
   void backward(const Trace<S>& tr, const Seq<S>& dout, std::vector<std::vector<Seq<S>>>& grads,
                 Eigen::Index n = 1) const {
-    Seq<S> d = dout, dn;
+    tr.d = dout;
     for (size_t k = layers_.size(); k-- > 0;) {
-      layers_[k]->backward(tr.inputs[k], d, tr.caches[k], dn, grads[k], n);
-      d.swap(dn);
+      layers_[k]->backward(tr.inputs[k], tr.d, tr.caches[k], tr.dn, grads[k], n);
+      tr.d.swap(tr.dn);
     }
   }
   /// Zeroed gradients shaped like the weights.

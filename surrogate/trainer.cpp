@@ -54,7 +54,7 @@ std::string TrainOptions::describe() const {
 
 struct Trainer::Workspace {
   Trace<float> trace;
-  Seq<float> dout;
+  Seq<float> input, dout;
   std::vector<std::vector<Seq<float>>> grads;
   std::vector<const float*> inputs;
 };
@@ -113,8 +113,8 @@ void Trainer::initialise() {
   history_.clear();
 }
 
-Seq<float> batchInput(const SurrogateModel& m, const float* const* traj, Eigen::Index n, Eigen::Index steps) {
-  Seq<float> in(steps * n, 2);
+void batchInput(const SurrogateModel& m, const float* const* traj, Eigen::Index n, Eigen::Index steps, Seq<float>& in) {
+  in.resize(steps * n, 2);
   const float o0 = static_cast<float>(m.input_offset[0]), o1 = static_cast<float>(m.input_offset[1]);
   const float s0 = static_cast<float>(1.0 / m.input_scale[0]), s1 = static_cast<float>(1.0 / m.input_scale[1]);
   for (Eigen::Index b = 0; b < n; ++b)
@@ -122,12 +122,13 @@ Seq<float> batchInput(const SurrogateModel& m, const float* const* traj, Eigen::
       in(t * n + b, 0) = (traj[b][2 * t] - o0) * s0;
       in(t * n + b, 1) = (traj[b][2 * t + 1] - o1) * s1;
     }
-  return in;
 }
 
 std::vector<double> predict(const SurrogateModel& m, const float* trajectory) {
   Trace<float> tr;
-  m.net.forward(batchInput(m, &trajectory, 1, m.arch.steps), tr, 1);
+  Seq<float> in;
+  batchInput(m, &trajectory, 1, m.arch.steps, in);
+  m.net.forward(in, tr, 1);
   std::vector<double> p(m.names.size());
   for (size_t j = 0; j < p.size(); ++j)
     p[j] = m.lower[j] + static_cast<double>(tr.output(0, static_cast<Eigen::Index>(j))) * (m.upper[j] - m.lower[j]);
@@ -145,7 +146,8 @@ void Trainer::part(const int64_t* rows, int64_t count, int64_t batch, Workspace&
   const Eigen::Index P = model_.arch.outputs, T = model_.arch.steps;
   ws.inputs.resize(static_cast<size_t>(count));
   for (int64_t b = 0; b < count; ++b) ws.inputs[static_cast<size_t>(b)] = data_.trajectory(rows[b]);
-  model_.net.forward(batchInput(model_, ws.inputs.data(), n, T), ws.trace, n);
+  batchInput(model_, ws.inputs.data(), n, T, ws.input);
+  model_.net.forward(ws.input, ws.trace, n);
   ws.dout.resize(n, P);
   const double lambda = o_.lambda;
   std::vector<double> u(static_cast<size_t>(P));

@@ -99,7 +99,8 @@ class Trainer {
 
 /// The network's input for n trajectories (steps x 2 floats each, physical
 /// units): normalised and interleaved as a batch (layer.hpp).
-Seq<float> batchInput(const SurrogateModel& m, const float* const* trajectories, Eigen::Index n, Eigen::Index steps);
+void batchInput(const SurrogateModel& m, const float* const* trajectories, Eigen::Index n, Eigen::Index steps,
+                Seq<float>& input);
 /// Predicted parameters (physical units) of one trajectory.
 std::vector<double> predict(const SurrogateModel& m, const float* trajectory);
 

@@ -353,8 +353,17 @@ DatasetReader::DatasetReader(const std::vector<std::string>& folders) {
     in >> meta;
     std::vector<std::string> names;
     for (const auto& p : meta["parameters"]) names.push_back(p["name"]);
-    if (parts_.empty()) names_ = names;
-    else if (names != names_) throw std::runtime_error("'" + f + "' has other parameters than '" + folders[0] + "'");
+    const std::string hash = meta["model"]["fnv1a64"];
+    if (parts_.empty()) {
+      names_ = names;
+      model_file_ = meta["model"]["file"];
+      model_hash_ = hash;
+      for (const auto& p : meta["parameters"]) lower_.push_back(p["lower"]), upper_.push_back(p["upper"]);
+    } else if (names != names_) {
+      throw std::runtime_error("'" + f + "' has other parameters than '" + folders[0] + "'");
+    } else if (hash != model_hash_) {
+      throw std::runtime_error("'" + f + "' was made from another linkage file than '" + folders[0] + "'");
+    }
     Part part{NpyArray((d / "params.npy").string()), NpyArray((d / "trajectories.npy").string()),
               NpyArray((d / "index.npy").string()), size_};
     if (part.params.rows() != part.trajectories.rows() || part.params.rows() != part.index.rows() ||
@@ -398,4 +407,8 @@ int64_t DatasetReader::index(int64_t i) const {
   return p.index.data<int64_t>()[l];
 }
 
+}  // namespace mechsynth::synth
+
+namespace mechsynth::synth {
+std::string textHash(const std::string& text) { return hex(fnv1a(text.data(), text.size())); }
 }  // namespace mechsynth::synth

@@ -20,6 +20,7 @@
 
 #include "multibody/simulator.hpp"
 #include "synth/npy.hpp"
+#include "surrogate/training_data.hpp"
 
 namespace mechsynth::synth {
 
@@ -54,18 +55,23 @@ DatasetSummary generateDataset(const multibody::Model& model, const std::string&
 /// The singular-set category of a run's summary ("dead centre", "degenerate", ...).
 std::string singularCategory(const multibody::SimulationSummary& s);
 
-/// One or more dataset folders read as one, memory-mapped (never loaded whole).
-class DatasetReader {
+/// One or more dataset folders read as one, memory-mapped (never loaded
+/// whole); the folders must come from the same linkage file.
+class DatasetReader final : public surrogate::TrainingData {
  public:
   explicit DatasetReader(const std::vector<std::string>& folders);
-  int64_t size() const { return size_; }
+  int64_t size() const override { return size_; }
   int parameters() const { return params_; }
-  int64_t trajectoryFloats() const { return traj_; }  ///< per set (samples x 2 outputs)
+  int64_t trajectoryFloats() const override { return traj_; }  ///< per set (samples x 2 outputs)
   /// Row i: its parameters (P doubles), trajectory (T x 2 floats) and index.
-  const double* params(int64_t i) const;
-  const float* trajectory(int64_t i) const;
+  const double* params(int64_t i) const override;
+  const float* trajectory(int64_t i) const override;
   int64_t index(int64_t i) const;
   const std::vector<std::string>& parameterNames() const { return names_; }
+  const std::vector<double>& lower() const { return lower_; }  ///< the parameters' ranges
+  const std::vector<double>& upper() const { return upper_; }
+  const std::string& modelFile() const { return model_file_; }  ///< as given to `mechsynth dataset`
+  const std::string& modelHash() const { return model_hash_; }  ///< FNV-1a 64 of its text, hex
 
  private:
   struct Part {
@@ -75,8 +81,15 @@ class DatasetReader {
   const Part& part(int64_t i, int64_t& local) const;
   std::vector<Part> parts_;
   std::vector<std::string> names_;
+  std::vector<double> lower_, upper_;
+  std::string model_file_, model_hash_;
   int64_t size_ = 0, traj_ = 0;
   int params_ = 0;
 };
 
+}  // namespace mechsynth::synth
+
+namespace mechsynth::synth {
+/// FNV-1a 64 of a text as 16 hex digits (the dataset's model hash).
+std::string textHash(const std::string& text);
 }  // namespace mechsynth::synth

@@ -1,0 +1,189 @@
+// `mechsynth train DATA_DIR... --out MODEL [--lambda L] [--epochs E] [--batch B]
+// [--lr R] [--seed S] [--threads T] [--resume]`: the inverse network trained on
+// datasets of `mechsynth dataset` (see surrogate/trainer.hpp for the loss).
+// Beside MODEL: MODEL.checkpoint (after every epoch, atomic; --resume
+// continues from it bit-identically), MODEL.epochs.csv and MODEL.loss.svg.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "apps/commands.hpp"
+#include "apps/svg.hpp"
+#include "multibody/linkage_format.hpp"
+#include "synth/atomic_file.hpp"
+#include "synth/dataset.hpp"
+#include "synth/progress.hpp"
+#include "synth/simulator_physics.hpp"
+#include "surrogate/trainer.hpp"
+
+namespace mechsynth::apps {
+
+namespace {
+
+struct TrainCommand {
+  std::vector<std::string> data;
+  std::string out, linkage;
+  surrogate::TrainOptions opt;
+  double physics_tol = 1e-6;
+  bool resume = false, progress = true;
+};
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ExitError(2, "cannot read '" + path + "'");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string csv(const std::vector<surrogate::EpochStats>& h) {
+  std::ostringstream os;
+  os.precision(9);
+  os << "epoch,data_loss,physics_loss,total_loss,invalid_predictions,val_data_loss,val_physics_loss,val_total_loss,"
+        "val_rmse_mm,val_rmse_median_mm,val_invalid,learning_rate,train_s,wall_s,samples_per_s\n";
+  for (const auto& s : h)
+    os << s.epoch << ',' << s.data << ',' << s.physics << ',' << s.total << ',' << s.invalid << ',' << s.val_data
+       << ',' << s.val_physics << ',' << s.val_total << ',' << s.val_rmse_mm << ',' << s.val_rmse_median_mm << ','
+       << s.val_invalid << ',' << s.learning_rate << ',' << s.train_s << ',' << s.wall_s << ',' << s.samples_per_s
+       << '\n';
+  return os.str();
+}
+
+// Two panels side by side: log10 of the losses, and the validation RMSE.
+std::string lossCurves(const std::vector<surrogate::EpochStats>& h, const std::string& what) {
+  std::vector<double> e, tr, va, da, ph, rm;
+  auto lg = [](double v) { return std::log10(std::max(v, 1e-12)); };
+  for (const auto& s : h) {
+    e.push_back(s.epoch), tr.push_back(lg(s.total)), va.push_back(lg(s.val_total)), da.push_back(lg(s.data));
+    ph.push_back(lg(s.physics)), rm.push_back(s.val_rmse_mm);
+  }
+  const double e1 = std::max(2.0, e.back());
+  std::vector<double> all = tr;
+  all.insert(all.end(), va.begin(), va.end());
+  all.insert(all.end(), da.begin(), da.end());
+  const bool physics = h.front().physics > 0;
+  if (physics) all.insert(all.end(), ph.begin(), ph.end());
+  const auto [l0, l1] = paddedRange(all);
+  SvgCanvas loss(1, e1, l0, l1, 520, 400, false);
+  const Style train{"#1f77b4", 2.0, "none", 1.0, ""}, val{"#d62728", 2.0, "none", 1.0, ""},
+      data{"#2ca02c", 1.5, "none", 1.0, "5 3"},
+      phys{"#9467bd", 1.5, "none", 1.0, "2 2"};
+  loss.polyline(e, tr, train), loss.polyline(e, va, val), loss.polyline(e, da, data);
+  std::vector<std::pair<std::string, Style>> legend{{"training total", train}, {"validation total", val},
+                                                     {"training data term", data}};
+  if (physics) loss.polyline(e, ph, phys), legend.emplace_back("training physics term", phys);
+  loss.legend(legend);
+  loss.title("losses, " + what);
+  loss.axisLabels("epoch", "log10 loss");
+  const auto [r0, r1] = paddedRange(rm);
+  SvgCanvas rmse(1, e1, std::max(0.0, r0), r1, 520, 400, false);
+  rmse.polyline(e, rm, val);
+  rmse.title("validation trajectory RMSE (mean over the fixed subset)");
+  rmse.axisLabels("epoch", "RMSE [mm]");
+  // side by side in one file
+  std::string a = loss.str(), b = rmse.str();
+  auto inner = [](const std::string& s) {
+    const auto open = s.find('>', s.find("<svg")) + 1, close = s.rfind("</svg>");
+    return s.substr(open, close - open);
+  };
+  std::ostringstream os;
+  os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1220\" height=\"500\" viewBox=\"0 0 1220 500\">\n"
+     << "<rect width=\"1220\" height=\"500\" fill=\"white\"/>\n<g>" << inner(a) << "</g>\n<g transform=\"translate(610,0)\">"
+     << inner(b) << "</g>\n</svg>\n";
+  return os.str();
+}
+
+int runTrain(TrainCommand& c) {
+  namespace fs = std::filesystem;
+  const synth::DatasetReader data(c.data);
+  const std::string linkage = c.linkage.empty() ? data.modelFile() : c.linkage;
+  const std::string text = readText(linkage);
+  if (synth::textHash(text) != data.modelHash())
+    throw ExitError(2, "'" + linkage + "' is not the linkage file the dataset was made from (its text changed); pass "
+                       "the original with --model");
+  const multibody::Model model = multibody::loadLinkage(linkage);
+  surrogate::SurrogateModel m;
+  m.names = data.parameterNames();
+  m.lower = data.lower(), m.upper = data.upper();
+  m.arch.outputs = static_cast<int>(m.names.size());
+  m.arch.steps = static_cast<int>(data.trajectoryFloats() / 2);
+  m.net = surrogate::paperNetwork<float>(m.arch);
+  multibody::SimulatorOptions so;
+  so.rtol = so.atol = c.physics_tol;
+  const synth::SimulatorPhysics physics(model, so);
+  surrogate::Trainer trainer(m, data, &physics, c.opt);
+
+  const std::string ckpt = c.out + ".checkpoint", csvPath = c.out + ".epochs.csv", svgPath = c.out + ".loss.svg";
+  if (c.resume) {
+    if (!fs::exists(ckpt)) throw ExitError(2, "--resume: no checkpoint '" + ckpt + "'");
+    trainer.restore(readText(ckpt), ckpt);
+    std::cerr << "resuming after epoch " << trainer.epochsDone() << " from '" << ckpt << "'\n";
+  } else {
+    if (fs::exists(ckpt))
+      throw ExitError(2, "'" + ckpt + "' exists: pass --resume to continue that run, or remove it to start afresh");
+    trainer.initialise();
+  }
+  std::cout << "training on " << data.size() << " sets (" << trainer.trainingSize() << " training, "
+            << trainer.validationSize() << " validation) from";
+  for (const auto& d : c.data) std::cout << " '" << d << "'";
+  std::cout << "\n  " << c.opt.describe() << "\n  physics term: IDAS with sensitivities, rtol = atol = "
+            << c.physics_tol << "; network " << m.net.parameterCount() << " weights\n";
+  std::cout << "epoch  data_loss  phys_loss  total  invalid | val_total  val_rmse_mm (median)  val_invalid | s  samples/s\n";
+  const std::string what = "lambda " + std::to_string(c.opt.lambda).substr(0, 4);
+  while (trainer.epochsDone() < c.opt.epochs) {
+    synth::ProgressBar bar("epoch " + std::to_string(trainer.epochsDone() + 1) + "/" + std::to_string(c.opt.epochs),
+                           trainer.trainingSize(), c.progress);
+    surrogate::EpochStats s;
+    try {
+      s = trainer.trainEpoch([&](int64_t done, int64_t) { bar.update(done); });
+    } catch (const surrogate::TrainingDiverged& e) {
+      throw ExitError(3, std::string("training diverged at ") + e.what() +
+                             (trainer.epochsDone() ? "; '" + ckpt + "' holds the last good epoch, " +
+                                                         std::to_string(trainer.epochsDone())
+                                                   : std::string("; no epoch completed")));
+    }
+    bar.finish(trainer.trainingSize());
+    std::printf("%5d  %9.3e  %9.3e  %9.3e  %5lld | %9.3e  %8.3f (%.3f)  %5lld | %6.1f  %7.0f\n", s.epoch, s.data,
+                s.physics, s.total, static_cast<long long>(s.invalid), s.val_total, s.val_rmse_mm,
+                s.val_rmse_median_mm, static_cast<long long>(s.val_invalid), s.wall_s, s.samples_per_s);
+    std::fflush(stdout);
+    // the model first, the checkpoint last: a kill in between only repeats an epoch
+    surrogate::saveModel(c.out, m);
+    synth::writeFileAtomically(csvPath, csv(trainer.history()));
+    synth::writeFileAtomically(svgPath, lossCurves(trainer.history(), what));
+    synth::writeFileAtomically(ckpt, trainer.checkpoint());
+  }
+  std::cout << "model '" << c.out << "', curves '" << svgPath << "', epochs '" << csvPath << "'\n";
+  return 0;
+}
+
+}  // namespace
+
+void addTrainCommand(CLI::App& app) {
+  auto c = std::make_shared<TrainCommand>();
+  auto* cmd = app.add_subcommand("train", "train the inverse network (trajectory -> parameters) on dataset folders");
+  cmd->add_option("data", c->data, "dataset folders of `mechsynth dataset`, read as one")->required();
+  cmd->add_option("--out", c->out, "the model file (checkpoint, CSV and SVG beside it)")->required();
+  cmd->add_option("--lambda", c->opt.lambda, "weight of the physics term, in [0, 1]")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--epochs", c->opt.epochs, "total epochs (a resume runs up to this)")->check(CLI::Range(1, 100000));
+  cmd->add_option("--batch", c->opt.batch, "batch size")->check(CLI::Range(1, 65536));
+  cmd->add_option("--lr", c->opt.adam.learning_rate, "Adam learning rate")->check(CLI::PositiveNumber);
+  cmd->add_option("--lr-decay", c->opt.lr_decay, "learning rate factor per epoch")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--clip-norm", c->opt.adam.clip_norm, "clip the gradient to this norm (0: off)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", c->opt.seed, "seed of the weights, the split and the shuffles");
+  cmd->add_option("--threads", c->opt.threads, "worker threads")->check(CLI::Range(1, 256));
+  cmd->add_option("--validation", c->opt.validation_fraction, "share of the sets held out")->check(CLI::Range(0.0, 0.9));
+  cmd->add_option("--rmse-samples", c->opt.rmse_samples, "validation sets simulated for the RMSE")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--length-scale", c->opt.length_scale, "s of the physics term [mm]")->check(CLI::PositiveNumber);
+  cmd->add_option("--physics-tol", c->physics_tol, "IDAS rtol = atol of the physics term")->check(CLI::PositiveNumber);
+  cmd->add_option("--model", c->linkage, "the dataset's linkage file (default: the one its meta.json names)");
+  cmd->add_flag("--resume", c->resume, "continue from MODEL.checkpoint");
+  cmd->add_flag("!--no-progress", c->progress, "no progress bar");
+  cmd->callback([c] { runTrain(*c); });
+}
+
+}  // namespace mechsynth::apps
