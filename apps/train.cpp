@@ -173,6 +173,8 @@ void addTrainCommand(CLI::App& app) {
   cmd->add_option("--lr-decay", c->opt.lr_decay, "learning rate factor per epoch")->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--clip-norm", c->opt.adam.clip_norm, "clip the gradient to this norm (0: off)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--sgd", c->opt.adam.sgd, "plain SGD instead of Adam");
+  cmd->add_option("--momentum", c->opt.adam.momentum, "SGD momentum")->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--seed", c->opt.seed, "seed of the weights, the split and the shuffles");
   cmd->add_option("--threads", c->opt.threads, "worker threads")->check(CLI::Range(1, 256));
   cmd->add_option("--validation", c->opt.validation_fraction, "share of the sets held out")->check(CLI::Range(0.0, 0.9));

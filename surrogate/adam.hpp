@@ -1,6 +1,7 @@
-// Adam (Kingma & Ba) with Keras' defaults, and plain SGD. The state is kept
-// per weight array, and the step counter advances once per step (not once
-// per array: the bias correction must see the true step number).
+// Adam (Kingma & Ba) with Keras' defaults, or plain SGD (with optional
+// momentum, m = momentum m + g, w -= lr m). The state is kept per weight
+// array, and the step counter advances once per step (not once per array:
+// Adam's bias correction must see the true step number).
 #pragma once
 
 #include <cmath>
@@ -13,6 +14,8 @@ namespace mechsynth::surrogate {
 struct AdamOptions {
   double learning_rate = 1e-3, beta1 = 0.9, beta2 = 0.999, epsilon = 1e-7;
   double clip_norm = 0.0;  ///< > 0: scale the whole gradient to at most this norm
+  bool sgd = false;        ///< plain SGD instead of Adam (beta and epsilon unused)
+  double momentum = 0.0;   ///< SGD only
 };
 
 template <class S>
@@ -35,6 +38,11 @@ class Adam {
     const auto b1 = static_cast<S>(o_.beta1), b2 = static_cast<S>(o_.beta2);
     for (size_t k = 0; k < weights.size(); ++k) {
       const auto g = (grads[k]->array() * static_cast<S>(scale)).eval();
+      if (o_.sgd) {
+        m_[k].array() = static_cast<S>(o_.momentum) * m_[k].array() + g;
+        weights[k]->array() -= static_cast<S>(o_.learning_rate) * m_[k].array();
+        continue;
+      }
       m_[k].array() = b1 * m_[k].array() + (S(1) - b1) * g;
       v_[k].array() = b2 * v_[k].array() + (S(1) - b2) * g.square();
       weights[k]->array() -= static_cast<S>(o_.learning_rate) * (m_[k].array() / static_cast<S>(c1)) /

@@ -43,7 +43,8 @@ double median(std::vector<double> v) {
 std::string TrainOptions::describe() const {
   std::ostringstream os;
   os.precision(10);
-  os << "lambda=" << lambda << " batch=" << batch << " lr=" << adam.learning_rate << " lr_decay=" << lr_decay
+  os << "lambda=" << lambda << " batch=" << batch << (adam.sgd ? " optimizer=sgd momentum=" : " optimizer=adam")
+     << (adam.sgd ? std::to_string(adam.momentum) : "") << " lr=" << adam.learning_rate << " lr_decay=" << lr_decay
      << " clip_norm=" << adam.clip_norm << " seed=" << seed << " threads=" << threads
      << " validation=" << validation_fraction << " rmse_samples=" << rmse_samples
      << " length_scale_mm=" << length_scale

@@ -9,6 +9,7 @@ add_executable(mechsynth_tests
   apps/test_simulate_cli.cpp
   synth/test_dataset.cpp
   synth/test_physics_term.cpp
+  synth/test_training.cpp
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
 )

@@ -50,6 +50,21 @@ TEST_CASE("Adam: the first step moves each weight by the learning rate; it minim
   CHECK((w - c).cwiseAbs().maxCoeff() < 1e-3);
 }
 
+TEST_CASE("SGD: w -= lr (momentum m + g); clipping scales the whole gradient to the norm") {
+  Seq<double> w(1, 2), g(1, 2);
+  w << 1.0, 2.0;
+  g << 3.0, 4.0;  // norm 5
+  AdamOptions o;
+  o.sgd = true, o.learning_rate = 0.1, o.momentum = 0.5, o.clip_norm = 1.0;
+  Adam<double> sgd(o);
+  sgd.step({&w}, {&g});  // clipped to (0.6, 0.8)
+  CHECK(w(0, 0) == doctest::Approx(1.0 - 0.06).epsilon(1e-14));
+  CHECK(w(0, 1) == doctest::Approx(2.0 - 0.08).epsilon(1e-14));
+  sgd.step({&w}, {&g});  // m = 0.5 (0.6, 0.8) + (0.6, 0.8)
+  CHECK(w(0, 0) == doctest::Approx(0.94 - 0.09).epsilon(1e-14));
+  CHECK(w(0, 1) == doctest::Approx(1.92 - 0.12).epsilon(1e-14));
+}
+
 TEST_CASE("model file: save and load give the same network; bad files are clear errors") {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("mechsynth_net_" + std::to_string(::getpid()));

@@ -95,3 +95,25 @@ TEST_CASE("a singular predicted set is reported invalid with its cause, not NaN"
   CHECK(why.find("singular") != std::string::npos);
   CHECK(L == -1);
 }
+
+TEST_CASE("the training tolerance (rtol = atol = 1e-6) keeps the physics term within 1e-3 mm and 1e-3 of max|J|") {
+  // the trainer's default: the loss needs far less than the engine's 1e-9,
+  // and the looser tolerance halves the cost of each physics evaluation
+  const multibody::Model model = synth::paperFourBar();
+  multibody::SimulatorOptions loose, tight;
+  loose.rtol = loose.atol = 1e-6;
+  tight.rtol = tight.atol = 1e-11;
+  const synth::SimulatorPhysics fast(model, loose), exact(model, tight);
+  std::mt19937_64 rng(77);
+  double traj = 0, jac = 0;
+  for (const auto& p : synth::sampleValidPaperSets(rng, 40)) {
+    const auto a = fast.evaluate(p), b = exact.evaluate(p);
+    REQUIRE(a.valid);
+    REQUIRE(b.valid);
+    traj = std::max(traj, (a.trajectory - b.trajectory).cwiseAbs().maxCoeff());
+    jac = std::max(jac, (a.jacobian - b.jacobian).cwiseAbs().maxCoeff() / b.jacobian.cwiseAbs().maxCoeff());
+  }
+  MESSAGE("physics term at 1e-6 vs 1e-11: trajectory ", traj, " mm, Jacobian ", jac, " of max|J|");
+  CHECK(traj < 1e-3);
+  CHECK(jac < 1e-3);
+}
