@@ -97,7 +97,13 @@ std::string lossCurves(const std::vector<surrogate::EpochStats>& h, const std::s
 
 int runTrain(TrainCommand& c) {
   namespace fs = std::filesystem;
-  const synth::DatasetReader data(c.data);
+  const synth::DatasetReader data = [&] {
+    try {
+      return synth::DatasetReader(c.data);
+    } catch (const std::exception& e) {
+      throw ExitError(2, e.what());
+    }
+  }();
   const std::string linkage = c.linkage.empty() ? data.modelFile() : c.linkage;
   const std::string text = readText(linkage);
   if (synth::textHash(text) != data.modelHash())
@@ -118,7 +124,11 @@ int runTrain(TrainCommand& c) {
   const std::string ckpt = c.out + ".checkpoint", csvPath = c.out + ".epochs.csv", svgPath = c.out + ".loss.svg";
   if (c.resume) {
     if (!fs::exists(ckpt)) throw ExitError(2, "--resume: no checkpoint '" + ckpt + "'");
-    trainer.restore(readText(ckpt), ckpt);
+    try {
+      trainer.restore(readText(ckpt), ckpt);
+    } catch (const std::runtime_error& e) {
+      throw ExitError(2, std::string(e.what()) + "\n(the options that fix the result must be those of the run resumed)");
+    }
     std::cerr << "resuming after epoch " << trainer.epochsDone() << " from '" << ckpt << "'\n";
   } else {
     if (fs::exists(ckpt))

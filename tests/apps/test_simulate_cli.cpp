@@ -250,3 +250,33 @@ TEST_CASE("simulate: every malformed file exits 2 with its file:line:col message
     CHECK_MESSAGE(r.err.find(cases[k].what) != std::string::npos, "case " << k << ": " << r.err);
   }
 }
+
+TEST_CASE("mechsynth train: model, CSV, SVG and checkpoint after each epoch; --resume; refusals are exit 2") {
+  const fs::path d = scratch() / "train";
+  fs::remove_all(d);
+  REQUIRE(runCli("dataset " + kExamples + "fourbar_paper.linkage --random 160 --seed 9 --out " + (d / "ds").string() +
+                 " --no-progress")
+              .code == 0);
+  const std::string base = "train " + (d / "ds").string() + " --out " + (d / "net.msnet").string() +
+                           " --batch 16 --threads 2 --rmse-samples 8 --no-progress";
+  REQUIRE(runCli(base + " --epochs 1").code == 0);
+  for (const char* f : {"net.msnet", "net.msnet.checkpoint", "net.msnet.epochs.csv", "net.msnet.loss.svg"})
+    CHECK_MESSAGE(fs::exists(d / f), f);
+  CHECK(readCsv(d / "net.msnet.epochs.csv")["epoch"].size() == 1);
+
+  const Run again = runCli(base + " --epochs 2");
+  CHECK(again.code == 2);
+  CHECK(again.err.find("exists: pass --resume") != std::string::npos);
+  REQUIRE(runCli(base + " --epochs 2 --resume").code == 0);
+  const Csv csv = readCsv(d / "net.msnet.epochs.csv");
+  CHECK(csv["epoch"] == std::vector<double>{1, 2});
+  CHECK(csv["val_rmse_mm"][1] > 0);
+  CHECK(csv["samples_per_s"][1] > 0);
+
+  const Run notData = runCli("train " + kExamples + " --out " + (d / "x.msnet").string());
+  CHECK(notData.code == 2);
+  CHECK(notData.err.find("not a finished dataset") != std::string::npos);
+  const Run otherLinkage = runCli(base + " --epochs 3 --resume --model " + kExamples + "pendulum.linkage");
+  CHECK(otherLinkage.code == 2);
+  CHECK(otherLinkage.err.find("is not the linkage file the dataset was made from") != std::string::npos);
+}
