@@ -5,6 +5,8 @@ add_executable(mechsynth
   simulate.cpp
   dataset.cpp
   train.cpp
+  synth.cpp
+  overlay_svg.cpp
   simulation_report.cpp
   svg.cpp
 )

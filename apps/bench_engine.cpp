@@ -25,6 +25,7 @@ struct EngineBenchOptions {
   int cases = 200;
   int repeats = 5;
   unsigned seed = 1;
+  double tol = 1e-9;  // rtol = atol (the targets are at the default)
 };
 
 double median(std::vector<double> v) {
@@ -54,9 +55,11 @@ int runEngineBench(const EngineBenchOptions& o) {
   std::mt19937_64 rng(o.seed);
   const auto sets = synth::sampleValidPaperSets(rng, o.cases);
   SimulatorOptions plainOpt;
+  plainOpt.rtol = plainOpt.atol = o.tol;
   Simulator plain(model, plainOpt);
   SimulatorOptions sensOpt;
   sensOpt.sensitivities = true;
+  sensOpt.rtol = sensOpt.atol = o.tol;
   sensOpt.body_sensitivities = false;  // d E / dp is what is timed
   Simulator withSens(model, sensOpt);
   const synth::FourBarClosedForm cf;
@@ -140,6 +143,8 @@ void addBenchCommand(CLI::App& app) {
   engine->add_option("--cases", opt->cases, "random non-singular parameter sets")->check(CLI::Range(1, 100000));
   engine->add_option("--repeats", opt->repeats, "timings per set (the best is kept)")->check(CLI::Range(1, 100));
   engine->add_option("--seed", opt->seed, "random seed");
+  engine->add_option("--tol", opt->tol, "IDAS rtol = atol (the training physics term uses 1e-6)")
+      ->check(CLI::PositiveNumber);
   engine->callback([opt] {
     const int rc = runEngineBench(*opt);
     if (rc != 0) throw CLI::RuntimeError(rc);

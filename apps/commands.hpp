@@ -24,5 +24,7 @@ void addSimulateCommand(CLI::App& app);
 void addDatasetCommand(CLI::App& app);
 /// `mechsynth train DATA_DIR... --out MODEL`: the inverse network.
 void addTrainCommand(CLI::App& app);
+/// `mechsynth synth MODEL --target T.csv --method M`: one synthesis.
+void addSynthCommand(CLI::App& app);
 
 }  // namespace mechsynth::apps

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   mechsynth::apps::addSimulateCommand(app);
   mechsynth::apps::addDatasetCommand(app);
   mechsynth::apps::addTrainCommand(app);
+  mechsynth::apps::addSynthCommand(app);
   mechsynth::apps::addBenchCommand(app);
   try {
     app.parse(argc, argv);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 #include <memory>
 
 #include "apps/commands.hpp"
@@ -82,10 +83,14 @@ int runSimulate(const SimulateOptions& o) {
   if (!r.summary.ok()) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.6g", r.summary.t_end);
-    std::string angles;
-    for (double a : r.summary.driver_angles) angles += " " + std::to_string(a * 180.0 / M_PI);
-    throw ExitError(3, "numerical failure at t = " + std::string(buf) + " s" +
-                           (angles.empty() ? "" : " (driver angle" + angles + " deg)") + ": " + r.summary.cause);
+    std::ostringstream msg;  // (a stream: GCC 12 -Wrestrict false positive on "..." + string, bug 105651)
+    msg << "numerical failure at t = " << buf << " s";
+    if (!r.summary.driver_angles.empty()) {
+      msg << " (driver angle";
+      for (double a : r.summary.driver_angles) msg << ' ' << std::to_string(a * 180.0 / M_PI);
+      msg << " deg)";
+    }
+    throw ExitError(3, msg.str() + ": " + r.summary.cause);
   }
   return 0;
 }

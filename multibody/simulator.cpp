@@ -267,6 +267,11 @@ struct Simulator::Impl {
     yds.resize(n);
     ss.assign(sens.size(), Eigen::VectorXd::Zero(n));
     for (auto* M : {&S0, &Sd0, &S1, &Sd1}) M->setZero(n, static_cast<Eigen::Index>(sens.size()));
+    outputs_only = !opt.record_bodies && eq.analysis() == Analysis::Kinematic;
+    for (int r = 0; r < static_cast<int>(n); ++r)
+      if (!outputs_only || std::any_of(output_attachment.begin(), output_attachment.end(),
+                                      [&](const auto& o) { return r / 3 == o.first; }))
+        taylor_rows.push_back(r);
     if (opt.body_sensitivities) {
       for (int r = 0; r < eq.nq(); ++r) sens_rows.push_back(r);
     } else {
@@ -339,6 +344,8 @@ struct Simulator::Impl {
   Eigen::MatrixXd S0, Sd0, S1, Sd1;  // (n x ns) s and s' at the previous and last step end
   double ts0 = 0.0, ts1 = 0.0;
   std::vector<int> sens_rows;        // components of s that outputs need
+  std::vector<int> taylor_rows;      // components of y interpolated at outputs (all, unless bodies are not recorded)
+  bool outputs_only = false;         // kinematic analysis without recording the bodies
 
   void loadSensitivityEnd(double tn) {
     std::swap(S0, S1);
@@ -380,9 +387,8 @@ struct Simulator::Impl {
 
   void evalTaylor(double t) {
     const double dt = t - taylor_tn;
-    const Eigen::Index n = Dy.rows();
     const int K = taylor_order;
-    for (Eigen::Index r = 0; r < n; ++r) {  // Horner for y and y'
+    for (const int r : taylor_rows) {  // Horner for y and y'
       double v = Dy(r, K), d = 0.0;
       for (int j = K - 1; j >= 0; --j) {
         d = d * dt + v;
@@ -398,11 +404,12 @@ struct Simulator::Impl {
                     const std::vector<const double*>& sv_all) {
     const int nq = eq.nq();
     r.t(row) = t;
-    r.q.row(row) = Eigen::Map<const Eigen::VectorXd>(yv, nq).transpose();
     if (eq.analysis() == Analysis::Dynamic) {
+      r.q.row(row) = Eigen::Map<const Eigen::VectorXd>(yv, nq).transpose();
       r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(yv + nq, nq).transpose();
       r.lambda.row(row) = Eigen::Map<const Eigen::VectorXd>(yv + 2 * nq, eq.nc()).transpose();
-    } else {
+    } else if (!outputs_only) {
+      r.q.row(row) = Eigen::Map<const Eigen::VectorXd>(yv, nq).transpose();
       r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(qdot, nq).transpose();
     }
     for (size_t o = 0; o < output_attachment.size(); ++o) {
@@ -457,8 +464,8 @@ struct Simulator::Impl {
     const auto nt = static_cast<Eigen::Index>(times.size());
     const int nq = eq.nq();
     r.t.resize(nt);
-    r.q.resize(nt, nq);
-    r.v.resize(nt, nq);
+    r.q.resize(outputs_only ? 0 : nt, nq);
+    r.v.resize(outputs_only ? 0 : nt, nq);
     r.points.resize(nt, 2 * static_cast<Eigen::Index>(output_attachment.size()));
     if (eq.analysis() == Analysis::Dynamic) r.lambda.resize(nt, eq.nc());
     r.dq.resize(opt.body_sensitivities ? sens.size() : 0);
@@ -468,8 +475,7 @@ struct Simulator::Impl {
 
     auto finish = [&](Eigen::Index rows) {
       r.t.conservativeResize(rows);
-      r.q.conservativeResize(rows, Eigen::NoChange);
-      r.v.conservativeResize(rows, Eigen::NoChange);
+      if (!outputs_only) r.q.conservativeResize(rows, Eigen::NoChange), r.v.conservativeResize(rows, Eigen::NoChange);
       r.points.conservativeResize(rows, Eigen::NoChange);
       if (eq.analysis() == Analysis::Dynamic) r.lambda.conservativeResize(rows, Eigen::NoChange);
       for (auto& m : r.dq) m.conservativeResize(rows, Eigen::NoChange);

@@ -32,6 +32,9 @@ struct SimulatorOptions {
   bool sensitivities = false;    ///< compute d(outputs)/dp
   std::vector<std::string> sens_parameters;  ///< names; empty: every parameter
   bool body_sensitivities = true;  ///< also record d q / dp (not only d outputs / dp)
+  /// Kinematic analysis: also record q and q' (false: only the output points,
+  /// interpolated from their own body's coordinates; q and v stay empty).
+  bool record_bodies = true;
   LinearSolverKind linear_solver = LinearSolverKind::Auto;  ///< Auto: dense up to 60 unknowns
   double initial_step = 1e-5;    ///< [s]
   long max_steps = 200000;

@@ -7,7 +7,8 @@ add_library(synth
   dataset.cpp
   progress.cpp
   simulator_physics.cpp
+  synthesis.cpp
 )
 target_include_directories(synth PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(synth PUBLIC multibody surrogate nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(synth PUBLIC multibody surrogate nlohmann_json::nlohmann_json Threads::Threads NLopt::nlopt)
 target_compile_options(synth PRIVATE ${MECHSYNTH_WARNINGS})

@@ -6,6 +6,7 @@ SimulatorPhysics::SimulatorPhysics(const multibody::Model& model, multibody::Sim
     : model_(model), options_(std::move(options)) {
   options_.sensitivities = true;
   options_.body_sensitivities = false;
+  options_.record_bodies = false;  // the loss needs the output point only
 }
 
 multibody::Simulator& SimulatorPhysics::simulator() const {

@@ -1,0 +1,156 @@
+// `mechsynth synth MODEL --target T.csv --method M [--surrogate NET] [--out FIT.linkage]
+// [--svg FIT.svg] [--json FIT.json]`: the mechanism whose first output point
+// follows the target (synth/synthesis.hpp).
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.hpp"
+#include "apps/overlay_svg.hpp"
+#include "multibody/linkage_format.hpp"
+#include "synth/atomic_file.hpp"
+#include "synth/synthesis.hpp"
+
+namespace mechsynth::apps {
+
+namespace {
+
+struct SynthCommand {
+  std::string model, target, surrogate, method = "hybrid", out, svg, json;
+  std::vector<std::string> vars, bounds, start;
+  synth::SolverOptions opt;
+  double tol = 1e-9;
+};
+
+double number(const std::string& s, const std::string& what) {
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != s.size()) throw ExitError(2, what + ": '" + s + "' is not a number");
+  return v;
+}
+
+int parameterIndex(const multibody::Model& m, const std::string& name, const std::string& what) {
+  const auto p = m.findParameter(name);
+  if (!p) throw ExitError(2, what + ": the model has no parameter '" + name + "'");
+  return static_cast<int>(p->u());
+}
+
+nlohmann::json summaryJson(const synth::SynthesisResult& r, const multibody::Model& m) {
+  nlohmann::json j{{"method", r.method},          {"algorithm", r.algorithm}, {"objective", r.objective},
+                   {"rmse_mm", r.rmse},           {"singular", r.singular},   {"simulator_calls", r.simulator_calls},
+                   {"wall_s", r.wall_s},          {"termination", r.termination}};
+  for (int k = 0; k < m.np(); ++k) j["parameters"][m.parameters()[static_cast<size_t>(k)].name] = r.parameters[static_cast<size_t>(k)];
+  return j;
+}
+
+int runSynth(SynthCommand& c) {
+  const multibody::Model model = multibody::loadLinkage(c.model);
+  synth::DesignSpace d = synth::DesignSpace::all(model);
+  if (!c.vars.empty()) {
+    synth::DesignSpace sub;
+    sub.base = d.base;
+    for (const auto& v : c.vars) {
+      const int k = parameterIndex(model, v, "--vars");
+      sub.index.push_back(k), sub.lower.push_back(d.lower[static_cast<size_t>(k)]), sub.upper.push_back(d.upper[static_cast<size_t>(k)]);
+    }
+    d = sub;
+  }
+  for (const auto& b : c.bounds) {  // NAME=LO:HI
+    const auto eq = b.find('='), colon = b.find(':', eq == std::string::npos ? 0 : eq);
+    if (eq == std::string::npos || colon == std::string::npos) throw ExitError(2, "--bound " + b + ": expected NAME=LO:HI");
+    const int k = parameterIndex(model, b.substr(0, eq), "--bound");
+    const auto it = std::find(d.index.begin(), d.index.end(), k);
+    if (it == d.index.end()) throw ExitError(2, "--bound " + b + ": not a design variable");
+    const auto i = static_cast<size_t>(it - d.index.begin());
+    d.lower[i] = number(b.substr(eq + 1, colon - eq - 1), "--bound"), d.upper[i] = number(b.substr(colon + 1), "--bound");
+    if (!(d.lower[i] < d.upper[i])) throw ExitError(2, "--bound " + b + ": the lower bound must be below the upper");
+  }
+  if (!c.start.empty()) {
+    std::vector<double> x = d.centre();
+    for (const auto& s : c.start) {
+      const auto eq = s.find('=');
+      if (eq == std::string::npos) throw ExitError(2, "--start " + s + ": expected NAME=VALUE");
+      const int k = parameterIndex(model, s.substr(0, eq), "--start");
+      const auto it = std::find(d.index.begin(), d.index.end(), k);
+      if (it == d.index.end()) throw ExitError(2, "--start " + s + ": not a design variable");
+      x[static_cast<size_t>(it - d.index.begin())] = number(s.substr(eq + 1), "--start");
+    }
+    c.opt.start = x;
+  }
+  synth::TargetPoints target = synth::readTarget(c.target);
+  std::optional<surrogate::SurrogateModel> net;
+  if (!c.surrogate.empty()) {
+    try {
+      net = surrogate::loadModel(c.surrogate);
+    } catch (const std::exception& e) {
+      throw ExitError(2, e.what());
+    }
+  }
+  synth::Method method;
+  try {
+    method = synth::parseMethod(c.method);
+  } catch (const std::invalid_argument& e) {
+    throw ExitError(2, e.what());
+  }
+  std::unique_ptr<synth::TrajectoryObjective> f;
+  synth::SynthesisResult r;
+  try {
+    f = std::make_unique<synth::TrajectoryObjective>(model, d, target, c.tol);
+    r = synth::synthesise(*f, method, c.opt, net ? &*net : nullptr);
+  } catch (const std::invalid_argument& e) {
+    throw ExitError(2, e.what());
+  }
+  std::cout << r.method << " (" << r.algorithm << "): RMSE " << r.rmse << " mm over " << target.t.size()
+            << " target points" << (r.singular ? " (the design is singular)" : "") << ", " << r.simulator_calls
+            << " simulator calls, " << r.wall_s * 1e3 << " ms; " << r.termination << "\n";
+  for (size_t k = 0; k < d.index.size(); ++k)
+    std::cout << "  " << model.parameters()[static_cast<size_t>(d.index[k])].name << " = " << r.design[k] << "\n";
+  if (!c.out.empty()) synth::writeFileAtomically(c.out, multibody::writeLinkage(model, r.parameters));
+  if (!c.json.empty()) synth::writeFileAtomically(c.json, summaryJson(r, model).dump(1) + "\n");
+  if (!c.svg.empty()) {
+    Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.t.size()), 2)};
+    for (size_t k = 0; k < target.t.size(); ++k) t.points(static_cast<Eigen::Index>(k), 0) = target.x[k], t.points(static_cast<Eigen::Index>(k), 1) = target.y[k];
+    // the achieved path densely, not only at the target's instants
+    multibody::Simulator sim(model, {});
+    const auto run = sim.run(r.parameters);
+    std::ostringstream title;
+    title << r.method << ": RMSE " << r.rmse << " mm";
+    synth::writeFileAtomically(c.svg, trajectoryOverlay(title.str(), t, target.dense, {{"synthesised", run.points.leftCols(2)}}));
+  }
+  return r.singular ? 3 : 0;
+}
+
+}  // namespace
+
+void addSynthCommand(CLI::App& app) {
+  auto c = std::make_shared<SynthCommand>();
+  auto* cmd = app.add_subcommand("synth", "find the dimensions whose output point follows a target trajectory");
+  cmd->add_option("model", c->model, "linkage file (its parameters' ranges bound the design)")->required();
+  cmd->add_option("--target", c->target, "CSV with columns t,x,y: a dense trajectory or precision points")->required();
+  cmd->add_option("--method", c->method, "surrogate, local, derivative-free, global or hybrid");
+  cmd->add_option("--surrogate", c->surrogate, "trained network (mechsynth train) for surrogate and hybrid");
+  cmd->add_option("--algorithm", c->opt.algorithm, "NLopt algorithm (LD_SLSQP, LD_LBFGS, LD_MMA, LN_BOBYQA, LN_SBPLX, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS)");
+  cmd->add_option("--vars", c->vars, "design variables (default: every parameter)")->delimiter(',');
+  cmd->add_option("--bound", c->bounds, "NAME=LO:HI, instead of the file's range (repeatable)");
+  cmd->add_option("--start", c->start, "NAME=VALUE for the local methods (default: the centre of the bounds)");
+  cmd->add_option("--max-evals", c->opt.max_evals, "local evaluation budget")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--budget", c->opt.global_evals, "global evaluation budget")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--stop-rmse", c->opt.stop_rmse, "stop below this RMSE [mm]")->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", c->opt.seed, "seed of the stochastic global methods");
+  cmd->add_option("--tol", c->tol, "IDAS rtol = atol of the objective")->check(CLI::PositiveNumber);
+  cmd->add_option("--out", c->out, "write the found mechanism as a linkage file");
+  cmd->add_option("--svg", c->svg, "overlay of target and achieved trajectories");
+  cmd->add_option("--json", c->json, "summary (method, parameters, rmse_mm, objective, simulator_calls, wall_s, termination)");
+  cmd->callback([c] {
+    const int rc = runSynth(*c);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace mechsynth::apps

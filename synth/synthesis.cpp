@@ -1,0 +1,330 @@
+#include "synth/synthesis.hpp"
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "multibody/linkage_lexer.hpp"
+#include "surrogate/trainer.hpp"
+
+namespace mechsynth::synth {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// the columns of one CSV line, with the column (1-based) where each starts
+std::vector<std::pair<std::string, int>> splitCsv(const std::string& line) {
+  std::vector<std::pair<std::string, int>> cells;
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = line.find(',', start);
+    std::string cell = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const size_t a = cell.find_first_not_of(" \t\r"), b = cell.find_last_not_of(" \t\r");
+    cells.emplace_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1), static_cast<int>(start) + 1);
+    if (comma == std::string::npos) return cells;
+    start = comma + 1;
+  }
+}
+
+}  // namespace
+
+TargetPoints readTarget(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw multibody::LinkageError(path, {0, 0}, "cannot read the target file");
+  auto fail = [&](int line, int col, const std::string& msg) -> TargetPoints {
+    throw multibody::LinkageError(path, {line, col}, msg);
+  };
+  std::string line;
+  int lineNo = 0;
+  int ct = -1, cx = -1, cy = -1;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (line.find_first_not_of(" \t\r") != std::string::npos) break;
+  }
+  const auto head = splitCsv(line);
+  for (size_t k = 0; k < head.size(); ++k) {
+    if (head[k].first == "t") ct = static_cast<int>(k);
+    if (head[k].first == "x") cx = static_cast<int>(k);
+    if (head[k].first == "y") cy = static_cast<int>(k);
+  }
+  if (ct < 0 || cx < 0 || cy < 0) return fail(lineNo, 1, "the header must name the columns t, x and y");
+  TargetPoints tp;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const auto cells = splitCsv(line);
+    double v[3];
+    const int cols[3] = {ct, cx, cy};
+    for (int j = 0; j < 3; ++j) {
+      const auto c = static_cast<size_t>(cols[j]);
+      if (c >= cells.size()) return fail(lineNo, static_cast<int>(line.size()) + 1, "missing column " + head[c].first);
+      size_t used = 0;
+      try {
+        v[j] = std::stod(cells[c].first, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != cells[c].first.size() || !std::isfinite(v[j]))
+        return fail(lineNo, cells[c].second, "'" + cells[c].first + "' is not a number");
+    }
+    if (!tp.t.empty() && !(v[0] > tp.t.back()))
+      return fail(lineNo, cells[static_cast<size_t>(ct)].second, "times must increase strictly");
+    tp.t.push_back(v[0]), tp.x.push_back(v[1]), tp.y.push_back(v[2]);
+  }
+  if (tp.t.empty()) return fail(lineNo, 1, "no target points");
+  return tp;
+}
+
+DesignSpace DesignSpace::all(const multibody::Model& m) {
+  DesignSpace d;
+  for (int k = 0; k < m.np(); ++k) {
+    const auto& p = m.parameters()[static_cast<size_t>(k)];
+    d.index.push_back(k), d.lower.push_back(p.lower), d.upper.push_back(p.upper), d.base.push_back(p.nominal);
+  }
+  return d;
+}
+
+std::vector<double> DesignSpace::full(std::span<const double> x) const {
+  std::vector<double> p = base;
+  for (size_t k = 0; k < index.size(); ++k) p[static_cast<size_t>(index[k])] = x[k];
+  return p;
+}
+
+std::vector<double> DesignSpace::centre() const {
+  std::vector<double> c(index.size());
+  for (size_t k = 0; k < c.size(); ++k) c[k] = 0.5 * (lower[k] + upper[k]);
+  return c;
+}
+
+TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSpace design, TargetPoints target,
+                                         double tol)
+    : model_(model), design_(std::move(design)), target_(std::move(target)) {
+  multibody::SimulatorOptions o;
+  o.rtol = o.atol = tol;
+  o.record_bodies = false;
+  const auto& sp = model_.span();
+  if (target_.t.front() < sp.t0 - 1e-12 || target_.t.back() > sp.t1 + 1e-12)
+    throw std::invalid_argument("target times must lie in the model's span [" + std::to_string(sp.t0) + ", " +
+                                std::to_string(sp.t1) + "] s");
+  // the motion starts from the assembly at t0: simulate from there
+  if (target_.t.front() > sp.t0 + 1e-12) o.times.push_back(sp.t0);
+  o.times.insert(o.times.end(), target_.t.begin(), target_.t.end());
+  if (o.times.size() < 2) o.times.push_back(sp.t1);
+  target_.dense = target_.t.size() == static_cast<size_t>(sp.samples) && std::abs(target_.t.front() - sp.t0) < 1e-9 &&
+                  std::abs(target_.t.back() - sp.t1) < 1e-9;
+  plain_ = std::make_unique<multibody::Simulator>(model_, o);
+  o.sensitivities = true;
+  o.body_sensitivities = false;
+  for (int k : design_.index) o.sens_parameters.push_back(model_.parameters()[static_cast<size_t>(k)].name);
+  sens_ = std::make_unique<multibody::Simulator>(model_, o);
+  // a point not reached costs as much as being a whole design range away
+  double span = 0;
+  for (size_t k = 0; k < design_.index.size(); ++k) span = std::max(span, design_.upper[k] - design_.lower[k]);
+  penalty_ = std::max(1.0, span * span);
+}
+
+TrajectoryObjective::~TrajectoryObjective() = default;
+
+double TrajectoryObjective::operator()(std::span<const double> x, std::span<double> grad) {
+  ++calls_;
+  const std::vector<double> p = design_.full(x);
+  (grad.empty() ? *plain_ : *sens_).run(p, r_);
+  const auto K = static_cast<Eigen::Index>(target_.t.size());
+  const Eigen::Index skip = target_.t.front() > model_.span().t0 + 1e-12 ? 1 : 0;  // the t0 row
+  const Eigen::Index reached = std::max<Eigen::Index>(0, r_.points.rows() - skip);
+  double f = 0;
+  if (!grad.empty()) std::fill(grad.begin(), grad.end(), 0.0);
+  for (Eigen::Index k = 0; k < std::min(K, reached); ++k) {
+    const double ex = r_.points(k + skip, 0) - target_.x[static_cast<size_t>(k)];
+    const double ey = r_.points(k + skip, 1) - target_.y[static_cast<size_t>(k)];
+    f += ex * ex + ey * ey;
+    if (!grad.empty())
+      for (size_t j = 0; j < grad.size(); ++j)
+        grad[j] += 2 * (ex * r_.dpoints[j](k + skip, 0) + ey * r_.dpoints[j](k + skip, 1));
+  }
+  f += static_cast<double>(K - std::min(K, reached)) * penalty_;
+  for (double& g : grad) g /= static_cast<double>(K);
+  return f / static_cast<double>(K);
+}
+
+Eigen::MatrixXd TrajectoryObjective::points(std::span<const double> x) {
+  plain_->run(design_.full(x), r_);
+  const Eigen::Index skip = target_.t.front() > model_.span().t0 + 1e-12 ? 1 : 0;
+  const Eigen::Index rows = std::max<Eigen::Index>(0, r_.points.rows() - skip);
+  return r_.points.block(skip, 0, rows, 2);
+}
+
+Method parseMethod(const std::string& n) {
+  if (n == "surrogate") return Method::Surrogate;
+  if (n == "local") return Method::Local;
+  if (n == "derivative-free") return Method::DerivativeFree;
+  if (n == "global") return Method::Global;
+  if (n == "hybrid") return Method::Hybrid;
+  throw std::invalid_argument("unknown method '" + n + "' (surrogate, local, derivative-free, global, hybrid)");
+}
+
+std::string methodName(Method m) {
+  switch (m) {
+    case Method::Surrogate: return "surrogate";
+    case Method::Local: return "local";
+    case Method::DerivativeFree: return "derivative-free";
+    case Method::Global: return "global";
+    case Method::Hybrid: return "hybrid";
+  }
+  return "?";
+}
+
+namespace {
+
+nlopt::algorithm algorithmByName(const std::string& name) {
+  static const std::vector<std::pair<std::string, nlopt::algorithm>> known{
+      {"LD_SLSQP", nlopt::LD_SLSQP},     {"LD_LBFGS", nlopt::LD_LBFGS},       {"LD_MMA", nlopt::LD_MMA},
+      {"LN_BOBYQA", nlopt::LN_BOBYQA},   {"LN_SBPLX", nlopt::LN_SBPLX},       {"GN_CRS2_LM", nlopt::GN_CRS2_LM},
+      {"GN_ISRES", nlopt::GN_ISRES},     {"G_MLSL_LDS", nlopt::G_MLSL_LDS}};
+  for (const auto& [n, a] : known)
+    if (n == name) return a;
+  std::string list;
+  for (const auto& k : known) list += (list.empty() ? "" : ", ") + k.first;
+  throw std::invalid_argument("unknown NLopt algorithm '" + name + "' (" + list + ")");
+}
+
+std::string resultName(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "target RMSE reached";
+    case nlopt::FTOL_REACHED: return "objective tolerance reached";
+    case nlopt::XTOL_REACHED: return "design tolerance reached";
+    case nlopt::MAXEVAL_REACHED: return "evaluation budget used";
+    case nlopt::MAXTIME_REACHED: return "time budget used";
+    case nlopt::ROUNDOFF_LIMITED: return "round-off limited";
+    default: return "failure";
+  }
+}
+
+// One NLopt run on the unit box z in [0, 1]^d (x = lower + z (upper - lower)).
+void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>& x, int evals, double stopRmse,
+              std::string& termination, const std::string& localName = "") {
+  const DesignSpace& d = f.design();
+  const size_t n = d.index.size();
+  std::vector<double> w(n), z(n);
+  for (size_t k = 0; k < n; ++k) {
+    w[k] = d.upper[k] - d.lower[k];
+    z[k] = std::clamp((x[k] - d.lower[k]) / w[k], 0.0, 1.0);
+  }
+  nlopt::opt opt(alg, static_cast<unsigned>(n));
+  opt.set_lower_bounds(std::vector<double>(n, 0.0));
+  opt.set_upper_bounds(std::vector<double>(n, 1.0));
+  struct Ctx {
+    TrajectoryObjective* f;
+    const DesignSpace* d;
+    const std::vector<double>* w;
+  } ctx{&f, &d, &w};
+  opt.set_min_objective(
+      [](unsigned m, const double* zz, double* g, void* data) -> double {
+        auto& c = *static_cast<Ctx*>(data);
+        std::vector<double> xx(m), gx(g ? m : 0);
+        for (unsigned k = 0; k < m; ++k) xx[k] = c.d->lower[k] + zz[k] * (*c.w)[k];
+        const double v = (*c.f)(xx, gx);
+        if (g)
+          for (unsigned k = 0; k < m; ++k) g[k] = gx[k] * (*c.w)[k];
+        return v;
+      },
+      &ctx);
+  opt.set_stopval(stopRmse * stopRmse);
+  opt.set_maxeval(evals);
+  opt.set_xtol_rel(1e-12);
+  opt.set_ftol_rel(1e-15);
+  nlopt::opt local(nlopt::LD_SLSQP, static_cast<unsigned>(n));
+  if (alg == nlopt::G_MLSL_LDS) {
+    local = nlopt::opt(algorithmByName(localName.empty() ? "LD_SLSQP" : localName), static_cast<unsigned>(n));
+    local.set_xtol_rel(1e-10);
+    local.set_ftol_rel(1e-14);
+    local.set_stopval(stopRmse * stopRmse);
+    local.set_maxeval(100);
+    opt.set_local_optimizer(local);
+  }
+  if (alg == nlopt::GN_CRS2_LM) opt.set_population(static_cast<unsigned>(10 * (n + 1)));
+  double v = 0;
+  try {
+    termination = resultName(opt.optimize(z, v));
+  } catch (const nlopt::roundoff_limited&) {
+    termination = "round-off limited";
+  } catch (const nlopt::forced_stop&) {
+    termination = "stopped";
+  } catch (const std::runtime_error& e) {
+    termination = std::string("NLopt failure: ") + e.what();
+  }
+  for (size_t k = 0; k < n; ++k) x[k] = d.lower[k] + z[k] * w[k];
+}
+
+}  // namespace
+
+SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
+                           const surrogate::SurrogateModel* net) {
+  const auto t0 = Clock::now();
+  const long calls0 = f.calls();
+  SynthesisResult r;
+  r.method = methodName(method);
+  const DesignSpace& d = f.design();
+  std::vector<double> x = o.start ? *o.start : d.centre();
+  if (x.size() != d.index.size()) throw std::invalid_argument("the start has the wrong number of design variables");
+  if (method == Method::Surrogate || method == Method::Hybrid) {
+    if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate)");
+    if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)
+      throw std::invalid_argument("the network needs the dense trajectory: " + std::to_string(net->arch.steps) +
+                                  " points at the model's sample instants");
+    if (net->names.size() != d.index.size())
+      throw std::invalid_argument("the network predicts other parameters than the design variables");
+    for (size_t k = 0; k < d.index.size(); ++k)
+      if (net->names[k] != f.model().parameters()[static_cast<size_t>(d.index[k])].name)
+        throw std::invalid_argument("the network predicts '" + net->names[k] + "' where the design has '" +
+                                    f.model().parameters()[static_cast<size_t>(d.index[k])].name + "'");
+    std::vector<float> traj;
+    for (size_t k = 0; k < f.target().t.size(); ++k)
+      traj.push_back(static_cast<float>(f.target().x[k])), traj.push_back(static_cast<float>(f.target().y[k]));
+    x = surrogate::predict(*net, traj.data());
+    r.termination = "network estimate";
+    r.algorithm = "network";
+  }
+  switch (method) {
+    case Method::Surrogate: break;
+    case Method::Hybrid:
+    case Method::Local:
+      r.algorithm = (method == Method::Hybrid ? "network + " : "") + (o.algorithm.empty() ? "LD_SLSQP" : o.algorithm);
+      runNlopt(f, algorithmByName(o.algorithm.empty() ? "LD_SLSQP" : o.algorithm), x, o.max_evals, o.stop_rmse,
+               r.termination);
+      break;
+    case Method::DerivativeFree:
+      r.algorithm = o.algorithm.empty() ? "LN_BOBYQA" : o.algorithm;
+      runNlopt(f, algorithmByName(r.algorithm), x, 4 * o.max_evals, o.stop_rmse, r.termination);
+      break;
+    case Method::Global: {
+      r.algorithm = (o.algorithm.empty() ? "GN_CRS2_LM" : o.algorithm) + " + LD_SLSQP";
+      nlopt::srand(o.seed);
+      x = d.centre();
+      std::string first;
+      runNlopt(f, algorithmByName(o.algorithm.empty() ? "GN_CRS2_LM" : o.algorithm), x, o.global_evals, o.stop_rmse,
+               first);
+      runNlopt(f, nlopt::LD_SLSQP, x, o.max_evals, o.stop_rmse, r.termination);
+      r.termination = first + ", then " + r.termination;
+      break;
+    }
+  }
+  r.design = x;
+  r.parameters = d.full(x);
+  r.objective = f(x, {});
+  const Eigen::MatrixXd pts = f.points(x);
+  r.singular = pts.rows() < static_cast<Eigen::Index>(f.target().t.size());
+  r.rmse = std::sqrt(r.objective);  // (with the penalty if singular)
+  r.simulator_calls = f.calls() - calls0 + 1;  // and the one for the points
+  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace mechsynth::synth

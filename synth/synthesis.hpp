@@ -1,0 +1,100 @@
+// Trajectory synthesis: find the design parameters of a linkage whose first
+// output point follows a target (a dense trajectory or a few precision
+// points at given times). The objective is the mean squared distance
+// between target and simulated points [length^2], scored by the real
+// simulator; its gradient comes from the IDAS sensitivities. A design the
+// engine cannot complete (a dead centre on the way) is scored by the points
+// it reached plus a fixed penalty per point it did not reach: finite, never
+// NaN, and worse than any completed design near the target.
+//
+// Solvers (NLopt unless said): the trained network alone; a local gradient
+// method; a derivative-free local method; a global method followed by the
+// local one; and the hybrid: the network's estimate refined by the local
+// method. NLopt sees the design scaled to the unit box.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "multibody/simulator.hpp"
+#include "surrogate/model_file.hpp"
+
+namespace mechsynth::synth {
+
+struct TargetPoints {
+  std::vector<double> t, x, y;
+  bool dense = false;  ///< the model's own sample instants (what a surrogate needs)
+};
+
+/// A CSV with a header naming t, x and y (any order, other columns
+/// ignored); errors are "file:line:col: message".
+TargetPoints readTarget(const std::string& path);
+
+/// The design variables: parameters of the model by index, with bounds; the
+/// others stay at `base`.
+struct DesignSpace {
+  std::vector<int> index;
+  std::vector<double> lower, upper;
+  std::vector<double> base;  ///< every parameter of the model
+  /// Every parameter with its range from the model file.
+  static DesignSpace all(const multibody::Model& m);
+  std::vector<double> full(std::span<const double> x) const;
+  std::vector<double> centre() const;
+};
+
+class TrajectoryObjective {
+ public:
+  TrajectoryObjective(const multibody::Model& model, DesignSpace design, TargetPoints target, double tol = 1e-9);
+  ~TrajectoryObjective();
+  /// Mean squared distance at design x; grad (same size as x) if not empty.
+  double operator()(std::span<const double> x, std::span<double> grad);
+  /// The simulated points at x (rows reached; singular: fewer rows).
+  Eigen::MatrixXd points(std::span<const double> x);
+  long calls() const { return calls_; }
+  const DesignSpace& design() const { return design_; }
+  const TargetPoints& target() const { return target_; }
+  const multibody::Model& model() const { return model_; }
+  /// Penalty per unreached point [length^2].
+  double penalty() const { return penalty_; }
+
+ private:
+  const multibody::Model& model_;
+  DesignSpace design_;
+  TargetPoints target_;
+  std::unique_ptr<multibody::Simulator> plain_, sens_;
+  multibody::SimulationResult r_;
+  double penalty_ = 0;
+  long calls_ = 0;
+};
+
+struct SolverOptions {
+  std::string algorithm;       ///< NLopt name, e.g. LD_SLSQP; empty: the method's default
+  int max_evals = 300;         ///< local methods
+  int global_evals = 3000;     ///< the global search's budget before the local polish
+  double stop_rmse = 1e-8;     ///< stop when the RMSE falls below this [length]
+  uint64_t seed = 1;           ///< stochastic global methods
+  std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
+};
+
+struct SynthesisResult {
+  std::string method, algorithm, termination;
+  std::vector<double> design;      ///< the design variables
+  std::vector<double> parameters;  ///< every parameter of the model
+  double objective = 0, rmse = 0;  ///< [length^2], [length]
+  bool singular = false;           ///< the design cannot complete the motion
+  long simulator_calls = 0;
+  double wall_s = 0;
+};
+
+enum class Method { Surrogate, Local, DerivativeFree, Global, Hybrid };
+Method parseMethod(const std::string& name);  ///< throws std::invalid_argument listing the names
+std::string methodName(Method m);
+
+/// Runs `method`; the surrogate and hybrid methods need `network` and a dense target.
+SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
+                           const surrogate::SurrogateModel* network = nullptr);
+
+}  // namespace mechsynth::synth
