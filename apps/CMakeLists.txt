@@ -6,6 +6,8 @@ add_executable(mechsynth
   dataset.cpp
   train.cpp
   synth.cpp
+  compare.cpp
+  demo.cpp
   overlay_svg.cpp
   simulation_report.cpp
   svg.cpp

@@ -26,5 +26,9 @@ void addDatasetCommand(CLI::App& app);
 void addTrainCommand(CLI::App& app);
 /// `mechsynth synth MODEL --target T.csv --method M`: one synthesis.
 void addSynthCommand(CLI::App& app);
+/// `mechsynth compare`: every method on the paper's protocol, with a report.
+void addCompareCommand(CLI::App& app);
+/// `mechsynth demo`: dataset, three networks, comparison, in minutes.
+void addDemoCommand(CLI::App& app);
 
 }  // namespace mechsynth::apps

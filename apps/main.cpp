@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   mechsynth::apps::addDatasetCommand(app);
   mechsynth::apps::addTrainCommand(app);
   mechsynth::apps::addSynthCommand(app);
+  mechsynth::apps::addCompareCommand(app);
+  mechsynth::apps::addDemoCommand(app);
   mechsynth::apps::addBenchCommand(app);
   try {
     app.parse(argc, argv);

@@ -11,6 +11,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/svg.hpp"
+#include "apps/train.hpp"
 #include "multibody/linkage_format.hpp"
 #include "synth/atomic_file.hpp"
 #include "synth/dataset.hpp"
@@ -21,14 +22,6 @@
 namespace mechsynth::apps {
 
 namespace {
-
-struct TrainCommand {
-  std::vector<std::string> data;
-  std::string out, linkage;
-  surrogate::TrainOptions opt;
-  double physics_tol = 1e-6;
-  bool resume = false, progress = true;
-};
 
 std::string readText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -95,7 +88,9 @@ std::string lossCurves(const std::vector<surrogate::EpochStats>& h, const std::s
   return os.str();
 }
 
-int runTrain(TrainCommand& c) {
+}  // namespace
+
+void runTrain(TrainJob& c) {
   namespace fs = std::filesystem;
   const synth::DatasetReader data = [&] {
     try {
@@ -135,12 +130,13 @@ int runTrain(TrainCommand& c) {
       throw ExitError(2, "'" + ckpt + "' exists: pass --resume to continue that run, or remove it to start afresh");
     trainer.initialise();
   }
-  std::cout << "training on " << data.size() << " sets (" << trainer.trainingSize() << " training, "
+  std::ostream& log = c.quiet ? std::cerr : std::cout;
+  log << "training on " << data.size() << " sets (" << trainer.trainingSize() << " training, "
             << trainer.validationSize() << " validation) from";
-  for (const auto& d : c.data) std::cout << " '" << d << "'";
-  std::cout << "\n  " << c.opt.describe() << "\n  physics term: IDAS with sensitivities, rtol = atol = "
+  for (const auto& d : c.data) log << " '" << d << "'";
+  log << "\n  " << c.opt.describe() << "\n  physics term: IDAS with sensitivities, rtol = atol = "
             << c.physics_tol << "; network " << m.net.parameterCount() << " weights\n";
-  std::cout << "epoch  data_loss  phys_loss  total  invalid | val_total  val_rmse_mm (median)  val_invalid | s  samples/s\n";
+  log << "epoch  data_loss  phys_loss  total  invalid | val_total  val_rmse_mm (median)  val_invalid | s  samples/s\n";
   const std::string what = "lambda " + std::to_string(c.opt.lambda).substr(0, 4);
   while (trainer.epochsDone() < c.opt.epochs) {
     synth::ProgressBar bar("epoch " + std::to_string(trainer.epochsDone() + 1) + "/" + std::to_string(c.opt.epochs),
@@ -155,7 +151,7 @@ int runTrain(TrainCommand& c) {
                                                    : std::string("; no epoch completed")));
     }
     bar.finish(trainer.trainingSize());
-    std::printf("%5d  %9.3e  %9.3e  %9.3e  %5lld | %9.3e  %8.3f (%.3f)  %5lld | %6.1f  %7.0f\n", s.epoch, s.data,
+    std::fprintf(c.quiet ? stderr : stdout, "%5d  %9.3e  %9.3e  %9.3e  %5lld | %9.3e  %8.3f (%.3f)  %5lld | %6.1f  %7.0f\n", s.epoch, s.data,
                 s.physics, s.total, static_cast<long long>(s.invalid), s.val_total, s.val_rmse_mm,
                 s.val_rmse_median_mm, static_cast<long long>(s.val_invalid), s.wall_s, s.samples_per_s);
     std::fflush(stdout);
@@ -165,14 +161,11 @@ int runTrain(TrainCommand& c) {
     synth::writeFileAtomically(svgPath, lossCurves(trainer.history(), what));
     synth::writeFileAtomically(ckpt, trainer.checkpoint());
   }
-  std::cout << "model '" << c.out << "', curves '" << svgPath << "', epochs '" << csvPath << "'\n";
-  return 0;
+  if (!c.quiet) std::cout << "model '" << c.out << "', curves '" << svgPath << "', epochs '" << csvPath << "'\n";
 }
 
-}  // namespace
-
 void addTrainCommand(CLI::App& app) {
-  auto c = std::make_shared<TrainCommand>();
+  auto c = std::make_shared<TrainJob>();
   auto* cmd = app.add_subcommand("train", "train the inverse network (trajectory -> parameters) on dataset folders");
   cmd->add_option("data", c->data, "dataset folders of `mechsynth dataset`, read as one")->required();
   cmd->add_option("--out", c->out, "the model file (checkpoint, CSV and SVG beside it)")->required();

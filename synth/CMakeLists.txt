@@ -8,6 +8,7 @@ add_library(synth
   progress.cpp
   simulator_physics.cpp
   synthesis.cpp
+  comparison.cpp
 )
 target_include_directories(synth PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(synth PUBLIC multibody surrogate nlohmann_json::nlohmann_json Threads::Threads NLopt::nlopt)

@@ -1,0 +1,191 @@
+// `mechsynth compare [--network NET]... [--cases N] [--seed S] --out DIR`: every
+// method on the paper's protocol, with report.md, report.json, overlays of
+// true and estimated trajectories and the RMSE distribution as SVG.
+#include "apps/compare.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.hpp"
+#include "apps/overlay_svg.hpp"
+#include "apps/svg.hpp"
+#include "multibody/linkage_format.hpp"
+#include "synth/atomic_file.hpp"
+#include "synth/paper_case.hpp"
+
+namespace mechsynth::apps {
+
+namespace {
+
+std::string fmt(double v, int digits = 3) {
+  std::ostringstream os;
+  os.precision(digits);
+  os << v;
+  return os.str();
+}
+
+std::string table(const std::vector<synth::MethodStats>& st) {
+  std::ostringstream os;
+  os << "| method | RMSE median [mm] | p90 | max | < 0.01 mm | < 1 mm | singular | param. error median [mm] | "
+        "simulator calls (median) | ms per case (median) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& s : st)
+    os << "| " << s.label << " | " << fmt(s.rmse_median) << " | " << fmt(s.rmse_p90) << " | " << fmt(s.rmse_max)
+       << " | " << fmt(100 * s.under_001) << " % | " << fmt(100 * s.under_1) << " % | " << fmt(100 * s.singular)
+       << " % | " << fmt(s.param_error_median) << " | " << fmt(s.calls_median) << " | " << fmt(s.ms_median) << " |\n";
+  return os.str();
+}
+
+// sorted log10 RMSE per method against the case's rank: the whole distribution at a glance
+std::string distribution(const std::vector<synth::CaseResult>& cases, const std::vector<std::string>& labels) {
+  std::vector<std::vector<double>> ys(labels.size());
+  std::vector<double> all;
+  for (size_t m = 0; m < labels.size(); ++m) {
+    for (const auto& c : cases) ys[m].push_back(std::log10(std::max(c.result[m].rmse, 1e-12)));
+    std::sort(ys[m].begin(), ys[m].end());
+    all.insert(all.end(), ys[m].begin(), ys[m].end());
+  }
+  const auto [y0, y1] = paddedRange(all);
+  SvgCanvas svg(0, 100, y0, y1, 720, 460, false);
+  static const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
+                                  "#7f7f7f", "#bcbd22", "#17becf"};
+  std::vector<std::pair<std::string, Style>> legend;
+  for (size_t m = 0; m < labels.size(); ++m) {
+    std::vector<double> x;
+    for (size_t k = 0; k < ys[m].size(); ++k) x.push_back(100.0 * (static_cast<double>(k) + 0.5) / static_cast<double>(ys[m].size()));
+    const Style s{colours[m % 10], 2.0, "none", 1.0, m >= 5 ? "6 3" : ""};
+    svg.polyline(x, ys[m], s);
+    legend.emplace_back(labels[m], s);
+  }
+  svg.legend(legend);
+  svg.title("trajectory RMSE per method, cases sorted");
+  svg.axisLabels("share of cases [%]", "log10 RMSE [mm]");
+  return svg.str();
+}
+
+}  // namespace
+
+std::string runCompare(const CompareJob& job) {
+  namespace fs = std::filesystem;
+  const multibody::Model model = job.model.empty() ? synth::paperFourBar() : multibody::loadLinkage(job.model);
+  std::vector<surrogate::SurrogateModel> nets;
+  std::vector<std::string> netLabels;
+  for (const auto& n : job.networks) {
+    try {
+      nets.push_back(surrogate::loadModel(n));
+    } catch (const std::exception& e) {
+      throw ExitError(2, e.what());
+    }
+    netLabels.push_back(fs::path(n).stem().string());
+  }
+  std::vector<synth::ComparedMethod> methods;
+  for (const auto& name : job.methods) {
+    synth::Method m;
+    try {
+      m = synth::parseMethod(name);
+    } catch (const std::invalid_argument& e) {
+      throw ExitError(2, e.what());
+    }
+    if (m == synth::Method::Surrogate || m == synth::Method::Hybrid) {
+      if (nets.empty()) continue;  // nothing to run them with
+      for (size_t k = 0; k < nets.size(); ++k) methods.push_back({name + " " + netLabels[k], m, &nets[k]});
+    } else {
+      methods.push_back({name, m, nullptr});
+    }
+  }
+  if (methods.empty()) throw ExitError(2, "no method to compare (surrogate and hybrid need --network)");
+  fs::create_directories(job.out);
+  const auto cases = synth::runComparison(model, methods, job.opt);
+
+  std::vector<synth::MethodStats> stats;
+  std::vector<std::string> labels;
+  for (size_t m = 0; m < methods.size(); ++m) stats.push_back(synth::summarise(cases, m, methods[m].label)), labels.push_back(methods[m].label);
+  const std::string tab = table(stats);
+
+  nlohmann::json j;
+  j["cases"] = job.opt.cases, j["seed"] = job.opt.seed, j["protocol"] =
+      "uniform random parameter sets in the model's ranges that complete the motion; every method on every case; "
+      "RMSE = sqrt(mean_k |E_k - Ehat_k|^2) of the estimate's simulated trajectory";
+  for (const auto& s : stats)
+    j["methods"][s.label] = {{"rmse_median_mm", s.rmse_median}, {"rmse_p90_mm", s.rmse_p90},   {"rmse_max_mm", s.rmse_max},
+                             {"share_under_0.01mm", s.under_001}, {"share_under_1mm", s.under_1}, {"share_singular", s.singular},
+                             {"param_error_median_mm", s.param_error_median}, {"simulator_calls_median", s.calls_median},
+                             {"ms_median", s.ms_median}, {"ms_mean", s.ms_mean}};
+  for (size_t i = 0; i < cases.size(); ++i) {
+    nlohmann::json c{{"truth", cases[i].truth}};
+    for (size_t m = 0; m < methods.size(); ++m) {
+      const auto& r = cases[i].result[m];
+      c["results"][methods[m].label] = {{"parameters", r.parameters}, {"rmse_mm", r.rmse}, {"singular", r.singular},
+                                        {"simulator_calls", r.simulator_calls}, {"wall_s", r.wall_s},
+                                        {"termination", r.termination}};
+    }
+    j["per_case"].push_back(c);
+  }
+  synth::writeFileAtomically((fs::path(job.out) / "report.json").string(), j.dump(1) + "\n");
+  synth::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels));
+
+  // overlays: the true trajectory and each method's, for the first cases (the paper's figures 9 and 10)
+  multibody::Simulator sim(model, {});
+  std::vector<std::string> overlayFiles;
+  for (int i = 0; i < std::min<int>(job.overlays, static_cast<int>(cases.size())); ++i) {
+    std::vector<Curve> curves;
+    for (size_t m = 0; m < methods.size(); ++m) {
+      if (methods[m].method != synth::Method::Surrogate && methods[m].method != synth::Method::Hybrid &&
+          methods[m].method != synth::Method::Local)
+        continue;
+      const auto r = sim.run(cases[static_cast<size_t>(i)].result[m].parameters);
+      curves.push_back({methods[m].label + " (" + fmt(cases[static_cast<size_t>(i)].result[m].rmse) + " mm)", r.points.leftCols(2)});
+    }
+    const std::string name = "case_" + std::to_string(i) + ".svg";
+    synth::writeFileAtomically((fs::path(job.out) / name).string(),
+                               trajectoryOverlay("case " + std::to_string(i) + ": true and estimated trajectories",
+                                                 {"true trajectory", cases[static_cast<size_t>(i)].target}, true, curves));
+    overlayFiles.push_back(name);
+  }
+
+  // which lambda is best, from the networks' labels (the paper: 0.3, then 0.9; 0 fails)
+  std::ostringstream md;
+  md << "# mechsynth comparison\n\n" << cases.size() << " random non-singular cases (seed " << job.opt.seed
+     << ") of " << (job.model.empty() ? "the reference four-bar" : job.model)
+     << "; every method on every case; the estimate is simulated and compared with the true trajectory.\n\n"
+     << tab << "\nRMSE = sqrt(mean_k |E_k − Ê_k|²) over the 500 instants; a singular estimate scores the points it "
+        "reached plus a penalty per point it did not. Times are per case on one thread ("
+     << job.opt.threads << " cases at a time).\n\n";
+  std::vector<std::pair<double, std::string>> surrogates;
+  for (const auto& s : stats)
+    if (s.label.rfind("surrogate ", 0) == 0) surrogates.emplace_back(s.rmse_median, s.label.substr(10));
+  if (surrogates.size() > 1) {
+    std::sort(surrogates.begin(), surrogates.end());
+    md << "Networks by median RMSE:";
+    for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " mm)";
+    md << ". Best: **" << surrogates.front().second << "**.\n\n";
+  }
+  md << "![RMSE distribution](rmse_distribution.svg)\n\n";
+  for (const auto& f : overlayFiles) md << "![" << f << "](" << f << ")\n";
+  synth::writeFileAtomically((fs::path(job.out) / "report.md").string(), md.str());
+  return tab;
+}
+
+void addCompareCommand(CLI::App& app) {
+  auto c = std::make_shared<CompareJob>();
+  auto* cmd = app.add_subcommand("compare", "every synthesis method on random cases: the paper's evaluation protocol");
+  cmd->add_option("--model", c->model, "linkage file (default: the built-in reference four-bar)");
+  cmd->add_option("--network", c->networks, "trained network (repeatable; labelled by its file name)");
+  cmd->add_option("--methods", c->methods, "methods to run")->delimiter(',');
+  cmd->add_option("--cases", c->opt.cases, "random cases")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--seed", c->opt.seed, "seed of the cases");
+  cmd->add_option("--threads", c->opt.threads, "cases run at a time")->check(CLI::Range(1, 256));
+  cmd->add_option("--budget", c->opt.solver.global_evals, "global evaluation budget")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--overlays", c->overlays, "cases drawn as overlays")->check(CLI::Range(0, 1000));
+  cmd->add_option("--out", c->out, "report folder");
+  cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
+  cmd->callback([c] {
+    std::cout << runCompare(*c) << "report: " << (std::filesystem::path(c->out) / "report.md").string() << "\n";
+  });
+}
+
+}  // namespace mechsynth::apps

@@ -1,0 +1,23 @@
+// The comparison of `mechsynth compare`, callable from `mechsynth demo`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "synth/comparison.hpp"
+
+namespace mechsynth::apps {
+
+struct CompareJob {
+  std::string model;                  ///< linkage file; empty: the built-in reference four-bar
+  std::vector<std::string> networks;  ///< model files, labelled by their file names
+  std::string out = "report";
+  std::vector<std::string> methods{"surrogate", "hybrid", "local", "derivative-free", "global"};
+  int overlays = 4;  ///< cases drawn as overlays
+  synth::ComparisonOptions opt;
+};
+
+/// Runs the cases, writes report.md, report.json and the SVGs into job.out; returns the table (markdown).
+std::string runCompare(const CompareJob& job);
+
+}  // namespace mechsynth::apps

@@ -1,0 +1,22 @@
+// The training job of `mechsynth train`, callable from `mechsynth demo`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "surrogate/trainer.hpp"
+
+namespace mechsynth::apps {
+
+struct TrainJob {
+  std::vector<std::string> data;  ///< dataset folders
+  std::string out, linkage;       ///< model file; linkage file (default: the dataset's)
+  surrogate::TrainOptions opt;
+  double physics_tol = 1e-6;
+  bool resume = false, progress = true, quiet = false;
+};
+
+/// Trains (or resumes) up to opt.epochs; writes the model, checkpoint, CSV and SVG.
+void runTrain(TrainJob& job);
+
+}  // namespace mechsynth::apps
