@@ -2,6 +2,8 @@
 
 #include <nlopt.hpp>
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -153,6 +155,30 @@ double TrajectoryObjective::operator()(std::span<const double> x, std::span<doub
   return f / static_cast<double>(K);
 }
 
+bool TrajectoryObjective::residuals(std::span<const double> x, Eigen::VectorXd& res, Eigen::MatrixXd* J) {
+  ++calls_;
+  (J ? *sens_ : *plain_).run(design_.full(x), r_);
+  const auto K = static_cast<Eigen::Index>(target_.t.size());
+  const Eigen::Index skip = target_.t.front() > model_.span().t0 + 1e-12 ? 1 : 0;
+  if (r_.points.rows() - skip < K) return false;
+  const double w = 1.0 / std::sqrt(static_cast<double>(K));
+  res.resize(2 * K);
+  for (Eigen::Index k = 0; k < K; ++k) {
+    res(2 * k) = w * (r_.points(k + skip, 0) - target_.x[static_cast<size_t>(k)]);
+    res(2 * k + 1) = w * (r_.points(k + skip, 1) - target_.y[static_cast<size_t>(k)]);
+  }
+  if (J) {
+    const auto n = static_cast<Eigen::Index>(design_.index.size());
+    J->resize(2 * K, n);
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index k = 0; k < K; ++k) {
+        (*J)(2 * k, j) = w * r_.dpoints[static_cast<size_t>(j)](k + skip, 0);
+        (*J)(2 * k + 1, j) = w * r_.dpoints[static_cast<size_t>(j)](k + skip, 1);
+      }
+  }
+  return true;
+}
+
 Eigen::MatrixXd TrajectoryObjective::points(std::span<const double> x) {
   plain_->run(design_.full(x), r_);
   const Eigen::Index skip = target_.t.front() > model_.span().t0 + 1e-12 ? 1 : 0;
@@ -189,8 +215,8 @@ nlopt::algorithm algorithmByName(const std::string& name) {
       {"GN_ISRES", nlopt::GN_ISRES},     {"G_MLSL_LDS", nlopt::G_MLSL_LDS}};
   for (const auto& [n, a] : known)
     if (n == name) return a;
-  std::string list;
-  for (const auto& k : known) list += (list.empty() ? "" : ", ") + k.first;
+  std::string list = "LM (local methods)";
+  for (const auto& k : known) list += ", " + k.first;
   throw std::invalid_argument("unknown NLopt algorithm '" + name + "' (" + list + ")");
 }
 
@@ -263,6 +289,84 @@ void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>&
   for (size_t k = 0; k < n; ++k) x[k] = d.lower[k] + z[k] * w[k];
 }
 
+// Levenberg-Marquardt (Marquardt's diagonal scaling) on the unit box, each
+// trial projected onto it: for a least-squares objective with the exact
+// Jacobian it needs a handful of simulations where a general method needs
+// dozens. A singular trial is rejected like a worse one. Returns false if
+// the start itself is singular.
+bool levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int evals, double stopRmse,
+                        std::string& termination) {
+  const DesignSpace& d = f.design();
+  const auto n = static_cast<Eigen::Index>(d.index.size());
+  Eigen::VectorXd w(n), z(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const auto K = static_cast<size_t>(k);
+    w(k) = d.upper[K] - d.lower[K];
+    z(k) = std::clamp((x[K] - d.lower[K]) / w(k), 0.0, 1.0);
+  }
+  auto toX = [&](const Eigen::VectorXd& zz) {
+    std::vector<double> xx(static_cast<size_t>(n));
+    for (Eigen::Index k = 0; k < n; ++k) xx[static_cast<size_t>(k)] = d.lower[static_cast<size_t>(k)] + zz(k) * w(k);
+    return xx;
+  };
+  Eigen::VectorXd r, rt;
+  Eigen::MatrixXd J, Jt;
+  if (!f.residuals(toX(z), r, &J)) return false;
+  J = J * w.asDiagonal();
+  double cost = r.squaredNorm(), mu = -1;
+  int used = 1;
+  termination = "evaluation budget used";
+  while (used < evals) {
+    if (std::sqrt(cost) <= stopRmse) {
+      termination = "target RMSE reached";
+      break;
+    }
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * r;
+    if (mu < 0) mu = 1e-3 * A.diagonal().maxCoeff();
+    const Eigen::VectorXd D = A.diagonal().cwiseMax(1e-12 * A.diagonal().maxCoeff() + 1e-300);
+    const Eigen::VectorXd step = (A + mu * Eigen::MatrixXd(D.asDiagonal())).ldlt().solve(-g);
+    const Eigen::VectorXd zt = (z + step).cwiseMax(0.0).cwiseMin(1.0);
+    if ((zt - z).norm() < 1e-15) {
+      termination = "design tolerance reached";
+      break;
+    }
+    ++used;
+    if (f.residuals(toX(zt), rt, &Jt) && rt.squaredNorm() < cost) {
+      z = zt, r = rt, J = Jt * w.asDiagonal(), cost = rt.squaredNorm();
+      mu = std::max(mu * 0.2, 1e-20);
+    } else {
+      mu *= 8;
+      if (mu > 1e20) {
+        termination = "no further descent";
+        break;
+      }
+    }
+  }
+  x = toX(z);
+  return true;
+}
+
+void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<double>& x, int evals, double stopRmse,
+              std::string& termination) {
+  if (name == "LM") {
+    if (levenbergMarquardt(f, x, evals, stopRmse, termination)) {
+      // stuck (a valley of singular designs, the box): SLSQP from where LM stopped
+      if (std::sqrt(f(x, {})) > 10 * stopRmse) {
+        runNlopt(f, nlopt::LD_SLSQP, x, evals, stopRmse, termination);
+        termination = "LM stalled, then LD_SLSQP: " + termination;
+      }
+      return;
+    }
+    // a singular start has no residual Jacobian: let SLSQP find its way out of the penalty first
+    runNlopt(f, nlopt::LD_SLSQP, x, evals, stopRmse, termination);
+    std::string more;
+    if (levenbergMarquardt(f, x, evals, stopRmse, more)) termination += ", then LM: " + more;
+    return;
+  }
+  runNlopt(f, algorithmByName(name), x, evals, stopRmse, termination);
+}
+
 }  // namespace
 
 SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
@@ -296,10 +400,13 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     case Method::Surrogate: break;
     case Method::Hybrid:
     case Method::Local:
-      r.algorithm = (method == Method::Hybrid ? "network + " : "") + (o.algorithm.empty() ? "LD_SLSQP" : o.algorithm);
-      runNlopt(f, algorithmByName(o.algorithm.empty() ? "LD_SLSQP" : o.algorithm), x, o.max_evals, o.stop_rmse,
-               r.termination);
+    {
+      // the hybrid starts close: Levenberg-Marquardt on the residuals converges in a few simulations
+      const std::string alg = !o.algorithm.empty() ? o.algorithm : method == Method::Hybrid ? "LM" : "LD_SLSQP";
+      r.algorithm = (method == Method::Hybrid ? "network + " : "") + alg;
+      runLocal(f, alg, x, o.max_evals, o.stop_rmse, r.termination);
       break;
+    }
     case Method::DerivativeFree:
       r.algorithm = o.algorithm.empty() ? "LN_BOBYQA" : o.algorithm;
       runNlopt(f, algorithmByName(r.algorithm), x, 4 * o.max_evals, o.stop_rmse, r.termination);

@@ -9,8 +9,11 @@
 //
 // Solvers (NLopt unless said): the trained network alone; a local gradient
 // method; a derivative-free local method; a global method followed by the
-// local one; and the hybrid: the network's estimate refined by the local
-// method. NLopt sees the design scaled to the unit box.
+// local one; and the hybrid: the network's estimate refined by a local
+// method, by default mechsynth's Levenberg-Marquardt on the residuals (the
+// objective is a least-squares sum and IDAS gives its exact Jacobian: from
+// the network's estimate it converges in about ten simulations, where
+// NLopt's SLSQP needs forty). NLopt sees the design scaled to the unit box.
 #pragma once
 
 #include <memory>
@@ -51,6 +54,9 @@ class TrajectoryObjective {
   ~TrajectoryObjective();
   /// Mean squared distance at design x; grad (same size as x) if not empty.
   double operator()(std::span<const double> x, std::span<double> grad);
+  /// Residuals (Ehat_k - E_k) / sqrt(K), x then y per point, so |r|^2 is the
+  /// objective, and their Jacobian if J; false (r, J untouched) if x is singular.
+  bool residuals(std::span<const double> x, Eigen::VectorXd& r, Eigen::MatrixXd* J);
   /// The simulated points at x (rows reached; singular: fewer rows).
   Eigen::MatrixXd points(std::span<const double> x);
   long calls() const { return calls_; }
@@ -71,10 +77,12 @@ class TrajectoryObjective {
 };
 
 struct SolverOptions {
-  std::string algorithm;       ///< NLopt name, e.g. LD_SLSQP; empty: the method's default
+  /// NLopt name (LD_SLSQP, ...) or LM (mechsynth's Levenberg-Marquardt on the
+  /// residuals, local methods only); empty: the method's default
+  std::string algorithm;
   int max_evals = 300;         ///< local methods
   int global_evals = 3000;     ///< the global search's budget before the local polish
-  double stop_rmse = 1e-8;     ///< stop when the RMSE falls below this [length]
+  double stop_rmse = 1e-7;     ///< stop when the RMSE falls below this [length]
   uint64_t seed = 1;           ///< stochastic global methods
   std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
 };
