@@ -13,7 +13,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # vector units (AVX2/FMA); switch off for a binary that must run elsewhere.
 option(MECHSYNTH_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 if(MECHSYNTH_NATIVE)
-  add_compile_options(-march=native)
+  add_compile_options(-march=native -ffp-contract=off)
 endif()
 
 option(MECHSYNTH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)

@@ -200,6 +200,7 @@ TEST_CASE("dynamic analysis: sensitivities agree with central differences") {
   o.sensitivities = true;
   Simulator sim(model, o);
   const SimulationResult r = sim.run(model.nominal());
+  INFO(r.summary.cause << " at " << r.summary.t_end);
   REQUIRE(r.summary.ok());
   // central differences of whole runs
   o.sensitivities = false;
