@@ -367,6 +367,27 @@ void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<doubl
   runNlopt(f, algorithmByName(name), x, evals, stopRmse, termination);
 }
 
+// The global method: its search over the whole box, then the local polish;
+// restarted with another seed (up to o.global_restarts times) while the
+// result is not converged. Returns the best design found.
+std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
+                                 std::string& termination) {
+  std::vector<double> best;
+  double bestF = 0;
+  for (int k = 0; k <= o.global_restarts; ++k) {
+    nlopt::srand(o.seed + static_cast<unsigned long>(k) * 7919);
+    std::vector<double> x = f.design().centre();
+    std::string first, second;
+    runNlopt(f, algorithmByName(alg), x, o.global_evals, o.stop_rmse, first);
+    runLocal(f, "LM", x, o.max_evals, o.stop_rmse, second);
+    const double v = f(x, {});
+    if (best.empty() || v < bestF) best = x, bestF = v;
+    termination = (k ? "restart " + std::to_string(k) + ": " : std::string()) + first + ", then " + second;
+    if (std::sqrt(bestF) <= 10 * o.stop_rmse) break;
+  }
+  return best;
+}
+
 }  // namespace
 
 SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
@@ -412,16 +433,18 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       runNlopt(f, algorithmByName(r.algorithm), x, 4 * o.max_evals, o.stop_rmse, r.termination);
       break;
     case Method::Global: {
-      r.algorithm = (o.algorithm.empty() ? "GN_CRS2_LM" : o.algorithm) + " + LD_SLSQP";
-      nlopt::srand(o.seed);
-      x = d.centre();
-      std::string first;
-      runNlopt(f, algorithmByName(o.algorithm.empty() ? "GN_CRS2_LM" : o.algorithm), x, o.global_evals, o.stop_rmse,
-               first);
-      runNlopt(f, nlopt::LD_SLSQP, x, o.max_evals, o.stop_rmse, r.termination);
-      r.termination = first + ", then " + r.termination;
+      const std::string g = o.algorithm.empty() ? "GN_CRS2_LM" : o.algorithm;
+      r.algorithm = g + " + LM";
+      x = globalSearch(f, g, o, r.termination);
       break;
     }
+  }
+  if (method == Method::Hybrid && std::sqrt(f(x, {})) > 10 * o.stop_rmse) {
+    // the network's estimate lay in another basin (the inverse is not unique): search globally
+    std::string how;
+    const std::vector<double> g = globalSearch(f, "GN_CRS2_LM", o, how);
+    if (f(g, {}) < f(x, {})) x = g;
+    r.termination += "; not converged, then global: " + how;
   }
   r.design = x;
   r.parameters = d.full(x);

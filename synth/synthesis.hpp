@@ -10,7 +10,8 @@
 // Solvers (NLopt unless said): the trained network alone; a local gradient
 // method; a derivative-free local method; a global method followed by the
 // local one; and the hybrid: the network's estimate refined by a local
-// method, by default mechsynth's Levenberg-Marquardt on the residuals (the
+// method, by default mechsynth's Levenberg-Marquardt on the residuals, and
+// by the global method if that does not converge (the
 // objective is a least-squares sum and IDAS gives its exact Jacobian: from
 // the network's estimate it converges in about ten simulations, where
 // NLopt's SLSQP needs forty). NLopt sees the design scaled to the unit box.
@@ -82,6 +83,7 @@ struct SolverOptions {
   std::string algorithm;
   int max_evals = 300;         ///< local methods
   int global_evals = 3000;     ///< the global search's budget before the local polish
+  int global_restarts = 3;     ///< further global searches (other seeds) while not converged
   double stop_rmse = 1e-7;     ///< stop when the RMSE falls below this [length]
   uint64_t seed = 1;           ///< stochastic global methods
   std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
