@@ -44,6 +44,13 @@ find_package(SUNDIALS 6.4 REQUIRED COMPONENTS idas nvecserial sunmatrixdense sun
 message(STATUS "SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
+# Debian ships two configs named NLopt (C: NLopt::nlopt; C++: NLopt::nlopt_cxx);
+# either carries the C API that nlopt.hpp (header-only) wraps.
+if(TARGET NLopt::nlopt)
+  set(MECHSYNTH_NLOPT NLopt::nlopt)
+else()
+  set(MECHSYNTH_NLOPT NLopt::nlopt_cxx)
+endif()
 find_package(doctest REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)

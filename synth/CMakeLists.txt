@@ -11,5 +11,5 @@ add_library(synth
   comparison.cpp
 )
 target_include_directories(synth PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(synth PUBLIC multibody surrogate nlohmann_json::nlohmann_json Threads::Threads NLopt::nlopt)
+target_link_libraries(synth PUBLIC multibody surrogate nlohmann_json::nlohmann_json Threads::Threads ${MECHSYNTH_NLOPT})
 target_compile_options(synth PRIVATE ${MECHSYNTH_WARNINGS})
