@@ -80,21 +80,20 @@ int runTrainBench(const TrainBenchOptions& o) {
     return m;
   };
   // alternate the two losses so that both see the same machine noise
-  auto epochSeconds = [&](double lambda, double& physicsShare) {
+  auto epoch = [&](double lambda) {
     SurrogateModel m = makeModel();
     TrainOptions t;
     t.lambda = lambda, t.batch = o.batch, t.threads = o.threads, t.validation_fraction = 0, t.rmse_samples = 0;
     Trainer trainer(m, data, &physics, t);
     trainer.initialise();
-    const EpochStats s = trainer.trainEpoch();
-    physicsShare = static_cast<double>(s.invalid);
-    return s.train_s;
+    return trainer.trainEpoch();
   };
   std::vector<double> t0, t3;
-  double invalid = 0, unused = 0;
+  int64_t invalid = 0;
   for (int k = 0; k < o.repeats; ++k) {
-    t0.push_back(epochSeconds(0.0, unused));
-    t3.push_back(epochSeconds(0.3, invalid));
+    t0.push_back(epoch(0.0).train_s);
+    const EpochStats s = epoch(0.3);
+    t3.push_back(s.train_s), invalid = s.invalid;
   }
   const double n = static_cast<double>(data.size());
   const double rate = n / median(t0), overhead = median(t3) / median(t0);
@@ -118,8 +117,8 @@ int runTrainBench(const TrainBenchOptions& o) {
   std::printf("paper network (%ld weights), batch %d, %d threads, %lld valid four-bar sets, median of %d epochs\n",
               m.net.parameterCount(), o.batch, o.threads, static_cast<long long>(data.size()), o.repeats);
   std::printf("  training, lambda = 0      %8.1f samples/s  (epoch %.3f s)\n", rate, median(t0));
-  std::printf("  training, lambda = 0.3    %8.1f samples/s  (epoch %.3f s; %.0f invalid predictions in the last)\n",
-              n / median(t3), median(t3), invalid);
+  std::printf("  training, lambda = 0.3    %8.1f samples/s  (epoch %.3f s; %lld invalid predictions in the last)\n",
+              n / median(t3), median(t3), static_cast<long long>(invalid));
   std::printf("  physics overhead          %8.3f x  (paper: about 5 x)\n", overhead);
   std::printf("  inference, one trajectory %8.3f ms  (one thread)\n", inferMs);
   if (peer > 0) std::printf("  PyTorch peer, batch %d    %8.1f samples/s  (ratio %.2f)\n", o.batch, peer, rate / peer);

@@ -54,6 +54,8 @@ class Adam {
   /// The state, for checkpoints.
   std::vector<Seq<S>>& moments1() { return m_; }
   std::vector<Seq<S>>& moments2() { return v_; }
+  const std::vector<Seq<S>>& moments1() const { return m_; }
+  const std::vector<Seq<S>>& moments2() const { return v_; }
   void setSteps(long t) { t_ = t; }
 
  private:

@@ -90,6 +90,10 @@ Trainer::Trainer(SurrogateModel& model, const TrainingData& data, const PhysicsT
   val_.assign(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(nval));
   train_.assign(all.begin() + static_cast<std::ptrdiff_t>(nval), all.end());
   if (train_.empty()) throw std::invalid_argument("no training samples left after the validation split");
+  // the data's fingerprint for checkpoints, once (a pass over every parameter row)
+  for (int64_t i = 0; i < data_.size(); ++i)
+    data_hash_ ^= fnv1a(reinterpret_cast<const char*>(data_.params(i)), static_cast<size_t>(P) * sizeof(double)) +
+                  static_cast<uint64_t>(i);
 }
 
 Trainer::~Trainer() = default;
@@ -271,12 +275,8 @@ void Trainer::validate(EpochStats& s) {
 // --- checkpoints -------------------------------------------------------------
 
 std::string Trainer::identity() const {
-  const int64_t P = model_.arch.outputs;
-  uint64_t h = 0;
-  for (int64_t i = 0; i < data_.size(); ++i)
-    h ^= fnv1a(reinterpret_cast<const char*>(data_.params(i)), static_cast<size_t>(P) * sizeof(double)) + static_cast<uint64_t>(i);
   std::ostringstream os;
-  os << o_.describe() << " | data " << data_.size() << " sets, hash " << std::hex << h;
+  os << o_.describe() << " | data " << data_.size() << " sets, hash " << std::hex << data_hash_;
   return os.str();
 }
 
@@ -306,9 +306,8 @@ std::string Trainer::checkpoint() const {
   w.string(identity());
   w.string(encodeModel(model_));
   w.value<int64_t>(adam_.steps());
-  auto& adam = const_cast<Adam<float>&>(adam_);
-  w.value<uint64_t>(adam.moments1().size());
-  for (size_t k = 0; k < adam.moments1().size(); ++k) w.array(adam.moments1()[k]), w.array(adam.moments2()[k]);
+  w.value<uint64_t>(adam_.moments1().size());
+  for (size_t k = 0; k < adam_.moments1().size(); ++k) w.array(adam_.moments1()[k]), w.array(adam_.moments2()[k]);
   w.value<uint64_t>(history_.size());
   for (const auto& s : history_) putStats(w, s);
   std::string b = w.bytes();

@@ -95,6 +95,7 @@ class Trainer {
   std::vector<std::unique_ptr<Workspace>> ws_;
   std::vector<int64_t> train_, val_;
   std::vector<EpochStats> history_;
+  uint64_t data_hash_ = 0;  ///< of every row's parameters (identity())
 };
 
 /// The network's input for n trajectories (steps x 2 floats each, physical

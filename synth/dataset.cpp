@@ -1,5 +1,7 @@
 #include "synth/dataset.hpp"
 
+#include "surrogate/bytes.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -28,13 +30,9 @@ using multibody::Simulator;
 
 namespace {
 
-constexpr char kChunkMagic[8] = {'M', 'S', 'C', 'H', 'U', 'N', 'K', '1'};
+using surrogate::fnv1a;
 
-uint64_t fnv1a(const void* data, size_t n, uint64_t h = 0xcbf29ce484222325ULL) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t k = 0; k < n; ++k) h = (h ^ p[k]) * 0x100000001b3ULL;
-  return h;
-}
+constexpr char kChunkMagic[8] = {'M', 'S', 'C', 'H', 'U', 'N', 'K', '1'};
 
 std::string hex(uint64_t h) {
   char buf[17];
@@ -163,7 +161,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
-  nlohmann::json job{{"model_hash", hex(fnv1a(model_text.data(), model_text.size()))},
+  nlohmann::json job{{"model_hash", textHash(model_text)},
                      {"job", o.describe()},
                      {"sets", total},
                      {"rtol", o.simulator.rtol},

@@ -115,7 +115,8 @@ TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSp
     throw std::invalid_argument("target times must lie in the model's span [" + std::to_string(sp.t0) + ", " +
                                 std::to_string(sp.t1) + "] s");
   // the motion starts from the assembly at t0: simulate from there
-  if (target_.t.front() > sp.t0 + 1e-12) o.times.push_back(sp.t0);
+  skip_ = target_.t.front() > sp.t0 + 1e-12 ? 1 : 0;
+  if (skip_) o.times.push_back(sp.t0);
   o.times.insert(o.times.end(), target_.t.begin(), target_.t.end());
   if (o.times.size() < 2) o.times.push_back(sp.t1);
   target_.dense = target_.t.size() == static_cast<size_t>(sp.samples) && std::abs(target_.t.front() - sp.t0) < 1e-9 &&
@@ -138,7 +139,7 @@ double TrajectoryObjective::operator()(std::span<const double> x, std::span<doub
   const std::vector<double> p = design_.full(x);
   (grad.empty() ? *plain_ : *sens_).run(p, r_);
   const auto K = static_cast<Eigen::Index>(target_.t.size());
-  const Eigen::Index skip = target_.t.front() > model_.span().t0 + 1e-12 ? 1 : 0;  // the t0 row
+  const Eigen::Index skip = skip_;
   const Eigen::Index reached = std::max<Eigen::Index>(0, r_.points.rows() - skip);
   double f = 0;
   if (!grad.empty()) std::fill(grad.begin(), grad.end(), 0.0);
@@ -150,6 +151,7 @@ double TrajectoryObjective::operator()(std::span<const double> x, std::span<doub
       for (size_t j = 0; j < grad.size(); ++j)
         grad[j] += 2 * (ex * r_.dpoints[j](k + skip, 0) + ey * r_.dpoints[j](k + skip, 1));
   }
+  complete_ = reached >= K;
   f += static_cast<double>(K - std::min(K, reached)) * penalty_;
   for (double& g : grad) g /= static_cast<double>(K);
   return f / static_cast<double>(K);
@@ -159,7 +161,7 @@ bool TrajectoryObjective::residuals(std::span<const double> x, Eigen::VectorXd& 
   ++calls_;
   (J ? *sens_ : *plain_).run(design_.full(x), r_);
   const auto K = static_cast<Eigen::Index>(target_.t.size());
-  const Eigen::Index skip = target_.t.front() > model_.span().t0 + 1e-12 ? 1 : 0;
+  const Eigen::Index skip = skip_;
   if (r_.points.rows() - skip < K) return false;
   const double w = 1.0 / std::sqrt(static_cast<double>(K));
   res.resize(2 * K);
@@ -177,13 +179,6 @@ bool TrajectoryObjective::residuals(std::span<const double> x, Eigen::VectorXd& 
       }
   }
   return true;
-}
-
-Eigen::MatrixXd TrajectoryObjective::points(std::span<const double> x) {
-  plain_->run(design_.full(x), r_);
-  const Eigen::Index skip = target_.t.front() > model_.span().t0 + 1e-12 ? 1 : 0;
-  const Eigen::Index rows = std::max<Eigen::Index>(0, r_.points.rows() - skip);
-  return r_.points.block(skip, 0, rows, 2);
 }
 
 Method parseMethod(const std::string& n) {
@@ -266,9 +261,8 @@ void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>&
   opt.set_maxeval(evals);
   opt.set_xtol_rel(1e-12);
   opt.set_ftol_rel(1e-15);
-  nlopt::opt local(nlopt::LD_SLSQP, static_cast<unsigned>(n));
   if (alg == nlopt::G_MLSL_LDS) {
-    local = nlopt::opt(algorithmByName(localName.empty() ? "LD_SLSQP" : localName), static_cast<unsigned>(n));
+    nlopt::opt local(algorithmByName(localName.empty() ? "LD_SLSQP" : localName), static_cast<unsigned>(n));
     local.set_xtol_rel(1e-10);
     local.set_ftol_rel(1e-14);
     local.set_stopval(stopRmse * stopRmse);
@@ -292,10 +286,10 @@ void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>&
 // Levenberg-Marquardt (Marquardt's diagonal scaling) on the unit box, each
 // trial projected onto it: for a least-squares objective with the exact
 // Jacobian it needs a handful of simulations where a general method needs
-// dozens. A singular trial is rejected like a worse one. Returns false if
-// the start itself is singular.
-bool levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int evals, double stopRmse,
-                        std::string& termination) {
+// dozens. A singular trial is rejected like a worse one. Returns the final
+// objective, or nothing if the start itself is singular.
+std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int evals, double stopRmse,
+                                          std::string& termination) {
   const DesignSpace& d = f.design();
   const auto n = static_cast<Eigen::Index>(d.index.size());
   Eigen::VectorXd w(n), z(n);
@@ -311,7 +305,7 @@ bool levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int eval
   };
   Eigen::VectorXd r, rt;
   Eigen::MatrixXd J, Jt;
-  if (!f.residuals(toX(z), r, &J)) return false;
+  if (!f.residuals(toX(z), r, &J)) return std::nullopt;
   J = J * w.asDiagonal();
   double cost = r.squaredNorm(), mu = -1;
   int used = 1;
@@ -344,15 +338,15 @@ bool levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int eval
     }
   }
   x = toX(z);
-  return true;
+  return cost;
 }
 
 void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<double>& x, int evals, double stopRmse,
               std::string& termination) {
   if (name == "LM") {
-    if (levenbergMarquardt(f, x, evals, stopRmse, termination)) {
+    if (const auto cost = levenbergMarquardt(f, x, evals, stopRmse, termination)) {
       // stuck (a valley of singular designs, the box): SLSQP from where LM stopped
-      if (std::sqrt(f(x, {})) > 10 * stopRmse) {
+      if (std::sqrt(*cost) > 10 * stopRmse) {
         runNlopt(f, nlopt::LD_SLSQP, x, evals, stopRmse, termination);
         termination = "LM stalled, then LD_SLSQP: " + termination;
       }
@@ -439,20 +433,20 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       break;
     }
   }
-  if (method == Method::Hybrid && std::sqrt(f(x, {})) > 10 * o.stop_rmse) {
+  r.objective = f(x, {});
+  bool complete = f.lastComplete();
+  if (method == Method::Hybrid && std::sqrt(r.objective) > 10 * o.stop_rmse) {
     // the network's estimate lay in another basin (the inverse is not unique): search globally
     std::string how;
     const std::vector<double> g = globalSearch(f, "GN_CRS2_LM", o, how);
-    if (f(g, {}) < f(x, {})) x = g;
+    if (const double fg = f(g, {}); fg < r.objective) x = g, r.objective = fg, complete = f.lastComplete();
     r.termination += "; not converged, then global: " + how;
   }
   r.design = x;
   r.parameters = d.full(x);
-  r.objective = f(x, {});
-  const Eigen::MatrixXd pts = f.points(x);
-  r.singular = pts.rows() < static_cast<Eigen::Index>(f.target().t.size());
+  r.singular = !complete;
   r.rmse = std::sqrt(r.objective);  // (with the penalty if singular)
-  r.simulator_calls = f.calls() - calls0 + 1;  // and the one for the points
+  r.simulator_calls = f.calls() - calls0;
   r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }

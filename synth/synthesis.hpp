@@ -58,8 +58,8 @@ class TrajectoryObjective {
   /// Residuals (Ehat_k - E_k) / sqrt(K), x then y per point, so |r|^2 is the
   /// objective, and their Jacobian if J; false (r, J untouched) if x is singular.
   bool residuals(std::span<const double> x, Eigen::VectorXd& r, Eigen::MatrixXd* J);
-  /// The simulated points at x (rows reached; singular: fewer rows).
-  Eigen::MatrixXd points(std::span<const double> x);
+  /// Whether the last evaluation's design completed the motion.
+  bool lastComplete() const { return complete_; }
   long calls() const { return calls_; }
   const DesignSpace& design() const { return design_; }
   const TargetPoints& target() const { return target_; }
@@ -75,6 +75,8 @@ class TrajectoryObjective {
   multibody::SimulationResult r_;
   double penalty_ = 0;
   long calls_ = 0;
+  Eigen::Index skip_ = 0;  ///< 1 if the simulation starts at t0 before the first target instant
+  bool complete_ = true;
 };
 
 struct SolverOptions {
