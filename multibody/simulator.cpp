@@ -294,8 +294,9 @@ struct Simulator::Impl {
     check(IDASetMaxNumSteps(ida, opt.max_steps), "IDASetMaxNumSteps");
     check(IDASetInitStep(ida, opt.initial_step), "IDASetInitStep");
     // Near a dead centre the rates grow like 1/sqrt(distance): without a floor
-    // IDAS would crawl towards it in millions of steps.
-    check(IDASetMinStep(ida, opt.min_step_fraction * (times.back() - times.front())), "IDASetMinStep");
+    // IDAS would crawl towards it in millions of steps. The floor applies once
+    // the steps have grown past it (see run()).
+    min_step = opt.min_step_fraction * (times.back() - times.front());
     check(IDASetErrHandlerFn(ida, errorHandler, this), "IDASetErrHandlerFn");
     // The Jacobian changes along the motion: refactor whenever cj moves at all.
     check(IDASetDeltaCjLSetup(ida, 1e-6), "IDASetDeltaCjLSetup");
@@ -514,6 +515,11 @@ struct Simulator::Impl {
     Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(y), n) = y0;
     Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yp), n) = yp0;
     check(IDAReInit(ida, times.front(), y, yp), "IDAReInit");
+    // A start close to (not at) a dead centre may need first steps far below
+    // the floor; the start is assembled and of full rank, so nothing is
+    // crawled towards there.
+    check(IDASetMinStep(ida, 1e-6 * min_step), "IDASetMinStep");
+    bool floored = false;
     if (!sens.empty()) {
       for (size_t k = 0; k < sens.size(); ++k) {
         Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yS[k]), n) = s0[k];
@@ -546,6 +552,11 @@ struct Simulator::Impl {
       if (error) std::rethrow_exception(error);
       if (flag < 0) break;
       last_good = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ytmp), n);  // y(tret)
+      if (!floored) {
+        double h = 0;
+        check(IDAGetLastStep(ida, &h), "IDAGetLastStep");
+        if (std::abs(h) >= min_step) check(IDASetMinStep(ida, min_step), "IDASetMinStep"), floored = true;
+      }
       // Outputs passed by this step, interpolated from IDAS's history.
       if (!sens.empty()) loadSensitivityEnd(tret);
       if (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) loadTaylor(tret);
@@ -587,6 +598,7 @@ struct Simulator::Impl {
   /// analysis with the dense solver, the last factorisation of Phi_q already
   /// holds it (possibly a few steps old): evaluate afresh only when it is close.
   double measure0 = 1.0;
+  double min_step = 0;  ///< the floor of the step size [s]
   double measureAt(const double* q) const {
     if (eq.analysis() == Analysis::Kinematic && !sparse) {
       const double m = smallDenseMeasure(LS) / measure0;

@@ -42,6 +42,37 @@ TEST_CASE("reference four-bar: trajectory and sensitivities match the closed for
   CHECK(worstJ < 1e-6);
 }
 
+// A start close to (not at) a dead centre: the rates at t0 are large and the
+// first steps must be far below the floor that stops crawls into a dead
+// centre. Such runs failed at t = 0 with sensitivities on (found as case 27
+// of the comparison, where every gradient method stalled at 1e-3 mm).
+TEST_CASE("reference four-bar: a start near a dead centre integrates, with sensitivities, at every tolerance") {
+  const Model model = synth::paperFourBar();
+  const std::vector<double> p{93.45622324874984, 75.7314313984777,  280.5071194072051,
+                              79.11483663874156, 209.52541847326893, 77.77367104938799};
+  const synth::FourBarClosedForm cf;
+  Eigen::MatrixXd E, J;
+  REQUIRE(cf.trajectoryJacobian({p[0], p[1], p[2], p[3], p[4], p[5]}, E, J));
+  for (const double tol : {1e-6, 1e-9, 1e-11}) {
+    SimulatorOptions opt;
+    opt.rtol = opt.atol = tol;
+    opt.sensitivities = true;
+    const SimulationResult r = Simulator(model, opt).run(p);
+    REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
+    CHECK(r.summary.singularity_measure > 50);  // the start is the most singular instant
+    double errJ = 0;
+    for (int k = 0; k < 6; ++k)
+      for (int s = 0; s < synth::kPaperSamples; ++s)
+        for (int c = 0; c < 2; ++c)
+          errJ = std::max(errJ, std::abs(r.dpoints[static_cast<size_t>(k)](s, c) - J(2 * s + c, k)));
+    const double errE = (r.points - E).cwiseAbs().maxCoeff(), relJ = errJ / J.cwiseAbs().maxCoeff();
+    MESSAGE("tol " << tol << ": " << r.summary.steps << " steps, max |E - E_cf| = " << errE
+                   << " mm, max |dE/dp - J_cf| / max |J_cf| = " << relJ);
+    CHECK(errE < 500 * tol);
+    CHECK(relJ < 100 * tol);
+  }
+}
+
 TEST_CASE("reference four-bar: sensitivities agree with central differences of whole runs") {
   const Model model = synth::paperFourBar();
   std::mt19937_64 rng(7);
