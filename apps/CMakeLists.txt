@@ -2,6 +2,7 @@ add_executable(mechsynth
   main.cpp
   bench_engine.cpp
   bench_train.cpp
+  bench_synth.cpp
   simulate.cpp
   dataset.cpp
   train.cpp

@@ -155,6 +155,7 @@ void addBenchCommand(CLI::App& app) {
   dataset->add_option("--threads", dopt->threads, "worker threads")->check(CLI::Range(1, 256));
   dataset->callback([dopt] { runDatasetBench(*dopt); });
   addTrainBench(*bench);
+  addSynthBench(*bench);
 }
 
 }  // namespace mechsynth::apps

@@ -18,6 +18,8 @@ struct ExitError : std::runtime_error {
 void addBenchCommand(CLI::App& app);
 /// `mechsynth bench train` (bench_train.cpp), added by addBenchCommand.
 void addTrainBench(CLI::App& bench);
+/// `mechsynth bench synth` (bench_synth.cpp), added by addBenchCommand.
+void addSynthBench(CLI::App& bench);
 /// `mechsynth simulate MODEL ...`: one run with CSV, JSON and SVG output.
 void addSimulateCommand(CLI::App& app);
 /// `mechsynth dataset MODEL ...`: training sets as .npy files.
