@@ -8,6 +8,7 @@ add_executable(mechsynth
   train.cpp
   synth.cpp
   compare.cpp
+  lambda_sweep.cpp
   demo.cpp
   overlay_svg.cpp
   simulation_report.cpp

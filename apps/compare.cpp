@@ -13,6 +13,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/overlay_svg.hpp"
+#include "apps/train.hpp"
 #include "apps/svg.hpp"
 #include "multibody/linkage_format.hpp"
 #include "synth/atomic_file.hpp"
@@ -97,13 +98,27 @@ std::string runCompare(const CompareJob& job) {
       methods.push_back({name, m, nullptr});
     }
   }
-  if (methods.empty()) throw ExitError(2, "no method to compare (surrogate and hybrid need --network)");
+  if (methods.empty() && job.sweep.data.empty())
+    throw ExitError(2, "no method to compare (surrogate and hybrid need --network)");
+  // the sweep's networks, scored alone, after the other methods
+  const size_t shown = methods.size();  // the methods drawn in the distribution and overlays
+  std::vector<SweepPoint> sweep;
+  std::vector<surrogate::SurrogateModel> sweepNets;
+  if (!job.sweep.data.empty()) {
+    sweep = trainSweep(job.sweep);
+    for (const auto& p : sweep) sweepNets.push_back(surrogate::loadModel(p.network));
+    for (size_t k = 0; k < sweep.size(); ++k)
+      methods.push_back({"surrogate sweep " + lambdaLabel(sweep[k].lambda), synth::Method::Surrogate, &sweepNets[k]});
+  }
   fs::create_directories(job.out);
   const auto cases = synth::runComparison(model, methods, job.opt);
 
   std::vector<synth::MethodStats> stats;
   std::vector<std::string> labels;
   for (size_t m = 0; m < methods.size(); ++m) stats.push_back(synth::summarise(cases, m, methods[m].label)), labels.push_back(methods[m].label);
+  for (size_t k = 0; k < sweep.size(); ++k)
+    sweep[k].cases_rmse_median = stats[shown + k].rmse_median, sweep[k].cases_rmse_p90 = stats[shown + k].rmse_p90;
+  stats.resize(shown), labels.resize(shown);
   const std::string tab = table(stats);
 
   nlohmann::json j;
@@ -125,6 +140,11 @@ std::string runCompare(const CompareJob& job) {
     }
     j["per_case"].push_back(c);
   }
+  for (const auto& p : sweep)
+    j["lambda_sweep"].push_back({{"lambda", p.lambda}, {"network", p.network}, {"val_rmse_mean_mm", p.val_rmse_mean},
+                                 {"val_rmse_median_mm", p.val_rmse_median}, {"cases_rmse_median_mm", p.cases_rmse_median},
+                                 {"cases_rmse_p90_mm", p.cases_rmse_p90}});
+  if (!sweep.empty()) synth::writeFileAtomically((fs::path(job.out) / "lambda_sweep.svg").string(), sweepSvg(sweep));
   synth::writeFileAtomically((fs::path(job.out) / "report.json").string(), j.dump(1) + "\n");
   synth::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels));
 
@@ -133,7 +153,7 @@ std::string runCompare(const CompareJob& job) {
   std::vector<std::string> overlayFiles;
   for (int i = 0; i < std::min<int>(job.overlays, static_cast<int>(cases.size())); ++i) {
     std::vector<Curve> curves;
-    for (size_t m = 0; m < methods.size(); ++m) {
+    for (size_t m = 0; m < shown; ++m) {
       if (methods[m].method != synth::Method::Surrogate && methods[m].method != synth::Method::Hybrid &&
           methods[m].method != synth::Method::Local)
         continue;
@@ -164,6 +184,20 @@ std::string runCompare(const CompareJob& job) {
     for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " mm)";
     md << ". Best: **" << surrogates.front().second << "**.\n\n";
   }
+  if (!sweep.empty()) {
+    md << "## The network alone against lambda\n\n" << sweep.size() << " networks on the same data, "
+       << job.sweep.epochs << " epochs each, seed " << job.sweep.seed
+       << ". Trajectory RMSE [mm] on the validation subset (last epoch) and on the cases above.\n\n"
+          "| lambda | validation median | validation mean | cases median | cases p90 |\n|---|---|---|---|---|\n";
+    const SweepPoint* best = &sweep.front();
+    for (const auto& p : sweep) {
+      md << "| " << p.lambda << " | " << fmt(p.val_rmse_median) << " | " << fmt(p.val_rmse_mean) << " | "
+         << fmt(p.cases_rmse_median) << " | " << fmt(p.cases_rmse_p90) << " |\n";
+      if (p.cases_rmse_median < best->cases_rmse_median) best = &p;
+    }
+    md << "\nLowest median on the cases: **lambda = " << best->lambda << "** (" << fmt(best->cases_rmse_median)
+       << " mm).\n\n![RMSE against lambda](lambda_sweep.svg)\n\n";
+  }
   md << "![RMSE distribution](rmse_distribution.svg)\n\n";
   for (const auto& f : overlayFiles) md << "![" << f << "](" << f << ")\n";
   synth::writeFileAtomically((fs::path(job.out) / "report.md").string(), md.str());
@@ -183,7 +217,14 @@ void addCompareCommand(CLI::App& app) {
   cmd->add_option("--overlays", c->overlays, "cases drawn as overlays")->check(CLI::Range(0, 1000));
   cmd->add_option("--out", c->out, "report folder");
   cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
+  cmd->add_option("--lambda-sweep", c->sweep.data, "dataset folders: train (or take) one network per lambda and "
+                                                   "add the curve of RMSE against lambda");
+  cmd->add_option("--sweep-lambdas", c->sweep.lambdas, "the sweep's lambdas")->delimiter(',')->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--sweep-epochs", c->sweep.epochs, "epochs per sweep network")->check(CLI::Range(1, 100000));
+  cmd->add_option("--sweep-dir", c->sweep.dir, "folder of the sweep's networks (default: OUT/sweep)");
   cmd->callback([c] {
+    if (c->sweep.dir.empty()) c->sweep.dir = (std::filesystem::path(c->out) / "sweep").string();
+    c->sweep.threads = c->opt.threads, c->sweep.progress = c->opt.progress;
     std::cout << runCompare(*c) << "report: " << (std::filesystem::path(c->out) / "report.md").string() << "\n";
   });
 }

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/lambda_sweep.hpp"
 #include "synth/comparison.hpp"
 
 namespace mechsynth::apps {
@@ -14,6 +15,7 @@ struct CompareJob {
   std::string out = "report";
   std::vector<std::string> methods{"surrogate", "hybrid", "local", "derivative-free", "global"};
   int overlays = 4;  ///< cases drawn as overlays
+  LambdaSweep sweep;  ///< with data: one more network per lambda, scored alone, and the RMSE-lambda curve
   synth::ComparisonOptions opt;
 };
 

@@ -24,14 +24,8 @@ struct DemoOptions {
   int epochs = 12, cases = 100, threads = 2;
   uint64_t seed = 1;
   std::vector<double> lambdas{0.0, 0.3, 0.9};
-  bool progress = true;
+  bool progress = true, sweep = false;
 };
-
-std::string lambdaName(double l) {
-  std::ostringstream os;
-  os << "lambda" << l;
-  return os.str();
-}
 
 void runDemo(const DemoOptions& o) {
   namespace fs = std::filesystem;
@@ -55,7 +49,7 @@ void runDemo(const DemoOptions& o) {
   for (size_t k = 0; k < o.lambdas.size(); ++k) {
     TrainJob t;
     t.data = {d.out};
-    t.out = (dir / (lambdaName(o.lambdas[k]) + ".msnet")).string();
+    t.out = (dir / (lambdaLabel(o.lambdas[k]) + ".msnet")).string();
     t.opt.lambda = o.lambdas[k], t.opt.epochs = o.epochs, t.opt.threads = o.threads, t.opt.seed = o.seed;
     t.opt.lr_decay = 0.9;
     t.resume = fs::exists(t.out + ".checkpoint");
@@ -72,6 +66,11 @@ void runDemo(const DemoOptions& o) {
   c.networks = nets;
   c.out = (dir / "report").string();
   c.opt.cases = o.cases, c.opt.seed = o.seed + 1000, c.opt.threads = o.threads, c.opt.progress = o.progress;
+  if (o.sweep) {
+    // the folder of the three networks: theirs are taken, not trained again
+    c.sweep.data = {d.out}, c.sweep.dir = o.out, c.sweep.epochs = o.epochs;
+    c.sweep.threads = o.threads, c.sweep.seed = o.seed, c.sweep.progress = o.progress;
+  }
   const std::string tab = runCompare(c);
   std::cout << "\n" << tab << "\nreport: " << (dir / "report" / "report.md").string() << "; networks and training curves in '"
             << o.out << "' (" << elapsed() << " s in all)\n";
@@ -90,6 +89,7 @@ void addDemoCommand(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "seed of everything");
   cmd->add_option("--lambda", o->lambdas, "physics weights of the networks")->delimiter(',');
   cmd->add_flag("!--no-progress", o->progress, "no progress bars");
+  cmd->add_flag("--lambda-sweep", o->sweep, "also networks for lambda = 0, 0.1, ..., 1 and the RMSE-lambda curve");
   cmd->callback([o] { runDemo(*o); });
 }
 

@@ -90,7 +90,13 @@ std::string lossCurves(const std::vector<surrogate::EpochStats>& h, const std::s
 
 }  // namespace
 
-void runTrain(TrainJob& c) {
+std::string lambdaLabel(double lambda) {
+  std::ostringstream os;
+  os << "lambda" << lambda;
+  return os.str();
+}
+
+std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   namespace fs = std::filesystem;
   const synth::DatasetReader data = [&] {
     try {
@@ -162,6 +168,7 @@ void runTrain(TrainJob& c) {
     synth::writeFileAtomically(ckpt, trainer.checkpoint());
   }
   if (!c.quiet) std::cout << "model '" << c.out << "', curves '" << svgPath << "', epochs '" << csvPath << "'\n";
+  return trainer.history();
 }
 
 void addTrainCommand(CLI::App& app) {

@@ -16,7 +16,11 @@ struct TrainJob {
   bool resume = false, progress = true, quiet = false;
 };
 
-/// Trains (or resumes) up to opt.epochs; writes the model, checkpoint, CSV and SVG.
-void runTrain(TrainJob& job);
+/// Trains (or resumes) up to opt.epochs; writes the model, checkpoint, CSV and
+/// SVG; returns every epoch's statistics.
+std::vector<surrogate::EpochStats> runTrain(TrainJob& job);
+
+/// "lambda0.3": how networks are named by their physics weight.
+std::string lambdaLabel(double lambda);
 
 }  // namespace mechsynth::apps

@@ -280,3 +280,44 @@ TEST_CASE("mechsynth train: model, CSV, SVG and checkpoint after each epoch; --r
   CHECK(otherLinkage.code == 2);
   CHECK(otherLinkage.err.find("is not the linkage file the dataset was made from") != std::string::npos);
 }
+
+TEST_CASE("mechsynth compare --lambda-sweep: one network per lambda, the curve in the report; a rerun takes them") {
+  const fs::path d = scratch() / "sweep";
+  fs::remove_all(d);
+  REQUIRE(runCli("dataset " + kExamples + "fourbar_paper.linkage --random 160 --seed 9 --out " + (d / "ds").string() +
+                 " --no-progress")
+              .code == 0);
+  const std::string cmd = "compare --methods surrogate --cases 3 --overlays 0 --no-progress --out " +
+                          (d / "rep").string() + " --lambda-sweep " + (d / "ds").string() +
+                          " --sweep-lambdas 0,1 --sweep-epochs 1";
+  REQUIRE(runCli(cmd).code == 0);
+  const nlohmann::json j = readJson(d / "rep" / "report.json");
+  REQUIRE(j["lambda_sweep"].size() == 2);
+  CHECK(fs::exists(d / "rep" / "lambda_sweep.svg"));
+  for (size_t k = 0; k < 2; ++k) {
+    const auto& p = j["lambda_sweep"][k];
+    CHECK(p["lambda"].get<double>() == static_cast<double>(k));
+    // the curve's points are the networks' own last epoch and their results on the cases
+    const std::string label = "lambda" + std::to_string(k);
+    CHECK(p["val_rmse_mean_mm"].get<double>() ==
+          doctest::Approx(readCsv(d / "rep" / "sweep" / (label + ".msnet.epochs.csv"))["val_rmse_mm"].back()).epsilon(1e-6));
+    std::vector<double> rmse;
+    for (const auto& c : j["per_case"]) rmse.push_back(c["results"]["surrogate sweep " + label]["rmse_mm"].get<double>());
+    std::sort(rmse.begin(), rmse.end());
+    CHECK(p["cases_rmse_median_mm"].get<double>() == doctest::Approx(rmse[1]).epsilon(1e-12));
+    CHECK(rmse[1] > 0);
+  }
+  const std::string report = [&] {
+    std::ifstream in(d / "rep" / "report.md");
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }();
+  CHECK(report.find("The network alone against lambda") != std::string::npos);
+  // a rerun takes the finished networks instead of training them again
+  const Run again = runCli(cmd);
+  REQUIRE(again.code == 0);
+  CHECK(again.err.find("resuming after epoch 1") != std::string::npos);
+  CHECK(readCsv(d / "rep" / "sweep" / "lambda1.msnet.epochs.csv")["epoch"].size() == 1);
+  CHECK(readJson(d / "rep" / "report.json")["lambda_sweep"] == j["lambda_sweep"]);
+}
