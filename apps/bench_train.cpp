@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/train.hpp"
 #include "synth/paper_case.hpp"
 #include "synth/simulator_physics.hpp"
 #include "surrogate/trainer.hpp"
@@ -25,7 +26,7 @@ namespace {
 
 struct TrainBenchOptions {
   int samples = 1280, batch = 64, threads = 2, repeats = 3;
-  double physics_tol = 1e-9;
+  double physics_tol = TrainJob{}.physics_tol;  // what `mechsynth train` uses
   bool peer = true;
   std::string peer_script = MECHSYNTH_SOURCE_DIR "/../shared/peers/torch_paper_net.py";
 };

@@ -15,6 +15,7 @@ std::string trajectoryOverlay(const std::string& title, const Curve& target, boo
   for (const auto& c : curves) collect(c.points);
   auto [x0, x1] = paddedRange(xs, 0.15);
   auto [y0, y1] = paddedRange(ys, 0.15);
+  y1 += (y1 - y0) * 0.06 * static_cast<double>(curves.size() + 1);  // room for the legend above the curves
   SvgCanvas svg(x0, x1, y0, y1, 560, 420, true);
   static const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
   std::vector<std::pair<std::string, Style>> legend;

@@ -115,9 +115,15 @@ void SvgCanvas::title(const std::string& t) { title_ = t; }
 void SvgCanvas::axisLabels(const std::string& x, const std::string& y) { xlabel_ = x, ylabel_ = y; }
 
 void SvgCanvas::legend(const std::vector<std::pair<std::string, Style>>& entries) {
+  // sized to the longest label (about 6.6 px per character at 12 px sans-serif), on a white box
+  size_t chars = 0;
+  for (const auto& e : entries) chars = std::max(chars, e.first.size());
+  const double width = 40 + 6.6 * static_cast<double>(chars);
+  const double x = std::max<double>(kLeft + 4, w_ - kRight - 6 - width);
+  body_ += "<rect x=\"" + fmt(x - 6) + "\" y=\"" + fmt(kTop + 2) + "\" width=\"" + fmt(width + 6) + "\" height=\"" +
+           fmt(16.0 * static_cast<double>(entries.size()) + 6) + "\" fill=\"white\" opacity=\"0.85\"/>\n";
   double y = kTop + 14;
   for (const auto& [label, s] : entries) {
-    const double x = w_ - kRight - 170;
     body_ += "<line x1=\"" + fmt(x) + "\" y1=\"" + fmt(y - 4) + "\" x2=\"" + fmt(x + 24) + "\" y2=\"" + fmt(y - 4) +
              "\" " + style(s) + "/>\n";
     body_ += "<text x=\"" + fmt(x + 30) + "\" y=\"" + fmt(y) + "\" font-size=\"12\" font-family=\"sans-serif\">" +
