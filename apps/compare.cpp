@@ -182,7 +182,17 @@ std::string runCompare(const CompareJob& job) {
     std::sort(surrogates.begin(), surrogates.end());
     md << "Networks by median RMSE:";
     for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " mm)";
-    md << ". Best: **" << surrogates.front().second << "**.\n\n";
+    md << ". Best: **" << surrogates.front().second << "**.";
+    // the paper's claim, where its three networks are here
+    std::map<std::string, double> by;
+    for (const auto& [v, n] : surrogates) by[n] = v;
+    if (by.count("lambda0") && by.count("lambda0.3") && by.count("lambda0.9")) {
+      const bool beats = by["lambda0.3"] < by["lambda0"] && by["lambda0.3"] < by["lambda0.9"];
+      md << " The paper finds lambda = 0.3 best of 0, 0.3 and 0.9: " << (beats ? "**holds** here" : "**does not hold** here")
+         << " (median " << fmt(by["lambda0.3"]) << " mm against " << fmt(by["lambda0"]) << " mm at 0 and "
+         << fmt(by["lambda0.9"]) << " mm at 0.9).";
+    }
+    md << "\n\n";
   }
   if (!sweep.empty()) {
     md << "## The network alone against lambda\n\n" << sweep.size() << " networks on the same data, "
