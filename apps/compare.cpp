@@ -225,6 +225,9 @@ void addCompareCommand(CLI::App& app) {
   cmd->add_option("--threads", c->opt.threads, "cases run at a time")->check(CLI::Range(1, 256));
   cmd->add_option("--budget", c->opt.solver.global_evals, "global evaluation budget")->check(CLI::Range(1, 100000000));
   cmd->add_option("--overlays", c->overlays, "cases drawn as overlays")->check(CLI::Range(0, 1000));
+  cmd->add_option("--coarse-rmse", c->opt.solver.coarse_rmse,
+                  "descend at IDAS tolerance 1e-6 down to this RMSE [mm] before the scoring 1e-9 (0: never)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", c->out, "report folder");
   cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
   cmd->add_option("--lambda-sweep", c->sweep.data, "dataset folders: train (or take) one network per lambda and "

@@ -143,6 +143,9 @@ void addSynthCommand(CLI::App& app) {
   cmd->add_option("--budget", c->opt.global_evals, "global evaluation budget")->check(CLI::Range(1, 100000000));
   cmd->add_option("--stop-rmse", c->opt.stop_rmse, "stop below this RMSE [mm]")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", c->opt.seed, "seed of the stochastic global methods");
+  cmd->add_option("--coarse-rmse", c->opt.coarse_rmse,
+                  "descend at IDAS tolerance 1e-6 down to this RMSE [mm] before the scoring --tol (0: never)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--tol", c->tol, "IDAS rtol = atol of the objective")->check(CLI::PositiveNumber);
   cmd->add_option("--out", c->out, "write the found mechanism as a linkage file");
   cmd->add_option("--svg", c->svg, "overlay of target and achieved trajectories");

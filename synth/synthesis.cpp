@@ -105,7 +105,7 @@ std::vector<double> DesignSpace::centre() const {
 }
 
 TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSpace design, TargetPoints target,
-                                         double tol)
+                                         double tol, double coarse_tol)
     : model_(model), design_(std::move(design)), target_(std::move(target)) {
   multibody::SimulatorOptions o;
   o.rtol = o.atol = tol;
@@ -126,6 +126,12 @@ TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSp
   o.body_sensitivities = false;
   for (int k : design_.index) o.sens_parameters.push_back(model_.parameters()[static_cast<size_t>(k)].name);
   sens_ = std::make_unique<multibody::Simulator>(model_, o);
+  if (coarse_tol > tol) {
+    o.rtol = o.atol = coarse_tol;
+    coarseSens_ = std::make_unique<multibody::Simulator>(model_, o);
+    o.sensitivities = false;
+    coarsePlain_ = std::make_unique<multibody::Simulator>(model_, o);
+  }
   // a point not reached costs as much as being a whole design range away
   double span = 0;
   for (size_t k = 0; k < design_.index.size(); ++k) span = std::max(span, design_.upper[k] - design_.lower[k]);
@@ -137,7 +143,7 @@ TrajectoryObjective::~TrajectoryObjective() = default;
 double TrajectoryObjective::operator()(std::span<const double> x, std::span<double> grad) {
   ++calls_;
   const std::vector<double> p = design_.full(x);
-  (grad.empty() ? *plain_ : *sens_).run(p, r_);
+  simulator(!grad.empty()).run(p, r_);
   const auto K = static_cast<Eigen::Index>(target_.t.size());
   const Eigen::Index skip = skip_;
   const Eigen::Index reached = std::max<Eigen::Index>(0, r_.points.rows() - skip);
@@ -159,7 +165,7 @@ double TrajectoryObjective::operator()(std::span<const double> x, std::span<doub
 
 bool TrajectoryObjective::residuals(std::span<const double> x, Eigen::VectorXd& res, Eigen::MatrixXd* J) {
   ++calls_;
-  (J ? *sens_ : *plain_).run(design_.full(x), r_);
+  simulator(J != nullptr).run(design_.full(x), r_);
   const auto K = static_cast<Eigen::Index>(target_.t.size());
   const Eigen::Index skip = skip_;
   if (r_.points.rows() - skip < K) return false;
@@ -361,6 +367,20 @@ void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<doubl
   runNlopt(f, algorithmByName(name), x, evals, stopRmse, termination);
 }
 
+// runLocal, the way down at the coarse tolerance (to o.coarse_rmse), the
+// end at the scoring one.
+void descend(TrajectoryObjective& f, const std::string& name, std::vector<double>& x, const SolverOptions& o,
+             std::string& termination) {
+  const long calls0 = f.calls();
+  if (o.coarse_rmse > o.stop_rmse) {
+    f.useCoarse(true);
+    runLocal(f, name, x, o.max_evals, o.coarse_rmse, termination);
+    f.useCoarse(false);
+  }
+  const int left = std::max(10, o.max_evals - static_cast<int>(f.calls() - calls0));
+  runLocal(f, name, x, left, o.stop_rmse, termination);
+}
+
 // The global method: its search over the whole box, then the local polish;
 // restarted with another seed (up to o.global_restarts times) while the
 // result is not converged. Returns the best design found.
@@ -372,8 +392,10 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
     nlopt::srand(o.seed + static_cast<unsigned long>(k) * 7919);
     std::vector<double> x = f.design().centre();
     std::string first, second;
+    f.useCoarse(o.coarse_rmse > o.stop_rmse);  // exploring: the coarse tolerance
     runNlopt(f, algorithmByName(alg), x, o.global_evals, o.stop_rmse, first);
-    runLocal(f, "LM", x, o.max_evals, o.stop_rmse, second);
+    f.useCoarse(false);
+    descend(f, "LM", x, o, second);
     const double v = f(x, {});
     if (best.empty() || v < bestF) best = x, bestF = v;
     termination = (k ? "restart " + std::to_string(k) + ": " : std::string()) + first + ", then " + second;
@@ -419,7 +441,9 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       // the hybrid starts close: Levenberg-Marquardt on the residuals converges in a few simulations
       const std::string alg = !o.algorithm.empty() ? o.algorithm : method == Method::Hybrid ? "LM" : "LD_SLSQP";
       r.algorithm = (method == Method::Hybrid ? "network + " : "") + alg;
-      runLocal(f, alg, x, o.max_evals, o.stop_rmse, r.termination);
+      // the network's estimate is close already: no coarse descent (it only adds calls)
+      if (method == Method::Hybrid) runLocal(f, alg, x, o.max_evals, o.stop_rmse, r.termination);
+      else descend(f, alg, x, o, r.termination);
       break;
     }
     case Method::DerivativeFree:

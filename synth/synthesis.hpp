@@ -51,13 +51,19 @@ struct DesignSpace {
 
 class TrajectoryObjective {
  public:
-  TrajectoryObjective(const multibody::Model& model, DesignSpace design, TargetPoints target, double tol = 1e-9);
+  /// tol: IDAS rtol = atol of the scoring simulations; coarse_tol: of the
+  /// exploring ones (see useCoarse), 0 for none.
+  TrajectoryObjective(const multibody::Model& model, DesignSpace design, TargetPoints target, double tol = 1e-9,
+                      double coarse_tol = 1e-6);
   ~TrajectoryObjective();
   /// Mean squared distance at design x; grad (same size as x) if not empty.
   double operator()(std::span<const double> x, std::span<double> grad);
   /// Residuals (Ehat_k - E_k) / sqrt(K), x then y per point, so |r|^2 is the
   /// objective, and their Jacobian if J; false (r, J untouched) if x is singular.
   bool residuals(std::span<const double> x, Eigen::VectorXd& r, Eigen::MatrixXd* J);
+  /// Evaluate at the coarse tolerance (about 2x cheaper; trajectories within
+  /// about 1e-3 mm) while true: for the way towards a solution, not its end.
+  void useCoarse(bool on) { coarse_ = on && coarsePlain_; }
   /// Whether the last evaluation's design completed the motion.
   bool lastComplete() const { return complete_; }
   long calls() const { return calls_; }
@@ -71,7 +77,11 @@ class TrajectoryObjective {
   const multibody::Model& model_;
   DesignSpace design_;
   TargetPoints target_;
-  std::unique_ptr<multibody::Simulator> plain_, sens_;
+  std::unique_ptr<multibody::Simulator> plain_, sens_, coarsePlain_, coarseSens_;
+  bool coarse_ = false;
+  multibody::Simulator& simulator(bool sensitivities) {
+    return sensitivities ? *(coarse_ ? coarseSens_ : sens_) : *(coarse_ ? coarsePlain_ : plain_);
+  }
   multibody::SimulationResult r_;
   double penalty_ = 0;
   long calls_ = 0;
@@ -87,6 +97,9 @@ struct SolverOptions {
   int global_evals = 3000;     ///< the global search's budget before the local polish
   int global_restarts = 3;     ///< further global searches (other seeds) while not converged
   double stop_rmse = 1e-7;     ///< stop when the RMSE falls below this [length]
+  /// local methods and the global search: descend at the objective's coarse
+  /// tolerance down to this RMSE [length] first (0: never coarse)
+  double coarse_rmse = 1e-3;
   uint64_t seed = 1;           ///< stochastic global methods
   std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
 };
