@@ -61,8 +61,9 @@ class TrajectoryObjective {
   /// Residuals (Ehat_k - E_k) / sqrt(K), x then y per point, so |r|^2 is the
   /// objective, and their Jacobian if J; false (r, J untouched) if x is singular.
   bool residuals(std::span<const double> x, Eigen::VectorXd& r, Eigen::MatrixXd* J);
-  /// Evaluate at the coarse tolerance (about 2x cheaper; trajectories within
-  /// about 1e-3 mm) while true: for the way towards a solution, not its end.
+  /// Evaluate at the coarse tolerance (about 2x cheaper; on the reference
+  /// four-bar within 7e-5 mm RMSE, a test) while true: for the way towards a
+  /// solution, not its end.
   void useCoarse(bool on) { coarse_ = on && coarsePlain_; }
   /// Whether the last evaluation's design completed the motion.
   bool lastComplete() const { return complete_; }

@@ -112,3 +112,28 @@ TEST_CASE("target files: t, x, y columns in any order; errors name file, line an
                        multibody::LinkageError);
   fs::remove_all(dir);
 }
+
+TEST_CASE("the coarse objective (rtol 1e-6) is within 2e-4 mm RMSE of the true trajectory; the scoring one within 1e-6") {
+  const multibody::Model model = synth::paperFourBar();
+  std::mt19937_64 rng(21);
+  double worstCoarse = 0, worstFine = 0;
+  for (const auto& p : synth::sampleValidPaperSets(rng, 20)) {
+    multibody::SimulatorOptions exact;
+    exact.rtol = exact.atol = 1e-11;
+    const auto r = multibody::Simulator(model, exact).run(p);
+    REQUIRE(r.summary.ok());
+    synth::TargetPoints t;
+    for (Eigen::Index k = 0; k < r.points.rows(); ++k) t.t.push_back(r.t(k)), t.x.push_back(r.points(k, 0)), t.y.push_back(r.points(k, 1));
+    synth::TrajectoryObjective f(model, synth::DesignSpace::all(model), t);
+    const std::vector<double> x(p.begin(), p.end());
+    worstFine = std::max(worstFine, std::sqrt(f(x, {})));
+    f.useCoarse(true);
+    worstCoarse = std::max(worstCoarse, std::sqrt(f(x, {})));
+    f.useCoarse(false);
+    CHECK(std::sqrt(f(x, {})) <= worstFine);  // back at the scoring tolerance
+  }
+  MESSAGE("worst RMSE against rtol 1e-11: scoring " << worstFine << " mm, coarse " << worstCoarse << " mm");
+  CHECK(worstFine < 1e-6);
+  CHECK(worstCoarse < 2e-4);  // well below the 1e-3 mm where the descent leaves it
+  CHECK(worstCoarse > 10 * worstFine);  // the switch does change the tolerance
+}
