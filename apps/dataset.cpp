@@ -17,6 +17,7 @@ struct DatasetCommand {
   std::string model, out, shard = "0/1";
   bool grid = false;
   int64_t random = -1;
+  double tol = 0;  ///< 0: the engine's default
   synth::DatasetOptions opt;
 };
 
@@ -44,6 +45,7 @@ int runDataset(DatasetCommand& c) {
   o.mode = c.grid ? synth::DatasetOptions::Mode::Grid : synth::DatasetOptions::Mode::Random;
   o.random_count = c.random;
   o.out = c.out;
+  if (c.tol > 0) o.simulator.rtol = o.simulator.atol = c.tol;
   parseShard(c.shard, o);
   const synth::DatasetSummary s = synth::generateDataset(model, text.str(), c.model, o);
   if (s.already_complete) std::cerr << "'" << c.out << "' is already complete; nothing to do\n";
@@ -68,6 +70,8 @@ void addDatasetCommand(CLI::App& app) {
   cmd->add_option("--shard", c->shard, "K/M: only the sets whose number is K mod M");
   cmd->add_option("--limit", c->opt.limit, "at most N sets of the shard")->check(CLI::NonNegativeNumber);
   cmd->add_option("--chunk", c->opt.chunk, "sets per resumable chunk")->check(CLI::Range(1, 10000000));
+  cmd->add_option("--tol", c->tol, "IDAS rtol = atol (1e-7: within 3e-5 mm of the closed form, 10 % faster)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--keep-chunks", c->opt.keep_chunks, "keep the chunk files after joining them");
   cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
   cmd->callback([c] { runDataset(*c); });
