@@ -8,7 +8,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/compare.hpp"
-#include "apps/train.hpp"
+#include "apps/lambda_sweep.hpp"
 #include "multibody/linkage_format.hpp"
 #include "synth/atomic_file.hpp"
 #include "synth/dataset.hpp"
@@ -45,21 +45,14 @@ void runDemo(const DemoOptions& o) {
   const auto ds = synth::generateDataset(multibody::loadLinkage(linkage), text, linkage, d);
   std::cerr << "      " << ds.valid << " valid, " << ds.singular << " singular (" << elapsed() << " s)\n";
 
+  // the paper's three networks: a lambda sweep of their own (trained, or taken when complete)
+  LambdaSweep networks;
+  networks.data = {d.out}, networks.dir = o.out, networks.lambdas = o.lambdas, networks.epochs = o.epochs;
+  networks.threads = o.threads, networks.seed = o.seed, networks.progress = o.progress;
+  std::cerr << "[2/3] " << o.lambdas.size() << " networks, " << o.epochs << " epochs each\n";
   std::vector<std::string> nets;
-  for (size_t k = 0; k < o.lambdas.size(); ++k) {
-    TrainJob t;
-    t.data = {d.out};
-    t.out = (dir / (lambdaLabel(o.lambdas[k]) + ".msnet")).string();
-    t.opt.lambda = o.lambdas[k], t.opt.epochs = o.epochs, t.opt.threads = o.threads, t.opt.seed = o.seed;
-    t.opt.lr_decay = 0.9;
-    t.resume = fs::exists(t.out + ".checkpoint");
-    t.progress = o.progress, t.quiet = true;
-    std::cerr << "[2/3] network " << k + 1 << "/" << o.lambdas.size() << ": lambda = " << o.lambdas[k] << ", "
-              << o.epochs << " epochs\n";
-    runTrain(t);
-    nets.push_back(t.out);
-    std::cerr << "      -> " << t.out << " (" << elapsed() << " s)\n";
-  }
+  for (const auto& p : trainSweep(networks)) nets.push_back(p.network);
+  std::cerr << "      (" << elapsed() << " s)\n";
 
   std::cerr << "[3/3] comparison: every method on " << o.cases << " random cases\n";
   CompareJob c;
@@ -67,9 +60,9 @@ void runDemo(const DemoOptions& o) {
   c.out = (dir / "report").string();
   c.opt.cases = o.cases, c.opt.seed = o.seed + 1000, c.opt.threads = o.threads, c.opt.progress = o.progress;
   if (o.sweep) {
-    // the folder of the three networks: theirs are taken, not trained again
-    c.sweep.data = {d.out}, c.sweep.dir = o.out, c.sweep.epochs = o.epochs;
-    c.sweep.threads = o.threads, c.sweep.seed = o.seed, c.sweep.progress = o.progress;
+    // the same settings and folder: the three networks are taken, not trained again
+    c.sweep = networks;
+    c.sweep.lambdas = LambdaSweep{}.lambdas;
   }
   const std::string tab = runCompare(c);
   std::cout << "\n" << tab << "\nreport: " << (dir / "report" / "report.md").string() << "; networks and training curves in '"

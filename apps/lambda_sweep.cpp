@@ -20,7 +20,7 @@ std::vector<SweepPoint> trainSweep(const LambdaSweep& s) {
     t.opt.lr_decay = s.lr_decay;
     t.resume = fs::exists(t.out + ".checkpoint");
     t.progress = s.progress, t.quiet = true;
-    std::cerr << "lambda sweep " << k + 1 << "/" << s.lambdas.size() << ": lambda = " << s.lambdas[k] << ", "
+    std::cerr << "network " << k + 1 << "/" << s.lambdas.size() << ": lambda = " << s.lambdas[k] << ", "
               << s.epochs << " epochs -> " << t.out << "\n";
     const auto history = runTrain(t);
     SweepPoint p;
