@@ -54,19 +54,18 @@ int runEngineBench(const EngineBenchOptions& o) {
   const Model model = synth::paperFourBar();
   std::mt19937_64 rng(o.seed);
   const auto sets = synth::sampleValidPaperSets(rng, o.cases);
-  SimulatorOptions plainOpt;
+  // E alone, as the dataset job, the physics loss and the fits ask for it.
+  SimulatorOptions plainOpt = SimulatorOptions::outputsOnly();
   plainOpt.rtol = plainOpt.atol = o.tol;
   Simulator plain(model, plainOpt);
-  SimulatorOptions sensOpt;
+  SimulatorOptions sensOpt = plainOpt;
   sensOpt.sensitivities = true;
-  sensOpt.rtol = sensOpt.atol = o.tol;
-  sensOpt.body_sensitivities = false;  // d E / dp is what is timed
   Simulator withSens(model, sensOpt);
   const synth::FourBarClosedForm cf;
 
   long steps = 0, failures = 0;
   volatile double sink = 0.0;
-  SimulationResult r;  // reused: a dataset generator runs the same way
+  SimulationResult r;  // reused, as the dataset job does
   const double nosens = medianMicros(o.cases, o.repeats, [&](int c) {
     plain.run(sets[static_cast<size_t>(c)], r);
     sink = sink + r.points(0, 0);
@@ -87,15 +86,35 @@ int runEngineBench(const EngineBenchOptions& o) {
     cf.trajectoryJacobian(sets[static_cast<size_t>(c)], E, J);
     sink = sink + J(1, 0);
   });
-  std::printf("reference four-bar, %d random non-singular sets, best of %d, median, one core\n", o.cases, o.repeats);
+  // What the time bought: the worst error over the sets against the closed
+  // form (untimed), in the units of issue 2's accuracy targets.
+  double errE = 0.0, errJ = 0.0;
+  std::vector<double> perSet;  // each set's largest error [mm]
+  for (int c = 0; c < o.cases; ++c) {
+    const auto& p = sets[static_cast<size_t>(c)];
+    withSens.run(p, r);
+    if (!r.summary.ok() || !cf.trajectoryJacobian(p, E, J)) continue;
+    perSet.push_back((r.points - E).cwiseAbs().maxCoeff());
+    errE = std::max(errE, perSet.back());
+    const double rmsJ = J.norm() / std::sqrt(static_cast<double>(J.size()));
+    for (size_t k = 0; k < r.dpoints.size(); ++k)
+      for (Eigen::Index s = 0; s < r.dpoints[k].rows(); ++s)
+        for (int x = 0; x < 2; ++x) errJ = std::max(errJ, std::abs(r.dpoints[k](s, x) - J(2 * s + x, k)) / rmsJ);
+  }
+  std::printf("reference four-bar, %d random non-singular sets, best of %d, median, one core, rtol = atol = %g\n",
+              o.cases, o.repeats, o.tol);
   std::printf("  IDAS trajectory              %9.1f us  (%.1f steps)\n", nosens,
               static_cast<double>(steps) / (o.cases * o.repeats));
   std::printf("  IDAS trajectory + 6 sens.    %9.1f us\n", sens);
   std::printf("  closed form trajectory       %9.2f us  (ratio IDAS / closed form %.0f)\n", cfPlain, nosens / cfPlain);
   std::printf("  closed form + Jacobian       %9.2f us  (ratio %.0f)\n", cfJac, sens / cfJac);
   std::printf("  runs that did not complete   %ld\n", failures);
-  std::printf("bench engine: nosens_us=%.1f sens_us=%.1f closed_form_us=%.2f closed_form_jac_us=%.2f\n", nosens, sens,
-              cfPlain, cfJac);
+  std::printf("  worst |E - closed form|      %9.2e mm (target 1e-6; median over the sets %.2e)\n", errE,
+              perSet.empty() ? 0.0 : median(perSet));
+  std::printf("  worst sensitivity error      %9.2e of rms |J| (target 1e-6)\n", errJ);
+  std::printf("bench engine: nosens_us=%.1f sens_us=%.1f closed_form_us=%.2f closed_form_jac_us=%.2f err_mm=%.2e "
+              "sens_rel_err=%.2e\n",
+              nosens, sens, cfPlain, cfJac, errE, errJ);
   return failures == 0 ? 0 : 3;
 }
 

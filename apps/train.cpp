@@ -1,5 +1,5 @@
 // `mechsynth train DATA_DIR... --out MODEL [--lambda L] [--epochs E] [--batch B]
-// [--lr R] [--seed S] [--threads T] [--resume]`: the inverse network trained on
+// [--lr R] [--seed S] [--threads T] [--resume] [--init NET]`: the inverse network trained on
 // datasets of `mechsynth dataset` (see surrogate/trainer.hpp for the loss).
 // Beside MODEL: MODEL.checkpoint (after every epoch, atomic; --resume
 // continues from it bit-identically), MODEL.epochs.csv and MODEL.loss.svg.
@@ -123,6 +123,16 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   surrogate::Trainer trainer(m, data, &physics, c.opt);
 
   const std::string ckpt = c.out + ".checkpoint", csvPath = c.out + ".epochs.csv", svgPath = c.out + ".loss.svg";
+  if (!c.init.empty()) {
+    if (fs::absolute(c.init).lexically_normal() == fs::absolute(c.out).lexically_normal())
+      throw ExitError(2, "--init '" + c.init + "' is the --out file: the warm start would be overwritten");
+    try {
+      // the start's bytes name it in the run's identity: a resume needs the same start
+      trainer.initialiseFrom(surrogate::loadModel(c.init), "network " + synth::textHash(readText(c.init)));
+    } catch (const std::exception& e) {
+      throw ExitError(2, "--init: " + std::string(e.what()));
+    }
+  }
   if (c.resume) {
     if (!fs::exists(ckpt)) throw ExitError(2, "--resume: no checkpoint '" + ckpt + "'");
     try {
@@ -134,7 +144,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   } else {
     if (fs::exists(ckpt))
       throw ExitError(2, "'" + ckpt + "' exists: pass --resume to continue that run, or remove it to start afresh");
-    trainer.initialise();
+    if (c.init.empty()) trainer.initialise();
   }
   std::ostream& log = c.quiet ? std::cerr : std::cout;
   log << "training on " << data.size() << " sets (" << trainer.trainingSize() << " training, "
@@ -194,6 +204,8 @@ void addTrainCommand(CLI::App& app) {
   cmd->add_option("--physics-tol", c->physics_tol, "IDAS rtol = atol of the physics term")->check(CLI::PositiveNumber);
   cmd->add_option("--model", c->linkage, "the dataset's linkage file (default: the one its meta.json names)");
   cmd->add_flag("--resume", c->resume, "continue from MODEL.checkpoint");
+  cmd->add_option("--init", c->init,
+                  "start from this trained network (weights and normalisation; a fresh optimiser and schedule)");
   cmd->add_flag("!--no-progress", c->progress, "no progress bar");
   cmd->callback([c] { runTrain(*c); });
 }

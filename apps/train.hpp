@@ -11,6 +11,7 @@ namespace mechsynth::apps {
 struct TrainJob {
   std::vector<std::string> data;  ///< dataset folders
   std::string out, linkage;       ///< model file; linkage file (default: the dataset's)
+  std::string init;               ///< warm start from this model file (empty: fresh weights)
   surrogate::TrainOptions opt;
   double physics_tol = 1e-6;
   bool resume = false, progress = true, quiet = false;

@@ -44,6 +44,14 @@ struct SimulatorOptions {
   double singular_threshold = 1e-6;
   std::vector<double> times;     ///< output instants [s]; empty: the model's span
   bool isValid(std::string* why) const;
+  /// The output points alone (and their sensitivities, if asked): what a
+  /// training set, a loss or a fit needs, and the fastest way to get it.
+  static SimulatorOptions outputsOnly() {
+    SimulatorOptions o;
+    o.body_sensitivities = false;
+    o.record_bodies = false;
+    return o;
+  }
 };
 
 enum class Termination { Success, Singular, Failure };

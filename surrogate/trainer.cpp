@@ -116,6 +116,20 @@ void Trainer::initialise() {
   }
   adam_ = Adam<float>(o_.adam);
   history_.clear();
+  start_tag_.clear();
+}
+
+void Trainer::initialiseFrom(SurrogateModel start, const std::string& tag) {
+  if (start.names != model_.names || start.arch.steps != model_.arch.steps ||
+      start.net.parameterCount() != model_.net.parameterCount() || start.input_offset.size() != 2 ||
+      start.input_scale.size() != 2)
+    throw std::invalid_argument("the starting network does not fit this run (other parameters, samples or shape)");
+  if (start.lower != model_.lower || start.upper != model_.upper)
+    throw std::invalid_argument("the starting network was trained on other parameter ranges");
+  model_ = std::move(start);
+  adam_ = Adam<float>(o_.adam);
+  history_.clear();
+  start_tag_ = tag;
 }
 
 void batchInput(const SurrogateModel& m, const float* const* traj, Eigen::Index n, Eigen::Index steps, Seq<float>& in) {
@@ -277,6 +291,7 @@ void Trainer::validate(EpochStats& s) {
 std::string Trainer::identity() const {
   std::ostringstream os;
   os << o_.describe() << " | data " << data_.size() << " sets, hash " << std::hex << data_hash_;
+  if (!start_tag_.empty()) os << " | start " << start_tag_;
   return os.str();
 }
 

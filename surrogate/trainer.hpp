@@ -65,6 +65,11 @@ class Trainer {
   ~Trainer();
   /// Fresh weights from the seed and the input normalisation from the training split.
   void initialise();
+  /// A warm start: the weights and input normalisation of a trained network of
+  /// the same shape and parameters, with a fresh optimiser (fine-tuning, or a
+  /// second schedule after the first). `tag` (e.g. the file's hash) joins the
+  /// run's identity, so a resume must start from the same network.
+  void initialiseFrom(SurrogateModel start, const std::string& tag);
   /// One epoch; progress(done, total) after every batch.
   EpochStats trainEpoch(const std::function<void(int64_t, int64_t)>& progress = {});
   /// Validation losses and RMSE of the current weights (filled into s).
@@ -96,6 +101,7 @@ class Trainer {
   std::vector<int64_t> train_, val_;
   std::vector<EpochStats> history_;
   uint64_t data_hash_ = 0;  ///< of every row's parameters (identity())
+  std::string start_tag_;   ///< the warm start's tag (identity()); empty: fresh weights
 };
 
 /// The network's input for n trajectories (steps x 2 floats each, physical

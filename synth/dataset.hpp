@@ -35,7 +35,7 @@ struct DatasetOptions {
   int64_t chunk = 4096;       ///< sets per chunk file
   bool progress = true;       ///< progress bar on stderr
   bool keep_chunks = false;   ///< keep the chunk files after joining
-  multibody::SimulatorOptions simulator;
+  multibody::SimulatorOptions simulator = multibody::SimulatorOptions::outputsOnly();  ///< E alone is stored
   std::string describe() const;
 };
 

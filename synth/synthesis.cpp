@@ -107,9 +107,8 @@ std::vector<double> DesignSpace::centre() const {
 TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSpace design, TargetPoints target,
                                          double tol, double coarse_tol)
     : model_(model), design_(std::move(design)), target_(std::move(target)) {
-  multibody::SimulatorOptions o;
+  multibody::SimulatorOptions o = multibody::SimulatorOptions::outputsOnly();
   o.rtol = o.atol = tol;
-  o.record_bodies = false;
   const auto& sp = model_.span();
   if (target_.t.front() < sp.t0 - 1e-12 || target_.t.back() > sp.t1 + 1e-12)
     throw std::invalid_argument("target times must lie in the model's span [" + std::to_string(sp.t0) + ", " +
@@ -123,7 +122,6 @@ TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSp
                   std::abs(target_.t.back() - sp.t1) < 1e-9;
   plain_ = std::make_unique<multibody::Simulator>(model_, o);
   o.sensitivities = true;
-  o.body_sensitivities = false;
   for (int k : design_.index) o.sens_parameters.push_back(model_.parameters()[static_cast<size_t>(k)].name);
   sens_ = std::make_unique<multibody::Simulator>(model_, o);
   if (coarse_tol > tol) {

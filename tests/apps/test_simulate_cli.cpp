@@ -281,6 +281,40 @@ TEST_CASE("mechsynth train: model, CSV, SVG and checkpoint after each epoch; --r
   CHECK(otherLinkage.err.find("is not the linkage file the dataset was made from") != std::string::npos);
 }
 
+TEST_CASE("mechsynth train --init: a warm start keeps the trained weights; a resume needs the same start") {
+  const fs::path d = scratch() / "train_init";
+  fs::remove_all(d);
+  REQUIRE(runCli("dataset " + kExamples + "fourbar_paper.linkage --random 160 --seed 9 --out " + (d / "ds").string() +
+                 " --no-progress")
+              .code == 0);
+  const std::string data = "train " + (d / "ds").string() + " --batch 16 --threads 2 --rmse-samples 8 --no-progress";
+  REQUIRE(runCli(data + " --out " + (d / "a.msnet").string() + " --epochs 3").code == 0);
+  // An almost frozen second run (lr 1e-12): from the trained network its
+  // validation loss is the first run's last; from fresh weights it is not.
+  REQUIRE(runCli(data + " --out " + (d / "warm.msnet").string() + " --epochs 1 --lr 1e-12 --init " +
+                 (d / "a.msnet").string())
+              .code == 0);
+  REQUIRE(runCli(data + " --out " + (d / "cold.msnet").string() + " --epochs 1 --lr 1e-12").code == 0);
+  const double trained = readCsv(d / "a.msnet.epochs.csv")["val_data_loss"].back();
+  const double warm = readCsv(d / "warm.msnet.epochs.csv")["val_data_loss"].back();
+  const double cold = readCsv(d / "cold.msnet.epochs.csv")["val_data_loss"].back();
+  MESSAGE("validation data loss: trained " << trained << ", warm start " << warm << ", fresh " << cold);
+  CHECK(std::abs(warm - trained) < 1e-6 * trained);
+  CHECK(std::abs(cold - trained) > 0.05 * trained);
+
+  const std::string warmRun = data + " --out " + (d / "warm.msnet").string() + " --lr 1e-12 --epochs 2 --resume";
+  const Run noStart = runCli(warmRun);
+  CHECK(noStart.code == 2);
+  CHECK(noStart.err.find("made with other options") != std::string::npos);
+  CHECK(runCli(warmRun + " --init " + (d / "a.msnet").string()).code == 0);
+  const Run self = runCli(data + " --out " + (d / "a.msnet").string() + " --init " + (d / "a.msnet").string());
+  CHECK(self.code == 2);
+  CHECK(self.err.find("would be overwritten") != std::string::npos);
+  const Run foreign = runCli(data + " --out " + (d / "b.msnet").string() + " --init " + kExamples + "pendulum.linkage");
+  CHECK(foreign.code == 2);
+  CHECK(foreign.err.find("--init") != std::string::npos);
+}
+
 TEST_CASE("mechsynth compare --lambda-sweep: one network per lambda, the curve in the report; a rerun takes them") {
   const fs::path d = scratch() / "sweep";
   fs::remove_all(d);
