@@ -1,5 +1,6 @@
 // `mechsynth dataset MODEL (--grid | --random N) [--seed S] --out DIR
 // [--threads T] [--shard K/M] [--limit N]`: a training set (see synth/dataset.hpp).
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -47,7 +48,9 @@ int runDataset(DatasetCommand& c) {
   o.out = c.out;
   if (c.tol > 0) o.simulator.rtol = o.simulator.atol = c.tol;
   parseShard(c.shard, o);
-  const synth::DatasetSummary s = synth::generateDataset(model, text.str(), c.model, o);
+  // meta.json names the linkage absolutely: `train` finds it from any folder
+  const std::string path = std::filesystem::absolute(c.model).lexically_normal().string();
+  const synth::DatasetSummary s = synth::generateDataset(model, text.str(), path, o);
   if (s.already_complete) std::cerr << "'" << c.out << "' is already complete; nothing to do\n";
   std::cout << "sets " << s.requested << ", valid " << s.valid << ", singular " << s.singular;
   for (const auto& [cause, n] : s.causes) std::cout << " (" << cause << ": " << n << ")";

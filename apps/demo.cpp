@@ -34,7 +34,9 @@ void runDemo(const DemoOptions& o) {
   fs::create_directories(o.out);
   const fs::path dir(o.out);
   const multibody::Model model = synth::paperFourBar();
-  const std::string linkage = (dir / "fourbar_paper.linkage").string(), text = multibody::writeLinkage(model);
+  // absolute in meta.json: the demo folder is used from any working directory
+  const std::string linkage = fs::absolute(dir / "fourbar_paper.linkage").lexically_normal().string();
+  const std::string text = multibody::writeLinkage(model);
   if (!fs::exists(linkage)) synth::writeFileAtomically(linkage, text);
 
   std::cerr << "[1/3] training set: " << o.sets << " random sets of the reference four-bar\n";

@@ -284,9 +284,17 @@ TEST_CASE("mechsynth train: model, CSV, SVG and checkpoint after each epoch; --r
 TEST_CASE("mechsynth train --init: a warm start keeps the trained weights; a resume needs the same start") {
   const fs::path d = scratch() / "train_init";
   fs::remove_all(d);
-  REQUIRE(runCli("dataset " + kExamples + "fourbar_paper.linkage --random 160 --seed 9 --out " + (d / "ds").string() +
+  // the linkage by a relative path: meta.json must still name it absolutely
+  const std::string relative = fs::relative(kExamples + "fourbar_paper.linkage").string();
+  REQUIRE(relative.front() != '/');
+  REQUIRE(runCli("dataset " + relative + " --random 160 --seed 9 --out " + (d / "ds").string() +
                  " --no-progress")
               .code == 0);
+  {  // the linkage is named absolutely, so `train` finds it from any working directory
+    std::ifstream meta(d / "ds" / "meta.json");
+    const std::string text((std::istreambuf_iterator<char>(meta)), std::istreambuf_iterator<char>());
+    CHECK(text.find("\"file\": \"/") != std::string::npos);
+  }
   const std::string data = "train " + (d / "ds").string() + " --batch 16 --threads 2 --rmse-samples 8 --no-progress";
   REQUIRE(runCli(data + " --out " + (d / "a.msnet").string() + " --epochs 3").code == 0);
   // An almost frozen second run (lr 1e-12): from the trained network its
