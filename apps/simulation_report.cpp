@@ -56,11 +56,11 @@ std::string simulationCsv(const Model& m, const SimulationResult& r) {
   const double angle = m.angleUnit() == "deg" ? 180.0 / M_PI : 1.0;  // phi in the model's unit
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
     out += full(r.t(k));
-    for (Eigen::Index c = 0; c < r.points.cols(); ++c) out += "," + full(r.points(k, c));
-    for (Eigen::Index c = 0; c < r.q.cols(); ++c) out += "," + full(c % 3 == 2 ? r.q(k, c) * angle : r.q(k, c));
+    auto field = [&](double v) { out += ',', out += full(v); };  // (no "," + temporaries: GCC 12 -Wrestrict)
+    for (Eigen::Index c = 0; c < r.points.cols(); ++c) field(r.points(k, c));
+    for (Eigen::Index c = 0; c < r.q.cols(); ++c) field(c % 3 == 2 ? r.q(k, c) * angle : r.q(k, c));
     for (Eigen::Index o = 0; o < static_cast<Eigen::Index>(m.outputs().size()); ++o)
-      for (size_t s = 0; s < r.sens.size(); ++s)
-        out += "," + full(r.dpoints[s](k, 2 * o)) + "," + full(r.dpoints[s](k, 2 * o + 1));
+      for (size_t s = 0; s < r.sens.size(); ++s) field(r.dpoints[s](k, 2 * o)), field(r.dpoints[s](k, 2 * o + 1));
     out += '\n';
   }
   return out;

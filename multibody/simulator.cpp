@@ -42,6 +42,8 @@ bool SimulatorOptions::isValid(std::string* why) const {
   };
   if (!(rtol > 0.0) || !(atol > 0.0) || !(atol_multipliers > 0.0)) return fail("tolerances must be positive");
   if (!(initial_step > 0.0)) return fail("initial_step must be positive");
+  if (!(step_growth_threshold >= 1.0 && max_step_growth >= step_growth_threshold))
+    return fail("step growth: need 1 <= step_growth_threshold <= max_step_growth");
   if (!(min_step_fraction > 0.0 && min_step_fraction < 1e-3)) return fail("min_step_fraction must be in (0, 1e-3)");
   if (max_steps < 1) return fail("max_steps must be at least 1");
   if (!(singular_threshold >= 0.0)) return fail("singular_threshold must be non-negative");
@@ -293,6 +295,10 @@ struct Simulator::Impl {
     }
     check(IDASetMaxNumSteps(ida, opt.max_steps), "IDASetMaxNumSteps");
     check(IDASetInitStep(ida, opt.initial_step), "IDASetInitStep");
+    if (eq.analysis() == Analysis::Kinematic) {
+      check(IDASetEtaFixedStepBounds(ida, 1.0, opt.step_growth_threshold), "IDASetEtaFixedStepBounds");
+      check(IDASetEtaMax(ida, opt.max_step_growth), "IDASetEtaMax");
+    }
     // Near a dead centre the rates grow like 1/sqrt(distance): without a floor
     // IDAS would crawl towards it in millions of steps. The floor applies once
     // the steps have grown past it (see run()).

@@ -37,6 +37,14 @@ struct SimulatorOptions {
   bool record_bodies = true;
   LinearSolverKind linear_solver = LinearSolverKind::Auto;  ///< Auto: dense up to 60 unknowns
   double initial_step = 1e-5;    ///< [s]
+  /// Kinematic analysis: IDAS keeps its step until the error test allows
+  /// this growth factor (IDAS's default 2 holds a step that could grow 1.9x
+  /// for many steps); then it grows by up to max_step_growth. 1.2 and 4 took
+  /// 28 % fewer steps on the reference four-bar at a smaller error (bench
+  /// engine). The dynamic GGL form keeps IDAS's 2 and 2: with frequent step
+  /// changes its error test failed on a four-bar swinging under gravity.
+  double step_growth_threshold = 1.2;
+  double max_step_growth = 4.0;
   long max_steps = 200000;
   double min_step_fraction = 1e-9;  ///< smallest step, as a fraction of the span
   /// Singular when sqrt(det(G G^T)) of the row-normalised Phi_q falls below

@@ -10,6 +10,7 @@ add_executable(mechsynth_tests
   synth/test_dataset.cpp
   synth/test_physics_term.cpp
   synth/test_training.cpp
+  synth/test_shipped_networks.cpp
   synth/test_synthesis.cpp
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
