@@ -294,6 +294,10 @@ struct Simulator::Impl {
       check(IDASetJacFn(ida, jacDense), "IDASetJacFn");
     }
     check(IDASetMaxNumSteps(ida, opt.max_steps), "IDASetMaxNumSteps");
+    // A start 1.5e-6 rad from a dead centre needs a first step near 1e-11 s:
+    // IDAS's 10 corrector failures (each cutting h by 4) stop at 4e-11 from
+    // 1e-5; 20 reach it. Runs into a dead centre end by the measure first.
+    check(IDASetMaxConvFails(ida, 20), "IDASetMaxConvFails");
     check(IDASetInitStep(ida, opt.initial_step), "IDASetInitStep");
     if (eq.analysis() == Analysis::Kinematic) {
       check(IDASetEtaFixedStepBounds(ida, 1.0, opt.step_growth_threshold), "IDASetEtaFixedStepBounds");

@@ -73,6 +73,29 @@ TEST_CASE("reference four-bar: a start near a dead centre integrates, with sensi
   }
 }
 
+// Closer still: coupler and rocker 1.45e-6 rad from collinear at t0 (set
+// 112145 of the 460,000-set atlas, valid by the closed form). Its first step
+// must come down to about 1e-11 s; with IDAS's 10 corrector failures it
+// stopped at 4e-11 s and the set was dropped as an integrator failure.
+TEST_CASE("reference four-bar: a start 1.45e-6 rad from a dead centre integrates at 1e-6 and 1e-9") {
+  const Model model = synth::paperFourBar();
+  const std::vector<double> p{127.5697317721325,  81.442147158242648, 310.62017370075057,
+                              67.411219832735327, 200.29884114701397, 75.867255943715335};
+  const synth::FourBarClosedForm cf;
+  Eigen::MatrixXd E;
+  REQUIRE(cf.trajectory({p[0], p[1], p[2], p[3], p[4], p[5]}, E));
+  for (const double tol : {1e-6, 1e-9}) {
+    SimulatorOptions opt = SimulatorOptions::outputsOnly();
+    opt.rtol = opt.atol = tol;
+    const SimulationResult r = Simulator(model, opt).run(p);
+    REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
+    CHECK(r.summary.singularity_measure > 1e4);  // the start is by far the most singular instant
+    const double errE = (r.points - E).cwiseAbs().maxCoeff();
+    MESSAGE("tol " << tol << ": " << r.summary.steps << " steps, max |E - E_cf| = " << errE << " mm");
+    CHECK(errE < 500 * tol);
+  }
+}
+
 TEST_CASE("reference four-bar: sensitivities agree with central differences of whole runs") {
   const Model model = synth::paperFourBar();
   std::mt19937_64 rng(7);
