@@ -15,7 +15,7 @@
 
 using namespace mechsynth;
 
-TEST_CASE("shipped networks: each loads and predicts 40 random four-bars at a median RMSE below 0.8 mm") {
+TEST_CASE("shipped networks: each loads and predicts 40 random four-bars at a median RMSE below 0.65 mm") {
   std::mt19937_64 rng(20231);
   const auto sets = synth::sampleValidPaperSets(rng, 40);
   const synth::FourBarClosedForm cf;
@@ -43,6 +43,6 @@ TEST_CASE("shipped networks: each loads and predicts 40 random four-bars at a me
     std::sort(rmse.begin(), rmse.end());
     const double median = 0.5 * (rmse[19] + rmse[20]);
     MESSAGE(std::string(name) << ": median trajectory RMSE " << median << " mm over 40 sets, worst " << rmse.back() << " mm");
-    CHECK(median < 0.8);
+    CHECK(median < 0.65);  // 0.38-0.47 mm when shipped
   }
 }
