@@ -127,8 +127,9 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
     if (fs::absolute(c.init).lexically_normal() == fs::absolute(c.out).lexically_normal())
       throw ExitError(2, "--init '" + c.init + "' is the --out file: the warm start would be overwritten");
     try {
-      // the start's bytes name it in the run's identity: a resume needs the same start
-      trainer.initialiseFrom(surrogate::loadModel(c.init), "network " + synth::textHash(readText(c.init)));
+      // the start's bytes, read once, name it in the run's identity: a resume needs the same start
+      const std::string bytes = readText(c.init);
+      trainer.initialiseFrom(surrogate::decodeModel(bytes, c.init), "network " + synth::textHash(bytes));
     } catch (const std::exception& e) {
       throw ExitError(2, "--init: " + std::string(e.what()));
     }
