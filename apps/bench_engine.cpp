@@ -25,7 +25,7 @@ struct EngineBenchOptions {
   int cases = 200;
   int repeats = 5;
   unsigned seed = 1;
-  double tol = 1e-9;  // rtol = atol (the targets are at the default)
+  double tol = multibody::SimulatorOptions::defaultTolerance(multibody::Analysis::Kinematic);  // rtol = atol (the targets are at the default)
 };
 
 double median(std::vector<double> v) {

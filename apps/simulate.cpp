@@ -24,7 +24,7 @@ struct SimulateOptions {
   bool sensitivities = false;
   bool check_derivatives = false;
   int ghosts = 6;
-  double rtol = 1e-9, atol = 1e-9;
+  double rtol = 0, atol = 0;  // 0: the analysis's default
 };
 
 // Applies NAME=VALUE overrides to the nominal parameters; bad input exits 2.
@@ -108,8 +108,8 @@ void addSimulateCommand(CLI::App& app) {
   cmd->add_flag("--sensitivities", o->sensitivities, "also compute d(points)/d(parameters)");
   cmd->add_flag("--check-derivatives", o->check_derivatives, "compare sensitivities with central differences");
   cmd->add_option("--ghosts", o->ghosts, "intermediate poses drawn in the SVG")->check(CLI::Range(0, 100));
-  cmd->add_option("--rtol", o->rtol, "relative tolerance")->check(CLI::PositiveNumber);
-  cmd->add_option("--atol", o->atol, "absolute tolerance [model units]")->check(CLI::PositiveNumber);
+  cmd->add_option("--rtol", o->rtol, "relative tolerance (default: 3e-9 for kinematic, 1e-9 for dynamic analysis)")->check(CLI::PositiveNumber);
+  cmd->add_option("--atol", o->atol, "absolute tolerance [model units] (default: as --rtol)")->check(CLI::PositiveNumber);
   cmd->callback([o] { runSimulate(*o); });
 }
 

@@ -7,6 +7,7 @@ add_library(multibody
   dof.cpp
   equations.cpp
   dense_linear_solver.cpp
+  fresh_newton.cpp
   fast_nvector.cpp
   simulator.cpp
   derivative_check.cpp

@@ -15,6 +15,7 @@ struct Content {
   double* lu = nullptr;  // the factorised SUNDenseMatrix data (column-major)
   std::vector<int> pivot;
   std::vector<double> inv_diag;  // 1 / U_kk: multiplications instead of divisions in solve
+  std::vector<double> row_norm;  // scratch for the measure
   double measure = 0.0;
   sunindextype last_flag = 0;
 };
@@ -27,14 +28,16 @@ int setup(SUNLinearSolver S, SUNMatrix A) {
   const int n = c.n;
   double* a = SM_DATA_D(A);
   c.lu = a;
-  // log of prod_i |row_i| for the measure, before the rows are overwritten
-  double log_rows = 0.0;
+  // |row_i| for the measure, before the rows are overwritten
+  double* row_norm = c.row_norm.data();
   for (int i = 0; i < n; ++i) {
     double s = 0.0;
     for (int j = 0; j < n; ++j) s += a[i + j * n] * a[i + j * n];
-    log_rows += 0.5 * std::log(s);
+    row_norm[i] = std::sqrt(s);
   }
-  double log_det = 0.0;
+  // measure = prod_k |pivot_k| / |row_k| (any pairing gives the product);
+  // logarithms only if that underflows (they cost more than the LU itself).
+  double measure = 1.0;
   for (int k = 0; k < n; ++k) {
     int p = k;
     double best = std::abs(a[k + k * n]);
@@ -48,7 +51,7 @@ int setup(SUNLinearSolver S, SUNMatrix A) {
     }
     if (p != k)
       for (int j = 0; j < n; ++j) std::swap(a[k + j * n], a[p + j * n]);
-    log_det += std::log(best);
+    measure *= best / row_norm[k];
     const double inv = 1.0 / a[k + k * n];
     c.inv_diag[static_cast<size_t>(k)] = inv;
     for (int i = k + 1; i < n; ++i) a[i + k * n] *= inv;
@@ -60,7 +63,12 @@ int setup(SUNLinearSolver S, SUNMatrix A) {
       for (int i = k + 1; i < n; ++i) col[i] -= lk[i] * akj;
     }
   }
-  c.measure = std::exp(log_det - log_rows);
+  if (!(measure > 1e-250)) {
+    double log_measure = 0.0;
+    for (int k = 0; k < n; ++k) log_measure += std::log(std::abs(a[k + k * n]) / row_norm[k]);
+    measure = std::exp(log_measure);
+  }
+  c.measure = measure;
   c.last_flag = 0;
   return SUNLS_SUCCESS;
 }
@@ -112,7 +120,8 @@ SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx) {
   S->ops->lastflag = lastFlag;
   S->ops->free = freeSolver;
   S->content = new Content{n, nullptr, std::vector<int>(static_cast<size_t>(n)),
-                           std::vector<double>(static_cast<size_t>(n)), 0.0, 0};
+                           std::vector<double>(static_cast<size_t>(n)), std::vector<double>(static_cast<size_t>(n)),
+                           0.0, 0};
   return S;
 }
 

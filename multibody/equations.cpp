@@ -18,9 +18,19 @@ Eigen::VectorXd Equations::differentialMask() const {
   return id;
 }
 
+void Equations::updateFrames(const double* q) const {
+  const int nb = nq_ / 3;
+  bool same = static_cast<int>(frame_angles_.size()) == nb;
+  for (int b = 0; same && b < nb; ++b) same = frame_angles_[static_cast<size_t>(b)] == q[3 * b + 2];
+  if (same) return;
+  con_.frames(q, frames_);
+  frame_angles_.resize(static_cast<size_t>(nb));
+  for (int b = 0; b < nb; ++b) frame_angles_[static_cast<size_t>(b)] = q[3 * b + 2];
+}
+
 void Equations::residual(double t, const double* y, const double* yp, double* F) const {
   const auto& g = geo_->value;
-  con_.frames(y, frames_);
+  updateFrames(y);
   if (analysis_ == Analysis::Kinematic) {
     con_.phi(g, y, frames_, t, F);
     return;

@@ -53,13 +53,17 @@ class Equations {
   mutable std::vector<Entry> jac_;  // scratch: structural entries of dF/dy (no cj part)
   mutable std::vector<double> scratch_;
   mutable Frames<double> frames_;  // body rotations of the current evaluation
+  mutable std::vector<double> frame_angles_;  // the angles frames_ holds
+  /// frames_ at q: IDAS evaluates the Jacobian at the point of the residual
+  /// before it, so the rotations are often those already there.
+  void updateFrames(const double* q) const;
 };
 
 template <class Fn>
 void Equations::forEachJacobian(double t, const double* y, double cj, Fn&& f) const {
   (void)t;
   const auto& g = geo_->value;
-  con_.frames(y, frames_);
+  updateFrames(y);
   if (analysis_ == Analysis::Kinematic) {
     con_.forEachPhiq(g, frames_, f);
     return;

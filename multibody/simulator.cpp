@@ -22,6 +22,7 @@
 #include "multibody/dof.hpp"
 #include "multibody/equations.hpp"
 #include "multibody/fast_nvector.hpp"
+#include "multibody/fresh_newton.hpp"
 
 namespace mechsynth::multibody {
 
@@ -40,7 +41,8 @@ bool SimulatorOptions::isValid(std::string* why) const {
     if (why) *why = msg;
     return false;
   };
-  if (!(rtol > 0.0) || !(atol > 0.0) || !(atol_multipliers > 0.0)) return fail("tolerances must be positive");
+  if (!(rtol >= 0.0) || !(atol >= 0.0) || !(atol_multipliers > 0.0))
+    return fail("tolerances must be positive (or 0 for the default)");
   if (!(initial_step > 0.0)) return fail("initial_step must be positive");
   if (!(step_growth_threshold >= 1.0 && max_step_growth >= step_growth_threshold))
     return fail("step growth: need 1 <= step_growth_threshold <= max_step_growth");
@@ -93,6 +95,7 @@ struct Simulator::Impl {
   N_Vector* ySout = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
+  SUNNonlinearSolver NLS = nullptr, NLSsens = nullptr;  // kinematic analysis only
   std::exception_ptr error;
   std::vector<const double*> sens_in, sens_rate_in;
   std::vector<double*> sens_out;
@@ -100,7 +103,7 @@ struct Simulator::Impl {
   std::vector<int> slot;
   std::vector<sunindextype> colptr, rowval;
 
-  Impl(const Model& m, SimulatorOptions o) : model(m), opt(std::move(o)), eq(m) {
+  Impl(const Model& m, const SimulatorOptions& o) : model(m), opt(o.resolved(m.analysis())), eq(m) {
     std::string why;
     if (!opt.isValid(&why)) throw std::invalid_argument("simulator options: " + why);
     if (opt.sensitivities) {
@@ -293,6 +296,11 @@ struct Simulator::Impl {
       check(IDASetLinearSolver(ida, LS, A), "IDASetLinearSolver");
       check(IDASetJacFn(ida, jacDense), "IDASetJacFn");
     }
+    if (eq.analysis() == Analysis::Kinematic) {  // see fresh_newton.hpp
+      NLS = newFreshJacobianNewton(y, ctx);
+      if (!NLS) throw std::runtime_error("creating the nonlinear solver failed");
+      check(IDASetNonlinearSolver(ida, NLS), "IDASetNonlinearSolver");
+    }
     check(IDASetMaxNumSteps(ida, opt.max_steps), "IDASetMaxNumSteps");
     // A start 1.5e-6 rad from a dead centre needs a first step near 1e-11 s:
     // IDAS's 10 corrector failures (each cutting h by 4) stop at 4e-11 from
@@ -322,11 +330,18 @@ struct Simulator::Impl {
       check(IDASensInit(ida, ns, IDA_STAGGERED, resS, yS, ypS), "IDASensInit");
       std::vector<double> atolS(static_cast<size_t>(ns), opt.atol);
       check(IDASensSStolerances(ida, opt.rtol, atolS.data()), "IDASensSStolerances");
+      if (NLS) {
+        NLSsens = newFreshJacobianNewtonSens(ns, y, ctx);
+        if (!NLSsens) throw std::runtime_error("creating the sensitivity nonlinear solver failed");
+        check(IDASetNonlinearSolverSensStg(ida, NLSsens), "IDASetNonlinearSolverSensStg");
+      }
     }
   }
 
   void destroy() {
     if (ida) IDAFree(&ida);
+    if (NLSsens) SUNNonlinSolFree(NLSsens);
+    if (NLS) SUNNonlinSolFree(NLS);
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (yS) N_VDestroyVectorArray(yS, static_cast<int>(sens.size()));

@@ -26,8 +26,15 @@ namespace mechsynth::multibody {
 enum class LinearSolverKind { Auto, Dense, Sparse };
 
 struct SimulatorOptions {
-  double rtol = 1e-9;            ///< relative tolerance
-  double atol = 1e-9;            ///< absolute tolerance on q and v [length, rad (/s)]
+  /// Relative and absolute (on q and v [length, rad (/s)]) tolerances; 0:
+  /// the analysis's default, defaultTolerance(). Kinematic analysis corrects
+  /// exactly at every step (fresh_newton.hpp), so its errors are several times
+  /// smaller than the tolerance's: at 3e-9 E of the reference four-bar stays
+  /// within 1.3e-7 mm of the closed form and its sensitivities within 4.2e-7
+  /// of rms |J| (bench engine, 200 sets). The dynamic GGL form needs 1e-9 for
+  /// energy within 1e-6 over 10 s.
+  double rtol = 0.0;
+  double atol = 0.0;
   double atol_multipliers = 1e3; ///< absolute tolerance on lambda and mu (loose, see design)
   bool sensitivities = false;    ///< compute d(outputs)/dp
   std::vector<std::string> sens_parameters;  ///< names; empty: every parameter
@@ -52,6 +59,14 @@ struct SimulatorOptions {
   double singular_threshold = 1e-6;
   std::vector<double> times;     ///< output instants [s]; empty: the model's span
   bool isValid(std::string* why) const;
+  static double defaultTolerance(Analysis a) { return a == Analysis::Kinematic ? 3e-9 : 1e-9; }
+  /// This with the tolerances that are 0 replaced by the analysis's default.
+  SimulatorOptions resolved(Analysis a) const {
+    SimulatorOptions o = *this;
+    if (o.rtol == 0.0) o.rtol = defaultTolerance(a);
+    if (o.atol == 0.0) o.atol = defaultTolerance(a);
+    return o;
+  }
   /// The output points alone (and their sensitivities, if asked): what a
   /// training set, a loss or a fit needs, and the fastest way to get it.
   static SimulatorOptions outputsOnly() {

@@ -164,8 +164,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   nlohmann::json job{{"model_hash", textHash(model_text)},
                      {"job", o.describe()},
                      {"sets", total},
-                     {"rtol", o.simulator.rtol},
-                     {"atol", o.simulator.atol}};
+                     {"rtol", o.simulator.resolved(model.analysis()).rtol},
+                     {"atol", o.simulator.resolved(model.analysis()).atol}};
   const fs::path jobFile = dir / "job.json";
   if (fs::exists(jobFile)) {
     std::ifstream in(jobFile);
@@ -327,7 +327,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   meta["files"] = {{"params.npy", "valid x parameters, float64"},
                    {"trajectories.npy", "valid x samples x (2 outputs), float32, x then y"},
                    {"index.npy", "valid, int64: each row's set number"}};
-  meta["tolerances"] = {{"rtol", o.simulator.rtol}, {"atol", o.simulator.atol}};
+  const auto used = o.simulator.resolved(model.analysis());
+  meta["tolerances"] = {{"rtol", used.rtol}, {"atol", used.atol}};
   meta["versions"] = {{"mechsynth", "0.1.0"}, {"sundials", multibody::sundialsVersion()}};
   meta["threads"] = o.threads;
   meta["wall_s"] = sum.wall_s;

@@ -135,7 +135,7 @@ TEST_CASE("simulator options are validated") {
   CHECK(o.isValid(&why));
   o.rtol = -1;
   CHECK(!o.isValid(&why));
-  CHECK(why == "tolerances must be positive");
+  CHECK(why == "tolerances must be positive (or 0 for the default)");
   o.rtol = 1e-8;
   o.times = {0.0, 1.0, 0.5};
   CHECK(!o.isValid(&why));
