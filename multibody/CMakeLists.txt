@@ -8,6 +8,7 @@ add_library(multibody
   equations.cpp
   dense_linear_solver.cpp
   fresh_newton.cpp
+  fold.cpp
   fast_nvector.cpp
   simulator.cpp
   derivative_check.cpp

@@ -22,6 +22,7 @@
 #include "multibody/dof.hpp"
 #include "multibody/equations.hpp"
 #include "multibody/fast_nvector.hpp"
+#include "multibody/fold.hpp"
 #include "multibody/fresh_newton.hpp"
 
 namespace mechsynth::multibody {
@@ -49,6 +50,7 @@ bool SimulatorOptions::isValid(std::string* why) const {
   if (!(min_step_fraction > 0.0 && min_step_fraction < 1e-3)) return fail("min_step_fraction must be in (0, 1e-3)");
   if (max_steps < 1) return fail("max_steps must be at least 1");
   if (!(singular_threshold >= 0.0)) return fail("singular_threshold must be non-negative");
+  if (!(fold_trigger >= 0.0 && fold_trigger <= 1.0)) return fail("fold_trigger must be in [0, 1]");
   for (size_t k = 1; k < times.size(); ++k)
     if (!(times[k] > times[k - 1])) return fail("output times must increase strictly");
   return true;
@@ -572,6 +574,9 @@ struct Simulator::Impl {
 
     double tret = times.front();
     int flag = IDA_SUCCESS;
+    next_fold_try = opt.fold_trigger;
+    prev_t = times.front();
+    prev_measure = 1.0;
     while (row < nt) {
       flag = IDASolve(ida, times.back(), &tret, ytmp, yp, IDA_ONE_STEP);
       if (error) std::rethrow_exception(error);
@@ -599,6 +604,7 @@ struct Simulator::Impl {
         sum.cause = singularCause(sum.singularity_measure);
         break;
       }
+      if (foldAhead(tret, sum)) break;
       if (flag == IDA_TSTOP_RETURN) break;
     }
     fillCounters(sum);
@@ -630,6 +636,34 @@ struct Simulator::Impl {
       if (m > 1e3 * opt.singular_threshold) return m;
     }
     return singularityMeasure(eq.constraints(), geo.value, q) / measure0;
+  }
+
+  /// The measure at the step before, and the measure below which the next
+  /// search for a fold is made.
+  double prev_t = 0.0, prev_measure = 1.0, next_fold_try = 0.0;
+
+  /// After the step to t: true (and the summary says where) if the motion
+  /// runs into a dead centre before the span ends. The fold must lie about
+  /// where the measure's square, which falls linearly in time towards it,
+  /// would reach zero (up to 3x as far): a fold elsewhere (another branch, or
+  /// a near miss that passes it) is not the one this motion meets.
+  bool foldAhead(double t, SimulationSummary& sum) {
+    const double m = sum.singularity_measure, tp = prev_t, mp = prev_measure;
+    prev_t = t;
+    prev_measure = m;
+    if (eq.analysis() != Analysis::Kinematic || sparse || !(m < next_fold_try) || !(m < mp) || !(t > tp)) return false;
+    next_fold_try = m / 4;
+    const double span = times.back() - times.front();
+    const double t_lin = t + m * m * (t - tp) / (mp * mp - m * m);
+    const FoldPoint f = locateFold(eq.constraints(), geo.value, last_good.data(), t, 3 * (t_lin - t) + 1e-9 * span);
+    if (!f.found || f.t < t - 1e-12 * span || f.t > times.back()) return false;
+    sum.termination = Termination::Singular;
+    sum.t_end = f.t;
+    std::ostringstream os;
+    os << "singular configuration (dead centre or lost assembly): Phi_q loses rank at t = " << f.t
+       << " s (located by Newton's method on Phi = 0, det Phi_q = 0 from measure " << m << " at t = " << t << " s)";
+    sum.cause = os.str();
+    return true;
   }
 
   std::string singularCause(double measure) const {

@@ -57,6 +57,11 @@ struct SimulatorOptions {
   /// Singular when sqrt(det(G G^T)) of the row-normalised Phi_q falls below
   /// this fraction of its value at the start.
   double singular_threshold = 1e-6;
+  /// Kinematic analysis, dense solver: once the measure falls below this
+  /// (and again at each further quarter), Newton's method looks for the dead
+  /// centre ahead (fold.hpp); one found within the span ends the run there,
+  /// instead of after the many small steps that lead to it. 0: never.
+  double fold_trigger = 0.5;
   std::vector<double> times;     ///< output instants [s]; empty: the model's span
   bool isValid(std::string* why) const;
   static double defaultTolerance(Analysis a) { return a == Analysis::Kinematic ? 3e-9 : 1e-9; }
