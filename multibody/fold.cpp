@@ -10,10 +10,31 @@ namespace mechsynth::multibody {
 namespace {
 
 struct Workspace {
-  Eigen::MatrixXd J;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  Eigen::MatrixXd J, lu;
   Frames<double> frames;
 };
+
+/// det A by LU with partial pivoting, in place (A is small: plain loops
+/// beat Eigen's blocked LU and its allocations, 2n + 1 of them per step).
+double determinant(Eigen::MatrixXd& a) {
+  const Eigen::Index n = a.rows();
+  double det = 1.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::Index p = k;
+    for (Eigen::Index i = k + 1; i < n; ++i)
+      if (std::abs(a(i, k)) > std::abs(a(p, k))) p = i;
+    if (a(p, k) == 0.0) return 0.0;
+    if (p != k) a.row(k).swap(a.row(p)), det = -det;
+    det *= a(k, k);
+    const double inv = 1.0 / a(k, k);
+    for (Eigen::Index j = k + 1; j < n; ++j) {
+      const double f = a(k, j) * inv;
+      if (f == 0.0) continue;
+      for (Eigen::Index i = k + 1; i < n; ++i) a(i, j) -= a(i, k) * f;
+    }
+  }
+  return det;
+}
 
 /// sigma(q) = det Phi_q / prod |rows| (signed); leaves Phi_q(q) in w.J.
 double sigma(const Constraints& c, const GeometryT<double>& g, const Eigen::VectorXd& q, Workspace& w) {
@@ -23,8 +44,8 @@ double sigma(const Constraints& c, const GeometryT<double>& g, const Eigen::Vect
   double rows = 1.0;
   for (Eigen::Index r = 0; r < w.J.rows(); ++r) rows *= w.J.row(r).norm();
   if (!(rows > 0.0)) return 0.0;
-  w.lu.compute(w.J);
-  return w.lu.determinant() / rows;
+  w.lu = w.J;
+  return determinant(w.lu) / rows;
 }
 
 }  // namespace
@@ -55,7 +76,7 @@ FoldPoint locateFold(const Constraints& c, const GeometryT<double>& g, const dou
       K(n, j) = (sigma(c, g, qh, wh) - s) / h;
     }
     K(n, n) = 0.0;
-    const Eigen::VectorXd dz = K.fullPivLu().solve(-G);
+    const Eigen::VectorXd dz = K.partialPivLu().solve(-G);
     if (!dz.allFinite()) return out;
     q += dz.head(n);
     t += dz(n);

@@ -38,8 +38,8 @@ void AtomicFile::write(const void* data, size_t bytes) {
   if (bytes && std::fwrite(data, 1, bytes, f_) != bytes) fail("write");
 }
 
-void AtomicFile::commit() {
-  if (std::fflush(f_) != 0 || ::fsync(::fileno(f_)) != 0) fail("write");
+void AtomicFile::commit(bool sync) {
+  if (std::fflush(f_) != 0 || (sync && ::fsync(::fileno(f_)) != 0)) fail("write");
   if (std::fclose(f_) != 0) {
     f_ = nullptr;
     fail("write");
@@ -48,10 +48,10 @@ void AtomicFile::commit() {
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) fail("replace");
 }
 
-void writeFileAtomically(const std::string& path, std::string_view content) {
+void writeFileAtomically(const std::string& path, std::string_view content, bool sync) {
   AtomicFile f(path);
   f.write(content);
-  f.commit();
+  f.commit(sync);
 }
 
 }  // namespace mechsynth::synth

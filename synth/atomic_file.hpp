@@ -19,8 +19,10 @@ class AtomicFile {
 
   void write(const void* data, size_t bytes);
   void write(std::string_view s) { write(s.data(), s.size()); }
-  /// Flushes, syncs and renames onto the target.
-  void commit();
+  /// Flushes, syncs (unless `sync` is false) and renames onto the target.
+  /// Without the sync the file is whole after a kill of the process but may
+  /// be torn after a crash of the machine: for files that carry a checksum.
+  void commit(bool sync = true);
 
  private:
   [[noreturn]] void fail(const char* what);
@@ -28,6 +30,6 @@ class AtomicFile {
   std::FILE* f_ = nullptr;
 };
 
-void writeFileAtomically(const std::string& path, std::string_view content);
+void writeFileAtomically(const std::string& path, std::string_view content, bool sync = true);
 
 }  // namespace mechsynth::synth

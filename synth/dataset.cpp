@@ -54,6 +54,9 @@ struct Chunk {
 // index[valid], params[valid*P], traj[valid*T2], fnv1a of all that.
 std::string encode(const Chunk& c, int64_t P, int64_t T2) {
   std::string b(kChunkMagic, 8);
+  size_t bytes = 8 + 6 * 8 + 8 + c.index.size() * 8 + c.params.size() * 8 + c.traj.size() * 4;
+  for (const auto& [name, n] : c.causes) bytes += 16 + name.size();
+  b.reserve(bytes);  // one copy of the payload, not the doublings of a growing string
   auto put = [&](int64_t v) { b.append(reinterpret_cast<const char*>(&v), 8); };
   put(c.first), put(c.count), put(c.valid()), put(P), put(T2), put(static_cast<int64_t>(c.causes.size()));
   for (const auto& [name, n] : c.causes) {
@@ -72,9 +75,12 @@ std::string encode(const Chunk& c, int64_t P, int64_t T2) {
 // Reads a chunk file; false if it is missing, truncated, foreign or corrupt
 // (then it is simply computed again).
 bool decode(const fs::path& path, int64_t P, int64_t T2, Chunk& c, bool headerOnly = false) {
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
   std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (ec || !in) return false;
+  std::string b(static_cast<size_t>(size), '\0');
+  if (!in.read(b.data(), static_cast<std::streamsize>(size))) return false;
   if (b.size() < 8 + 6 * 8 + 8 || std::memcmp(b.data(), kChunkMagic, 8) != 0) return false;
   uint64_t h = 0;
   std::memcpy(&h, b.data() + b.size() - 8, 8);
@@ -232,6 +238,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
         Chunk c;
         c.first = k * o.chunk;
         c.count = std::min(o.chunk, total - c.first);
+        c.traj.reserve(static_cast<size_t>(c.count * T2));
         for (int64_t j = c.first; j < c.first + c.count; ++j) {
           const int64_t index = space.shuffled(o.shard + j * o.shards);
           space.at(index, p.data());
@@ -247,7 +254,9 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
           ++setsDone;
         }
         setsDone += c.count - c.valid();
-        writeFileAtomically(chunkPath(chunks, k).string(), encode(c, P, T2));
+        // Not synced: a chunk torn by a crash fails its checksum and is
+        // computed again (a sync per chunk cost the job some 10 %).
+        writeFileAtomically(chunkPath(chunks, k).string(), encode(c, P, T2), false);
         validOf[static_cast<size_t>(k)] = c.valid();  // each k belongs to one worker
         causesOf[static_cast<size_t>(k)] = c.causes;
         {

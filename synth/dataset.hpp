@@ -24,6 +24,12 @@
 
 namespace mechsynth::synth {
 
+inline multibody::SimulatorOptions datasetSimulatorOptions() {
+  auto o = multibody::SimulatorOptions::outputsOnly();
+  o.rtol = o.atol = 1e-7;
+  return o;
+}
+
 struct DatasetOptions {
   enum class Mode { Grid, Random } mode = Mode::Random;
   int64_t random_count = 0;  ///< Random: number of draws
@@ -35,7 +41,11 @@ struct DatasetOptions {
   int64_t chunk = 4096;       ///< sets per chunk file
   bool progress = true;       ///< progress bar on stderr
   bool keep_chunks = false;   ///< keep the chunk files after joining
-  multibody::SimulatorOptions simulator = multibody::SimulatorOptions::outputsOnly();  ///< E alone is stored
+  /// E alone is stored, as float32 (whose rounding is 1e-5 mm at 200 mm):
+  /// IDAS at 1e-7 keeps it within 7e-6 mm of the closed form (bench engine
+  /// --tol 1e-7), splits the 460,000-set atlas exactly as the closed form,
+  /// and takes 36 instead of 53 steps per valid set.
+  multibody::SimulatorOptions simulator = datasetSimulatorOptions();
   std::string describe() const;
 };
 
