@@ -32,7 +32,26 @@ namespace {
 
 using surrogate::fnv1a;
 
-constexpr char kChunkMagic[8] = {'M', 'S', 'C', 'H', 'U', 'N', 'K', '1'};
+constexpr char kChunkMagic[8] = {'M', 'S', 'C', 'H', 'U', 'N', 'K', '2'};
+
+// The chunks' checksum, against torn or damaged files (not an adversary):
+// 64-bit words in four independent lanes, some 10x faster than byte-wise
+// FNV-1a, which took 7 % of the job (the grid's chunks hold 16 GB).
+uint64_t checksum(const char* data, size_t n) {
+  constexpr uint64_t kMul = 0x9E3779B97F4A7C15ull;
+  uint64_t lane[4] = {0x243F6A8885A308D3ull, 0x13198A2E03707344ull, 0xA4093822299F31D0ull, 0x082EFA98EC4E6C89ull};
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32)
+    for (int k = 0; k < 4; ++k) {
+      uint64_t w;
+      std::memcpy(&w, data + i + 8 * k, 8);
+      lane[k] = (lane[k] ^ w) * kMul;
+      lane[k] ^= lane[k] >> 29;
+    }
+  uint64_t h = fnv1a(data + i, n - i) ^ n;
+  for (uint64_t l : lane) h = (h ^ l) * kMul, h ^= h >> 31;
+  return h;
+}
 
 std::string hex(uint64_t h) {
   char buf[17];
@@ -47,11 +66,16 @@ struct Chunk {
   std::vector<double> params;
   std::vector<float> traj;
   std::map<std::string, int64_t> causes;
-  int64_t valid() const { return static_cast<int64_t>(index.size()); }
+  // A chunk read back keeps the file's bytes: payload_at is where index[],
+  // params[] and traj[] follow one another.
+  std::string file;
+  size_t payload_at = 0;
+  int64_t read_valid = -1;
+  int64_t valid() const { return read_valid >= 0 ? read_valid : static_cast<int64_t>(index.size()); }
 };
 
 // Binary layout: magic, first, count, valid, P, T2, ncauses, {len, name, n}...,
-// index[valid], params[valid*P], traj[valid*T2], fnv1a of all that.
+// index[valid], params[valid*P], traj[valid*T2], checksum() of all that.
 std::string encode(const Chunk& c, int64_t P, int64_t T2) {
   std::string b(kChunkMagic, 8);
   size_t bytes = 8 + 6 * 8 + 8 + c.index.size() * 8 + c.params.size() * 8 + c.traj.size() * 4;
@@ -67,14 +91,14 @@ std::string encode(const Chunk& c, int64_t P, int64_t T2) {
   b.append(reinterpret_cast<const char*>(c.index.data()), c.index.size() * 8);
   b.append(reinterpret_cast<const char*>(c.params.data()), c.params.size() * 8);
   b.append(reinterpret_cast<const char*>(c.traj.data()), c.traj.size() * 4);
-  const uint64_t h = fnv1a(b.data(), b.size());
+  const uint64_t h = checksum(b.data(), b.size());
   b.append(reinterpret_cast<const char*>(&h), 8);
   return b;
 }
 
 // Reads a chunk file; false if it is missing, truncated, foreign or corrupt
 // (then it is simply computed again).
-bool decode(const fs::path& path, int64_t P, int64_t T2, Chunk& c, bool headerOnly = false) {
+bool decode(const fs::path& path, int64_t P, int64_t T2, Chunk& c) {
   std::error_code ec;
   const auto size = fs::file_size(path, ec);
   std::ifstream in(path, std::ios::binary);
@@ -84,7 +108,7 @@ bool decode(const fs::path& path, int64_t P, int64_t T2, Chunk& c, bool headerOn
   if (b.size() < 8 + 6 * 8 + 8 || std::memcmp(b.data(), kChunkMagic, 8) != 0) return false;
   uint64_t h = 0;
   std::memcpy(&h, b.data() + b.size() - 8, 8);
-  if (fnv1a(b.data(), b.size() - 8) != h) return false;
+  if (checksum(b.data(), b.size() - 8) != h) return false;
   size_t pos = 8;
   auto get = [&](int64_t& v) {
     if (pos + 8 > b.size() - 8) return false;
@@ -106,18 +130,9 @@ bool decode(const fs::path& path, int64_t P, int64_t T2, Chunk& c, bool headerOn
   }
   const size_t need = static_cast<size_t>(valid) * (8 + 8 * static_cast<size_t>(P) + 4 * static_cast<size_t>(T2));
   if (pos + need + 8 != b.size()) return false;
-  if (headerOnly) {
-    c.index.assign(static_cast<size_t>(valid), 0);
-    return true;
-  }
-  c.index.resize(static_cast<size_t>(valid));
-  c.params.resize(static_cast<size_t>(valid * P));
-  c.traj.resize(static_cast<size_t>(valid * T2));
-  std::memcpy(c.index.data(), b.data() + pos, c.index.size() * 8);
-  pos += c.index.size() * 8;
-  std::memcpy(c.params.data(), b.data() + pos, c.params.size() * 8);
-  pos += c.params.size() * 8;
-  std::memcpy(c.traj.data(), b.data() + pos, c.traj.size() * 4);
+  c.read_valid = valid;
+  c.payload_at = pos;
+  c.file = std::move(b);
   return true;
 }
 
@@ -215,7 +230,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   int64_t reusedSets = 0;
   for (int64_t k = 0; k < nchunks; ++k) {
     Chunk c;
-    if (decode(chunkPath(chunks, k), P, T2, c, true) && c.first == k * o.chunk &&
+    if (decode(chunkPath(chunks, k), P, T2, c) && c.first == k * o.chunk &&
         c.count == std::min(o.chunk, total - k * o.chunk)) {
       done[static_cast<size_t>(k)] = 1;
       validOf[static_cast<size_t>(k)] = c.valid();
@@ -301,9 +316,12 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       Chunk c;
       if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid() != validOf[static_cast<size_t>(k)])
         throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
-      fp.write(c.params.data(), c.params.size() * 8);
-      ft.write(c.traj.data(), c.traj.size() * 4);
-      fi.write(c.index.data(), c.index.size() * 8);
+      const auto v = static_cast<size_t>(c.valid());
+      const char* index = c.file.data() + c.payload_at;
+      const char* params = index + v * 8;
+      fp.write(params, v * static_cast<size_t>(P) * 8);
+      ft.write(params + v * static_cast<size_t>(P) * 8, v * static_cast<size_t>(T2) * 4);
+      fi.write(index, v * 8);
     }
     fp.commit();
     ft.commit();
