@@ -11,10 +11,10 @@ Constraints::Constraints(const Model& model) : nq_(model.nq()), nc_(model.nc()) 
     rev_.push_back({moving(j.i), moving(j.j), model.attachment(j.i, j.at), model.attachment(j.j, j.at)});
   for (const auto& d : model.drivers()) {
     if (d.kind == Driver::Kind::BodyAngle) {
-      drv_.push_back({-1, moving(d.body), d.law});
+      drv_.push_back({-1, moving(d.body), d.law, d.law.derivative(0, 0.0)});
     } else {
       const auto& j = model.joints()[d.joint.u()];
-      drv_.push_back({moving(j.i), moving(j.j), d.law});
+      drv_.push_back({moving(j.i), moving(j.j), d.law, d.law.derivative(0, 0.0)});
     }
   }
 }

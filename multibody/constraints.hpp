@@ -69,6 +69,7 @@ class Constraints {
   struct Drv {
     int bi, bj;
     MotionLaw law;
+    double f0 = 0.0;  ///< law(0), which every Phi would otherwise evaluate again
   };
   template <class S>
   static Vec2<S> rotate(const Frames<S>& f, int b, const Vec2<S>& s);
@@ -107,7 +108,7 @@ void Constraints::phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, dou
   }
   for (size_t k = 0; k < drv_.size(); ++k) {
     const auto& d = drv_[k];
-    S v = S(-g.driver_offset[k] - (d.law.derivative(0, t) - d.law.derivative(0, 0.0)));
+    S v = S(-g.driver_offset[k] - (d.law.derivative(0, t) - d.f0));
     if (d.bj >= 0) v += q[3 * d.bj + 2];
     if (d.bi >= 0) v -= q[3 * d.bi + 2];
     out[r++] = v;

@@ -69,7 +69,13 @@ FoldPoint locateFold(const Constraints& c, const GeometryT<double>& g, const dou
     K.topRightCorner(n, 1) = phit;
     // d sigma / dq by forward differences: its error (1e-7 relative) only
     // slows Newton's quadratic convergence to a linear one of that rate.
+    // Phi_q depends on the angles alone (it sees q only through the frames),
+    // so only they are perturbed.
     for (int j = 0; j < n; ++j) {
+      if (j % 3 != 2) {
+        K(n, j) = 0.0;
+        continue;
+      }
       const double h = 1e-7 * std::max(1.0, std::abs(q(j)));
       qh = q;
       qh(j) += h;
