@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <cmath>
 #include <exception>
-#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -29,32 +28,6 @@
 namespace mechsynth::multibody {
 
 namespace {
-// cos and sin of an angle that moves little between calls (an output body's
-// angle at consecutive samples): by the angle-addition formula from the last
-// anchor, with series for the difference that are exact to round-off within
-// 0.1 rad; a sincos only when the angle has moved further. The 500 samples of
-// the reference four-bar then take a handful of sincos instead of 500.
-struct SlowRotation {
-  double anchor = std::numeric_limits<double>::quiet_NaN(), ca = 1.0, sa = 0.0;
-  void at(double phi, double& c, double& s) {
-    const double d = phi - anchor;
-    if (!(std::abs(d) <= 0.1)) {
-      anchor = phi;
-      ca = std::cos(phi);
-      sa = std::sin(phi);
-      c = ca;
-      s = sa;
-      return;
-    }
-    const double d2 = d * d;
-    const double cd = 1 + d2 * (-1.0 / 2 + d2 * (1.0 / 24 + d2 * (-1.0 / 720 + d2 * (1.0 / 40320 + d2 * (-1.0 / 3628800)))));
-    const double sd =
-        d * (1 + d2 * (-1.0 / 6 + d2 * (1.0 / 120 + d2 * (-1.0 / 5040 + d2 * (1.0 / 362880 + d2 * (-1.0 / 39916800))))));
-    c = ca * cd - sa * sd;
-    s = sa * cd + ca * sd;
-  }
-};
-
 // IDAGetReturnFlagName returns a malloc'd string that the caller frees.
 std::string flagName(int flag) {
   char* name = IDAGetReturnFlagName(flag);
@@ -115,7 +88,6 @@ struct Simulator::Impl {
   bool sparse = false;
   Geometry geo;
   std::vector<std::pair<int, int>> output_attachment;  // (moving body or -1, attachment)
-  std::vector<SlowRotation> output_rotation;            // one per output point
 
   SUNContext ctx = nullptr;
   void* ida = nullptr;
@@ -471,8 +443,7 @@ struct Simulator::Impl {
     for (size_t o = 0; o < output_attachment.size(); ++o) {
       const auto [b, a] = output_attachment[o];
       const auto& s = geo.value.s[static_cast<size_t>(a)];
-      double c = 0.0, sn = 0.0;
-      output_rotation[o].at(yv[3 * b + 2], c, sn);
+      const double c = std::cos(yv[3 * b + 2]), sn = std::sin(yv[3 * b + 2]);
       const double ax = c * s.x() - sn * s.y(), ay = sn * s.x() + c * s.y();
       const auto col = 2 * static_cast<Eigen::Index>(o);
       r.points(row, col) = yv[3 * b] + ax;
@@ -543,7 +514,6 @@ struct Simulator::Impl {
     };
 
     geo = computeGeometry(model, p, sens);
-    output_rotation.assign(output_attachment.size(), SlowRotation());
     sum.t_end = times.front();
     if (!geo.value.degenerate.empty()) {
       sum.termination = Termination::Singular;
