@@ -1,5 +1,7 @@
 #include "multibody/equations.hpp"
 
+#include <algorithm>
+
 #include <Eigen/Dense>
 
 namespace mechsynth::multibody {
@@ -62,13 +64,14 @@ void Equations::sensitivityResidual(double t, const double* y, const double* yp,
                                     const double* const* sp, double* const* out) const {
   (void)yp;
   const Geometry& geo = *geo_;
-  jac_.clear();
-  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) { jac_.push_back({r, c, v}); });  // sets frames_
+  for (int k = 0; k < ns; ++k) std::fill_n(out[k], n_, 0.0);
+  // F_y s for every k in one pass over the Jacobian (cj = 0 drops nothing but the y' part); sets frames_
+  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) {
+    for (int k = 0; k < ns; ++k) out[k][r] += v * s[k][c];
+  });
   const Eigen::VectorXd& M = forces_.massDiagonal();
   for (int k = 0; k < ns; ++k) {
     double* o = out[k];
-    for (int r = 0; r < n_; ++r) o[r] = 0.0;
-    for (const auto& e : jac_) o[e.r] += e.v * s[k][e.c];  // F_y s (cj = 0 drops nothing but the y' part)
     if (analysis_ == Analysis::Kinematic) {
       con_.addPhi_p(geo, frames_, k, o);
       continue;

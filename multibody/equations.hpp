@@ -46,11 +46,6 @@ class Equations {
   Constraints con_;
   Forces forces_;
   const Geometry* geo_ = nullptr;
-  struct Entry {
-    int r, c;
-    double v;
-  };
-  mutable std::vector<Entry> jac_;  // scratch: structural entries of dF/dy (no cj part)
   mutable std::vector<double> scratch_;
   mutable Frames<double> frames_;  // body rotations of the current evaluation
   mutable std::vector<double> frame_angles_;  // the angles frames_ holds
