@@ -43,6 +43,6 @@ TEST_CASE("shipped networks: each loads and predicts 40 random four-bars at a me
     std::sort(rmse.begin(), rmse.end());
     const double median = 0.5 * (rmse[19] + rmse[20]);
     MESSAGE(std::string(name) << ": median trajectory RMSE " << median << " mm over 40 sets, worst " << rmse.back() << " mm");
-    CHECK(median < 0.65);  // 0.38-0.47 mm when shipped
+    CHECK(median < 0.65);  // 0.45, 0.39, 0.33 mm when shipped
   }
 }
