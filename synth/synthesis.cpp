@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -380,24 +381,48 @@ void descend(TrajectoryObjective& f, const std::string& name, std::vector<double
 }
 
 // The global method: its search over the whole box, then the local polish;
-// restarted with another seed (up to o.global_restarts times) while the
-// result is not converged. Returns the best design found.
+// restarted (up to o.global_restarts times) while the result is not
+// converged. Even restarts search again with another seed; odd ones run the
+// polish from kMultistarts seeded random points of the box instead: a
+// population method can settle, seed after seed, in the same wide basin on a
+// bound while the answer sits in a narrow one (seen on case 0 of seed 1:
+// CRS2 four times at yO2 = 0, RMSE 1.34 mm). Returns the best design found.
 std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
                                  std::string& termination) {
+  constexpr int kMultistarts = 4;
   std::vector<double> best;
   double bestF = 0;
+  auto keep = [&](const std::vector<double>& x) {
+    const double v = f(x, {});
+    if (best.empty() || v < bestF) best = x, bestF = v;
+    return std::sqrt(bestF) <= 10 * o.stop_rmse;
+  };
+  const DesignSpace& d = f.design();
   for (int k = 0; k <= o.global_restarts; ++k) {
-    nlopt::srand(o.seed + static_cast<unsigned long>(k) * 7919);
-    std::vector<double> x = f.design().centre();
+    const unsigned long seed = o.seed + static_cast<unsigned long>(k) * 7919;
     std::string first, second;
+    if (k % 2 == 1) {
+      std::mt19937_64 rng(seed);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      bool done = false;
+      for (int j = 0; j < kMultistarts && !done; ++j) {
+        std::vector<double> x(d.lower.size());
+        for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
+        descend(f, "LM", x, o, second);
+        done = keep(x);
+        termination = "restart " + std::to_string(k) + ": LM from random start " + std::to_string(j + 1) + ", " + second;
+      }
+      if (done) break;
+      continue;
+    }
+    nlopt::srand(seed);
+    std::vector<double> x = d.centre();
     f.useCoarse(o.coarse_rmse > o.stop_rmse);  // exploring: the coarse tolerance
     runNlopt(f, algorithmByName(alg), x, o.global_evals, o.stop_rmse, first);
     f.useCoarse(false);
     descend(f, "LM", x, o, second);
-    const double v = f(x, {});
-    if (best.empty() || v < bestF) best = x, bestF = v;
     termination = (k ? "restart " + std::to_string(k) + ": " : std::string()) + first + ", then " + second;
-    if (std::sqrt(bestF) <= 10 * o.stop_rmse) break;
+    if (keep(x)) break;
   }
   return best;
 }
