@@ -137,3 +137,17 @@ TEST_CASE("the coarse objective (rtol 1e-6) is within 2e-4 mm RMSE of the true t
   CHECK(worstCoarse < 2e-4);  // well below the 1e-3 mm where the descent leaves it
   CHECK(worstCoarse > 10 * worstFine);  // the switch does change the tolerance
 }
+
+TEST_CASE("global: the restarts leave a wide basin on a bound that CRS2 keeps returning to") {
+  // Case 0 of `compare --seed 1`: CRS2 + LM settled four times, seed after
+  // seed, at yO2 = 0 (RMSE 1.34 mm), as did local and derivative-free from
+  // the centre; the answer has yO2 = 82.
+  const multibody::Model model = synth::paperFourBar();
+  const std::array<double, 6> truth{18.742730161754583, 69.09698509126761, 263.17008653823535,
+                                    52.943391978341786, 249.12573592960874, 82.02222431200592};
+  synth::TrajectoryObjective f(model, synth::DesignSpace::all(model), trajectoryOf(model, truth));
+  const auto r = synth::synthesise(f, synth::Method::Global, synth::SolverOptions{});
+  MESSAGE(r.termination << ": RMSE " << r.rmse << " mm, " << r.simulator_calls << " simulations");
+  CHECK(r.rmse < 1e-6);
+  CHECK(r.parameters[5] == doctest::Approx(truth[5]).epsilon(1e-6));
+}
