@@ -22,4 +22,11 @@ DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double to
 /// sqrt(det(G G^T)) of the row-normalised Phi_q: 1 for orthogonal rows, 0 at a singular configuration.
 double singularityMeasure(const Constraints& c, const GeometryT<double>& g, const double* q);
 
+/// Phi_q(q), dense (nc x nq).
+Eigen::MatrixXd constraintJacobian(const Constraints& c, const GeometryT<double>& g, const double* q);
+
+/// det A / prod_i |row_i(A)| of a square A, signed: for A = Phi_q the
+/// singularity measure before its absolute value, smooth in q.
+double normalisedDeterminant(Eigen::MatrixXd A);
+
 }  // namespace mechsynth::multibody

@@ -5,50 +5,9 @@
 
 #include <Eigen/LU>
 
+#include "multibody/dof.hpp"
+
 namespace mechsynth::multibody {
-
-namespace {
-
-struct Workspace {
-  Eigen::MatrixXd J, lu;
-  Frames<double> frames;
-};
-
-/// det A by LU with partial pivoting, in place (A is small: plain loops
-/// beat Eigen's blocked LU and its allocations, 2n + 1 of them per step).
-double determinant(Eigen::MatrixXd& a) {
-  const Eigen::Index n = a.rows();
-  double det = 1.0;
-  for (Eigen::Index k = 0; k < n; ++k) {
-    Eigen::Index p = k;
-    for (Eigen::Index i = k + 1; i < n; ++i)
-      if (std::abs(a(i, k)) > std::abs(a(p, k))) p = i;
-    if (a(p, k) == 0.0) return 0.0;
-    if (p != k) a.row(k).swap(a.row(p)), det = -det;
-    det *= a(k, k);
-    const double inv = 1.0 / a(k, k);
-    for (Eigen::Index j = k + 1; j < n; ++j) {
-      const double f = a(k, j) * inv;
-      if (f == 0.0) continue;
-      for (Eigen::Index i = k + 1; i < n; ++i) a(i, j) -= a(i, k) * f;
-    }
-  }
-  return det;
-}
-
-/// sigma(q) = det Phi_q / prod |rows| (signed); leaves Phi_q(q) in w.J.
-double sigma(const Constraints& c, const GeometryT<double>& g, const Eigen::VectorXd& q, Workspace& w) {
-  w.J.setZero(c.nc(), c.nq());
-  c.frames(q.data(), w.frames);
-  c.forEachPhiq(g, w.frames, [&](int r, int k, double v) { w.J(r, k) += v; });
-  double rows = 1.0;
-  for (Eigen::Index r = 0; r < w.J.rows(); ++r) rows *= w.J.row(r).norm();
-  if (!(rows > 0.0)) return 0.0;
-  w.lu = w.J;
-  return determinant(w.lu) / rows;
-}
-
-}  // namespace
 
 FoldPoint locateFold(const Constraints& c, const GeometryT<double>& g, const double* q0, double t0, double max_dt,
                      int max_iterations) {
@@ -57,15 +16,18 @@ FoldPoint locateFold(const Constraints& c, const GeometryT<double>& g, const dou
   if (c.nc() != n) return out;
   Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(q0, n), qh(n);
   double t = t0;
-  Workspace w, wh;
+  Frames<double> frames;
   Eigen::MatrixXd K(n + 1, n + 1);
   Eigen::VectorXd G(n + 1), phit(n);
+  // sigma(q) = det Phi_q / prod |rows|, signed
+  auto sigma = [&](const Eigen::VectorXd& at) { return normalisedDeterminant(constraintJacobian(c, g, at.data())); };
   for (int it = 1; it <= max_iterations; ++it) {
-    const double s = sigma(c, g, q, w);
-    c.phi(g, q.data(), w.frames, t, G.data());
+    K.topLeftCorner(n, n) = constraintJacobian(c, g, q.data());
+    const double s = normalisedDeterminant(K.topLeftCorner(n, n));
+    c.frames(q.data(), frames);
+    c.phi(g, q.data(), frames, t, G.data());
     G(n) = s;
     c.phiT(t, phit.data());
-    K.topLeftCorner(n, n) = w.J;
     K.topRightCorner(n, 1) = phit;
     // d sigma / dq by forward differences: its error (1e-7 relative) only
     // slows Newton's quadratic convergence to a linear one of that rate.
@@ -79,7 +41,7 @@ FoldPoint locateFold(const Constraints& c, const GeometryT<double>& g, const dou
       const double h = 1e-7 * std::max(1.0, std::abs(q(j)));
       qh = q;
       qh(j) += h;
-      K(n, j) = (sigma(c, g, qh, wh) - s) / h;
+      K(n, j) = (sigma(qh) - s) / h;
     }
     K(n, n) = 0.0;
     const Eigen::VectorXd dz = K.partialPivLu().solve(-G);

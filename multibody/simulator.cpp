@@ -660,16 +660,16 @@ struct Simulator::Impl {
     sum.termination = Termination::Singular;
     sum.t_end = f.t;
     std::ostringstream os;
-    os << "singular configuration (dead centre or lost assembly): Phi_q loses rank at t = " << f.t
-       << " s (located by Newton's method on Phi = 0, det Phi_q = 0 from measure " << m << " at t = " << t << " s)";
+    os << kSingular << " at t = " << f.t << " s (located by Newton's method on Phi = 0, det Phi_q = 0 from measure "
+       << m << " at t = " << t << " s)";
     sum.cause = os.str();
     return true;
   }
 
+  static constexpr const char* kSingular = "singular configuration (dead centre or lost assembly): Phi_q loses rank";
   std::string singularCause(double measure) const {
     std::ostringstream os;
-    os << "singular configuration (dead centre or lost assembly): Phi_q loses rank (measure " << measure
-       << " of its value at the start)";
+    os << kSingular << " (measure " << measure << " of its value at the start)";
     return os.str();
   }
 };

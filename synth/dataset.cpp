@@ -66,12 +66,16 @@ struct Chunk {
   std::vector<double> params;
   std::vector<float> traj;
   std::map<std::string, int64_t> causes;
-  // A chunk read back keeps the file's bytes: payload_at is where index[],
-  // params[] and traj[] follow one another.
-  std::string file;
+  int64_t valid() const { return static_cast<int64_t>(index.size()); }
+};
+
+// A chunk file read back: its header, and its bytes, in which index[],
+// params[] and traj[] follow one another from payload_at.
+struct ChunkFile {
+  int64_t first = 0, count = 0, valid = 0;
+  std::map<std::string, int64_t> causes;
+  std::string bytes;
   size_t payload_at = 0;
-  int64_t read_valid = -1;
-  int64_t valid() const { return read_valid >= 0 ? read_valid : static_cast<int64_t>(index.size()); }
 };
 
 // Binary layout: magic, first, count, valid, P, T2, ncauses, {len, name, n}...,
@@ -98,7 +102,7 @@ std::string encode(const Chunk& c, int64_t P, int64_t T2) {
 
 // Reads a chunk file; false if it is missing, truncated, foreign or corrupt
 // (then it is simply computed again).
-bool decode(const fs::path& path, int64_t P, int64_t T2, Chunk& c) {
+bool decode(const fs::path& path, int64_t P, int64_t T2, ChunkFile& c) {
   std::error_code ec;
   const auto size = fs::file_size(path, ec);
   std::ifstream in(path, std::ios::binary);
@@ -116,9 +120,9 @@ bool decode(const fs::path& path, int64_t P, int64_t T2, Chunk& c) {
     pos += 8;
     return true;
   };
-  int64_t valid = 0, p = 0, t2 = 0, ncauses = 0;
-  if (!get(c.first) || !get(c.count) || !get(valid) || !get(p) || !get(t2) || !get(ncauses)) return false;
-  if (p != P || t2 != T2 || valid < 0 || valid > c.count || ncauses < 0 || ncauses > 64) return false;
+  int64_t p = 0, t2 = 0, ncauses = 0;
+  if (!get(c.first) || !get(c.count) || !get(c.valid) || !get(p) || !get(t2) || !get(ncauses)) return false;
+  if (p != P || t2 != T2 || c.valid < 0 || c.valid > c.count || ncauses < 0 || ncauses > 64) return false;
   c.causes.clear();
   for (int64_t k = 0; k < ncauses; ++k) {
     int64_t len = 0, n = 0;
@@ -128,11 +132,10 @@ bool decode(const fs::path& path, int64_t P, int64_t T2, Chunk& c) {
     if (!get(n)) return false;
     c.causes[name] = n;
   }
-  const size_t need = static_cast<size_t>(valid) * (8 + 8 * static_cast<size_t>(P) + 4 * static_cast<size_t>(T2));
+  const size_t need = static_cast<size_t>(c.valid) * (8 + 8 * static_cast<size_t>(P) + 4 * static_cast<size_t>(T2));
   if (pos + need + 8 != b.size()) return false;
-  c.read_valid = valid;
   c.payload_at = pos;
-  c.file = std::move(b);
+  c.bytes = std::move(b);
   return true;
 }
 
@@ -182,11 +185,12 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
+  const auto tolerances = o.simulator.resolved(model.analysis());
   nlohmann::json job{{"model_hash", textHash(model_text)},
                      {"job", o.describe()},
                      {"sets", total},
-                     {"rtol", o.simulator.resolved(model.analysis()).rtol},
-                     {"atol", o.simulator.resolved(model.analysis()).atol}};
+                     {"rtol", tolerances.rtol},
+                     {"atol", tolerances.atol}};
   const fs::path jobFile = dir / "job.json";
   if (fs::exists(jobFile)) {
     std::ifstream in(jobFile);
@@ -229,11 +233,11 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   std::vector<std::map<std::string, int64_t>> causesOf(static_cast<size_t>(nchunks));
   int64_t reusedSets = 0;
   for (int64_t k = 0; k < nchunks; ++k) {
-    Chunk c;
+    ChunkFile c;
     if (decode(chunkPath(chunks, k), P, T2, c) && c.first == k * o.chunk &&
         c.count == std::min(o.chunk, total - k * o.chunk)) {
       done[static_cast<size_t>(k)] = 1;
-      validOf[static_cast<size_t>(k)] = c.valid();
+      validOf[static_cast<size_t>(k)] = c.valid;
       causesOf[static_cast<size_t>(k)] = c.causes;
       ++sum.chunks_reused;
       reusedSets += c.count;
@@ -313,11 +317,11 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
     ft.write(npyHeader(NpyType::Float32, {sum.valid, nt, 2 * static_cast<int64_t>(model.outputs().size())}));
     fi.write(npyHeader(NpyType::Int64, {sum.valid}));
     for (int64_t k = 0; k < nchunks; ++k) {
-      Chunk c;
-      if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid() != validOf[static_cast<size_t>(k)])
+      ChunkFile c;
+      if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid != validOf[static_cast<size_t>(k)])
         throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
-      const auto v = static_cast<size_t>(c.valid());
-      const char* index = c.file.data() + c.payload_at;
+      const auto v = static_cast<size_t>(c.valid);
+      const char* index = c.bytes.data() + c.payload_at;
       const char* params = index + v * 8;
       fp.write(params, v * static_cast<size_t>(P) * 8);
       ft.write(params + v * static_cast<size_t>(P) * 8, v * static_cast<size_t>(T2) * 4);
@@ -354,8 +358,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   meta["files"] = {{"params.npy", "valid x parameters, float64"},
                    {"trajectories.npy", "valid x samples x (2 outputs), float32, x then y"},
                    {"index.npy", "valid, int64: each row's set number"}};
-  const auto used = o.simulator.resolved(model.analysis());
-  meta["tolerances"] = {{"rtol", used.rtol}, {"atol", used.atol}};
+  meta["tolerances"] = {{"rtol", tolerances.rtol}, {"atol", tolerances.atol}};
   meta["versions"] = {{"mechsynth", "0.1.0"}, {"sundials", multibody::sundialsVersion()}};
   meta["threads"] = o.threads;
   meta["wall_s"] = sum.wall_s;
