@@ -92,11 +92,13 @@ void runSynthBench(const SynthBenchOptions& o) {
   else
     std::printf("  scipy peer: not run (python3-scipy or the peer script missing)\n");
   const double ps = peer ? (*peer)[0] : 0, pms = peer ? (*peer)[1] : 0;
+  // time per case against the peer's, timed in this run (0: no peer)
+  auto vsPeer = [&](double ms) { return pms > 0 ? ms / pms : 0.0; };
   std::printf(
       "bench synth: local_success=%.2f local_ms=%.2f lm_success=%.2f lm_ms=%.2f hybrid_success=%.2f hybrid_ms=%.2f "
-      "hybrid_max_rmse_mm=%.3g peer_success=%.2f peer_ms=%.2f\n",
+      "hybrid_max_rmse_mm=%.3g peer_success=%.2f peer_ms=%.2f local_vs_peer=%.2f hybrid_vs_peer=%.2f\n",
       slsqp.success, slsqp.ms, lm.success, lm.ms, hybrid ? hybrid->success : 0, hybrid ? hybrid->ms : 0,
-      hybrid ? hybrid->rmse_max : 0, ps, pms);
+      hybrid ? hybrid->rmse_max : 0, ps, pms, vsPeer(slsqp.ms), hybrid ? vsPeer(hybrid->ms) : 0.0);
 }
 
 }  // namespace
