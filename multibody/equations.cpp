@@ -130,6 +130,7 @@ DualVector solveDual(const DualMatrix& K, const DualVector& b, int ns) {
 void Equations::initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
                               Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
                               std::vector<Eigen::VectorXd>& sp) const {
+  if (analysis_ == Analysis::Kinematic) return kinematicInitialValues(t0, y, yp, s, sp);
   const auto& sens = geo_->sens;
   const int ns = static_cast<int>(sens.size());
   const std::vector<Dual> pd = seedDuals(p, sens);
@@ -184,6 +185,36 @@ void Equations::initialValues(const Model& model, std::span<const double> p, dou
   for (int k = 0; k < ns; ++k) {
     s[static_cast<size_t>(k)] = yd.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
     sp[static_cast<size_t>(k)] = ypd.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+  }
+}
+
+// Kinematic analysis in plain numbers: the geometry already holds q0 and
+// dq0/dp, and differentiating Phi_q q' + Phi_t = 0 (Phi_t does not depend on
+// p) gives Phi_q s' = -((Phi_q q')_q s + (Phi_q q')_p).
+void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp,
+                                       std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp) const {
+  const Geometry& geo = *geo_;
+  const auto& g = geo.value;
+  y = g.q0;
+  Frames<double> f0;
+  con_.frames(y.data(), f0);
+  Eigen::MatrixXd Phi_q = Eigen::MatrixXd::Zero(nc_, nq_);
+  con_.forEachPhiq(g, f0, [&](int r, int c, double v) { Phi_q(r, c) += v; });
+  Eigen::VectorXd phit(nc_);
+  con_.phiT(t0, phit.data());
+  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Phi_q);  // of full rank: the run checks it first
+  yp = lu.solve(-phit);
+  const int ns = geo.ns();
+  s.resize(static_cast<size_t>(ns));
+  sp.resize(static_cast<size_t>(ns));
+  Eigen::VectorXd rhs(nc_);
+  for (int k = 0; k < ns; ++k) {
+    auto& sk = s[static_cast<size_t>(k)];
+    sk = geo.q0_p.col(k);
+    rhs.setZero();
+    con_.forEachPhiqV_q(g, f0, yp.data(), [&](int r, int c, double v) { rhs(r) += v * sk(c); });
+    con_.addPhiqV_p(geo, f0, yp.data(), k, rhs.data());
+    sp[static_cast<size_t>(k)] = lu.solve(-rhs);
   }
 }
 

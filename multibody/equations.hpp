@@ -52,6 +52,8 @@ class Equations {
   /// frames_ at q: IDAS evaluates the Jacobian at the point of the residual
   /// before it, so the rotations are often those already there.
   void updateFrames(const double* q) const;
+  void kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
+                              std::vector<Eigen::VectorXd>& sp) const;
 };
 
 template <class Fn>

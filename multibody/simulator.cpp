@@ -389,13 +389,36 @@ struct Simulator::Impl {
       Sd1.col(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ySout[i]), n);
   }
 
+  /// The Hermite cubic of each needed component as a polynomial in
+  /// u = (t - ts0) / h, once per step: s = ((c3 u + c2) u + c1) u + c0.
+  std::vector<double> sens_poly;  // (ns x sens_rows x 4)
+  void loadSensitivityPolynomials() {
+    const double h = ts1 - ts0;
+    const size_t nr = sens_rows.size();
+    sens_poly.resize(sens.size() * nr * 4);
+    double* c = sens_poly.data();
+    for (size_t i = 0; i < sens.size(); ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      for (const int r : sens_rows) {
+        const double s0 = S0(r, k), d0 = h * Sd0(r, k), s1 = S1(r, k), d1 = h * Sd1(r, k);
+        c[0] = s0;
+        c[1] = d0;
+        c[2] = 3 * (s1 - s0) - 2 * d0 - d1;
+        c[3] = 2 * (s0 - s1) + d0 + d1;
+        c += 4;
+      }
+    }
+  }
+
   void evalSensitivities(double t) {
     const double h = ts1 - ts0, u = h > 0.0 ? (t - ts0) / h : 1.0;
-    const double u2 = u * u, u3 = u2 * u;
-    const double h00 = 2 * u3 - 3 * u2 + 1, h10 = (u3 - 2 * u2 + u) * h, h01 = -2 * u3 + 3 * u2, h11 = (u3 - u2) * h;
+    const double* c = sens_poly.data();
     for (size_t i = 0; i < sens.size(); ++i) {
-      const auto c = static_cast<Eigen::Index>(i);
-      for (int r : sens_rows) ss[i](r) = h00 * S0(r, c) + h10 * Sd0(r, c) + h01 * S1(r, c) + h11 * Sd1(r, c);
+      double* out = ss[i].data();
+      for (const int r : sens_rows) {
+        out[r] = ((c[3] * u + c[2]) * u + c[1]) * u + c[0];
+        c += 4;
+      }
     }
   }
 
@@ -416,6 +439,14 @@ struct Simulator::Impl {
   void evalTaylor(double t) {
     const double dt = t - taylor_tn;
     const int K = taylor_order;
+    if (outputs_only) {  // the rates are not recorded
+      for (const int r : taylor_rows) {
+        double v = Dy(r, K);
+        for (int j = K - 1; j >= 0; --j) v = v * dt + Dy(r, j);
+        ys(r) = v;
+      }
+      return;
+    }
     for (const int r : taylor_rows) {  // Horner for y and y'
       double v = Dy(r, K), d = 0.0;
       for (int j = K - 1; j >= 0; --j) {
@@ -589,7 +620,10 @@ struct Simulator::Impl {
       }
       // Outputs passed by this step, interpolated from IDAS's history.
       if (!sens.empty()) loadSensitivityEnd(tret);
-      if (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) loadTaylor(tret);
+      if (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
+        loadTaylor(tret);
+        if (!sens.empty()) loadSensitivityPolynomials();
+      }
       while (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
         const double t = times[static_cast<size_t>(row)];
         evalTaylor(std::min(t, tret));
