@@ -64,6 +64,29 @@ void Equations::sensitivityResidual(double t, const double* y, const double* yp,
                                     const double* const* sp, double* const* out) const {
   (void)yp;
   const Geometry& geo = *geo_;
+  if (analysis_ == Analysis::Kinematic) {
+    // Phi_q s + Phi_p with s gathered row by row (n x ns): each non-zero of
+    // Phi_q then updates all ns residuals in one short vectorisable loop.
+    updateFrames(y);
+    const auto m = static_cast<size_t>(ns);
+    sens_in_.resize(static_cast<size_t>(n_) * m);
+    sens_out_.assign(static_cast<size_t>(n_) * m, 0.0);
+    for (size_t k = 0; k < m; ++k)
+      for (size_t i = 0; i < static_cast<size_t>(n_); ++i) sens_in_[i * m + k] = s[k][i];
+    double* O = sens_out_.data();
+    const double* S = sens_in_.data();
+    con_.forEachPhiq(geo.value, frames_, [&](int r, int c, double v) {
+      double* o = O + static_cast<size_t>(r) * m;
+      const double* sc = S + static_cast<size_t>(c) * m;
+      for (size_t k = 0; k < m; ++k) o[k] += v * sc[k];
+    });
+    for (size_t k = 0; k < m; ++k) {
+      double* o = out[k];
+      for (size_t i = 0; i < static_cast<size_t>(n_); ++i) o[i] = O[i * m + k];
+      con_.addPhi_p(geo, frames_, static_cast<int>(k), o);
+    }
+    return;
+  }
   for (int k = 0; k < ns; ++k) std::fill_n(out[k], n_, 0.0);
   // F_y s for every k in one pass over the Jacobian (cj = 0 drops nothing but the y' part); sets frames_
   forEachJacobian(t, y, 0.0, [&](int r, int c, double v) {

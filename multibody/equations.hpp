@@ -49,6 +49,7 @@ class Equations {
   mutable std::vector<double> scratch_;
   mutable Frames<double> frames_;  // body rotations of the current evaluation
   mutable std::vector<double> frame_angles_;  // the angles frames_ holds
+  mutable std::vector<double> sens_in_, sens_out_;  // (n x ns) row by row, for the sensitivity residual
   /// frames_ at q: IDAS evaluates the Jacobian at the point of the residual
   /// before it, so the rotations are often those already there.
   void updateFrames(const double* q) const;
