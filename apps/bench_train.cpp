@@ -25,7 +25,7 @@ namespace mechsynth::apps {
 namespace {
 
 struct TrainBenchOptions {
-  int samples = 1280, batch = 64, threads = 2, repeats = 3;
+  int samples = 1280, batch = 64, threads = 2, repeats = 7;
   double physics_tol = TrainJob{}.physics_tol;  // what `mechsynth train` uses
   bool peer = true;
   std::string peer_script = MECHSYNTH_SOURCE_DIR "/../shared/peers/torch_paper_net.py";
@@ -96,8 +96,12 @@ int runTrainBench(const TrainBenchOptions& o) {
     const EpochStats s = epoch(0.3);
     t3.push_back(s.train_s), invalid = s.invalid;
   }
+  // The overhead as the median of each adjacent pair's ratio: a pair shares
+  // the machine's state, which on a shared machine drifts over seconds.
+  std::vector<double> ratio;
+  for (size_t k = 0; k < t0.size(); ++k) ratio.push_back(t3[k] / t0[k]);
   const double n = static_cast<double>(data.size());
-  const double rate = n / median(t0), overhead = median(t3) / median(t0);
+  const double rate = n / median(t0), overhead = median(ratio);
   // one trajectory, as a user's query
   SurrogateModel m = makeModel();
   {
@@ -120,7 +124,9 @@ int runTrainBench(const TrainBenchOptions& o) {
   std::printf("  training, lambda = 0      %8.1f samples/s  (epoch %.3f s)\n", rate, median(t0));
   std::printf("  training, lambda = 0.3    %8.1f samples/s  (epoch %.3f s; %lld invalid predictions in the last)\n",
               n / median(t3), median(t3), static_cast<long long>(invalid));
-  std::printf("  physics overhead          %8.3f x  (paper: about 5 x)\n", overhead);
+  std::printf("  physics overhead          %8.3f x  (median of %zu adjacent pairs, %.3f to %.3f; paper: about 5 x)\n",
+              overhead, ratio.size(), *std::min_element(ratio.begin(), ratio.end()),
+              *std::max_element(ratio.begin(), ratio.end()));
   std::printf("  inference, one trajectory %8.3f ms  (one thread)\n", inferMs);
   if (peer > 0) std::printf("  PyTorch peer, batch %d    %8.1f samples/s  (ratio %.2f)\n", o.batch, peer, rate / peer);
   else std::printf("  PyTorch peer: not run (python3-torch or the peer script missing)\n");
@@ -137,7 +143,7 @@ void addTrainBench(CLI::App& bench) {
   c->add_option("--samples", o->samples, "random valid four-bar sets per epoch")->check(CLI::Range(64, 1000000));
   c->add_option("--batch", o->batch, "batch size")->check(CLI::Range(1, 4096));
   c->add_option("--threads", o->threads, "threads")->check(CLI::Range(1, 256));
-  c->add_option("--repeats", o->repeats, "epochs per loss (the median is kept)")->check(CLI::Range(1, 100));
+  c->add_option("--repeats", o->repeats, "epochs per loss, alternating (medians are kept)")->check(CLI::Range(1, 100));
   c->add_option("--physics-tol", o->physics_tol, "the physics term's IDAS rtol = atol");
   c->add_flag("!--no-peer", o->peer, "skip the PyTorch peer");
   c->add_option("--peer-script", o->peer_script, "the peer benchmark script");
