@@ -38,6 +38,12 @@ void AtomicFile::write(const void* data, size_t bytes) {
   if (bytes && std::fwrite(data, 1, bytes, f_) != bytes) fail("write");
 }
 
+void AtomicFile::overwrite(long offset, std::string_view s) {
+  if (std::fflush(f_) != 0 || std::fseek(f_, offset, SEEK_SET) != 0) fail("write");
+  write(s);
+  if (std::fseek(f_, 0, SEEK_END) != 0) fail("write");
+}
+
 void AtomicFile::commit(bool sync) {
   if (std::fflush(f_) != 0 || (sync && ::fsync(::fileno(f_)) != 0)) fail("write");
   if (std::fclose(f_) != 0) {

@@ -19,6 +19,8 @@ class AtomicFile {
 
   void write(const void* data, size_t bytes);
   void write(std::string_view s) { write(s.data(), s.size()); }
+  /// Replaces bytes already written at `offset` (a header once a count is known).
+  void overwrite(long offset, std::string_view s);
   /// Flushes, syncs (unless `sync` is false) and renames onto the target.
   /// Without the sync the file is whole after a kill of the process but may
   /// be torn after a crash of the machine: for files that carry a checksum.

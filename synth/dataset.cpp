@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <chrono>
 #include <cstring>
 #include <exception>
@@ -246,14 +247,18 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
 
   std::atomic<int64_t> nextChunk{0}, setsDone{reusedSets};
   std::exception_ptr failure;
-  std::mutex failureMutex;
+  std::mutex mutex;  // guards done, validOf, causesOf and failure while the workers run
+  std::condition_variable chunkDone;
   auto worker = [&] {
     try {
       Simulator sim(model, o.simulator);
       SimulationResult r;
       std::vector<double> p(static_cast<size_t>(P));
       for (int64_t k; (k = nextChunk++) < nchunks;) {
-        if (done[static_cast<size_t>(k)]) continue;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (done[static_cast<size_t>(k)]) continue;
+        }
         Chunk c;
         c.first = k * o.chunk;
         c.count = std::min(o.chunk, total - c.first);
@@ -276,19 +281,33 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
         // Not synced: a chunk torn by a crash fails its checksum and is
         // computed again (a sync per chunk cost the job some 10 %).
         writeFileAtomically(chunkPath(chunks, k).string(), encode(c, P, T2), false);
-        validOf[static_cast<size_t>(k)] = c.valid();  // each k belongs to one worker
-        causesOf[static_cast<size_t>(k)] = c.causes;
         {
-          std::lock_guard<std::mutex> lock(failureMutex);
+          std::lock_guard<std::mutex> lock(mutex);
+          validOf[static_cast<size_t>(k)] = c.valid();
+          causesOf[static_cast<size_t>(k)] = c.causes;
+          done[static_cast<size_t>(k)] = 1;
           if (failure) return;
         }
+        chunkDone.notify_all();
       }
     } catch (...) {
-      std::lock_guard<std::mutex> lock(failureMutex);
-      if (!failure) failure = std::current_exception();
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+      }
       nextChunk = nchunks;  // the others stop after their chunk
+      chunkDone.notify_all();
     }
   };
+  // Join the chunks, in order, into the final files while the workers run
+  // (joining afterwards took a seventh of the job). The headers, written with
+  // the largest possible count, take the final one at the end.
+  const int64_t T = 2 * static_cast<int64_t>(model.outputs().size());
+  const std::string hp = npyHeader(NpyType::Float64, {total, P}), ht = npyHeader(NpyType::Float32, {total, nt, T}),
+                    hi = npyHeader(NpyType::Int64, {total});
+  AtomicFile fp((dir / "params.npy").string()), ft((dir / "trajectories.npy").string()),
+      fi((dir / "index.npy").string());
+  fp.write(hp), ft.write(ht), fi.write(hi);
   ProgressBar bar("simulating", total, o.progress);
   std::vector<std::thread> pool;
   for (int t = 0; t < o.threads; ++t) pool.emplace_back(worker);
@@ -299,26 +318,20 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   });
-  for (auto& t : pool) t.join();
-  finished = true;
-  reporter.join();
-  if (failure) std::rethrow_exception(failure);
-  bar.finish(setsDone.load());
 
-  // Join the chunks, in order, into the final files.
-  for (int64_t k = 0; k < nchunks; ++k) {
-    sum.valid += validOf[static_cast<size_t>(k)];
-    for (const auto& [name, n] : causesOf[static_cast<size_t>(k)]) sum.causes[name] += n, sum.singular += n;
-  }
-  {
-    AtomicFile fp((dir / "params.npy").string()), ft((dir / "trajectories.npy").string()),
-        fi((dir / "index.npy").string());
-    fp.write(npyHeader(NpyType::Float64, {sum.valid, P}));
-    ft.write(npyHeader(NpyType::Float32, {sum.valid, nt, 2 * static_cast<int64_t>(model.outputs().size())}));
-    fi.write(npyHeader(NpyType::Int64, {sum.valid}));
+  auto joinChunks = [&] {
     for (int64_t k = 0; k < nchunks; ++k) {
+      int64_t valid = 0;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        chunkDone.wait(lock, [&] { return done[static_cast<size_t>(k)] || failure; });
+        if (failure) return;
+        valid = validOf[static_cast<size_t>(k)];
+        sum.valid += valid;
+        for (const auto& [name, n] : causesOf[static_cast<size_t>(k)]) sum.causes[name] += n, sum.singular += n;
+      }
       ChunkFile c;
-      if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid != validOf[static_cast<size_t>(k)])
+      if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid != valid)
         throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
       const auto v = static_cast<size_t>(c.valid);
       const char* index = c.bytes.data() + c.payload_at;
@@ -327,10 +340,26 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       ft.write(params + v * static_cast<size_t>(P) * 8, v * static_cast<size_t>(T2) * 4);
       fi.write(index, v * 8);
     }
-    fp.commit();
-    ft.commit();
-    fi.commit();
+  };
+  std::exception_ptr joinFailure;
+  try {
+    joinChunks();
+  } catch (...) {
+    joinFailure = std::current_exception();
+    nextChunk = nchunks;
   }
+  for (auto& t : pool) t.join();
+  finished = true;
+  reporter.join();
+  if (failure) std::rethrow_exception(failure);
+  if (joinFailure) std::rethrow_exception(joinFailure);
+  bar.finish(setsDone.load());
+  fp.overwrite(0, npyHeader(NpyType::Float64, {sum.valid, P}, hp.size()));
+  ft.overwrite(0, npyHeader(NpyType::Float32, {sum.valid, nt, T}, ht.size()));
+  fi.overwrite(0, npyHeader(NpyType::Int64, {sum.valid}, hi.size()));
+  fp.commit();
+  ft.commit();
+  fi.commit();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   nlohmann::json meta;

@@ -1,5 +1,7 @@
 #include "synth/npy.hpp"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -22,7 +24,7 @@ const char* descr(NpyType t) {
 size_t itemSize(NpyType t) { return t == NpyType::Float32 ? 4 : 8; }
 }  // namespace
 
-std::string npyHeader(NpyType type, const std::vector<int64_t>& shape) {
+std::string npyHeader(NpyType type, const std::vector<int64_t>& shape, size_t min_length) {
   std::string tuple = "(";
   for (size_t k = 0; k < shape.size(); ++k) {
     tuple += std::to_string(shape[k]);
@@ -35,7 +37,7 @@ std::string npyHeader(NpyType type, const std::vector<int64_t>& shape) {
   h += '\x01';
   h += '\x00';
   const size_t total = 10 + dict.size() + 1;
-  const size_t padded = (total + 63) / 64 * 64;
+  const size_t padded = (std::max(total, min_length) + 63) / 64 * 64;
   dict.append(padded - total, ' ');
   dict += '\n';
   const auto len = static_cast<uint16_t>(dict.size());

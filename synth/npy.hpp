@@ -13,7 +13,9 @@ namespace mechsynth::synth {
 enum class NpyType { Float64, Float32, Int64 };
 
 /// The header of an array of `shape` (shape[0] = rows); its length is a multiple of 64.
-std::string npyHeader(NpyType type, const std::vector<int64_t>& shape);
+/// At least `min_length` bytes long (padded): a header written before the
+/// count is known can be replaced in place by the final one.
+std::string npyHeader(NpyType type, const std::vector<int64_t>& shape, size_t min_length = 0);
 
 /// A read-only memory map of one .npy file.
 class NpyArray {
