@@ -26,7 +26,7 @@ namespace mechsynth::synth {
 
 inline multibody::SimulatorOptions datasetSimulatorOptions() {
   auto o = multibody::SimulatorOptions::outputsOnly();
-  o.rtol = o.atol = 1e-7;
+  o.rtol = o.atol = 3e-7;
   return o;
 }
 
@@ -42,9 +42,10 @@ struct DatasetOptions {
   bool progress = true;       ///< progress bar on stderr
   bool keep_chunks = false;   ///< keep the chunk files after joining
   /// E alone is stored, as float32 (whose rounding is 1e-5 mm at 200 mm):
-  /// IDAS at 1e-7 keeps it within 7e-6 mm of the closed form (bench engine
-  /// --tol 1e-7), splits the 460,000-set atlas exactly as the closed form,
-  /// and takes 36 instead of 53 steps per valid set.
+  /// IDAS at 3e-7 keeps it within 1.9e-5 mm of the closed form over 200 sets
+  /// (bench engine --tol 3e-7) and 2.8e-5 mm as stored over the 2,000 of the
+  /// dataset test (the target is 1e-4), splits the 1 % grid shard as 1e-7
+  /// did, and takes 33 instead of 53 steps per valid set (1e-7: 36.6).
   multibody::SimulatorOptions simulator = datasetSimulatorOptions();
   std::string describe() const;
 };
