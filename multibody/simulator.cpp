@@ -24,6 +24,7 @@
 #include "multibody/fast_nvector.hpp"
 #include "multibody/fold.hpp"
 #include "multibody/fresh_newton.hpp"
+#include "multibody/rotation_near.hpp"
 
 namespace mechsynth::multibody {
 
@@ -434,36 +435,10 @@ struct Simulator::Impl {
       IDAGetDky(ida, tn, j, ytmp);
       Dy.col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ytmp), n) / fact;
     }
-    output_frames.resize(output_attachment.size());
-    for (size_t o = 0; o < output_attachment.size(); ++o) {
-      auto& f = output_frames[o];
-      f.angle = Dy(3 * output_attachment[o].first + 2, 0);
-      f.cos = std::cos(f.angle), f.sin = std::sin(f.angle);
-    }
   }
 
-  /// cos and sin of each output body's angle at the end of the step whose
-  /// samples are being recorded: a sample's rotation is that one's times the
-  /// small rotation from there, by short series instead of a sincos each.
-  struct Frame {
-    double angle = 0.0, cos = 1.0, sin = 0.0;
-  };
-  std::vector<Frame> output_frames;  // empty until the first step's samples
-  static constexpr double kSeriesAngle = 0.2;  // the series below are exact to 1e-19 there
-
-  void rotation(size_t o, double angle, double& c, double& s) const {
-    const double d = o < output_frames.size() ? angle - output_frames[o].angle : 1.0;
-    if (!(std::abs(d) <= kSeriesAngle)) {
-      c = std::cos(angle), s = std::sin(angle);
-      return;
-    }
-    const double z = d * d;
-    const double sd = d * (1 + z * (-1.0 / 6 + z * (1.0 / 120 + z * (-1.0 / 5040 + z * (1.0 / 362880 + z * (-1.0 / 39916800))))));
-    const double cd = 1 + z * (-0.5 + z * (1.0 / 24 + z * (-1.0 / 720 + z * (1.0 / 40320 + z * (-1.0 / 3628800 + z / 479001600)))));
-    const auto& f = output_frames[o];
-    c = f.cos * cd - f.sin * sd;
-    s = f.sin * cd + f.cos * sd;
-  }
+  /// Each output body's rotation, near the last sample's (see rotation_near.hpp).
+  std::vector<RotationNear> output_rotation;
 
   void evalTaylor(double t) {
     const double dt = t - taylor_tn;
@@ -504,7 +479,7 @@ struct Simulator::Impl {
       const auto [b, a] = output_attachment[o];
       const auto& s = geo.value.s[static_cast<size_t>(a)];
       double c, sn;
-      rotation(o, yv[3 * b + 2], c, sn);
+      output_rotation[o].at(yv[3 * b + 2], c, sn);
       const double ax = c * s.x() - sn * s.y(), ay = sn * s.x() + c * s.y();
       const auto col = 2 * static_cast<Eigen::Index>(o);
       r.points(row, col) = yv[3 * b] + ax;
@@ -548,7 +523,7 @@ struct Simulator::Impl {
                                   std::to_string(p.size()));
     r.sens = sens;
     r.summary = SimulationSummary();
-    output_frames.clear();
+    output_rotation.assign(output_attachment.size(), RotationNear());  // nothing from the run before
     auto& sum = r.summary;
     sum.analysis = eq.analysis();
     const auto nt = static_cast<Eigen::Index>(times.size());

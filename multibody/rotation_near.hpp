@@ -1,0 +1,39 @@
+// cos and sin of an angle near an anchor whose cos and sin are known: the
+// rotation by the small difference d from short series (their truncation is
+// below 1e-19 for |d| <= 0.2 rad), then one angle addition. An angle farther
+// away takes std::cos and std::sin and becomes the anchor. Along a motion the
+// angles of successive evaluations are close, and a sincos costs several
+// times the series. The values depend on the anchor only by rounding; reset
+// the anchor where results must not depend on what was evaluated before.
+#pragma once
+
+#include <cmath>
+
+namespace mechsynth::multibody {
+
+class RotationNear {
+ public:
+  static constexpr double kReach = 0.2;  ///< [rad]
+
+  void reset() { anchored_ = false; }
+
+  void at(double angle, double& c, double& s) {
+    const double d = angle - angle_;
+    if (!anchored_ || !(std::abs(d) <= kReach)) {
+      angle_ = angle, cos_ = std::cos(angle), sin_ = std::sin(angle), anchored_ = true;
+      c = cos_, s = sin_;
+      return;
+    }
+    const double z = d * d;
+    const double sd = d * (1 + z * (-1.0 / 6 + z * (1.0 / 120 + z * (-1.0 / 5040 + z * (1.0 / 362880 + z * (-1.0 / 39916800))))));
+    const double cd = 1 + z * (-0.5 + z * (1.0 / 24 + z * (-1.0 / 720 + z * (1.0 / 40320 + z * (-1.0 / 3628800 + z / 479001600)))));
+    c = cos_ * cd - sin_ * sd;
+    s = sin_ * cd + cos_ * sd;
+  }
+
+ private:
+  double angle_ = 0.0, cos_ = 1.0, sin_ = 0.0;
+  bool anchored_ = false;
+};
+
+}  // namespace mechsynth::multibody
