@@ -1,7 +1,6 @@
 #include "multibody/equations.hpp"
 
 #include <algorithm>
-#include <cmath>
 
 #include <Eigen/Dense>
 
@@ -21,28 +20,14 @@ Eigen::VectorXd Equations::differentialMask() const {
   return id;
 }
 
-void Equations::setGeometry(const Geometry* g) {
-  geo_ = g;
-  frame_angles_.clear();
-  rotations_.assign(static_cast<size_t>(nq_ / 3), RotationNear());
-}
-
 void Equations::updateFrames(const double* q) const {
-  const auto nb = static_cast<size_t>(nq_ / 3);
-  bool same = frame_angles_.size() == nb;
-  for (size_t b = 0; same && b < nb; ++b) same = frame_angles_[b] == q[3 * b + 2];
+  const int nb = nq_ / 3;
+  bool same = static_cast<int>(frame_angles_.size()) == nb;
+  for (int b = 0; same && b < nb; ++b) same = frame_angles_[static_cast<size_t>(b)] == q[3 * b + 2];
   if (same) return;
-  frames_.resize(nb);
-  frame_angles_.resize(nb);
-  rotations_.resize(nb);
-  for (size_t b = 0; b < nb; ++b) {
-    // Dynamic analysis keeps exact sincos: the four-bar swinging under gravity
-    // (tests/multibody/test_dynamics.cpp) comes so close to a dead centre
-    // (measure 0.035) that the series' rounding made IDAS fail there.
-    if (analysis_ == Analysis::Kinematic) rotations_[b].at(q[3 * b + 2], frames_[b].x(), frames_[b].y());
-    else frames_[b] = Vec2<double>(std::cos(q[3 * b + 2]), std::sin(q[3 * b + 2]));
-    frame_angles_[b] = q[3 * b + 2];
-  }
+  con_.frames(q, frames_);
+  frame_angles_.resize(static_cast<size_t>(nb));
+  for (int b = 0; b < nb; ++b) frame_angles_[static_cast<size_t>(b)] = q[3 * b + 2];
 }
 
 void Equations::residual(double t, const double* y, const double* yp, double* F) const {

@@ -8,7 +8,6 @@
 
 #include "multibody/constraints.hpp"
 #include "multibody/forces.hpp"
-#include "multibody/rotation_near.hpp"
 
 namespace mechsynth::multibody {
 
@@ -26,8 +25,7 @@ class Equations {
   Eigen::VectorXd differentialMask() const;
 
   /// The geometry of the current run (must outlive the calls).
-  /// Also forgets the rotations of the run before, so that no result depends on it.
-  void setGeometry(const Geometry* g);
+  void setGeometry(const Geometry* g) { geo_ = g; }
   const Geometry& geometry() const { return *geo_; }
 
   void residual(double t, const double* y, const double* yp, double* F) const;
@@ -51,7 +49,6 @@ class Equations {
   mutable std::vector<double> scratch_;
   mutable Frames<double> frames_;  // body rotations of the current evaluation
   mutable std::vector<double> frame_angles_;  // the angles frames_ holds
-  mutable std::vector<RotationNear> rotations_;  // per body, near the last evaluation's
   mutable std::vector<double> sens_in_, sens_out_;  // (n x ns) row by row, for the sensitivity residual
   /// frames_ at q: IDAS evaluates the Jacobian at the point of the residual
   /// before it, so the rotations are often those already there.

@@ -5,6 +5,9 @@
 // angles of successive evaluations are close, and a sincos costs several
 // times the series. The values depend on the anchor only by rounding; reset
 // the anchor where results must not depend on what was evaluated before.
+// For the output points only: in the equations that dependence (rounding,
+// but not a function of the angle alone) made IDAS fail at rtol 1e-11 near a
+// dead centre and in a dynamic run that passes close to one.
 #pragma once
 
 #include <cmath>
