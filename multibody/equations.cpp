@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 
+#include "multibody/dof.hpp"
+
 namespace mechsynth::multibody {
 
 Equations::Equations(const Model& model)
@@ -221,8 +223,7 @@ void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::Vec
   y = g.q0;
   Frames<double> f0;
   con_.frames(y.data(), f0);
-  Eigen::MatrixXd Phi_q = Eigen::MatrixXd::Zero(nc_, nq_);
-  con_.forEachPhiq(g, f0, [&](int r, int c, double v) { Phi_q(r, c) += v; });
+  const Eigen::MatrixXd Phi_q = constraintJacobian(con_, g, y.data());
   Eigen::VectorXd phit(nc_);
   con_.phiT(t0, phit.data());
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Phi_q);  // of full rank: the run checks it first

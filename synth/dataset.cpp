@@ -178,7 +178,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   const int64_t total = o.limit >= 0 ? std::min(inShard, o.limit) : inShard;
   const int64_t P = model.np();
   const auto nt = static_cast<int64_t>(o.simulator.times.empty() ? model.span().samples : o.simulator.times.size());
-  const int64_t T2 = nt * 2 * static_cast<int64_t>(model.outputs().size());
+  const int64_t width = 2 * static_cast<int64_t>(model.outputs().size());  // x, y of each output point
+  const int64_t T2 = nt * width;
   const int64_t nchunks = (total + o.chunk - 1) / o.chunk;
 
   // The job's identity: a folder holds one job, which a rerun resumes.
@@ -302,8 +303,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   // Join the chunks, in order, into the final files while the workers run
   // (joining afterwards took a seventh of the job). The headers, written with
   // the largest possible count, take the final one at the end.
-  const int64_t T = 2 * static_cast<int64_t>(model.outputs().size());
-  const std::string hp = npyHeader(NpyType::Float64, {total, P}), ht = npyHeader(NpyType::Float32, {total, nt, T}),
+  const std::string hp = npyHeader(NpyType::Float64, {total, P}), ht = npyHeader(NpyType::Float32, {total, nt, width}),
                     hi = npyHeader(NpyType::Int64, {total});
   AtomicFile fp((dir / "params.npy").string()), ft((dir / "trajectories.npy").string()),
       fi((dir / "index.npy").string());
@@ -355,7 +355,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   if (joinFailure) std::rethrow_exception(joinFailure);
   bar.finish(setsDone.load());
   fp.overwrite(0, npyHeader(NpyType::Float64, {sum.valid, P}, hp.size()));
-  ft.overwrite(0, npyHeader(NpyType::Float32, {sum.valid, nt, T}, ht.size()));
+  ft.overwrite(0, npyHeader(NpyType::Float32, {sum.valid, nt, width}, ht.size()));
   fi.overwrite(0, npyHeader(NpyType::Int64, {sum.valid}, hi.size()));
   fp.commit();
   ft.commit();
