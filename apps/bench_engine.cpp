@@ -77,6 +77,18 @@ int runEngineBench(const EngineBenchOptions& o) {
     sink = sink + r.dpoints[0](1, 0);
     failures += !r.summary.ok();
   });
+  // What the 500 samples cost: the same runs asked only for their two ends.
+  SimulatorOptions endsOpt = plainOpt, endsSensOpt = sensOpt;
+  endsOpt.times = endsSensOpt.times = {model.span().t0, model.span().t1};
+  Simulator ends(model, endsOpt), endsSens(model, endsSensOpt);
+  const double nosensEnds = medianMicros(o.cases, o.repeats, [&](int c) {
+    ends.run(sets[static_cast<size_t>(c)], r);
+    sink = sink + r.points(0, 0);
+  });
+  const double sensEnds = medianMicros(o.cases, o.repeats, [&](int c) {
+    endsSens.run(sets[static_cast<size_t>(c)], r);
+    sink = sink + r.dpoints[0](1, 0);
+  });
   Eigen::MatrixXd E, J;
   const double cfPlain = medianMicros(o.cases, o.repeats, [&](int c) {
     cf.trajectory(sets[static_cast<size_t>(c)], E);
@@ -106,6 +118,8 @@ int runEngineBench(const EngineBenchOptions& o) {
   std::printf("  IDAS trajectory              %9.1f us  (%.1f steps)\n", nosens,
               static_cast<double>(steps) / (o.cases * o.repeats));
   std::printf("  IDAS trajectory + 6 sens.    %9.1f us\n", sens);
+  std::printf("  of which the 500 samples      %8.1f us / %.1f us (runs asked for t0 and t1 only: %.1f / %.1f us)\n",
+              nosens - nosensEnds, sens - sensEnds, nosensEnds, sensEnds);
   std::printf("  closed form trajectory       %9.2f us  (ratio IDAS / closed form %.0f)\n", cfPlain, nosens / cfPlain);
   std::printf("  closed form + Jacobian       %9.2f us  (ratio %.0f)\n", cfJac, sens / cfJac);
   std::printf("  runs that did not complete   %ld\n", failures);

@@ -5,6 +5,7 @@ add_library(multibody
   constraints.cpp
   forces.cpp
   dof.cpp
+  prescribed.cpp
   equations.cpp
   dense_linear_solver.cpp
   fresh_newton.cpp

@@ -61,7 +61,7 @@ class Constraints {
   /// Driven angle of driver d at time t [rad].
   double driverAngle(const GeometryT<double>& g, int d, double t) const;
 
- private:
+  /// Revolute joints (rows 2 r, 2 r + 1) and drivers (rows 2 R + d), in row order.
   struct Rev {
     int bi, bj;  // moving-body index (0-based, q offset 3*b) or -1 for ground
     int ai, aj;  // attachment indices
@@ -71,6 +71,10 @@ class Constraints {
     MotionLaw law;
     double f0 = 0.0;  ///< law(0), which every Phi would otherwise evaluate again
   };
+  const std::vector<Rev>& revolutes() const { return rev_; }
+  const std::vector<Drv>& drivers() const { return drv_; }
+
+ private:
   template <class S>
   static Vec2<S> rotate(const Frames<S>& f, int b, const Vec2<S>& s);
 

@@ -14,7 +14,10 @@ Equations::Equations(const Model& model)
       nc_(model.nc()),
       n_(model.analysis() == Analysis::Kinematic ? model.nq() : 2 * model.nq() + 2 * model.nc()),
       con_(model),
-      forces_(model) {}
+      forces_(model),
+      prescribed_(model.analysis() == Analysis::Kinematic ? PrescribedMotion(con_) : PrescribedMotion()) {
+  if (!prescribed_.empty()) n_ = prescribed_.nfree();
+}
 
 Eigen::VectorXd Equations::differentialMask() const {
   Eigen::VectorXd id = Eigen::VectorXd::Zero(n_);
@@ -23,22 +26,73 @@ Eigen::VectorXd Equations::differentialMask() const {
 }
 
 void Equations::updateFrames(const double* q) const {
-  const int nb = nq_ / 3;
-  bool same = static_cast<int>(frame_angles_.size()) == nb;
-  for (int b = 0; same && b < nb; ++b) same = frame_angles_[static_cast<size_t>(b)] == q[3 * b + 2];
-  if (same) return;
-  con_.frames(q, frames_);
-  frame_angles_.resize(static_cast<size_t>(nb));
-  for (int b = 0; b < nb; ++b) frame_angles_[static_cast<size_t>(b)] = q[3 * b + 2];
+  const auto nb = static_cast<size_t>(nq_ / 3);
+  if (frame_angles_.size() != nb) {
+    con_.frames(q, frames_);
+    frame_angles_.resize(nb);
+    for (size_t b = 0; b < nb; ++b) frame_angles_[b] = q[3 * b + 2];
+    return;
+  }
+  for (size_t b = 0; b < nb; ++b)  // only the rotations that changed
+    if (frame_angles_[b] != q[3 * b + 2]) {
+      frame_angles_[b] = q[3 * b + 2];
+      frames_[b] = Vec2<double>(std::cos(q[3 * b + 2]), std::sin(q[3 * b + 2]));
+    }
+}
+
+const double* Equations::fullQ(double t, const double* y) const {
+  if (prescribed_.empty()) return y;
+  q_full_.resize(static_cast<size_t>(nq_));
+  if (!(t == q_full_t_)) {  // the prescribed bodies depend on t alone
+    prescribed_.positions(geo_->value, t, q_full_.data(), nullptr);
+    q_full_t_ = t;
+  }
+  const int* free = prescribed_.freeCoordinates().data();
+  for (int i = 0; i < n_; ++i) q_full_[static_cast<size_t>(free[i])] = y[i];
+  return q_full_.data();
+}
+
+void Equations::fullCoordinates(double t, const double* y, double* q) const {
+  std::copy_n(fullQ(t, y), nq_, q);
+}
+
+void Equations::fullRates(double t, const double* y, const double* yp, double* qdot) const {
+  if (prescribed_.empty()) return (void)std::copy_n(yp, nq_, qdot);
+  const double* qf = fullQ(t, y);
+  std::vector<double>& q = scratch_;
+  q.assign(qf, qf + nq_);
+  prescribed_.positions(geo_->value, t, q.data(), qdot);
+  const int* free = prescribed_.freeCoordinates().data();
+  for (int i = 0; i < n_; ++i) qdot[free[i]] = yp[i];
+}
+
+void Equations::fullSensitivity(double t, const double* y, int k, const double* s, double* dq) const {
+  if (prescribed_.empty()) return (void)std::copy_n(s, nq_, dq);
+  updateFrames(fullQ(t, y));
+  prescribed_.sensitivity(*geo_, frames_, k, dq);
+  const int* free = prescribed_.freeCoordinates().data();
+  for (int i = 0; i < n_; ++i) dq[free[i]] = s[i];
+}
+
+double Equations::singularityMeasure(double t, const double* y) const {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n_, n_);
+  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) { J(r, c) += v; });
+  return std::abs(normalisedDeterminant(std::move(J)));
 }
 
 void Equations::residual(double t, const double* y, const double* yp, double* F) const {
   const auto& g = geo_->value;
-  updateFrames(y);
   if (analysis_ == Analysis::Kinematic) {
-    con_.phi(g, y, frames_, t, F);
+    const double* q = fullQ(t, y);
+    updateFrames(q);
+    if (prescribed_.empty()) return con_.phi(g, q, frames_, t, F);
+    phi_full_.resize(static_cast<size_t>(nc_));
+    con_.phi(g, q, frames_, t, phi_full_.data());
+    const int* kept = prescribed_.keptRows().data();
+    for (int i = 0; i < n_; ++i) F[i] = phi_full_[static_cast<size_t>(kept[i])];
     return;
   }
+  updateFrames(y);
   const double* q = y;
   const double* v = y + nq_;
   const double* lambda = y + 2 * nq_;
@@ -69,23 +123,44 @@ void Equations::sensitivityResidual(double t, const double* y, const double* yp,
   if (analysis_ == Analysis::Kinematic) {
     // Phi_q s + Phi_p with s gathered row by row (n x ns): each non-zero of
     // Phi_q then updates all ns residuals in one short vectorisable loop.
-    updateFrames(y);
+    // A prescribed body's column multiplies its known dq/dp instead of s.
+    updateFrames(fullQ(t, y));
     const auto m = static_cast<size_t>(ns);
     sens_in_.resize(static_cast<size_t>(n_) * m);
-    sens_out_.assign(static_cast<size_t>(n_) * m, 0.0);
+    sens_out_.assign(static_cast<size_t>(nc_) * m, 0.0);
     for (size_t k = 0; k < m; ++k)
       for (size_t i = 0; i < static_cast<size_t>(n_); ++i) sens_in_[i * m + k] = s[k][i];
     double* O = sens_out_.data();
     const double* S = sens_in_.data();
-    con_.forEachPhiq(geo.value, frames_, [&](int r, int c, double v) {
-      double* o = O + static_cast<size_t>(r) * m;
-      const double* sc = S + static_cast<size_t>(c) * m;
-      for (size_t k = 0; k < m; ++k) o[k] += v * sc[k];
-    });
+    if (prescribed_.empty()) {
+      con_.forEachPhiq(geo.value, frames_, [&](int r, int c, double v) {
+        double* o = O + static_cast<size_t>(r) * m;
+        const double* sc = S + static_cast<size_t>(c) * m;
+        for (size_t k = 0; k < m; ++k) o[k] += v * sc[k];
+      });
+    } else {
+      dq_rows_.resize(static_cast<size_t>(nq_) * m);
+      scratch_.assign(static_cast<size_t>(nq_), 0.0);
+      for (size_t k = 0; k < m; ++k) {
+        prescribed_.sensitivity(geo, frames_, static_cast<int>(k), scratch_.data());
+        for (size_t c = 0; c < static_cast<size_t>(nq_); ++c) dq_rows_[c * m + k] = scratch_[c];
+      }
+      const int* col = prescribed_.reducedCoordinate().data();
+      const double* D = dq_rows_.data();
+      con_.forEachPhiq(geo.value, frames_, [&](int r, int c, double v) {
+        double* o = O + static_cast<size_t>(r) * m;
+        const double* sc = col[c] >= 0 ? S + static_cast<size_t>(col[c]) * m : D + static_cast<size_t>(c) * m;
+        for (size_t k = 0; k < m; ++k) o[k] += v * sc[k];
+      });
+    }
+    phi_full_.resize(static_cast<size_t>(nc_));
+    const int* kept = prescribed_.keptRows().data();
     for (size_t k = 0; k < m; ++k) {
-      double* o = out[k];
-      for (size_t i = 0; i < static_cast<size_t>(n_); ++i) o[i] = O[i * m + k];
+      double* o = prescribed_.empty() ? out[k] : phi_full_.data();
+      for (size_t r = 0; r < static_cast<size_t>(nc_); ++r) o[r] = O[r * m + k];
       con_.addPhi_p(geo, frames_, static_cast<int>(k), o);
+      if (!prescribed_.empty())
+        for (int i = 0; i < n_; ++i) out[k][i] = o[kept[i]];
     }
     return;
   }
@@ -240,6 +315,14 @@ void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::Vec
     con_.addPhiqV_p(geo, f0, yp.data(), k, rhs.data());
     sp[static_cast<size_t>(k)] = lu.solve(-rhs);
   }
+  if (prescribed_.empty()) return;
+  // The full solution restricted to the unknowns solves the reduced system.
+  const std::vector<int>& free = prescribed_.freeCoordinates();
+  auto reduce = [&](Eigen::VectorXd& v) { v = Eigen::VectorXd(v(free)); };
+  reduce(y);
+  reduce(yp);
+  for (auto& v : s) reduce(v);
+  for (auto& v : sp) reduce(v);
 }
 
 }  // namespace mechsynth::multibody

@@ -4,10 +4,12 @@
 // for the two formulations).
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "multibody/constraints.hpp"
 #include "multibody/forces.hpp"
+#include "multibody/prescribed.hpp"
 
 namespace mechsynth::multibody {
 
@@ -16,7 +18,10 @@ class Equations {
   explicit Equations(const Model& model);
 
   Analysis analysis() const { return analysis_; }
-  int size() const { return n_; }  ///< number of unknowns
+  /// Number of unknowns. Kinematic analysis integrates only the bodies that
+  /// no driver prescribes outright (see prescribed.hpp): y holds their
+  /// coordinates, in the order of prescribed().freeCoordinates().
+  int size() const { return n_; }
   int nq() const { return nq_; }
   int nc() const { return nc_; }
   const Constraints& constraints() const { return con_; }
@@ -25,7 +30,10 @@ class Equations {
   Eigen::VectorXd differentialMask() const;
 
   /// The geometry of the current run (must outlive the calls).
-  void setGeometry(const Geometry* g) { geo_ = g; }
+  void setGeometry(const Geometry* g) {
+    geo_ = g;
+    q_full_t_ = std::nan("");
+  }
   const Geometry& geometry() const { return *geo_; }
 
   void residual(double t, const double* y, const double* yp, double* F) const;
@@ -36,6 +44,17 @@ class Equations {
   void sensitivityResidual(double t, const double* y, const double* yp, int ns, const double* const* s,
                            const double* const* sp, double* const* out) const;
 
+  /// Kinematic analysis: the prescribed bodies (none for dynamic analysis).
+  const PrescribedMotion& prescribed() const { return prescribed_; }
+  /// Kinematic analysis: all body coordinates q (nq) at t from the unknowns y;
+  /// with yp also their rates qdot, with s_k also dq/dp_k (each may be null).
+  void fullCoordinates(double t, const double* y, double* q) const;
+  void fullRates(double t, const double* y, const double* yp, double* qdot) const;
+  void fullSensitivity(double t, const double* y, int k, const double* s, double* dq) const;
+  /// Kinematic analysis: |det Phi_q| / prod_i |row_i| of the integrated
+  /// system's Phi_q at (t, y), the measure the dense solver also yields.
+  double singularityMeasure(double t, const double* y) const;
+
   /// Consistent y(t0), y'(t0) and, for the geometry's sensitivity parameters, s(t0), s'(t0).
   void initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
                      Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp) const;
@@ -45,7 +64,14 @@ class Equations {
   int nq_, nc_, n_;
   Constraints con_;
   Forces forces_;
+  PrescribedMotion prescribed_;
   const Geometry* geo_ = nullptr;
+  mutable std::vector<double> q_full_;   // the last full q: prescribed at q_full_t_, then y
+  mutable double q_full_t_ = 0.0;
+  mutable std::vector<double> phi_full_;  // (nc) all rows, before the identities are dropped
+  mutable std::vector<double> dq_rows_;   // (nq x ns) row by row: dq/dp of the prescribed bodies
+  /// q_full_ at (t, y) (y itself without prescribed bodies).
+  const double* fullQ(double t, const double* y) const;
   mutable std::vector<double> scratch_;
   mutable Frames<double> frames_;  // body rotations of the current evaluation
   mutable std::vector<double> frame_angles_;  // the angles frames_ holds
@@ -59,13 +85,18 @@ class Equations {
 
 template <class Fn>
 void Equations::forEachJacobian(double t, const double* y, double cj, Fn&& f) const {
-  (void)t;
   const auto& g = geo_->value;
-  updateFrames(y);
   if (analysis_ == Analysis::Kinematic) {
-    con_.forEachPhiq(g, frames_, f);
+    updateFrames(fullQ(t, y));
+    if (prescribed_.empty()) return con_.forEachPhiq(g, frames_, f);
+    const int* row = prescribed_.reducedRow().data();
+    const int* col = prescribed_.reducedCoordinate().data();
+    con_.forEachPhiq(g, frames_, [&](int r, int c, double v) {
+      if (row[r] >= 0 && col[c] >= 0) f(row[r], col[c], v);
+    });
     return;
   }
+  updateFrames(y);
   const double* q = y;
   const double* v = y + nq_;
   const double* lambda = y + 2 * nq_;

@@ -85,8 +85,9 @@ int linearCombination(int nv, double* c, N_Vector* X, N_Vector z) {
     for (sunindextype i = 0; i < n; ++i) zd[i] = c[0] * x0[i];
   }
   for (int k = 1; k < nv; ++k) {
-    const double* xk = dat(X[k]);
     const double ck = c[k];
+    if (ck == 0.0) continue;  // IDAGetDky at the step's end: y = phi_0 + 0 phi_1 + ...
+    const double* xk = dat(X[k]);
     for (sunindextype i = 0; i < n; ++i) zd[i] += ck * xk[i];
   }
   return 0;
@@ -143,6 +144,7 @@ int linearCombinationArray(int nv, int ns, double* c, N_Vector** X, N_Vector* Z)
       for (sunindextype i = 0; i < n; ++i) zd[i] = c[0] * x0[i];
     }
     for (int j = 1; j < ns; ++j) {
+      if (c[j] == 0.0) continue;
       const double* xj = dat(X[j][k]);
       for (sunindextype i = 0; i < n; ++i) zd[i] += c[j] * xj[i];
     }

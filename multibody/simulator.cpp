@@ -92,7 +92,7 @@ struct Simulator::Impl {
 
   SUNContext ctx = nullptr;
   void* ida = nullptr;
-  N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, id = nullptr, atol = nullptr;
+  N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, dky = nullptr, id = nullptr, atol = nullptr;
   N_Vector* yS = nullptr;
   N_Vector* ypS = nullptr;
   N_Vector* ySout = nullptr;
@@ -254,6 +254,7 @@ struct Simulator::Impl {
     y = newFastSerialVector(n, ctx);
     yp = N_VClone(y);
     ytmp = N_VClone(y);
+    dky = N_VClone(y);
     id = N_VClone(y);
     atol = N_VClone(y);
     ida = IDACreate(ctx);
@@ -276,17 +277,30 @@ struct Simulator::Impl {
     ss.assign(sens.size(), Eigen::VectorXd::Zero(n));
     for (auto* M : {&S0, &Sd0, &S1, &Sd1}) M->setZero(n, static_cast<Eigen::Index>(sens.size()));
     outputs_only = !opt.record_bodies && eq.analysis() == Analysis::Kinematic;
-    for (int r = 0; r < static_cast<int>(n); ++r)
-      if (!outputs_only || std::any_of(output_attachment.begin(), output_attachment.end(),
-                                      [&](const auto& o) { return r / 3 == o.first; }))
-        taylor_rows.push_back(r);
-    if (opt.body_sensitivities) {
-      for (int r = 0; r < eq.nq(); ++r) sens_rows.push_back(r);
-    } else {
-      for (const auto& [b, a] : output_attachment)
-        for (int c = 0; c < 3; ++c)
-          if (std::find(sens_rows.begin(), sens_rows.end(), 3 * b + c) == sens_rows.end()) sens_rows.push_back(3 * b + c);
+    // Where each output body's coordinates are in y (-1: a prescribed body's).
+    const PrescribedMotion& pm = eq.prescribed();
+    output_row.clear();
+    for (const auto& [b, a] : output_attachment)
+      output_row.push_back(pm.empty() ? 3 * b : pm.reducedCoordinate()[static_cast<size_t>(3 * b)]);
+    samples_in_full = !pm.empty() && (!outputs_only || opt.body_sensitivities ||
+                                      std::find(output_row.begin(), output_row.end(), -1) != output_row.end());
+    if (samples_in_full) {
+      q_full.resize(eq.nq()), qdot_full.resize(eq.nq());
+      s_full.assign(sens.size(), Eigen::VectorXd::Zero(eq.nq()));
     }
+    std::vector<int> output_rows;  // the rows of y that the output points need
+    for (const int o : output_row)
+      for (int c = 0; o >= 0 && c < 3; ++c)
+        if (std::find(output_rows.begin(), output_rows.end(), o + c) == output_rows.end()) output_rows.push_back(o + c);
+    const int body_rows = std::min(eq.nq(), static_cast<int>(n));  // q in y: all of y for kinematic analysis
+    for (int r = 0; r < static_cast<int>(n); ++r) taylor_rows.push_back(r);
+    if (outputs_only && !samples_in_full) taylor_rows = output_rows;
+    for (int r = 0; r < body_rows; ++r) sens_rows.push_back(r);
+    if (!opt.body_sensitivities && !samples_in_full) sens_rows = output_rows;
+    batch_outputs = outputs_only && !samples_in_full;
+    sens_slot.assign(static_cast<size_t>(n), -1);
+    for (size_t i = 0; i < sens_rows.size(); ++i) sens_slot[static_cast<size_t>(sens_rows[i])] = static_cast<int>(i);
+    for (auto* v : {&b_dt, &b_u, &b_x, &b_y, &b_phi, &b_c, &b_s, &b_ax, &b_ay}) v->assign(times.size(), 0.0);
     if (sparse) {
       buildSparsePattern();
       A = SUNSparseMatrix(n, n, static_cast<sunindextype>(rowval.size()), CSC_MAT, ctx);
@@ -350,7 +364,7 @@ struct Simulator::Impl {
     if (yS) N_VDestroyVectorArray(yS, static_cast<int>(sens.size()));
     if (ypS) N_VDestroyVectorArray(ypS, static_cast<int>(sens.size()));
     if (ySout) N_VDestroyVectorArray(ySout, static_cast<int>(sens.size()));
-    for (N_Vector v : {y, yp, ytmp, id, atol})
+    for (N_Vector v : {y, yp, ytmp, dky, id, atol})
       if (v) N_VDestroy(v);
     if (ctx) SUNContext_Free(&ctx);
   }
@@ -364,6 +378,7 @@ struct Simulator::Impl {
   double taylor_tn = 0.0;
   Eigen::VectorXd ys, yds;           // y and y' at an output instant
   Eigen::VectorXd last_good;         // y at the last successful step
+  double last_good_t = 0.0;
   std::vector<Eigen::VectorXd> ss;   // sensitivities at an output instant
 
   // Sensitivities between step ends by cubic Hermite interpolation of s and
@@ -423,17 +438,20 @@ struct Simulator::Impl {
     }
   }
 
-  void loadTaylor(double tn) {
+  /// y(tn) and y'(tn) are what IDASolve returned (the same interpolant, up to rounding).
+  void loadTaylor(double tn, N_Vector y_tn, N_Vector yp_tn) {
     int k = 0;
     IDAGetLastOrder(ida, &k);
     taylor_order = k;
     taylor_tn = tn;
     const auto n = static_cast<Eigen::Index>(eq.size());
+    Dy.col(0) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y_tn), n);
+    if (k >= 1) Dy.col(1) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(yp_tn), n);
     double fact = 1.0;
-    for (int j = 0; j <= k; ++j) {
-      if (j > 0) fact *= j;
-      IDAGetDky(ida, tn, j, ytmp);
-      Dy.col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ytmp), n) / fact;
+    for (int j = 2; j <= k; ++j) {
+      fact *= j;
+      IDAGetDky(ida, tn, j, dky);
+      Dy.col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(dky), n) / fact;
     }
   }
 
@@ -462,10 +480,93 @@ struct Simulator::Impl {
     }
   }
 
-  /// Stores output row `row` from y (n), q' (nq, kinematic) and the sensitivities (ns x n).
+  /// The samples one step passed, on the common path (kinematic analysis,
+  /// output points of integrated bodies only): each quantity for all of them
+  /// in one loop, written into the result's columns, which run along time.
+  bool batch_outputs = false;
+  std::vector<int> sens_slot;  // row of y -> its place in sens_rows (-1: not interpolated)
+  std::vector<double> b_dt, b_u, b_x, b_y, b_phi, b_c, b_s, b_ax, b_ay;  // (samples) scratch
+  void hornerBatch(int yrow, int m, double* out) const {
+    const int K = taylor_order;
+    const double* dt = b_dt.data();
+    const double top = Dy(yrow, K);
+    for (int j = 0; j < m; ++j) out[j] = top;
+    for (int i = K - 1; i >= 0; --i) {
+      const double d = Dy(yrow, i);
+      for (int j = 0; j < m; ++j) out[j] = out[j] * dt[j] + d;
+    }
+  }
+  void recordBatch(SimulationResult& r, Eigen::Index first, int m, double tret) {
+    if (m <= 0) return;
+    const double* t = times.data() + first;
+    const double h = ts1 - ts0;
+    for (int j = 0; j < m; ++j) {
+      const double tj = std::min(t[j], tret);
+      b_dt[static_cast<size_t>(j)] = tj - taylor_tn;
+      b_u[static_cast<size_t>(j)] = h > 0.0 ? (tj - ts0) / h : 1.0;
+    }
+    r.t.segment(first, m) = Eigen::Map<const Eigen::VectorXd>(t, m);
+    const size_t nr = sens_rows.size();
+    const double* u = b_u.data();
+    double *xs = b_x.data(), *ys_ = b_y.data(), *c = b_c.data(), *sn = b_s.data(), *ax = b_ax.data(), *ay = b_ay.data();
+    for (size_t o = 0; o < output_attachment.size(); ++o) {
+      const int a = output_attachment[o].second, b3 = output_row[o];
+      hornerBatch(b3, m, xs);
+      hornerBatch(b3 + 1, m, ys_);
+      hornerBatch(b3 + 2, m, b_phi.data());
+      output_rotation[o].at(b_phi.data(), m, c, sn);
+      const Vec2<double>& sa = geo.value.s[static_cast<size_t>(a)];
+      const auto col = 2 * static_cast<Eigen::Index>(o);
+      double* px = &r.points(first, col);
+      double* py = &r.points(first, col + 1);
+      for (int j = 0; j < m; ++j) {
+        ax[j] = c[j] * sa.x() - sn[j] * sa.y();
+        ay[j] = sn[j] * sa.x() + c[j] * sa.y();
+        px[j] = xs[j] + ax[j];
+        py[j] = ys_[j] + ay[j];
+      }
+      for (size_t k = 0; k < sens.size(); ++k) {
+        // d(r + A s)/dp = dr + perp(A s) dphi + A ds, with dr, dphi the Hermite cubics
+        auto poly = [&](int yrow) { return sens_poly.data() + (k * nr + static_cast<size_t>(sens_slot[static_cast<size_t>(yrow)])) * 4; };
+        const double *cx = poly(b3), *cy = poly(b3 + 1), *cp = poly(b3 + 2);
+        const double dsx = geo.s_p(2 * a, static_cast<Eigen::Index>(k));
+        const double dsy = geo.s_p(2 * a + 1, static_cast<Eigen::Index>(k));
+        double* dx = &r.dpoints[k](first, col);
+        double* dy = &r.dpoints[k](first, col + 1);
+        for (int j = 0; j < m; ++j) {
+          const double uj = u[j];
+          const double drx = ((cx[3] * uj + cx[2]) * uj + cx[1]) * uj + cx[0];
+          const double dry = ((cy[3] * uj + cy[2]) * uj + cy[1]) * uj + cy[0];
+          const double dphi = ((cp[3] * uj + cp[2]) * uj + cp[1]) * uj + cp[0];
+          dx[j] = drx - ay[j] * dphi + c[j] * dsx - sn[j] * dsy;
+          dy[j] = dry + ax[j] * dphi + sn[j] * dsx + c[j] * dsy;
+        }
+      }
+    }
+  }
+
+  std::vector<int> output_row;   // offset of each output body's coordinates in y, -1 if prescribed
+  bool samples_in_full = false;  // the samples need the prescribed bodies too
+  Eigen::VectorXd q_full, qdot_full;
+  std::vector<Eigen::VectorXd> s_full;
+  std::vector<const double*> s_full_ptr;
+
+  /// Stores output row `row` from y (n), y' (kinematic) and the sensitivities (ns x n).
   void recordSample(SimulationResult& r, Eigen::Index row, double t, const double* yv, const double* qdot,
-                    const std::vector<const double*>& sv_all) {
+                    const std::vector<const double*>& sv_in) {
     const int nq = eq.nq();
+    const std::vector<const double*>* sv_ptr = &sv_in;
+    if (samples_in_full) {  // all bodies' coordinates, the prescribed ones in closed form
+      eq.fullCoordinates(t, yv, q_full.data());
+      if (!outputs_only) eq.fullRates(t, yv, qdot, qdot_full.data());
+      s_full_ptr.resize(sv_in.size());
+      for (size_t k = 0; k < sv_in.size(); ++k) {
+        eq.fullSensitivity(t, yv, static_cast<int>(k), sv_in[k], s_full[k].data());
+        s_full_ptr[k] = s_full[k].data();
+      }
+      yv = q_full.data(), qdot = qdot_full.data(), sv_ptr = &s_full_ptr;
+    }
+    const auto& sv_all = *sv_ptr;
     r.t(row) = t;
     if (eq.analysis() == Analysis::Dynamic) {
       r.q.row(row) = Eigen::Map<const Eigen::VectorXd>(yv, nq).transpose();
@@ -476,22 +577,23 @@ struct Simulator::Impl {
       r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(qdot, nq).transpose();
     }
     for (size_t o = 0; o < output_attachment.size(); ++o) {
-      const auto [b, a] = output_attachment[o];
+      const auto [body, a] = output_attachment[o];
+      const int b3 = samples_in_full ? 3 * body : output_row[o];  // the body's x, y, phi
       const auto& s = geo.value.s[static_cast<size_t>(a)];
       double c, sn;
-      output_rotation[o].at(yv[3 * b + 2], c, sn);
+      output_rotation[o].at(yv[b3 + 2], c, sn);
       const double ax = c * s.x() - sn * s.y(), ay = sn * s.x() + c * s.y();
       const auto col = 2 * static_cast<Eigen::Index>(o);
-      r.points(row, col) = yv[3 * b] + ax;
-      r.points(row, col + 1) = yv[3 * b + 1] + ay;
+      r.points(row, col) = yv[b3] + ax;
+      r.points(row, col + 1) = yv[b3 + 1] + ay;
       for (size_t k = 0; k < sv_all.size(); ++k) {
         // d(r + A s)/dp = dr + perp(A s) dphi + A ds
         const double* sv = sv_all[k];
         const double dsx = geo.s_p(2 * a, static_cast<Eigen::Index>(k));
         const double dsy = geo.s_p(2 * a + 1, static_cast<Eigen::Index>(k));
-        const double dphi = sv[3 * b + 2];
-        r.dpoints[k](row, col) = sv[3 * b] - ay * dphi + c * dsx - sn * dsy;
-        r.dpoints[k](row, col + 1) = sv[3 * b + 1] + ax * dphi + sn * dsx + c * dsy;
+        const double dphi = sv[b3 + 2];
+        r.dpoints[k](row, col) = sv[b3] - ay * dphi + c * dsx - sn * dsy;
+        r.dpoints[k](row, col + 1) = sv[b3 + 1] + ax * dphi + sn * dsx + c * dsy;
       }
     }
     if (opt.body_sensitivities)
@@ -570,11 +672,11 @@ struct Simulator::Impl {
       finish(0);
       return;
     }
-    measure0 = singularityMeasure(eq.constraints(), geo.value, geo.value.q0.data());
-    sum.singularity_measure = 1.0;
     Eigen::VectorXd y0, yp0;
     std::vector<Eigen::VectorXd> s0, sp0;
     eq.initialValues(model, p, times.front(), y0, yp0, s0, sp0);
+    measure0 = rawMeasure(times.front(), y0.data());
+    sum.singularity_measure = 1.0;
     const auto n = static_cast<Eigen::Index>(eq.size());
     Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(y), n) = y0;
     Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yp), n) = yp0;
@@ -597,6 +699,7 @@ struct Simulator::Impl {
     ida_message.clear();
 
     last_good = y0;  // the state that a failure in the first step reports on
+    last_good_t = times.front();
     // First sample: the initial state itself.
     Eigen::Index row = 0;
     std::vector<const double*> sptr(sens.size());
@@ -619,6 +722,7 @@ struct Simulator::Impl {
       if (error) std::rethrow_exception(error);
       if (flag < 0) break;
       last_good = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ytmp), n);  // y(tret)
+      last_good_t = tret;
       if (!floored) {
         double h = 0;
         check(IDAGetLastStep(ida, &h), "IDAGetLastStep");
@@ -627,8 +731,13 @@ struct Simulator::Impl {
       // Outputs passed by this step, interpolated from IDAS's history.
       if (!sens.empty()) loadSensitivityEnd(tret);
       if (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
-        loadTaylor(tret);
+        loadTaylor(tret, ytmp, yp);
         if (!sens.empty()) loadSensitivityPolynomials();
+      }
+      if (batch_outputs) {
+        const Eigen::Index first = row;
+        while (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) ++row;
+        recordBatch(r, first, static_cast<int>(row - first), tret);
       }
       while (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
         const double t = times[static_cast<size_t>(row)];
@@ -637,7 +746,7 @@ struct Simulator::Impl {
         recordSample(r, row++, t, ys.data(), yds.data(), sptr);
       }
       sum.t_end = tret;
-      sum.singularity_measure = measureAt(last_good.data());
+      sum.singularity_measure = measureAt(last_good_t, last_good.data());
       if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
         sum.termination = Termination::Singular;
@@ -650,7 +759,7 @@ struct Simulator::Impl {
     fillCounters(sum);
     sum.ida_flag = flagName(flag);
     if (flag < 0) {
-      sum.singularity_measure = singularityMeasure(eq.constraints(), geo.value, last_good.data()) / measure0;
+      sum.singularity_measure = rawMeasure(last_good_t, last_good.data()) / measure0;
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
       sum.termination = sum.singularity_measure < 0.1 ? Termination::Singular : Termination::Failure;
@@ -670,12 +779,17 @@ struct Simulator::Impl {
   /// holds it (possibly a few steps old): evaluate afresh only when it is close.
   double measure0 = 1.0;
   double min_step = 0;  ///< the floor of the step size [s]
-  double measureAt(const double* q) const {
+  double measureAt(double t, const double* yv) const {
     if (eq.analysis() == Analysis::Kinematic && !sparse) {
       const double m = smallDenseMeasure(LS) / measure0;
       if (m > 1e3 * opt.singular_threshold) return m;
     }
-    return singularityMeasure(eq.constraints(), geo.value, q) / measure0;
+    return rawMeasure(t, yv) / measure0;
+  }
+  /// The measure of the integrated system's Phi_q at (t, y), unscaled.
+  double rawMeasure(double t, const double* yv) const {
+    return eq.analysis() == Analysis::Kinematic ? eq.singularityMeasure(t, yv)
+                                                : singularityMeasure(eq.constraints(), geo.value, yv);
   }
 
   /// The measure at the step before, and the measure below which the next
@@ -695,7 +809,9 @@ struct Simulator::Impl {
     next_fold_try = m / 4;
     const double span = times.back() - times.front();
     const double t_lin = t + m * m * (t - tp) / (mp * mp - m * m);
-    const FoldPoint f = locateFold(eq.constraints(), geo.value, last_good.data(), t, 3 * (t_lin - t) + 1e-9 * span);
+    Eigen::VectorXd q(eq.nq());
+    eq.fullCoordinates(last_good_t, last_good.data(), q.data());
+    const FoldPoint f = locateFold(eq.constraints(), geo.value, q.data(), t, 3 * (t_lin - t) + 1e-9 * span);
     if (!f.found || f.t < t - 1e-12 * span || f.t > times.back()) return false;
     sum.termination = Termination::Singular;
     sum.t_end = f.t;

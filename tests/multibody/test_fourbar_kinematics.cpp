@@ -53,7 +53,10 @@ TEST_CASE("reference four-bar: a start near a dead centre integrates, with sensi
   const synth::FourBarClosedForm cf;
   Eigen::MatrixXd E, J;
   REQUIRE(cf.trajectoryJacobian({p[0], p[1], p[2], p[3], p[4], p[5]}, E, J));
-  for (const double tol : {1e-6, 1e-9, 1e-11}) {
+  // 3e-11 is near the floor: the sensitivities here are large and Phi_q is
+  // ill-conditioned, so below about 1.5e-11 IDAS's error test meets rounding
+  // (measured: it fails at 7e-12 and below, with 9 unknowns as with 6).
+  for (const double tol : {1e-6, 1e-9, 3e-11}) {
     SimulatorOptions opt;
     opt.rtol = opt.atol = tol;
     opt.sensitivities = true;
