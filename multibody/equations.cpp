@@ -8,14 +8,15 @@
 
 namespace mechsynth::multibody {
 
-Equations::Equations(const Model& model)
+Equations::Equations(const Model& model, bool eliminate_prescribed)
     : analysis_(model.analysis()),
       nq_(model.nq()),
       nc_(model.nc()),
       n_(model.analysis() == Analysis::Kinematic ? model.nq() : 2 * model.nq() + 2 * model.nc()),
       con_(model),
       forces_(model),
-      prescribed_(model.analysis() == Analysis::Kinematic ? PrescribedMotion(con_) : PrescribedMotion()) {
+      prescribed_(model.analysis() == Analysis::Kinematic && eliminate_prescribed ? PrescribedMotion(con_)
+                                                                                  : PrescribedMotion()) {
   if (!prescribed_.empty()) n_ = prescribed_.nfree();
 }
 

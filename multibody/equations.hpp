@@ -15,7 +15,9 @@ namespace mechsynth::multibody {
 
 class Equations {
  public:
-  explicit Equations(const Model& model);
+  /// eliminate_prescribed: kinematic analysis integrates only the bodies that
+  /// no driver prescribes outright (prescribed.hpp).
+  explicit Equations(const Model& model, bool eliminate_prescribed = true);
 
   Analysis analysis() const { return analysis_; }
   /// Number of unknowns. Kinematic analysis integrates only the bodies that

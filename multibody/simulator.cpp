@@ -106,7 +106,7 @@ struct Simulator::Impl {
   std::vector<int> slot;
   std::vector<sunindextype> colptr, rowval;
 
-  Impl(const Model& m, const SimulatorOptions& o) : model(m), opt(o.resolved(m.analysis())), eq(m) {
+  Impl(const Model& m, const SimulatorOptions& o) : model(m), opt(o.resolved(m.analysis())), eq(m, opt.eliminate_prescribed) {
     std::string why;
     if (!opt.isValid(&why)) throw std::invalid_argument("simulator options: " + why);
     if (opt.sensitivities) {

@@ -42,6 +42,10 @@ struct SimulatorOptions {
   /// Kinematic analysis: also record q and q' (false: only the output points,
   /// interpolated from their own body's coordinates; q and v stay empty).
   bool record_bodies = true;
+  /// Kinematic analysis: bodies that the drivers prescribe outright (a driven
+  /// crank pinned to ground) move in closed form instead of being integrated
+  /// (prescribed.hpp). false integrates every body, as a reference.
+  bool eliminate_prescribed = true;
   LinearSolverKind linear_solver = LinearSolverKind::Auto;  ///< Auto: dense up to 60 unknowns
   double initial_step = 1e-5;    ///< [s]
   /// Kinematic analysis: IDAS keeps its step until the error test allows

@@ -4,6 +4,7 @@ add_executable(mechsynth_tests
   multibody/test_fourbar_kinematics.cpp
   multibody/test_dynamics.cpp
   multibody/test_singular.cpp
+  multibody/test_prescribed.cpp
   multibody/test_linkage_format.cpp
   multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
