@@ -36,28 +36,29 @@ class RotationNear {
 
   /// The same for n angles at once (the samples of one step): anchored at the
   /// first unless it is within reach of the anchor already; the series runs
-  /// over all of them in one vectorisable loop, and an angle beyond reach
+  /// over all of them in one vectorised loop, and an angle beyond reach
   /// (rare: the angles of one step lie close together) takes a sincos.
   void at(const double* angle, int n, double* c, double* s) {
     if (n <= 0) return;
     if (!anchored_ || !(std::abs(angle[0] - angle_) <= kReach))
       angle_ = angle[0], cos_ = std::cos(angle[0]), sin_ = std::sin(angle[0]), anchored_ = true;
-    const double a = angle_, ca = cos_, sa = sin_;
-    bool beyond = false;
+    series(angle, n, angle_, cos_, sin_, c, s);
+    for (int j = 0; j < n; ++j)  // apart: a reduction in the loop above stops GCC vectorising it
+      if (!(std::abs(angle[j] - angle_) <= kReach)) c[j] = std::cos(angle[j]), s[j] = std::sin(angle[j]);
+  }
+
+ private:
+  static void series(const double* __restrict angle, int n, double a, double ca, double sa, double* __restrict c,
+                     double* __restrict s) {
     for (int j = 0; j < n; ++j) {
       const double d = angle[j] - a, z = d * d;
       const double sd = d * (1 + z * (-1.0 / 6 + z * (1.0 / 120 + z * (-1.0 / 5040 + z * (1.0 / 362880 + z * (-1.0 / 39916800))))));
       const double cd = 1 + z * (-0.5 + z * (1.0 / 24 + z * (-1.0 / 720 + z * (1.0 / 40320 + z * (-1.0 / 3628800 + z / 479001600)))));
       c[j] = ca * cd - sa * sd;
       s[j] = sa * cd + ca * sd;
-      beyond |= !(std::abs(d) <= kReach);
     }
-    if (beyond)
-      for (int j = 0; j < n; ++j)
-        if (!(std::abs(angle[j] - a) <= kReach)) c[j] = std::cos(angle[j]), s[j] = std::sin(angle[j]);
   }
 
- private:
   double angle_ = 0.0, cos_ = 1.0, sin_ = 0.0;
   bool anchored_ = false;
 };

@@ -4,6 +4,7 @@
 #include "multibody/simulator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdlib>
 #include <cmath>
@@ -24,6 +25,7 @@
 #include "multibody/fast_nvector.hpp"
 #include "multibody/fold.hpp"
 #include "multibody/fresh_newton.hpp"
+#include "multibody/sample_batch.hpp"
 #include "multibody/rotation_near.hpp"
 
 namespace mechsynth::multibody {
@@ -300,7 +302,7 @@ struct Simulator::Impl {
     batch_outputs = outputs_only && !samples_in_full;
     sens_slot.assign(static_cast<size_t>(n), -1);
     for (size_t i = 0; i < sens_rows.size(); ++i) sens_slot[static_cast<size_t>(sens_rows[i])] = static_cast<int>(i);
-    for (auto* v : {&b_dt, &b_u, &b_x, &b_y, &b_phi, &b_c, &b_s, &b_ax, &b_ay}) v->assign(times.size(), 0.0);
+    for (auto* v : {&b_dt, &b_u, &b_c, &b_s, &b_ax, &b_ay, &b_y[0], &b_y[1], &b_y[2]}) v->assign(times.size(), 0.0);
     if (sparse) {
       buildSparsePattern();
       A = SUNSparseMatrix(n, n, static_cast<sunindextype>(rowval.size()), CSC_MAT, ctx);
@@ -485,17 +487,8 @@ struct Simulator::Impl {
   /// in one loop, written into the result's columns, which run along time.
   bool batch_outputs = false;
   std::vector<int> sens_slot;  // row of y -> its place in sens_rows (-1: not interpolated)
-  std::vector<double> b_dt, b_u, b_x, b_y, b_phi, b_c, b_s, b_ax, b_ay;  // (samples) scratch
-  void hornerBatch(int yrow, int m, double* out) const {
-    const int K = taylor_order;
-    const double* dt = b_dt.data();
-    const double top = Dy(yrow, K);
-    for (int j = 0; j < m; ++j) out[j] = top;
-    for (int i = K - 1; i >= 0; --i) {
-      const double d = Dy(yrow, i);
-      for (int j = 0; j < m; ++j) out[j] = out[j] * dt[j] + d;
-    }
-  }
+  std::vector<double> b_dt, b_u, b_c, b_s, b_ax, b_ay;  // (samples) scratch
+  std::array<std::vector<double>, 3> b_y;                // x, y, phi of a body at the samples
   void recordBatch(SimulationResult& r, Eigen::Index first, int m, double tret) {
     if (m <= 0) return;
     const double* t = times.data() + first;
@@ -507,40 +500,23 @@ struct Simulator::Impl {
     }
     r.t.segment(first, m) = Eigen::Map<const Eigen::VectorXd>(t, m);
     const size_t nr = sens_rows.size();
-    const double* u = b_u.data();
-    double *xs = b_x.data(), *ys_ = b_y.data(), *c = b_c.data(), *sn = b_s.data(), *ax = b_ax.data(), *ay = b_ay.data();
+    const int ld = static_cast<int>(Dy.rows());
     for (size_t o = 0; o < output_attachment.size(); ++o) {
       const int a = output_attachment[o].second, b3 = output_row[o];
-      hornerBatch(b3, m, xs);
-      hornerBatch(b3 + 1, m, ys_);
-      hornerBatch(b3 + 2, m, b_phi.data());
-      output_rotation[o].at(b_phi.data(), m, c, sn);
-      const Vec2<double>& sa = geo.value.s[static_cast<size_t>(a)];
+      for (int c = 0; c < 3; ++c) batch::horner(m, b_dt.data(), &Dy(b3 + c, 0), ld, taylor_order, b_y[c].data());
+      output_rotation[o].at(b_y[2].data(), m, b_c.data(), b_s.data());
+      const auto& s = geo.value.s[static_cast<size_t>(a)];
       const auto col = 2 * static_cast<Eigen::Index>(o);
-      double* px = &r.points(first, col);
-      double* py = &r.points(first, col + 1);
-      for (int j = 0; j < m; ++j) {
-        ax[j] = c[j] * sa.x() - sn[j] * sa.y();
-        ay[j] = sn[j] * sa.x() + c[j] * sa.y();
-        px[j] = xs[j] + ax[j];
-        py[j] = ys_[j] + ay[j];
-      }
+      batch::point(m, b_y[0].data(), b_y[1].data(), b_c.data(), b_s.data(), s.x(), s.y(), b_ax.data(), b_ay.data(),
+                   &r.points(first, col), &r.points(first, col + 1));
       for (size_t k = 0; k < sens.size(); ++k) {
-        // d(r + A s)/dp = dr + perp(A s) dphi + A ds, with dr, dphi the Hermite cubics
-        auto poly = [&](int yrow) { return sens_poly.data() + (k * nr + static_cast<size_t>(sens_slot[static_cast<size_t>(yrow)])) * 4; };
-        const double *cx = poly(b3), *cy = poly(b3 + 1), *cp = poly(b3 + 2);
-        const double dsx = geo.s_p(2 * a, static_cast<Eigen::Index>(k));
-        const double dsy = geo.s_p(2 * a + 1, static_cast<Eigen::Index>(k));
-        double* dx = &r.dpoints[k](first, col);
-        double* dy = &r.dpoints[k](first, col + 1);
-        for (int j = 0; j < m; ++j) {
-          const double uj = u[j];
-          const double drx = ((cx[3] * uj + cx[2]) * uj + cx[1]) * uj + cx[0];
-          const double dry = ((cy[3] * uj + cy[2]) * uj + cy[1]) * uj + cy[0];
-          const double dphi = ((cp[3] * uj + cp[2]) * uj + cp[1]) * uj + cp[0];
-          dx[j] = drx - ay[j] * dphi + c[j] * dsx - sn[j] * dsy;
-          dy[j] = dry + ax[j] * dphi + sn[j] * dsx + c[j] * dsy;
-        }
+        auto poly = [&](int yrow) {
+          return sens_poly.data() + (k * nr + static_cast<size_t>(sens_slot[static_cast<size_t>(yrow)])) * 4;
+        };
+        const auto kk = static_cast<Eigen::Index>(k);
+        batch::pointSensitivity(m, b_u.data(), poly(b3), poly(b3 + 1), poly(b3 + 2), b_c.data(), b_s.data(),
+                                b_ax.data(), b_ay.data(), geo.s_p(2 * a, kk), geo.s_p(2 * a + 1, kk),
+                                &r.dpoints[k](first, col), &r.dpoints[k](first, col + 1));
       }
     }
   }

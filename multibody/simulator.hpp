@@ -2,7 +2,9 @@
 // request, their forward sensitivities with respect to chosen parameters.
 //
 // Kinematic analysis (DOF = 0): y = q, F = Phi(q, t) = 0 (all algebraic;
-//   Jacobian Phi_q; sensitivity residual Phi_q s + Phi_p).
+//   Jacobian Phi_q; sensitivity residual Phi_q s + Phi_p), where q leaves out
+//   the bodies that the drivers prescribe outright (a driven crank pinned to
+//   ground; prescribed.hpp): they move in closed form, with their rows.
 // Dynamic analysis (DOF > 0), stabilised index-2 GGL form, y = [q, v, lambda, mu]:
 //   q' - v - Phi_q^T mu = 0,  M v' + Phi_q^T lambda - Q = 0,
 //   Phi_q v + Phi_t = 0,      Phi = 0,

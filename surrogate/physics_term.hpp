@@ -21,8 +21,15 @@ struct PhysicsEvaluation {
 class PhysicsTerm {
  public:
   virtual ~PhysicsTerm() = default;
-  /// Thread-safe: the trainer calls it from several threads at once.
-  virtual PhysicsEvaluation evaluate(std::span<const double> parameters) const = 0;
+  /// Thread-safe: the trainer calls it from several threads at once. `out`
+  /// is overwritten; its buffers are reused (one trajectory and Jacobian per
+  /// sample and epoch would otherwise be allocated and freed).
+  virtual void evaluate(std::span<const double> parameters, PhysicsEvaluation& out) const = 0;
+  PhysicsEvaluation evaluate(std::span<const double> parameters) const {
+    PhysicsEvaluation e;
+    evaluate(parameters, e);
+    return e;
+  }
 };
 
 /// One sample's physics loss and its gradient with respect to the network's

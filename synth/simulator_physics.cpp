@@ -16,27 +16,30 @@ multibody::Simulator& SimulatorPhysics::simulator() const {
   return *s;
 }
 
-surrogate::PhysicsEvaluation SimulatorPhysics::evaluate(std::span<const double> p) const {
+void SimulatorPhysics::evaluate(std::span<const double> p, surrogate::PhysicsEvaluation& e) const {
   thread_local multibody::SimulationResult r;
   simulator().run(p, r);
-  surrogate::PhysicsEvaluation e;
-  if (!r.summary.ok()) {
+  e.valid = r.summary.ok();
+  e.reason.clear();
+  if (!e.valid) {
     e.reason = r.summary.cause;
-    return e;
+    return;
   }
-  e.valid = true;
   const Eigen::Index T = r.points.rows(), P = static_cast<Eigen::Index>(r.dpoints.size());
   e.trajectory.resize(2 * T);
   e.jacobian.resize(2 * T, P);
   for (Eigen::Index k = 0; k < T; ++k) {
     e.trajectory(2 * k) = r.points(k, 0);
     e.trajectory(2 * k + 1) = r.points(k, 1);
-    for (Eigen::Index j = 0; j < P; ++j) {
-      e.jacobian(2 * k, j) = r.dpoints[static_cast<size_t>(j)](k, 0);
-      e.jacobian(2 * k + 1, j) = r.dpoints[static_cast<size_t>(j)](k, 1);
+  }
+  for (Eigen::Index j = 0; j < P; ++j) {  // column by column: contiguous writes
+    const Eigen::MatrixXd& d = r.dpoints[static_cast<size_t>(j)];
+    double* col = e.jacobian.col(j).data();
+    for (Eigen::Index k = 0; k < T; ++k) {
+      col[2 * k] = d(k, 0);
+      col[2 * k + 1] = d(k, 1);
     }
   }
-  return e;
 }
 
 }  // namespace mechsynth::synth

@@ -16,7 +16,8 @@ class SimulatorPhysics final : public surrogate::PhysicsTerm {
  public:
   /// `model` must outlive this; its first output point is the trajectory.
   SimulatorPhysics(const multibody::Model& model, multibody::SimulatorOptions options = {});
-  surrogate::PhysicsEvaluation evaluate(std::span<const double> parameters) const override;
+  using surrogate::PhysicsTerm::evaluate;
+  void evaluate(std::span<const double> parameters, surrogate::PhysicsEvaluation& out) const override;
 
  private:
   multibody::Simulator& simulator() const;

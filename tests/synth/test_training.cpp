@@ -57,11 +57,11 @@ bool sameWeights(surrogate::SurrogateModel& a, surrogate::SurrogateModel& b) {
 /// Every prediction singular, and counts its calls.
 struct RejectingPhysics final : surrogate::PhysicsTerm {
   mutable std::atomic<long> calls{0};
-  surrogate::PhysicsEvaluation evaluate(std::span<const double>) const override {
+  using surrogate::PhysicsTerm::evaluate;
+  void evaluate(std::span<const double>, surrogate::PhysicsEvaluation& e) const override {
     ++calls;
-    surrogate::PhysicsEvaluation e;
+    e.valid = false;
     e.reason = "rejected by the test";
-    return e;
   }
 };
 
