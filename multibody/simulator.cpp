@@ -440,17 +440,18 @@ struct Simulator::Impl {
     }
   }
 
-  /// y(tn) and y'(tn) are what IDASolve returned (the same interpolant, up to rounding).
-  void loadTaylor(double tn, N_Vector y_tn, N_Vector yp_tn) {
+  /// y(tn) is what IDASolve returned (the same interpolant at tn, up to
+  /// rounding). Its y' is not the interpolant's derivative (IDAS returns the
+  /// BDF formula's; with it, E was 3x farther from the closed form).
+  void loadTaylor(double tn, N_Vector y_tn) {
     int k = 0;
     IDAGetLastOrder(ida, &k);
     taylor_order = k;
     taylor_tn = tn;
     const auto n = static_cast<Eigen::Index>(eq.size());
     Dy.col(0) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y_tn), n);
-    if (k >= 1) Dy.col(1) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(yp_tn), n);
     double fact = 1.0;
-    for (int j = 2; j <= k; ++j) {
+    for (int j = 1; j <= k; ++j) {
       fact *= j;
       IDAGetDky(ida, tn, j, dky);
       Dy.col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(dky), n) / fact;
@@ -707,7 +708,7 @@ struct Simulator::Impl {
       // Outputs passed by this step, interpolated from IDAS's history.
       if (!sens.empty()) loadSensitivityEnd(tret);
       if (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
-        loadTaylor(tret, ytmp, yp);
+        loadTaylor(tret, ytmp);
         if (!sens.empty()) loadSensitivityPolynomials();
       }
       if (batch_outputs) {
