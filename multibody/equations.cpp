@@ -230,8 +230,9 @@ DualVector solveDual(const DualMatrix& K, const DualVector& b, int ns) {
 
 void Equations::initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
                               Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
-                              std::vector<Eigen::VectorXd>& sp) const {
-  if (analysis_ == Analysis::Kinematic) return kinematicInitialValues(t0, y, yp, s, sp);
+                              std::vector<Eigen::VectorXd>& sp, Eigen::VectorXd& ypp) const {
+  if (analysis_ == Analysis::Kinematic) return kinematicInitialValues(t0, y, yp, s, sp, ypp);
+  ypp.resize(0);
   const auto& sens = geo_->sens;
   const int ns = static_cast<int>(sens.size());
   const std::vector<Dual> pd = seedDuals(p, sens);
@@ -293,7 +294,8 @@ void Equations::initialValues(const Model& model, std::span<const double> p, dou
 // dq0/dp, and differentiating Phi_q q' + Phi_t = 0 (Phi_t does not depend on
 // p) gives Phi_q s' = -((Phi_q q')_q s + (Phi_q q')_p).
 void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp,
-                                       std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp) const {
+                                       std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp,
+                                       Eigen::VectorXd& ypp) const {
   const Geometry& geo = *geo_;
   const auto& g = geo.value;
   y = g.q0;
@@ -304,6 +306,9 @@ void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::Vec
   con_.phiT(t0, phit.data());
   const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Phi_q);  // of full rank: the run checks it first
   yp = lu.solve(-phit);
+  Eigen::VectorXd gamma(nc_);
+  con_.gamma(g, f0, yp.data(), t0, gamma.data());
+  ypp = lu.solve(gamma);
   const int ns = geo.ns();
   s.resize(static_cast<size_t>(ns));
   sp.resize(static_cast<size_t>(ns));
@@ -322,6 +327,7 @@ void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::Vec
   auto reduce = [&](Eigen::VectorXd& v) { v = Eigen::VectorXd(v(free)); };
   reduce(y);
   reduce(yp);
+  reduce(ypp);
   for (auto& v : s) reduce(v);
   for (auto& v : sp) reduce(v);
 }

@@ -57,9 +57,12 @@ class Equations {
   /// system's Phi_q at (t, y), the measure the dense solver also yields.
   double singularityMeasure(double t, const double* y) const;
 
-  /// Consistent y(t0), y'(t0) and, for the geometry's sensitivity parameters, s(t0), s'(t0).
+  /// Consistent y(t0), y'(t0) and, for the geometry's sensitivity parameters,
+  /// s(t0), s'(t0); for kinematic analysis also y''(t0) (Phi_q q'' = gamma),
+  /// from which the simulator sizes its first step (empty for dynamic analysis).
   void initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
-                     Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp) const;
+                     Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp,
+                     Eigen::VectorXd& ypp) const;
 
  private:
   Analysis analysis_;
@@ -82,7 +85,7 @@ class Equations {
   /// before it, so the rotations are often those already there.
   void updateFrames(const double* q) const;
   void kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
-                              std::vector<Eigen::VectorXd>& sp) const;
+                              std::vector<Eigen::VectorXd>& sp, Eigen::VectorXd& ypp) const;
 };
 
 template <class Fn>

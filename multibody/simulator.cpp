@@ -47,7 +47,7 @@ bool SimulatorOptions::isValid(std::string* why) const {
   };
   if (!(rtol >= 0.0) || !(atol >= 0.0) || !(atol_multipliers > 0.0))
     return fail("tolerances must be positive (or 0 for the default)");
-  if (!(initial_step > 0.0)) return fail("initial_step must be positive");
+  if (!(initial_step >= 0.0)) return fail("initial_step must be positive, or 0 (automatic)");
   if (!(step_growth_threshold >= 1.0 && max_step_growth >= step_growth_threshold))
     return fail("step growth: need 1 <= step_growth_threshold <= max_step_growth");
   if (!(min_step_fraction > 0.0 && min_step_fraction < 1e-3)) return fail("min_step_fraction must be in (0, 1e-3)");
@@ -325,7 +325,6 @@ struct Simulator::Impl {
     // IDAS's 10 corrector failures (each cutting h by 4) stop at 4e-11 from
     // 1e-5; 20 reach it. Runs into a dead centre end by the measure first.
     check(IDASetMaxConvFails(ida, 20), "IDASetMaxConvFails");
-    check(IDASetInitStep(ida, opt.initial_step), "IDASetInitStep");
     if (eq.analysis() == Analysis::Kinematic) {
       check(IDASetEtaFixedStepBounds(ida, 1.0, opt.step_growth_threshold), "IDASetEtaFixedStepBounds");
       check(IDASetEtaMax(ida, opt.max_step_growth), "IDASetEtaMax");
@@ -651,13 +650,15 @@ struct Simulator::Impl {
     }
     Eigen::VectorXd y0, yp0;
     std::vector<Eigen::VectorXd> s0, sp0;
-    eq.initialValues(model, p, times.front(), y0, yp0, s0, sp0);
+    Eigen::VectorXd ypp0;
+    eq.initialValues(model, p, times.front(), y0, yp0, s0, sp0, ypp0);
     measure0 = rawMeasure(times.front(), y0.data());
     sum.singularity_measure = 1.0;
     const auto n = static_cast<Eigen::Index>(eq.size());
     Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(y), n) = y0;
     Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yp), n) = yp0;
     check(IDAReInit(ida, times.front(), y, yp), "IDAReInit");
+    check(IDASetInitStep(ida, firstStep(y0, ypp0)), "IDASetInitStep");
     // A start close to (not at) a dead centre may need first steps far below
     // the floor; the start is assembled and of full rank, so nothing is
     // crawled towards there.
@@ -767,6 +768,28 @@ struct Simulator::Impl {
   double rawMeasure(double t, const double* yv) const {
     return eq.analysis() == Analysis::Kinematic ? eq.singularityMeasure(t, yv)
                                                 : singularityMeasure(eq.constraints(), geo.value, yv);
+  }
+
+  /// The first step: opt.initial_step if set; otherwise (kinematic analysis)
+  /// the step whose first-order error h^2/2 |y''| is a fixed fraction of the
+  /// tolerance, in IDAS's weights 1 / (rtol |y| + atol). A fixed 1e-5 s cost
+  /// the reference four-bar 7 of its 23 steps at 1e-5 and 4 of 56 at 3e-9
+  /// (steps grow by at most 4x), and its errors were no smaller; near a dead
+  /// centre, where y'' is large, this starts smaller.
+  double firstStep(const Eigen::VectorXd& y0, const Eigen::VectorXd& ypp0) const {
+    if (opt.initial_step > 0.0) return opt.initial_step;
+    if (ypp0.size() == 0) return 1e-5;
+    double sum = 0.0;
+    for (Eigen::Index i = 0; i < y0.size(); ++i) {
+      const double w = ypp0(i) / (opt.rtol * std::abs(y0(i)) + opt.atol);
+      sum += w * w;
+    }
+    const double norm = std::sqrt(sum / static_cast<double>(y0.size()));
+    const double span = times.back() - times.front();
+    // Half the step at which the first-order error equals the tolerance:
+    // fewest steps on the reference four-bar from 1e-5 to 3e-9 (0.1 to 1 tried).
+    const double h = norm > 0.0 ? 0.5 * std::sqrt(2.0 / norm) : 0.01 * span;
+    return std::clamp(h, 1e-6 * min_step, 0.01 * span);
   }
 
   /// The measure at the step before, and the measure below which the next

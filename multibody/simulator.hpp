@@ -49,7 +49,9 @@ struct SimulatorOptions {
   /// (prescribed.hpp). false integrates every body, as a reference.
   bool eliminate_prescribed = true;
   LinearSolverKind linear_solver = LinearSolverKind::Auto;  ///< Auto: dense up to 60 unknowns
-  double initial_step = 1e-5;    ///< [s]
+  /// [s]; 0: kinematic analysis sizes it from y''(t0) and the tolerance,
+  /// dynamic analysis takes 1e-5.
+  double initial_step = 0.0;
   /// Kinematic analysis: IDAS keeps its step until the error test allows
   /// this growth factor (IDAS's default 2 holds a step that could grow 1.9x
   /// for many steps); then it grows by up to max_step_growth. 1.2 and 4 took
