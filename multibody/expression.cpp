@@ -158,6 +158,7 @@ void ExprTape::eval(std::span<const S> p, std::vector<S>& w, S* out) const {
 }
 template void ExprTape::eval<double>(std::span<const double>, std::vector<double>&, double*) const;
 template void ExprTape::eval<Dual>(std::span<const Dual>, std::vector<Dual>&, Dual*) const;
+template void ExprTape::eval<InlineDual>(std::span<const InlineDual>, std::vector<InlineDual>&, InlineDual*) const;
 template void ExprTape::eval<Jet2>(std::span<const Jet2>, std::vector<Jet2>&, Jet2*) const;
 
 template <class S>

@@ -6,7 +6,8 @@ namespace mechsynth::multibody {
 
 namespace {
 double value(double x) { return x; }
-double value(const Dual& x) { return x.value(); }
+template <class D>
+double value(const Eigen::AutoDiffScalar<D>& x) { return x.value(); }
 }  // namespace
 
 template <class S>
@@ -76,28 +77,27 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
 
 template GeometryT<double> evaluateGeometry(const Model&, std::span<const double>);
 template GeometryT<Dual> evaluateGeometry(const Model&, std::span<const Dual>);
+template GeometryT<InlineDual> evaluateGeometry(const Model&, std::span<const InlineDual>);
 
-std::vector<Dual> seedDuals(std::span<const double> p, const std::vector<int>& sens) {
+namespace {
+template <class D>
+std::vector<D> seed(std::span<const double> p, const std::vector<int>& sens) {
   const auto ns = static_cast<Eigen::Index>(sens.size());
-  std::vector<Dual> d(p.size());
-  for (size_t k = 0; k < p.size(); ++k) d[k] = Dual(p[k], Eigen::VectorXd::Zero(ns));
+  std::vector<D> d(p.size());
+  for (size_t k = 0; k < p.size(); ++k) d[k] = D(p[k], D::DerType::Zero(ns));
   for (Eigen::Index k = 0; k < ns; ++k) d[static_cast<size_t>(sens[static_cast<size_t>(k)])].derivatives()(k) = 1.0;
   return d;
 }
 
-Geometry computeGeometry(const Model& model, std::span<const double> p, const std::vector<int>& sens) {
-  Geometry out;
-  out.sens = sens;
-  if (sens.empty()) {
-    out.value = evaluateGeometry<double>(model, p);
-    return out;
-  }
-  const std::vector<Dual> pd = seedDuals(p, sens);
-  const GeometryT<Dual> gd = evaluateGeometry<Dual>(model, std::span<const Dual>(pd));
-  const auto ns = static_cast<Eigen::Index>(sens.size());
-  auto grad = [ns](const Dual& x) -> Eigen::VectorXd {
+template <class D>
+void fillGeometry(const Model& model, std::span<const double> p, Geometry& out) {
+  const std::vector<D> pd = seed<D>(p, out.sens);
+  const GeometryT<D> gd = evaluateGeometry<D>(model, std::span<const D>(pd));
+  const auto ns = static_cast<Eigen::Index>(out.sens.size());
+  auto setRow = [ns](Eigen::MatrixXd& m, Eigen::Index r, const D& x) {
     // A dual that never met a parameter carries an empty gradient.
-    return x.derivatives().size() == ns ? Eigen::VectorXd(x.derivatives()) : Eigen::VectorXd::Zero(ns);
+    if (x.derivatives().size() == ns) m.row(r) = x.derivatives().transpose();
+    else m.row(r).setZero();
   };
   auto& v = out.value;
   v.degenerate = gd.degenerate;
@@ -105,25 +105,36 @@ Geometry computeGeometry(const Model& model, std::span<const double> p, const st
   out.s_p.resize(2 * static_cast<Eigen::Index>(gd.s.size()), ns);
   for (size_t k = 0; k < gd.s.size(); ++k) {
     v.s.emplace_back(gd.s[k].x().value(), gd.s[k].y().value());
-    out.s_p.row(2 * static_cast<Eigen::Index>(k)) = grad(gd.s[k].x()).transpose();
-    out.s_p.row(2 * static_cast<Eigen::Index>(k) + 1) = grad(gd.s[k].y()).transpose();
+    setRow(out.s_p, 2 * static_cast<Eigen::Index>(k), gd.s[k].x());
+    setRow(out.s_p, 2 * static_cast<Eigen::Index>(k) + 1, gd.s[k].y());
   }
   out.offset_p.resize(static_cast<Eigen::Index>(gd.driver_offset.size()), ns);
   for (size_t k = 0; k < gd.driver_offset.size(); ++k) {
     v.driver_offset.push_back(gd.driver_offset[k].value());
-    out.offset_p.row(static_cast<Eigen::Index>(k)) = grad(gd.driver_offset[k]).transpose();
+    setRow(out.offset_p, static_cast<Eigen::Index>(k), gd.driver_offset[k]);
   }
   out.length_p.resize(static_cast<Eigen::Index>(gd.free_length.size()), ns);
   for (size_t k = 0; k < gd.free_length.size(); ++k) {
     v.free_length.push_back(gd.free_length[k].value());
-    out.length_p.row(static_cast<Eigen::Index>(k)) = grad(gd.free_length[k]).transpose();
+    setRow(out.length_p, static_cast<Eigen::Index>(k), gd.free_length[k]);
   }
   v.q0.resize(gd.q0.size());
   out.q0_p.resize(gd.q0.size(), ns);
   for (Eigen::Index k = 0; k < gd.q0.size(); ++k) {
     v.q0(k) = gd.q0(k).value();
-    out.q0_p.row(k) = grad(gd.q0(k)).transpose();
+    setRow(out.q0_p, k, gd.q0(k));
   }
+}
+}  // namespace
+
+std::vector<Dual> seedDuals(std::span<const double> p, const std::vector<int>& sens) { return seed<Dual>(p, sens); }
+
+Geometry computeGeometry(const Model& model, std::span<const double> p, const std::vector<int>& sens) {
+  Geometry out;
+  out.sens = sens;
+  if (sens.empty()) out.value = evaluateGeometry<double>(model, p);
+  else if (sens.size() <= static_cast<size_t>(kInlineDuals)) fillGeometry<InlineDual>(model, p, out);
+  else fillGeometry<Dual>(model, p, out);
   return out;
 }
 
