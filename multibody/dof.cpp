@@ -46,19 +46,23 @@ DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double to
   const Eigen::MatrixXd J = constraintJacobian(c, g, g.q0.data());
   // Greedy row selection: a row is redundant if it lies (numerically) in the
   // span of the rows kept before it. Orthogonalise each row against the kept ones.
-  std::vector<Eigen::VectorXd> basis;
+  // The kept rows' orthonormal directions are the first `kept` columns of one
+  // matrix (every run starts here: no allocation per row).
+  Eigen::MatrixXd basis(rep.nq, std::min(rep.nc, rep.nq));
+  Eigen::VectorXd v(rep.nq);
+  Eigen::Index kept = 0;
   const double scale = std::max(1.0, J.cwiseAbs().maxCoeff());
   for (int r = 0; r < rep.nc; ++r) {
-    Eigen::VectorXd v = J.row(r).transpose();
+    v = J.row(r).transpose();
     const double norm0 = v.norm();
-    for (const auto& b : basis) v -= b.dot(v) * b;
-    if (v.norm() <= tolerance * std::max(norm0, scale)) {
+    for (Eigen::Index b = 0; b < kept; ++b) v -= basis.col(b).dot(v) * basis.col(b);
+    if (v.norm() <= tolerance * std::max(norm0, scale) || kept == basis.cols()) {
       rep.redundant.push_back(r);
     } else {
-      basis.push_back(v.normalized());
+      basis.col(kept++) = v.normalized();
     }
   }
-  rep.rank = static_cast<int>(basis.size());
+  rep.rank = static_cast<int>(kept);
   rep.dof = rep.nq - rep.rank;
   return rep;
 }

@@ -296,40 +296,42 @@ void Equations::initialValues(const Model& model, std::span<const double> p, dou
 void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp,
                                        std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp,
                                        Eigen::VectorXd& ypp) const {
+  // Every run starts here: the work is done in the full coordinates, in
+  // buffers kept from the run before; the unknowns' part of the full solution
+  // solves the reduced system.
   const Geometry& geo = *geo_;
   const auto& g = geo.value;
-  y = g.q0;
-  Frames<double> f0;
-  con_.frames(y.data(), f0);
-  const Eigen::MatrixXd Phi_q = constraintJacobian(con_, g, y.data());
-  Eigen::VectorXd phit(nc_);
-  con_.phiT(t0, phit.data());
-  const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Phi_q);  // of full rank: the run checks it first
-  yp = lu.solve(-phit);
-  Eigen::VectorXd gamma(nc_);
-  con_.gamma(g, f0, yp.data(), t0, gamma.data());
-  ypp = lu.solve(gamma);
+  auto& in = init_;
+  con_.frames(g.q0.data(), in.frames);
+  in.jacobian.setZero(nc_, nq_);
+  con_.forEachPhiq(g, in.frames, [&](int r, int c, double v) { in.jacobian(r, c) += v; });
+  in.lu.compute(in.jacobian);  // of full rank: the run checks it first
+  const int* free = prescribed_.empty() ? nullptr : prescribed_.freeCoordinates().data();
+  auto store = [&](const auto& full, Eigen::VectorXd& out) {
+    out.resize(n_);
+    for (int i = 0; i < n_; ++i) out(i) = full(free ? free[i] : i);
+  };
+  store(g.q0, y);
+  in.rhs.resize(nc_);
+  con_.phiT(t0, in.rhs.data());
+  in.rhs = -in.rhs;
+  in.qdot = in.lu.solve(in.rhs);
+  store(in.qdot, yp);
+  con_.gamma(g, in.frames, in.qdot.data(), t0, in.rhs.data());
+  in.x = in.lu.solve(in.rhs);
+  store(in.x, ypp);
   const int ns = geo.ns();
   s.resize(static_cast<size_t>(ns));
   sp.resize(static_cast<size_t>(ns));
-  Eigen::VectorXd rhs(nc_);
   for (int k = 0; k < ns; ++k) {
-    auto& sk = s[static_cast<size_t>(k)];
-    sk = geo.q0_p.col(k);
-    rhs.setZero();
-    con_.forEachPhiqV_q(g, f0, yp.data(), [&](int r, int c, double v) { rhs(r) += v * sk(c); });
-    con_.addPhiqV_p(geo, f0, yp.data(), k, rhs.data());
-    sp[static_cast<size_t>(k)] = lu.solve(-rhs);
+    in.rhs.setZero();
+    con_.forEachPhiqV_q(g, in.frames, in.qdot.data(), [&](int r, int c, double v) { in.rhs(r) += v * geo.q0_p(c, k); });
+    con_.addPhiqV_p(geo, in.frames, in.qdot.data(), k, in.rhs.data());
+    in.rhs = -in.rhs;
+    in.x = in.lu.solve(in.rhs);
+    store(geo.q0_p.col(k), s[static_cast<size_t>(k)]);
+    store(in.x, sp[static_cast<size_t>(k)]);
   }
-  if (prescribed_.empty()) return;
-  // The full solution restricted to the unknowns solves the reduced system.
-  const std::vector<int>& free = prescribed_.freeCoordinates();
-  auto reduce = [&](Eigen::VectorXd& v) { v = Eigen::VectorXd(v(free)); };
-  reduce(y);
-  reduce(yp);
-  reduce(ypp);
-  for (auto& v : s) reduce(v);
-  for (auto& v : sp) reduce(v);
 }
 
 }  // namespace mechsynth::multibody

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/LU>
+
 #include "multibody/constraints.hpp"
 #include "multibody/forces.hpp"
 #include "multibody/prescribed.hpp"
@@ -75,6 +77,13 @@ class Equations {
   mutable double q_full_t_ = 0.0;
   mutable std::vector<double> phi_full_;  // (nc) all rows, before the identities are dropped
   mutable std::vector<double> dq_rows_;   // (nq x ns) row by row: dq/dp of the prescribed bodies
+  struct InitialValueBuffers {  // kinematicInitialValues' work, kept from run to run
+    Frames<double> frames;
+    Eigen::MatrixXd jacobian;
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+    Eigen::VectorXd rhs, qdot, x;
+  };
+  mutable InitialValueBuffers init_;
   /// q_full_ at (t, y) (y itself without prescribed bodies).
   const double* fullQ(double t, const double* y) const;
   mutable std::vector<double> scratch_;

@@ -378,6 +378,8 @@ struct Simulator::Impl {
   int taylor_order = 0;
   double taylor_tn = 0.0;
   Eigen::VectorXd ys, yds;           // y and y' at an output instant
+  Eigen::VectorXd start_y, start_yp, start_ypp;  // the run's initial values (members: buffers reused)
+  std::vector<Eigen::VectorXd> start_s, start_sp;
   Eigen::VectorXd last_good;         // y at the last successful step
   double last_good_t = 0.0;
   std::vector<Eigen::VectorXd> ss;   // sensitivities at an output instant
@@ -648,17 +650,14 @@ struct Simulator::Impl {
       finish(0);
       return;
     }
-    Eigen::VectorXd y0, yp0;
-    std::vector<Eigen::VectorXd> s0, sp0;
-    Eigen::VectorXd ypp0;
-    eq.initialValues(model, p, times.front(), y0, yp0, s0, sp0, ypp0);
-    measure0 = rawMeasure(times.front(), y0.data());
+    eq.initialValues(model, p, times.front(), start_y, start_yp, start_s, start_sp, start_ypp);
+    measure0 = rawMeasure(times.front(), start_y.data());
     sum.singularity_measure = 1.0;
     const auto n = static_cast<Eigen::Index>(eq.size());
-    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(y), n) = y0;
-    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yp), n) = yp0;
+    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(y), n) = start_y;
+    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yp), n) = start_yp;
     check(IDAReInit(ida, times.front(), y, yp), "IDAReInit");
-    check(IDASetInitStep(ida, firstStep(y0, ypp0)), "IDASetInitStep");
+    check(IDASetInitStep(ida, firstStep(start_y, start_ypp)), "IDASetInitStep");
     // A start close to (not at) a dead centre may need first steps far below
     // the floor; the start is assembled and of full rank, so nothing is
     // crawled towards there.
@@ -666,8 +665,8 @@ struct Simulator::Impl {
     bool floored = false;
     if (!sens.empty()) {
       for (size_t k = 0; k < sens.size(); ++k) {
-        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yS[k]), n) = s0[k];
-        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(ypS[k]), n) = sp0[k];
+        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yS[k]), n) = start_s[k];
+        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(ypS[k]), n) = start_sp[k];
       }
       check(IDASensReInit(ida, IDA_STAGGERED, yS, ypS), "IDASensReInit");
       check(IDASetSensErrCon(ida, SUNTRUE), "IDASetSensErrCon");  // IDASensReInit may leave it off
@@ -676,18 +675,18 @@ struct Simulator::Impl {
     error = nullptr;
     ida_message.clear();
 
-    last_good = y0;  // the state that a failure in the first step reports on
+    last_good = start_y;  // the state that a failure in the first step reports on
     last_good_t = times.front();
     // First sample: the initial state itself.
     Eigen::Index row = 0;
     std::vector<const double*> sptr(sens.size());
     for (size_t k = 0; k < sens.size(); ++k) {
-      sptr[k] = s0[k].data();
-      S1.col(static_cast<Eigen::Index>(k)) = s0[k];
-      Sd1.col(static_cast<Eigen::Index>(k)) = sp0[k];
+      sptr[k] = start_s[k].data();
+      S1.col(static_cast<Eigen::Index>(k)) = start_s[k];
+      Sd1.col(static_cast<Eigen::Index>(k)) = start_sp[k];
     }
     ts1 = times.front();
-    recordSample(r, row++, times.front(), y0.data(), yp0.data(), sptr);
+    recordSample(r, row++, times.front(), start_y.data(), start_yp.data(), sptr);
     for (size_t k = 0; k < sens.size(); ++k) sptr[k] = ss[k].data();
 
     double tret = times.front();
@@ -776,15 +775,15 @@ struct Simulator::Impl {
   /// the reference four-bar 7 of its 23 steps at 1e-5 and 4 of 56 at 3e-9
   /// (steps grow by at most 4x), and its errors were no smaller; near a dead
   /// centre, where y'' is large, this starts smaller.
-  double firstStep(const Eigen::VectorXd& y0, const Eigen::VectorXd& ypp0) const {
+  double firstStep(const Eigen::VectorXd& y_0, const Eigen::VectorXd& ypp_0) const {
     if (opt.initial_step > 0.0) return opt.initial_step;
-    if (ypp0.size() == 0) return 1e-5;
+    if (ypp_0.size() == 0) return 1e-5;
     double sum = 0.0;
-    for (Eigen::Index i = 0; i < y0.size(); ++i) {
-      const double w = ypp0(i) / (opt.rtol * std::abs(y0(i)) + opt.atol);
+    for (Eigen::Index i = 0; i < y_0.size(); ++i) {
+      const double w = ypp_0(i) / (opt.rtol * std::abs(y_0(i)) + opt.atol);
       sum += w * w;
     }
-    const double norm = std::sqrt(sum / static_cast<double>(y0.size()));
+    const double norm = std::sqrt(sum / static_cast<double>(y_0.size()));
     const double span = times.back() - times.front();
     // Half the step at which the first-order error equals the tolerance:
     // fewest steps on the reference four-bar from 1e-5 to 3e-9 (0.1 to 1 tried).
