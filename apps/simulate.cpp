@@ -108,7 +108,7 @@ void addSimulateCommand(CLI::App& app) {
   cmd->add_flag("--sensitivities", o->sensitivities, "also compute d(points)/d(parameters)");
   cmd->add_flag("--check-derivatives", o->check_derivatives, "compare sensitivities with central differences");
   cmd->add_option("--ghosts", o->ghosts, "intermediate poses drawn in the SVG")->check(CLI::Range(0, 100));
-  cmd->add_option("--rtol", o->rtol, "relative tolerance (default: 3e-9 for kinematic, 1e-9 for dynamic analysis)")->check(CLI::PositiveNumber);
+  cmd->add_option("--rtol", o->rtol, "relative tolerance (default: 4e-9 for kinematic, 1e-9 for dynamic analysis)")->check(CLI::PositiveNumber);
   cmd->add_option("--atol", o->atol, "absolute tolerance [model units] (default: as --rtol)")->check(CLI::PositiveNumber);
   cmd->callback([o] { runSimulate(*o); });
 }

@@ -31,10 +31,12 @@ struct SimulatorOptions {
   /// Relative and absolute (on q and v [length, rad (/s)]) tolerances; 0:
   /// the analysis's default, defaultTolerance(). Kinematic analysis corrects
   /// exactly at every step (fresh_newton.hpp), so its errors are several times
-  /// smaller than the tolerance's: at 3e-9 E of the reference four-bar stays
-  /// within 1.3e-7 mm of the closed form and its sensitivities within 4.2e-7
-  /// of rms |J| (bench engine, 200 sets). The dynamic GGL form needs 1e-9 for
-  /// energy within 1e-6 over 10 s.
+  /// smaller than the tolerance's: at 4e-9 E of the reference four-bar stays
+  /// within 1.4e-7 mm of the closed form and its sensitivities within 4.1e-7
+  /// of rms |J| (bench engine, 200 sets). (3e-9 gave that with its crank
+  /// integrated: the error test's mean then ran over 9 unknowns, 3 of them
+  /// nearly exact, instead of 6; prescribed.hpp.) The dynamic GGL form needs
+  /// 1e-9 for energy within 1e-6 over 10 s.
   double rtol = 0.0;
   double atol = 0.0;
   double atol_multipliers = 1e3; ///< absolute tolerance on lambda and mu (loose, see design)
@@ -72,7 +74,7 @@ struct SimulatorOptions {
   double fold_trigger = 0.5;
   std::vector<double> times;     ///< output instants [s]; empty: the model's span
   bool isValid(std::string* why) const;
-  static double defaultTolerance(Analysis a) { return a == Analysis::Kinematic ? 3e-9 : 1e-9; }
+  static double defaultTolerance(Analysis a) { return a == Analysis::Kinematic ? 4e-9 : 1e-9; }
   /// This with the tolerances that are 0 replaced by the analysis's default.
   SimulatorOptions resolved(Analysis a) const {
     SimulatorOptions o = *this;
