@@ -25,7 +25,7 @@ namespace mechsynth::apps {
 namespace {
 
 struct TrainBenchOptions {
-  int samples = 1280, batch = 64, threads = 2, repeats = 7;
+  int samples = 1280, batch = 64, threads = 2, repeats = 11;  // the median of 11 pair ratios: the host drifts by 10 % from epoch to epoch
   double physics_tol = TrainJob{}.physics_tol;  // what `mechsynth train` uses
   bool peer = true;
   std::string peer_script = MECHSYNTH_SOURCE_DIR "/../shared/peers/torch_paper_net.py";
