@@ -386,15 +386,15 @@ void descend(TrajectoryObjective& f, const std::string& name, std::vector<double
 // polish from kMultistarts seeded random points of the box instead: a
 // population method can settle, seed after seed, in the same wide basin on a
 // bound while the answer sits in a narrow one (seen on case 0 of seed 1:
-// CRS2 four times at yO2 = 0, RMSE 1.34 mm). The random starts are drawn
-// among designs whose motion completes; with 4 starts drawn anywhere, that
-// case was solved by one start of eight that a change of the integrator's
-// first step sent elsewhere, with 8 valid ones by the sixth whatever that
-// step. Returns the best design found.
+// CRS2 four times at yO2 = 0, RMSE 1.34 mm). 8 starts rather than 4: that
+// case's basin is narrow, and which start finds it moves with the
+// integrator's numerics (with 4 it took restart 3, with 8 restart 1). Starts
+// drawn only among designs whose motion completes did worse (99 % instead of
+// 100 % on two of three 100-case seeds): LM from a singular start follows the
+// penalty out. Returns the best design found.
 std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
                                  std::string& termination) {
   constexpr int kMultistarts = 8;
-  constexpr int kDraws = 20;  // random designs tried per start
   std::vector<double> best;
   double bestF = 0;
   auto keep = [&](const std::vector<double>& x) {
@@ -411,14 +411,8 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
       std::uniform_real_distribution<double> u(0.0, 1.0);
       bool done = false;
       for (int j = 0; j < kMultistarts && !done; ++j) {
-        // A start whose motion completes: about half the box is singular, and
-        // from there LM stalls on the penalty.
         std::vector<double> x(d.lower.size());
-        for (int draw = 0; draw < kDraws; ++draw) {
-          for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
-          f(x, {});
-          if (f.lastComplete()) break;
-        }
+        for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
         descend(f, "LM", x, o, second);
         done = keep(x);
         termination = "restart " + std::to_string(k) + ": LM from random start " + std::to_string(j + 1) + ", " + second;
