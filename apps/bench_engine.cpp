@@ -3,6 +3,7 @@
 // on one core, against the closed form timed in the same run.
 // `mechsynth bench dataset`: the dataset job on 1 % of the Table-1 grid.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -16,6 +17,7 @@
 #include "synth/dataset.hpp"
 #include "synth/fourbar_closed_form.hpp"
 #include "synth/paper_case.hpp"
+#include "synth/parameter_space.hpp"
 
 namespace mechsynth::apps {
 
@@ -154,6 +156,18 @@ int runDatasetBench(const DatasetBenchOptions& b) {
   const synth::DatasetSummary s = synth::generateDataset(model, text, "(built-in reference four-bar)", o);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fs::remove_all(out);
+  // The baseline in the same run: the closed form over the same sets, one thread.
+  const synth::ParameterSpace space = synth::ParameterSpace::grid(model);
+  const synth::FourBarClosedForm cf;
+  std::array<double, 6> p{};
+  Eigen::MatrixXd E;
+  int64_t cfValid = 0;
+  const auto c0 = std::chrono::steady_clock::now();
+  for (int64_t j = 0; j * b.shards < space.size(); ++j) {
+    space.at(space.shuffled(j * b.shards), p.data());
+    cfValid += cf.trajectory(p, E);
+  }
+  const double cfWall = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
   const double grid = 7593750.0;
   const double rate = static_cast<double>(s.requested) / wall;
   const double singular = static_cast<double>(s.singular) / static_cast<double>(s.requested);
@@ -162,7 +176,12 @@ int runDatasetBench(const DatasetBenchOptions& b) {
   for (const auto& [cause, n] : s.causes) std::printf(" (%s: %lld)", cause.c_str(), static_cast<long long>(n));
   std::printf("\n  %d threads, %.2f s with I/O; closed-form singular fraction of the whole grid: 0.4735\n", b.threads,
               wall);
-  std::printf("bench dataset: sims_per_s=%.0f singular_fraction=%.4f full_grid_s=%.0f\n", rate, singular, grid / rate);
+  const double ratio = b.threads * wall / cfWall;
+  std::printf("  closed form over the same sets, one thread: %.2f s, %lld valid (ratio of the job's thread-seconds, "
+              "I/O included: %.1f)\n",
+              cfWall, static_cast<long long>(cfValid), ratio);
+  std::printf("bench dataset: sims_per_s=%.0f singular_fraction=%.4f full_grid_s=%.0f closed_form_s=%.2f ratio=%.1f\n",
+              rate, singular, grid / rate, cfWall, ratio);
   return 0;
 }
 
