@@ -45,7 +45,12 @@ const double* Equations::fullQ(double t, const double* y) const {
   if (prescribed_.empty()) return y;
   q_full_.resize(static_cast<size_t>(nq_));
   if (!(t == q_full_t_)) {  // the prescribed bodies depend on t alone
-    prescribed_.positions(geo_->value, t, q_full_.data(), nullptr);
+    const auto nb = static_cast<size_t>(nq_ / 3);
+    if (frame_angles_.size() != nb) frames_.resize(nb), frame_angles_.assign(nb, std::nan(""));
+    // their rotations too: updateFrames then finds them current
+    prescribed_.positions(geo_->value, t, q_full_.data(), nullptr, frames_);
+    for (size_t b = 0; b < nb; ++b)
+      if (prescribed_.reducedCoordinate()[3 * b] < 0) frame_angles_[b] = q_full_[3 * b + 2];
     q_full_t_ = t;
   }
   const int* free = prescribed_.freeCoordinates().data();
@@ -62,7 +67,8 @@ void Equations::fullRates(double t, const double* y, const double* yp, double* q
   const double* qf = fullQ(t, y);
   std::vector<double>& q = scratch_;
   q.assign(qf, qf + nq_);
-  prescribed_.positions(geo_->value, t, q.data(), qdot);
+  Frames<double> fr(static_cast<size_t>(nq_ / 3));
+  prescribed_.positions(geo_->value, t, q.data(), qdot, fr);
   const int* free = prescribed_.freeCoordinates().data();
   for (int i = 0; i < n_; ++i) qdot[free[i]] = yp[i];
 }

@@ -56,16 +56,18 @@ Vec2<double> rotated(double c, double s, const Vec2<double>& v) { return {c * v.
 Vec2<double> perp(const Vec2<double>& a) { return {-a.y(), a.x()}; }
 }  // namespace
 
-void PrescribedMotion::positions(const GeometryT<double>& g, double t, double* q, double* qdot) const {
+void PrescribedMotion::positions(const GeometryT<double>& g, double t, double* q, double* qdot,
+                                 Frames<double>& fr) const {
   const auto& drvs = c_->drivers();
-  for (const auto& l : links_) {
+  for (const auto& l : links_) {  // a parent's rotation is in fr before its child's
     const double* qp = l.parent >= 0 ? q + 3 * l.parent : nullptr;
     const double phi_p = qp ? qp[2] : 0.0;
     const double phi = phi_p + l.sign * c_->driverAngle(g, l.driver, t);
-    const double cp = qp ? std::cos(phi_p) : 1.0, sp = qp ? std::sin(phi_p) : 0.0;
-    const double cc = std::cos(phi), sc = std::sin(phi);
-    const Vec2<double> ap = rotated(cp, sp, g.s[static_cast<size_t>(l.a_parent)]);
-    const Vec2<double> ac = rotated(cc, sc, g.s[static_cast<size_t>(l.a_child)]);
+    const Vec2<double> rp = qp ? fr[static_cast<size_t>(l.parent)] : Vec2<double>(1.0, 0.0);
+    Vec2<double>& rc = fr[static_cast<size_t>(l.child)];
+    rc = Vec2<double>(std::cos(phi), std::sin(phi));
+    const Vec2<double> ap = rotated(rp.x(), rp.y(), g.s[static_cast<size_t>(l.a_parent)]);
+    const Vec2<double> ac = rotated(rc.x(), rc.y(), g.s[static_cast<size_t>(l.a_child)]);
     double* qc = q + 3 * l.child;
     qc[0] = (qp ? qp[0] : 0.0) + ap.x() - ac.x();
     qc[1] = (qp ? qp[1] : 0.0) + ap.y() - ac.y();

@@ -33,9 +33,10 @@ class PrescribedMotion {
   /// Full row -> reduced row, -1 for the rows that hold identically.
   const std::vector<int>& reducedRow() const { return reduced_row_; }
 
-  /// The prescribed bodies' coordinates at t into q (nq), and their rates into
-  /// qdot unless it is null; the other entries are left alone.
-  void positions(const GeometryT<double>& g, double t, double* q, double* qdot) const;
+  /// The prescribed bodies' coordinates at t into q (nq), their rotations into
+  /// fr (one per moving body, sized), and their rates into qdot unless it is
+  /// null; the other entries are left alone.
+  void positions(const GeometryT<double>& g, double t, double* q, double* qdot, Frames<double>& fr) const;
   /// d/dp_k of the prescribed bodies' coordinates into dq (nq), at q with its frames.
   void sensitivity(const Geometry& g, const Frames<double>& fr, int k, double* dq) const;
 
