@@ -400,12 +400,18 @@ struct Simulator::Impl {
     ts0 = ts1;
     ts1 = tn;
     const auto n = static_cast<Eigen::Index>(eq.size());
-    IDAGetSensDky(ida, tn, 0, ySout);
-    for (size_t i = 0; i < sens.size(); ++i)
-      S1.col(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ySout[i]), n);
-    IDAGetSensDky(ida, tn, 1, ySout);
-    for (size_t i = 0; i < sens.size(); ++i)
-      Sd1.col(static_cast<Eigen::Index>(i)) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ySout[i]), n);
+    double t_n = 0.0, cj = 0.0;
+    N_Vector *s_pred = nullptr, *sp_pred = nullptr, *s_n = nullptr, *sp_n = nullptr;
+    void* user = nullptr;
+    check(IDAGetNonlinearSystemDataSens(ida, &t_n, &s_pred, &sp_pred, &s_n, &sp_n, &cj, &user),
+          "IDAGetNonlinearSystemDataSens");
+    for (size_t i = 0; i < sens.size(); ++i) {
+      const auto k = static_cast<Eigen::Index>(i);
+      using Map = Eigen::Map<const Eigen::VectorXd>;
+      const Map s(N_VGetArrayPointer(s_n[i]), n), s0(N_VGetArrayPointer(s_pred[i]), n);
+      S1.col(k) = s;
+      Sd1.col(k) = Map(N_VGetArrayPointer(sp_pred[i]), n) + cj * (s - s0);
+    }
   }
 
   /// The Hermite cubic of each needed component as a polynomial in
