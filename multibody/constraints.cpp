@@ -1,5 +1,7 @@
 #include "multibody/constraints.hpp"
 
+#include <algorithm>
+
 namespace mechsynth::multibody {
 
 namespace {
@@ -44,6 +46,51 @@ void Constraints::addPhi_p(const Geometry& g, const Frames<double>& fr, int k, d
     out[r++] += d.y();
   }
   for (size_t d = 0; d < drv_.size(); ++d) out[r++] -= g.offset_p(static_cast<Eigen::Index>(d), k);
+}
+
+void Constraints::sensitivityResidual(const Geometry& g, const Frames<double>& fr, int ns, const double* dq,
+                                      double* out) const {
+  const auto m = static_cast<size_t>(ns);
+  const Eigen::Index ld = g.s_p.rows();
+  // sign (dr_b + perp(a) dphi_b + A_b ds/dp) of body b (ground: ds/dp) into a joint's rows
+  auto add = [&](int b, int att, double sign, double* ox, double* oy) {
+    const double* sx = g.s_p.data() + 2 * att;  // s_p(2 att, k) = sx[k ld]
+    const double* sy = sx + 1;
+    if (b < 0) {
+      for (size_t k = 0; k < m; ++k) ox[k] += sign * sx[static_cast<Eigen::Index>(k) * ld], oy[k] += sign * sy[static_cast<Eigen::Index>(k) * ld];
+      return;
+    }
+    const Vec2<double> a = rotate(fr, b, g.value.s[static_cast<size_t>(att)]);
+    const double c = fr[static_cast<size_t>(b)].x() * sign, sn = fr[static_cast<size_t>(b)].y() * sign;
+    const double ax = a.x() * sign, ay = a.y() * sign;
+    const double* dx = dq + static_cast<size_t>(3 * b) * m;
+    const double* dy = dx + m;
+    const double* dphi = dy + m;
+    for (size_t k = 0; k < m; ++k) {
+      const double px = sx[static_cast<Eigen::Index>(k) * ld], py = sy[static_cast<Eigen::Index>(k) * ld];
+      ox[k] += sign * dx[k] - ay * dphi[k] + c * px - sn * py;
+      oy[k] += sign * dy[k] + ax * dphi[k] + sn * px + c * py;
+    }
+  };
+  size_t r = 0;
+  for (const auto& j : rev_) {
+    double* ox = out + r * m;
+    double* oy = ox + m;
+    std::fill_n(ox, 2 * m, 0.0);
+    add(j.bi, j.ai, 1.0, ox, oy);
+    add(j.bj, j.aj, -1.0, ox, oy);
+    r += 2;
+  }
+  for (size_t d = 0; d < drv_.size(); ++d, ++r) {
+    const auto& dv = drv_[d];
+    double* o = out + r * m;
+    for (size_t k = 0; k < m; ++k) {
+      double v = -g.offset_p(static_cast<Eigen::Index>(d), static_cast<Eigen::Index>(k));
+      if (dv.bj >= 0) v += dq[static_cast<size_t>(3 * dv.bj + 2) * m + k];
+      if (dv.bi >= 0) v -= dq[static_cast<size_t>(3 * dv.bi + 2) * m + k];
+      o[k] = v;
+    }
+  }
 }
 
 void Constraints::addPhiqV_p(const Geometry& g, const Frames<double>& fr, const double* v, int k, double* out) const {

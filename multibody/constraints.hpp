@@ -55,6 +55,10 @@ class Constraints {
   /// Derivatives with respect to sensitivity parameter k through the geometry:
   /// Phi_p (nc), (Phi_q v)_p (nc) and (Phi_q^T lambda)_p (nq), each added to out.
   void addPhi_p(const Geometry& g, const Frames<double>& fr, int k, double* out) const;
+  /// Phi_q dq/dp + Phi_p for all ns sensitivity parameters at once (the
+  /// kinematic sensitivity residual), both row by row: dq (nq x ns), in
+  /// dq[c ns + k] = d q_c / d p_k; out (nc x ns), overwritten.
+  void sensitivityResidual(const Geometry& g, const Frames<double>& fr, int ns, const double* dq, double* out) const;
   void addPhiqV_p(const Geometry& g, const Frames<double>& fr, const double* v, int k, double* out) const;
   void addPhiqTL_p(const Geometry& g, const Frames<double>& fr, const double* lambda, int k, double* out) const;
 

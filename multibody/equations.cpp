@@ -128,47 +128,32 @@ void Equations::sensitivityResidual(double t, const double* y, const double* yp,
   (void)yp;
   const Geometry& geo = *geo_;
   if (analysis_ == Analysis::Kinematic) {
-    // Phi_q s + Phi_p with s gathered row by row (n x ns): each non-zero of
-    // Phi_q then updates all ns residuals in one short vectorisable loop.
-    // A prescribed body's column multiplies its known dq/dp instead of s.
+    // Phi_q dq/dp + Phi_p for all ns parameters in one pass over the joints
+    // (constraints.hpp), with dq/dp gathered coordinate by coordinate (nq x
+    // ns): the integrated bodies' from s, the prescribed ones' closed form.
     updateFrames(fullQ(t, y));
     const auto m = static_cast<size_t>(ns);
-    sens_in_.resize(static_cast<size_t>(n_) * m);
-    sens_out_.assign(static_cast<size_t>(nc_) * m, 0.0);
-    for (size_t k = 0; k < m; ++k)
-      for (size_t i = 0; i < static_cast<size_t>(n_); ++i) sens_in_[i * m + k] = s[k][i];
-    double* O = sens_out_.data();
-    const double* S = sens_in_.data();
-    if (prescribed_.empty()) {
-      con_.forEachPhiq(geo.value, frames_, [&](int r, int c, double v) {
-        double* o = O + static_cast<size_t>(r) * m;
-        const double* sc = S + static_cast<size_t>(c) * m;
-        for (size_t k = 0; k < m; ++k) o[k] += v * sc[k];
-      });
-    } else {
-      dq_rows_.resize(static_cast<size_t>(nq_) * m);
-      scratch_.assign(static_cast<size_t>(nq_), 0.0);
+    const auto nq = static_cast<size_t>(nq_);
+    dq_rows_.resize(nq * m);
+    const int* col = prescribed_.empty() ? nullptr : prescribed_.reducedCoordinate().data();
+    if (col) {
+      scratch_.assign(nq, 0.0);
       for (size_t k = 0; k < m; ++k) {
         prescribed_.sensitivity(geo, frames_, static_cast<int>(k), scratch_.data());
-        for (size_t c = 0; c < static_cast<size_t>(nq_); ++c) dq_rows_[c * m + k] = scratch_[c];
+        for (size_t c = 0; c < nq; ++c)
+          if (col[c] < 0) dq_rows_[c * m + k] = scratch_[c];
       }
-      const int* col = prescribed_.reducedCoordinate().data();
-      const double* D = dq_rows_.data();
-      con_.forEachPhiq(geo.value, frames_, [&](int r, int c, double v) {
-        double* o = O + static_cast<size_t>(r) * m;
-        const double* sc = col[c] >= 0 ? S + static_cast<size_t>(col[c]) * m : D + static_cast<size_t>(c) * m;
-        for (size_t k = 0; k < m; ++k) o[k] += v * sc[k];
-      });
     }
-    phi_full_.resize(static_cast<size_t>(nc_));
-    const int* kept = prescribed_.keptRows().data();
-    for (size_t k = 0; k < m; ++k) {
-      double* o = prescribed_.empty() ? out[k] : phi_full_.data();
-      for (size_t r = 0; r < static_cast<size_t>(nc_); ++r) o[r] = O[r * m + k];
-      con_.addPhi_p(geo, frames_, static_cast<int>(k), o);
-      if (!prescribed_.empty())
-        for (int i = 0; i < n_; ++i) out[k][i] = o[kept[i]];
+    for (size_t c = 0; c < nq; ++c) {
+      const int yc = col ? col[c] : static_cast<int>(c);
+      if (yc >= 0)
+        for (size_t k = 0; k < m; ++k) dq_rows_[c * m + k] = s[k][yc];
     }
+    sens_out_.resize(static_cast<size_t>(nc_) * m);
+    con_.sensitivityResidual(geo, frames_, ns, dq_rows_.data(), sens_out_.data());
+    const int* kept = col ? prescribed_.keptRows().data() : nullptr;
+    for (size_t k = 0; k < m; ++k)
+      for (int i = 0; i < n_; ++i) out[k][i] = sens_out_[static_cast<size_t>(kept ? kept[i] : i) * m + k];
     return;
   }
   for (int k = 0; k < ns; ++k) std::fill_n(out[k], n_, 0.0);
@@ -179,10 +164,6 @@ void Equations::sensitivityResidual(double t, const double* y, const double* yp,
   const Eigen::VectorXd& M = forces_.massDiagonal();
   for (int k = 0; k < ns; ++k) {
     double* o = out[k];
-    if (analysis_ == Analysis::Kinematic) {
-      con_.addPhi_p(geo, frames_, k, o);
-      continue;
-    }
     const double* q = y;
     const double* v = y + nq_;
     const double* lambda = y + 2 * nq_;

@@ -76,7 +76,7 @@ class Equations {
   mutable std::vector<double> q_full_;   // the last full q: prescribed at q_full_t_, then y
   mutable double q_full_t_ = 0.0;
   mutable std::vector<double> phi_full_;  // (nc) all rows, before the identities are dropped
-  mutable std::vector<double> dq_rows_;   // (nq x ns) row by row: dq/dp of the prescribed bodies
+  mutable std::vector<double> dq_rows_;   // (nq x ns) row by row: dq/dp, for the sensitivity residual
   struct InitialValueBuffers {  // kinematicInitialValues' work, kept from run to run
     Frames<double> frames;
     Eigen::MatrixXd jacobian;
@@ -89,7 +89,7 @@ class Equations {
   mutable std::vector<double> scratch_;
   mutable Frames<double> frames_;  // body rotations of the current evaluation
   mutable std::vector<double> frame_angles_;  // the angles frames_ holds
-  mutable std::vector<double> sens_in_, sens_out_;  // (n x ns) row by row, for the sensitivity residual
+  mutable std::vector<double> sens_out_;  // (nc x ns) row by row, for the sensitivity residual
   /// frames_ at q: IDAS evaluates the Jacobian at the point of the residual
   /// before it, so the rotations are often those already there.
   void updateFrames(const double* q) const;

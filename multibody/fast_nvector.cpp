@@ -1,11 +1,75 @@
 #include "multibody/fast_nvector.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <vector>
 
 namespace mechsynth::multibody {
 
 namespace {
+
+// Clones take their data from one arena per family (the template and all its
+// clones), one after another: IDAS creates each of its vector arrays with
+// N_VCloneVectorArray, count clones in a row, so every such array is one
+// block and the array operations below run as one loop over all of it
+// instead of one short loop per vector (6 of 6 entries for the four-bar's
+// sensitivities). The arena lives as long as its last vector.
+struct Arena {
+  static constexpr sunindextype kChunk = 128;  // vectors per chunk
+  explicit Arena(sunindextype length) : n(length) {}
+  double* take() {
+    if (used == kChunk) {
+      chunks.push_back(std::make_unique<double[]>(static_cast<size_t>(kChunk * n)));
+      used = 0;
+    }
+    return chunks.back().get() + used++ * n;
+  }
+  sunindextype n;
+  std::vector<std::unique_ptr<double[]>> chunks;
+  sunindextype used = kChunk;  // in the last chunk
+  int refs = 0;
+};
+
+// SUNDIALS' serial content first (pointer-interconvertible: every serial
+// routine and N_VGetArrayPointer read it), then the arena.
+struct Content {
+  _N_VectorContent_Serial serial;
+  Arena* arena;
+};
+Arena* arenaOf(N_Vector v) { return reinterpret_cast<Content*>(v->content)->arena; }
+
+N_Vector cloneEmpty(N_Vector w) {
+  if (!w) return nullptr;
+  N_Vector v = N_VNewEmpty(w->sunctx);
+  if (!v) return nullptr;
+  if (N_VCopyOps(w, v)) {
+    N_VFreeEmpty(v);
+    return nullptr;
+  }
+  Arena* a = arenaOf(w);
+  ++a->refs;
+  v->content = new Content{{NV_LENGTH_S(w), SUNFALSE, nullptr}, a};
+  return v;
+}
+N_Vector clone(N_Vector w) {
+  N_Vector v = cloneEmpty(w);
+  if (v) NV_DATA_S(v) = arenaOf(v)->take();
+  return v;
+}
+void destroy(N_Vector v) {
+  if (!v) return;
+  if (v->content) {
+    auto* c = reinterpret_cast<Content*>(v->content);
+    Arena* a = c->arena;
+    delete c;
+    v->content = nullptr;
+    if (--a->refs == 0) delete a;
+  }
+  N_VFreeEmpty(v);
+}
 
 inline sunindextype len(N_Vector v) { return NV_LENGTH_S(v); }
 inline double* dat(N_Vector v) { return NV_DATA_S(v); }
@@ -106,11 +170,82 @@ int dotProdMulti(int nv, N_Vector x, N_Vector* Y, double* d) {
   for (int k = 0; k < nv; ++k) d[k] = dotProd(x, Y[k]);
   return 0;
 }
+// The data of V[0..nv) as one block (nullptr unless each vector's data
+// follows the one before), and whether two blocks of m entries are the same
+// or do not overlap (then a single loop over them means the per-vector ones).
+double* block(N_Vector* V, int nv) {
+  double* d = dat(V[0]);
+  const sunindextype n = len(V[0]);
+  for (int k = 1; k < nv; ++k)
+    if (dat(V[k]) != d + k * n) return nullptr;
+  return d;
+}
+bool sameOrApart(const double* a, const double* b, sunindextype m) { return a == b || a + m <= b || b + m <= a; }
+
+// IDAS's update of its sensitivity history (IDACompleteStep) is one call of
+// Ns chains of K = order + 1 vectors, chain s in place: X[sK + j] = a X[sK + j]
+// + b Y[sK + j], where Y[sK + j] is X[sK + j - 1] (updated just before) or a
+// vector apart. Position j of all chains is one block (a history array of
+// IDAS): run the update position by position, each over one block. False if
+// the arrays do not have that shape.
+bool chainedLinearSum(int nv, double a, N_Vector* X, double b, N_Vector* Y, N_Vector* Z) {
+  const sunindextype n = len(X[0]);
+  int K = 2;
+  while (K < nv && dat(X[K]) != dat(X[0]) + n) ++K;
+  if (K >= nv || nv % K != 0) return false;
+  const int chains = nv / K;
+  const sunindextype m = chains * n;  // a position's block
+  std::array<double*, 8> x{};
+  std::array<const double*, 8> y{};
+  if (K > static_cast<int>(x.size())) return false;
+  for (int j = 0; j < K; ++j) {
+    x[static_cast<size_t>(j)] = dat(X[j]);
+    y[static_cast<size_t>(j)] = dat(Y[j]);
+    for (int c = 1; c < chains; ++c) {
+      const int k = c * K + j;
+      if (Z[k] != X[k] || dat(X[k]) != dat(X[j]) + c * n || dat(Y[k]) != dat(Y[j]) + c * n) return false;
+    }
+    if (Z[j] != X[j]) return false;
+  }
+  for (int j = 0; j < K; ++j) {
+    for (int i = 0; i < K; ++i) {
+      const double* xi = x[static_cast<size_t>(i)];
+      if (i != j && !(xi + m <= x[static_cast<size_t>(j)] || x[static_cast<size_t>(j)] + m <= xi)) return false;
+      // Y's block j is X's block i < j (updated before, in either order) or apart from it.
+      if (y[static_cast<size_t>(j)] == xi ? i >= j : !(xi + m <= y[static_cast<size_t>(j)] || y[static_cast<size_t>(j)] + m <= xi))
+        return false;
+    }
+  }
+  for (int j = 0; j < K; ++j) {
+    double* xj = x[static_cast<size_t>(j)];
+    const double* yj = y[static_cast<size_t>(j)];
+    for (sunindextype i = 0; i < m; ++i) xj[i] = a * xj[i] + b * yj[i];
+  }
+  return true;
+}
+
 int linearSumArray(int nv, double a, N_Vector* X, double b, N_Vector* Y, N_Vector* Z) {
+  const double *x = block(X, nv), *y = block(Y, nv);
+  double* z = block(Z, nv);
+  const sunindextype m = nv * len(Z[0]);
+  if (x && y && z && sameOrApart(x, z, m) && sameOrApart(y, z, m)) {
+    for (sunindextype i = 0; i < m; ++i) z[i] = a * x[i] + b * y[i];
+    return 0;
+  }
+  if (nv > 2 && X == Z && chainedLinearSum(nv, a, X, b, Y, Z)) return 0;
   for (int k = 0; k < nv; ++k) linearSum(a, X[k], b, Y[k], Z[k]);
   return 0;
 }
 int scaleArray(int nv, double* c, N_Vector* X, N_Vector* Z) {
+  if (std::all_of(c, c + nv, [&](double ck) { return ck == c[0]; })) {
+    const double* x = block(X, nv);
+    double* z = block(Z, nv);
+    const sunindextype m = nv * len(Z[0]);
+    if (x && z && sameOrApart(x, z, m)) {
+      for (sunindextype i = 0; i < m; ++i) z[i] = c[0] * x[i];
+      return 0;
+    }
+  }
   for (int k = 0; k < nv; ++k) scale(c[k], X[k], Z[k]);
   return 0;
 }
@@ -134,6 +269,29 @@ int scaleAddMultiArray(int nv, int ns, double* a, N_Vector* X, N_Vector** Y, N_V
 }
 int linearCombinationArray(int nv, int ns, double* c, N_Vector** X, N_Vector* Z) {
   // Z[k] = sum_j c[j] X[j][k]
+  if (double* z = block(Z, nv)) {
+    const sunindextype m = nv * len(Z[0]);
+    bool blocks = true;
+    for (int j = 0; j < ns && blocks; ++j) {
+      const double* x = block(X[j], nv);
+      blocks = x && (j == 0 ? sameOrApart(x, z, m) : x + m <= z || z + m <= x);
+    }
+    if (blocks) {
+      const double* x0 = dat(X[0][0]);
+      if (x0 == z) {
+        for (sunindextype i = 0; i < m; ++i) z[i] *= c[0];
+      } else {
+        for (sunindextype i = 0; i < m; ++i) z[i] = c[0] * x0[i];
+      }
+      for (int j = 1; j < ns; ++j) {
+        if (c[j] == 0.0) continue;
+        const double* __restrict xj = dat(X[j][0]);
+        const double cj = c[j];
+        for (sunindextype i = 0; i < m; ++i) z[i] += cj * xj[i];
+      }
+      return 0;
+    }
+  }
   for (int k = 0; k < nv; ++k) {
     const sunindextype n = len(Z[k]);
     double* zd = dat(Z[k]);
@@ -155,9 +313,16 @@ int linearCombinationArray(int nv, int ns, double* c, N_Vector** X, N_Vector* Z)
 }  // namespace
 
 N_Vector newFastSerialVector(sunindextype length, SUNContext ctx) {
-  N_Vector v = N_VNew_Serial(length, ctx);
+  N_Vector v = N_VNewEmpty_Serial(length, ctx);
   if (!v) return nullptr;
+  free(v->content);  // the serial content, without data: replaced by one with an arena
+  auto* arena = new Arena(length);
+  arena->refs = 1;
+  v->content = new Content{{length, SUNFALSE, arena->take()}, arena};
   N_Vector_Ops o = v->ops;
+  o->nvclone = clone;
+  o->nvcloneempty = cloneEmpty;
+  o->nvdestroy = destroy;
   o->nvlinearsum = linearSum;
   o->nvconst = constant;
   o->nvprod = prod;

@@ -4,6 +4,9 @@
 // is SUNDIALS' own serial vector (same content, so N_VGetArrayPointer and
 // every other serial routine still work) with the hot operations, fused and
 // vector-array ones included, replaced; clones inherit the replacements.
+// Clones take their data one after another from an arena that the family
+// shares, so that IDAS's vector arrays are blocks that the array operations
+// sweep in one loop (sensitivities: one loop of ns n entries, not ns of n).
 #pragma once
 
 #include <nvector/nvector_serial.h>

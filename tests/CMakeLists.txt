@@ -5,6 +5,8 @@ add_executable(mechsynth_tests
   multibody/test_dynamics.cpp
   multibody/test_singular.cpp
   multibody/test_prescribed.cpp
+  multibody/test_constraints.cpp
+  multibody/test_fast_nvector.cpp
   multibody/test_linkage_format.cpp
   multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
@@ -18,7 +20,8 @@ add_executable(mechsynth_tests
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(mechsynth_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mechsynth_tests PRIVATE synth surrogate doctest::doctest nlohmann_json::nlohmann_json)
+target_link_libraries(mechsynth_tests PRIVATE synth surrogate doctest::doctest nlohmann_json::nlohmann_json
+                      SUNDIALS::nvecserial)  # test_fast_nvector uses N_Vector directly
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_BINARY="$<TARGET_FILE:mechsynth>")
 add_dependencies(mechsynth_tests mechsynth)
 target_compile_options(mechsynth_tests PRIVATE ${MECHSYNTH_WARNINGS})

@@ -1,0 +1,86 @@
+// The kinematic sensitivity residual Phi_q dq/dp + Phi_p, assembled for all
+// parameters at once joint by joint (Constraints::sensitivityResidual), is
+// the derivative d/de Phi(q + e dq_k, t; p + e e_k) at e = 0: checked against
+// central differences of Phi through the geometry, at configurations that
+// need not be assembled (the identity holds for any q).
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "multibody/constraints.hpp"
+#include "multibody/geometry.hpp"
+#include "multibody/linkage_format.hpp"
+
+using namespace mechsynth::multibody;
+
+namespace {
+
+// Ground pivots, attachments and a driver offset that depend on parameters.
+constexpr const char* kFourBar = R"(
+units length mm  angle deg  time s
+param xA = 70 in [0, 140]
+param yA = 120 in [50, 190]
+param xB = 270 in [200, 340]
+param yB = 120 in [50, 190]
+param xO2 = 270 in [200, 340]
+param yO2 = 40 in [0, 90]
+point O1 = (0, 0)
+point O2 = (xO2, yO2)
+point A = (xA, yA)
+point B = (xB, yB)
+point E = (A + B) / 2
+body crank O1 A
+body coupler A B E
+body rocker O2 B
+revolute O1 ground crank
+revolute A crank coupler
+revolute B coupler rocker
+revolute O2 ground rocker
+drive crank angle = 360 * t
+simulate t = 0 .. 1  samples 11
+output E
+)";
+
+}  // namespace
+
+TEST_CASE("the batched sensitivity residual is Phi_q dq/dp + Phi_p (central differences through the geometry)") {
+  const Model model = parseLinkage(kFourBar, "four-bar");
+  const Constraints con(model);
+  const int nq = con.nq(), nc = con.nc(), np = model.np();
+  std::vector<int> all(static_cast<size_t>(np));
+  for (int k = 0; k < np; ++k) all[static_cast<size_t>(k)] = k;
+  const std::vector<double> p0 = model.nominal();
+  const Geometry g = computeGeometry(model, p0, all);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<double> q(static_cast<size_t>(nq)), dq(static_cast<size_t>(nq * np));
+    for (int c = 0; c < nq; ++c) q[static_cast<size_t>(c)] = c % 3 == 2 ? 3.0 * u(rng) : 200.0 * u(rng);
+    for (double& d : dq) d = u(rng);
+    Frames<double> fr;
+    con.frames(q.data(), fr);
+    std::vector<double> out(static_cast<size_t>(nc * np));
+    con.sensitivityResidual(g, fr, np, dq.data(), out.data());
+    const double t = 0.3, e = 1e-6;
+    for (int k = 0; k < np; ++k) {
+      auto phiAt = [&](double eps) {
+        std::vector<double> p = p0, qe = q, phi(static_cast<size_t>(nc));
+        p[static_cast<size_t>(k)] += eps;
+        for (int c = 0; c < nq; ++c) qe[static_cast<size_t>(c)] += eps * dq[static_cast<size_t>(c * np + k)];
+        const Geometry ge = computeGeometry(model, p, {});
+        Frames<double> fe;
+        con.frames(qe.data(), fe);
+        con.phi(ge.value, qe.data(), fe, t, phi.data());
+        return phi;
+      };
+      const auto plus = phiAt(e), minus = phiAt(-e);
+      for (int r = 0; r < nc; ++r) {
+        const double fd = (plus[static_cast<size_t>(r)] - minus[static_cast<size_t>(r)]) / (2 * e);
+        worst = std::max(worst, std::abs(out[static_cast<size_t>(r * np + k)] - fd) / (1.0 + std::abs(fd)));
+      }
+    }
+  }
+  MESSAGE("worst relative difference from central differences: " << worst);
+  CHECK(worst < 1e-7);
+}
