@@ -6,6 +6,7 @@ add_library(multibody
   forces.cpp
   dof.cpp
   prescribed.cpp
+  step_history.cpp
   sample_batch.cpp
   equations.cpp
   dense_linear_solver.cpp

@@ -26,6 +26,7 @@
 #include "multibody/fold.hpp"
 #include "multibody/fresh_newton.hpp"
 #include "multibody/sample_batch.hpp"
+#include "multibody/step_history.hpp"
 #include "multibody/rotation_near.hpp"
 
 namespace mechsynth::multibody {
@@ -94,7 +95,7 @@ struct Simulator::Impl {
 
   SUNContext ctx = nullptr;
   void* ida = nullptr;
-  N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, dky = nullptr, id = nullptr, atol = nullptr;
+  N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, id = nullptr, atol = nullptr;
   N_Vector* yS = nullptr;
   N_Vector* ypS = nullptr;
   N_Vector* ySout = nullptr;
@@ -256,7 +257,6 @@ struct Simulator::Impl {
     y = newFastSerialVector(n, ctx);
     yp = N_VClone(y);
     ytmp = N_VClone(y);
-    dky = N_VClone(y);
     id = N_VClone(y);
     atol = N_VClone(y);
     ida = IDACreate(ctx);
@@ -365,7 +365,7 @@ struct Simulator::Impl {
     if (yS) N_VDestroyVectorArray(yS, static_cast<int>(sens.size()));
     if (ypS) N_VDestroyVectorArray(ypS, static_cast<int>(sens.size()));
     if (ySout) N_VDestroyVectorArray(ySout, static_cast<int>(sens.size()));
-    for (N_Vector v : {y, yp, ytmp, dky, id, atol})
+    for (N_Vector v : {y, yp, ytmp, id, atol})
       if (v) N_VDestroy(v);
     if (ctx) SUNContext_Free(&ctx);
   }
@@ -447,22 +447,16 @@ struct Simulator::Impl {
     }
   }
 
-  /// y(tn) is what IDASolve returned (the same interpolant at tn, up to
-  /// rounding). Its y' is not the interpolant's derivative (IDAS returns the
-  /// BDF formula's; with it, E was 3x farther from the closed form).
-  void loadTaylor(double tn, N_Vector y_tn) {
+  /// The interpolant through the last step ends (step_history.hpp). IDAS's
+  /// y' at tn is the BDF formula's, not this interpolant's derivative (with
+  /// it, E was 3x farther from the closed form).
+  StepHistory history;
+  void loadTaylor(double tn) {
     int k = 0;
     IDAGetLastOrder(ida, &k);
     taylor_order = k;
     taylor_tn = tn;
-    const auto n = static_cast<Eigen::Index>(eq.size());
-    Dy.col(0) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(y_tn), n);
-    double fact = 1.0;
-    for (int j = 1; j <= k; ++j) {
-      fact *= j;
-      IDAGetDky(ida, tn, j, dky);
-      Dy.col(j) = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(dky), n) / fact;
-    }
+    history.taylor(k, taylor_rows, Dy);
   }
 
   /// Each output body's rotation, near the last sample's (see rotation_near.hpp).
@@ -681,6 +675,8 @@ struct Simulator::Impl {
     error = nullptr;
     ida_message.clear();
 
+    history.reset(static_cast<int>(n));
+    history.push(times.front(), start_y.data());
     last_good = start_y;  // the state that a failure in the first step reports on
     last_good_t = times.front();
     // First sample: the initial state itself.
@@ -706,6 +702,7 @@ struct Simulator::Impl {
       if (flag < 0) break;
       last_good = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ytmp), n);  // y(tret)
       last_good_t = tret;
+      history.push(tret, N_VGetArrayPointer(ytmp));
       if (!floored) {
         double h = 0;
         check(IDAGetLastStep(ida, &h), "IDAGetLastStep");
@@ -714,7 +711,7 @@ struct Simulator::Impl {
       // Outputs passed by this step, interpolated from IDAS's history.
       if (!sens.empty()) loadSensitivityEnd(tret);
       if (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
-        loadTaylor(tret, ytmp);
+        loadTaylor(tret);
         if (!sens.empty()) loadSensitivityPolynomials();
       }
       if (batch_outputs) {

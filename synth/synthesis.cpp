@@ -386,15 +386,17 @@ void descend(TrajectoryObjective& f, const std::string& name, std::vector<double
 // polish from kMultistarts seeded random points of the box instead: a
 // population method can settle, seed after seed, in the same wide basin on a
 // bound while the answer sits in a narrow one (seen on case 0 of seed 1:
-// CRS2 four times at yO2 = 0, RMSE 1.34 mm). 8 starts rather than 4: that
-// case's basin is narrow, and which start finds it moves with the
-// integrator's numerics (with 4 it took restart 3, with 8 restart 1). Starts
+// CRS2 four times at yO2 = 0, RMSE 1.34 mm). 16 starts: that case's basin
+// is narrow, and which start finds it moves with the integrator's rounding
+// (4 starts took restart 3; 8 took restart 1 until a change of 1e-13 in the
+// interpolant made all 16 of restarts 1 and 3 miss; 16 find it at start 10
+// of restart 1). Each start costs only where the search did not converge. Starts
 // drawn only among designs whose motion completes did worse (99 % instead of
 // 100 % on two of three 100-case seeds): LM from a singular start follows the
 // penalty out. Returns the best design found.
 std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
                                  std::string& termination) {
-  constexpr int kMultistarts = 8;
+  constexpr int kMultistarts = 16;
   std::vector<double> best;
   double bestF = 0;
   auto keep = [&](const std::vector<double>& x) {

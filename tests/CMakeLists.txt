@@ -7,6 +7,7 @@ add_executable(mechsynth_tests
   multibody/test_prescribed.cpp
   multibody/test_constraints.cpp
   multibody/test_fast_nvector.cpp
+  multibody/test_step_history.cpp
   multibody/test_linkage_format.cpp
   multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
