@@ -9,6 +9,7 @@
 #include <iostream>
 #include <filesystem>
 #include <random>
+#include <sched.h>
 #include <unistd.h>
 
 #include "apps/commands.hpp"
@@ -28,7 +29,19 @@ struct EngineBenchOptions {
   int repeats = 5;
   unsigned seed = 1;
   double tol = multibody::SimulatorOptions::defaultTolerance(multibody::Analysis::Kinematic);  // rtol = atol (the targets are at the default)
+  int cpu = -1;  // the core to run on; -1: the one the bench starts on
 };
+
+// Keeps the bench on one core: on a shared host the cores can differ in speed
+// by 1.4x for minutes, and a run that migrates mixes them. Returns the core,
+// or -1 if the system refused.
+int pinToCore(int cpu) {
+  if (cpu < 0) cpu = sched_getcpu();
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return sched_setaffinity(0, sizeof set, &set) == 0 ? cpu : -1;
+}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -53,6 +66,11 @@ double medianMicros(int cases, int repeats, F&& f) {
 
 int runEngineBench(const EngineBenchOptions& o) {
   using namespace mechsynth::multibody;
+  const int core = pinToCore(o.cpu);
+  if (o.cpu >= 0 && core < 0) {
+    std::fprintf(stderr, "bench engine: cannot run on cpu %d\n", o.cpu);
+    return 2;
+  }
   const Model model = synth::paperFourBar();
   std::mt19937_64 rng(o.seed);
   const auto sets = synth::sampleValidPaperSets(rng, o.cases);
@@ -115,8 +133,8 @@ int runEngineBench(const EngineBenchOptions& o) {
       for (Eigen::Index s = 0; s < r.dpoints[k].rows(); ++s)
         for (int x = 0; x < 2; ++x) errJ = std::max(errJ, std::abs(r.dpoints[k](s, x) - J(2 * s + x, k)) / rmsJ);
   }
-  std::printf("reference four-bar, %d random non-singular sets, best of %d, median, one core, rtol = atol = %g\n",
-              o.cases, o.repeats, o.tol);
+  std::printf("reference four-bar, %d random non-singular sets, best of %d, median, one core (%s%d), rtol = atol = %g\n",
+              o.cases, o.repeats, core >= 0 ? "cpu " : "not pinned, ", core >= 0 ? core : sched_getcpu(), o.tol);
   std::printf("  IDAS trajectory              %9.1f us  (%.1f steps)\n", nosens,
               static_cast<double>(steps) / (o.cases * o.repeats));
   std::printf("  IDAS trajectory + 6 sens.    %9.1f us\n", sens);
@@ -197,6 +215,7 @@ void addBenchCommand(CLI::App& app) {
   engine->add_option("--seed", opt->seed, "random seed");
   engine->add_option("--tol", opt->tol, "IDAS rtol = atol (the training physics term uses 1e-6)")
       ->check(CLI::PositiveNumber);
+  engine->add_option("--cpu", opt->cpu, "the core to run on (default: the one it starts on)")->check(CLI::NonNegativeNumber);
   engine->callback([opt] {
     const int rc = runEngineBench(*opt);
     if (rc != 0) throw CLI::RuntimeError(rc);

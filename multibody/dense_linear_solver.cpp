@@ -1,14 +1,19 @@
 #include "multibody/dense_linear_solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 #include <vector>
 
+#include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 namespace mechsynth::multibody {
 
 namespace {
+
+// The simulator's vectors have the serial layout (fast_nvector.hpp).
+inline double* serialData(N_Vector v) { return NV_DATA_S(v); }
 
 struct Content {
   int n;
@@ -16,6 +21,7 @@ struct Content {
   std::vector<int> pivot;
   std::vector<double> inv_diag;  // 1 / U_kk: multiplications instead of divisions in solve
   std::vector<double> row_norm;  // scratch for the measure
+  std::vector<double> many;      // (n x count) row by row, for smallDenseSolveMany
   double measure = 0.0;
   sunindextype last_flag = 0;
 };
@@ -77,8 +83,8 @@ int solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
   auto& c = content(S);
   const int n = c.n;
   const double* a = c.lu;
-  double* xv = N_VGetArrayPointer(x);
-  const double* bv = N_VGetArrayPointer(b);
+  double* xv = serialData(x);
+  const double* bv = serialData(b);
   if (xv != bv)
     for (int i = 0; i < n; ++i) xv[i] = bv[i];
   for (int k = 0; k < n; ++k) {
@@ -119,12 +125,53 @@ SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx) {
   S->ops->solve = solve;
   S->ops->lastflag = lastFlag;
   S->ops->free = freeSolver;
-  S->content = new Content{n, nullptr, std::vector<int>(static_cast<size_t>(n)),
-                           std::vector<double>(static_cast<size_t>(n)), std::vector<double>(static_cast<size_t>(n)),
-                           0.0, 0};
+  auto* c = new Content;
+  c->n = n;
+  c->pivot.resize(static_cast<size_t>(n));
+  c->inv_diag.resize(static_cast<size_t>(n));
+  c->row_norm.resize(static_cast<size_t>(n));
+  S->content = c;
   return S;
 }
 
 double smallDenseMeasure(SUNLinearSolver S) { return content(S).measure; }
+
+void smallDenseSolveMany(SUNLinearSolver S, N_Vector* b, int count) {
+  auto& c = content(S);
+  const auto n = static_cast<size_t>(c.n), m = static_cast<size_t>(count);
+  const double* a = c.lu;
+  c.many.resize(n * m);
+  double* X = c.many.data();  // X[i m + k] = b_k[i], rows in pivoted order
+  for (size_t k = 0; k < m; ++k) {
+    const double* bk = serialData(b[k]);
+    for (size_t i = 0; i < n; ++i) X[i * m + k] = bk[i];
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const auto p = static_cast<size_t>(c.pivot[i]);
+    if (p != i) std::swap_ranges(X + i * m, X + (i + 1) * m, X + p * m);
+  }
+  for (size_t j = 0; j < n; ++j) {  // L Y = P B (unit diagonal)
+    const double* yj = X + j * m;
+    for (size_t i = j + 1; i < n; ++i) {
+      const double l = a[i + j * n];
+      double* yi = X + i * m;
+      for (size_t k = 0; k < m; ++k) yi[k] -= l * yj[k];
+    }
+  }
+  for (size_t j = n; j-- > 0;) {  // U X = Y
+    double* xj = X + j * m;
+    const double inv = c.inv_diag[j];
+    for (size_t k = 0; k < m; ++k) xj[k] *= inv;
+    for (size_t i = 0; i < j; ++i) {
+      const double u = a[i + j * n];
+      double* xi = X + i * m;
+      for (size_t k = 0; k < m; ++k) xi[k] -= u * xj[k];
+    }
+  }
+  for (size_t k = 0; k < m; ++k) {
+    double* bk = serialData(b[k]);
+    for (size_t i = 0; i < n; ++i) bk[i] = X[i * m + k];
+  }
+}
 
 }  // namespace mechsynth::multibody

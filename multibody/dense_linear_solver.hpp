@@ -8,6 +8,7 @@
 #pragma once
 
 #include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_nvector.h>
 
 namespace mechsynth::multibody {
 
@@ -15,5 +16,11 @@ SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx);
 
 /// The row-normalised |det| of the matrix last factorised (0 if singular).
 double smallDenseMeasure(SUNLinearSolver S);
+
+/// b_k = A^-1 b_k for count right-hand sides at once, in place, from the
+/// last factorisation (of newSmallDenseSolver's S): the substitutions run
+/// over all of them in their inner loop. The staggered sensitivity corrector
+/// solves its ns systems this way instead of one IDAS call each.
+void smallDenseSolveMany(SUNLinearSolver S, N_Vector* b, int count);
 
 }  // namespace mechsynth::multibody

@@ -22,6 +22,7 @@
 // SUNDIALS' own, and from the second iteration on IDAS's test decides.
 #pragma once
 
+#include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_nonlinearsolver.h>
 
 namespace mechsynth::multibody {
@@ -31,6 +32,9 @@ SUNNonlinearSolver newFreshJacobianNewton(N_Vector y, SUNContext ctx);
 
 /// The staggered sensitivity corrector (count sensitivities): it runs right
 /// after the state corrector of the same step, so its Jacobian is fresh.
-SUNNonlinearSolver newFreshJacobianNewtonSens(int count, N_Vector y, SUNContext ctx);
+/// With dense (the small dense solver IDAS factorises, or nullptr) it solves
+/// all count systems in one call (dense_linear_solver.hpp) instead of
+/// through IDAS, one call each.
+SUNNonlinearSolver newFreshJacobianNewtonSens(int count, N_Vector y, SUNLinearSolver dense, SUNContext ctx);
 
 }  // namespace mechsynth::multibody

@@ -32,6 +32,10 @@
 namespace mechsynth::multibody {
 
 namespace {
+// Every vector here descends from newFastSerialVector, whose content has the
+// serial layout: its data without N_VGetArrayPointer's two calls.
+inline double* serialData(N_Vector v) { return NV_DATA_S(v); }
+
 // IDAGetReturnFlagName returns a malloc'd string that the caller frees.
 std::string flagName(int flag) {
   char* name = IDAGetReturnFlagName(flag);
@@ -162,7 +166,7 @@ struct Simulator::Impl {
   static int res(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
     auto& s = self(user);
     try {
-      s.eq.residual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
+      s.eq.residual(t, serialData(y), serialData(yp), serialData(r));
       for (int k = 0; k < s.eq.size(); ++k)
         if (!std::isfinite(NV_Ith_S(r, k))) return 1;  // recoverable: IDAS cuts the step
       return 0;
@@ -178,7 +182,7 @@ struct Simulator::Impl {
     try {
       double* data = SM_DATA_D(J);
       const sunindextype ld = SM_ROWS_D(J);
-      s.eq.forEachJacobian(t, N_VGetArrayPointer(y), cj, [&](int r, int c, double v) { data[c * ld + r] += v; });
+      s.eq.forEachJacobian(t, serialData(y), cj, [&](int r, int c, double v) { data[c * ld + r] += v; });
       return 0;
     } catch (...) {
       s.error = std::current_exception();
@@ -195,7 +199,7 @@ struct Simulator::Impl {
       std::copy(s.rowval.begin(), s.rowval.end(), SM_INDEXVALS_S(J));
       double* data = SM_DATA_S(J);
       size_t k = 0;
-      s.eq.forEachJacobian(t, N_VGetArrayPointer(y), cj, [&](int, int, double v) { data[s.slot[k++]] += v; });
+      s.eq.forEachJacobian(t, serialData(y), cj, [&](int, int, double v) { data[s.slot[k++]] += v; });
       return 0;
     } catch (...) {
       s.error = std::current_exception();
@@ -214,11 +218,11 @@ struct Simulator::Impl {
       spv.resize(static_cast<size_t>(ns));
       out.resize(static_cast<size_t>(ns));
       for (int k = 0; k < ns; ++k) {
-        sv[static_cast<size_t>(k)] = N_VGetArrayPointer(yS[k]);
-        spv[static_cast<size_t>(k)] = N_VGetArrayPointer(ypS[k]);
-        out[static_cast<size_t>(k)] = N_VGetArrayPointer(rS[k]);
+        sv[static_cast<size_t>(k)] = serialData(yS[k]);
+        spv[static_cast<size_t>(k)] = serialData(ypS[k]);
+        out[static_cast<size_t>(k)] = serialData(rS[k]);
       }
-      s.eq.sensitivityResidual(t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), ns, sv.data(), spv.data(),
+      s.eq.sensitivityResidual(t, serialData(y), serialData(yp), ns, sv.data(), spv.data(),
                                out.data());
       return 0;
     } catch (...) {
@@ -265,10 +269,10 @@ struct Simulator::Impl {
     N_VConst(0.0, yp);
     check(IDAInit(ida, res, times.front(), y, yp), "IDAInit");
     check(IDASetUserData(ida, this), "IDASetUserData");
-    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(atol), n).setConstant(opt.atol);
+    Eigen::Map<Eigen::VectorXd>(serialData(atol), n).setConstant(opt.atol);
     if (eq.analysis() == Analysis::Dynamic) {
-      Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(atol), n).tail(2 * eq.nc()).setConstant(opt.atol_multipliers);
-      Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(id), n) = eq.differentialMask();
+      Eigen::Map<Eigen::VectorXd>(serialData(atol), n).tail(2 * eq.nc()).setConstant(opt.atol_multipliers);
+      Eigen::Map<Eigen::VectorXd>(serialData(id), n) = eq.differentialMask();
       check(IDASetId(ida, id), "IDASetId");
       check(IDASetSuppressAlg(ida, SUNTRUE), "IDASetSuppressAlg");
     }
@@ -349,7 +353,7 @@ struct Simulator::Impl {
       std::vector<double> atolS(static_cast<size_t>(ns), opt.atol);
       check(IDASensSStolerances(ida, opt.rtol, atolS.data()), "IDASensSStolerances");
       if (NLS) {
-        NLSsens = newFreshJacobianNewtonSens(ns, y, ctx);
+        NLSsens = newFreshJacobianNewtonSens(ns, y, sparse ? nullptr : LS, ctx);
         if (!NLSsens) throw std::runtime_error("creating the sensitivity nonlinear solver failed");
         check(IDASetNonlinearSolverSensStg(ida, NLSsens), "IDASetNonlinearSolverSensStg");
       }
@@ -408,9 +412,9 @@ struct Simulator::Impl {
     for (size_t i = 0; i < sens.size(); ++i) {
       const auto k = static_cast<Eigen::Index>(i);
       using Map = Eigen::Map<const Eigen::VectorXd>;
-      const Map s(N_VGetArrayPointer(s_n[i]), n), s0(N_VGetArrayPointer(s_pred[i]), n);
+      const Map s(serialData(s_n[i]), n), s0(serialData(s_pred[i]), n);
       S1.col(k) = s;
-      Sd1.col(k) = Map(N_VGetArrayPointer(sp_pred[i]), n) + cj * (s - s0);
+      Sd1.col(k) = Map(serialData(sp_pred[i]), n) + cj * (s - s0);
     }
   }
 
@@ -654,8 +658,8 @@ struct Simulator::Impl {
     measure0 = rawMeasure(times.front(), start_y.data());
     sum.singularity_measure = 1.0;
     const auto n = static_cast<Eigen::Index>(eq.size());
-    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(y), n) = start_y;
-    Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yp), n) = start_yp;
+    Eigen::Map<Eigen::VectorXd>(serialData(y), n) = start_y;
+    Eigen::Map<Eigen::VectorXd>(serialData(yp), n) = start_yp;
     check(IDAReInit(ida, times.front(), y, yp), "IDAReInit");
     check(IDASetInitStep(ida, firstStep(start_y, start_ypp)), "IDASetInitStep");
     // A start close to (not at) a dead centre may need first steps far below
@@ -665,8 +669,8 @@ struct Simulator::Impl {
     bool floored = false;
     if (!sens.empty()) {
       for (size_t k = 0; k < sens.size(); ++k) {
-        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(yS[k]), n) = start_s[k];
-        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(ypS[k]), n) = start_sp[k];
+        Eigen::Map<Eigen::VectorXd>(serialData(yS[k]), n) = start_s[k];
+        Eigen::Map<Eigen::VectorXd>(serialData(ypS[k]), n) = start_sp[k];
       }
       check(IDASensReInit(ida, IDA_STAGGERED, yS, ypS), "IDASensReInit");
       check(IDASetSensErrCon(ida, SUNTRUE), "IDASetSensErrCon");  // IDASensReInit may leave it off
@@ -700,9 +704,9 @@ struct Simulator::Impl {
       flag = IDASolve(ida, times.back(), &tret, ytmp, yp, IDA_ONE_STEP);
       if (error) std::rethrow_exception(error);
       if (flag < 0) break;
-      last_good = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(ytmp), n);  // y(tret)
+      last_good = Eigen::Map<const Eigen::VectorXd>(serialData(ytmp), n);  // y(tret)
       last_good_t = tret;
-      history.push(tret, N_VGetArrayPointer(ytmp));
+      history.push(tret, serialData(ytmp));
       if (!floored) {
         double h = 0;
         check(IDAGetLastStep(ida, &h), "IDAGetLastStep");

@@ -11,7 +11,8 @@ set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 prefix=${1:-$here/.deps/sundials}
 version=$(dpkg-query -W -f='${Version}' libsundials-dev)
-stamp="$prefix/.mechsynth-built-from-$version"
+# The stamp names what the build holds beyond the libraries (the header below).
+stamp="$prefix/.mechsynth-built-from-$version+senswrapper"
 [ -f "$stamp" ] && exit 0
 
 work=$(mktemp -d)
@@ -43,4 +44,8 @@ log="$work/build.log"
 cmake --build "$work/build" -j"$(nproc)" >"$log" 2>&1 || { tail -40 "$log" >&2; exit 1; }
 rm -rf "$prefix"
 cmake --install "$work/build" >"$log" 2>&1 || { tail -40 "$log" >&2; exit 1; }
+# The layout of the staggered sensitivity corrector's vectors, which SUNDIALS
+# keeps in its source tree's include/ without installing it: the engine
+# solves all sensitivity systems in one call with it (fresh_newton.cpp).
+install -m 644 "$work/src/sundials/include/sundials/sundials_nvector_senswrapper.h" "$prefix/include/sundials/"
 touch "$stamp"

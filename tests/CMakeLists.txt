@@ -8,6 +8,7 @@ add_executable(mechsynth_tests
   multibody/test_constraints.cpp
   multibody/test_fast_nvector.cpp
   multibody/test_step_history.cpp
+  multibody/test_dense_linear_solver.cpp
   multibody/test_linkage_format.cpp
   multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
@@ -22,7 +23,7 @@ add_executable(mechsynth_tests
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(mechsynth_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mechsynth_tests PRIVATE synth surrogate doctest::doctest nlohmann_json::nlohmann_json
-                      SUNDIALS::nvecserial)  # test_fast_nvector uses N_Vector directly
+                      SUNDIALS::nvecserial SUNDIALS::sunmatrixdense)  # the SUNDIALS adapters are tested directly
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_BINARY="$<TARGET_FILE:mechsynth>")
 add_dependencies(mechsynth_tests mechsynth)
 target_compile_options(mechsynth_tests PRIVATE ${MECHSYNTH_WARNINGS})
