@@ -2,12 +2,13 @@
 
 namespace mechsynth::multibody::batch {
 
-void horner(int m, const double* __restrict x, const double* d, int stride, int K, double* __restrict out) {
+void newton(int m, const double* __restrict x, const double* d, int stride, const double* z, int K,
+            double* __restrict out) {
   const double top = d[K * stride];
   for (int j = 0; j < m; ++j) out[j] = top;
   for (int i = K - 1; i >= 0; --i) {
-    const double di = d[i * stride];
-    for (int j = 0; j < m; ++j) out[j] = out[j] * x[j] + di;
+    const double di = d[i * stride], zi = z[i];
+    for (int j = 0; j < m; ++j) out[j] = out[j] * (x[j] - zi) + di;
   }
 }
 

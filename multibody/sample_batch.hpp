@@ -6,8 +6,9 @@
 
 namespace mechsynth::multibody::batch {
 
-/// out[j] = sum_{i=0..K} d[i * stride] x[j]^i (Horner).
-void horner(int m, const double* x, const double* d, int stride, int K, double* out);
+/// Newton's form out[j] = d_0 + (x_j - z_0) (d_1 + (x_j - z_1) (... d_K)),
+/// d_i = d[i * stride] (step_history.hpp).
+void newton(int m, const double* x, const double* d, int stride, const double* z, int K, double* out);
 
 /// a = A(phi) s from the rotations (c, sn), and the point r + a.
 void point(int m, const double* x, const double* y, const double* c, const double* sn, double sx, double sy,

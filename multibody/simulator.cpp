@@ -277,7 +277,7 @@ struct Simulator::Impl {
       check(IDASetSuppressAlg(ida, SUNTRUE), "IDASetSuppressAlg");
     }
     check(IDASVtolerances(ida, opt.rtol, atol), "IDASVtolerances");
-    Dy.resize(n, 6);  // BDF orders 1..5
+    Dn.resize(n, StepHistory::kMaxOrder + 1);
     ys.resize(n);
     yds.resize(n);
     ss.assign(sens.size(), Eigen::VectorXd::Zero(n));
@@ -299,8 +299,8 @@ struct Simulator::Impl {
       for (int c = 0; o >= 0 && c < 3; ++c)
         if (std::find(output_rows.begin(), output_rows.end(), o + c) == output_rows.end()) output_rows.push_back(o + c);
     const int body_rows = std::min(eq.nq(), static_cast<int>(n));  // q in y: all of y for kinematic analysis
-    for (int r = 0; r < static_cast<int>(n); ++r) taylor_rows.push_back(r);
-    if (outputs_only && !samples_in_full) taylor_rows = output_rows;
+    for (int r = 0; r < static_cast<int>(n); ++r) interp_rows.push_back(r);
+    if (outputs_only && !samples_in_full) interp_rows = output_rows;
     for (int r = 0; r < body_rows; ++r) sens_rows.push_back(r);
     if (!opt.body_sensitivities && !samples_in_full) sens_rows = output_rows;
     batch_outputs = outputs_only && !samples_in_full;
@@ -374,13 +374,13 @@ struct Simulator::Impl {
     if (ctx) SUNContext_Free(&ctx);
   }
 
-  // IDAS's interpolant over the last step as a Taylor polynomial about its
-  // end tn: y(t) = sum_k D_k (t - tn)^k with D_k = y^(k)(tn) / k!, exact for
-  // its degree (the order used). Loading it costs order + 1 IDAGetDky calls
-  // per step instead of one or two per output instant.
-  Eigen::MatrixXd Dy;                // (n x order+1)
-  int taylor_order = 0;
-  double taylor_tn = 0.0;
+  // IDAS's interpolant over the last step in Newton's form about its end tn
+  // (step_history.hpp): loaded once per step instead of evaluated through
+  // IDAS once or twice per output instant.
+  Eigen::MatrixXd Dn;                // (n x order+1) Newton coefficients d_j
+  StepHistory::Nodes interp_z{};     // its nodes t_{n-j} - tn
+  int interp_order = 0;
+  double interp_tn = 0.0;
   Eigen::VectorXd ys, yds;           // y and y' at an output instant
   Eigen::VectorXd start_y, start_yp, start_ypp;  // the run's initial values (members: buffers reused)
   std::vector<Eigen::VectorXd> start_s, start_sp;
@@ -395,7 +395,7 @@ struct Simulator::Impl {
   Eigen::MatrixXd S0, Sd0, S1, Sd1;  // (n x ns) s and s' at the previous and last step end
   double ts0 = 0.0, ts1 = 0.0;
   std::vector<int> sens_rows;        // components of s that outputs need
-  std::vector<int> taylor_rows;      // components of y interpolated at outputs (all, unless bodies are not recorded)
+  std::vector<int> interp_rows;      // components of y interpolated at outputs (all, unless bodies are not recorded)
   bool outputs_only = false;         // kinematic analysis without recording the bodies
 
   void loadSensitivityEnd(double tn) {
@@ -455,36 +455,21 @@ struct Simulator::Impl {
   /// y' at tn is the BDF formula's, not this interpolant's derivative (with
   /// it, E was 3x farther from the closed form).
   StepHistory history;
-  void loadTaylor(double tn) {
-    int k = 0;
-    IDAGetLastOrder(ida, &k);
-    taylor_order = k;
-    taylor_tn = tn;
-    history.taylor(k, taylor_rows, Dy);
+  void loadInterpolant(double tn) {
+    IDAGetLastOrder(ida, &interp_order);
+    interp_tn = tn;
+    history.newton(interp_order, interp_rows, Dn, interp_z);
   }
 
   /// Each output body's rotation, near the last sample's (see rotation_near.hpp).
   std::vector<RotationNear> output_rotation;
 
-  void evalTaylor(double t) {
-    const double dt = t - taylor_tn;
-    const int K = taylor_order;
-    if (outputs_only) {  // the rates are not recorded
-      for (const int r : taylor_rows) {
-        double v = Dy(r, K);
-        for (int j = K - 1; j >= 0; --j) v = v * dt + Dy(r, j);
-        ys(r) = v;
-      }
-      return;
-    }
-    for (const int r : taylor_rows) {  // Horner for y and y'
-      double v = Dy(r, K), d = 0.0;
-      for (int j = K - 1; j >= 0; --j) {
-        d = d * dt + v;
-        v = v * dt + Dy(r, j);
-      }
-      ys(r) = v;
-      yds(r) = d;
+  void evalInterpolant(double t) {
+    const double dt = t - interp_tn;
+    const int ld = static_cast<int>(Dn.rows());
+    for (const int r : interp_rows) {
+      ys(r) = StepHistory::value(&Dn(r, 0), ld, interp_z, interp_order, dt);
+      if (!outputs_only) yds(r) = StepHistory::derivative(&Dn(r, 0), ld, interp_z, interp_order, dt);  // rates recorded
     }
   }
 
@@ -501,15 +486,16 @@ struct Simulator::Impl {
     const double h = ts1 - ts0;
     for (int j = 0; j < m; ++j) {
       const double tj = std::min(t[j], tret);
-      b_dt[static_cast<size_t>(j)] = tj - taylor_tn;
+      b_dt[static_cast<size_t>(j)] = tj - interp_tn;
       b_u[static_cast<size_t>(j)] = h > 0.0 ? (tj - ts0) / h : 1.0;
     }
     r.t.segment(first, m) = Eigen::Map<const Eigen::VectorXd>(t, m);
     const size_t nr = sens_rows.size();
-    const int ld = static_cast<int>(Dy.rows());
+    const int ld = static_cast<int>(Dn.rows());
     for (size_t o = 0; o < output_attachment.size(); ++o) {
       const int a = output_attachment[o].second, b3 = output_row[o];
-      for (int c = 0; c < 3; ++c) batch::horner(m, b_dt.data(), &Dy(b3 + c, 0), ld, taylor_order, b_y[c].data());
+      for (int c = 0; c < 3; ++c)
+        batch::newton(m, b_dt.data(), &Dn(b3 + c, 0), ld, interp_z.data(), interp_order, b_y[c].data());
       output_rotation[o].at(b_y[2].data(), m, b_c.data(), b_s.data());
       const auto& s = geo.value.s[static_cast<size_t>(a)];
       const auto col = 2 * static_cast<Eigen::Index>(o);
@@ -715,7 +701,7 @@ struct Simulator::Impl {
       // Outputs passed by this step, interpolated from IDAS's history.
       if (!sens.empty()) loadSensitivityEnd(tret);
       if (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
-        loadTaylor(tret);
+        loadInterpolant(tret);
         if (!sens.empty()) loadSensitivityPolynomials();
       }
       if (batch_outputs) {
@@ -725,7 +711,7 @@ struct Simulator::Impl {
       }
       while (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
         const double t = times[static_cast<size_t>(row)];
-        evalTaylor(std::min(t, tret));
+        evalInterpolant(std::min(t, tret));
         if (!sens.empty()) evalSensitivities(std::min(t, tret));
         recordSample(r, row++, t, ys.data(), yds.data(), sptr);
       }

@@ -5,10 +5,12 @@
 // differentiates) is the polynomial through the last k + 1 accepted values
 // (t_n, y_n), ..., (t_{n-k}, y_{n-k}): its arrays phi_j are that polynomial's
 // modified divided differences (Brenan, Campbell & Petzold, "Numerical
-// Solution of Initial-Value Problems in DAEs", ch. 5). Built here from the
-// values themselves, its Taylor coefficients about t_n cost k(k+1)/2
-// independent divisions per step; the k IDAGetDky calls it replaces each
-// recomputed their coefficients through chained divisions.
+// Solution of Initial-Value Problems in DAEs", ch. 5). Here it comes from the
+// values themselves in Newton's form,
+//   y(t) = d_0 + (t - t_n) (d_1 + (t - t_{n-1}) (d_2 + ... (t - t_{n-k+1}) d_k)),
+// evaluated like Horner's scheme: k(k+1)/2 divisions per step, instead of the
+// k IDAGetDky calls that each recomputed their coefficients through chained
+// divisions (13 % of a run without sensitivities).
 #pragma once
 
 #include <array>
@@ -28,10 +30,29 @@ class StepHistory {
   void push(double t, const double* y);
   int size() const { return count_; }
 
-  /// Column j of D (n x kMaxOrder + 1) for the given rows: y^(j)(t_n) / j!
-  /// of the polynomial through the newest order + 1 points (1 <= order <
-  /// size()), t_n the newest time. Other rows and columns are untouched.
-  void taylor(int order, std::span<const int> rows, Eigen::MatrixXd& D) const;
+  /// Times of the nodes relative to the newest: z_j = t_{n-j} - t_n.
+  using Nodes = std::array<double, kMaxOrder + 1>;
+  /// Newton's form of the polynomial through the newest order + 1 points
+  /// (1 <= order < size()), for the given rows: column j of D (n x kMaxOrder
+  /// + 1) gets d_j, z the nodes. Other rows and columns are untouched.
+  void newton(int order, std::span<const int> rows, Eigen::MatrixXd& D, Nodes& z) const;
+
+  /// The interpolant at t = t_n + dt from newton()'s d (stride apart) and z,
+  /// and its derivative.
+  static double value(const double* d, int stride, const Nodes& z, int order, double dt) {
+    double v = d[order * stride];
+    for (int j = order - 1; j >= 0; --j) v = v * (dt - z[static_cast<size_t>(j)]) + d[j * stride];
+    return v;
+  }
+  static double derivative(const double* d, int stride, const Nodes& z, int order, double dt) {
+    double v = d[order * stride], dv = 0.0;
+    for (int j = order - 1; j >= 0; --j) {
+      const double f = dt - z[static_cast<size_t>(j)];
+      dv = dv * f + v;
+      v = v * f + d[j * stride];
+    }
+    return dv;
+  }
 
  private:
   static constexpr int kPoints = kMaxOrder + 1;

@@ -1,7 +1,6 @@
 // StepHistory's interpolant (step_history.hpp): through the last order + 1
-// step ends it reproduces a polynomial of that degree exactly -- its Taylor
-// coefficients about the newest point -- whatever the step sizes and however
-// often the ring has wrapped.
+// step ends it reproduces a polynomial of that degree exactly, value and
+// derivative, whatever the step sizes and however often the ring has wrapped.
 #include <doctest/doctest.h>
 
 #include <random>
@@ -9,19 +8,6 @@
 #include "multibody/step_history.hpp"
 
 using namespace mechsynth::multibody;
-
-namespace {
-
-// Coefficients of p(tn + x) in powers of x, for p given in powers of t
-// (repeated synthetic division by t - tn).
-std::vector<double> shifted(std::vector<double> c, double tn) {
-  const size_t n = c.size();
-  for (size_t k = 0; k + 1 < n; ++k)
-    for (size_t j = n - 1; j > k; --j) c[j - 1] += tn * c[j];
-  return c;
-}
-
-}  // namespace
 
 TEST_CASE("step history: the interpolant through the last order + 1 points reproduces polynomials of that degree") {
   std::mt19937_64 rng(5);
@@ -35,23 +21,33 @@ TEST_CASE("step history: the interpolant through the last order + 1 points repro
       for (size_t j = c.size(); j-- > 0;) v = v * t + c[j];
       return v;
     };
+    auto dp = [&](double t) {
+      double v = 0.0;
+      for (size_t j = c.size(); j-- > 1;) v = v * t + static_cast<double>(j) * c[j];
+      return v;
+    };
     StepHistory h;
     h.reset(2);
-    double tn = 0.3;
+    double tn = 0.3, first = 0.0;
     for (int i = 0; i < 9; ++i) {  // 9 points: the ring of 6 wraps
       if (i > 0) tn += step(rng);
+      if (i == 8 - order) first = tn;  // the oldest node the interpolant uses
       const double y[2] = {p(tn), 100.0 + 50.0 * p(tn)};  // the second as a coordinate in mm
       h.push(tn, y);
     }
     Eigen::MatrixXd D = Eigen::MatrixXd::Constant(2, StepHistory::kMaxOrder + 1, -7.0);
+    StepHistory::Nodes z{};
     const int rows[2] = {0, 1};
-    h.taylor(order, rows, D);
-    const std::vector<double> want = shifted(c, tn);
-    for (int j = 0; j <= order; ++j) {
-      const double w = want[static_cast<size_t>(j)];
-      CHECK(D(0, j) == doctest::Approx(w).epsilon(1e-8));
-      CHECK(D(1, j) == doctest::Approx(j == 0 ? 100.0 + 50.0 * w : 50.0 * w).epsilon(1e-8));
+    h.newton(order, rows, D, z);
+    CHECK(z[0] == 0.0);
+    CHECK(z[static_cast<size_t>(order)] == doctest::Approx(first - tn).epsilon(1e-12));
+    const double span = tn - first;
+    for (double u = -1.2; u <= 0.2; u += 0.1) {  // over the nodes and a little beyond
+      const double dt = u * span, t = tn + dt;
+      CHECK(StepHistory::value(&D(0, 0), 2, z, order, dt) == doctest::Approx(p(t)).epsilon(1e-10));
+      CHECK(StepHistory::value(&D(1, 0), 2, z, order, dt) == doctest::Approx(100.0 + 50.0 * p(t)).epsilon(1e-10));
+      CHECK(StepHistory::derivative(&D(0, 0), 2, z, order, dt) == doctest::Approx(dp(t)).epsilon(1e-8));
     }
-    CHECK(D(0, StepHistory::kMaxOrder) == (order == StepHistory::kMaxOrder ? D(0, order) : -7.0));  // untouched beyond the order
+    if (order < StepHistory::kMaxOrder) CHECK(D(0, StepHistory::kMaxOrder) == -7.0);  // untouched beyond the order
   }
 }
