@@ -20,7 +20,7 @@ struct Content {
   double* lu = nullptr;  // the factorised SUNDenseMatrix data (column-major)
   std::vector<int> pivot;
   std::vector<double> inv_diag;  // 1 / U_kk: multiplications instead of divisions in solve
-  std::vector<double> row_norm;  // scratch for the measure
+  std::vector<double> row_norm;  // scratch for the measure: squared row norms
   std::vector<double> many;      // (n x count) row by row, for smallDenseSolveMany
   double measure = 0.0;
   sunindextype last_flag = 0;
@@ -34,15 +34,14 @@ int setup(SUNLinearSolver S, SUNMatrix A) {
   const int n = c.n;
   double* a = SM_DATA_D(A);
   c.lu = a;
-  // |row_i| for the measure, before the rows are overwritten
-  double* row_norm = c.row_norm.data();
-  for (int i = 0; i < n; ++i) {
-    double s = 0.0;
-    for (int j = 0; j < n; ++j) s += a[i + j * n] * a[i + j * n];
-    row_norm[i] = std::sqrt(s);
-  }
-  // measure = prod_k |pivot_k| / |row_k| (any pairing gives the product);
-  // logarithms only if that underflows (they cost more than the LU itself).
+  // |row_i|^2 for the measure, before the rows are overwritten (column by
+  // column: contiguous, and one square root at the end instead of n)
+  double* row_sq = c.row_norm.data();
+  std::fill_n(row_sq, n, 0.0);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) row_sq[i] += a[i + j * n] * a[i + j * n];
+  // measure^2 = prod_k pivot_k^2 / |row_k|^2 (any pairing gives the
+  // product); logarithms only if that underflows (they cost more than the LU).
   double measure = 1.0;
   for (int k = 0; k < n; ++k) {
     int p = k;
@@ -57,7 +56,7 @@ int setup(SUNLinearSolver S, SUNMatrix A) {
     }
     if (p != k)
       for (int j = 0; j < n; ++j) std::swap(a[k + j * n], a[p + j * n]);
-    measure *= best / row_norm[k];
+    measure *= best * best / row_sq[k];
     const double inv = 1.0 / a[k + k * n];
     c.inv_diag[static_cast<size_t>(k)] = inv;
     for (int i = k + 1; i < n; ++i) a[i + k * n] *= inv;
@@ -69,9 +68,11 @@ int setup(SUNLinearSolver S, SUNMatrix A) {
       for (int i = k + 1; i < n; ++i) col[i] -= lk[i] * akj;
     }
   }
-  if (!(measure > 1e-250)) {
+  if (measure > 1e-300) {
+    measure = std::sqrt(measure);
+  } else {
     double log_measure = 0.0;
-    for (int k = 0; k < n; ++k) log_measure += std::log(std::abs(a[k + k * n]) / row_norm[k]);
+    for (int k = 0; k < n; ++k) log_measure += std::log(std::abs(a[k + k * n])) - 0.5 * std::log(row_sq[k]);
     measure = std::exp(log_measure);
   }
   c.measure = measure;
