@@ -9,42 +9,14 @@
 
 #include "multibody/constraints.hpp"
 #include "multibody/geometry.hpp"
-#include "multibody/linkage_format.hpp"
+#include "synth/paper_case.hpp"
 
+using namespace mechsynth;
 using namespace mechsynth::multibody;
 
-namespace {
-
-// Ground pivots, attachments and a driver offset that depend on parameters.
-constexpr const char* kFourBar = R"(
-units length mm  angle deg  time s
-param xA = 70 in [0, 140]
-param yA = 120 in [50, 190]
-param xB = 270 in [200, 340]
-param yB = 120 in [50, 190]
-param xO2 = 270 in [200, 340]
-param yO2 = 40 in [0, 90]
-point O1 = (0, 0)
-point O2 = (xO2, yO2)
-point A = (xA, yA)
-point B = (xB, yB)
-point E = (A + B) / 2
-body crank O1 A
-body coupler A B E
-body rocker O2 B
-revolute O1 ground crank
-revolute A crank coupler
-revolute B coupler rocker
-revolute O2 ground rocker
-drive crank angle = 360 * t
-simulate t = 0 .. 1  samples 11
-output E
-)";
-
-}  // namespace
-
 TEST_CASE("the batched sensitivity residual is Phi_q dq/dp + Phi_p (central differences through the geometry)") {
-  const Model model = parseLinkage(kFourBar, "four-bar");
+  // ground pivots, attachments and the driver's offset depend on the parameters
+  const Model model = synth::paperFourBar();
   const Constraints con(model);
   const int nq = con.nq(), nc = con.nc(), np = model.np();
   std::vector<int> all(static_cast<size_t>(np));
