@@ -150,7 +150,7 @@ int linearCombination(int nv, double* c, N_Vector* X, N_Vector z) {
   }
   for (int k = 1; k < nv; ++k) {
     const double ck = c[k];
-    if (ck == 0.0) continue;  // IDAGetDky at the step's end: y = phi_0 + 0 phi_1 + ...
+    if (ck == 0.0) continue;  // IDAS interpolating at a step's end: y = phi_0 + 0 phi_1 + ...
     const double* xk = dat(X[k]);
     for (sunindextype i = 0; i < n; ++i) zd[i] += ck * xk[i];
   }

@@ -102,7 +102,6 @@ struct Simulator::Impl {
   N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, id = nullptr, atol = nullptr;
   N_Vector* yS = nullptr;
   N_Vector* ypS = nullptr;
-  N_Vector* ySout = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   SUNNonlinearSolver NLS = nullptr, NLSsens = nullptr;  // kinematic analysis only
@@ -344,7 +343,6 @@ struct Simulator::Impl {
       const int ns = static_cast<int>(sens.size());
       yS = N_VCloneVectorArray(ns, y);
       ypS = N_VCloneVectorArray(ns, y);
-      ySout = N_VCloneVectorArray(ns, y);
       for (int k = 0; k < ns; ++k) {
         N_VConst(0.0, yS[k]);
         N_VConst(0.0, ypS[k]);
@@ -368,7 +366,6 @@ struct Simulator::Impl {
     if (A) SUNMatDestroy(A);
     if (yS) N_VDestroyVectorArray(yS, static_cast<int>(sens.size()));
     if (ypS) N_VDestroyVectorArray(ypS, static_cast<int>(sens.size()));
-    if (ySout) N_VDestroyVectorArray(ySout, static_cast<int>(sens.size()));
     for (N_Vector v : {y, yp, ytmp, id, atol})
       if (v) N_VDestroy(v);
     if (ctx) SUNContext_Free(&ctx);
@@ -389,15 +386,19 @@ struct Simulator::Impl {
   std::vector<Eigen::VectorXd> ss;   // sensitivities at an output instant
 
   // Sensitivities between step ends by cubic Hermite interpolation of s and
-  // s' at both ends: 2 IDAGetSensDky calls per step instead of order + 1
-  // (they dominate the cost with 6 parameters). The step sizes IDAS picks
-  // for its order-k error test keep the interpolation error far below it.
+  // s' at both ends, which the corrector leaves (loadSensitivityEnd): no
+  // IDAS interpolation at all, the cost that dominated with 6 parameters. The
+  // step sizes IDAS picks for its order-k error test keep the interpolation
+  // error far below it.
   Eigen::MatrixXd S0, Sd0, S1, Sd1;  // (n x ns) s and s' at the previous and last step end
   double ts0 = 0.0, ts1 = 0.0;
   std::vector<int> sens_rows;        // components of s that outputs need
   std::vector<int> interp_rows;      // components of y interpolated at outputs (all, unless bodies are not recorded)
   bool outputs_only = false;         // kinematic analysis without recording the bodies
 
+  /// s and s' at the step's end tn as the staggered corrector left them:
+  /// s_n, and s'_n = s'_pred + cj (s_n - s_pred), the BDF formula IDAS's
+  /// final update applies (its own s' vectors may be scratch by now).
   void loadSensitivityEnd(double tn) {
     std::swap(S0, S1);
     std::swap(Sd0, Sd1);
