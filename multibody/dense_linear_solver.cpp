@@ -29,9 +29,12 @@ Content& content(SUNLinearSolver S) { return *static_cast<Content*>(S->content);
 
 SUNLinearSolver_Type getType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 
-int setup(SUNLinearSolver S, SUNMatrix A) {
+// The LU of A in place; N > 0 fixes the size at compile time (the loops
+// unroll), N = 0 takes it from the solver.
+template <int N>
+int setupLU(SUNLinearSolver S, SUNMatrix A) {
   auto& c = content(S);
-  const int n = c.n;
+  const int n = N > 0 ? N : c.n;
   double* a = SM_DATA_D(A);
   c.lu = a;
   // |row_i|^2 for the measure, before the rows are overwritten (column by
@@ -122,7 +125,7 @@ SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx) {
   SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
   if (!S) return nullptr;
   S->ops->gettype = getType;
-  S->ops->setup = setup;
+  S->ops->setup = n == 6 ? setupLU<6> : n == 9 ? setupLU<9> : setupLU<0>;  // the four-bar with and without its crank
   S->ops->solve = solve;
   S->ops->lastflag = lastFlag;
   S->ops->free = freeSolver;
