@@ -109,40 +109,12 @@ int solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, realtype) {
   return SUNLS_SUCCESS;
 }
 
-sunindextype lastFlag(SUNLinearSolver S) { return content(S).last_flag; }
-
-int freeSolver(SUNLinearSolver S) {
-  if (!S) return SUNLS_SUCCESS;
-  delete static_cast<Content*>(S->content);
-  S->content = nullptr;
-  SUNLinSolFreeEmpty(S);
-  return SUNLS_SUCCESS;
-}
-
-}  // namespace
-
-SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx) {
-  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
-  if (!S) return nullptr;
-  S->ops->gettype = getType;
-  S->ops->setup = n == 6 ? setupLU<6> : n == 9 ? setupLU<9> : setupLU<0>;  // the four-bar with and without its crank
-  S->ops->solve = solve;
-  S->ops->lastflag = lastFlag;
-  S->ops->free = freeSolver;
-  auto* c = new Content;
-  c->n = n;
-  c->pivot.resize(static_cast<size_t>(n));
-  c->inv_diag.resize(static_cast<size_t>(n));
-  c->row_norm.resize(static_cast<size_t>(n));
-  S->content = c;
-  return S;
-}
-
-double smallDenseMeasure(SUNLinearSolver S) { return content(S).measure; }
-
-void smallDenseSolveMany(SUNLinearSolver S, N_Vector* b, int count) {
+// B = A^-1 B for count right-hand sides (smallDenseSolveMany); N, M > 0 fix
+// the sizes at compile time (the loops unroll).
+template <int N, int M>
+void solveManyLU(SUNLinearSolver S, N_Vector* b, int count) {
   auto& c = content(S);
-  const auto n = static_cast<size_t>(c.n), m = static_cast<size_t>(count);
+  const auto n = static_cast<size_t>(N > 0 ? N : c.n), m = static_cast<size_t>(M > 0 ? M : count);
   const double* a = c.lu;
   c.many.resize(n * m);
   double* X = c.many.data();  // X[i m + k] = b_k[i], rows in pivoted order
@@ -176,6 +148,44 @@ void smallDenseSolveMany(SUNLinearSolver S, N_Vector* b, int count) {
     double* bk = serialData(b[k]);
     for (size_t i = 0; i < n; ++i) bk[i] = X[i * m + k];
   }
+}
+
+sunindextype lastFlag(SUNLinearSolver S) { return content(S).last_flag; }
+
+int freeSolver(SUNLinearSolver S) {
+  if (!S) return SUNLS_SUCCESS;
+  delete static_cast<Content*>(S->content);
+  S->content = nullptr;
+  SUNLinSolFreeEmpty(S);
+  return SUNLS_SUCCESS;
+}
+
+}  // namespace
+
+SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return nullptr;
+  S->ops->gettype = getType;
+  S->ops->setup = n == 6 ? setupLU<6> : n == 9 ? setupLU<9> : setupLU<0>;  // the four-bar with and without its crank
+  S->ops->solve = solve;
+  S->ops->lastflag = lastFlag;
+  S->ops->free = freeSolver;
+  auto* c = new Content;
+  c->n = n;
+  c->pivot.resize(static_cast<size_t>(n));
+  c->inv_diag.resize(static_cast<size_t>(n));
+  c->row_norm.resize(static_cast<size_t>(n));
+  S->content = c;
+  return S;
+}
+
+double smallDenseMeasure(SUNLinearSolver S) { return content(S).measure; }
+
+
+void smallDenseSolveMany(SUNLinearSolver S, N_Vector* b, int count) {
+  // unrolled for the reference four-bar's 6 unknowns and 6 parameters
+  if (content(S).n == 6 && count == 6) return solveManyLU<6, 6>(S, b, count);
+  solveManyLU<0, 0>(S, b, count);
 }
 
 }  // namespace mechsynth::multibody
