@@ -5,22 +5,20 @@
 #include <utility>
 #include <vector>
 
-#include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
+
+#include "multibody/fast_nvector.hpp"
 
 namespace mechsynth::multibody {
 
 namespace {
-
-// The simulator's vectors have the serial layout (fast_nvector.hpp).
-inline double* serialData(N_Vector v) { return NV_DATA_S(v); }
 
 struct Content {
   int n;
   double* lu = nullptr;  // the factorised SUNDenseMatrix data (column-major)
   std::vector<int> pivot;
   std::vector<double> inv_diag;  // 1 / U_kk: multiplications instead of divisions in solve
-  std::vector<double> row_norm;  // scratch for the measure: squared row norms
+  std::vector<double> row_sq;    // scratch for the measure: squared row norms
   std::vector<double> many;      // (n x count) row by row, for smallDenseSolveMany
   double measure = 0.0;
   sunindextype last_flag = 0;
@@ -39,7 +37,7 @@ int setupLU(SUNLinearSolver S, SUNMatrix A) {
   c.lu = a;
   // |row_i|^2 for the measure, before the rows are overwritten (column by
   // column: contiguous, and one square root at the end instead of n)
-  double* row_sq = c.row_norm.data();
+  double* row_sq = c.row_sq.data();
   std::fill_n(row_sq, n, 0.0);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) row_sq[i] += a[i + j * n] * a[i + j * n];
@@ -174,13 +172,12 @@ SUNLinearSolver newSmallDenseSolver(int n, SUNContext ctx) {
   c->n = n;
   c->pivot.resize(static_cast<size_t>(n));
   c->inv_diag.resize(static_cast<size_t>(n));
-  c->row_norm.resize(static_cast<size_t>(n));
+  c->row_sq.resize(static_cast<size_t>(n));
   S->content = c;
   return S;
 }
 
 double smallDenseMeasure(SUNLinearSolver S) { return content(S).measure; }
-
 
 void smallDenseSolveMany(SUNLinearSolver S, N_Vector* b, int count) {
   // unrolled for the reference four-bar's 6 unknowns and 6 parameters

@@ -72,48 +72,47 @@ void destroy(N_Vector v) {
 }
 
 inline sunindextype len(N_Vector v) { return NV_LENGTH_S(v); }
-inline double* dat(N_Vector v) { return NV_DATA_S(v); }
 
 void linearSum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
-  const double* __restrict xd = dat(x);
-  const double* __restrict yd = dat(y);
-  double* zd = dat(z);
+  const double* __restrict xd = serialData(x);
+  const double* __restrict yd = serialData(y);
+  double* zd = serialData(z);
   for (sunindextype i = 0, n = len(z); i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
 }
-void constant(double c, N_Vector z) { std::fill_n(dat(z), len(z), c); }
+void constant(double c, N_Vector z) { std::fill_n(serialData(z), len(z), c); }
 void prod(N_Vector x, N_Vector y, N_Vector z) {
-  for (sunindextype i = 0, n = len(z); i < n; ++i) dat(z)[i] = dat(x)[i] * dat(y)[i];
+  for (sunindextype i = 0, n = len(z); i < n; ++i) serialData(z)[i] = serialData(x)[i] * serialData(y)[i];
 }
 void div(N_Vector x, N_Vector y, N_Vector z) {
-  for (sunindextype i = 0, n = len(z); i < n; ++i) dat(z)[i] = dat(x)[i] / dat(y)[i];
+  for (sunindextype i = 0, n = len(z); i < n; ++i) serialData(z)[i] = serialData(x)[i] / serialData(y)[i];
 }
 void scale(double c, N_Vector x, N_Vector z) {
-  const double* xd = dat(x);
-  double* zd = dat(z);
+  const double* xd = serialData(x);
+  double* zd = serialData(z);
   for (sunindextype i = 0, n = len(z); i < n; ++i) zd[i] = c * xd[i];
 }
 void absolute(N_Vector x, N_Vector z) {
-  for (sunindextype i = 0, n = len(z); i < n; ++i) dat(z)[i] = std::abs(dat(x)[i]);
+  for (sunindextype i = 0, n = len(z); i < n; ++i) serialData(z)[i] = std::abs(serialData(x)[i]);
 }
 void inverse(N_Vector x, N_Vector z) {
-  for (sunindextype i = 0, n = len(z); i < n; ++i) dat(z)[i] = 1.0 / dat(x)[i];
+  for (sunindextype i = 0, n = len(z); i < n; ++i) serialData(z)[i] = 1.0 / serialData(x)[i];
 }
 void addConst(N_Vector x, double b, N_Vector z) {
-  for (sunindextype i = 0, n = len(z); i < n; ++i) dat(z)[i] = dat(x)[i] + b;
+  for (sunindextype i = 0, n = len(z); i < n; ++i) serialData(z)[i] = serialData(x)[i] + b;
 }
 double dotProd(N_Vector x, N_Vector y) {
   double s = 0.0;
-  for (sunindextype i = 0, n = len(x); i < n; ++i) s += dat(x)[i] * dat(y)[i];
+  for (sunindextype i = 0, n = len(x); i < n; ++i) s += serialData(x)[i] * serialData(y)[i];
   return s;
 }
 double maxNorm(N_Vector x) {
   double m = 0.0;
-  for (sunindextype i = 0, n = len(x); i < n; ++i) m = std::max(m, std::abs(dat(x)[i]));
+  for (sunindextype i = 0, n = len(x); i < n; ++i) m = std::max(m, std::abs(serialData(x)[i]));
   return m;
 }
 double wSqrSum(N_Vector x, N_Vector w) {
-  const double* xd = dat(x);
-  const double* wd = dat(w);
+  const double* xd = serialData(x);
+  const double* wd = serialData(w);
   double s = 0.0;
   for (sunindextype i = 0, n = len(x); i < n; ++i) {
     const double p = xd[i] * wd[i];
@@ -122,9 +121,9 @@ double wSqrSum(N_Vector x, N_Vector w) {
   return s;
 }
 double wSqrSumMask(N_Vector x, N_Vector w, N_Vector id) {
-  const double* xd = dat(x);
-  const double* wd = dat(w);
-  const double* md = dat(id);
+  const double* xd = serialData(x);
+  const double* wd = serialData(w);
+  const double* md = serialData(id);
   double s = 0.0;
   for (sunindextype i = 0, n = len(x); i < n; ++i) {
     const double p = md[i] > 0.0 ? xd[i] * wd[i] : 0.0;
@@ -139,29 +138,29 @@ double wrmsNormMask(N_Vector x, N_Vector w, N_Vector id) {
 
 int linearCombination(int nv, double* c, N_Vector* X, N_Vector z) {
   const sunindextype n = len(z);
-  double* zd = dat(z);
+  double* zd = serialData(z);
   // z may alias X[0]
   if (X[0] == z) {
     if (c[0] != 1.0)
       for (sunindextype i = 0; i < n; ++i) zd[i] *= c[0];
   } else {
-    const double* x0 = dat(X[0]);
+    const double* x0 = serialData(X[0]);
     for (sunindextype i = 0; i < n; ++i) zd[i] = c[0] * x0[i];
   }
   for (int k = 1; k < nv; ++k) {
     const double ck = c[k];
     if (ck == 0.0) continue;  // IDAS interpolating at a step's end: y = phi_0 + 0 phi_1 + ...
-    const double* xk = dat(X[k]);
+    const double* xk = serialData(X[k]);
     for (sunindextype i = 0; i < n; ++i) zd[i] += ck * xk[i];
   }
   return 0;
 }
 int scaleAddMulti(int nv, double* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  const double* xd = dat(x);
+  const double* xd = serialData(x);
   const sunindextype n = len(x);
   for (int k = 0; k < nv; ++k) {
-    const double* yd = dat(Y[k]);
-    double* zd = dat(Z[k]);
+    const double* yd = serialData(Y[k]);
+    double* zd = serialData(Z[k]);
     for (sunindextype i = 0; i < n; ++i) zd[i] = a[k] * xd[i] + yd[i];
   }
   return 0;
@@ -174,13 +173,14 @@ int dotProdMulti(int nv, N_Vector x, N_Vector* Y, double* d) {
 // follows the one before), and whether two blocks of m entries are the same
 // or do not overlap (then a single loop over them means the per-vector ones).
 double* block(N_Vector* V, int nv) {
-  double* d = dat(V[0]);
+  double* d = serialData(V[0]);
   const sunindextype n = len(V[0]);
   for (int k = 1; k < nv; ++k)
-    if (dat(V[k]) != d + k * n) return nullptr;
+    if (serialData(V[k]) != d + k * n) return nullptr;
   return d;
 }
-bool sameOrApart(const double* a, const double* b, sunindextype m) { return a == b || a + m <= b || b + m <= a; }
+bool apart(const double* a, const double* b, sunindextype m) { return a + m <= b || b + m <= a; }
+bool sameOrApart(const double* a, const double* b, sunindextype m) { return a == b || apart(a, b, m); }
 
 // IDAS's update of its sensitivity history (IDACompleteStep) is one call of
 // Ns chains of K = order + 1 vectors, chain s in place: X[sK + j] = a X[sK + j]
@@ -188,10 +188,10 @@ bool sameOrApart(const double* a, const double* b, sunindextype m) { return a ==
 // vector apart. Position j of all chains is one block (a history array of
 // IDAS): run the update position by position, each over one block. False if
 // the arrays do not have that shape.
-bool chainedLinearSum(int nv, double a, N_Vector* X, double b, N_Vector* Y, N_Vector* Z) {
+bool chainedLinearSumInPlace(int nv, double a, N_Vector* X, double b, N_Vector* Y) {
   const sunindextype n = len(X[0]);
   int K = 2;
-  while (K < nv && dat(X[K]) != dat(X[0]) + n) ++K;
+  while (K < nv && serialData(X[K]) != serialData(X[0]) + n) ++K;
   if (K >= nv || nv % K != 0) return false;
   const int chains = nv / K;
   const sunindextype m = chains * n;  // a position's block
@@ -199,21 +199,19 @@ bool chainedLinearSum(int nv, double a, N_Vector* X, double b, N_Vector* Y, N_Ve
   std::array<const double*, 8> y{};
   if (K > static_cast<int>(x.size())) return false;
   for (int j = 0; j < K; ++j) {
-    x[static_cast<size_t>(j)] = dat(X[j]);
-    y[static_cast<size_t>(j)] = dat(Y[j]);
+    x[static_cast<size_t>(j)] = serialData(X[j]);
+    y[static_cast<size_t>(j)] = serialData(Y[j]);
     for (int c = 1; c < chains; ++c) {
       const int k = c * K + j;
-      if (Z[k] != X[k] || dat(X[k]) != dat(X[j]) + c * n || dat(Y[k]) != dat(Y[j]) + c * n) return false;
+      if (serialData(X[k]) != serialData(X[j]) + c * n || serialData(Y[k]) != serialData(Y[j]) + c * n) return false;
     }
-    if (Z[j] != X[j]) return false;
   }
   for (int j = 0; j < K; ++j) {
     for (int i = 0; i < K; ++i) {
       const double* xi = x[static_cast<size_t>(i)];
-      if (i != j && !(xi + m <= x[static_cast<size_t>(j)] || x[static_cast<size_t>(j)] + m <= xi)) return false;
+      if (i != j && !apart(xi, x[static_cast<size_t>(j)], m)) return false;
       // Y's block j is X's block i < j (updated before, in either order) or apart from it.
-      if (y[static_cast<size_t>(j)] == xi ? i >= j : !(xi + m <= y[static_cast<size_t>(j)] || y[static_cast<size_t>(j)] + m <= xi))
-        return false;
+      if (y[static_cast<size_t>(j)] == xi ? i >= j : !apart(xi, y[static_cast<size_t>(j)], m)) return false;
     }
   }
   for (int j = 0; j < K; ++j) {
@@ -232,7 +230,7 @@ int linearSumArray(int nv, double a, N_Vector* X, double b, N_Vector* Y, N_Vecto
     for (sunindextype i = 0; i < m; ++i) z[i] = a * x[i] + b * y[i];
     return 0;
   }
-  if (nv > 2 && X == Z && chainedLinearSum(nv, a, X, b, Y, Z)) return 0;
+  if (nv > 2 && X == Z && chainedLinearSumInPlace(nv, a, X, b, Y)) return 0;
   for (int k = 0; k < nv; ++k) linearSum(a, X[k], b, Y[k], Z[k]);
   return 0;
 }
@@ -274,10 +272,10 @@ int linearCombinationArray(int nv, int ns, double* c, N_Vector** X, N_Vector* Z)
     bool blocks = true;
     for (int j = 0; j < ns && blocks; ++j) {
       const double* x = block(X[j], nv);
-      blocks = x && (j == 0 ? sameOrApart(x, z, m) : x + m <= z || z + m <= x);
+      blocks = x && (j == 0 ? sameOrApart(x, z, m) : apart(x, z, m));
     }
     if (blocks) {
-      const double* x0 = dat(X[0][0]);
+      const double* x0 = serialData(X[0][0]);
       if (x0 == z) {
         for (sunindextype i = 0; i < m; ++i) z[i] *= c[0];
       } else {
@@ -285,7 +283,7 @@ int linearCombinationArray(int nv, int ns, double* c, N_Vector** X, N_Vector* Z)
       }
       for (int j = 1; j < ns; ++j) {
         if (c[j] == 0.0) continue;
-        const double* __restrict xj = dat(X[j][0]);
+        const double* __restrict xj = serialData(X[j][0]);
         const double cj = c[j];
         for (sunindextype i = 0; i < m; ++i) z[i] += cj * xj[i];
       }
@@ -294,8 +292,8 @@ int linearCombinationArray(int nv, int ns, double* c, N_Vector** X, N_Vector* Z)
   }
   for (int k = 0; k < nv; ++k) {
     const sunindextype n = len(Z[k]);
-    double* zd = dat(Z[k]);
-    const double* x0 = dat(X[0][k]);
+    double* zd = serialData(Z[k]);
+    const double* x0 = serialData(X[0][k]);
     if (X[0][k] == Z[k]) {
       for (sunindextype i = 0; i < n; ++i) zd[i] *= c[0];
     } else {
@@ -303,7 +301,7 @@ int linearCombinationArray(int nv, int ns, double* c, N_Vector** X, N_Vector* Z)
     }
     for (int j = 1; j < ns; ++j) {
       if (c[j] == 0.0) continue;
-      const double* xj = dat(X[j][k]);
+      const double* xj = serialData(X[j][k]);
       for (sunindextype i = 0; i < n; ++i) zd[i] += c[j] * xj[i];
     }
   }

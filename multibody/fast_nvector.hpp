@@ -15,4 +15,8 @@ namespace mechsynth::multibody {
 
 N_Vector newFastSerialVector(sunindextype length, SUNContext ctx);
 
+/// The data of a vector with the serial layout (this family's and SUNDIALS'
+/// serial vectors), without N_VGetArrayPointer's two calls.
+inline double* serialData(N_Vector v) { return NV_DATA_S(v); }
+
 }  // namespace mechsynth::multibody

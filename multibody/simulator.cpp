@@ -32,10 +32,6 @@
 namespace mechsynth::multibody {
 
 namespace {
-// Every vector here descends from newFastSerialVector, whose content has the
-// serial layout: its data without N_VGetArrayPointer's two calls.
-inline double* serialData(N_Vector v) { return NV_DATA_S(v); }
-
 // IDAGetReturnFlagName returns a malloc'd string that the caller frees.
 std::string flagName(int flag) {
   char* name = IDAGetReturnFlagName(flag);
@@ -381,8 +377,6 @@ struct Simulator::Impl {
   Eigen::VectorXd ys, yds;           // y and y' at an output instant
   Eigen::VectorXd start_y, start_yp, start_ypp;  // the run's initial values (members: buffers reused)
   std::vector<Eigen::VectorXd> start_s, start_sp;
-  Eigen::VectorXd last_good;         // y at the last successful step
-  double last_good_t = 0.0;
   std::vector<Eigen::VectorXd> ss;   // sensitivities at an output instant
 
   // Sensitivities between step ends by cubic Hermite interpolation of s and
@@ -667,9 +661,7 @@ struct Simulator::Impl {
     ida_message.clear();
 
     history.reset(static_cast<int>(n));
-    history.push(times.front(), start_y.data());
-    last_good = start_y;  // the state that a failure in the first step reports on
-    last_good_t = times.front();
+    history.push(times.front(), start_y.data());  // also the state a failure in the first step reports on
     // First sample: the initial state itself.
     Eigen::Index row = 0;
     std::vector<const double*> sptr(sens.size());
@@ -691,9 +683,7 @@ struct Simulator::Impl {
       flag = IDASolve(ida, times.back(), &tret, ytmp, yp, IDA_ONE_STEP);
       if (error) std::rethrow_exception(error);
       if (flag < 0) break;
-      last_good = Eigen::Map<const Eigen::VectorXd>(serialData(ytmp), n);  // y(tret)
-      last_good_t = tret;
-      history.push(tret, serialData(ytmp));
+      history.push(tret, serialData(ytmp));  // y(tret): the last successful step
       if (!floored) {
         double h = 0;
         check(IDAGetLastStep(ida, &h), "IDAGetLastStep");
@@ -717,7 +707,7 @@ struct Simulator::Impl {
         recordSample(r, row++, t, ys.data(), yds.data(), sptr);
       }
       sum.t_end = tret;
-      sum.singularity_measure = measureAt(last_good_t, last_good.data());
+      sum.singularity_measure = measureAt(history.newestTime(), history.newest());
       if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
         sum.termination = Termination::Singular;
@@ -730,7 +720,7 @@ struct Simulator::Impl {
     fillCounters(sum);
     sum.ida_flag = flagName(flag);
     if (flag < 0) {
-      sum.singularity_measure = rawMeasure(last_good_t, last_good.data()) / measure0;
+      sum.singularity_measure = rawMeasure(history.newestTime(), history.newest()) / measure0;
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
       sum.termination = sum.singularity_measure < 0.1 ? Termination::Singular : Termination::Failure;
@@ -803,7 +793,7 @@ struct Simulator::Impl {
     const double span = times.back() - times.front();
     const double t_lin = t + m * m * (t - tp) / (mp * mp - m * m);
     Eigen::VectorXd q(eq.nq());
-    eq.fullCoordinates(last_good_t, last_good.data(), q.data());
+    eq.fullCoordinates(history.newestTime(), history.newest(), q.data());
     const FoldPoint f = locateFold(eq.constraints(), geo.value, q.data(), t, 3 * (t_lin - t) + 1e-9 * span);
     if (!f.found || f.t < t - 1e-12 * span || f.t > times.back()) return false;
     sum.termination = Termination::Singular;

@@ -29,6 +29,9 @@ class StepHistory {
   /// Adds the accepted value y (n components) at time t, after the last one.
   void push(double t, const double* y);
   int size() const { return count_; }
+  /// The newest point (size() > 0): its time and its n values.
+  double newestTime() const { return t_[static_cast<size_t>(newest_)]; }
+  const double* newest() const { return y_.col(newest_).data(); }
 
   /// Times of the nodes relative to the newest: z_j = t_{n-j} - t_n.
   using Nodes = std::array<double, kMaxOrder + 1>;
