@@ -1,5 +1,6 @@
 #include "multibody/expression.hpp"
 
+#include "multibody/dual_math.hpp"
 #include "multibody/jet.hpp"
 
 #include <algorithm>
@@ -130,16 +131,17 @@ bool ExprTape::usesParameters() const {
 
 template <class S>
 void ExprTape::eval(std::span<const S> p, std::vector<S>& w, S* out) const {
-  using std::sin, std::cos, std::tan, std::sqrt, std::atan2;
+  using std::sin, std::cos, std::tan, std::sqrt;
   w.resize(code_.size());
   for (size_t k = 0; k < code_.size(); ++k) {
     const Instr& in = code_[k];
     const S* A = in.a >= 0 ? &w[static_cast<size_t>(in.a)] : nullptr;
     const S* B = in.b >= 0 ? &w[static_cast<size_t>(in.b)] : nullptr;
     switch (in.op) {
-      case Op::Constant: w[k] = S(in.value); break;
+      case Op::Constant: w[k] = constantLike<S>(in.value, p); break;
       case Op::Parameter:
-        w[k] = static_cast<size_t>(in.index) < p.size() ? p[static_cast<size_t>(in.index)] : S(std::nan(""));
+        w[k] = static_cast<size_t>(in.index) < p.size() ? p[static_cast<size_t>(in.index)]
+                                                        : constantLike<S>(std::nan(""), p);
         break;
       case Op::Neg: w[k] = S(-*A); break;
       case Op::Add: w[k] = S(*A + *B); break;
@@ -150,8 +152,8 @@ void ExprTape::eval(std::span<const S> p, std::vector<S>& w, S* out) const {
       case Op::Cos: w[k] = S(cos(*A)); break;
       case Op::Tan: w[k] = S(tan(*A)); break;
       case Op::Sqrt: w[k] = S(sqrt(*A)); break;
-      case Op::Atan2: w[k] = S(atan2(*A, *B)); break;
-      case Op::Hypot: w[k] = S(sqrt(*A * *A + *B * *B)); break;
+      case Op::Atan2: w[k] = atan2Of(*A, *B); break;
+      case Op::Hypot: w[k] = hypotOf(*A, *B); break;
     }
   }
   for (size_t r = 0; r < roots_.size(); ++r) out[r] = w[static_cast<size_t>(roots_[r])];

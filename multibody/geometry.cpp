@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "multibody/dual_math.hpp"
+
 namespace mechsynth::multibody {
 
 namespace {
@@ -12,7 +14,7 @@ double value(const Eigen::AutoDiffScalar<D>& x) { return x.value(); }
 
 template <class S>
 GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
-  using std::atan2, std::cos, std::sin, std::sqrt;
+  using std::cos, std::sin, std::sqrt;
   GeometryT<S> g;
   const auto& bodies = model.bodies();
   // One pass over the compiled geometry: points, frame origins, free lengths.
@@ -30,8 +32,9 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   }
 
   // Body frames: origin, and x axis from the first to the second point.
-  std::vector<Vec2<S>> origin(bodies.size(), Vec2<S>(S(0.0), S(0.0)));
-  std::vector<S> angle(bodies.size(), S(0.0));
+  const S zero = constantLike<S>(0.0, p);  // ground's frame: a zero gradient, never an empty one
+  std::vector<Vec2<S>> origin(bodies.size(), Vec2<S>(zero, zero));
+  std::vector<S> angle(bodies.size(), zero);
   g.q0.resize(model.nq());
   for (size_t b = 1; b < bodies.size(); ++b) {
     const Vec2<S> d = world[bodies[b].points[1].u()] - world[bodies[b].points[0].u()];
@@ -39,9 +42,9 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
       g.degenerate = "body '" + bodies[b].name + "': its points '" + model.points()[bodies[b].points[0].u()].name +
                      "' and '" + model.points()[bodies[b].points[1].u()].name + "' coincide";
       g.degenerate_subject = "body:" + bodies[b].name;
-      angle[b] = S(0.0);
+      angle[b] = zero;
     } else {
-      angle[b] = atan2(d.y(), d.x());
+      angle[b] = atan2Of(d.y(), d.x());
     }
     const size_t o = 2 * world.size() + 2 * (b - 1);
     origin[b] = Vec2<S>(values[o], values[o + 1]);
@@ -69,7 +72,7 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
       g.free_length.push_back(values[next_length++]);
     } else {
       const Vec2<S> d = world[sp.b.u()] - world[sp.a.u()];
-      g.free_length.push_back(sqrt(d.x() * d.x() + d.y() * d.y()));
+      g.free_length.push_back(hypotOf(d.x(), d.y()));
     }
   }
   return g;

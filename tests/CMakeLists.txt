@@ -27,4 +27,7 @@ target_link_libraries(mechsynth_tests PRIVATE synth surrogate doctest::doctest n
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_BINARY="$<TARGET_FILE:mechsynth>")
 add_dependencies(mechsynth_tests mechsynth)
 target_compile_options(mechsynth_tests PRIVATE ${MECHSYNTH_WARNINGS})
-add_test(NAME mechsynth_tests COMMAND mechsynth_tests)
+# Every doctest case is a CTest test of its own, with a timeout: a failure or
+# a hang names its case, and one case cannot hide another's.
+include(doctest)
+doctest_discover_tests(mechsynth_tests PROPERTIES TIMEOUT 900)
