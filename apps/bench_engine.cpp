@@ -28,7 +28,7 @@ struct EngineBenchOptions {
   int cases = 200;
   int repeats = 5;
   unsigned seed = 1;
-  double tol = multibody::SimulatorOptions::defaultTolerance(multibody::Analysis::Kinematic);  // rtol = atol (the targets are at the default)
+  double tol = multibody::SimulatorOptions::defaultTolerance(multibody::Analysis::Kinematic);  // rtol (the targets are at the default)
   int cpu = -1;  // the core to run on; -1: the one the bench starts on
 };
 
@@ -76,7 +76,7 @@ int runEngineBench(const EngineBenchOptions& o) {
   const auto sets = synth::sampleValidPaperSets(rng, o.cases);
   // E alone, as the dataset job, the physics loss and the fits ask for it.
   SimulatorOptions plainOpt = SimulatorOptions::outputsOnly();
-  plainOpt.rtol = plainOpt.atol = o.tol;
+  plainOpt.rtol = o.tol;  // atol: rtol times the model's size
   Simulator plain(model, plainOpt);
   SimulatorOptions sensOpt = plainOpt;
   sensOpt.sensitivities = true;
@@ -133,7 +133,7 @@ int runEngineBench(const EngineBenchOptions& o) {
       for (Eigen::Index s = 0; s < r.dpoints[k].rows(); ++s)
         for (int x = 0; x < 2; ++x) errJ = std::max(errJ, std::abs(r.dpoints[k](s, x) - J(2 * s + x, k)) / rmsJ);
   }
-  std::printf("reference four-bar, %d random non-singular sets, best of %d, median, one core (%s%d), rtol = atol = %g\n",
+  std::printf("reference four-bar, %d random non-singular sets, best of %d, median, one core (%s%d), rtol = %g, atol = rtol x model size\n",
               o.cases, o.repeats, core >= 0 ? "cpu " : "not pinned, ", core >= 0 ? core : sched_getcpu(), o.tol);
   std::printf("  IDAS trajectory              %9.1f us  (%.1f steps)\n", nosens,
               static_cast<double>(steps) / (o.cases * o.repeats));
@@ -213,7 +213,7 @@ void addBenchCommand(CLI::App& app) {
   engine->add_option("--cases", opt->cases, "random non-singular parameter sets")->check(CLI::Range(1, 100000));
   engine->add_option("--repeats", opt->repeats, "timings per set (the best is kept)")->check(CLI::Range(1, 100));
   engine->add_option("--seed", opt->seed, "random seed");
-  engine->add_option("--tol", opt->tol, "IDAS rtol = atol (the training physics term uses 1e-6)")
+  engine->add_option("--tol", opt->tol, "IDAS rtol, atol rtol times the model's size (the training physics term uses 1e-6)")
       ->check(CLI::PositiveNumber);
   engine->add_option("--cpu", opt->cpu, "the core to run on (default: the one it starts on)")->check(CLI::NonNegativeNumber);
   engine->callback([opt] {

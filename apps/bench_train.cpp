@@ -71,7 +71,7 @@ int runTrainBench(const TrainBenchOptions& o) {
     data.add(traj.data(), p.data());
   }
   multibody::SimulatorOptions so;
-  so.rtol = so.atol = o.physics_tol;
+  so.rtol = o.physics_tol;
   const synth::SimulatorPhysics physics(model, so);
   auto makeModel = [] {
     SurrogateModel m;
@@ -144,7 +144,7 @@ void addTrainBench(CLI::App& bench) {
   c->add_option("--batch", o->batch, "batch size")->check(CLI::Range(1, 4096));
   c->add_option("--threads", o->threads, "threads")->check(CLI::Range(1, 256));
   c->add_option("--repeats", o->repeats, "epochs per loss, alternating (medians are kept)")->check(CLI::Range(1, 100));
-  c->add_option("--physics-tol", o->physics_tol, "the physics term's IDAS rtol = atol");
+  c->add_option("--physics-tol", o->physics_tol, "the physics term's IDAS rtol (atol: rtol times the model's size)");
   c->add_flag("!--no-peer", o->peer, "skip the PyTorch peer");
   c->add_option("--peer-script", o->peer_script, "the peer benchmark script");
   c->callback([o] { runTrainBench(*o); });

@@ -46,7 +46,7 @@ int runDataset(DatasetCommand& c) {
   o.mode = c.grid ? synth::DatasetOptions::Mode::Grid : synth::DatasetOptions::Mode::Random;
   o.random_count = c.random;
   o.out = c.out;
-  if (c.tol > 0) o.simulator.rtol = o.simulator.atol = c.tol;
+  if (c.tol > 0) o.simulator.rtol = c.tol;
   parseShard(c.shard, o);
   // meta.json names the linkage absolutely: `train` finds it from any folder
   const std::string path = std::filesystem::absolute(c.model).lexically_normal().string();
@@ -73,7 +73,7 @@ void addDatasetCommand(CLI::App& app) {
   cmd->add_option("--shard", c->shard, "K/M: only the sets whose number is K mod M");
   cmd->add_option("--limit", c->opt.limit, "at most N sets of the shard")->check(CLI::NonNegativeNumber);
   cmd->add_option("--chunk", c->opt.chunk, "sets per resumable chunk")->check(CLI::Range(1, 10000000));
-  cmd->add_option("--tol", c->tol, "IDAS rtol = atol (default 3e-7: within 3e-5 mm of the closed form)")
+  cmd->add_option("--tol", c->tol, "IDAS rtol, atol rtol times the model's size (default 3e-7: within 3e-5 mm of the closed form)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--keep-chunks", c->opt.keep_chunks, "keep the chunk files after joining them");
   cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");

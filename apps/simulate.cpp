@@ -78,7 +78,7 @@ int runSimulate(const SimulateOptions& o) {
     if (model.np() == 0) throw ExitError(2, "--check-derivatives: the model has no parameters");
     const DerivativeCheck d = checkDerivatives(model, p, so);
     std::cout << d.report() << '\n';
-    if (!d.ok || d.relative() > 1e-4) throw ExitError(3, "derivative check failed");
+    if (!d.ok()) throw ExitError(3, "derivative check failed");
   }
   if (!r.summary.ok()) {
     char buf[64];
@@ -106,10 +106,10 @@ void addSimulateCommand(CLI::App& app) {
   cmd->add_option("--json", o->json, "write the model and run summary, driver torques, energy");
   cmd->add_option("--svg", o->svg, "draw the mechanism and the traced output points");
   cmd->add_flag("--sensitivities", o->sensitivities, "also compute d(points)/d(parameters)");
-  cmd->add_flag("--check-derivatives", o->check_derivatives, "compare sensitivities with central differences");
+  cmd->add_flag("--check-derivatives", o->check_derivatives, "compare the sensitivities with central differences of whole runs (at rtol 1e-11, or 1e-10 for dynamics), each within the bound their own error allows");
   cmd->add_option("--ghosts", o->ghosts, "intermediate poses drawn in the SVG")->check(CLI::Range(0, 100));
   cmd->add_option("--rtol", o->rtol, "relative tolerance (default: 4e-9 for kinematic, 1e-9 for dynamic analysis)")->check(CLI::PositiveNumber);
-  cmd->add_option("--atol", o->atol, "absolute tolerance [model units] (default: as --rtol)")->check(CLI::PositiveNumber);
+  cmd->add_option("--atol", o->atol, "absolute tolerance on lengths [model length unit]; angles get it over the model's size (default: --rtol times the model's size)")->check(CLI::PositiveNumber);
   cmd->callback([o] { runSimulate(*o); });
 }
 

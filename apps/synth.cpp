@@ -146,7 +146,7 @@ void addSynthCommand(CLI::App& app) {
   cmd->add_option("--coarse-rmse", c->opt.coarse_rmse,
                   "descend at IDAS tolerance 1e-6 down to this RMSE [mm] before the scoring --tol (0: never)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--tol", c->tol, "IDAS rtol = atol of the objective")->check(CLI::PositiveNumber);
+  cmd->add_option("--tol", c->tol, "IDAS rtol of the objective (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
   cmd->add_option("--out", c->out, "write the found mechanism as a linkage file");
   cmd->add_option("--svg", c->svg, "overlay of target and achieved trajectories");
   cmd->add_option("--json", c->json, "summary (method, parameters, rmse_mm, objective, simulator_calls, wall_s, termination)");

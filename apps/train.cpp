@@ -118,7 +118,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   m.arch.steps = static_cast<int>(data.trajectoryFloats() / 2);
   m.net = surrogate::paperNetwork<float>(m.arch);
   multibody::SimulatorOptions so;
-  so.rtol = so.atol = c.physics_tol;
+  so.rtol = c.physics_tol;
   const synth::SimulatorPhysics physics(model, so);
   surrogate::Trainer trainer(m, data, &physics, c.opt);
 
@@ -151,7 +151,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   log << "training on " << data.size() << " sets (" << trainer.trainingSize() << " training, "
             << trainer.validationSize() << " validation) from";
   for (const auto& d : c.data) log << " '" << d << "'";
-  log << "\n  " << c.opt.describe() << "\n  physics term: IDAS with sensitivities, rtol = atol = "
+  log << "\n  " << c.opt.describe() << "\n  physics term: IDAS with sensitivities, rtol = "
             << c.physics_tol << "; network " << m.net.parameterCount() << " weights\n";
   log << "epoch  data_loss  phys_loss  total  invalid | val_total  val_rmse_mm (median)  val_invalid | s  samples/s\n";
   const std::string what = "lambda " + std::to_string(c.opt.lambda).substr(0, 4);
@@ -202,7 +202,7 @@ void addTrainCommand(CLI::App& app) {
   cmd->add_option("--rmse-samples", c->opt.rmse_samples, "validation sets simulated for the RMSE")
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--length-scale", c->opt.length_scale, "s of the physics term [mm]")->check(CLI::PositiveNumber);
-  cmd->add_option("--physics-tol", c->physics_tol, "IDAS rtol = atol of the physics term")->check(CLI::PositiveNumber);
+  cmd->add_option("--physics-tol", c->physics_tol, "IDAS rtol of the physics term (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
   cmd->add_option("--model", c->linkage, "the dataset's linkage file (default: the one its meta.json names)");
   cmd->add_flag("--resume", c->resume, "continue from MODEL.checkpoint");
   cmd->add_option("--init", c->init,

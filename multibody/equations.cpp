@@ -26,6 +26,18 @@ Eigen::VectorXd Equations::differentialMask() const {
   return id;
 }
 
+Eigen::VectorXd Equations::absoluteTolerances(double atol_length, double length_scale, double atol_multipliers) const {
+  Eigen::VectorXd atol = Eigen::VectorXd::Constant(n_, atol_multipliers);
+  const int* free = analysis_ == Analysis::Kinematic && !prescribed_.empty() ? prescribed_.freeCoordinates().data()
+                                                                             : nullptr;
+  const int nbody = analysis_ == Analysis::Kinematic ? n_ : 2 * nq_;  // q, and v for dynamic analysis
+  for (int i = 0; i < nbody; ++i) {
+    const int coordinate = (free ? free[i] : i) % nq_;
+    atol(i) = coordinate % 3 == 2 ? atol_length / length_scale : atol_length;
+  }
+  return atol;
+}
+
 void Equations::updateFrames(const double* q) const {
   const auto nb = static_cast<size_t>(nq_ / 3);
   if (frame_angles_.size() != nb) {

@@ -32,6 +32,10 @@ class Equations {
   const Forces& forces() const { return forces_; }
   /// 1 for differential unknowns, 0 for algebraic ones.
   Eigen::VectorXd differentialMask() const;
+  /// Per unknown: atol_length for a length or a length rate, atol_length /
+  /// length_scale for an angle or an angular rate, atol_multipliers for the
+  /// multipliers of dynamic analysis.
+  Eigen::VectorXd absoluteTolerances(double atol_length, double length_scale, double atol_multipliers) const;
 
   /// The geometry of the current run (must outlive the calls).
   void setGeometry(const Geometry* g) {

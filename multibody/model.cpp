@@ -212,6 +212,20 @@ void ModelBuilder::setAngleUnit(std::string unit) {
   m_.angle_unit_ = std::move(unit);
 }
 
+namespace {
+// RMS distance of the points from their centroid at t = 0 [length]; a
+// single point's distance from the origin; 1 when even that is zero.
+double lengthScaleOf(const Model& m, const std::vector<double>& p) {
+  std::vector<double> work, xy(2 * m.points().size() + 2 * (m.bodies().size() - 1) + m.springs().size());
+  m.geometryTape().eval<double>(std::span<const double>(p), work, xy.data());
+  const auto n = static_cast<Eigen::Index>(m.points().size());
+  const Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic>> pts(xy.data(), 2, n);
+  const Eigen::Vector2d c = n > 1 ? Eigen::Vector2d(pts.rowwise().mean()) : Eigen::Vector2d::Zero();
+  const double rms = std::sqrt((pts.colwise() - c).squaredNorm() / static_cast<double>(n));
+  return rms > 0.0 && std::isfinite(rms) ? rms : 1.0;
+}
+}  // namespace
+
 Model ModelBuilder::build() const {
   Model m = m_;
   const size_t nb = m.bodies_.size();
@@ -262,6 +276,7 @@ Model ModelBuilder::build() const {
   const std::vector<double> p0 = m.nominal();
   const auto g = evaluateGeometry<double>(m, std::span<const double>(p0));
   if (!g.degenerate.empty()) throw ModelError(g.degenerate + " at the nominal parameters", g.degenerate_subject);
+  m.length_scale_ = lengthScaleOf(m, p0);
   const Constraints c(m);
   const DofReport dof = analyseDof(c, g);
   if (!dof.redundant.empty()) {

@@ -160,6 +160,12 @@ class Model {
   /// The unit angles are shown in ("deg" or "rad"); internally always radians.
   const std::string& angleUnit() const { return angle_unit_; }
 
+  /// The model's size [length]: the RMS distance of its points from their
+  /// centroid at t = 0 and the nominal parameters. Default absolute
+  /// tolerances scale with it, so that a model's accuracy does not depend on
+  /// the unit its lengths are written in.
+  double lengthScale() const { return length_scale_; }
+
   Analysis analysis() const { return analysis_; }
   int dof() const { return dof_; }  ///< degrees of freedom left by joints and drivers
   int nq() const { return 3 * (static_cast<int>(bodies_.size()) - 1); }  ///< body coordinates
@@ -198,6 +204,7 @@ class Model {
 
   Analysis analysis_ = Analysis::Kinematic;
   int dof_ = 0;
+  double length_scale_ = 1.0;
   std::vector<Attachment> attachments_;
   std::vector<std::vector<int>> attachment_of_;  // [body][point] -> attachment or -1
   std::vector<PointExpr> frame_origin_;

@@ -98,6 +98,8 @@ struct Simulator::Impl {
   N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, id = nullptr, atol = nullptr;
   N_Vector* yS = nullptr;
   N_Vector* ypS = nullptr;
+  N_Vector* atolS = nullptr;  // (ns) absolute tolerances of the sensitivities
+  Eigen::VectorXd atol_y;     // (n) absolute tolerances of the unknowns
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
   SUNNonlinearSolver NLS = nullptr, NLSsens = nullptr;  // kinematic analysis only
@@ -108,7 +110,7 @@ struct Simulator::Impl {
   std::vector<int> slot;
   std::vector<sunindextype> colptr, rowval;
 
-  Impl(const Model& m, const SimulatorOptions& o) : model(m), opt(o.resolved(m.analysis())), eq(m, opt.eliminate_prescribed) {
+  Impl(const Model& m, const SimulatorOptions& o) : model(m), opt(o.resolved(m)), eq(m, opt.eliminate_prescribed) {
     std::string why;
     if (!opt.isValid(&why)) throw std::invalid_argument("simulator options: " + why);
     if (opt.sensitivities) {
@@ -264,9 +266,9 @@ struct Simulator::Impl {
     N_VConst(0.0, yp);
     check(IDAInit(ida, res, times.front(), y, yp), "IDAInit");
     check(IDASetUserData(ida, this), "IDASetUserData");
-    Eigen::Map<Eigen::VectorXd>(serialData(atol), n).setConstant(opt.atol);
+    atol_y = eq.absoluteTolerances(opt.atol, model.lengthScale(), opt.atol_multipliers);
+    Eigen::Map<Eigen::VectorXd>(serialData(atol), n) = atol_y;
     if (eq.analysis() == Analysis::Dynamic) {
-      Eigen::Map<Eigen::VectorXd>(serialData(atol), n).tail(2 * eq.nc()).setConstant(opt.atol_multipliers);
       Eigen::Map<Eigen::VectorXd>(serialData(id), n) = eq.differentialMask();
       check(IDASetId(ida, id), "IDASetId");
       check(IDASetSuppressAlg(ida, SUNTRUE), "IDASetSuppressAlg");
@@ -344,8 +346,14 @@ struct Simulator::Impl {
         N_VConst(0.0, ypS[k]);
       }
       check(IDASensInit(ida, ns, IDA_STAGGERED, resS, yS, ypS), "IDASensInit");
-      std::vector<double> atolS(static_cast<size_t>(ns), opt.atol);
-      check(IDASensSStolerances(ida, opt.rtol, atolS.data()), "IDASensSStolerances");
+      // d y / d p_k has y's units per p_k's: y's tolerances over p_k's scale.
+      atolS = N_VCloneVectorArray(ns, y);
+      for (int k = 0; k < ns; ++k) {
+        const auto& par = model.parameters()[static_cast<size_t>(sens[static_cast<size_t>(k)])];
+        const double scale = std::max(std::abs(par.nominal), par.upper - par.lower);
+        Eigen::Map<Eigen::VectorXd>(serialData(atolS[k]), n) = atol_y / (scale > 0.0 ? scale : 1.0);
+      }
+      check(IDASensSVtolerances(ida, opt.rtol, atolS), "IDASensSVtolerances");
       if (NLS) {
         NLSsens = newFreshJacobianNewtonSens(ns, y, sparse ? nullptr : LS, ctx);
         if (!NLSsens) throw std::runtime_error("creating the sensitivity nonlinear solver failed");
@@ -362,6 +370,7 @@ struct Simulator::Impl {
     if (A) SUNMatDestroy(A);
     if (yS) N_VDestroyVectorArray(yS, static_cast<int>(sens.size()));
     if (ypS) N_VDestroyVectorArray(ypS, static_cast<int>(sens.size()));
+    if (atolS) N_VDestroyVectorArray(atolS, static_cast<int>(sens.size()));
     for (N_Vector v : {y, yp, ytmp, id, atol})
       if (v) N_VDestroy(v);
     if (ctx) SUNContext_Free(&ctx);
@@ -764,7 +773,7 @@ struct Simulator::Impl {
     if (ypp_0.size() == 0) return 1e-5;
     double sum = 0.0;
     for (Eigen::Index i = 0; i < y_0.size(); ++i) {
-      const double w = ypp_0(i) / (opt.rtol * std::abs(y_0(i)) + opt.atol);
+      const double w = ypp_0(i) / (opt.rtol * std::abs(y_0(i)) + atol_y(i));
       sum += w * w;
     }
     const double norm = std::sqrt(sum / static_cast<double>(y_0.size()));

@@ -28,16 +28,18 @@ namespace mechsynth::multibody {
 enum class LinearSolverKind { Auto, Dense, Sparse };
 
 struct SimulatorOptions {
-  /// Relative and absolute (on q and v [length, rad (/s)]) tolerances; 0:
-  /// the analysis's default, defaultTolerance(). Kinematic analysis corrects
-  /// exactly at every step (fresh_newton.hpp), so its errors are several times
-  /// smaller than the tolerance's: at 4e-9 E of the reference four-bar stays
-  /// within 1.4e-7 mm of the closed form and its sensitivities within 4.1e-7
-  /// of rms |J| (bench engine, 200 sets). (3e-9 gave that with its crank
-  /// integrated: the error test's mean then ran over 9 unknowns, 3 of them
-  /// nearly exact, instead of 6; prescribed.hpp.) The dynamic GGL form needs
-  /// 1e-9 for energy within 1e-6 over 10 s.
+  /// Relative tolerance; 0: the analysis's default, defaultTolerance().
+  /// Kinematic analysis corrects exactly at every step (fresh_newton.hpp), so
+  /// its errors are several times smaller than the tolerance's: at 4e-9 E of
+  /// the reference four-bar stays within 1.4e-7 mm of the closed form and its
+  /// sensitivities within 4.1e-7 of rms |J| (bench engine, 200 sets). The
+  /// dynamic GGL form needs 1e-9 for energy within 1e-6 over 10 s.
   double rtol = 0.0;
+  /// Absolute tolerance on lengths [model length unit]; 0: rtol times the
+  /// model's size (Model::lengthScale()), so that accuracy does not depend on
+  /// the unit lengths are written in. Angles get atol / lengthScale [rad],
+  /// rates the same per second; the sensitivities with respect to p_k get
+  /// these divided by p_k's scale (max(|nominal|, range width)).
   double atol = 0.0;
   double atol_multipliers = 1e3; ///< absolute tolerance on lambda and mu (loose, see design)
   bool sensitivities = false;    ///< compute d(outputs)/dp
@@ -75,11 +77,12 @@ struct SimulatorOptions {
   std::vector<double> times;     ///< output instants [s]; empty: the model's span
   bool isValid(std::string* why) const;
   static double defaultTolerance(Analysis a) { return a == Analysis::Kinematic ? 4e-9 : 1e-9; }
-  /// This with the tolerances that are 0 replaced by the analysis's default.
-  SimulatorOptions resolved(Analysis a) const {
+  /// This with rtol and atol resolved for the model: rtol 0 becomes the
+  /// analysis's default, atol 0 becomes rtol times the model's size.
+  SimulatorOptions resolved(const Model& model) const {
     SimulatorOptions o = *this;
-    if (o.rtol == 0.0) o.rtol = defaultTolerance(a);
-    if (o.atol == 0.0) o.atol = defaultTolerance(a);
+    if (o.rtol == 0.0) o.rtol = defaultTolerance(model.analysis());
+    if (o.atol == 0.0) o.atol = o.rtol * model.lengthScale();
     return o;
   }
   /// The output points alone (and their sensitivities, if asked): what a

@@ -187,7 +187,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
-  const auto tolerances = o.simulator.resolved(model.analysis());
+  const auto tolerances = o.simulator.resolved(model);
   nlohmann::json job{{"model_hash", textHash(model_text)},
                      {"job", o.describe()},
                      {"sets", total},

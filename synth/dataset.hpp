@@ -26,7 +26,7 @@ namespace mechsynth::synth {
 
 inline multibody::SimulatorOptions datasetSimulatorOptions() {
   auto o = multibody::SimulatorOptions::outputsOnly();
-  o.rtol = o.atol = 3e-7;
+  o.rtol = 3e-7;  // atol: rtol times the model's size
   return o;
 }
 

@@ -109,7 +109,7 @@ TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSp
                                          double tol, double coarse_tol)
     : model_(model), design_(std::move(design)), target_(std::move(target)) {
   multibody::SimulatorOptions o = multibody::SimulatorOptions::outputsOnly();
-  o.rtol = o.atol = tol;
+  o.rtol = tol;  // atol: rtol times the model's size
   const auto& sp = model_.span();
   if (target_.t.front() < sp.t0 - 1e-12 || target_.t.back() > sp.t1 + 1e-12)
     throw std::invalid_argument("target times must lie in the model's span [" + std::to_string(sp.t0) + ", " +
@@ -126,7 +126,7 @@ TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSp
   for (int k : design_.index) o.sens_parameters.push_back(model_.parameters()[static_cast<size_t>(k)].name);
   sens_ = std::make_unique<multibody::Simulator>(model_, o);
   if (coarse_tol > tol) {
-    o.rtol = o.atol = coarse_tol;
+    o.rtol = coarse_tol;
     coarseSens_ = std::make_unique<multibody::Simulator>(model_, o);
     o.sensitivities = false;
     coarsePlain_ = std::make_unique<multibody::Simulator>(model_, o);

@@ -51,7 +51,7 @@ struct DesignSpace {
 
 class TrajectoryObjective {
  public:
-  /// tol: IDAS rtol = atol of the scoring simulations; coarse_tol: of the
+  /// tol: IDAS rtol (atol: rtol times the model's size) of the scoring simulations; coarse_tol: of the
   /// exploring ones (see useCoarse), 0 for none.
   TrajectoryObjective(const multibody::Model& model, DesignSpace design, TargetPoints target, double tol = 1e-9,
                       double coarse_tol = 1e-6);

@@ -31,3 +31,6 @@ target_compile_options(mechsynth_tests PRIVATE ${MECHSYNTH_WARNINGS})
 # a hang names its case, and one case cannot hide another's.
 include(doctest)
 doctest_discover_tests(mechsynth_tests PROPERTIES TIMEOUT 900)
+# CMake splits a discovered name at ';', so such a case would silently run nothing.
+add_test(NAME test_case_names_hold_no_semicolon
+         COMMAND sh -c "! '$<TARGET_FILE:mechsynth_tests>' --list-test-cases --no-version | grep -q ';'")

@@ -211,7 +211,7 @@ TEST_CASE("examples: six-bars and Jansen's leg close their paths after a full cr
   }
 }
 
-TEST_CASE("simulate: bad input exits 2 with file:line:col; a singular mechanism exits 3 with time and angle") {
+TEST_CASE("simulate: bad input exits 2 with file:line:col, a singular mechanism exits 3 with time and angle") {
   const fs::path bad = scratch() / "bad.linkage";
   std::ofstream(bad) << "param x = 1 in [0, 2]\npoint A = (x, y)\n";
   Run r = runCli("simulate " + bad.string());
@@ -251,7 +251,7 @@ TEST_CASE("simulate: every malformed file exits 2 with its file:line:col message
   }
 }
 
-TEST_CASE("mechsynth train: model, CSV, SVG and checkpoint after each epoch; --resume; refusals are exit 2") {
+TEST_CASE("mechsynth train: model, CSV, SVG and checkpoint after each epoch, --resume, refusals are exit 2") {
   const fs::path d = scratch() / "train";
   fs::remove_all(d);
   REQUIRE(runCli("dataset " + kExamples + "fourbar_paper.linkage --random 160 --seed 9 --out " + (d / "ds").string() +
@@ -281,7 +281,7 @@ TEST_CASE("mechsynth train: model, CSV, SVG and checkpoint after each epoch; --r
   CHECK(otherLinkage.err.find("is not the linkage file the dataset was made from") != std::string::npos);
 }
 
-TEST_CASE("mechsynth train --init: a warm start keeps the trained weights; a resume needs the same start") {
+TEST_CASE("mechsynth train --init: a warm start keeps the trained weights, a resume needs the same start") {
   const fs::path d = scratch() / "train_init";
   fs::remove_all(d);
   // the linkage by a relative path: meta.json must still name it absolutely
@@ -323,7 +323,7 @@ TEST_CASE("mechsynth train --init: a warm start keeps the trained weights; a res
   CHECK(foreign.err.find("--init") != std::string::npos);
 }
 
-TEST_CASE("mechsynth compare --lambda-sweep: one network per lambda, the curve in the report; a rerun takes them") {
+TEST_CASE("mechsynth compare --lambda-sweep: one network per lambda, the curve in the report, a rerun takes them") {
   const fs::path d = scratch() / "sweep";
   fs::remove_all(d);
   REQUIRE(runCli("dataset " + kExamples + "fourbar_paper.linkage --random 160 --seed 9 --out " + (d / "ds").string() +

@@ -163,7 +163,7 @@ TEST_CASE("four-bar swinging under gravity: energy conserved over 10 s") {
   CHECK(e.max_phi < 1e-8);
 }
 
-TEST_CASE("four-bar with a spring and a torque: work-energy balance; damping dissipates") {
+TEST_CASE("four-bar with a spring and a torque: work-energy balance, damping dissipates") {
   const Model model = swingingFourBar(true);
   Simulator sim(model, tight(2.0, 801));
   const SimulationResult r = sim.run(model.nominal());

@@ -40,7 +40,7 @@ void fill(N_Vector* V, int count, std::mt19937_64& rng) {
 
 }  // namespace
 
-TEST_CASE("fast N_Vector: clones of one family are consecutive blocks; array operations equal the per-vector ones") {
+TEST_CASE("fast N_Vector: clones of one family are consecutive blocks, array operations equal the per-vector ones") {
   const sunindextype n = 6;
   const int ns = 6;
   Family f(n);

@@ -103,13 +103,10 @@ TEST_CASE("reference four-bar: sensitivities agree with central differences of w
   const Model model = synth::paperFourBar();
   std::mt19937_64 rng(7);
   for (const auto& p : synth::sampleValidPaperSets(rng, 5)) {
-    SimulatorOptions opt;
-    opt.rtol = 1e-11;
-    opt.atol = 1e-11;
-    const DerivativeCheck d = checkDerivatives(model, p, opt, 1e-4);
-    REQUIRE(d.ok);
+    const DerivativeCheck d = checkDerivatives(model, p);
     MESSAGE(d.report());
-    CHECK(d.relative() < 1e-6);
+    CHECK(d.ok());
+    CHECK(d.worstRelativeError() < 1e-7);
   }
 }
 

@@ -65,7 +65,7 @@ TEST_CASE("write then read gives the same model") {
   CHECK(moved.nominal()[0] == 60.0);
 }
 
-TEST_CASE("statements may come in any order; points may use points defined later") {
+TEST_CASE("statements may come in any order, points may use points defined later") {
   const std::string shuffled = R"(output B
 drive crank angle = 30 * t
 revolute O2 rocker ground
@@ -88,7 +88,7 @@ param xA = 40 in [0, 140]
   CHECK(r.points(0, 0) == doctest::Approx(280.0));
 }
 
-TEST_CASE("drive laws are expressions of t with exact derivatives; degrees are converted") {
+TEST_CASE("drive laws are expressions of t with exact derivatives, degrees are converted") {
   const Model m = parseLinkage(replace(kFourBar, "drive crank angle = 30 * t", "drive crank angle = 20 * sin(90 * t)"));
   const MotionLaw& law = m.drivers()[0].law;
   const double d2r = M_PI / 180, t = 0.3;

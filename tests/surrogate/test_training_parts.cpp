@@ -29,7 +29,7 @@ TEST_CASE("Keras initialisation: Glorot limits, orthogonal recurrent kernels, ze
   CHECK(*again.weights()[9] == *w[9]);  // seeded
 }
 
-TEST_CASE("Adam: the first step moves each weight by the learning rate; it minimises a quadratic") {
+TEST_CASE("Adam: the first step moves each weight by the learning rate, it minimises a quadratic") {
   Seq<double> w(1, 3), g(1, 3);
   w << 1.0, -2.0, 3.0;
   g << 0.5, -4.0, 1e-3;
@@ -50,7 +50,7 @@ TEST_CASE("Adam: the first step moves each weight by the learning rate; it minim
   CHECK((w - c).cwiseAbs().maxCoeff() < 1e-3);
 }
 
-TEST_CASE("SGD: w -= lr (momentum m + g); clipping scales the whole gradient to the norm") {
+TEST_CASE("SGD: w -= lr (momentum m + g), clipping scales the whole gradient to the norm") {
   Seq<double> w(1, 2), g(1, 2);
   w << 1.0, 2.0;
   g << 3.0, 4.0;  // norm 5
@@ -65,7 +65,7 @@ TEST_CASE("SGD: w -= lr (momentum m + g); clipping scales the whole gradient to 
   CHECK(w(0, 1) == doctest::Approx(1.92 - 0.12).epsilon(1e-14));
 }
 
-TEST_CASE("model file: save and load give the same network; bad files are clear errors") {
+TEST_CASE("model file: save and load give the same network, bad files are clear errors") {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("mechsynth_net_" + std::to_string(::getpid()));
   fs::create_directories(dir);

@@ -117,7 +117,7 @@ TEST_CASE("2,000 random sets: stored trajectories and the valid/singular split a
   CHECK(disagreeFar == 0);
 }
 
-TEST_CASE("20,000 random sets: one thread and two threads give identical files; shards add up") {
+TEST_CASE("20,000 random sets: one thread and two threads give identical files, shards add up") {
   const fs::path one = scratch("t1"), two = scratch("t2");
   make(one, 20000, 1);
   make(two, 20000, 2);

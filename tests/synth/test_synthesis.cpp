@@ -32,7 +32,7 @@ synth::TargetPoints trajectoryOf(const multibody::Model& m, const std::array<dou
 
 }  // namespace
 
-TEST_CASE("the objective's gradient agrees with central differences (1e-6 relative); a singular design is finite") {
+TEST_CASE("the objective's gradient agrees with central differences (1e-6 relative), a singular design is finite") {
   const multibody::Model model = synth::paperFourBar();
   std::mt19937_64 rng(3);
   const auto sets = synth::sampleValidPaperSets(rng, 2);
@@ -90,7 +90,7 @@ TEST_CASE("local methods from a start 5 mm off recover the true set: dense traje
   }
 }
 
-TEST_CASE("target files: t, x, y columns in any order; errors name file, line and column") {
+TEST_CASE("target files: t, x, y columns in any order, errors name file, line and column") {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("mechsynth_target_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -113,7 +113,7 @@ TEST_CASE("target files: t, x, y columns in any order; errors name file, line an
   fs::remove_all(dir);
 }
 
-TEST_CASE("the coarse objective (rtol 1e-6) is within 2e-4 mm RMSE of the true trajectory; the scoring one within 1e-6") {
+TEST_CASE("the coarse objective (rtol 1e-6) is within 2e-4 mm RMSE of the true trajectory, the scoring one within 1e-6") {
   const multibody::Model model = synth::paperFourBar();
   std::mt19937_64 rng(21);
   double worstCoarse = 0, worstFine = 0;

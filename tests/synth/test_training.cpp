@@ -130,7 +130,7 @@ TEST_CASE("an epoch's numbers: total = (1 - lambda) data + lambda physics when e
   CHECK(s.val_rmse_median_mm > 0);
 }
 
-TEST_CASE("singular predictions fall back to the data term and are counted; lambda = 0 never simulates") {
+TEST_CASE("singular predictions fall back to the data term and are counted, lambda = 0 never simulates") {
   const auto data = fourBarSets(48, 5);
   RejectingPhysics reject;
   auto o = smallRun(0.3);
