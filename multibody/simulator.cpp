@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <exception>
 #include <sstream>
@@ -346,12 +345,16 @@ struct Simulator::Impl {
         N_VConst(0.0, ypS[k]);
       }
       check(IDASensInit(ida, ns, IDA_STAGGERED, resS, yS, ypS), "IDASensInit");
-      // d y / d p_k has y's units per p_k's: y's tolerances over p_k's scale.
+      // d y / d p_k has y's units per p_k's: y's tolerances over a step of
+      // 1 % of p_k's scale, i.e. s_k dp_k is held to y's tolerance for
+      // dp_k = 0.01 max(|p_k|, range width). (Over the whole scale the angles'
+      // sensitivities of the reference four-bar got 10x smaller errors for
+      // 50 % more time, and a start near a dead centre failed below 1e-9.)
       atolS = N_VCloneVectorArray(ns, y);
       for (int k = 0; k < ns; ++k) {
         const auto& par = model.parameters()[static_cast<size_t>(sens[static_cast<size_t>(k)])];
         const double scale = std::max(std::abs(par.nominal), par.upper - par.lower);
-        Eigen::Map<Eigen::VectorXd>(serialData(atolS[k]), n) = atol_y / (scale > 0.0 ? scale : 1.0);
+        Eigen::Map<Eigen::VectorXd>(serialData(atolS[k]), n) = atol_y / (0.01 * (scale > 0.0 ? scale : 1.0));
       }
       check(IDASensSVtolerances(ida, opt.rtol, atolS), "IDASensSVtolerances");
       if (NLS) {

@@ -39,7 +39,7 @@ struct SimulatorOptions {
   /// model's size (Model::lengthScale()), so that accuracy does not depend on
   /// the unit lengths are written in. Angles get atol / lengthScale [rad],
   /// rates the same per second; the sensitivities with respect to p_k get
-  /// these divided by p_k's scale (max(|nominal|, range width)).
+  /// these divided by 1 % of p_k's scale (max(|nominal|, range width)).
   double atol = 0.0;
   double atol_multipliers = 1e3; ///< absolute tolerance on lambda and mu (loose, see design)
   bool sensitivities = false;    ///< compute d(outputs)/dp

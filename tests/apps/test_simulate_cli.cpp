@@ -133,7 +133,7 @@ TEST_CASE("simulate fourbar_paper --set ... --sensitivities reproduces the close
 }
 
 TEST_CASE("example: pendulum period against the elliptic integral, energy conserved") {
-  simulateExample("pendulum", "--rtol 1e-11 --atol 1e-10");
+  simulateExample("pendulum", "--rtol 1e-11");
   const Csv c = readCsv(scratch() / "pendulum.csv");
   // upward crossings of the bottom (phi = -90 deg), linear between samples:
   // at the bottom the angular acceleration vanishes, so the error is third order
@@ -165,7 +165,7 @@ TEST_CASE("examples: energy conserved (double pendulum, four-bar under gravity, 
 }
 
 TEST_CASE("example: the Peaucellier-Lipkin point stays on its line within 1e-9") {
-  simulateExample("peaucellier", "--rtol 1e-12 --atol 1e-12");
+  simulateExample("peaucellier", "--rtol 1e-12");
   const Csv c = readCsv(scratch() / "peaucellier.csv");
   double dev = 0.0;
   for (double x : c["P.x"]) dev = std::max(dev, std::abs(x - 262.5));  // (l^2 - s^2) / (2 r)
@@ -175,7 +175,7 @@ TEST_CASE("example: the Peaucellier-Lipkin point stays on its line within 1e-9")
 }
 
 TEST_CASE("example: the Chebyshev lambda's coupler point matches the four-bar closed form") {
-  simulateExample("chebyshev_lambda", "--rtol 1e-11 --atol 1e-11");
+  simulateExample("chebyshev_lambda", "--rtol 1e-11");
   const Csv c = readCsv(scratch() / "chebyshev_lambda.csv");
   // P = A + 2 (B - A) = 4 E - 3 A with E the coupler midpoint of the closed form
   const double Bx = c["P.x"][0] / 2, By = (c["P.y"][0] + 100) / 2;

@@ -51,7 +51,6 @@ EnergyReport energy(const Model& m, const SimulationResult& r) {
 SimulatorOptions tight(double t1, int n) {
   SimulatorOptions o;
   o.rtol = 1e-11;
-  o.atol = 1e-10;
   o.times = uniformTimes(t1, n);
   return o;
 }
@@ -196,7 +195,6 @@ TEST_CASE("dynamic analysis: sensitivities agree with central differences") {
   }();
   SimulatorOptions o;
   o.rtol = 1e-11;
-  o.atol = 1e-10;
   o.sensitivities = true;
   Simulator sim(model, o);
   const SimulationResult r = sim.run(model.nominal());

@@ -58,7 +58,7 @@ TEST_CASE("reference four-bar: a start near a dead centre integrates, with sensi
   // (measured: it fails at 7e-12 and below, with 9 unknowns as with 6).
   for (const double tol : {1e-6, 1e-9, 3e-11}) {
     SimulatorOptions opt;
-    opt.rtol = opt.atol = tol;
+    opt.rtol = tol;
     opt.sensitivities = true;
     const SimulationResult r = Simulator(model, opt).run(p);
     REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
@@ -89,7 +89,7 @@ TEST_CASE("reference four-bar: a start 1.45e-6 rad from a dead centre integrates
   REQUIRE(cf.trajectory({p[0], p[1], p[2], p[3], p[4], p[5]}, E));
   for (const double tol : {1e-6, 1e-9}) {
     SimulatorOptions opt = SimulatorOptions::outputsOnly();
-    opt.rtol = opt.atol = tol;
+    opt.rtol = tol;
     const SimulationResult r = Simulator(model, opt).run(p);
     REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
     CHECK(r.summary.singularity_measure > 1e4);  // the start is by far the most singular instant

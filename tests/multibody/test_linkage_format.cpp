@@ -36,6 +36,8 @@ TEST_CASE("the reference linkage file gives the same trajectories as the model b
   CHECK(file.dof() == 0);
   SimulatorOptions o;
   o.sensitivities = true;
+  o.rtol = 1e-10;  // runs that step differently (and whose nominal sizes differ) still agree to 1e-8
+  o.atol = 1e-10 * 110.0;
   Simulator a(file, o), b(code, o);
   std::mt19937_64 rng(4);
   for (const auto& p : synth::sampleValidPaperSets(rng, 5)) {

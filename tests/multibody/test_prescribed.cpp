@@ -49,7 +49,7 @@ double maxDiff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 // Every recorded quantity of the run with elimination against the run without.
 void checkEquivalent(const Model& model, double tol, double bound) {
   SimulatorOptions opt;
-  opt.rtol = opt.atol = tol;
+  opt.rtol = tol;
   opt.sensitivities = model.np() > 0;
   const SimulationResult reduced = Simulator(model, opt).run(model.nominal());
   opt.eliminate_prescribed = false;

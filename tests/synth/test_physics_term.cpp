@@ -16,7 +16,6 @@ TEST_CASE("physics-term gradient w.r.t. the network weights agrees with central 
   const multibody::Model model = synth::paperFourBar();
   multibody::SimulatorOptions so;
   so.rtol = 1e-11;
-  so.atol = 1e-11;
   const synth::SimulatorPhysics physics(model, so);
   const std::vector<double> lower(synth::kPaperLower.begin(), synth::kPaperLower.end());
   const std::vector<double> upper(synth::kPaperUpper.begin(), synth::kPaperUpper.end());
@@ -96,13 +95,13 @@ TEST_CASE("a singular predicted set is reported invalid with its cause, not NaN"
   CHECK(L == -1);
 }
 
-TEST_CASE("the training tolerance (rtol = atol = 1e-6) keeps the physics term within 1e-3 mm and 1e-3 of max|J|") {
+TEST_CASE("the training tolerance (rtol 1e-6) keeps the physics term within 1e-3 mm and 1e-3 of max|J|") {
   // the trainer's default: the loss needs far less than the engine's 1e-9,
   // and the looser tolerance halves the cost of each physics evaluation
   const multibody::Model model = synth::paperFourBar();
   multibody::SimulatorOptions loose, tight;
-  loose.rtol = loose.atol = 1e-6;
-  tight.rtol = tight.atol = 1e-11;
+  loose.rtol = 1e-6;
+  tight.rtol = 1e-11;
   const synth::SimulatorPhysics fast(model, loose), exact(model, tight);
   std::mt19937_64 rng(77);
   double traj = 0, jac = 0;

@@ -119,7 +119,7 @@ TEST_CASE("the coarse objective (rtol 1e-6) is within 2e-4 mm RMSE of the true t
   double worstCoarse = 0, worstFine = 0;
   for (const auto& p : synth::sampleValidPaperSets(rng, 20)) {
     multibody::SimulatorOptions exact;
-    exact.rtol = exact.atol = 1e-11;
+    exact.rtol = 1e-11;
     const auto r = multibody::Simulator(model, exact).run(p);
     REQUIRE(r.summary.ok());
     synth::TargetPoints t;

@@ -71,7 +71,7 @@ TEST_CASE("stop after epoch 2, resume from the checkpoint: the same weights as 3
   const auto data = fourBarSets(80, 3);
   const multibody::Model model = synth::paperFourBar();
   multibody::SimulatorOptions so;
-  so.rtol = so.atol = 1e-6;
+  so.rtol = 1e-6;
   const synth::SimulatorPhysics physics(model, so);
 
   auto straight = paperModel();
