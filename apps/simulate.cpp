@@ -106,7 +106,7 @@ void addSimulateCommand(CLI::App& app) {
   cmd->add_option("--json", o->json, "write the model and run summary, driver torques, energy");
   cmd->add_option("--svg", o->svg, "draw the mechanism and the traced output points");
   cmd->add_flag("--sensitivities", o->sensitivities, "also compute d(points)/d(parameters)");
-  cmd->add_flag("--check-derivatives", o->check_derivatives, "compare the sensitivities with central differences of whole runs (at rtol 1e-11, or 1e-10 for dynamics), each within the bound their own error allows");
+  cmd->add_flag("--check-derivatives", o->check_derivatives, "compare the sensitivities with central differences of whole runs (at rtol 1e-11), each within the bound their own error allows");
   cmd->add_option("--ghosts", o->ghosts, "intermediate poses drawn in the SVG")->check(CLI::Range(0, 100));
   cmd->add_option("--rtol", o->rtol, "relative tolerance (default: 4e-9 for kinematic, 1e-9 for dynamic analysis)")->check(CLI::PositiveNumber);
   cmd->add_option("--atol", o->atol, "absolute tolerance on lengths [model length unit]; angles get it over the model's size (default: --rtol times the model's size)")->check(CLI::PositiveNumber);

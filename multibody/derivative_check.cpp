@@ -13,7 +13,7 @@ namespace {
 double maxAbs(const Eigen::MatrixXd& m) { return m.size() ? m.cwiseAbs().maxCoeff() : 0.0; }
 
 SimulatorOptions checkOptions(const Model& model, SimulatorOptions o, const DerivativeCheckOptions& c) {
-  o.rtol = c.rtol > 0.0 ? c.rtol : (model.analysis() == Analysis::Kinematic ? 1e-11 : 1e-10);
+  o.rtol = c.rtol > 0.0 ? c.rtol : 1e-11;
   o.atol = 0.0;  // rtol times the model's size
   o.sens_parameters.clear();
   return o.resolved(model);
@@ -69,8 +69,13 @@ DerivativeCheck checkSensitivities(const Model& model, std::span<const double> p
   looseOpt.sensitivities = true;
   looseOpt.sens_parameters.clear();
   for (int j : given.sens) looseOpt.sens_parameters.push_back(model.parameters()[static_cast<size_t>(j)].name);
-  const SimulationResult atTol = plain.run(p), loose = Simulator(model, looseOpt).run(p);
-  const bool errorsKnown = atTol.summary.ok() && loose.summary.ok() && loose.points.rows() == atTol.points.rows();
+  SimulatorOptions tightOpt = looseOpt;
+  tightOpt.rtol = o.rtol;
+  tightOpt.atol = o.atol;
+  // The engine's own sensitivities at tol, not the given ones: those may be wrong.
+  const SimulationResult atTol = Simulator(model, tightOpt).run(p), loose = Simulator(model, looseOpt).run(p);
+  const bool errorsKnown = atTol.summary.ok() && loose.summary.ok() && loose.points.rows() == atTol.points.rows() &&
+                           atTol.points.rows() == given.points.rows();
   const double eE = errorsKnown ? maxAbs(atTol.points - loose.points) : 0.0;
 
   std::vector<double> pp(p.begin(), p.end());
@@ -93,7 +98,8 @@ DerivativeCheck checkSensitivities(const Model& model, std::span<const double> p
     q.name = par.name;
     const Eigen::MatrixXd& S = given.dpoints[k];
     q.max_derivative = maxAbs(S);
-    const double sensError = errorsKnown && k < loose.dpoints.size() ? maxAbs(S - loose.dpoints[k]) : 0.0;
+    const double sensError =
+        errorsKnown && k < loose.dpoints.size() ? maxAbs(atTol.dpoints[k] - loose.dpoints[k]) : 0.0;
     const double scale = std::max({std::abs(p[j]), par.upper - par.lower, 1e-300});
     // Each step of the ladder: R2 from h/2 and h/4, its error bounded by its
     // distance from R1 (h and h/2) and by the noise; the smallest bound wins.

@@ -23,8 +23,8 @@
 namespace mechsynth::multibody {
 
 struct DerivativeCheckOptions {
-  /// IDAS rtol of every run of the check; 0: 1e-11 (kinematic), 1e-10
-  /// (dynamic). atol: rtol times the model's size.
+  /// IDAS rtol of every run of the check; 0: 1e-11. atol: rtol times the
+  /// model's size.
   double rtol = 0.0;
   double relative_step = 1e-3;  ///< h_k = relative_step * max(|p_k|, range width of p_k)
 };

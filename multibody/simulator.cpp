@@ -577,6 +577,9 @@ struct Simulator::Impl {
   }
 
   void fillCounters(SimulationSummary& s) {
+    s.rtol = opt.rtol;
+    s.atol_length = opt.atol;
+    s.atol_angle = opt.atol / model.lengthScale();
     long v = 0;
     IDAGetNumSteps(ida, &v), s.steps = v;
     IDAGetNumResEvals(ida, &v), s.residual_evals = v;

@@ -108,6 +108,9 @@ struct SimulationSummary {
   long steps = 0, residual_evals = 0, jacobian_evals = 0, linear_setups = 0;
   long newton_iterations = 0, newton_failures = 0, error_test_failures = 0;
   int last_order = 0;  ///< BDF order of the last step
+  double rtol = 0.0;         ///< the run's relative tolerance
+  double atol_length = 0.0;  ///< its absolute tolerance on lengths [length]
+  double atol_angle = 0.0;   ///< and on angles [rad]
   long sens_newton_iterations = 0, sens_residual_evals = 0;
   double wall_s = 0.0;
   bool ok() const { return termination == Termination::Success; }

@@ -7,6 +7,7 @@
 
 #include <sys/wait.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "multibody/linkage_format.hpp"
+#include "multibody/simulator.hpp"
 #include "synth/fourbar_closed_form.hpp"
 #include "synth/paper_case.hpp"
 #include "../multibody/malformed_linkages.hpp"
@@ -362,4 +365,46 @@ TEST_CASE("mechsynth compare --lambda-sweep: one network per lambda, the curve i
   CHECK(again.err.find("resuming after epoch 1") != std::string::npos);
   CHECK(readCsv(d / "rep" / "sweep" / "lambda1.msnet.epochs.csv")["epoch"].size() == 1);
   CHECK(readJson(d / "rep" / "report.json")["lambda_sweep"] == j["lambda_sweep"]);
+}
+
+TEST_CASE("simulate: --rtol alone, --rtol with --atol and the help text agree") {
+  const multibody::Model m = multibody::loadLinkage(kExamples + "fourbar_paper.linkage");
+  auto tolerances = [&](const std::string& args) {
+    const fs::path json = scratch() / "tol.json";
+    const Run r = runCli("simulate " + kExamples + "fourbar_paper.linkage " + args + " --json " + json.string());
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    std::ifstream in(json);
+    const auto j = nlohmann::json::parse(in);
+    return std::array<double, 3>{j["run"]["rtol"].get<double>(), j["run"]["atol_length"].get<double>(),
+                                 j["run"]["atol_angle"].get<double>()};
+  };
+  const auto alone = tolerances("--rtol 1e-10");
+  CHECK(alone[0] == 1e-10);
+  CHECK(alone[1] == doctest::Approx(1e-10 * m.lengthScale()));  // "default: --rtol times the model's size"
+  CHECK(alone[2] == doctest::Approx(1e-10));
+  const auto both = tolerances("--rtol 1e-10 --atol 1e-9");
+  CHECK(both[1] == 1e-9);
+  CHECK(both[2] == doctest::Approx(1e-9 / m.lengthScale()));
+  const auto none = tolerances("");
+  CHECK(none[0] == multibody::SimulatorOptions::defaultTolerance(multibody::Analysis::Kinematic));
+  CHECK(none[1] == doctest::Approx(none[0] * m.lengthScale()));
+  REQUIRE(runCli("simulate --help").code == 0);
+  std::ifstream help(scratch() / "stdout.txt");
+  std::stringstream hs;
+  hs << help.rdbuf();
+  CHECK(hs.str().find("default: --rtol times the model's size") != std::string::npos);
+  CHECK(hs.str().find("default: 4e-9 for kinematic, 1e-9 for dynamic analysis") != std::string::npos);
+}
+
+TEST_CASE("simulate --check-derivatives passes a correct model at the defaults and prints its bound") {
+  for (const char* name : {"pendulum", "fourbar_paper"}) {
+    const Run r = runCli("simulate " + kExamples + name + ".linkage --check-derivatives");
+    CHECK_MESSAGE(r.code == 0, name << ": " << r.err);
+    std::ifstream out(scratch() / "stdout.txt");
+    std::stringstream os;
+    os << out.rdbuf();
+    CHECK(os.str().find("derivative check (runs at rtol") != std::string::npos);
+    CHECK(os.str().find("bound") != std::string::npos);
+    CHECK(os.str().find("passed") != std::string::npos);
+  }
 }

@@ -181,3 +181,29 @@ TEST_CASE("atan2Of and hypotOf treat an empty gradient as zero") {
   CHECK(h.derivatives()(0) == doctest::Approx(3.0 / 5.0));
   CHECK(h.derivatives()(1) == 0.0);
 }
+
+TEST_CASE("the derivative check fails a deliberately wrong sensitivity and passes the right ones") {
+  std::uint64_t seed = 1000;
+  int rejected = 0;
+  for (const LinkageFamily f : {LinkageFamily::FourBar, LinkageFamily::JansenChain, LinkageFamily::DoublePendulum}) {
+    const auto d = nextModel(f, seed, rejected);
+    REQUIRE(d);
+    SimulatorOptions o;
+    o.rtol = 1e-11;  // as the check's own runs
+    o.sensitivities = true;
+    SimulationResult r = Simulator(d->model, o).run(d->model.nominal());
+    REQUIRE(r.summary.ok());
+    INFO(d->text);
+    CHECK(checkSensitivities(d->model, d->model.nominal(), r).ok());
+    // 1e-3 of the largest derivative added at one sample: a small error, and
+    // still far above what the differences allow.
+    const double big = r.dpoints[0].cwiseAbs().maxCoeff();
+    r.dpoints[0](r.dpoints[0].rows() / 2, 0) += 1e-3 * big;
+    const DerivativeCheck c = checkSensitivities(d->model, d->model.nominal(), r);
+    INFO(c.report());
+    CHECK_FALSE(c.ok());
+    CHECK_FALSE(c.parameters[0].passed());
+    CHECK(c.parameters[0].bound < 5e-4 * big);
+    for (size_t k = 1; k < c.parameters.size(); ++k) CHECK(c.parameters[k].passed());
+  }
+}
