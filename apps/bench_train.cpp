@@ -42,9 +42,11 @@ double peerSamplesPerSecond(const TrainBenchOptions& o) {
   if (!o.peer || !fs::exists(o.peer_script)) return 0.0;
   if (std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") != 0) return 0.0;
   const fs::path json = fs::temp_directory_path() / ("mechsynth_peer_" + std::to_string(::getpid()) + ".json");
-  // OpenBLAS instead of Debian's reference BLAS, as the peer's own notes say
-  const std::string cmd = "LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/openblas-pthread OPENBLAS_NUM_THREADS=" +
-                          std::to_string(o.threads) + " /usr/bin/python3 '" + o.peer_script + "' --threads " +
+  // As the peer's notes say: OpenBLAS instead of Debian's reference BLAS,
+  // single-threaded (torch's own --threads split the work; OpenBLAS threads
+  // on top of them oversubscribe the cores: 153 instead of 735 samples/s).
+  const std::string cmd = "LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/openblas-pthread OPENBLAS_NUM_THREADS=1"
+                          " /usr/bin/python3 '" + o.peer_script + "' --threads " +
                           std::to_string(o.threads) + " --reps 5 --json '" + json.string() + "' >&2";
   if (std::system(cmd.c_str()) != 0) return 0.0;
   std::ifstream in(json);
