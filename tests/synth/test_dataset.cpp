@@ -15,6 +15,8 @@
 #include <set>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "multibody/linkage_format.hpp"
 #include "synth/dataset.hpp"
 #include "synth/parameter_space.hpp"
@@ -139,35 +141,50 @@ TEST_CASE("20,000 random sets: one thread and two threads give identical files, 
   CHECK(again.already_complete);
 }
 
-TEST_CASE("a run killed twice at random moments and resumed gives byte-identical files") {
+TEST_CASE("a run killed twice while it runs resumes from its chunks and gives byte-identical files") {
+  // 100,000 sets in chunks of 250: the job runs for seconds, and each kill
+  // lands once a few more chunks are on disk (polled), never after the end.
+  const int sets = 100000, chunk = 250, nchunks = sets / chunk;
   const fs::path ref = scratch("ref"), out = scratch("killed");
-  make(ref, 20000, 2);
+  make(ref, sets, 2);
   const std::string bin = MECHSYNTH_BINARY;
-  std::vector<std::string> args = {bin, "dataset", kModelPath, "--random", "20000", "--seed", "7", "--out",
-                                   out.string(), "--threads", "2", "--chunk", "500", "--no-progress"};
+  std::vector<std::string> args = {bin,           "dataset",   kModelPath, "--random",         std::to_string(sets),
+                                   "--seed",      "7",         "--out",    out.string(),       "--threads",
+                                   "2",           "--chunk",   std::to_string(chunk), "--no-progress"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  std::mt19937 rng(12345);
-  std::uniform_int_distribution<int> delay(150, 900);
-  int killed = 0;
+  auto chunksOnDisk = [&] {
+    std::error_code ec;
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(out / "chunks", ec))
+      if (e.path().extension() == ".bin" && e.path().filename().string().rfind("chunk_", 0) == 0) ++n;
+    return n;
+  };
+  int killedRunning = 0;
   for (int attempt = 0; attempt < 3; ++attempt) {
     pid_t pid = 0;
     REQUIRE(posix_spawn(&pid, bin.c_str(), nullptr, nullptr, argv.data(), environ) == 0);
-    if (attempt < 2) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(delay(rng)));
-      if (::kill(pid, SIGKILL) == 0) ++killed;
-    }
     int status = 0;
-    ::waitpid(pid, &status, 0);
-    if (attempt == 2) CHECK((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+    if (attempt < 2) {
+      const int target = chunksOnDisk() + 10 * (attempt + 1);
+      while (chunksOnDisk() < target && ::waitpid(pid, &status, WNOHANG) == 0)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (::kill(pid, SIGKILL) == 0 && ::waitpid(pid, &status, 0) == pid && WIFSIGNALED(status)) ++killedRunning;
+    } else {
+      ::waitpid(pid, &status, 0);
+      CHECK((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+    }
   }
-  CHECK(killed == 2);
+  CHECK(killedRunning == 2);  // both kills hit a running job
   for (const char* f : {"params.npy", "trajectories.npy", "index.npy"})
     CHECK_MESSAGE(fileBytes(ref / f) == fileBytes(out / f), f);
   std::ifstream meta(out / "meta.json");
-  std::string text((std::istreambuf_iterator<char>(meta)), std::istreambuf_iterator<char>());
-  CHECK(text.find("\"chunks_reused\"") != std::string::npos);
+  const auto j = nlohmann::json::parse(meta);
+  const int reused = j["chunks_reused"].get<int>();
+  MESSAGE("chunks reused by the final run: " << reused << " of " << nchunks);
+  CHECK(reused >= 20);      // the chunks of the killed runs were taken, not redone
+  CHECK(reused < nchunks);  // and the final run still had work to do
 }
 
 TEST_CASE("dataset errors are clear: an unwritable folder, a folder holding another job") {
