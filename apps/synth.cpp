@@ -83,7 +83,7 @@ int runSynth(SynthCommand& c) {
     }
     c.opt.start = x;
   }
-  synth::TargetPoints target = synth::readTarget(c.target);
+  synth::TargetPoints target = synth::readTarget(c.target, &model.span());
   std::optional<surrogate::SurrogateModel> net;
   if (!c.surrogate.empty()) {
     try {

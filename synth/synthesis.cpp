@@ -37,7 +37,7 @@ std::vector<std::pair<std::string, int>> splitCsv(const std::string& line) {
 
 }  // namespace
 
-TargetPoints readTarget(const std::string& path) {
+TargetPoints readTarget(const std::string& path, const multibody::TimeSpan* span) {
   std::ifstream in(path);
   if (!in) throw multibody::LinkageError(path, {0, 0}, "cannot read the target file");
   auto fail = [&](int line, int col, const std::string& msg) -> TargetPoints {
@@ -46,10 +46,12 @@ TargetPoints readTarget(const std::string& path) {
   std::string line;
   int lineNo = 0;
   int ct = -1, cx = -1, cy = -1;
+  bool any = false;
   while (std::getline(in, line)) {
     ++lineNo;
-    if (line.find_first_not_of(" \t\r") != std::string::npos) break;
+    if ((any = line.find_first_not_of(" \t\r") != std::string::npos)) break;
   }
+  if (!any) return fail(std::max(lineNo, 1), 1, "the target file is empty (expected a header t,x,y and rows)");
   const auto head = splitCsv(line);
   for (size_t k = 0; k < head.size(); ++k) {
     if (head[k].first == "t") ct = static_cast<int>(k);
@@ -78,6 +80,11 @@ TargetPoints readTarget(const std::string& path) {
     }
     if (!tp.t.empty() && !(v[0] > tp.t.back()))
       return fail(lineNo, cells[static_cast<size_t>(ct)].second, "times must increase strictly");
+    if (span && (v[0] < span->t0 - 1e-12 || v[0] > span->t1 + 1e-12)) {
+      std::ostringstream msg;
+      msg << "time " << v[0] << " s lies outside the model's span [" << span->t0 << ", " << span->t1 << "] s";
+      return fail(lineNo, cells[static_cast<size_t>(ct)].second, msg.str());
+    }
     tp.t.push_back(v[0]), tp.x.push_back(v[1]), tp.y.push_back(v[2]);
   }
   if (tp.t.empty()) return fail(lineNo, 1, "no target points");

@@ -34,8 +34,9 @@ struct TargetPoints {
 };
 
 /// A CSV with a header naming t, x and y (any order, other columns
-/// ignored); errors are "file:line:col: message".
-TargetPoints readTarget(const std::string& path);
+/// ignored); errors are "file:line:col: message", among them a time outside
+/// `span` when it is given.
+TargetPoints readTarget(const std::string& path, const multibody::TimeSpan* span = nullptr);
 
 /// The design variables: parameters of the model by index, with bounds; the
 /// others stay at `base`.

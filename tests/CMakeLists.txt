@@ -15,6 +15,7 @@ add_executable(mechsynth_tests
   multibody/test_linkage_format.cpp
   multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
+  apps/test_synth_cli.cpp
   synth/test_dataset.cpp
   synth/test_physics_term.cpp
   synth/test_training.cpp

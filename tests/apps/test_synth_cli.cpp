@@ -1,0 +1,146 @@
+// `mechsynth synth` end to end: every method on a target made from a known
+// set of the reference four-bar, the files it writes (linkage, SVG, JSON) and
+// its exit codes; malformed targets are exit 2 naming the problem.
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "multibody/linkage_format.hpp"
+#include "multibody/simulator.hpp"
+
+namespace fs = std::filesystem;
+using namespace mechsynth;
+
+namespace {
+
+const std::string kBin = MECHSYNTH_BINARY;
+const std::string kModel = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/fourbar_paper.linkage";
+const std::string kNet = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/networks/lambda0.3.msnet";
+
+fs::path dir() {
+  static const fs::path d = [] {
+    const fs::path p = fs::temp_directory_path() / ("mechsynth_synth_cli_" + std::to_string(::getpid()));
+    fs::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+struct Run {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+Run synth(const std::string& args) {
+  const std::string cmd = kBin + " synth " + kModel + " " + args + " >" + (dir() / "out.txt").string() + " 2>" +
+                          (dir() / "err.txt").string();
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir() / "out.txt"), slurp(dir() / "err.txt")};
+}
+
+// The dense target of a set off the grid, and its parameters.
+const std::vector<double> kTruth{62.5, 113.0, 271.0, 126.0, 214.0, 37.0};
+fs::path denseTarget() {
+  const fs::path p = dir() / "target.csv";
+  if (fs::exists(p)) return p;
+  const multibody::Model m = multibody::loadLinkage(kModel);
+  const auto r = multibody::Simulator(m, {}).run(kTruth);
+  REQUIRE(r.summary.ok());
+  std::ofstream f(p);
+  f.precision(17);
+  f << "t,x,y\n";
+  for (Eigen::Index k = 0; k < r.points.rows(); ++k) f << r.t(k) << ',' << r.points(k, 0) << ',' << r.points(k, 1) << '\n';
+  return p;
+}
+
+fs::path file(const std::string& name, const std::string& text) {
+  const fs::path p = dir() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("synth: every method writes the mechanism, the overlay and the summary, exit 0") {
+  const fs::path target = denseTarget();
+  struct Case {
+    const char* method;
+    const char* extra;
+    double rmse;  // mm the method must reach here
+  };
+  for (const Case c : {Case{"local", "", 1e-4}, Case{"derivative-free", "", 0.5}, Case{"global", "", 1e-4},
+                       Case{"surrogate", " --surrogate NET", 5.0}, Case{"hybrid", " --surrogate NET", 1e-4}}) {
+    std::string extra = c.extra;
+    if (const auto at = extra.find("NET"); at != std::string::npos) extra.replace(at, 3, kNet);
+    const fs::path fit = dir() / (std::string(c.method) + ".linkage"), svg = dir() / (std::string(c.method) + ".svg"),
+                   json = dir() / (std::string(c.method) + ".json");
+    const Run r = synth("--target " + target.string() + " --method " + c.method + extra + " --out " + fit.string() +
+                        " --svg " + svg.string() + " --json " + json.string());
+    INFO(c.method << ": " << r.out << r.err);
+    REQUIRE(r.code == 0);
+    const auto j = nlohmann::json::parse(slurp(json));
+    for (const char* key : {"method", "parameters", "rmse_mm", "objective", "simulator_calls", "wall_s", "termination"})
+      CHECK_MESSAGE(j.contains(key), key);
+    CHECK(j["rmse_mm"].get<double>() < c.rmse);
+    CHECK(std::isfinite(j["objective"].get<double>()));
+    // the written mechanism is a linkage file that reproduces the found parameters
+    const multibody::Model found = multibody::loadLinkage(fit.string());
+    for (int k = 0; k < found.np(); ++k) {
+      const auto& par = found.parameters()[static_cast<size_t>(k)];
+      CHECK(par.nominal == doctest::Approx(j["parameters"][par.name].get<double>()).epsilon(1e-12));
+    }
+    const std::string s = slurp(svg);
+    CHECK(s.rfind("<svg", 0) == 0);
+    CHECK(s.find("</svg>") != std::string::npos);
+  }
+}
+
+TEST_CASE("synth: malformed targets and options are exit 2 with the problem named") {
+  const fs::path good = denseTarget();
+  struct Bad {
+    const char* name;
+    std::string text;
+    const char* says;
+  };
+  const Bad bad[] = {
+      {"missing_column.csv", "t,x\n0,1\n0.5,2\n", "y"},
+      {"nan.csv", "t,x,y\n0,70,120\n0.5,nan,121\n1,72,122\n", "nan"},
+      {"empty.csv", "", "empty"},
+      {"header_only.csv", "t,x,y\n", "no"},
+      {"outside_span.csv", "t,x,y\n0,70,120\n5,71,121\n", "span"},
+      {"not_a_number.csv", "t,x,y\n0,70,120\n0.5,seventy,121\n", "number"},
+  };
+  for (const auto& b : bad) {
+    const fs::path p = file(b.name, b.text);
+    const Run r = synth("--target " + p.string() + " --method local");
+    INFO(b.name << ": " << r.err);
+    CHECK(r.code == 2);
+    CHECK(r.err.find(b.name) != std::string::npos);  // the file is named
+    std::string lower = r.err;
+    for (auto& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    CHECK(lower.find(b.says) != std::string::npos);
+  }
+  CHECK(synth("--target " + (dir() / "no_such_file.csv").string() + " --method local").code == 2);
+  CHECK(synth("--target " + good.string() + " --method sideways").code == 2);
+  CHECK(synth("--target " + good.string() + " --method surrogate").code == 2);  // needs --surrogate
+  CHECK(synth("--target " + good.string() + " --method local --vars xA,nope").code == 2);
+  CHECK(synth("--target " + good.string() + " --method local --bound xA=5:1").code == 2);
+  CHECK(synth("--target " + good.string() + " --method hybrid --surrogate " + file("bad.msnet", "MSNET junk").string())
+            .code == 2);
+}
