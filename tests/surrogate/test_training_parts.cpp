@@ -7,6 +7,11 @@
 #include <fstream>
 #include <unistd.h>
 
+#include <cstdio>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
 #include "surrogate/adam.hpp"
 #include "surrogate/init.hpp"
 #include "surrogate/model_file.hpp"
@@ -100,18 +105,16 @@ TEST_CASE("model file: save and load give the same network, bad files are clear 
   fs::remove_all(dir);
 }
 
-TEST_CASE("the paper network's forward pass matches the PyTorch peer within 1e-5 (where python3-torch exists)") {
-  namespace fs = std::filesystem;
-  const fs::path peers = fs::path(MECHSYNTH_SOURCE_DIR).parent_path() / "shared" / "peers";
-  if (!fs::exists(peers / "torch_paper_net.py") || std::system("/usr/bin/python3 -c 'import torch' 2>/dev/null") != 0) {
-    MESSAGE("python3-torch or the peer is not here: equivalence not checked");
-    return;
-  }
-  const fs::path dir = fs::temp_directory_path() / ("mechsynth_torch_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kGolden = fs::path(MECHSYNTH_SOURCE_DIR) / "tests" / "surrogate" / "golden";
+
+// The network the PyTorch comparison runs: Keras initialisation (seed 11)
+// with non-zero biases too, so that every mapped array matters.
+SurrogateModel torchComparisonNetwork() {
   SurrogateModel m;
   initialisePaperNetwork(m.net, m.arch, 11);
-  // non-zero biases too, so that every mapped array matters
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<float> u(-0.2f, 0.2f);
   for (auto* w : m.net.weights())
@@ -122,9 +125,53 @@ TEST_CASE("the paper network's forward pass matches the PyTorch peer within 1e-5
   m.upper.assign(6, 1.0);
   m.input_offset = {0, 0};
   m.input_scale = {1, 1};
-  saveModel((dir / "net.msnet").string(), m);
+  return m;
+}
+
+// Its input: x_k = sin(0.37 k) over the 500 x 2 values in row-major order.
+Seq<float> torchComparisonInput() {
   Seq<float> x(500, 2);
   for (Eigen::Index k = 0; k < x.size(); ++k) x.data()[k] = std::sin(0.37f * static_cast<float>(k));
+  return x;
+}
+
+}  // namespace
+
+TEST_CASE("the paper network's forward pass matches the PyTorch peer's golden outputs within 1e-5") {
+  // tests/surrogate/golden: the network file and the six outputs PyTorch
+  // gave for it (made with the live test below, MECHSYNTH_WRITE_TORCH_GOLDEN=1),
+  // so that the comparison runs where torch is not installed.
+  const SurrogateModel m = loadModel((kGolden / "torch_comparison.msnet").string());
+  std::ifstream in(kGolden / "torch_outputs.json");
+  REQUIRE(in);
+  const auto j = nlohmann::json::parse(in);
+  const auto y = j["outputs"].get<std::vector<double>>();
+  REQUIRE(y.size() == 6);
+  Trace<float> tr;
+  m.net.forward(torchComparisonInput(), tr);
+  double worst = 0.0;
+  for (int k = 0; k < 6; ++k) worst = std::max(worst, std::abs(static_cast<double>(tr.output(0, k)) - y[static_cast<size_t>(k)]));
+  MESSAGE("max |mechsynth - PyTorch (" << j["peer"].get<std::string>() << ")| = " << worst);
+  CHECK(worst < 1e-5);
+  CHECK(tr.output.cwiseAbs().maxCoeff() > 0.05);  // outputs of a size that makes 1e-5 a test
+  // and the golden network is the one the live comparison builds
+  const SurrogateModel fresh = torchComparisonNetwork();
+  Trace<float> tf;
+  fresh.net.forward(torchComparisonInput(), tf);
+  CHECK((tf.output - tr.output).cwiseAbs().maxCoeff() == 0.0f);
+}
+
+TEST_CASE("the paper network's forward pass matches the live PyTorch peer within 1e-5 (where python3-torch exists)") {
+  const fs::path peers = fs::path(MECHSYNTH_SOURCE_DIR).parent_path() / "shared" / "peers";
+  if (!fs::exists(peers / "torch_paper_net.py") || std::system("/usr/bin/python3 -c 'import torch' 2>/dev/null") != 0) {
+    MESSAGE("python3-torch or the peer is not here: the golden outputs stand in");
+    return;
+  }
+  const fs::path dir = fs::temp_directory_path() / ("mechsynth_torch_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const SurrogateModel m = torchComparisonNetwork();
+  saveModel((dir / "net.msnet").string(), m);
+  const Seq<float> x = torchComparisonInput();
   {
     std::ofstream f(dir / "x.f32", std::ios::binary);
     f.write(reinterpret_cast<const char*>(x.data()), static_cast<std::streamsize>(x.size() * 4));
@@ -141,5 +188,17 @@ TEST_CASE("the paper network's forward pass matches the PyTorch peer within 1e-5
   for (int k = 0; k < 6; ++k) worst = std::max(worst, static_cast<double>(std::abs(tr.output(0, k) - y[k])));
   MESSAGE("max |mechsynth - PyTorch| = " << worst << " (outputs of order " << tr.output.cwiseAbs().maxCoeff() << ")");
   CHECK(worst < 1e-5);
+  if (std::getenv("MECHSYNTH_WRITE_TORCH_GOLDEN")) {
+    fs::create_directories(kGolden);
+    fs::copy_file(dir / "net.msnet", kGolden / "torch_comparison.msnet", fs::copy_options::overwrite_existing);
+    FILE* v = popen("/usr/bin/python3 -c 'import torch; print(torch.__version__)'", "r");
+    char version[64] = {};
+    if (v && std::fgets(version, sizeof version, v)) version[std::strcspn(version, "\n")] = 0;
+    if (v) pclose(v);
+    nlohmann::json out{{"peer", std::string("PyTorch ") + version + " (Debian python3-torch), shared/peers/torch_paper_net.py"},
+                       {"input", "x_k = sin(0.37 k), 500 x 2 row-major, float32"},
+                       {"outputs", std::vector<double>(y, y + 6)}};
+    std::ofstream(kGolden / "torch_outputs.json") << out.dump(1) << "\n";
+  }
   fs::remove_all(dir);
 }
