@@ -630,8 +630,18 @@ struct Simulator::Impl {
       sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
 
-    geo = computeGeometry(model, p, sens);
     sum.t_end = times.front();
+    for (size_t k = 0; k < p.size(); ++k)
+      if (!std::isfinite(p[k])) {
+        geo = Geometry();  // no driver angles from a set that has none
+        sum.termination = Termination::Failure;
+        sum.cause = "parameter '" + model.parameters()[k].name + "' is " + (std::isnan(p[k]) ? "NaN" : "infinite") +
+                    ", not a finite number";
+        sum.ida_flag = "none";
+        finish(0);
+        return;
+      }
+    geo = computeGeometry(model, p, sens);
     if (!geo.value.degenerate.empty()) {
       sum.termination = Termination::Singular;
       sum.cause = "degenerate geometry: " + geo.value.degenerate;

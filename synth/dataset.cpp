@@ -428,6 +428,27 @@ DatasetReader::DatasetReader(const std::vector<std::string>& folders) {
         part.params.type() != NpyType::Float64 || part.trajectories.type() != NpyType::Float32 ||
         part.index.type() != NpyType::Int64)
       throw std::runtime_error("'" + f + "': the arrays do not match");
+    // The arrays' shapes are what meta.json says: N x P, N x T x (2 outputs), N.
+    const auto nt = static_cast<int64_t>(meta["times"].size()), width = 2 * static_cast<int64_t>(meta["outputs"].size());
+    const auto& ts = part.trajectories.shape();
+    if (part.params.shape().size() != 2 || part.params.shape()[1] != static_cast<int64_t>(names.size()))
+      throw std::runtime_error("'" + f + "/params.npy': not sets x " + std::to_string(names.size()) + " parameters");
+    if (ts.size() != 3 || ts[1] != nt || ts[2] != width)
+      throw std::runtime_error("'" + f + "/trajectories.npy': not sets x " + std::to_string(nt) + " instants x " +
+                               std::to_string(width) + " coordinates, as meta.json says");
+    if (part.index.shape().size() != 1) throw std::runtime_error("'" + f + "/index.npy': not one index per set");
+    // A NaN or infinity would reach the loss as a diverged training: refuse it here, by row.
+    const double* pv = part.params.data<double>();
+    const float* tv = part.trajectories.data<float>();
+    for (int64_t i = 0; i < part.params.rows(); ++i) {
+      bool finite = true;
+      for (int64_t k = 0; k < part.params.rowSize(); ++k) finite &= std::isfinite(pv[i * part.params.rowSize() + k]);
+      for (int64_t k = 0; k < part.trajectories.rowSize(); ++k)
+        finite &= std::isfinite(tv[i * part.trajectories.rowSize() + k]);
+      if (!finite)
+        throw std::runtime_error("'" + f + "': row " + std::to_string(i) + " (set " +
+                                 std::to_string(part.index.data<int64_t>()[i]) + ") holds a value that is not finite");
+    }
     if (parts_.empty()) {
       params_ = static_cast<int>(part.params.rowSize());
       traj_ = part.trajectories.rowSize();

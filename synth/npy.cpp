@@ -97,6 +97,8 @@ NpyArray::NpyArray(const std::string& path) : path_(path) {
   size_t n = itemSize(type_);
   for (auto d : shape_) n *= static_cast<size_t>(d);
   if (offset_ + n > length_) fail("truncated: " + std::to_string(length_ - offset_) + " data bytes, expected " + std::to_string(n));
+  if (offset_ + n < length_)
+    fail(std::to_string(length_ - offset_) + " data bytes where its header's shape says " + std::to_string(n));
 }
 
 NpyArray::NpyArray(NpyArray&& o) noexcept

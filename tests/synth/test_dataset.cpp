@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -249,4 +250,47 @@ TEST_CASE("the grid order is a permutation, and a 1 % shard samples the grid wit
   const double f = static_cast<double>(singular) / n;
   MESSAGE("singular fraction of the 1 % shard's first " << n << " sets: " << f);
   CHECK(std::abs(f - 0.4735) < 0.015);  // 4 sigma of the binomial sampling error
+}
+
+TEST_CASE("corrupted dataset files are refused by name: dtype, order, shape, size, non-finite values") {
+  const fs::path good = scratch("tocorrupt");
+  make(good, 400, 2);
+  auto variant = [&](const std::string& name, const std::function<void(std::string&)>& corrupt) {
+    const fs::path d = scratch(name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    for (const auto& e : fs::directory_iterator(good)) fs::copy(e.path(), d / e.path().filename());
+    std::string bytes = fileBytes(d / "trajectories.npy");
+    corrupt(bytes);
+    std::ofstream(d / "trajectories.npy", std::ios::binary) << bytes;
+    return d.string();
+  };
+  auto replace = [](std::string from, std::string to) {
+    return [=](std::string& b) {
+      const auto at = b.find(from);
+      REQUIRE(at != std::string::npos);
+      b.replace(at, from.size(), to);
+    };
+  };
+  const synth::DatasetReader ok({good.string()});
+  const std::string rows = std::to_string(ok.size());
+  struct Bad {
+    std::string folder, says;
+  };
+  const Bad bad[] = {
+      {variant("dtype", replace("'<f4'", "'<f8'")), "truncated"},
+      {variant("order", replace("False", "True ")), "not in C order"},
+      {variant("shape", replace("(" + rows + ", 500, 2)", "(" + rows + ", 400, 2)")), "header's shape says"},
+      {variant("shape2", replace("(" + rows + ", 500, 2)", "(" + rows + ", 250, 4)")), "instants"},
+      {variant("dtype2", replace("'<f4'", "'<i2'")), "unsupported dtype"},
+      {variant("short", [](std::string& b) { b.resize(b.size() / 2); }), "truncated"},
+      {variant("nan", [](std::string& b) { b.replace(b.size() - 4, 4, std::string("\x00\x00\xc0\x7f", 4)); }),
+       "not finite"},
+      {variant("inf", [](std::string& b) { b.replace(b.size() - 8, 4, std::string("\x00\x00\x80\x7f", 4)); }),
+       "not finite"},
+  };
+  for (const auto& b : bad) {
+    INFO(b.folder);
+    CHECK_THROWS_WITH(synth::DatasetReader({b.folder}), doctest::Contains(b.says.c_str()));
+  }
 }

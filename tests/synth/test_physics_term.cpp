@@ -3,6 +3,9 @@
 // (network -> parameters -> IDAS -> loss); invalid predictions are reported.
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <limits>
+
 #include <random>
 
 #include "surrogate/init.hpp"
@@ -93,6 +96,15 @@ TEST_CASE("a singular predicted set is reported invalid with its cause, not NaN"
   CHECK(!surrogate::physicsLoss(physics, centre, lower, upper, target, 10.0, L, g, &why));
   CHECK(why.find("singular") != std::string::npos);
   CHECK(L == -1);
+  // a NaN prediction (a diverged network) is invalid too, named, never a NaN loss
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    std::vector<double> u(6, 0.3);
+    u[2] = bad;
+    why.clear();
+    CHECK(!surrogate::physicsLoss(physics, u, lower, upper, target, 10.0, L, g, &why));
+    CHECK(why.find("xB") != std::string::npos);
+    CHECK(L == -1);
+  }
 }
 
 TEST_CASE("the training tolerance (rtol 1e-6) keeps the physics term within 1e-3 mm and 1e-3 of max|J|") {
