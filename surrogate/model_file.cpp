@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -103,6 +104,12 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
   m.input_offset.resize(n), m.input_scale.resize(n);
   for (size_t k = 0; k < n; ++k)
     if (!(hs >> m.input_offset[k] >> m.input_scale[k])) return fail("bad input line");
+  for (size_t k = 0; k < m.names.size(); ++k)
+    if (!(std::isfinite(m.lower[k]) && std::isfinite(m.upper[k]) && m.lower[k] < m.upper[k]))
+      return fail("output '" + m.names[k] + "' has no finite range");
+  for (size_t k = 0; k < m.input_scale.size(); ++k)
+    if (!(std::isfinite(m.input_offset[k]) && std::isfinite(m.input_scale[k]) && m.input_scale[k] > 0))
+      return fail("input normalisation " + std::to_string(k) + " is not finite and positive");
   m.net = paperNetwork<float>(a);
   size_t pos = 12 + hl;
   for (auto* w : m.net.weights()) {
@@ -115,6 +122,7 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
     const size_t bytes = static_cast<size_t>(r) * c * 4;
     if (pos + bytes > b.size() - 8) return fail("truncated weights");
     std::memcpy(w->data(), b.data() + pos, bytes);
+    if (!w->allFinite()) return fail("a weight is not finite (saved from a diverged training?)");
     pos += bytes;
   }
   if (pos != b.size() - 8) return fail("trailing bytes after the weights");

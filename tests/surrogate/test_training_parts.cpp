@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <random>
 #include <fstream>
+#include "surrogate/bytes.hpp"
+#include <sstream>
+#include <limits>
 #include <unistd.h>
 
 #include <cstdio>
@@ -102,6 +105,36 @@ TEST_CASE("model file: save and load give the same network, bad files are clear 
   CHECK_THROWS_WITH_AS(loadModel((dir / "foreign.msnet").string()), doctest::Contains("not a mechsynth network file"),
                        std::runtime_error);
   CHECK_THROWS_WITH_AS(loadModel((dir / "missing.msnet").string()), doctest::Contains("cannot read"), std::runtime_error);
+  // Files that pass the checksum but are not this version's or hold nonsense:
+  // each altered, then given a valid checksum again.
+  const std::string good = [&] {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }();
+  auto resealed = [&](std::string b) {
+    const uint64_t sum = fnv1a(b.data(), b.size() - 8);
+    std::memcpy(b.data() + b.size() - 8, &sum, 8);
+    return b;
+  };
+  auto headerReplaced = [&](const std::string& from, const std::string& to) {
+    std::string b = good;
+    const auto at = b.find(from);
+    REQUIRE(at != std::string::npos);
+    b.replace(at, from.size(), to);
+    return resealed(b);
+  };
+  std::string v2 = good;
+  v2[7] = 2;  // version 2
+  CHECK_THROWS_WITH(decodeModel(resealed(v2), "v2"), doctest::Contains("unsupported network file version"));
+  CHECK(decodeModel(resealed(good), "same").names == m.names);  // resealing alone changes nothing
+  CHECK_THROWS_WITH(decodeModel(headerReplaced(" 64 16 ", " 32 16 "), "arch"), doctest::Contains("do not match"));
+  std::string nanWeight = good;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(nanWeight.data() + nanWeight.size() - 8 - 4, &nan, 4);  // the last bias
+  CHECK_THROWS_WITH(decodeModel(resealed(nanWeight), "nan"), doctest::Contains("not finite"));
+  std::ostringstream range;
+  range << "xA " << 0 << " " << 140;
+  CHECK_THROWS_WITH(decodeModel(headerReplaced(range.str(), "xA 0 -14"), "range"), doctest::Contains("no finite range"));
   fs::remove_all(dir);
 }
 
