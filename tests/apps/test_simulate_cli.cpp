@@ -284,6 +284,33 @@ TEST_CASE("mechsynth train: model, CSV, SVG and checkpoint after each epoch, --r
   CHECK(otherLinkage.err.find("is not the linkage file the dataset was made from") != std::string::npos);
 }
 
+TEST_CASE("mechsynth train --resume through the command line is bit for bit, with a learning-rate decay and physics") {
+  const fs::path d = scratch() / "train_resume";
+  fs::remove_all(d);
+  REQUIRE(runCli("dataset " + kExamples + "fourbar_paper.linkage --random 160 --seed 9 --out " + (d / "ds").string() +
+                 " --no-progress")
+              .code == 0);
+  auto train = [&](const std::string& out, const std::string& more) {
+    return runCli("train " + (d / "ds").string() + " --out " + (d / out).string() +
+                  " --batch 16 --threads 2 --rmse-samples 8 --lambda 0.3 --lr-decay 0.7 --seed 5 --no-progress " + more);
+  };
+  REQUIRE(train("straight.msnet", "--epochs 3").code == 0);
+  REQUIRE(train("resumed.msnet", "--epochs 1").code == 0);
+  REQUIRE(train("resumed.msnet", "--epochs 2 --resume").code == 0);
+  const Run last = train("resumed.msnet", "--epochs 3 --resume");
+  REQUIRE_MESSAGE(last.code == 0, last.err);
+  std::ifstream a(d / "straight.msnet", std::ios::binary), b(d / "resumed.msnet", std::ios::binary);
+  const std::string sa((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  const std::string sb((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+  CHECK(sa.size() > 90000);
+  CHECK(sa == sb);  // the same weights, bit for bit, after 1 + 1 + 1 epochs as after 3
+  const Csv ca = readCsv(d / "straight.msnet.epochs.csv"), cb = readCsv(d / "resumed.msnet.epochs.csv");
+  CHECK(ca["total_loss"] == cb["total_loss"]);
+  CHECK(ca["learning_rate"] == cb["learning_rate"]);
+  CHECK(ca["learning_rate"][2] == doctest::Approx(ca["learning_rate"][0] * 0.49));  // the decay ran
+  CHECK(ca["val_rmse_mm"] == cb["val_rmse_mm"]);
+}
+
 TEST_CASE("mechsynth train --init: a warm start keeps the trained weights, a resume needs the same start") {
   const fs::path d = scratch() / "train_init";
   fs::remove_all(d);
