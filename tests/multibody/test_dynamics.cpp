@@ -7,9 +7,11 @@
 #include "closed_forms.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "multibody/constraints.hpp"
 #include "multibody/energy.hpp"
+#include "multibody/linkage_format.hpp"
 #include "multibody/simulator.hpp"
 
 using namespace mechsynth::multibody;
@@ -213,5 +215,43 @@ TEST_CASE("dynamic analysis: sensitivities agree with central differences") {
     const double scale = r.dpoints[static_cast<size_t>(k)].cwiseAbs().maxCoeff();
     MESSAGE("parameter " << k << ": max |sens - fd| = " << err << " of " << scale);
     CHECK(err / scale < 1e-5);
+  }
+}
+
+// A rod pivoted at one end, a long vertical spring-damper at its tip (no
+// gravity): for small angles a linear oscillator, I_O th'' + c L^2 th' +
+// k L^2 th = tau + k L delta, with its closed form. The spring's free length
+// is delta shorter than its length at t = 0 and the rod starts at rest, so
+// th(t) = th_eq (1 - e^{-z w t} (cos w_d t + z / sqrt(1 - z^2) sin w_d t)).
+// The geometric nonlinearity is O(th^2) relative: 1e-8 at th_eq = 1e-4.
+TEST_CASE("spring, damper and torque against the linear oscillator's closed form (period, decay, equilibrium)") {
+  const double L = 100, m = 1, J = m * L * L / 12, IO = J + m * L * L / 4, k = 1.0, H = 1000;
+  struct Case {
+    double c, delta, tau;
+  };
+  for (const Case cs : {Case{0.0, 0.01, 0.0}, Case{0.1, 0.01, 0.0}, Case{0.05, 0.0, 1.0}}) {
+    std::ostringstream f;
+    f.precision(17);
+    f << "units length mm  angle rad  time s  mass kg\npoint O = (0, 0)\npoint T = (" << L << ", 0)\npoint S = (" << L
+      << ", " << H << ")\nbody rod O T mass " << m << " inertia " << J << "\nrevolute O ground rod\n"
+      << "spring s T@rod S@ground stiffness " << k << " damping " << cs.c << " length " << H - cs.delta << "\n";
+    if (cs.tau != 0) f << "torque motor rod " << cs.tau << "\n";
+    f << "simulate t = 0 .. 10  samples 1001\noutput T\n";
+    const Model model = parseLinkage(f.str());
+    SimulatorOptions o;
+    o.rtol = 1e-12;
+    const SimulationResult r = Simulator(model, o).run(model.nominal());
+    REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
+    const double w = std::sqrt(k * L * L / IO), z = cs.c * L * L / (2 * std::sqrt(k * L * L * IO));
+    const double wd = w * std::sqrt(1 - z * z), thEq = (cs.tau + k * L * cs.delta) / (k * L * L);
+    double worst = 0;
+    for (Eigen::Index i = 0; i < r.t.size(); ++i) {
+      const double t = r.t(i);
+      const double th = thEq * (1 - std::exp(-z * w * t) * (std::cos(wd * t) + z / std::sqrt(1 - z * z) * std::sin(wd * t)));
+      worst = std::max(worst, std::abs(r.q(i, 2) - th));
+    }
+    MESSAGE("c = " << cs.c << ", tau = " << cs.tau << ": max |th - closed form| / th_eq = " << worst / thEq
+                   << " (period " << 2 * M_PI / wd << " s, decay rate " << z * w << " /s)");
+    CHECK(worst / thEq < 5e-6);  // 4e-7 to 8e-7 measured at rtol 1e-12 (4.5e-6 at 1e-11: integration error)
   }
 }
