@@ -36,24 +36,30 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// The peer's median training samples/s at batch 64, or 0 where it cannot run.
-double peerSamplesPerSecond(const TrainBenchOptions& o) {
+// The peer's best median training samples/s at batch o.batch over three
+// runs, or 0 where it cannot run: on this shared host the same peer run
+// gives 240 to 610 samples/s minutes apart, and a peer measured below its
+// best flatters us.
+double peerSamplesPerSecond(const TrainBenchOptions& o, std::vector<double>& medians) {
   namespace fs = std::filesystem;
   if (!o.peer || !fs::exists(o.peer_script)) return 0.0;
   if (std::system("/usr/bin/python3 -c 'import torch' >/dev/null 2>&1") != 0) return 0.0;
   const fs::path json = fs::temp_directory_path() / ("mechsynth_peer_" + std::to_string(::getpid()) + ".json");
   // As the peer's notes say: OpenBLAS instead of Debian's reference BLAS,
   // single-threaded (torch's own --threads split the work; OpenBLAS threads
-  // on top of them oversubscribe the cores: 153 instead of 735 samples/s).
+  // on top of them oversubscribe the cores).
   const std::string cmd = "LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/openblas-pthread OPENBLAS_NUM_THREADS=1"
                           " /usr/bin/python3 '" + o.peer_script + "' --threads " +
                           std::to_string(o.threads) + " --reps 5 --json '" + json.string() + "' >&2";
-  if (std::system(cmd.c_str()) != 0) return 0.0;
-  std::ifstream in(json);
-  nlohmann::json j;
-  in >> j;
+  for (int run = 0; run < 3; ++run) {
+    if (std::system(cmd.c_str()) != 0) return 0.0;
+    std::ifstream in(json);
+    nlohmann::json j;
+    in >> j;
+    medians.push_back(j["train"][std::to_string(o.batch)]["median"].get<double>());
+  }
   fs::remove(json);
-  return j["train"][std::to_string(o.batch)]["median"].get<double>();
+  return *std::max_element(medians.begin(), medians.end());
 }
 
 int runTrainBench(const TrainBenchOptions& o) {
@@ -120,7 +126,8 @@ int runTrainBench(const TrainBenchOptions& o) {
     infer.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
   }
   const double inferMs = median(infer);
-  const double peer = peerSamplesPerSecond(o);
+  std::vector<double> peerRuns;
+  const double peer = peerSamplesPerSecond(o, peerRuns);
   std::printf("paper network (%ld weights), batch %d, %d threads, %lld valid four-bar sets, median of %d epochs\n",
               m.net.parameterCount(), o.batch, o.threads, static_cast<long long>(data.size()), o.repeats);
   std::printf("  training, lambda = 0      %8.1f samples/s  (epoch %.3f s)\n", rate, median(t0));
@@ -130,7 +137,11 @@ int runTrainBench(const TrainBenchOptions& o) {
               overhead, ratio.size(), *std::min_element(ratio.begin(), ratio.end()),
               *std::max_element(ratio.begin(), ratio.end()));
   std::printf("  inference, one trajectory %8.3f ms  (one thread)\n", inferMs);
-  if (peer > 0) std::printf("  PyTorch peer, batch %d    %8.1f samples/s  (ratio %.2f)\n", o.batch, peer, rate / peer);
+  if (peer > 0) {
+    std::printf("  PyTorch peer, batch %d    %8.1f samples/s  (ratio %.2f; best of 3 runs:", o.batch, peer, rate / peer);
+    for (double run : peerRuns) std::printf(" %.1f", run);
+    std::printf("; OPENBLAS_NUM_THREADS=1, torch --threads %d)\n", o.threads);
+  }
   else std::printf("  PyTorch peer: not run (python3-torch or the peer script missing)\n");
   std::printf("bench train: samples_per_s=%.1f peer_samples_per_s=%.1f infer_one_ms=%.3f physics_overhead=%.3f\n", rate,
               peer, inferMs, overhead);

@@ -423,6 +423,15 @@ TEST_CASE("simulate: --rtol alone, --rtol with --atol and the help text agree") 
   CHECK(hs.str().find("default: 4e-9 for kinematic, 1e-9 for dynamic analysis") != std::string::npos);
 }
 
+TEST_CASE("simulate --set with NaN, infinite or overflowing values is exit 2 naming the value") {
+  for (const char* v : {"nan", "NaN", "inf", "-inf", "1e400", ""}) {
+    const Run r = runCli("simulate " + kExamples + "fourbar_paper.linkage --set xA=" + v);
+    INFO(v << ": " << r.err);
+    CHECK(r.code == 2);
+    CHECK(r.err.find("--set xA=") != std::string::npos);
+  }
+}
+
 TEST_CASE("simulate --check-derivatives passes a correct model at the defaults and prints its bound") {
   for (const char* name : {"pendulum", "fourbar_paper"}) {
     const Run r = runCli("simulate " + kExamples + name + ".linkage --check-derivatives");
