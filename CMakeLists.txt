@@ -64,6 +64,7 @@ if(MECHSYNTH_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   list(APPEND MECHSYNTH_WARNINGS -Wno-maybe-uninitialized)
 endif()
 
+add_subdirectory(common)
 add_subdirectory(multibody)
 add_subdirectory(surrogate)
 add_subdirectory(synth)

@@ -16,7 +16,7 @@
 #include "apps/train.hpp"
 #include "apps/svg.hpp"
 #include "multibody/linkage_format.hpp"
-#include "synth/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 #include "synth/paper_case.hpp"
 
 namespace mechsynth::apps {
@@ -144,9 +144,9 @@ std::string runCompare(const CompareJob& job) {
     j["lambda_sweep"].push_back({{"lambda", p.lambda}, {"network", p.network}, {"val_rmse_mean_mm", p.val_rmse_mean},
                                  {"val_rmse_median_mm", p.val_rmse_median}, {"cases_rmse_median_mm", p.cases_rmse_median},
                                  {"cases_rmse_p90_mm", p.cases_rmse_p90}});
-  if (!sweep.empty()) synth::writeFileAtomically((fs::path(job.out) / "lambda_sweep.svg").string(), sweepSvg(sweep));
-  synth::writeFileAtomically((fs::path(job.out) / "report.json").string(), j.dump(1) + "\n");
-  synth::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels));
+  if (!sweep.empty()) common::writeFileAtomically((fs::path(job.out) / "lambda_sweep.svg").string(), sweepSvg(sweep));
+  common::writeFileAtomically((fs::path(job.out) / "report.json").string(), j.dump(1) + "\n");
+  common::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels));
 
   // overlays: the true trajectory and each method's, for the first cases (the paper's figures 9 and 10)
   multibody::Simulator sim(model, {});
@@ -161,7 +161,7 @@ std::string runCompare(const CompareJob& job) {
       curves.push_back({methods[m].label + " (" + fmt(cases[static_cast<size_t>(i)].result[m].rmse) + " mm)", r.points.leftCols(2)});
     }
     const std::string name = "case_" + std::to_string(i) + ".svg";
-    synth::writeFileAtomically((fs::path(job.out) / name).string(),
+    common::writeFileAtomically((fs::path(job.out) / name).string(),
                                trajectoryOverlay("case " + std::to_string(i) + ": true and estimated trajectories",
                                                  {"true trajectory", cases[static_cast<size_t>(i)].target}, true, curves));
     overlayFiles.push_back(name);
@@ -210,7 +210,7 @@ std::string runCompare(const CompareJob& job) {
   }
   md << "![RMSE distribution](rmse_distribution.svg)\n\n";
   for (const auto& f : overlayFiles) md << "![" << f << "](" << f << ")\n";
-  synth::writeFileAtomically((fs::path(job.out) / "report.md").string(), md.str());
+  common::writeFileAtomically((fs::path(job.out) / "report.md").string(), md.str());
   return tab;
 }
 

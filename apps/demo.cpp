@@ -10,7 +10,7 @@
 #include "apps/compare.hpp"
 #include "apps/lambda_sweep.hpp"
 #include "multibody/linkage_format.hpp"
-#include "synth/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 #include "synth/dataset.hpp"
 #include "synth/paper_case.hpp"
 
@@ -37,7 +37,7 @@ void runDemo(const DemoOptions& o) {
   // absolute in meta.json: the demo folder is used from any working directory
   const std::string linkage = fs::absolute(dir / "fourbar_paper.linkage").lexically_normal().string();
   const std::string text = multibody::writeLinkage(model);
-  if (!fs::exists(linkage)) synth::writeFileAtomically(linkage, text);
+  if (!fs::exists(linkage)) common::writeFileAtomically(linkage, text);
 
   std::cerr << "[1/3] training set: " << o.sets << " random sets of the reference four-bar\n";
   synth::DatasetOptions d;

@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
   } catch (const mechsynth::multibody::LinkageError& e) {
     std::cerr << e.what() << '\n';
     return 2;
+  } catch (const std::invalid_argument& e) {  // the input is at fault: the user can fix it
+    std::cerr << "mechsynth: " << e.what() << '\n';
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "mechsynth: " << e.what() << '\n';
     return 3;

@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "apps/commands.hpp"
-#include "synth/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 #include "apps/simulation_report.hpp"
 #include "multibody/derivative_check.hpp"
 #include "multibody/linkage_format.hpp"
@@ -70,9 +70,9 @@ int runSimulate(const SimulateOptions& o) {
   Simulator sim(model, so);
   const SimulationResult r = sim.run(p);
   // Whatever was computed is written, even when the run ended early.
-  if (!o.csv.empty()) synth::writeFileAtomically(o.csv, simulationCsv(model, r));
-  if (!o.json.empty()) synth::writeFileAtomically(o.json, simulationJson(model, p, r).dump(1) + "\n");
-  if (!o.svg.empty()) synth::writeFileAtomically(o.svg, mechanismSvg(model, p, r, o.ghosts));
+  if (!o.csv.empty()) common::writeFileAtomically(o.csv, simulationCsv(model, r));
+  if (!o.json.empty()) common::writeFileAtomically(o.json, simulationJson(model, p, r).dump(1) + "\n");
+  if (!o.svg.empty()) common::writeFileAtomically(o.svg, mechanismSvg(model, p, r, o.ghosts));
   std::cerr << r.summary.briefReport() << '\n';
   if (o.check_derivatives) {
     if (model.np() == 0) throw ExitError(2, "--check-derivatives: the model has no parameters");

@@ -9,7 +9,7 @@
 #include "apps/commands.hpp"
 #include "apps/overlay_svg.hpp"
 #include "multibody/linkage_format.hpp"
-#include "synth/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 #include "synth/synthesis.hpp"
 
 namespace mechsynth::apps {
@@ -111,8 +111,8 @@ int runSynth(SynthCommand& c) {
             << " simulator calls, " << r.wall_s * 1e3 << " ms; " << r.termination << "\n";
   for (size_t k = 0; k < d.index.size(); ++k)
     std::cout << "  " << model.parameters()[static_cast<size_t>(d.index[k])].name << " = " << r.design[k] << "\n";
-  if (!c.out.empty()) synth::writeFileAtomically(c.out, multibody::writeLinkage(model, r.parameters));
-  if (!c.json.empty()) synth::writeFileAtomically(c.json, summaryJson(r, model).dump(1) + "\n");
+  if (!c.out.empty()) common::writeFileAtomically(c.out, multibody::writeLinkage(model, r.parameters));
+  if (!c.json.empty()) common::writeFileAtomically(c.json, summaryJson(r, model).dump(1) + "\n");
   if (!c.svg.empty()) {
     Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.t.size()), 2)};
     for (size_t k = 0; k < target.t.size(); ++k) t.points(static_cast<Eigen::Index>(k), 0) = target.x[k], t.points(static_cast<Eigen::Index>(k), 1) = target.y[k];
@@ -121,7 +121,7 @@ int runSynth(SynthCommand& c) {
     const auto run = sim.run(r.parameters);
     std::ostringstream title;
     title << r.method << ": RMSE " << r.rmse << " mm";
-    synth::writeFileAtomically(c.svg, trajectoryOverlay(title.str(), t, target.dense, {{"synthesised", run.points.leftCols(2)}}));
+    common::writeFileAtomically(c.svg, trajectoryOverlay(title.str(), t, target.dense, {{"synthesised", run.points.leftCols(2)}}));
   }
   return r.singular ? 3 : 0;
 }

@@ -13,7 +13,7 @@
 #include "apps/svg.hpp"
 #include "apps/train.hpp"
 #include "multibody/linkage_format.hpp"
-#include "synth/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 #include "synth/dataset.hpp"
 #include "synth/progress.hpp"
 #include "synth/simulator_physics.hpp"
@@ -174,9 +174,9 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
     std::fflush(stdout);
     // the model first, the checkpoint last: a kill in between only repeats an epoch
     surrogate::saveModel(c.out, m);
-    synth::writeFileAtomically(csvPath, csv(trainer.history()));
-    synth::writeFileAtomically(svgPath, lossCurves(trainer.history(), what));
-    synth::writeFileAtomically(ckpt, trainer.checkpoint());
+    common::writeFileAtomically(csvPath, csv(trainer.history()));
+    common::writeFileAtomically(svgPath, lossCurves(trainer.history(), what));
+    common::writeFileAtomically(ckpt, trainer.checkpoint());
   }
   if (!c.quiet) std::cout << "model '" << c.out << "', curves '" << svgPath << "', epochs '" << csvPath << "'\n";
   return trainer.history();

@@ -2,5 +2,5 @@
 # the gradient checks) and the model file. It knows nothing of multibody.
 add_library(surrogate model_file.cpp physics_term.cpp trainer.cpp)
 target_include_directories(surrogate PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(surrogate PUBLIC Eigen3::Eigen Threads::Threads)
+target_link_libraries(surrogate PUBLIC common Eigen3::Eigen Threads::Threads)
 target_compile_options(surrogate PRIVATE ${MECHSYNTH_WARNINGS})

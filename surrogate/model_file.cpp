@@ -1,5 +1,7 @@
 #include "surrogate/model_file.hpp"
 
+#include "common/atomic_file.hpp"
+
 #include "surrogate/bytes.hpp"
 
 #include <unistd.h>
@@ -53,23 +55,7 @@ std::string encodeModel(const SurrogateModel& m) {
   return b;
 }
 
-void saveModel(const std::string& path, const SurrogateModel& m) {
-  const std::string b = encodeModel(m);
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(b.data(), static_cast<std::streamsize>(b.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write '" + path + "'");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot replace '" + path + "'");
-  }
-}
+void saveModel(const std::string& path, const SurrogateModel& m) { common::writeFileAtomically(path, encodeModel(m)); }
 
 SurrogateModel loadModel(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -1,7 +1,6 @@
 add_library(synth
   paper_case.cpp
   fourbar_closed_form.cpp
-  atomic_file.cpp
   npy.cpp
   parameter_space.cpp
   dataset.cpp
@@ -11,5 +10,5 @@ add_library(synth
   comparison.cpp
 )
 target_include_directories(synth PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(synth PUBLIC multibody surrogate nlohmann_json::nlohmann_json Threads::Threads ${MECHSYNTH_NLOPT})
+target_link_libraries(synth PUBLIC common multibody surrogate nlohmann_json::nlohmann_json Threads::Threads ${MECHSYNTH_NLOPT})
 target_compile_options(synth PRIVATE ${MECHSYNTH_WARNINGS})

@@ -17,13 +17,16 @@
 
 #include <nlohmann/json.hpp>
 
-#include "synth/atomic_file.hpp"
+#include "common/atomic_file.hpp"
 #include "synth/parameter_space.hpp"
 #include "synth/progress.hpp"
 
 namespace fs = std::filesystem;
 
 namespace mechsynth::synth {
+
+using common::AtomicFile;
+using common::writeFileAtomically;
 
 using multibody::Model;
 using multibody::SimulationResult;
@@ -203,12 +206,20 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       old = nullptr;
     }
     if (old != job)
-      throw std::runtime_error("'" + dir.string() + "' holds another dataset job (" +
+      throw std::invalid_argument("'" + dir.string() + "' holds another dataset job (" +
                                (old.is_object() ? old.value("job", std::string("?")) : std::string("unreadable")) +
                                "); choose another --out or remove it");
   } else {
+    // A folder without a job of ours: never overwrite what someone else put there.
+    for (const char* f : {"params.npy", "trajectories.npy", "index.npy", "meta.json", "chunks"})
+      if (fs::exists(dir / f))
+        throw std::invalid_argument("'" + dir.string() + "' holds a " + f +
+                                    " that no mechsynth dataset job wrote; choose another --out or remove it");
     writeFileAtomically(jobFile.string(), job.dump(1) + "\n");
   }
+  // What writers killed in earlier runs left behind (a kill leaves its temporary files).
+  common::removeStaleTemporaries(dir.string());
+  common::removeStaleTemporaries(chunks.string());
 
   DatasetSummary sum;
   sum.requested = total;

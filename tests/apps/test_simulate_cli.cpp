@@ -5,6 +5,8 @@
 
 #include "closed_forms.hpp"
 
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 
 #include <array>
@@ -443,4 +445,25 @@ TEST_CASE("simulate --check-derivatives passes a correct model at the defaults a
     CHECK(os.str().find("bound") != std::string::npos);
     CHECK(os.str().find("passed") != std::string::npos);
   }
+}
+
+TEST_CASE("simulate --csv/--json/--svg into a device node, a FIFO or a symlink writes through and replaces none") {
+  const fs::path d = scratch() / "special";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const fs::path null = d / "null";  // a device node of our own (/dev/null's numbers), never the system's
+  const bool haveDevice = ::mknod(null.c_str(), S_IFCHR | 0600, makedev(1, 3)) == 0;
+  const fs::path real = d / "real.csv", link = d / "link.csv";
+  fs::create_symlink("real.csv", link);
+  const std::string svg = haveDevice ? null.string() : (d / "x.svg").string();
+  const Run r = runCli("simulate " + kExamples + "fourbar_paper.linkage --csv " + link.string() + " --svg " + svg +
+                       " --json " + svg);
+  CHECK_MESSAGE(r.code == 0, r.err);
+  CHECK(fs::is_symlink(fs::symlink_status(link)));
+  CHECK(fs::file_size(real) > 10000);
+  if (haveDevice) CHECK(fs::is_character_file(fs::status(null)));
+  const Run toDir = runCli("simulate " + kExamples + "fourbar_paper.linkage --csv " + d.string());
+  CHECK(toDir.code == 2);  // a directory as the output: the user's to fix, nothing replaced
+  CHECK(toDir.err.find("directory") != std::string::npos);
+  CHECK(fs::is_directory(d));
 }

@@ -193,7 +193,7 @@ TEST_CASE("dataset errors are clear: an unwritable folder, a folder holding anot
                        std::runtime_error);
   const fs::path out = scratch("other");
   make(out, 100, 1);
-  CHECK_THROWS_WITH_AS(make(out, 200, 1), doctest::Contains("holds another dataset job"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(make(out, 200, 1), doctest::Contains("holds another dataset job"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(synth::DatasetReader({scratch("empty").string()}), doctest::Contains("no meta.json"),
                        std::runtime_error);
 }
@@ -293,4 +293,17 @@ TEST_CASE("corrupted dataset files are refused by name: dtype, order, shape, siz
     INFO(b.folder);
     CHECK_THROWS_WITH(synth::DatasetReader({b.folder}), doctest::Contains(b.says.c_str()));
   }
+}
+
+TEST_CASE("dataset --out: a folder holding someone's own params.npy is refused, not overwritten (exit 2)") {
+  const fs::path d = scratch("users");
+  fs::create_directories(d);
+  std::ofstream(d / "params.npy") << "my own data";
+  CHECK_THROWS_WITH_AS(make(d, 100, 1), doctest::Contains("that no mechsynth dataset job wrote"), std::invalid_argument);
+  CHECK(fileBytes(d / "params.npy") == "my own data");
+  const std::string cmd = std::string(MECHSYNTH_BINARY) + " dataset " + kModelPath + " --random 100 --out " +
+                          d.string() + " --no-progress >/dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  CHECK((WIFEXITED(status) && WEXITSTATUS(status) == 2));
+  CHECK(fileBytes(d / "params.npy") == "my own data");
 }
