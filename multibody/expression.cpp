@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 #include <unordered_map>
+#include <vector>
 
 namespace mechsynth::multibody {
 
@@ -14,17 +15,37 @@ struct Expr::Node {
   Op op;
   double value = 0.0;  // Constant
   int index = -1;      // Parameter
-  std::shared_ptr<const Node> a, b;
+  mutable std::shared_ptr<const Node> a, b;  // mutable: the destructor takes them apart
+  Node(Op o, double v, int i, std::shared_ptr<const Node> x, std::shared_ptr<const Node> y)
+      : op(o), value(v), index(i), a(std::move(x)), b(std::move(y)) {}
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+  // Iterative: a sum of 300,000 terms is a chain that deep, and the default
+  // destructor's recursion through shared_ptr overflowed the stack. Children
+  // this node alone owns are taken apart here, one level at a time.
+  ~Node() {
+    std::vector<std::shared_ptr<const Node>> owned;
+    auto take = [&](std::shared_ptr<const Node>& p) {
+      if (p && p.use_count() == 1) owned.push_back(std::move(p));
+      p.reset();
+    };
+    take(a), take(b);
+    while (!owned.empty()) {
+      std::shared_ptr<const Node> n = std::move(owned.back());
+      owned.pop_back();
+      take(n->a), take(n->b);
+    }  // n dies here with no children left
+  }
 };
 
-Expr::Expr(double value) : node_(std::make_shared<Node>(Node{Op::Constant, value, -1, {}, {}})) {}
+Expr::Expr(double value) : node_(std::make_shared<const Node>(Op::Constant, value, -1, nullptr, nullptr)) {}
 
 Expr Expr::parameter(int index) {
-  return Expr(std::make_shared<const Node>(Node{Op::Parameter, 0.0, index, {}, {}}));
+  return Expr(std::make_shared<const Node>(Op::Parameter, 0.0, index, nullptr, nullptr));
 }
 
 Expr Expr::make(Op op, const Expr& a, const Expr* b) {
-  return Expr(std::make_shared<const Node>(Node{op, 0.0, -1, a.node_, b ? b->node_ : nullptr}));
+  return Expr(std::make_shared<const Node>(op, 0.0, -1, a.node_, b ? b->node_ : nullptr));
 }
 
 Expr operator-(const Expr& a) { return Expr::make(Op::Neg, a); }

@@ -58,6 +58,22 @@ struct Ast {
   std::string name;    // Name, Call
   std::vector<std::unique_ptr<Ast>> args;
   SourceLocation at;
+  Ast() = default;
+  Ast(const Ast&) = delete;
+  Ast& operator=(const Ast&) = delete;
+  // Iterative: `1 + 1 + ... + 1` with 300,000 terms is a chain that deep,
+  // and the default destructor's recursion overflowed the stack.
+  ~Ast() {
+    std::vector<std::unique_ptr<Ast>> owned;
+    for (auto& c : args)
+      if (c) owned.push_back(std::move(c));
+    while (!owned.empty()) {
+      std::unique_ptr<Ast> n = std::move(owned.back());
+      owned.pop_back();
+      for (auto& c : n->args)
+        if (c) owned.push_back(std::move(c));
+    }
+  }
 };
 using AstPtr = std::unique_ptr<Ast>;
 
@@ -279,6 +295,10 @@ class Reader {
   }
 
   PointIndex resolvePoint(const std::string& name, SourceLocation usedAt);
+  /// Every point, each after the points it uses: an iterative depth-first
+  /// order, so that a chain of 100,000 points defined by later ones needs no
+  /// deeper stack than one point does.
+  void resolvePointsInOrder();
   BodyIndex body(const Token& t) const;
   void claim(const std::string& kind, const Token& name);
   void declareNames();
@@ -452,6 +472,41 @@ Value Reader::eval(const Ast& a, const Scope& sc, int depth) {
     }
   }
   fail(a.at, "bad expression");
+}
+
+void Reader::resolvePointsInOrder() {
+  // The points each point's expression names, left to right, where they are named.
+  std::map<std::string, std::vector<std::pair<std::string, SourceLocation>>> uses;
+  for (const auto& [name, pp] : points_) {
+    auto& u = uses[name];
+    std::vector<const Ast*> todo{pp.ast.get()};
+    while (!todo.empty()) {
+      const Ast* a = todo.back();
+      todo.pop_back();
+      if (a->kind == Ast::Name && !params_.count(a->name) && points_.count(a->name)) u.emplace_back(a->name, a->at);
+      for (auto it = a->args.rbegin(); it != a->args.rend(); ++it) todo.push_back(it->get());
+    }
+  }
+  std::map<std::string, int> mark;  // 1 on the current path, 2 resolved
+  for (const auto& first : point_order_) {
+    if (mark[first] == 2) continue;
+    std::vector<std::pair<const std::string*, size_t>> path{{&first, 0}};
+    mark[first] = 1;
+    while (!path.empty()) {
+      const std::string& name = *path.back().first;
+      const auto& u = uses.at(name);
+      if (path.back().second < u.size()) {
+        const auto& [next, at] = u[path.back().second++];
+        int& m = mark[next];
+        if (m == 1) fail(at, "point '" + next + "' is defined in terms of itself");
+        if (m == 0) m = 1, path.emplace_back(&next, 0);
+        continue;
+      }
+      resolvePoint(name, points_.at(name).stmt->tokens[1].at);  // what it uses is resolved: no recursion
+      mark[name] = 2;
+      path.pop_back();
+    }
+  }
 }
 
 PointIndex Reader::resolvePoint(const std::string& name, SourceLocation usedAt) {
@@ -764,7 +819,7 @@ Model Reader::read() {
       points_[name.text] = PendingPoint{s, std::move(ast), 0, PointIndex()};
       point_order_.push_back(name.text);
     }
-  for (const auto& n : point_order_) resolvePoint(n, points_.at(n).stmt->tokens[1].at);
+  resolvePointsInOrder();
   each("body", [&](Cursor& c) { body(c); });
   each("revolute", [&](Cursor& c) { revolute(c); });
   each("drive", [&](Cursor& c) { drive(c); });

@@ -139,3 +139,34 @@ TEST_CASE("every example: write -> read is a fixed point and simulates the same"
     CHECK_MESSAGE((ra.q - rb.q).cwiseAbs().maxCoeff() < 1e-9, name);
   }
 }
+
+TEST_CASE("deep input: long chains of points in reverse order, huge sums and deep expression trees never overflow the stack") {
+  // 20,000 points each defined by the one on the next line (resolved in an
+  // iterative depth-first order): the chain had overflowed at about 5,000.
+  std::string chain = "units length mm  angle deg  time s\n";
+  const int n = 20000;
+  for (int k = n; k > 0; --k) chain += "point Q" + std::to_string(k) + " = Q" + std::to_string(k - 1) + " + (0, 0)\n";
+  chain += "point Q0 = (10, 0)\npoint O = (0, 0)\nbody crank O Q" + std::to_string(n) +
+           "\nrevolute O ground crank\ndrive crank angle = 10 * t\nsimulate t = 0 .. 1  samples 11\noutput Q" +
+           std::to_string(n) + "\n";
+  const Model m = parseLinkage(chain);
+  const auto r = Simulator(m, {}).run(m.nominal());
+  REQUIRE(r.summary.ok());
+  CHECK(r.points(10, 0) == doctest::Approx(10 * std::cos(10 * M_PI / 180)));
+  // a cycle through the chain is still named where it closes
+  std::string cycle = chain;
+  cycle.replace(cycle.find("point Q0 = (10, 0)"), 18, "point Q0 = Q77 + (0,0)");
+  CHECK_THROWS_WITH_AS(parseLinkage(cycle), doctest::Contains("is defined in terms of itself"), LinkageError);
+  // a flat sum of 300,000 terms: a clear error, and its syntax tree freed without recursion
+  std::string sum = "units length mm  angle deg  time s\npoint O = (0, 0)\npoint A = (1";
+  for (int k = 1; k < 300000; ++k) sum += " + 1";
+  sum += ", 0)\nbody crank O A\nrevolute O ground crank\ndrive crank angle = 10 * t\nsimulate t = 0 .. 1  samples 11\n"
+         "output A\n";
+  CHECK_THROWS_WITH_AS(parseLinkage(sum), doctest::Contains("nested too deeply"), LinkageError);
+  // an expression DAG a million nodes deep, built and destroyed
+  {
+    Expr e = Expr::parameter(0);
+    for (int k = 0; k < 1000000; ++k) e = e + 1.0;
+    CHECK_FALSE(e.isConstant());
+  }
+}
