@@ -15,15 +15,18 @@ std::vector<Token> tokenize(std::string_view s, const std::string& file) {
     i += n;
     col += static_cast<int>(n);
   };
+  if (s.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // a UTF-8 byte-order mark, as some editors write
+  // A line ends at \n, \r\n or a lone \r (old Mac files).
+  auto lineEnd = [&](size_t k) { return s[k] == '\n' || (s[k] == '\r' && (k + 1 >= s.size() || s[k + 1] != '\n')); };
   while (i < s.size()) {
     const char c = s[i];
-    if (c == '\n') {
+    if (lineEnd(i)) {
       out.push_back({Token::Kind::EndOfLine, "", 0.0, at()});
       ++i;
       ++line;
       col = 1;
     } else if (c == '#') {
-      while (i < s.size() && s[i] != '\n') advance(1);
+      while (i < s.size() && !lineEnd(i)) advance(1);
     } else if (c == ' ' || c == '\t' || c == '\r') {
       advance(1);
     } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {

@@ -9,6 +9,7 @@
 // fixed bound and never allocates more than a constant times the input.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -843,6 +844,7 @@ Model Reader::read() {
 Model parseLinkage(std::string_view text, const std::string& file) { return Reader(text, file).read(); }
 
 Model loadLinkage(const std::string& path) {
+  if (std::filesystem::is_directory(path)) throw LinkageError(path, {0, 0}, "is a directory, not a linkage file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LinkageError(path, {0, 0}, "cannot read the file");
   std::ostringstream ss;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -58,6 +59,7 @@ std::string encodeModel(const SurrogateModel& m) {
 void saveModel(const std::string& path, const SurrogateModel& m) { common::writeFileAtomically(path, encodeModel(m)); }
 
 SurrogateModel loadModel(const std::string& path) {
+  if (std::filesystem::is_directory(path)) throw std::runtime_error(path + ": is a directory, not a network file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot read the file");
   return decodeModel(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path);

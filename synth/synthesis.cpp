@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -38,6 +39,7 @@ std::vector<std::pair<std::string, int>> splitCsv(const std::string& line) {
 }  // namespace
 
 TargetPoints readTarget(const std::string& path, const multibody::TimeSpan* span) {
+  if (std::filesystem::is_directory(path)) throw multibody::LinkageError(path, {0, 0}, "is a directory, not a target file");
   std::ifstream in(path);
   if (!in) throw multibody::LinkageError(path, {0, 0}, "cannot read the target file");
   auto fail = [&](int line, int col, const std::string& msg) -> TargetPoints {

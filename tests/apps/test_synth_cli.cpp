@@ -137,6 +137,12 @@ TEST_CASE("synth: malformed targets and options are exit 2 with the problem name
     CHECK(lower.find(b.says) != std::string::npos);
   }
   CHECK(synth("--target " + (dir() / "no_such_file.csv").string() + " --method local").code == 2);
+  const Run dirTarget = synth("--target " + dir().string() + " --method local");
+  CHECK(dirTarget.code == 2);
+  CHECK(dirTarget.err.find("is a directory") != std::string::npos);
+  const Run dirNet = synth("--target " + good.string() + " --method hybrid --surrogate " + dir().string());
+  CHECK(dirNet.code == 2);
+  CHECK(dirNet.err.find(dir().string() + ": is a directory") != std::string::npos);
   CHECK(synth("--target " + good.string() + " --method sideways").code == 2);
   CHECK(synth("--target " + good.string() + " --method surrogate").code == 2);  // needs --surrogate
   CHECK(synth("--target " + good.string() + " --method local --vars xA,nope").code == 2);

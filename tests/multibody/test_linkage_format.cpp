@@ -170,3 +170,28 @@ TEST_CASE("deep input: long chains of points in reverse order, huge sums and dee
     CHECK_FALSE(e.isConstant());
   }
 }
+
+TEST_CASE("a byte-order mark, CR-only and CRLF line endings read as the plain file, a directory is named") {
+  const Model plain = parseLinkage(kFourBar);
+  std::string cr = kFourBar, crlf;
+  for (char& c : cr)
+    if (c == '\n') c = '\r';
+  for (const char c : std::string(kFourBar)) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  for (const std::string& text : {std::string("\xEF\xBB\xBF") + kFourBar, cr, crlf}) {
+    const Model m = parseLinkage(text);
+    CHECK(m.parameterNames() == plain.parameterNames());
+    CHECK(m.bodies().size() == plain.bodies().size());
+    CHECK(m.nominal() == plain.nominal());
+  }
+  // a CR-only file's errors are still on the right line
+  std::string bad = cr;
+  bad.replace(bad.find("body crank"), 10, "bdy crank");
+  try {
+    parseLinkage(bad, "cr.linkage");
+    FAIL("accepted a misspelt statement");
+  } catch (const LinkageError& e) {
+    CHECK(std::string(e.what()).find("unknown statement 'bdy'") != std::string::npos);
+    CHECK(e.where.line > 1);
+  }
+  CHECK_THROWS_WITH_AS(loadLinkage(MECHSYNTH_SOURCE_DIR), doctest::Contains("is a directory"), LinkageError);
+}
