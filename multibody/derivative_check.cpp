@@ -50,8 +50,14 @@ std::string DerivativeCheck::report() const {
   return os.str();
 }
 
-DerivativeCheck checkSensitivities(const Model& model, std::span<const double> p, const SimulationResult& given,
-                                   SimulatorOptions options, DerivativeCheckOptions check) {
+namespace {
+
+// `given` against the differences; `engine` is the engine's own sensitivity
+// run at the check's tolerance (the same run as `given` when the engine's
+// sensitivities are the ones checked).
+DerivativeCheck compare(const Model& model, std::span<const double> p, const SimulationResult& given,
+                        const SimulationResult* engine, const SimulatorOptions& options,
+                        const DerivativeCheckOptions& check) {
   DerivativeCheck out;
   const SimulatorOptions o = checkOptions(model, options, check);
   out.rtol = o.rtol;
@@ -69,11 +75,16 @@ DerivativeCheck checkSensitivities(const Model& model, std::span<const double> p
   looseOpt.sensitivities = true;
   looseOpt.sens_parameters.clear();
   for (int j : given.sens) looseOpt.sens_parameters.push_back(model.parameters()[static_cast<size_t>(j)].name);
-  SimulatorOptions tightOpt = looseOpt;
-  tightOpt.rtol = o.rtol;
-  tightOpt.atol = o.atol;
   // The engine's own sensitivities at tol, not the given ones: those may be wrong.
-  const SimulationResult atTol = Simulator(model, tightOpt).run(p), loose = Simulator(model, looseOpt).run(p);
+  SimulationResult ownRun;
+  if (!engine) {
+    SimulatorOptions tightOpt = looseOpt;
+    tightOpt.rtol = o.rtol;
+    tightOpt.atol = o.atol;
+    ownRun = Simulator(model, tightOpt).run(p);
+  }
+  const SimulationResult& atTol = engine ? *engine : ownRun;
+  const SimulationResult loose = Simulator(model, looseOpt).run(p);
   const bool errorsKnown = atTol.summary.ok() && loose.summary.ok() && loose.points.rows() == atTol.points.rows() &&
                            atTol.points.rows() == given.points.rows();
   const double eE = errorsKnown ? maxAbs(atTol.points - loose.points) : 0.0;
@@ -104,8 +115,8 @@ DerivativeCheck checkSensitivities(const Model& model, std::span<const double> p
     // Each step of the ladder: R2 from h/2 and h/4, its error bounded by its
     // distance from R1 (h and h/2) and by the noise; the smallest bound wins.
     q.bound = std::numeric_limits<double>::infinity();
-    for (double rel = check.relative_step * 10.0; rel >= check.relative_step * 0.1 * 0.99; rel /= 10.0) {
-      const double h = rel * scale;
+    for (const double rung : {10.0, 1.0, 0.1}) {
+      const double h = rung * check.relative_step * scale;
       Eigen::MatrixXd D1, D2, D3;
       if (!errorsKnown || !differences(j, h, D1) || !differences(j, h / 2, D2) || !differences(j, h / 4, D3)) continue;
       const Eigen::MatrixXd R1 = (4.0 * D2 - D1) / 3.0, R2 = (4.0 * D3 - D2) / 3.0;
@@ -126,12 +137,19 @@ DerivativeCheck checkSensitivities(const Model& model, std::span<const double> p
   return out;
 }
 
+}  // namespace
+
+DerivativeCheck checkSensitivities(const Model& model, std::span<const double> p, const SimulationResult& given,
+                                   SimulatorOptions options, DerivativeCheckOptions check) {
+  return compare(model, p, given, nullptr, options, check);
+}
+
 DerivativeCheck checkDerivatives(const Model& model, std::span<const double> p, SimulatorOptions options,
                                  DerivativeCheckOptions check) {
   SimulatorOptions o = checkOptions(model, options, check);
   o.sensitivities = true;
   const SimulationResult given = Simulator(model, o).run(p);
-  return checkSensitivities(model, p, given, options, check);
+  return compare(model, p, given, &given, options, check);
 }
 
 }  // namespace mechsynth::multibody

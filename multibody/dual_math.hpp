@@ -35,7 +35,7 @@ S constantLike(double v, std::span<const S> p) {
   }
 }
 
-/// A gradient of `like`'s size that is zero where x's is empty.
+/// x's gradient, or zeros of size n where x's is empty (a constant's).
 template <class S>
 typename S::DerType gradientOf(const S& x, Eigen::Index n) {
   if (x.derivatives().size() == n) return x.derivatives();

@@ -75,7 +75,7 @@ class Writer {
   }
   /// The point at distance |N - P| from P and |N - Q| from Q on the side of
   /// P -> Q that `side` says, N = P + a (PQ turned by side * apex).
-  Vec dyad(const std::string& name, const std::string& P, const std::string& Q, double side) {
+  void dyad(const std::string& name, const std::string& P, const std::string& Q, double side) {
     const Vec p = at(P), q = at(Q), d = q - p;
     const double L = norm(d), a = L * uniform(0.6, 0.95), apex = uniform(40, 75) * side;
     const Vec n = p + polar(a, angleDeg(d) + apex);
@@ -83,7 +83,6 @@ class Writer {
     point(name, "intersect(" + P + ", " + length(a) + ", " + Q + ", " + length(norm(n - q)) + ", " + num(sideValue) +
                     ")",
           n);
-    return n;
   }
   /// A point rigidly placed on the body carrying P and Q, one of three ways.
   void onBody(const std::string& name, const std::string& P, const std::string& Q) {
