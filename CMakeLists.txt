@@ -31,7 +31,8 @@ if(MECHSYNTH_FUZZ)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
   add_executable(fuzz_linkage tests/fuzz/fuzz_linkage.cpp
     multibody/expression.cpp multibody/model.cpp multibody/geometry.cpp multibody/constraints.cpp
-    multibody/dof.cpp multibody/linkage_lexer.cpp multibody/linkage_parser.cpp multibody/linkage_writer.cpp)
+    multibody/dof.cpp multibody/linkage_lexer.cpp multibody/linkage_parser.cpp multibody/linkage_writer.cpp
+    common/bounded_read.cpp)
   target_include_directories(fuzz_linkage PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(fuzz_linkage PRIVATE Eigen3::Eigen)
   target_compile_options(fuzz_linkage PRIVATE -fsanitize=fuzzer,address,undefined -g)

@@ -70,7 +70,7 @@ int runSimulate(const SimulateOptions& o) {
   Simulator sim(model, so);
   const SimulationResult r = sim.run(p);
   // Whatever was computed is written, even when the run ended early.
-  if (!o.csv.empty()) common::writeFileAtomically(o.csv, simulationCsv(model, r));
+  if (!o.csv.empty()) writeSimulationCsv(o.csv, model, r);
   if (!o.json.empty()) common::writeFileAtomically(o.json, simulationJson(model, p, r).dump(1) + "\n");
   if (!o.svg.empty()) common::writeFileAtomically(o.svg, mechanismSvg(model, p, r, o.ghosts));
   std::cerr << r.summary.briefReport() << '\n';

@@ -14,7 +14,7 @@ namespace mechsynth::apps {
 /// Columns t; P.x, P.y per output point; B.x, B.y, B.phi per body; and with
 /// sensitivities dP.x/dq, dP.y/dq per output and parameter. Full precision,
 /// in the model's units (phi in its angle unit).
-std::string simulationCsv(const multibody::Model& m, const multibody::SimulationResult& r);
+void writeSimulationCsv(const std::string& path, const multibody::Model& m, const multibody::SimulationResult& r);
 
 /// Model summary, run summary, energy (dynamic), joint forces and driver torques
 /// (from the multipliers, or by inverse dynamics for a kinematic model with masses).

@@ -100,7 +100,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   namespace fs = std::filesystem;
   const synth::DatasetReader data = [&] {
     try {
-      return synth::DatasetReader(c.data);
+      return synth::DatasetReader(c.data, c.check_header_only ? synth::DatasetCheck::Header : synth::DatasetCheck::Full);
     } catch (const std::exception& e) {
       throw ExitError(2, e.what());
     }
@@ -205,6 +205,8 @@ void addTrainCommand(CLI::App& app) {
   cmd->add_option("--physics-tol", c->physics_tol, "IDAS rtol of the physics term (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
   cmd->add_option("--model", c->linkage, "the dataset's linkage file (default: the one its meta.json names)");
   cmd->add_flag("--resume", c->resume, "continue from MODEL.checkpoint");
+  cmd->add_flag("--quick-check", c->check_header_only,
+                "check the dataset's file sizes, shapes and counts, not its checksums (large atlases)");
   cmd->add_option("--init", c->init,
                   "start from this trained network (weights and normalisation; a fresh optimiser and schedule)");
   cmd->add_flag("!--no-progress", c->progress, "no progress bar");

@@ -15,6 +15,7 @@ struct TrainJob {
   surrogate::TrainOptions opt;
   double physics_tol = 1e-6;
   bool resume = false, progress = true, quiet = false;
+  bool check_header_only = false;  ///< the dataset's sizes and shapes, not its checksums
 };
 
 /// Trains (or resumes) up to opt.epochs; writes the model, checkpoint, CSV and

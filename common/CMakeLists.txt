@@ -1,5 +1,9 @@
 # File plumbing every library shares: atomic writes that never replace a
-# device, a pipe or a symlink.
-add_library(common atomic_file.cpp)
+# device, a pipe or a symlink; reads with a size budget; file checksums.
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+add_library(common atomic_file.cpp bounded_read.cpp checksum.cpp)
 target_include_directories(common PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(common PRIVATE ${XXHASH_INCLUDE_DIR})
+target_link_libraries(common PRIVATE ${XXHASH_LIBRARY})
 target_compile_options(common PRIVATE ${MECHSYNTH_WARNINGS})

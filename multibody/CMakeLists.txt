@@ -24,7 +24,7 @@ add_library(multibody
 target_include_directories(multibody PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(multibody PRIVATE ${KLU_INCLUDE_DIR})
 target_link_libraries(multibody
-  PUBLIC Eigen3::Eigen
+  PUBLIC common Eigen3::Eigen
   PRIVATE SUNDIALS::idas SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
           SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu ${KLU_LIBRARY})
 target_compile_options(multibody PRIVATE ${MECHSYNTH_WARNINGS})

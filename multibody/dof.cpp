@@ -1,6 +1,9 @@
 #include "multibody/dof.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -43,26 +46,75 @@ DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double to
   DofReport rep;
   rep.nq = c.nq();
   rep.nc = c.nc();
-  const Eigen::MatrixXd J = constraintJacobian(c, g, g.q0.data());
-  // Greedy row selection: a row is redundant if it lies (numerically) in the
-  // span of the rows kept before it. Orthogonalise each row against the kept ones.
-  // The kept rows' orthonormal directions are the first `kept` columns of one
-  // matrix (every run starts here: no allocation per row).
-  Eigen::MatrixXd basis(rep.nq, std::min(rep.nc, rep.nq));
-  Eigen::VectorXd v(rep.nq);
-  Eigen::Index kept = 0;
-  const double scale = std::max(1.0, J.cwiseAbs().maxCoeff());
-  for (int r = 0; r < rep.nc; ++r) {
-    v = J.row(r).transpose();
-    const double norm0 = v.norm();
-    for (Eigen::Index b = 0; b < kept; ++b) v -= basis.col(b).dot(v) * basis.col(b);
-    if (v.norm() <= tolerance * std::max(norm0, scale) || kept == basis.cols()) {
-      rep.redundant.push_back(r);
-    } else {
-      basis.col(kept++) = v.normalized();
-    }
+  // Phi_q's entries, and the groups of coordinates that rows couple: bodies
+  // joined by nothing have independent rows, so each group is analysed on
+  // its own (1,000 bodies each pinned to ground: 1,000 tiny problems, not
+  // one of 3,000 x 3,000).
+  Frames<double> f;
+  c.frames(g.q0.data(), f);
+  struct Entry {
+    int row, col;
+    double value;
+  };
+  std::vector<Entry> entries;
+  c.forEachPhiq(g, f, [&](int r, int k, double v) { entries.push_back({r, k, v}); });
+  std::vector<int> parent(static_cast<size_t>(rep.nq));
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int k) {
+    while (parent[static_cast<size_t>(k)] != k) k = parent[static_cast<size_t>(k)] = parent[static_cast<size_t>(parent[static_cast<size_t>(k)])];
+    return k;
+  };
+  std::vector<int> rowCoordinate(static_cast<size_t>(rep.nc), -1);
+  double scale = 1.0;
+  for (const auto& e : entries) {
+    scale = std::max(scale, std::abs(e.value));
+    int& first = rowCoordinate[static_cast<size_t>(e.row)];
+    if (first < 0) first = e.col;
+    else parent[static_cast<size_t>(root(e.col))] = root(first);
   }
-  rep.rank = static_cast<int>(kept);
+  // Each group: its coordinates numbered locally, its rows in their order.
+  std::vector<int> group(static_cast<size_t>(rep.nq)), local(static_cast<size_t>(rep.nq));
+  std::vector<int> groupSize;
+  std::vector<int> groupOfRoot(static_cast<size_t>(rep.nq), -1);
+  for (int k = 0; k < rep.nq; ++k) {
+    int& gr = groupOfRoot[static_cast<size_t>(root(k))];
+    if (gr < 0) gr = static_cast<int>(groupSize.size()), groupSize.push_back(0);
+    group[static_cast<size_t>(k)] = gr;
+    local[static_cast<size_t>(k)] = groupSize[static_cast<size_t>(gr)]++;
+  }
+  std::vector<std::vector<int>> rowsOf(groupSize.size());
+  std::vector<std::vector<const Entry*>> entriesOfRow(static_cast<size_t>(rep.nc));
+  for (const auto& e : entries) entriesOfRow[static_cast<size_t>(e.row)].push_back(&e);
+  for (int r = 0; r < rep.nc; ++r) {
+    if (rowCoordinate[static_cast<size_t>(r)] < 0) {
+      rep.redundant.push_back(r);  // a row of zeros constrains nothing
+      continue;
+    }
+    rowsOf[static_cast<size_t>(group[static_cast<size_t>(rowCoordinate[static_cast<size_t>(r)])])].push_back(r);
+  }
+  // Greedy row selection within each group: a row is redundant if it lies
+  // (numerically) in the span of the rows kept before it. Orthogonalise each
+  // row against the kept ones, whose orthonormal directions are the first
+  // `kept` columns of one matrix.
+  for (size_t gr = 0; gr < groupSize.size(); ++gr) {
+    const Eigen::Index n = groupSize[gr];
+    Eigen::MatrixXd basis(n, std::min<Eigen::Index>(static_cast<Eigen::Index>(rowsOf[gr].size()), n));
+    Eigen::VectorXd v(n);
+    Eigen::Index kept = 0;
+    for (int r : rowsOf[gr]) {
+      v.setZero();
+      for (const Entry* e : entriesOfRow[static_cast<size_t>(r)]) v(local[static_cast<size_t>(e->col)]) += e->value;
+      const double norm0 = v.norm();
+      for (Eigen::Index b = 0; b < kept; ++b) v -= basis.col(b).dot(v) * basis.col(b);
+      if (v.norm() <= tolerance * std::max(norm0, scale) || kept == basis.cols()) {
+        rep.redundant.push_back(r);
+      } else {
+        basis.col(kept++) = v.normalized();
+      }
+    }
+    rep.rank += static_cast<int>(kept);
+  }
+  std::sort(rep.redundant.begin(), rep.redundant.end());
   rep.dof = rep.nq - rep.rank;
   return rep;
 }

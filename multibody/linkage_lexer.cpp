@@ -21,7 +21,8 @@ std::vector<Token> tokenize(std::string_view s, const std::string& file) {
   while (i < s.size()) {
     const char c = s[i];
     if (lineEnd(i)) {
-      out.push_back({Token::Kind::EndOfLine, "", 0.0, at()});
+      // Consecutive ends of lines are one token: blank lines cost no memory.
+      if (out.empty() || out.back().kind != Token::Kind::EndOfLine) out.push_back({Token::Kind::EndOfLine, "", 0.0, at()});
       ++i;
       ++line;
       col = 1;

@@ -19,6 +19,8 @@
 
 #include "multibody/linkage_format.hpp"
 
+#include "common/bounded_read.hpp"
+
 namespace mechsynth::multibody {
 
 std::string nearestName(const std::string& name, const std::vector<std::string>& candidates) {
@@ -36,9 +38,14 @@ std::string nearestName(const std::string& name, const std::vector<std::string>&
     }
     return prev[b.size()];
   };
+  // The distance costs |name| x |candidate|: a hint for a name of thousands
+  // of characters would take minutes and help no one.
+  constexpr size_t kLongest = 64;
   std::string best;
+  if (name.size() > kLongest) return best;
   size_t bestd = std::max<size_t>(2, name.size() / 3) + 1;
   for (const auto& c : candidates) {
+    if (c.size() > kLongest || c.size() + bestd <= name.size() || name.size() + bestd <= c.size()) continue;
     const size_t d = distance(name, c);
     if (d < bestd) bestd = d, best = c;
   }
@@ -241,14 +248,14 @@ struct Value {
 class Reader {
  public:
   Reader(std::string_view text, std::string file) : file_(std::move(file)) {
-    const std::vector<Token> tokens = tokenize(text, file_);
+    std::vector<Token> tokens = tokenize(text, file_);
     Statement cur;
-    for (const auto& t : tokens) {
+    for (auto& t : tokens) {
       if (t.kind == Token::Kind::EndOfLine || t.kind == Token::Kind::EndOfFile) {
         if (!cur.tokens.empty()) statements_.push_back(std::move(cur));
         cur = Statement();
       } else {
-        cur.tokens.push_back(t);
+        cur.tokens.push_back(std::move(t));
       }
     }
   }
@@ -844,14 +851,7 @@ Model Reader::read() {
 Model parseLinkage(std::string_view text, const std::string& file) { return Reader(text, file).read(); }
 
 Model loadLinkage(const std::string& path) {
-  if (std::filesystem::is_directory(path)) throw LinkageError(path, {0, 0}, "is a directory, not a linkage file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LinkageError(path, {0, 0}, "cannot read the file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
-  if (text.size() > (64u << 20)) throw LinkageError(path, {0, 0}, "file larger than 64 MiB");
-  return parseLinkage(text, path);
+  return parseLinkage(common::readFileBounded(path, common::kLinkageFileBudget, "linkage file"), path);
 }
 
 }  // namespace mechsynth::multibody

@@ -95,14 +95,12 @@ std::string Model::constraintName(int row) const {
 
 ModelBuilder::ModelBuilder() {
   m_.bodies_.push_back(Body{"ground", {}, std::nullopt});
-  names_[kBody].push_back("ground");
+  names_[kBody].insert("ground");
 }
 
 void ModelBuilder::claimName(Kind kind, const std::string& name) {
   if (name.empty()) throw ModelError("empty name");
-  auto& list = names_[kind];
-  if (std::find(list.begin(), list.end(), name) != list.end()) throw ModelError("duplicate name '" + name + "'");
-  list.push_back(name);
+  if (!names_[kind].insert(name).second) throw ModelError("duplicate name '" + name + "'");
 }
 
 Expr ModelBuilder::addParameter(const std::string& name, double nominal, double lower, double upper, double step) {
@@ -230,6 +228,11 @@ Model ModelBuilder::build() const {
   Model m = m_;
   const size_t nb = m.bodies_.size();
   if (nb < 2) throw ModelError("the model has no moving body");
+  // The singularity measure factors a dense Phi_q at every step (cubic in the
+  // bodies): beyond this a run takes minutes, so say so instead.
+  if (nb - 1 > kMaxBodies)
+    throw ModelError("the model has " + std::to_string(nb - 1) + " moving bodies; mechsynth analyses at most " +
+                     std::to_string(kMaxBodies));
 
   // Ground carries every point that a ground joint or spring uses.
   auto& ground = m.bodies_[0].points;

@@ -131,6 +131,7 @@ struct Simulator::Impl {
         times.push_back(sp.t0 + (sp.t1 - sp.t0) * k / (sp.samples - 1));
     }
     if (times.size() < 2) throw std::invalid_argument("simulator options: need at least two output times");
+    checkRecordingBudget();
     for (auto p : m.outputs()) {
       for (size_t b = 1; b < m.bodies().size(); ++b) {
         const int a = m.attachment(BodyIndex(static_cast<int>(b)), p);
@@ -146,6 +147,26 @@ struct Simulator::Impl {
   }
 
   ~Impl() { destroy(); }
+
+  /// What a run records is held in memory: refuse up front, with the sizes,
+  /// a run that would hold more than kRecordingBudget (samples 10,000,000
+  /// with three outputs or with sensitivities used to end in bad_alloc).
+  void checkRecordingBudget() const {
+    const double nq = model.nq(), outputs = 2.0 * static_cast<double>(model.outputs().size());
+    const bool bodies = opt.record_bodies || eq.analysis() == Analysis::Dynamic;
+    double perInstant = 1.0 + outputs + (bodies ? 2.0 * nq : 0.0) + (eq.analysis() == Analysis::Dynamic ? model.nc() : 0.0);
+    perInstant += static_cast<double>(sens.size()) * (outputs + (opt.body_sensitivities ? nq : 0.0));
+    const double bytes = 8.0 * perInstant * static_cast<double>(times.size());
+    if (bytes > kRecordingBudget) {
+      std::ostringstream msg;
+      msg.precision(3);
+      msg << "a run at " << times.size() << " instants would record " << bytes / (1 << 20) << " MiB ("
+          << perInstant << " values per instant: time, outputs" << (bodies ? ", body coordinates and rates" : "")
+          << (sens.empty() ? "" : ", sensitivities") << "), more than the " << kRecordingBudget / (1 << 20)
+          << " MiB a run may hold; use fewer samples, outputs or sensitivity parameters";
+      throw std::invalid_argument(msg.str());
+    }
+  }
 
   void check(int flag, const char* what) {
     if (flag < 0) throw std::runtime_error(std::string("IDAS: ") + what + " failed: " + flagName(flag));

@@ -132,6 +132,10 @@ struct SimulationResult {
 /// The SUNDIALS version the engine was built with.
 std::string sundialsVersion();
 
+/// The most a run's recorded results may occupy [bytes]; a larger run is
+/// refused up front with std::invalid_argument.
+inline constexpr double kRecordingBudget = 256.0 * (1 << 20);
+
 class Simulator {
  public:
   /// Throws std::invalid_argument when the options are not valid for the model.

@@ -1,6 +1,7 @@
 #include "surrogate/model_file.hpp"
 
 #include "common/atomic_file.hpp"
+#include "common/bounded_read.hpp"
 
 #include "surrogate/bytes.hpp"
 
@@ -59,10 +60,7 @@ std::string encodeModel(const SurrogateModel& m) {
 void saveModel(const std::string& path, const SurrogateModel& m) { common::writeFileAtomically(path, encodeModel(m)); }
 
 SurrogateModel loadModel(const std::string& path) {
-  if (std::filesystem::is_directory(path)) throw std::runtime_error(path + ": is a directory, not a network file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot read the file");
-  return decodeModel(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path);
+  return decodeModel(common::readFileBounded(path, common::kNetworkFileBudget, "network file"), path);
 }
 
 SurrogateModel decodeModel(const std::string& b, const std::string& path) {

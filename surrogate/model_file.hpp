@@ -21,7 +21,8 @@ struct SurrogateModel {
 
 /// Written atomically (temporary file, then rename).
 void saveModel(const std::string& path, const SurrogateModel& m);
-/// Throws std::runtime_error naming the file and what is wrong with it.
+/// Throws std::runtime_error naming the file and what is wrong with it
+/// (common::InputError, an std::invalid_argument, for a missing or oversized one).
 SurrogateModel loadModel(const std::string& path);
 /// The file's bytes, and back (`name` for messages); checkpoints embed them.
 std::string encodeModel(const SurrogateModel& m);

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/atomic_file.hpp"
+#include "common/checksum.hpp"
 #include "synth/parameter_space.hpp"
 #include "synth/progress.hpp"
 
@@ -225,6 +226,14 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   sum.requested = total;
   sum.chunks = nchunks;
   if (fs::exists(dir / "meta.json") && !fs::exists(chunks / "incomplete")) {
+    // Complete only if its files are what the job wrote, byte for byte.
+    try {
+      const DatasetReader whole({dir.string()}, DatasetCheck::Full);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string(e.what()) + "; the finished dataset is damaged: remove params.npy, "
+                                  "trajectories.npy, index.npy and meta.json from '" + dir.string() +
+                                  "' to make it again");
+    }
     std::ifstream in(dir / "meta.json");
     nlohmann::json meta;
     in >> meta;
@@ -398,6 +407,11 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   meta["files"] = {{"params.npy", "valid x parameters, float64"},
                    {"trajectories.npy", "valid x samples x (2 outputs), float32, x then y"},
                    {"index.npy", "valid, int64: each row's set number"}};
+  // Checksums of the files as written (read back: the headers were completed last).
+  for (const char* f : {"params.npy", "trajectories.npy", "index.npy"}) {
+    const NpyArray a((dir / f).string());
+    meta["checksums"][f] = {{"bytes", a.file().size()}, {"xxh3", common::xxh3Hex(a.file())}};
+  }
   meta["tolerances"] = {{"rtol", tolerances.rtol}, {"atol", tolerances.atol}};
   meta["versions"] = {{"mechsynth", "0.1.0"}, {"sundials", multibody::sundialsVersion()}};
   meta["threads"] = o.threads;
@@ -412,42 +426,77 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
 
 // ---------------------------------------------------------------------------
 
-DatasetReader::DatasetReader(const std::vector<std::string>& folders) {
+DatasetReader::DatasetReader(const std::vector<std::string>& folders, DatasetCheck check) {
   if (folders.empty()) throw std::invalid_argument("no dataset folder given");
+  for (size_t a = 0; a < folders.size(); ++a)
+    for (size_t b = 0; b < a; ++b) {
+      std::error_code ec;
+      if (fs::equivalent(folders[a], folders[b], ec))
+        throw std::invalid_argument("'" + folders[a] + "' is given twice: its sets would be read twice, and the "
+                                    "validation sets would be among the training sets");
+    }
   for (const auto& f : folders) {
     const fs::path d(f);
+    auto fail = [&](const std::string& why) { throw std::invalid_argument("'" + f + "'" + why); };
     std::ifstream in(d / "meta.json");
-    if (!in) throw std::runtime_error("'" + f + "' is not a finished dataset (no meta.json)");
+    if (!in) fail(" is not a finished dataset (no meta.json)");
     nlohmann::json meta;
-    in >> meta;
     std::vector<std::string> names;
-    for (const auto& p : meta["parameters"]) names.push_back(p["name"]);
-    const std::string hash = meta["model"]["fnv1a64"];
-    if (parts_.empty()) {
-      names_ = names;
-      model_file_ = meta["model"]["file"];
-      model_hash_ = hash;
-      for (const auto& p : meta["parameters"]) lower_.push_back(p["lower"]), upper_.push_back(p["upper"]);
-    } else if (names != names_) {
-      throw std::runtime_error("'" + f + "' has other parameters than '" + folders[0] + "'");
-    } else if (hash != model_hash_) {
-      throw std::runtime_error("'" + f + "' was made from another linkage file than '" + folders[0] + "'");
+    std::vector<double> lower, upper;
+    std::string hash, modelFile;
+    int64_t nt = 0, width = 0, valid = 0;
+    try {
+      in >> meta;
+      for (const auto& p : meta.at("parameters")) {
+        names.push_back(p.at("name"));
+        lower.push_back(p.at("lower")), upper.push_back(p.at("upper"));
+      }
+      hash = meta.at("model").at("fnv1a64");
+      modelFile = meta.at("model").at("file");
+      nt = static_cast<int64_t>(meta.at("times").size());
+      width = 2 * static_cast<int64_t>(meta.at("outputs").size());
+      const auto& counts = meta.at("counts");
+      valid = counts.at("valid");
+      int64_t singular = 0;
+      for (const auto& [cause, n] : counts.at("singular_by_cause").items()) singular += n.get<int64_t>();
+      if (valid < 0 || singular != counts.at("singular").get<int64_t>() ||
+          counts.at("requested").get<int64_t>() != valid + singular)
+        fail("/meta.json: its counts do not add up (requested = valid + singular, singular = the sum of its causes)");
+    } catch (const nlohmann::json::exception& e) {
+      fail("/meta.json is damaged or not a dataset's: " + std::string(e.what()));
     }
-    Part part{NpyArray((d / "params.npy").string()), NpyArray((d / "trajectories.npy").string()),
-              NpyArray((d / "index.npy").string()), size_};
+    if (parts_.empty()) {
+      names_ = names, lower_ = lower, upper_ = upper;
+      model_file_ = modelFile;
+      model_hash_ = hash;
+    } else if (names != names_) {
+      fail(" has other parameters than '" + folders[0] + "'");
+    } else if (hash != model_hash_) {
+      fail(" was made from another linkage file than '" + folders[0] + "'");
+    }
+    Part part = [&] {
+      try {
+        return Part{NpyArray((d / "params.npy").string()), NpyArray((d / "trajectories.npy").string()),
+                    NpyArray((d / "index.npy").string()), size_};
+      } catch (const std::runtime_error& e) {
+        throw std::invalid_argument(e.what());
+      }
+    }();
     if (part.params.rows() != part.trajectories.rows() || part.params.rows() != part.index.rows() ||
         part.params.type() != NpyType::Float64 || part.trajectories.type() != NpyType::Float32 ||
         part.index.type() != NpyType::Int64)
-      throw std::runtime_error("'" + f + "': the arrays do not match");
+      fail(": the arrays do not match");
     // The arrays' shapes are what meta.json says: N x P, N x T x (2 outputs), N.
-    const auto nt = static_cast<int64_t>(meta["times"].size()), width = 2 * static_cast<int64_t>(meta["outputs"].size());
     const auto& ts = part.trajectories.shape();
     if (part.params.shape().size() != 2 || part.params.shape()[1] != static_cast<int64_t>(names.size()))
-      throw std::runtime_error("'" + f + "/params.npy': not sets x " + std::to_string(names.size()) + " parameters");
+      fail("/params.npy: not sets x " + std::to_string(names.size()) + " parameters");
     if (ts.size() != 3 || ts[1] != nt || ts[2] != width)
-      throw std::runtime_error("'" + f + "/trajectories.npy': not sets x " + std::to_string(nt) + " instants x " +
-                               std::to_string(width) + " coordinates, as meta.json says");
-    if (part.index.shape().size() != 1) throw std::runtime_error("'" + f + "/index.npy': not one index per set");
+      fail("/trajectories.npy: not sets x " + std::to_string(nt) + " instants x " + std::to_string(width) +
+           " coordinates, as meta.json says");
+    if (part.index.shape().size() != 1) fail("/index.npy: not one index per set");
+    if (part.params.rows() != valid)
+      fail(": the arrays hold " + std::to_string(part.params.rows()) + " sets, meta.json counts " +
+           std::to_string(valid) + " valid ones");
     // A NaN or infinity would reach the loss as a diverged training: refuse it here, by row.
     const double* pv = part.params.data<double>();
     const float* tv = part.trajectories.data<float>();
@@ -457,17 +506,47 @@ DatasetReader::DatasetReader(const std::vector<std::string>& folders) {
       for (int64_t k = 0; k < part.trajectories.rowSize(); ++k)
         finite &= std::isfinite(tv[i * part.trajectories.rowSize() + k]);
       if (!finite)
-        throw std::runtime_error("'" + f + "': row " + std::to_string(i) + " (set " +
-                                 std::to_string(part.index.data<int64_t>()[i]) + ") holds a value that is not finite");
+        fail(": row " + std::to_string(i) + " (set " + std::to_string(part.index.data<int64_t>()[i]) +
+             ") holds a value that is not finite");
+    }
+    // The files are the ones the job wrote: sizes always, checksums on a full check.
+    if (meta.contains("checksums")) {
+      const std::pair<const char*, const NpyArray*> files[] = {
+          {"params.npy", &part.params}, {"trajectories.npy", &part.trajectories}, {"index.npy", &part.index}};
+      for (const auto& [name, array] : files) {
+        std::string sum;
+        uint64_t bytes = 0;
+        try {
+          bytes = meta["checksums"].at(name).at("bytes");
+          sum = meta["checksums"].at(name).at("xxh3");
+        } catch (const nlohmann::json::exception& e) {
+          fail("/meta.json: no checksum of " + std::string(name));
+        }
+        if (array->file().size() != bytes)
+          fail("/" + std::string(name) + " holds " + std::to_string(array->file().size()) + " bytes, meta.json says " +
+               std::to_string(bytes));
+        if (check == DatasetCheck::Full && common::xxh3Hex(array->file()) != sum)
+          fail("/" + std::string(name) + " does not match its checksum in meta.json (damaged or changed since written)");
+      }
     }
     if (parts_.empty()) {
       params_ = static_cast<int>(part.params.rowSize());
       traj_ = part.trajectories.rowSize();
     } else if (part.params.rowSize() != params_ || part.trajectories.rowSize() != traj_) {
-      throw std::runtime_error("'" + f + "': other array shapes than '" + folders[0] + "'");
+      fail(": other array shapes than '" + folders[0] + "'");
     }
     size_ += part.params.rows();
     parts_.push_back(std::move(part));
+  }
+  // Shards of one job hold disjoint sets; a copy of a shard would repeat them.
+  if (parts_.size() > 1) {
+    std::vector<int64_t> all;
+    all.reserve(static_cast<size_t>(size_));
+    for (const auto& p : parts_) all.insert(all.end(), p.index.data<int64_t>(), p.index.data<int64_t>() + p.index.rows());
+    std::sort(all.begin(), all.end());
+    if (const auto it = std::adjacent_find(all.begin(), all.end()); it != all.end())
+      throw std::invalid_argument("set " + std::to_string(*it) + " is in more than one of the folders (a shard given "
+                                  "twice, or shards of different jobs?)");
   }
 }
 

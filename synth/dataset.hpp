@@ -68,9 +68,16 @@ std::string singularCategory(const multibody::SimulationSummary& s);
 
 /// One or more dataset folders read as one, memory-mapped (never loaded
 /// whole); the folders must come from the same linkage file.
+/// How much of a dataset folder is checked when it is opened. Header: the
+/// files' sizes against meta.json, the arrays' shapes and counts, every value
+/// finite. Full: also each file's XXH3 checksum (meta.json "checksums"; what
+/// `xxhsum -H3` prints), which catches a flipped byte anywhere.
+enum class DatasetCheck { Header, Full };
+
 class DatasetReader final : public surrogate::TrainingData {
  public:
-  explicit DatasetReader(const std::vector<std::string>& folders);
+  /// Throws std::invalid_argument naming the folder, the file and the fault.
+  explicit DatasetReader(const std::vector<std::string>& folders, DatasetCheck check = DatasetCheck::Full);
   int64_t size() const override { return size_; }
   int parameters() const { return params_; }
   int64_t trajectoryFloats() const override { return traj_; }  ///< per set (samples x 2 outputs)

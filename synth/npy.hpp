@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace mechsynth::synth {
@@ -32,6 +33,8 @@ class NpyArray {
   const std::vector<int64_t>& shape() const { return shape_; }
   int64_t rows() const { return shape_.empty() ? 0 : shape_[0]; }
   int64_t rowSize() const;  ///< elements per row
+  /// The whole file, header included (what its checksum covers).
+  std::string_view file() const { return {static_cast<const char*>(map_), length_}; }
   template <class T>
   const T* data() const {
     return reinterpret_cast<const T*>(static_cast<const char*>(map_) + offset_);

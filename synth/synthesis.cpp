@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/bounded_read.hpp"
 #include "multibody/linkage_lexer.hpp"
 #include "surrogate/trainer.hpp"
 
@@ -39,9 +40,7 @@ std::vector<std::pair<std::string, int>> splitCsv(const std::string& line) {
 }  // namespace
 
 TargetPoints readTarget(const std::string& path, const multibody::TimeSpan* span) {
-  if (std::filesystem::is_directory(path)) throw multibody::LinkageError(path, {0, 0}, "is a directory, not a target file");
-  std::ifstream in(path);
-  if (!in) throw multibody::LinkageError(path, {0, 0}, "cannot read the target file");
+  std::istringstream in(common::readFileBounded(path, common::kTargetFileBudget, "target file"));
   auto fail = [&](int line, int col, const std::string& msg) -> TargetPoints {
     throw multibody::LinkageError(path, {line, col}, msg);
   };

@@ -118,8 +118,9 @@ TEST_CASE("malformed files: file:line:col and the problem, never a crash") {
 }
 
 TEST_CASE("a missing file is a clear error") {
-  CHECK_THROWS_WITH_AS(loadLinkage("/nonexistent/x.linkage"), "/nonexistent/x.linkage:0:0: cannot read the file",
-                       LinkageError);
+  CHECK_THROWS_WITH_AS(loadLinkage("/nonexistent/x.linkage"),
+                       "/nonexistent/x.linkage: cannot read the linkage file (No such file or directory)",
+                       std::invalid_argument);
 }
 
 TEST_CASE("every example: write -> read is a fixed point and simulates the same") {
@@ -193,5 +194,6 @@ TEST_CASE("a byte-order mark, CR-only and CRLF line endings read as the plain fi
     CHECK(std::string(e.what()).find("unknown statement 'bdy'") != std::string::npos);
     CHECK(e.where.line > 1);
   }
-  CHECK_THROWS_WITH_AS(loadLinkage(MECHSYNTH_SOURCE_DIR), doctest::Contains("is a directory"), LinkageError);
+  CHECK_THROWS_WITH_AS(loadLinkage(MECHSYNTH_SOURCE_DIR), doctest::Contains("is a directory, not a linkage file"),
+                       std::invalid_argument);
 }

@@ -104,7 +104,7 @@ TEST_CASE("model file: save and load give the same network, bad files are clear 
   std::ofstream(dir / "foreign.msnet") << "hello, not a network";
   CHECK_THROWS_WITH_AS(loadModel((dir / "foreign.msnet").string()), doctest::Contains("not a mechsynth network file"),
                        std::runtime_error);
-  CHECK_THROWS_WITH_AS(loadModel((dir / "missing.msnet").string()), doctest::Contains("cannot read"), std::runtime_error);
+  CHECK_THROWS_WITH_AS(loadModel((dir / "missing.msnet").string()), doctest::Contains("cannot read"), std::invalid_argument);
   // Files that pass the checksum but are not this version's or hold nonsense:
   // each altered, then given a valid checksum again.
   const std::string good = [&] {

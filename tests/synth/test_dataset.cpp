@@ -195,7 +195,7 @@ TEST_CASE("dataset errors are clear: an unwritable folder, a folder holding anot
   make(out, 100, 1);
   CHECK_THROWS_WITH_AS(make(out, 200, 1), doctest::Contains("holds another dataset job"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(synth::DatasetReader({scratch("empty").string()}), doctest::Contains("no meta.json"),
-                       std::runtime_error);
+                       std::invalid_argument);
 }
 
 TEST_CASE("npy files carry a standard header that the reader maps back") {
