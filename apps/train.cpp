@@ -15,6 +15,7 @@
 #include "multibody/linkage_format.hpp"
 #include "common/atomic_file.hpp"
 #include "synth/dataset.hpp"
+#include "synth/model_identity.hpp"
 #include "synth/progress.hpp"
 #include "synth/simulator_physics.hpp"
 #include "surrogate/trainer.hpp"
@@ -114,6 +115,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   surrogate::SurrogateModel m;
   m.names = data.parameterNames();
   m.lower = data.lower(), m.upper = data.upper();
+  m.model_identity = synth::modelIdentity(model);
   m.arch.outputs = static_cast<int>(m.names.size());
   m.arch.steps = static_cast<int>(data.trajectoryFloats() / 2);
   m.net = surrogate::paperNetwork<float>(m.arch);

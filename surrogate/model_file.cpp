@@ -32,6 +32,8 @@ std::string header(const SurrogateModel& m) {
   os << "\ninput " << m.input_offset.size();
   for (size_t k = 0; k < m.input_offset.size(); ++k) os << ' ' << m.input_offset[k] << ' ' << m.input_scale[k];
   os << '\n';
+  // Last, so that readers that predate it still read the rest.
+  if (!m.model_identity.empty()) os << "model " << m.model_identity.size() << '\n' << m.model_identity;
   return os.str();
 }
 
@@ -90,6 +92,11 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
   m.input_offset.resize(n), m.input_scale.resize(n);
   for (size_t k = 0; k < n; ++k)
     if (!(hs >> m.input_offset[k] >> m.input_scale[k])) return fail("bad input line");
+  if (hs >> key) {
+    if (key != "model" || !(hs >> n) || n > hl || hs.get() != '\n') return fail("bad model line");
+    m.model_identity.resize(n);
+    if (!hs.read(m.model_identity.data(), static_cast<std::streamsize>(n))) return fail("truncated model identity");
+  }
   for (size_t k = 0; k < m.names.size(); ++k)
     if (!(std::isfinite(m.lower[k]) && std::isfinite(m.upper[k]) && m.lower[k] < m.upper[k]))
       return fail("output '" + m.names[k] + "' has no finite range");

@@ -17,6 +17,9 @@ struct SurrogateModel {
   std::vector<double> input_offset, input_scale;  ///< per channel: x' = (x - offset) / scale
   std::vector<std::string> names;                 ///< output parameters
   std::vector<double> lower, upper;               ///< outputs are (p - lower) / (upper - lower)
+  /// The model it was trained for, as synth::modelIdentity writes it; empty
+  /// in files written before it was recorded.
+  std::string model_identity;
 };
 
 /// Written atomically (temporary file, then rename).

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "common/bounded_read.hpp"
+#include "synth/model_identity.hpp"
 #include "multibody/linkage_lexer.hpp"
 #include "surrogate/trainer.hpp"
 
@@ -458,6 +459,11 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)
       throw std::invalid_argument("the network needs the dense trajectory: " + std::to_string(net->arch.steps) +
                                   " points at the model's sample instants");
+    if (net->model_identity.empty())
+      throw std::invalid_argument("the network file records no model (written before mechsynth recorded it): "
+                                  "it cannot be checked against this model; train it again");
+    if (const std::string why = identityMismatch(net->model_identity, modelIdentity(f.model())); !why.empty())
+      throw std::invalid_argument("the network does not fit this model: " + why);
     if (net->names.size() != d.index.size())
       throw std::invalid_argument("the network predicts other parameters than the design variables");
     for (size_t k = 0; k < d.index.size(); ++k)
