@@ -1,5 +1,6 @@
 add_executable(mechsynth
   main.cpp
+  whole_numbers.cpp
   bench_engine.cpp
   bench_train.cpp
   bench_synth.cpp

@@ -16,6 +16,9 @@ struct ExitError : std::runtime_error {
 
 /// `mechsynth bench engine`: engine speed against the closed form.
 void addBenchCommand(CLI::App& app);
+/// Every integer option of every (sub)command takes digits only: CLI11
+/// alone reads `--seed -1` as 2^64 - 1 and `--random 1e20` as 2^63 - 1.
+void requireWholeNumbers(CLI::App& app);
 /// `mechsynth bench train` (bench_train.cpp), added by addBenchCommand.
 void addTrainBench(CLI::App& bench);
 /// `mechsynth bench synth` (bench_synth.cpp), added by addBenchCommand.

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   mechsynth::apps::addCompareCommand(app);
   mechsynth::apps::addDemoCommand(app);
   mechsynth::apps::addBenchCommand(app);
+  mechsynth::apps::requireWholeNumbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

@@ -184,6 +184,12 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   const auto nt = static_cast<int64_t>(o.simulator.times.empty() ? model.span().samples : o.simulator.times.size());
   const int64_t width = 2 * static_cast<int64_t>(model.outputs().size());  // x, y of each output point
   const int64_t T2 = nt * width;
+  // The job keeps a few bytes per chunk in memory: bound it (10^12 sets are
+  // some 10^5 machine-years of simulation; shards cut a larger job).
+  constexpr int64_t kMostSets = 1'000'000'000'000;
+  if (total > kMostSets)
+    throw std::invalid_argument("the job has " + std::to_string(total) + " sets, more than the 10^12 one folder "
+                                "holds; cut it with --shard K/M or --limit N");
   const int64_t nchunks = (total + o.chunk - 1) / o.chunk;
 
   // The job's identity: a folder holds one job, which a rerun resumes.
