@@ -36,7 +36,7 @@ struct Figures {
 Figures figures(const std::vector<synth::CaseResult>& cases, size_t method) {
   const synth::MethodStats s = synth::summarise(cases, method, "");
   Figures f{0, s.ms_median, s.calls_median, s.rmse_max};
-  for (const auto& c : cases) f.success += c.result[method].rmse < 1e-3 && !c.result[method].singular;
+  for (const auto& c : cases) f.success += c.result[method].score < 1e-3 && !c.result[method].singular;
   f.success /= static_cast<double>(cases.size());
   return f;
 }

@@ -46,7 +46,7 @@ std::string distribution(const std::vector<synth::CaseResult>& cases, const std:
   std::vector<std::vector<double>> ys(labels.size());
   std::vector<double> all;
   for (size_t m = 0; m < labels.size(); ++m) {
-    for (const auto& c : cases) ys[m].push_back(std::log10(std::max(c.result[m].rmse, 1e-12)));
+    for (const auto& c : cases) ys[m].push_back(std::log10(std::max(c.result[m].score, 1e-12)));
     std::sort(ys[m].begin(), ys[m].end());
     all.insert(all.end(), ys[m].begin(), ys[m].end());
   }
@@ -158,7 +158,7 @@ std::string runCompare(const CompareJob& job) {
           methods[m].method != synth::Method::Local)
         continue;
       const auto r = sim.run(cases[static_cast<size_t>(i)].result[m].parameters);
-      curves.push_back({methods[m].label + " (" + fmt(cases[static_cast<size_t>(i)].result[m].rmse) + " mm)", r.points.leftCols(2)});
+      curves.push_back({methods[m].label + " (" + fmt(cases[static_cast<size_t>(i)].result[m].score) + " mm)", r.points.leftCols(2)});
     }
     const std::string name = "case_" + std::to_string(i) + ".svg";
     common::writeFileAtomically((fs::path(job.out) / name).string(),

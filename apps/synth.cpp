@@ -44,7 +44,9 @@ int parameterIndex(const multibody::Model& m, const std::string& name, const std
 nlohmann::json summaryJson(const synth::SynthesisResult& r, const multibody::Model& m) {
   nlohmann::json j{{"method", r.method},          {"algorithm", r.algorithm}, {"objective", r.objective},
                    {"rmse_mm", r.rmse},           {"singular", r.singular},   {"simulator_calls", r.simulator_calls},
+                   {"points_reached", r.reached},
                    {"wall_s", r.wall_s},          {"termination", r.termination}};
+  if (r.singular) j["singular_cause"] = r.singular_cause;
   for (int k = 0; k < m.np(); ++k) j["parameters"][m.parameters()[static_cast<size_t>(k)].name] = r.parameters[static_cast<size_t>(k)];
   return j;
 }
@@ -106,9 +108,13 @@ int runSynth(SynthCommand& c) {
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
-  std::cout << r.method << " (" << r.algorithm << "): RMSE " << r.rmse << " mm over " << target.t.size()
-            << " target points" << (r.singular ? " (the design is singular)" : "") << ", " << r.simulator_calls
-            << " simulator calls, " << r.wall_s * 1e3 << " ms; " << r.termination << "\n";
+  std::cout << r.method << " (" << r.algorithm << "): RMSE " << r.rmse << " mm over ";
+  if (r.singular)
+    std::cout << "the " << r.reached << " of " << target.t.size() << " target points it reaches: the design is singular ("
+              << r.singular_cause << ")";
+  else
+    std::cout << target.t.size() << " target points";
+  std::cout << ", " << r.simulator_calls << " simulator calls, " << r.wall_s * 1e3 << " ms; " << r.termination << "\n";
   for (size_t k = 0; k < d.index.size(); ++k)
     std::cout << "  " << model.parameters()[static_cast<size_t>(d.index[k])].name << " = " << r.design[k] << "\n";
   if (!c.out.empty()) common::writeFileAtomically(c.out, multibody::writeLinkage(model, r.parameters));

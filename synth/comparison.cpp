@@ -87,13 +87,13 @@ MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const
   std::vector<double> rmse, perr, calls, ms;
   for (const auto& c : cases) {
     const SynthesisResult& r = c.result[method];
-    rmse.push_back(r.rmse);
+    rmse.push_back(r.score);  // a singular design ranks by its penalty
     double e = 0;
     for (size_t k = 0; k < c.truth.size(); ++k) e += std::abs(r.parameters[k] - c.truth[k]);
     perr.push_back(e / static_cast<double>(c.truth.size()));
     calls.push_back(static_cast<double>(r.simulator_calls));
     ms.push_back(r.wall_s * 1e3);
-    s.under_001 += r.rmse < 0.01 && !r.singular, s.under_1 += r.rmse < 1.0 && !r.singular, s.singular += r.singular;
+    s.under_001 += r.score < 0.01 && !r.singular, s.under_1 += r.score < 1.0 && !r.singular, s.singular += r.singular;
   }
   const auto n = static_cast<double>(cases.size());
   s.under_001 /= n, s.under_1 /= n, s.singular /= n;

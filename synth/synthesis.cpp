@@ -166,6 +166,8 @@ double TrajectoryObjective::operator()(std::span<const double> x, std::span<doub
         grad[j] += 2 * (ex * r_.dpoints[j](k + skip, 0) + ey * r_.dpoints[j](k + skip, 1));
   }
   complete_ = reached >= K;
+  reached_ = static_cast<long>(std::min(K, reached));
+  sse_ = f;
   f += static_cast<double>(K - std::min(K, reached)) * penalty_;
   for (double& g : grad) g /= static_cast<double>(K);
   return f / static_cast<double>(K);
@@ -292,7 +294,12 @@ void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>&
   } catch (const nlopt::forced_stop&) {
     termination = "stopped";
   } catch (const std::runtime_error& e) {
-    termination = std::string("NLopt failure: ") + e.what();
+    // NLopt's SLSQP reports its own inner iteration limit as "bug: more than
+    // iter SQP iterations"; it is a stop, not a defect.
+    const std::string what = e.what();
+    termination = what.find("more than iter SQP iterations") != std::string::npos
+                      ? "SLSQP's inner iteration limit reached"
+                      : "NLopt stopped with a failure (" + what + ")";
   }
   for (size_t k = 0; k < n; ++k) x[k] = d.lower[k] + z[k] * w[k];
 }
@@ -513,7 +520,19 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   r.design = x;
   r.parameters = d.full(x);
   r.singular = !complete;
-  r.rmse = std::sqrt(r.objective);  // (with the penalty if singular)
+  r.score = std::sqrt(r.objective);
+  r.rmse = r.score;
+  r.reached = static_cast<long>(f.target().t.size());
+  if (r.singular) {
+    // What the user reads is the error where the design runs, and where it stops, not the penalty score.
+    f(x, {});
+    r.reached = f.lastReached();
+    r.rmse = r.reached > 0 ? std::sqrt(f.lastSse() / static_cast<double>(r.reached)) : std::nan("");
+    std::ostringstream why;
+    why << f.lastSummary().cause;
+    if (f.lastSummary().cause.find("t = ") == std::string::npos) why << " at t = " << f.lastSummary().t_end << " s";
+    r.singular_cause = why.str();
+  }
   r.simulator_calls = f.calls() - calls0;
   r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;

@@ -68,6 +68,11 @@ class TrajectoryObjective {
   void useCoarse(bool on) { coarse_ = on && coarsePlain_; }
   /// Whether the last evaluation's design completed the motion.
   bool lastComplete() const { return complete_; }
+  /// The last evaluation: target points reached, their sum of squared
+  /// errors (without the penalty of those not reached), and the run.
+  long lastReached() const { return reached_; }
+  double lastSse() const { return sse_; }
+  const multibody::SimulationSummary& lastSummary() const { return r_.summary; }
   long calls() const { return calls_; }
   const DesignSpace& design() const { return design_; }
   const TargetPoints& target() const { return target_; }
@@ -89,6 +94,8 @@ class TrajectoryObjective {
   long calls_ = 0;
   Eigen::Index skip_ = 0;  ///< 1 if the simulation starts at t0 before the first target instant
   bool complete_ = true;
+  long reached_ = 0;
+  double sse_ = 0;
 };
 
 struct SolverOptions {
@@ -110,8 +117,12 @@ struct SynthesisResult {
   std::string method, algorithm, termination;
   std::vector<double> design;      ///< the design variables
   std::vector<double> parameters;  ///< every parameter of the model
-  double objective = 0, rmse = 0;  ///< [length^2], [length]
-  bool singular = false;           ///< the design cannot complete the motion
+  double objective = 0;  ///< mean squared error, a point not reached at the penalty [length^2]
+  double score = 0;      ///< sqrt(objective): what comparisons rank [length]
+  double rmse = 0;       ///< over the target points the design reaches [length]
+  bool singular = false;  ///< the design cannot complete the motion
+  long reached = 0;       ///< target points reached (all unless singular)
+  std::string singular_cause;  ///< the run's cause and time, when singular
   long simulator_calls = 0;
   double wall_s = 0;
 };
