@@ -25,18 +25,26 @@ endif()
 # Prefer the optimised SUNDIALS that scripts/build-sundials.sh makes from
 # Debian's source package; Debian's binary package (unoptimised) also works.
 set(MECHSYNTH_SUNDIALS_PREFIX "${PROJECT_SOURCE_DIR}/.deps/sundials" CACHE PATH "optimised SUNDIALS prefix")
-# A libFuzzer build of the linkage parser alone (clang; see .ci/run).
-option(MECHSYNTH_FUZZ "Build only the parser fuzz target (needs clang)" OFF)
+# libFuzzer builds of the three readers of user files: linkage, target CSV
+# and network (clang; see .ci/run). Each links only what its reader needs.
+find_package(Threads REQUIRED)
+option(MECHSYNTH_FUZZ "Build only the fuzz targets (needs clang)" OFF)
 if(MECHSYNTH_FUZZ)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-  add_executable(fuzz_linkage tests/fuzz/fuzz_linkage.cpp
-    multibody/expression.cpp multibody/model.cpp multibody/geometry.cpp multibody/constraints.cpp
-    multibody/dof.cpp multibody/linkage_lexer.cpp multibody/linkage_parser.cpp multibody/linkage_writer.cpp
-    common/bounded_read.cpp)
-  target_include_directories(fuzz_linkage PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(fuzz_linkage PRIVATE Eigen3::Eigen)
-  target_compile_options(fuzz_linkage PRIVATE -fsanitize=fuzzer,address,undefined -g)
-  target_link_options(fuzz_linkage PRIVATE -fsanitize=fuzzer,address,undefined)
+  set(fuzz_model_sources multibody/expression.cpp multibody/model.cpp multibody/geometry.cpp
+      multibody/constraints.cpp multibody/dof.cpp multibody/linkage_lexer.cpp multibody/linkage_parser.cpp
+      multibody/linkage_writer.cpp common/bounded_read.cpp)
+  add_executable(fuzz_linkage tests/fuzz/fuzz_linkage.cpp ${fuzz_model_sources})
+  add_executable(fuzz_target_csv tests/fuzz/fuzz_target_csv.cpp synth/target_csv.cpp common/bounded_read.cpp
+                 multibody/linkage_lexer.cpp)
+  add_executable(fuzz_model_file tests/fuzz/fuzz_model_file.cpp surrogate/model_file.cpp common/atomic_file.cpp
+                 common/bounded_read.cpp)
+  foreach(t fuzz_linkage fuzz_target_csv fuzz_model_file)
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${t} PRIVATE Eigen3::Eigen Threads::Threads)
+    target_compile_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined -g)
+    target_link_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endforeach()
   return()
 endif()
 

@@ -17,6 +17,7 @@
 #include "apps/svg.hpp"
 #include "multibody/linkage_format.hpp"
 #include "common/atomic_file.hpp"
+#include "synth/model_identity.hpp"
 #include "synth/paper_case.hpp"
 
 namespace mechsynth::apps {
@@ -78,6 +79,7 @@ std::string runCompare(const CompareJob& job) {
   for (const auto& n : job.networks) {
     try {
       nets.push_back(surrogate::loadModel(n));
+      synth::requireNetworkFor(nets.back(), model);
     } catch (const std::exception& e) {
       throw ExitError(2, e.what());
     }

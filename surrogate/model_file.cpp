@@ -103,6 +103,15 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
   for (size_t k = 0; k < m.input_scale.size(); ++k)
     if (!(std::isfinite(m.input_offset[k]) && std::isfinite(m.input_scale[k]) && m.input_scale[k] > 0))
       return fail("input normalisation " + std::to_string(k) + " is not finite and positive");
+  // The architecture's weights must fit in the file before any is allocated:
+  // a forged header cannot make the reader allocate gigabytes.
+  for (int v : {a.steps, a.channels, a.filters, a.kernel, a.pool, a.gru1, a.gru2, a.outputs})
+    if (v < 1 || v > 10'000'000) return fail("bad architecture line");
+  const double weights = double(a.channels) * a.kernel + double(a.channels) * a.filters +
+                         3.0 * a.gru1 * (double(a.filters) + a.gru1) + 3.0 * a.gru2 * (double(a.gru1) + a.gru2) +
+                         double(a.gru2) * a.outputs;
+  if (4.0 * weights > static_cast<double>(b.size())) return fail("truncated weights (the file is smaller than its architecture)");
+  if (static_cast<size_t>(a.outputs) != m.names.size()) return fail("the architecture's outputs are not the named parameters");
   m.net = paperNetwork<float>(a);
   size_t pos = 12 + hl;
   for (auto* w : m.net.weights()) {

@@ -9,6 +9,7 @@ add_library(synth
   synthesis.cpp
   comparison.cpp
   model_identity.cpp
+  target_csv.cpp
 )
 target_include_directories(synth PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(synth PUBLIC common multibody surrogate nlohmann_json::nlohmann_json Threads::Threads ${MECHSYNTH_NLOPT})

@@ -1,7 +1,9 @@
 #include "synth/model_identity.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 #include "common/checksum.hpp"
@@ -20,14 +22,14 @@ std::string modelIdentity(const multibody::Model& m) {
     if (line.rfind("param ", 0) == 0)
       if (const auto at = line.find(" step "); at != std::string::npos) line.resize(at);
     // A drive law by what it does, not how it is written ("30 * t" in
-    // degrees and "0.5236 * t" in radians are one law): its values at the
-    // samples and half-way between, to 12 digits.
+    // degrees and "0.5236 * t" in radians are one law): its values at 1001
+    // instants of the span, to 12 digits.
     if (line.rfind("drive ", 0) == 0 && driver < m.drivers().size()) {
       const auto& law = m.drivers()[driver++].law;
       const auto& span = m.span();
       std::string values;
       char buf[32];
-      const int n = 2 * span.samples - 1;
+      const int n = 1001;  // fixed: a change of samples is the simulate line's, not the law's
       for (int k = 0; k < n; ++k) {
         std::snprintf(buf, sizeof buf, "%.12g,", law.derivative(0, span.t0 + (span.t1 - span.t0) * k / (n - 1)));
         values += buf;
@@ -43,17 +45,31 @@ std::string modelIdentity(const multibody::Model& m) {
 
 std::string identityMismatch(const std::string& trained, const std::string& model) {
   if (trained == model) return "";
-  std::istringstream a(trained), b(model);
-  std::string la, lb;
-  for (int line = 1;; ++line) {
-    const bool ha = static_cast<bool>(std::getline(a, la)), hb = static_cast<bool>(std::getline(b, lb));
-    if (!ha && !hb) return "the models differ";  // (not reached: the texts differ)
-    if (!ha) la = "(nothing)";
-    if (!hb) lb = "(nothing)";
-    if (la != lb || !ha || !hb)
-      return "it was trained for another model: '" + la + "' where this model has '" + lb +
-             "' (line " + std::to_string(line) + " of the models as mechsynth writes them)";
-  }
+  auto lines = [](const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+  };
+  const std::vector<std::string> a = lines(trained), b = lines(model);
+  // A drive law's fingerprint changes with the span too: name any other
+  // difference first, the drive only when it is the one.
+  for (const bool drives : {false, true})
+    for (size_t k = 0; k < std::max(a.size(), b.size()); ++k) {
+      const std::string la = k < a.size() ? a[k] : "(nothing)", lb = k < b.size() ? b[k] : "(nothing)";
+      if (la == lb || (!drives && (la.rfind("drive ", 0) == 0 || lb.rfind("drive ", 0) == 0))) continue;
+      return "it was trained for another model: '" + la + "' where this model has '" + lb + "' (line " +
+             std::to_string(k + 1) + " of the models as mechsynth writes them)";
+    }
+  return "the models differ";
+}
+
+void requireNetworkFor(const surrogate::SurrogateModel& net, const multibody::Model& model) {
+  if (net.model_identity.empty())
+    throw std::invalid_argument("the network file records no model (written before mechsynth recorded it): "
+                                "it cannot be checked against this model; train it again");
+  if (const std::string why = identityMismatch(net.model_identity, modelIdentity(model)); !why.empty())
+    throw std::invalid_argument("the network does not fit this model: " + why);
 }
 
 }  // namespace mechsynth::synth

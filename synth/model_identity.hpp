@@ -8,6 +8,7 @@
 #include <string>
 
 #include "multibody/model.hpp"
+#include "surrogate/model_file.hpp"
 
 namespace mechsynth::synth {
 
@@ -16,5 +17,8 @@ std::string modelIdentity(const multibody::Model& m);
 /// Empty when a network trained for `trained` may serve `model`; otherwise
 /// why not: the first line where the two identities differ.
 std::string identityMismatch(const std::string& trained, const std::string& model);
+
+/// Throws std::invalid_argument unless `net` was trained for `model`.
+void requireNetworkFor(const surrogate::SurrogateModel& net, const multibody::Model& model);
 
 }  // namespace mechsynth::synth

@@ -24,74 +24,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// the columns of one CSV line, with the column (1-based) where each starts
-std::vector<std::pair<std::string, int>> splitCsv(const std::string& line) {
-  std::vector<std::pair<std::string, int>> cells;
-  size_t start = 0;
-  for (;;) {
-    const size_t comma = line.find(',', start);
-    std::string cell = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    const size_t a = cell.find_first_not_of(" \t\r"), b = cell.find_last_not_of(" \t\r");
-    cells.emplace_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1), static_cast<int>(start) + 1);
-    if (comma == std::string::npos) return cells;
-    start = comma + 1;
-  }
-}
-
 }  // namespace
-
-TargetPoints readTarget(const std::string& path, const multibody::TimeSpan* span) {
-  std::istringstream in(common::readFileBounded(path, common::kTargetFileBudget, "target file"));
-  auto fail = [&](int line, int col, const std::string& msg) -> TargetPoints {
-    throw multibody::LinkageError(path, {line, col}, msg);
-  };
-  std::string line;
-  int lineNo = 0;
-  int ct = -1, cx = -1, cy = -1;
-  bool any = false;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    if ((any = line.find_first_not_of(" \t\r") != std::string::npos)) break;
-  }
-  if (!any) return fail(std::max(lineNo, 1), 1, "the target file is empty (expected a header t,x,y and rows)");
-  const auto head = splitCsv(line);
-  for (size_t k = 0; k < head.size(); ++k) {
-    if (head[k].first == "t") ct = static_cast<int>(k);
-    if (head[k].first == "x") cx = static_cast<int>(k);
-    if (head[k].first == "y") cy = static_cast<int>(k);
-  }
-  if (ct < 0 || cx < 0 || cy < 0) return fail(lineNo, 1, "the header must name the columns t, x and y");
-  TargetPoints tp;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const auto cells = splitCsv(line);
-    double v[3];
-    const int cols[3] = {ct, cx, cy};
-    for (int j = 0; j < 3; ++j) {
-      const auto c = static_cast<size_t>(cols[j]);
-      if (c >= cells.size()) return fail(lineNo, static_cast<int>(line.size()) + 1, "missing column " + head[c].first);
-      size_t used = 0;
-      try {
-        v[j] = std::stod(cells[c].first, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != cells[c].first.size() || !std::isfinite(v[j]))
-        return fail(lineNo, cells[c].second, "'" + cells[c].first + "' is not a number");
-    }
-    if (!tp.t.empty() && !(v[0] > tp.t.back()))
-      return fail(lineNo, cells[static_cast<size_t>(ct)].second, "times must increase strictly");
-    if (span && (v[0] < span->t0 - 1e-12 || v[0] > span->t1 + 1e-12)) {
-      std::ostringstream msg;
-      msg << "time " << v[0] << " s lies outside the model's span [" << span->t0 << ", " << span->t1 << "] s";
-      return fail(lineNo, cells[static_cast<size_t>(ct)].second, msg.str());
-    }
-    tp.t.push_back(v[0]), tp.x.push_back(v[1]), tp.y.push_back(v[2]);
-  }
-  if (tp.t.empty()) return fail(lineNo, 1, "no target points");
-  return tp;
-}
 
 DesignSpace DesignSpace::all(const multibody::Model& m) {
   DesignSpace d;
@@ -463,14 +396,10 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   if (x.size() != d.index.size()) throw std::invalid_argument("the start has the wrong number of design variables");
   if (method == Method::Surrogate || method == Method::Hybrid) {
     if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate)");
+    requireNetworkFor(*net, f.model());
     if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)
       throw std::invalid_argument("the network needs the dense trajectory: " + std::to_string(net->arch.steps) +
                                   " points at the model's sample instants");
-    if (net->model_identity.empty())
-      throw std::invalid_argument("the network file records no model (written before mechsynth recorded it): "
-                                  "it cannot be checked against this model; train it again");
-    if (const std::string why = identityMismatch(net->model_identity, modelIdentity(f.model())); !why.empty())
-      throw std::invalid_argument("the network does not fit this model: " + why);
     if (net->names.size() != d.index.size())
       throw std::invalid_argument("the network predicts other parameters than the design variables");
     for (size_t k = 0; k < d.index.size(); ++k)

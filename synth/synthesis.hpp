@@ -25,18 +25,9 @@
 
 #include "multibody/simulator.hpp"
 #include "surrogate/model_file.hpp"
+#include "synth/target_csv.hpp"
 
 namespace mechsynth::synth {
-
-struct TargetPoints {
-  std::vector<double> t, x, y;
-  bool dense = false;  ///< the model's own sample instants (what a surrogate needs)
-};
-
-/// A CSV with a header naming t, x and y (any order, other columns
-/// ignored); errors are "file:line:col: message", among them a time outside
-/// `span` when it is given.
-TargetPoints readTarget(const std::string& path, const multibody::TimeSpan* span = nullptr);
 
 /// The design variables: parameters of the model by index, with bounds; the
 /// others stay at `base`.

@@ -17,6 +17,7 @@ add_executable(mechsynth_tests
   multibody/test_inverse_dynamics.cpp
   apps/test_simulate_cli.cpp
   apps/test_synth_cli.cpp
+  apps/test_hostile_inputs.cpp
   common/test_atomic_file.cpp
   synth/test_dataset.cpp
   synth/test_physics_term.cpp
