@@ -14,6 +14,7 @@
 #include "apps/train.hpp"
 #include "multibody/linkage_format.hpp"
 #include "common/atomic_file.hpp"
+#include "common/bounded_read.hpp"
 #include "synth/dataset.hpp"
 #include "synth/model_identity.hpp"
 #include "synth/progress.hpp"
@@ -24,12 +25,14 @@ namespace mechsynth::apps {
 
 namespace {
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ExitError(2, "cannot read '" + path + "'");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+// A file the run needs, within its budget (a checkpoint holds the network
+// and the optimiser's two moments: some three networks).
+std::string readText(const std::string& path, size_t budget, const std::string& what) {
+  try {
+    return common::readFileBounded(path, budget, what);
+  } catch (const common::InputError& e) {
+    throw ExitError(2, e.what());
+  }
 }
 
 std::string csv(const std::vector<surrogate::EpochStats>& h) {
@@ -107,7 +110,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
     }
   }();
   const std::string linkage = c.linkage.empty() ? data.modelFile() : c.linkage;
-  const std::string text = readText(linkage);
+  const std::string text = readText(linkage, common::kLinkageFileBudget, "linkage file");
   if (synth::textHash(text) != data.modelHash())
     throw ExitError(2, "'" + linkage + "' is not the linkage file the dataset was made from (its text changed); pass "
                        "the original with --model");
@@ -130,7 +133,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
       throw ExitError(2, "--init '" + c.init + "' is the --out file: the warm start would be overwritten");
     try {
       // the start's bytes, read once, name it in the run's identity: a resume needs the same start
-      const std::string bytes = readText(c.init);
+      const std::string bytes = readText(c.init, common::kNetworkFileBudget, "network file");
       trainer.initialiseFrom(surrogate::decodeModel(bytes, c.init), "network " + synth::textHash(bytes));
     } catch (const std::exception& e) {
       throw ExitError(2, "--init: " + std::string(e.what()));
@@ -139,7 +142,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   if (c.resume) {
     if (!fs::exists(ckpt)) throw ExitError(2, "--resume: no checkpoint '" + ckpt + "'");
     try {
-      trainer.restore(readText(ckpt), ckpt);
+      trainer.restore(readText(ckpt, 4 * common::kNetworkFileBudget, "checkpoint"), ckpt);
     } catch (const std::runtime_error& e) {
       throw ExitError(2, std::string(e.what()) + "\n(the options that fix the result must be those of the run resumed)");
     }

@@ -19,7 +19,7 @@ struct InputError : std::invalid_argument {
 /// under a gigabyte of memory and a second or two of work.
 inline constexpr std::size_t kLinkageFileBudget = 4u << 20;   ///< a linkage file: 4 MiB
 inline constexpr std::size_t kTargetFileBudget = 64u << 20;   ///< a target CSV: 64 MiB (~2 M points)
-inline constexpr std::size_t kNetworkFileBudget = 256u << 20; ///< a network or checkpoint: 256 MiB
+inline constexpr std::size_t kNetworkFileBudget = 64u << 20;  ///< a network: 64 MiB (16 M weights)
 
 /// The file's bytes. Throws InputError "PATH: is a directory, not a WHAT",
 /// "PATH: cannot read the WHAT (reason)" or "PATH: the WHAT holds more than

@@ -94,7 +94,7 @@ TEST_CASE("hostile: /dev/zero and oversized files are exit 2 within the caps, fo
   const fs::path target = scratch() / "target.csv";
   write(target, "t,x,y\n0,175,120\n0.5,160,130\n");
   CHECK_SAYS(run("synth " + model + " --target " + target.string() + " --method surrogate --surrogate /dev/zero"), 2,
-             "the network file holds more than 256 MiB");
+             "the network file holds more than 64 MiB");
   const fs::path blank = scratch() / "blank.linkage";
   write(blank, std::string(50'000'000, '\n'));
   CHECK_SAYS(run("simulate " + blank.string()), 2, "holds more than 4 MiB");
