@@ -1,6 +1,7 @@
 add_executable(mechsynth
   main.cpp
   whole_numbers.cpp
+  bench_scaling.cpp
   bench_engine.cpp
   bench_train.cpp
   bench_synth.cpp

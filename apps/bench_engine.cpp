@@ -227,6 +227,7 @@ void addBenchCommand(CLI::App& app) {
   dataset->callback([dopt] { runDatasetBench(*dopt); });
   addTrainBench(*bench);
   addSynthBench(*bench);
+  addScalingBench(*bench);
 }
 
 }  // namespace mechsynth::apps

@@ -15,11 +15,13 @@ add_library(multibody
   fast_nvector.cpp
   simulator.cpp
   derivative_check.cpp
+  condition_estimate.cpp
   inverse_dynamics.cpp
   energy.cpp
   linkage_lexer.cpp
   linkage_parser.cpp
   linkage_writer.cpp
+  linkage_catalogue.cpp
 )
 target_include_directories(multibody PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(multibody PRIVATE ${KLU_INCLUDE_DIR})

@@ -302,9 +302,25 @@ void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::Vec
   const auto& g = geo.value;
   auto& in = init_;
   con_.frames(g.q0.data(), in.frames);
-  in.jacobian.setZero(nc_, nq_);
-  con_.forEachPhiq(g, in.frames, [&](int r, int c, double v) { in.jacobian(r, c) += v; });
-  in.lu.compute(in.jacobian);  // of full rank: the run checks it first
+  // Of full rank: the run checks it first. Small models keep the dense LU
+  // (their results are its rounding); large ones factor the sparse Phi_q.
+  constexpr int kSparseStart = 60;
+  const bool sparse = nq_ > kSparseStart;
+  if (sparse) {
+    in.entries.clear();
+    con_.forEachPhiq(g, in.frames, [&](int r, int c, double v) { in.entries.emplace_back(r, c, v); });
+    in.sparse_jacobian.resize(nc_, nq_);
+    in.sparse_jacobian.setFromTriplets(in.entries.begin(), in.entries.end());
+    in.sparse_lu.compute(in.sparse_jacobian);
+  } else {
+    in.jacobian.setZero(nc_, nq_);
+    con_.forEachPhiq(g, in.frames, [&](int r, int c, double v) { in.jacobian(r, c) += v; });
+    in.lu.compute(in.jacobian);
+  }
+  auto solve = [&](const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+    if (sparse) x = in.sparse_lu.solve(b);
+    else x = in.lu.solve(b);
+  };
   const int* free = prescribed_.empty() ? nullptr : prescribed_.freeCoordinates().data();
   auto store = [&](const auto& full, Eigen::VectorXd& out) {
     out.resize(n_);
@@ -314,10 +330,10 @@ void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::Vec
   in.rhs.resize(nc_);
   con_.phiT(t0, in.rhs.data());
   in.rhs = -in.rhs;
-  in.qdot = in.lu.solve(in.rhs);
+  solve(in.rhs, in.qdot);
   store(in.qdot, yp);
   con_.gamma(g, in.frames, in.qdot.data(), t0, in.rhs.data());
-  in.x = in.lu.solve(in.rhs);
+  solve(in.rhs, in.x);
   store(in.x, ypp);
   const int ns = geo.ns();
   s.resize(static_cast<size_t>(ns));
@@ -327,7 +343,7 @@ void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::Vec
     con_.forEachPhiqV_q(g, in.frames, in.qdot.data(), [&](int r, int c, double v) { in.rhs(r) += v * geo.q0_p(c, k); });
     con_.addPhiqV_p(geo, in.frames, in.qdot.data(), k, in.rhs.data());
     in.rhs = -in.rhs;
-    in.x = in.lu.solve(in.rhs);
+    solve(in.rhs, in.x);
     store(geo.q0_p.col(k), s[static_cast<size_t>(k)]);
     store(in.x, sp[static_cast<size_t>(k)]);
   }

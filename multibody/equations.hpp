@@ -7,6 +7,9 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+
 #include <Eigen/LU>
 
 #include "multibody/constraints.hpp"
@@ -85,6 +88,10 @@ class Equations {
     Frames<double> frames;
     Eigen::MatrixXd jacobian;
     Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+    // Beyond kSparseStart coordinates a dense LU grows as nq^3: sparse LU.
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::SparseMatrix<double> sparse_jacobian;
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> sparse_lu;
     Eigen::VectorXd rhs, qdot, x;
   };
   mutable InitialValueBuffers init_;

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/SparseCore>
+
 #include <idas/idas.h>
 #include <sundials/sundials_version.h>
 #include <nvector/nvector_serial.h>
@@ -18,6 +20,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include "multibody/condition_estimate.hpp"
 #include "multibody/dense_linear_solver.hpp"
 #include "multibody/dof.hpp"
 #include "multibody/equations.hpp"
@@ -673,7 +676,7 @@ struct Simulator::Impl {
     eq.setGeometry(&geo);
     // A start at a singular configuration: rank loss of Phi_q(q0), judged row
     // by row relative to each row's size (scale-free).
-    const DofReport rank0 = analyseDof(eq.constraints(), geo.value);
+    const DofReport rank0 = startRank();
     if (!rank0.redundant.empty()) {
       sum.termination = Termination::Singular;
       sum.cause = "singular configuration at the start: Phi_q loses rank (" + model.constraintName(rank0.redundant[0]) + ")";
@@ -682,7 +685,9 @@ struct Simulator::Impl {
       return;
     }
     eq.initialValues(model, p, times.front(), start_y, start_yp, start_s, start_sp, start_ypp);
-    measure0 = rawMeasure(times.front(), start_y.data());
+    measure0 = sparseKinematic() ? 1.0 : rawMeasure(times.front(), start_y.data());
+    rcond0 = 0.0;  // the first step's sets it
+    det_sign = 0, crossing.clear();
     sum.singularity_measure = 1.0;
     const auto n = static_cast<Eigen::Index>(eq.size());
     Eigen::Map<Eigen::VectorXd>(serialData(y), n) = start_y;
@@ -757,7 +762,7 @@ struct Simulator::Impl {
       if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
         sum.termination = Termination::Singular;
-        sum.cause = singularCause(sum.singularity_measure);
+        sum.cause = crossing.empty() ? singularCause(sum.singularity_measure) : crossing;
         break;
       }
       if (foldAhead(tret, sum)) break;
@@ -766,7 +771,7 @@ struct Simulator::Impl {
     fillCounters(sum);
     sum.ida_flag = flagName(flag);
     if (flag < 0) {
-      sum.singularity_measure = rawMeasure(history.newestTime(), history.newest()) / measure0;
+      sum.singularity_measure = sparseKinematic() ? stepMeasure(history.newestTime()) : rawMeasure(history.newestTime(), history.newest()) / measure0;
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
       sum.termination = sum.singularity_measure < 0.1 ? Termination::Singular : Termination::Failure;
@@ -786,13 +791,90 @@ struct Simulator::Impl {
   /// holds it (possibly a few steps old): evaluate afresh only when it is close.
   double measure0 = 1.0;
   double min_step = 0;  ///< the floor of the step size [s]
-  double measureAt(double t, const double* yv) const {
+  double measureAt(double t, const double* yv) {
+    if (sparseKinematic()) return stepMeasure(t);
     if (eq.analysis() == Analysis::Kinematic && !sparse) {
       const double m = smallDenseMeasure(LS) / measure0;
       if (m > 1e3 * opt.singular_threshold) return m;
     }
     return rawMeasure(t, yv) / measure0;
   }
+  /// Kinematic analysis with KLU: the measure is the reciprocal condition
+  /// number of Phi_q, estimated from the factorisation the step just used
+  /// (klu_condest: a few solves, linear in the model's size), relative to the
+  /// first step's. A determinant cannot serve here: it falls exponentially
+  /// with the number of bodies (1e-389 for 128 four-bars in a chain).
+  bool sparseKinematic() const { return sparse && eq.analysis() == Analysis::Kinematic; }
+  double rcond0 = 0.0;
+  /// The sign of det Phi_q at the last step, and when: a change of sign
+  /// between two steps is a dead centre (or a change of branch) crossed
+  /// within one step, which no condition number at the steps would show.
+  int det_sign = 0;
+  double det_sign_t = 0.0;
+  std::string crossing;
+  double stepMeasure(double t) {
+    auto* symbolic = SUNLinSol_KLUGetSymbolic(LS);
+    auto* numeric = SUNLinSol_KLUGetNumeric(LS);
+    auto* common = SUNLinSol_KLUGetCommon(LS);
+    if (!symbolic || !numeric) return 1.0;  // no factorisation yet
+    double r = 0.0;
+    if (sun_klu_condest(SUNSparseMatrix_IndexPointers(A), SUNSparseMatrix_Data(A), symbolic, numeric, common) &&
+        common->condest > 0.0)
+      r = 1.0 / common->condest;
+    if (rcond0 == 0.0) rcond0 = r > 0.0 ? r : 1.0;
+    const int sign = determinantSign(*symbolic, *numeric);
+    if (det_sign != 0 && sign != 0 && sign != det_sign) {
+      std::ostringstream os;
+      os << kSingular << " between t = " << det_sign_t << " and " << t << " s (det Phi_q changes sign)";
+      crossing = os.str();
+      return 0.0;
+    }
+    det_sign = sign, det_sign_t = t;
+    return r / rcond0;
+  }
+  /// sign det(A) from KLU's factors L U = P R A Q (L unit, R positive):
+  /// the permutations' parities times the signs of U's diagonal.
+  static int determinantSign(const sun_klu_symbolic& s, const sun_klu_numeric& nm) {
+    const auto n = static_cast<size_t>(nm.n);
+    auto parity = [n](const auto* perm) {
+      std::vector<char> seen(n, 0);
+      size_t cycles = 0;
+      for (size_t i = 0; i < n; ++i) {
+        if (seen[i]) continue;
+        ++cycles;
+        for (size_t j = i; !seen[j]; j = static_cast<size_t>(perm[j])) seen[j] = 1;
+      }
+      return (n - cycles) % 2 == 0 ? 1 : -1;
+    };
+    int sign = parity(nm.Pnum) * parity(s.Q);
+    const auto* u = static_cast<const double*>(nm.Udiag);
+    for (size_t i = 0; i < n; ++i) {
+      if (u[i] == 0.0) return 0;
+      if (u[i] < 0.0) sign = -sign;
+    }
+    return sign;
+  }
+  /// Phi_q(q0)'s rank at the start. With KLU, a well-conditioned start is
+  /// found so from a sparse factorisation and the dense row-by-row analysis
+  /// (cubic in the model's size) runs only to name the row of a deficient one.
+  DofReport startRank() const {
+    if (!sparseKinematic()) return analyseDof(eq.constraints(), geo.value);
+    Frames<double> f;
+    eq.constraints().frames(geo.value.q0.data(), f);
+    std::vector<Eigen::Triplet<double, std::int64_t>> entries;
+    eq.constraints().forEachPhiq(geo.value, f, [&](int r, int c, double v) { entries.emplace_back(r, c, v); });
+    Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t> J(eq.constraints().nc(), eq.constraints().nq());
+    J.setFromTriplets(entries.begin(), entries.end());
+    J.makeCompressed();
+    if (J.rows() == J.cols() &&
+        reciprocalCondition(J.rows(), J.outerIndexPtr(), J.innerIndexPtr(), J.valuePtr()) > kWellConditionedStart) {
+      DofReport ok;
+      ok.nq = ok.nc = ok.rank = static_cast<int>(J.rows());
+      return ok;
+    }
+    return analyseDof(eq.constraints(), geo.value);
+  }
+  static constexpr double kWellConditionedStart = 1e-11;
   /// The measure of the integrated system's Phi_q at (t, y), unscaled.
   double rawMeasure(double t, const double* yv) const {
     return eq.analysis() == Analysis::Kinematic ? eq.singularityMeasure(t, yv)

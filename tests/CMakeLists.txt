@@ -8,6 +8,7 @@ add_executable(mechsynth_tests
   multibody/random_linkages.cpp
   multibody/test_random_sensitivities.cpp
   multibody/test_tolerances.cpp
+  multibody/test_scaling.cpp
   multibody/test_nonfinite.cpp
   multibody/test_constraints.cpp
   multibody/test_fast_nvector.cpp
