@@ -178,7 +178,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   const ParameterSpace space = o.mode == DatasetOptions::Mode::Grid
                                    ? ParameterSpace::grid(model)
                                    : ParameterSpace::random(model, o.random_count, o.seed);
-  const int64_t inShard = space.size() > o.shard ? (space.size() - o.shard + o.shards - 1) / o.shards : 0;
+  // ceil((size - shard) / shards), without overflow for a size near 2^63
+  const int64_t inShard = space.size() > o.shard ? (space.size() - o.shard - 1) / o.shards + 1 : 0;
   const int64_t total = o.limit >= 0 ? std::min(inShard, o.limit) : inShard;
   const int64_t P = model.np();
   const auto nt = static_cast<int64_t>(o.simulator.times.empty() ? model.span().samples : o.simulator.times.size());

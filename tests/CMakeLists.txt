@@ -42,3 +42,8 @@ doctest_discover_tests(mechsynth_tests PROPERTIES TIMEOUT 900)
 # CMake splits a discovered name at ';', so such a case would silently run nothing.
 add_test(NAME test_case_names_hold_no_semicolon
          COMMAND sh -c "! '$<TARGET_FILE:mechsynth_tests>' --list-test-cases --no-version | grep -q ';'")
+# No public header pulls SUNDIALS (the installable libraries' contract).
+get_target_property(eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+add_test(NAME public_headers_pull_no_sundials_header
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DCXX=${CMAKE_CXX_COMPILER}
+                 -DEIGEN_DIR=${eigen_include} -P ${CMAKE_CURRENT_SOURCE_DIR}/public_headers_check.cmake)
