@@ -73,11 +73,13 @@ if(MECHSYNTH_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   list(APPEND MECHSYNTH_WARNINGS -Wno-maybe-uninitialized)
 endif()
 
+include(GNUInstallDirs)
 add_subdirectory(common)
 add_subdirectory(multibody)
 add_subdirectory(surrogate)
 add_subdirectory(synth)
 add_subdirectory(apps)
+include(cmake/install.cmake)
 
 enable_testing()
 add_subdirectory(tests)

@@ -3,7 +3,13 @@
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 add_library(common atomic_file.cpp bounded_read.cpp checksum.cpp)
-target_include_directories(common PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(common PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
 target_include_directories(common PRIVATE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(common PRIVATE ${XXHASH_LIBRARY})
 target_compile_options(common PRIVATE ${MECHSYNTH_WARNINGS})
+# Eigen's objects are laid out for the vector units they were compiled for:
+# code that links these libraries must use the same ones (a program built
+# without -march=native against a native build corrupts its heap).
+if(MECHSYNTH_NATIVE)
+  target_compile_options(common INTERFACE -march=native)
+endif()

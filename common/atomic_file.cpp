@@ -20,18 +20,25 @@ const std::string kTmp = ".tmp.";
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), target_(path_) {
   std::error_code ec;
-  // A link's final target, which may not exist yet: replace that, keep the link.
+  // A link's final target, which may not exist yet: replace that, keep the
+  // link. A link through /proc (/dev/stdout is /proc/self/fd/1, whose target
+  // reads "pipe:[...]") names an open file, not a path: write through it.
   fs::path t(path_);
+  bool procLink = false;
   for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(t, ec)); ++hops) {
     const fs::path next = fs::read_symlink(t, ec);
     if (ec) break;
     t = next.is_absolute() ? next : t.parent_path() / next;
+    if (t.string().rfind("/proc/", 0) == 0) {
+      procLink = true;
+      break;
+    }
   }
-  target_ = t.string();
+  target_ = procLink ? path_ : t.string();
   const fs::file_status st = fs::status(target_, ec);
   if (fs::is_directory(st))  // the caller's path is at fault, not the system
     throw std::invalid_argument("cannot write '" + path_ + "': it is a directory");
-  through_ = fs::exists(st) && !fs::is_regular_file(st);
+  through_ = procLink || (fs::exists(st) && !fs::is_regular_file(st));
   if (through_) {
     f_ = std::fopen(target_.c_str(), "wb");  // a FIFO blocks here until it has a reader, as a shell redirect does
     if (!f_) fail("write");

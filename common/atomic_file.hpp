@@ -5,7 +5,9 @@
 // What is at the path is never destroyed: a symlink is followed (the link
 // stays and its target is replaced), a FIFO, a character device or another
 // non-regular file is written through (`--csv /dev/stdout` works, a device
-// node is never replaced by a plain file), and a directory is refused.
+// node is never replaced by a plain file), so is a link through /proc (what
+// /dev/stdout is: it names an open file, a pipe or a redirect), and a
+// directory is refused.
 #pragma once
 
 #include <cstdio>

@@ -23,7 +23,7 @@ add_library(multibody
   linkage_writer.cpp
   linkage_catalogue.cpp
 )
-target_include_directories(multibody PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(multibody PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
 target_include_directories(multibody PRIVATE ${KLU_INCLUDE_DIR})
 target_link_libraries(multibody
   PUBLIC common Eigen3::Eigen

@@ -11,6 +11,7 @@ add_library(synth
   model_identity.cpp
   target_csv.cpp
 )
-target_include_directories(synth PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(synth PUBLIC common multibody surrogate nlohmann_json::nlohmann_json Threads::Threads ${MECHSYNTH_NLOPT})
+target_include_directories(synth PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
+target_link_libraries(synth PUBLIC common multibody surrogate Threads::Threads
+                      PRIVATE nlohmann_json::nlohmann_json ${MECHSYNTH_NLOPT})
 target_compile_options(synth PRIVATE ${MECHSYNTH_WARNINGS})

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -302,4 +303,19 @@ TEST_CASE("hostile: a singular synthesis result says where it stops and the RMSE
   const auto reached = j["points_reached"].get<double>();
   CHECK(objective * 10 == doctest::Approx(rmse * rmse * reached + (10 - reached) * 1.0).epsilon(1e-9));
   CHECK(j["singular_cause"].get<std::string>().find("t = ") != std::string::npos);
+}
+
+TEST_CASE("hostile: --csv /dev/stdout writes into a pipe and into a redirect, never beside them") {
+  const std::string model = kExamples + "fourbar_paper.linkage";
+  // a redirect: /dev/stdout is a link through /proc to the file the shell opened
+  const Run r = run("simulate " + model + " --csv /dev/stdout");
+  CHECK(r.code == 0);
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 501);
+  CHECK(r.out.rfind("t,E.x,E.y,", 0) == 0);
+  // a pipe: the link's target reads "pipe:[...]", which is no path
+  const fs::path lines = scratch() / "lines.txt";
+  const std::string cmd = "bash -c '" + kBin + " simulate " + model + " --csv /dev/stdout 2>/dev/null | wc -l > " +
+                          lines.string() + "'";
+  CHECK(std::system(cmd.c_str()) == 0);
+  CHECK(std::stoi(slurp(lines)) == 501);
 }

@@ -1,0 +1,25 @@
+# `cmake --install`: the libraries (static), their public headers under
+# include/mechsynth/, the `mechsynth` command, and a package that
+# `find_package(mechsynth)` finds, with the targets mechsynth::common,
+# mechsynth::multibody, mechsynth::surrogate and mechsynth::synth.
+# SUNDIALS, KLU, NLopt and xxHash are private: no installed header includes
+# them, but a static library still needs them at link time, so the package
+# finds them again (SUNDIALS where this build found it).
+include(CMakePackageConfigHelpers)
+install(TARGETS common multibody surrogate synth EXPORT mechsynthTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mechsynth)
+install(TARGETS mechsynth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# the public headers: everything but the SUNDIALS adapters (tests/public_headers_check.cmake)
+foreach(dir common multibody surrogate synth)
+  file(GLOB headers ${PROJECT_SOURCE_DIR}/${dir}/*.hpp)
+  list(REMOVE_ITEM headers ${PROJECT_SOURCE_DIR}/multibody/dense_linear_solver.hpp
+       ${PROJECT_SOURCE_DIR}/multibody/fast_nvector.hpp ${PROJECT_SOURCE_DIR}/multibody/fresh_newton.hpp)
+  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mechsynth/${dir})
+endforeach()
+install(EXPORT mechsynthTargets NAMESPACE mechsynth:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mechsynth)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/mechsynthConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/mechsynthConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mechsynth)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/mechsynthConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/mechsynthConfig.cmake ${PROJECT_BINARY_DIR}/mechsynthConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mechsynth)

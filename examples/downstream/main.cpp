@@ -1,0 +1,31 @@
+// Simulates a linkage file with an installed mechsynth and prints where its
+// first output point ends, and the run's summary.
+#include <cstdio>
+#include <exception>
+
+#include "multibody/linkage_format.hpp"
+#include "multibody/simulator.hpp"
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: downstream LINKAGE_FILE\n");
+    return 2;
+  }
+  try {
+    using namespace mechsynth::multibody;
+    const Model model = loadLinkage(argv[1]);
+    Simulator sim(model, {});
+    const SimulationResult r = sim.run(model.nominal());  // the parameters at their nominal values
+    if (r.points.rows() == 0 || r.points.cols() < 2) {
+      std::fprintf(stderr, "no output recorded: %s\n", r.summary.cause.c_str());
+      return 3;
+    }
+    const auto last = r.points.rows() - 1;
+    std::printf("%.17g %.17g\n", r.points(last, 0), r.points(last, 1));
+    std::fprintf(stderr, "%s\n", r.summary.briefReport().c_str());
+    return r.summary.ok() ? 0 : 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+}
