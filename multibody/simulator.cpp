@@ -659,6 +659,7 @@ struct Simulator::Impl {
       if (!std::isfinite(p[k])) {
         geo = Geometry();  // no driver angles from a set that has none
         sum.termination = Termination::Failure;
+        sum.reason = StopReason::NonFiniteParameter;
         sum.cause = "parameter '" + model.parameters()[k].name + "' is " + (std::isnan(p[k]) ? "NaN" : "infinite") +
                     ", not a finite number";
         sum.ida_flag = "none";
@@ -668,6 +669,7 @@ struct Simulator::Impl {
     geo = computeGeometry(model, p, sens);
     if (!geo.value.degenerate.empty()) {
       sum.termination = Termination::Singular;
+      sum.reason = StopReason::DegenerateGeometry;
       sum.cause = "degenerate geometry: " + geo.value.degenerate;
       sum.ida_flag = "none";
       finish(0);
@@ -679,6 +681,7 @@ struct Simulator::Impl {
     const DofReport rank0 = startRank();
     if (!rank0.redundant.empty()) {
       sum.termination = Termination::Singular;
+      sum.reason = StopReason::SingularAtStart;
       sum.cause = "singular configuration at the start: Phi_q loses rank (" + model.constraintName(rank0.redundant[0]) + ")";
       sum.ida_flag = "none";
       finish(0);
@@ -762,6 +765,7 @@ struct Simulator::Impl {
       if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
         sum.termination = Termination::Singular;
+        sum.reason = StopReason::SingularConfiguration;
         sum.cause = crossing.empty() ? singularCause(sum.singularity_measure) : crossing;
         break;
       }
@@ -775,11 +779,14 @@ struct Simulator::Impl {
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
       sum.termination = sum.singularity_measure < 0.1 ? Termination::Singular : Termination::Failure;
+      sum.reason = sum.termination == Termination::Singular ? StopReason::SingularConfiguration
+                                                            : StopReason::IntegratorFailure;
       sum.cause = sum.termination == Termination::Singular
                       ? singularCause(sum.singularity_measure)
                       : std::string("integrator failure: ") + ida_message;
     } else if (row < nt && sum.termination == Termination::Success) {
       sum.termination = Termination::Failure;
+      sum.reason = StopReason::StoppedEarly;
       sum.cause = "stopped before the last output time";
     }
     finish(row);
@@ -925,6 +932,7 @@ struct Simulator::Impl {
     const FoldPoint f = locateFold(eq.constraints(), geo.value, q.data(), t, 3 * (t_lin - t) + 1e-9 * span);
     if (!f.found || f.t < t - 1e-12 * span || f.t > times.back()) return false;
     sum.termination = Termination::Singular;
+    sum.reason = StopReason::SingularConfiguration;
     sum.t_end = f.t;
     std::ostringstream os;
     os << kSingular << " at t = " << f.t << " s (located by Newton's method on Phi = 0, det Phi_q = 0 from measure "
@@ -941,6 +949,19 @@ struct Simulator::Impl {
   }
 };
 
+
+const char* stopReasonName(StopReason r) {
+  switch (r) {
+    case StopReason::None: return "none";
+    case StopReason::NonFiniteParameter: return "non-finite parameter";
+    case StopReason::DegenerateGeometry: return "degenerate geometry";
+    case StopReason::SingularAtStart: return "singular at the start";
+    case StopReason::SingularConfiguration: return "dead centre or lost assembly";
+    case StopReason::IntegratorFailure: return "integrator failure";
+    case StopReason::StoppedEarly: return "stopped early";
+  }
+  return "?";
+}
 
 std::string sundialsVersion() {
   char v[64] = {0};

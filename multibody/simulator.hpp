@@ -97,8 +97,24 @@ struct SimulatorOptions {
 
 enum class Termination { Success, Singular, Failure };
 
+/// Why a run ended before the span's end (None on success), typed, so that
+/// callers count and branch on it; SimulationSummary::cause says it in words.
+enum class StopReason {
+  None,
+  NonFiniteParameter,     ///< a parameter is NaN or infinite (Failure)
+  DegenerateGeometry,     ///< the geometry cannot be built: a dyad that does not close, ... (Singular)
+  SingularAtStart,        ///< Phi_q loses rank at t0 (Singular)
+  SingularConfiguration,  ///< a dead centre or lost assembly on the way (Singular)
+  IntegratorFailure,      ///< IDAS failed away from any singularity (Failure)
+  StoppedEarly,           ///< the last output time was not reached (Failure)
+};
+/// "dead centre or lost assembly", "integrator failure", ...: the reason as
+/// the dataset counts it.
+const char* stopReasonName(StopReason r);
+
 struct SimulationSummary {
   Termination termination = Termination::Success;
+  StopReason reason = StopReason::None;
   Analysis analysis = Analysis::Kinematic;
   std::string cause;          ///< empty on success
   std::string ida_flag;       ///< IDAS return flag name

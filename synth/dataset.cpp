@@ -153,12 +153,14 @@ fs::path chunkPath(const fs::path& dir, int64_t k) {
 }  // namespace
 
 std::string singularCategory(const multibody::SimulationSummary& s) {
-  const std::string& c = s.cause;
-  if (c.rfind("degenerate geometry", 0) == 0) return "degenerate geometry";
-  if (c.rfind("singular configuration at the start", 0) == 0) return "singular at the start";
-  if (s.termination == multibody::Termination::Singular) return "dead centre or lost assembly";
-  if (c.rfind("integrator failure", 0) == 0) return "integrator failure";
-  return "other failure";
+  using multibody::StopReason;
+  switch (s.reason) {
+    case StopReason::DegenerateGeometry:
+    case StopReason::SingularAtStart:
+    case StopReason::SingularConfiguration:
+    case StopReason::IntegratorFailure: return multibody::stopReasonName(s.reason);
+    default: return "other failure";  // (the names meta.json has always used)
+  }
 }
 
 std::string DatasetOptions::describe() const {
