@@ -146,7 +146,14 @@ struct Simulator::Impl {
     }
     sparse = opt.linear_solver == LinearSolverKind::Sparse ||
              (opt.linear_solver == LinearSolverKind::Auto && eq.size() > 60);
-    create();
+    // The destructor does not run when a constructor throws: free what
+    // create() had made before it failed.
+    try {
+      create();
+    } catch (...) {
+      destroy();
+      throw;
+    }
   }
 
   ~Impl() { destroy(); }
