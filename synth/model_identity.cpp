@@ -1,6 +1,7 @@
 #include "synth/model_identity.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -31,8 +32,11 @@ std::string modelIdentity(const multibody::Model& m) {
       char buf[32];
       const int n = 1001;  // fixed: a change of samples is the simulate line's, not the law's
       for (int k = 0; k < n; ++k) {
-        std::snprintf(buf, sizeof buf, "%.12g,", law.derivative(0, span.t0 + (span.t1 - span.t0) * k / (n - 1)));
-        values += buf;
+        // to_chars with a precision prints as printf's %.12g does, some 5x faster
+        // (every use of a network checks this: 1001 printf calls were 165 us of it)
+        const double v = law.derivative(0, span.t0 + (span.t1 - span.t0) * k / (n - 1));
+        values.append(buf, std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 12).ptr);
+        values += ',';
       }
       std::snprintf(buf, sizeof buf, "%.6g rad", law.derivative(0, span.t1));
       line = line.substr(0, line.find(" = ") + 3) + "a law ending at " + buf + " (values " +
