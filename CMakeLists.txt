@@ -31,12 +31,12 @@ find_package(Threads REQUIRED)
 option(MECHSYNTH_FUZZ "Build only the fuzz targets (needs clang)" OFF)
 if(MECHSYNTH_FUZZ)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-  set(fuzz_model_sources multibody/expression.cpp multibody/model.cpp multibody/geometry.cpp
-      multibody/constraints.cpp multibody/dof.cpp multibody/linkage_lexer.cpp multibody/linkage_parser.cpp
-      multibody/linkage_writer.cpp common/bounded_read.cpp)
+  set(fuzz_model_sources multibody/model/expression.cpp multibody/model/model.cpp multibody/model/geometry.cpp
+      multibody/dae/constraints.cpp multibody/dae/dof.cpp multibody/format/linkage_lexer.cpp
+      multibody/format/linkage_parser.cpp multibody/format/linkage_writer.cpp common/bounded_read.cpp)
   add_executable(fuzz_linkage tests/fuzz/fuzz_linkage.cpp ${fuzz_model_sources})
-  add_executable(fuzz_target_csv tests/fuzz/fuzz_target_csv.cpp synth/target_csv.cpp common/bounded_read.cpp
-                 multibody/linkage_lexer.cpp)
+  add_executable(fuzz_target_csv tests/fuzz/fuzz_target_csv.cpp synth/synthesis/target_csv.cpp common/bounded_read.cpp
+                 multibody/format/linkage_lexer.cpp)
   add_executable(fuzz_model_file tests/fuzz/fuzz_model_file.cpp surrogate/model_file.cpp common/atomic_file.cpp
                  common/bounded_read.cpp)
   foreach(t fuzz_linkage fuzz_target_csv fuzz_model_file)

@@ -13,12 +13,12 @@
 #include <unistd.h>
 
 #include "apps/commands.hpp"
-#include "multibody/simulator.hpp"
-#include "multibody/linkage_format.hpp"
-#include "synth/dataset.hpp"
-#include "synth/fourbar_closed_form.hpp"
-#include "synth/paper_case.hpp"
-#include "synth/parameter_space.hpp"
+#include "multibody/integrator/simulator.hpp"
+#include "multibody/format/linkage_format.hpp"
+#include "synth/dataset/dataset.hpp"
+#include "synth/reference/fourbar_closed_form.hpp"
+#include "synth/reference/paper_case.hpp"
+#include "synth/dataset/parameter_space.hpp"
 
 namespace mechsynth::apps {
 

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "apps/commands.hpp"
-#include "multibody/linkage_catalogue.hpp"
-#include "multibody/linkage_format.hpp"
-#include "multibody/simulator.hpp"
+#include "multibody/model/linkage_catalogue.hpp"
+#include "multibody/format/linkage_format.hpp"
+#include "multibody/integrator/simulator.hpp"
 
 namespace mechsynth::apps {
 

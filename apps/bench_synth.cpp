@@ -13,8 +13,8 @@
 
 #include "apps/commands.hpp"
 #include "surrogate/model_file.hpp"
-#include "synth/comparison.hpp"
-#include "synth/paper_case.hpp"
+#include "synth/comparison/comparison.hpp"
+#include "synth/reference/paper_case.hpp"
 
 namespace mechsynth::apps {
 

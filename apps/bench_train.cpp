@@ -16,8 +16,8 @@
 
 #include "apps/commands.hpp"
 #include "apps/train.hpp"
-#include "synth/paper_case.hpp"
-#include "synth/simulator_physics.hpp"
+#include "synth/reference/paper_case.hpp"
+#include "synth/synthesis/simulator_physics.hpp"
 #include "surrogate/trainer.hpp"
 
 namespace mechsynth::apps {

@@ -15,10 +15,10 @@
 #include "apps/overlay_svg.hpp"
 #include "apps/train.hpp"
 #include "apps/svg.hpp"
-#include "multibody/linkage_format.hpp"
+#include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
-#include "synth/model_identity.hpp"
-#include "synth/paper_case.hpp"
+#include "synth/synthesis/model_identity.hpp"
+#include "synth/reference/paper_case.hpp"
 
 namespace mechsynth::apps {
 

@@ -1,5 +1,5 @@
 // `mechsynth dataset MODEL (--grid | --random N) [--seed S] --out DIR
-// [--threads T] [--shard K/M] [--limit N]`: a training set (see synth/dataset.hpp).
+// [--threads T] [--shard K/M] [--limit N]`: a training set (see synth/dataset/dataset.hpp).
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
-#include "multibody/linkage_format.hpp"
-#include "synth/dataset.hpp"
+#include "multibody/format/linkage_format.hpp"
+#include "synth/dataset/dataset.hpp"
 
 namespace mechsynth::apps {
 
@@ -18,7 +18,7 @@ struct DatasetCommand {
   std::string model, out, shard = "0/1";
   bool grid = false;
   int64_t random = -1;
-  double tol = 0;  ///< 0: the dataset's default (synth/dataset.hpp)
+  double tol = 0;  ///< 0: the dataset's default (synth/dataset/dataset.hpp)
   synth::DatasetOptions opt;
 };
 

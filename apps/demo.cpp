@@ -9,10 +9,10 @@
 #include "apps/commands.hpp"
 #include "apps/compare.hpp"
 #include "apps/lambda_sweep.hpp"
-#include "multibody/linkage_format.hpp"
+#include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
-#include "synth/dataset.hpp"
-#include "synth/paper_case.hpp"
+#include "synth/dataset/dataset.hpp"
+#include "synth/reference/paper_case.hpp"
 
 namespace mechsynth::apps {
 

@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "apps/commands.hpp"
-#include "multibody/linkage_lexer.hpp"
+#include "multibody/format/linkage_lexer.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"mechsynth: planar mechanism simulation and synthesis"};

@@ -9,9 +9,9 @@
 #include "apps/commands.hpp"
 #include "common/atomic_file.hpp"
 #include "apps/simulation_report.hpp"
-#include "multibody/derivative_check.hpp"
-#include "multibody/linkage_format.hpp"
-#include "multibody/simulator.hpp"
+#include "multibody/analysis/derivative_check.hpp"
+#include "multibody/format/linkage_format.hpp"
+#include "multibody/integrator/simulator.hpp"
 
 namespace mechsynth::apps {
 

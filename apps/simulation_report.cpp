@@ -7,9 +7,9 @@
 #include "common/atomic_file.hpp"
 
 #include "apps/svg.hpp"
-#include "multibody/energy.hpp"
-#include "multibody/geometry.hpp"
-#include "multibody/inverse_dynamics.hpp"
+#include "multibody/analysis/energy.hpp"
+#include "multibody/model/geometry.hpp"
+#include "multibody/analysis/inverse_dynamics.hpp"
 
 namespace mechsynth::apps {
 

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "multibody/simulator.hpp"
+#include "multibody/integrator/simulator.hpp"
 
 namespace mechsynth::apps {
 

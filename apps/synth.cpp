@@ -1,6 +1,6 @@
 // `mechsynth synth MODEL --target T.csv --method M [--surrogate NET] [--out FIT.linkage]
 // [--svg FIT.svg] [--json FIT.json]`: the mechanism whose first output point
-// follows the target (synth/synthesis.hpp).
+// follows the target (synth/synthesis/synthesis.hpp).
 #include <iostream>
 #include <sstream>
 
@@ -8,9 +8,9 @@
 
 #include "apps/commands.hpp"
 #include "apps/overlay_svg.hpp"
-#include "multibody/linkage_format.hpp"
+#include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
-#include "synth/synthesis.hpp"
+#include "synth/synthesis/synthesis.hpp"
 
 namespace mechsynth::apps {
 

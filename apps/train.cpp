@@ -12,13 +12,13 @@
 #include "apps/commands.hpp"
 #include "apps/svg.hpp"
 #include "apps/train.hpp"
-#include "multibody/linkage_format.hpp"
+#include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
 #include "common/bounded_read.hpp"
-#include "synth/dataset.hpp"
-#include "synth/model_identity.hpp"
-#include "synth/progress.hpp"
-#include "synth/simulator_physics.hpp"
+#include "synth/dataset/dataset.hpp"
+#include "synth/synthesis/model_identity.hpp"
+#include "common/progress.hpp"
+#include "synth/synthesis/simulator_physics.hpp"
 #include "surrogate/trainer.hpp"
 
 namespace mechsynth::apps {
@@ -161,7 +161,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   log << "epoch  data_loss  phys_loss  total  invalid | val_total  val_rmse_mm (median)  val_invalid | s  samples/s\n";
   const std::string what = "lambda " + std::to_string(c.opt.lambda).substr(0, 4);
   while (trainer.epochsDone() < c.opt.epochs) {
-    synth::ProgressBar bar("epoch " + std::to_string(trainer.epochsDone() + 1) + "/" + std::to_string(c.opt.epochs),
+    common::ProgressBar bar("epoch " + std::to_string(trainer.epochsDone() + 1) + "/" + std::to_string(c.opt.epochs),
                            trainer.trainingSize(), c.progress);
     surrogate::EpochStats s;
     try {

@@ -9,12 +9,12 @@ include(CMakePackageConfigHelpers)
 install(TARGETS common multibody surrogate synth EXPORT mechsynthTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mechsynth)
 install(TARGETS mechsynth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# the public headers: everything but the SUNDIALS adapters (tests/public_headers_check.cmake)
+# the public headers, in their layer folders: everything but the SUNDIALS
+# adapters (tests/public_headers_check.cmake)
 foreach(dir common multibody surrogate synth)
-  file(GLOB headers ${PROJECT_SOURCE_DIR}/${dir}/*.hpp)
-  list(REMOVE_ITEM headers ${PROJECT_SOURCE_DIR}/multibody/dense_linear_solver.hpp
-       ${PROJECT_SOURCE_DIR}/multibody/fast_nvector.hpp ${PROJECT_SOURCE_DIR}/multibody/fresh_newton.hpp)
-  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mechsynth/${dir})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mechsynth/${dir}
+          FILES_MATCHING PATTERN "*.hpp"
+          PATTERN "dense_linear_solver.hpp" EXCLUDE PATTERN "fast_nvector.hpp" EXCLUDE PATTERN "fresh_newton.hpp" EXCLUDE)
 endforeach()
 install(EXPORT mechsynthTargets NAMESPACE mechsynth:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mechsynth)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/mechsynthConfig.cmake.in

@@ -1,27 +1,33 @@
+# The planar multibody engine, in layers that include only downward:
+#   model/       parameters, expressions, the Model and its geometry
+#   format/      the linkage text format (lexer, parser, writer)
+#   dae/         constraint and force equations, their rank and singularity
+#   integrator/  the IDAS session, its SUNDIALS adapters and the Simulator
+#   analysis/    what is computed from a finished run (energy, reactions, checks)
 add_library(multibody
-  expression.cpp
-  model.cpp
-  geometry.cpp
-  constraints.cpp
-  forces.cpp
-  dof.cpp
-  prescribed.cpp
-  step_history.cpp
-  sample_batch.cpp
-  equations.cpp
-  dense_linear_solver.cpp
-  fresh_newton.cpp
-  fold.cpp
-  fast_nvector.cpp
-  simulator.cpp
-  derivative_check.cpp
-  condition_estimate.cpp
-  inverse_dynamics.cpp
-  energy.cpp
-  linkage_lexer.cpp
-  linkage_parser.cpp
-  linkage_writer.cpp
-  linkage_catalogue.cpp
+  model/expression.cpp
+  model/model.cpp
+  model/geometry.cpp
+  model/linkage_catalogue.cpp
+  format/linkage_lexer.cpp
+  format/linkage_parser.cpp
+  format/linkage_writer.cpp
+  dae/constraints.cpp
+  dae/forces.cpp
+  dae/dof.cpp
+  dae/fold.cpp
+  dae/prescribed.cpp
+  dae/equations.cpp
+  integrator/step_history.cpp
+  integrator/sample_batch.cpp
+  integrator/dense_linear_solver.cpp
+  integrator/fresh_newton.cpp
+  integrator/fast_nvector.cpp
+  integrator/condition_estimate.cpp
+  integrator/simulator.cpp
+  analysis/derivative_check.cpp
+  analysis/inverse_dynamics.cpp
+  analysis/energy.cpp
 )
 target_include_directories(multibody PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
 target_include_directories(multibody PRIVATE ${KLU_INCLUDE_DIR})

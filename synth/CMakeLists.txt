@@ -1,15 +1,16 @@
+# Synthesis, in layers: reference/ (the paper's case and its closed form),
+# dataset/ (parameter spaces and simulated training sets), synthesis/ (the
+# surrogate's physics term, targets, the methods), comparison/ (the protocol).
 add_library(synth
-  paper_case.cpp
-  fourbar_closed_form.cpp
-  npy.cpp
-  parameter_space.cpp
-  dataset.cpp
-  progress.cpp
-  simulator_physics.cpp
-  synthesis.cpp
-  comparison.cpp
-  model_identity.cpp
-  target_csv.cpp
+  reference/paper_case.cpp
+  reference/fourbar_closed_form.cpp
+  dataset/parameter_space.cpp
+  dataset/dataset.cpp
+  synthesis/simulator_physics.cpp
+  synthesis/synthesis.cpp
+  synthesis/model_identity.cpp
+  synthesis/target_csv.cpp
+  comparison/comparison.cpp
 )
 target_include_directories(synth PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
 target_link_libraries(synth PUBLIC common multibody surrogate Threads::Threads

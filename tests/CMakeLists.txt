@@ -1,32 +1,33 @@
 add_executable(mechsynth_tests
   main.cpp
-  multibody/test_model.cpp
-  multibody/test_fourbar_kinematics.cpp
-  multibody/test_dynamics.cpp
-  multibody/test_singular.cpp
-  multibody/test_prescribed.cpp
+  multibody/analysis/test_inverse_dynamics.cpp
+  multibody/dae/test_constraints.cpp
+  multibody/dae/test_prescribed.cpp
+  multibody/format/test_linkage_format.cpp
+  multibody/integrator/test_dense_linear_solver.cpp
+  multibody/integrator/test_dynamics.cpp
+  multibody/integrator/test_fast_nvector.cpp
+  multibody/integrator/test_nonfinite.cpp
+  multibody/integrator/test_random_sensitivities.cpp
+  multibody/integrator/test_scaling.cpp
+  multibody/integrator/test_step_history.cpp
+  multibody/integrator/test_tolerances.cpp
+  multibody/model/test_model.cpp
   multibody/random_linkages.cpp
-  multibody/test_random_sensitivities.cpp
-  multibody/test_tolerances.cpp
-  multibody/test_scaling.cpp
-  multibody/test_nonfinite.cpp
-  multibody/test_constraints.cpp
-  multibody/test_fast_nvector.cpp
-  multibody/test_step_history.cpp
-  multibody/test_dense_linear_solver.cpp
-  multibody/test_linkage_format.cpp
-  multibody/test_inverse_dynamics.cpp
-  apps/test_simulate_cli.cpp
-  apps/test_synth_cli.cpp
-  apps/test_hostile_inputs.cpp
   common/test_atomic_file.cpp
-  synth/test_dataset.cpp
-  synth/test_physics_term.cpp
-  synth/test_training.cpp
-  synth/test_shipped_networks.cpp
-  synth/test_synthesis.cpp
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
+  synth/dataset/test_dataset.cpp
+  synth/reference/test_fourbar_kinematics.cpp
+  synth/reference/test_fourbar_singular.cpp
+  synth/reference/test_paper_case.cpp
+  synth/synthesis/test_physics_term.cpp
+  synth/synthesis/test_shipped_networks.cpp
+  synth/synthesis/test_synthesis.cpp
+  synth/synthesis/test_training.cpp
+  apps/test_hostile_inputs.cpp
+  apps/test_simulate_cli.cpp
+  apps/test_synth_cli.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(mechsynth_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

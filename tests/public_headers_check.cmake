@@ -3,8 +3,9 @@
 # another (Debian puts SUNDIALS in /usr/include, so a compile alone would not
 # show it: the dependency list is searched instead). The adapters that wrap
 # SUNDIALS types are internal to multibody and listed here as such.
-set(internal multibody/dense_linear_solver.hpp multibody/fast_nvector.hpp multibody/fresh_newton.hpp)
-file(GLOB headers RELATIVE ${SOURCE_DIR} ${SOURCE_DIR}/common/*.hpp ${SOURCE_DIR}/multibody/*.hpp
+set(internal multibody/integrator/dense_linear_solver.hpp multibody/integrator/fast_nvector.hpp
+    multibody/integrator/fresh_newton.hpp)
+file(GLOB_RECURSE headers RELATIVE ${SOURCE_DIR} ${SOURCE_DIR}/common/*.hpp ${SOURCE_DIR}/multibody/*.hpp
      ${SOURCE_DIR}/surrogate/*.hpp ${SOURCE_DIR}/synth/*.hpp)
 list(REMOVE_ITEM headers ${internal})
 list(LENGTH headers count)

@@ -20,11 +20,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "multibody/linkage_format.hpp"
-#include "multibody/simulator.hpp"
-#include "synth/fourbar_closed_form.hpp"
-#include "synth/paper_case.hpp"
-#include "../multibody/malformed_linkages.hpp"
+#include "multibody/format/linkage_format.hpp"
+#include "multibody/integrator/simulator.hpp"
+#include "synth/reference/fourbar_closed_form.hpp"
+#include "synth/reference/paper_case.hpp"
+#include "../multibody/format/malformed_linkages.hpp"
 
 namespace fs = std::filesystem;
 using namespace mechsynth;

@@ -14,8 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "multibody/linkage_format.hpp"
-#include "multibody/simulator.hpp"
+#include "multibody/format/linkage_format.hpp"
+#include "multibody/integrator/simulator.hpp"
 
 namespace fs = std::filesystem;
 using namespace mechsynth;

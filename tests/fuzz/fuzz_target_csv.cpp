@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "multibody/linkage_lexer.hpp"
-#include "synth/target_csv.hpp"
+#include "multibody/format/linkage_lexer.hpp"
+#include "synth/synthesis/target_csv.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace mechsynth;

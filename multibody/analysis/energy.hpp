@@ -1,0 +1,22 @@
+// The energy balance of a dynamic run: kinetic + potential (gravity,
+// springs) energy minus the work of the constant torques, which is constant
+// without dampers: a conservation check of the integration.
+#pragma once
+
+#include <span>
+
+#include "multibody/integrator/simulator.hpp"
+
+namespace mechsynth::multibody {
+
+struct EnergyBalance {
+  double initial = 0.0;      ///< E(t0)
+  double max_drift = 0.0;    ///< max |E(t) - E(t0)|
+  double max_kinetic = 0.0;  ///< the scale the drift is measured against
+  double relative() const { return max_kinetic > 0 ? max_drift / max_kinetic : 0.0; }
+};
+
+/// Over the output rows of a dynamic run (centroidal frames).
+EnergyBalance energyBalance(const Model& model, std::span<const double> p, const SimulationResult& r);
+
+}  // namespace mechsynth::multibody

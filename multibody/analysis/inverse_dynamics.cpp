@@ -1,0 +1,73 @@
+#include "multibody/analysis/inverse_dynamics.hpp"
+
+#include <Eigen/Dense>
+
+#include "multibody/dae/constraints.hpp"
+#include "multibody/dae/forces.hpp"
+
+namespace mechsynth::multibody {
+
+Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double> p, const SimulationResult& r) {
+  const Geometry geo = computeGeometry(model, p, {});
+  const auto& g = geo.value;
+  const Constraints con(model);
+  const Forces forces(model);
+  const int nq = model.nq(), nc = model.nc();
+  const auto& bodies = model.bodies();
+  // centre of mass of each moving body in its frame
+  std::vector<Vec2<double>> sc(bodies.size(), Vec2<double>::Zero());
+  for (size_t b = 1; b < bodies.size(); ++b) {
+    if (!bodies[b].mass) continue;
+    PointExpr com = bodies[b].mass->com.value_or(PointExpr{0.0, 0.0});
+    if (!bodies[b].mass->com) {
+      com = model.points()[bodies[b].points[0].u()].p0;
+      for (size_t k = 1; k < bodies[b].points.size(); ++k) com = com + model.points()[bodies[b].points[k].u()].p0;
+      com = com / Expr(static_cast<double>(bodies[b].points.size()));
+    }
+    const Vec2<double> w(com.x.eval<double>(p), com.y.eval<double>(p));
+    const auto k = static_cast<Eigen::Index>(3 * (b - 1));
+    const Vec2<double> d = w - g.q0.segment<2>(k);
+    const double c = std::cos(g.q0(k + 2)), s = std::sin(g.q0(k + 2));
+    sc[b] = Vec2<double>(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  }
+  Eigen::MatrixXd lambda(r.t.size(), nc);
+  Eigen::MatrixXd Phi_q(nc, nq);
+  Eigen::VectorXd gam(nc), Q(nq);
+  Frames<double> fr;
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    const Eigen::VectorXd q = r.q.row(k).transpose(), v = r.v.row(k).transpose();
+    con.frames(q.data(), fr);
+    Phi_q.setZero();
+    con.forEachPhiq(g, fr, [&](int i, int j, double x) { Phi_q(i, j) += x; });
+    con.gamma(g, fr, v.data(), r.t(k), gam.data());
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Phi_q);
+    const Eigen::VectorXd a = lu.solve(gam);
+    Q.setZero();
+    forces.addSprings(g, q.data(), v.data(), Q.data());
+    for (const auto& t : model.torques()) Q(3 * (t.body.value - 1) + 2) += t.value;
+    for (size_t b = 1; b < bodies.size(); ++b) {
+      if (!bodies[b].mass) continue;
+      const int o = 3 * static_cast<int>(b - 1);
+      const double m = bodies[b].mass->mass, J = bodies[b].mass->inertia;
+      const double c = std::cos(q(o + 2)), s = std::sin(q(o + 2));
+      const Vec2<double> rc(c * sc[b].x() - s * sc[b].y(), s * sc[b].x() + c * sc[b].y());
+      const Vec2<double> prc(-rc.y(), rc.x());
+      const double w = v(o + 2), alpha = a(o + 2);
+      const Vec2<double> ac = a.segment<2>(o) + alpha * prc - w * w * rc;
+      const Vec2<double> F = m * (model.gravity() - ac);  // applied minus inertial, at the centre of mass
+      Q(o) += F.x();
+      Q(o + 1) += F.y();
+      Q(o + 2) += prc.dot(F) - J * alpha;
+    }
+    lambda.row(k) = Phi_q.transpose().partialPivLu().solve(Q).transpose();
+  }
+  return lambda;
+}
+
+Eigen::MatrixXd driverTorques(const Model& model, const Eigen::MatrixXd& lambda) {
+  const auto nd = static_cast<Eigen::Index>(model.drivers().size());
+  // The driver row has +1 at the driven angle: it applies -lambda to that body.
+  return -lambda.rightCols(nd);
+}
+
+}  // namespace mechsynth::multibody

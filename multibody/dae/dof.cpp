@@ -1,0 +1,133 @@
+#include "multibody/dae/dof.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace mechsynth::multibody {
+
+Eigen::MatrixXd constraintJacobian(const Constraints& c, const GeometryT<double>& g, const double* q) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(c.nc(), c.nq());
+  Frames<double> f;
+  c.frames(q, f);
+  c.forEachPhiq(g, f, [&](int r, int k, double v) { J(r, k) += v; });
+  return J;
+}
+
+double normalisedDeterminant(Eigen::MatrixXd a) {
+  const Eigen::Index n = a.rows();
+  double rows = 1.0;
+  for (Eigen::Index r = 0; r < n; ++r) rows *= a.row(r).norm();
+  if (!(rows > 0.0)) return 0.0;
+  // LU with partial pivoting in plain loops: the matrices are small, and
+  // Eigen's blocked LU costs more in allocations than in arithmetic.
+  double det = 1.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::Index p = k;
+    for (Eigen::Index i = k + 1; i < n; ++i)
+      if (std::abs(a(i, k)) > std::abs(a(p, k))) p = i;
+    if (a(p, k) == 0.0) return 0.0;
+    if (p != k) a.row(k).swap(a.row(p)), det = -det;
+    det *= a(k, k);
+    const double inv = 1.0 / a(k, k);
+    for (Eigen::Index j = k + 1; j < n; ++j) {
+      const double f = a(k, j) * inv;
+      if (f == 0.0) continue;
+      for (Eigen::Index i = k + 1; i < n; ++i) a(i, j) -= a(i, k) * f;
+    }
+  }
+  return det / rows;
+}
+
+DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double tolerance) {
+  DofReport rep;
+  rep.nq = c.nq();
+  rep.nc = c.nc();
+  // Phi_q's entries, and the groups of coordinates that rows couple: bodies
+  // joined by nothing have independent rows, so each group is analysed on
+  // its own (1,000 bodies each pinned to ground: 1,000 tiny problems, not
+  // one of 3,000 x 3,000).
+  Frames<double> f;
+  c.frames(g.q0.data(), f);
+  struct Entry {
+    int row, col;
+    double value;
+  };
+  std::vector<Entry> entries;
+  c.forEachPhiq(g, f, [&](int r, int k, double v) { entries.push_back({r, k, v}); });
+  std::vector<int> parent(static_cast<size_t>(rep.nq));
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int k) {
+    while (parent[static_cast<size_t>(k)] != k) k = parent[static_cast<size_t>(k)] = parent[static_cast<size_t>(parent[static_cast<size_t>(k)])];
+    return k;
+  };
+  std::vector<int> rowCoordinate(static_cast<size_t>(rep.nc), -1);
+  double scale = 1.0;
+  for (const auto& e : entries) {
+    scale = std::max(scale, std::abs(e.value));
+    int& first = rowCoordinate[static_cast<size_t>(e.row)];
+    if (first < 0) first = e.col;
+    else parent[static_cast<size_t>(root(e.col))] = root(first);
+  }
+  // Each group: its coordinates numbered locally, its rows in their order.
+  std::vector<int> group(static_cast<size_t>(rep.nq)), local(static_cast<size_t>(rep.nq));
+  std::vector<int> groupSize;
+  std::vector<int> groupOfRoot(static_cast<size_t>(rep.nq), -1);
+  for (int k = 0; k < rep.nq; ++k) {
+    int& gr = groupOfRoot[static_cast<size_t>(root(k))];
+    if (gr < 0) gr = static_cast<int>(groupSize.size()), groupSize.push_back(0);
+    group[static_cast<size_t>(k)] = gr;
+    local[static_cast<size_t>(k)] = groupSize[static_cast<size_t>(gr)]++;
+  }
+  std::vector<std::vector<int>> rowsOf(groupSize.size());
+  std::vector<std::vector<const Entry*>> entriesOfRow(static_cast<size_t>(rep.nc));
+  for (const auto& e : entries) entriesOfRow[static_cast<size_t>(e.row)].push_back(&e);
+  for (int r = 0; r < rep.nc; ++r) {
+    if (rowCoordinate[static_cast<size_t>(r)] < 0) {
+      rep.redundant.push_back(r);  // a row of zeros constrains nothing
+      continue;
+    }
+    rowsOf[static_cast<size_t>(group[static_cast<size_t>(rowCoordinate[static_cast<size_t>(r)])])].push_back(r);
+  }
+  // Greedy row selection within each group: a row is redundant if it lies
+  // (numerically) in the span of the rows kept before it. Orthogonalise each
+  // row against the kept ones, whose orthonormal directions are the first
+  // `kept` columns of one matrix.
+  for (size_t gr = 0; gr < groupSize.size(); ++gr) {
+    const Eigen::Index n = groupSize[gr];
+    Eigen::MatrixXd basis(n, std::min<Eigen::Index>(static_cast<Eigen::Index>(rowsOf[gr].size()), n));
+    Eigen::VectorXd v(n);
+    Eigen::Index kept = 0;
+    for (int r : rowsOf[gr]) {
+      v.setZero();
+      for (const Entry* e : entriesOfRow[static_cast<size_t>(r)]) v(local[static_cast<size_t>(e->col)]) += e->value;
+      const double norm0 = v.norm();
+      for (Eigen::Index b = 0; b < kept; ++b) v -= basis.col(b).dot(v) * basis.col(b);
+      if (v.norm() <= tolerance * std::max(norm0, scale) || kept == basis.cols()) {
+        rep.redundant.push_back(r);
+      } else {
+        basis.col(kept++) = v.normalized();
+      }
+    }
+    rep.rank += static_cast<int>(kept);
+  }
+  std::sort(rep.redundant.begin(), rep.redundant.end());
+  rep.dof = rep.nq - rep.rank;
+  return rep;
+}
+
+double singularityMeasure(const Constraints& c, const GeometryT<double>& g, const double* q) {
+  Eigen::MatrixXd J = constraintJacobian(c, g, q);
+  if (J.rows() == J.cols()) return std::abs(normalisedDeterminant(std::move(J)));
+  for (Eigen::Index r = 0; r < J.rows(); ++r) {
+    const double n = J.row(r).norm();
+    if (n > 0.0) J.row(r) /= n;
+  }
+  const Eigen::MatrixXd G = J * J.transpose();
+  return std::sqrt(std::max(0.0, G.ldlt().vectorD().prod()));
+}
+
+}  // namespace mechsynth::multibody

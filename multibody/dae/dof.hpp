@@ -1,0 +1,32 @@
+// Degrees of freedom from the rank of the constraint Jacobian Phi_q at t = 0,
+// not from Gruebler's count, so that redundant constraints are found and
+// named (a parallelogram's extra bar, a driver that fights a joint).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "multibody/dae/constraints.hpp"
+
+namespace mechsynth::multibody {
+
+struct DofReport {
+  int nq = 0, nc = 0, rank = 0;
+  int dof = 0;                     ///< nq - rank
+  std::vector<int> redundant;      ///< constraint rows dependent on earlier ones
+};
+
+/// Rank analysis of Phi_q(q0) for the geometry g; `tolerance` relative to the largest pivot.
+DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double tolerance = 1e-9);
+
+/// sqrt(det(G G^T)) of the row-normalised Phi_q: 1 for orthogonal rows, 0 at a singular configuration.
+double singularityMeasure(const Constraints& c, const GeometryT<double>& g, const double* q);
+
+/// Phi_q(q), dense (nc x nq).
+Eigen::MatrixXd constraintJacobian(const Constraints& c, const GeometryT<double>& g, const double* q);
+
+/// det A / prod_i |row_i(A)| of a square A, signed: for A = Phi_q the
+/// singularity measure before its absolute value, smooth in q.
+double normalisedDeterminant(Eigen::MatrixXd A);
+
+}  // namespace mechsynth::multibody

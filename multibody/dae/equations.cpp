@@ -1,0 +1,352 @@
+#include "multibody/dae/equations.hpp"
+
+#include <algorithm>
+
+#include <Eigen/Dense>
+
+#include "multibody/dae/dof.hpp"
+
+namespace mechsynth::multibody {
+
+Equations::Equations(const Model& model, bool eliminate_prescribed)
+    : analysis_(model.analysis()),
+      nq_(model.nq()),
+      nc_(model.nc()),
+      n_(model.analysis() == Analysis::Kinematic ? model.nq() : 2 * model.nq() + 2 * model.nc()),
+      con_(model),
+      forces_(model),
+      prescribed_(model.analysis() == Analysis::Kinematic && eliminate_prescribed ? PrescribedMotion(con_)
+                                                                                  : PrescribedMotion()) {
+  if (!prescribed_.empty()) n_ = prescribed_.nfree();
+}
+
+Eigen::VectorXd Equations::differentialMask() const {
+  Eigen::VectorXd id = Eigen::VectorXd::Zero(n_);
+  if (analysis_ == Analysis::Dynamic) id.head(2 * nq_).setOnes();
+  return id;
+}
+
+Eigen::VectorXd Equations::absoluteTolerances(double atol_length, double length_scale, double atol_multipliers) const {
+  Eigen::VectorXd atol = Eigen::VectorXd::Constant(n_, atol_multipliers);
+  const int* free = analysis_ == Analysis::Kinematic && !prescribed_.empty() ? prescribed_.freeCoordinates().data()
+                                                                             : nullptr;
+  const int nbody = analysis_ == Analysis::Kinematic ? n_ : 2 * nq_;  // q, and v for dynamic analysis
+  for (int i = 0; i < nbody; ++i) {
+    const int coordinate = (free ? free[i] : i) % nq_;
+    atol(i) = coordinate % 3 == 2 ? atol_length / length_scale : atol_length;
+  }
+  return atol;
+}
+
+void Equations::updateFrames(const double* q) const {
+  const auto nb = static_cast<size_t>(nq_ / 3);
+  if (frame_angles_.size() != nb) {
+    con_.frames(q, frames_);
+    frame_angles_.resize(nb);
+    for (size_t b = 0; b < nb; ++b) frame_angles_[b] = q[3 * b + 2];
+    return;
+  }
+  for (size_t b = 0; b < nb; ++b)  // only the rotations that changed
+    if (frame_angles_[b] != q[3 * b + 2]) {
+      frame_angles_[b] = q[3 * b + 2];
+      frames_[b] = Vec2<double>(std::cos(q[3 * b + 2]), std::sin(q[3 * b + 2]));
+    }
+}
+
+const double* Equations::fullQ(double t, const double* y) const {
+  if (prescribed_.empty()) return y;
+  q_full_.resize(static_cast<size_t>(nq_));
+  if (!(t == q_full_t_)) {  // the prescribed bodies depend on t alone
+    const auto nb = static_cast<size_t>(nq_ / 3);
+    if (frame_angles_.size() != nb) frames_.resize(nb), frame_angles_.assign(nb, std::nan(""));
+    // their rotations too: updateFrames then finds them current
+    prescribed_.positions(geo_->value, t, q_full_.data(), nullptr, frames_);
+    for (size_t b = 0; b < nb; ++b)
+      if (prescribed_.reducedCoordinate()[3 * b] < 0) frame_angles_[b] = q_full_[3 * b + 2];
+    q_full_t_ = t;
+  }
+  const int* free = prescribed_.freeCoordinates().data();
+  for (int i = 0; i < n_; ++i) q_full_[static_cast<size_t>(free[i])] = y[i];
+  return q_full_.data();
+}
+
+void Equations::fullCoordinates(double t, const double* y, double* q) const {
+  std::copy_n(fullQ(t, y), nq_, q);
+}
+
+void Equations::fullRates(double t, const double* y, const double* yp, double* qdot) const {
+  if (prescribed_.empty()) return (void)std::copy_n(yp, nq_, qdot);
+  const double* qf = fullQ(t, y);
+  std::vector<double>& q = scratch_;
+  q.assign(qf, qf + nq_);
+  Frames<double> fr(static_cast<size_t>(nq_ / 3));
+  prescribed_.positions(geo_->value, t, q.data(), qdot, fr);
+  const int* free = prescribed_.freeCoordinates().data();
+  for (int i = 0; i < n_; ++i) qdot[free[i]] = yp[i];
+}
+
+void Equations::fullSensitivity(double t, const double* y, int k, const double* s, double* dq) const {
+  if (prescribed_.empty()) return (void)std::copy_n(s, nq_, dq);
+  updateFrames(fullQ(t, y));
+  prescribed_.sensitivity(*geo_, frames_, k, dq);
+  const int* free = prescribed_.freeCoordinates().data();
+  for (int i = 0; i < n_; ++i) dq[free[i]] = s[i];
+}
+
+double Equations::singularityMeasure(double t, const double* y) const {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n_, n_);
+  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) { J(r, c) += v; });
+  return std::abs(normalisedDeterminant(std::move(J)));
+}
+
+void Equations::residual(double t, const double* y, const double* yp, double* F) const {
+  const auto& g = geo_->value;
+  if (analysis_ == Analysis::Kinematic) {
+    const double* q = fullQ(t, y);
+    updateFrames(q);
+    if (prescribed_.empty()) return con_.phi(g, q, frames_, t, F);
+    phi_full_.resize(static_cast<size_t>(nc_));
+    con_.phi(g, q, frames_, t, phi_full_.data());
+    const int* kept = prescribed_.keptRows().data();
+    for (int i = 0; i < n_; ++i) F[i] = phi_full_[static_cast<size_t>(kept[i])];
+    return;
+  }
+  updateFrames(y);
+  const double* q = y;
+  const double* v = y + nq_;
+  const double* lambda = y + 2 * nq_;
+  const double* mu = y + 2 * nq_ + nc_;
+  double* Fq = F;
+  double* Fv = F + nq_;
+  double* Fl = F + 2 * nq_;
+  double* Fm = F + 2 * nq_ + nc_;
+  const Eigen::VectorXd& M = forces_.massDiagonal();
+  forces_.generalized(g, q, v, Fv);  // Fv = Q for now
+  for (int k = 0; k < nq_; ++k) {
+    Fq[k] = yp[k] - v[k];
+    Fv[k] = M(k) * yp[nq_ + k] - Fv[k];
+  }
+  con_.phiT(t, Fl);
+  con_.forEachPhiq(g, frames_, [&](int r, int c, double val) {
+    Fq[c] -= val * mu[r];
+    Fv[c] += val * lambda[r];
+    Fl[r] += val * v[c];
+  });
+  con_.phi(g, q, frames_, t, Fm);
+}
+
+void Equations::sensitivityResidual(double t, const double* y, const double* yp, int ns, const double* const* s,
+                                    const double* const* sp, double* const* out) const {
+  (void)yp;
+  const Geometry& geo = *geo_;
+  if (analysis_ == Analysis::Kinematic) {
+    // Phi_q dq/dp + Phi_p for all ns parameters in one pass over the joints
+    // (constraints.hpp), with dq/dp gathered coordinate by coordinate (nq x
+    // ns): the integrated bodies' from s, the prescribed ones' closed form.
+    updateFrames(fullQ(t, y));
+    const auto m = static_cast<size_t>(ns);
+    const auto nq = static_cast<size_t>(nq_);
+    dq_rows_.resize(nq * m);
+    const int* col = prescribed_.empty() ? nullptr : prescribed_.reducedCoordinate().data();
+    if (col) {
+      scratch_.assign(nq, 0.0);
+      for (size_t k = 0; k < m; ++k) {
+        prescribed_.sensitivity(geo, frames_, static_cast<int>(k), scratch_.data());
+        for (size_t c = 0; c < nq; ++c)
+          if (col[c] < 0) dq_rows_[c * m + k] = scratch_[c];
+      }
+    }
+    for (size_t c = 0; c < nq; ++c) {
+      const int yc = col ? col[c] : static_cast<int>(c);
+      if (yc >= 0)
+        for (size_t k = 0; k < m; ++k) dq_rows_[c * m + k] = s[k][yc];
+    }
+    sens_out_.resize(static_cast<size_t>(nc_) * m);
+    con_.sensitivityResidual(geo, frames_, ns, dq_rows_.data(), sens_out_.data());
+    const int* kept = col ? prescribed_.keptRows().data() : nullptr;
+    for (size_t k = 0; k < m; ++k)
+      for (int i = 0; i < n_; ++i) out[k][i] = sens_out_[static_cast<size_t>(kept ? kept[i] : i) * m + k];
+    return;
+  }
+  for (int k = 0; k < ns; ++k) std::fill_n(out[k], n_, 0.0);
+  // F_y s for every k in one pass over the Jacobian (cj = 0 drops nothing but the y' part); sets frames_
+  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) {
+    for (int k = 0; k < ns; ++k) out[k][r] += v * s[k][c];
+  });
+  const Eigen::VectorXd& M = forces_.massDiagonal();
+  for (int k = 0; k < ns; ++k) {
+    double* o = out[k];
+    const double* q = y;
+    const double* v = y + nq_;
+    const double* lambda = y + 2 * nq_;
+    const double* mu = y + 2 * nq_ + nc_;
+    for (int i = 0; i < nq_; ++i) {
+      o[i] += sp[k][i];                   // F_y' s': q' part
+      o[nq_ + i] += M(i) * sp[k][nq_ + i];  // M v' part
+    }
+    // F_p through the geometry.
+    auto& tmp = scratch_;
+    tmp.assign(static_cast<size_t>(nq_), 0.0);
+    con_.addPhiqTL_p(geo, frames_, mu, k, tmp.data());
+    for (int i = 0; i < nq_; ++i) o[i] -= tmp[static_cast<size_t>(i)];
+    std::fill(tmp.begin(), tmp.end(), 0.0);
+    con_.addPhiqTL_p(geo, frames_, lambda, k, tmp.data());
+    for (int i = 0; i < nq_; ++i) o[nq_ + i] += tmp[static_cast<size_t>(i)];
+    std::fill(tmp.begin(), tmp.end(), 0.0);
+    forces_.addQ_p(geo, q, v, k, tmp.data());
+    for (int i = 0; i < nq_; ++i) o[nq_ + i] -= tmp[static_cast<size_t>(i)];
+    con_.addPhiqV_p(geo, frames_, v, k, o + 2 * nq_);
+    con_.addPhi_p(geo, frames_, k, o + 2 * nq_ + nc_);
+  }
+}
+
+namespace {
+
+using DualVector = Eigen::Matrix<Dual, Eigen::Dynamic, 1>;
+using DualMatrix = Eigen::Matrix<Dual, Eigen::Dynamic, Eigen::Dynamic>;
+
+double valueOf(const Dual& x) { return x.value(); }
+double derivOf(const Dual& x, Eigen::Index k) { return x.derivatives().size() > k ? x.derivatives()(k) : 0.0; }
+
+/// x = K^-1 b in dual numbers: K x = b and K dx = db - dK x.
+DualVector solveDual(const DualMatrix& K, const DualVector& b, int ns) {
+  const Eigen::MatrixXd Kv = K.unaryExpr([](const Dual& d) { return valueOf(d); });
+  const Eigen::VectorXd bv = b.unaryExpr([](const Dual& d) { return valueOf(d); });
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(Kv);
+  const Eigen::VectorXd x = lu.solve(bv);
+  Eigen::MatrixXd dx(x.size(), ns);
+  for (int k = 0; k < ns; ++k) {
+    const Eigen::MatrixXd dK = K.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+    const Eigen::VectorXd db = b.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+    dx.col(k) = lu.solve(db - dK * x);
+  }
+  DualVector out(x.size());
+  for (Eigen::Index i = 0; i < x.size(); ++i) out(i) = Dual(x(i), dx.row(i).transpose());
+  return out;
+}
+
+}  // namespace
+
+void Equations::initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
+                              Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
+                              std::vector<Eigen::VectorXd>& sp, Eigen::VectorXd& ypp) const {
+  if (analysis_ == Analysis::Kinematic) return kinematicInitialValues(t0, y, yp, s, sp, ypp);
+  ypp.resize(0);
+  const auto& sens = geo_->sens;
+  const int ns = static_cast<int>(sens.size());
+  const std::vector<Dual> pd = seedDuals(p, sens);
+  const GeometryT<Dual> g = evaluateGeometry<Dual>(model, std::span<const Dual>(pd));
+  const DualVector q0 = g.q0;
+
+  Frames<Dual> f0;
+  con_.frames(q0.data(), f0);
+  DualMatrix Phi_q = DualMatrix::Constant(nc_, nq_, Dual(0.0));
+  con_.forEachPhiq(g, f0, [&](int r, int c, const Dual& v) { Phi_q(r, c) += v; });
+  Eigen::VectorXd phit(nc_);
+  con_.phiT(t0, phit.data());
+
+  DualVector qp0, vp0, lambda0;
+  if (analysis_ == Analysis::Kinematic) {
+    qp0 = solveDual(Phi_q, DualVector(-phit.cast<Dual>()), ns);
+  } else {
+    // Consistent velocities of least kinetic energy, then accelerations and multipliers:
+    //   [M Phi_q^T; Phi_q 0] [v; k] = [0; -Phi_t],  [M Phi_q^T; Phi_q 0] [v'; lambda] = [Q; gamma].
+    const int n = nq_ + nc_;
+    DualMatrix K = DualMatrix::Constant(n, n, Dual(0.0));
+    for (int k = 0; k < nq_; ++k) K(k, k) = Dual(forces_.massDiagonal()(k));
+    K.topRightCorner(nq_, nc_) = Phi_q.transpose();
+    K.bottomLeftCorner(nc_, nq_) = Phi_q;
+    DualVector rhs = DualVector::Constant(n, Dual(0.0));
+    for (int r = 0; r < nc_; ++r) rhs(nq_ + r) = Dual(-phit(r));
+    qp0 = solveDual(K, rhs, ns).head(nq_);
+    DualVector Q(nq_), gam(nc_);
+    forces_.generalized(g, q0.data(), qp0.data(), Q.data());
+    con_.gamma(g, f0, qp0.data(), t0, gam.data());
+    rhs << Q, gam;
+    const DualVector sol = solveDual(K, rhs, ns);
+    vp0 = sol.head(nq_);
+    lambda0 = sol.tail(nc_);
+  }
+
+  // Pack [q, v, lambda, mu] (dynamic) or [q] (kinematic); mu(t0) = 0, algebraic rates 0.
+  DualVector yd = DualVector::Constant(n_, Dual(0.0)), ypd = DualVector::Constant(n_, Dual(0.0));
+  yd.head(nq_) = q0;
+  if (analysis_ == Analysis::Kinematic) {
+    ypd.head(nq_) = qp0;
+  } else {
+    yd.segment(nq_, nq_) = qp0;
+    yd.segment(2 * nq_, nc_) = lambda0;
+    ypd.head(nq_) = qp0;
+    ypd.segment(nq_, nq_) = vp0;
+  }
+  y = yd.unaryExpr([](const Dual& d) { return valueOf(d); });
+  yp = ypd.unaryExpr([](const Dual& d) { return valueOf(d); });
+  s.assign(static_cast<size_t>(ns), Eigen::VectorXd());
+  sp.assign(static_cast<size_t>(ns), Eigen::VectorXd());
+  for (int k = 0; k < ns; ++k) {
+    s[static_cast<size_t>(k)] = yd.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+    sp[static_cast<size_t>(k)] = ypd.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+  }
+}
+
+// Kinematic analysis in plain numbers: the geometry already holds q0 and
+// dq0/dp, and differentiating Phi_q q' + Phi_t = 0 (Phi_t does not depend on
+// p) gives Phi_q s' = -((Phi_q q')_q s + (Phi_q q')_p).
+void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp,
+                                       std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp,
+                                       Eigen::VectorXd& ypp) const {
+  // Every run starts here: the work is done in the full coordinates, in
+  // buffers kept from the run before; the unknowns' part of the full solution
+  // solves the reduced system.
+  const Geometry& geo = *geo_;
+  const auto& g = geo.value;
+  auto& in = init_;
+  con_.frames(g.q0.data(), in.frames);
+  // Of full rank: the run checks it first. Small models keep the dense LU
+  // (their results are its rounding); large ones factor the sparse Phi_q.
+  constexpr int kSparseStart = 60;
+  const bool sparse = nq_ > kSparseStart;
+  if (sparse) {
+    in.entries.clear();
+    con_.forEachPhiq(g, in.frames, [&](int r, int c, double v) { in.entries.emplace_back(r, c, v); });
+    in.sparse_jacobian.resize(nc_, nq_);
+    in.sparse_jacobian.setFromTriplets(in.entries.begin(), in.entries.end());
+    in.sparse_lu.compute(in.sparse_jacobian);
+  } else {
+    in.jacobian.setZero(nc_, nq_);
+    con_.forEachPhiq(g, in.frames, [&](int r, int c, double v) { in.jacobian(r, c) += v; });
+    in.lu.compute(in.jacobian);
+  }
+  auto solve = [&](const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+    if (sparse) x = in.sparse_lu.solve(b);
+    else x = in.lu.solve(b);
+  };
+  const int* free = prescribed_.empty() ? nullptr : prescribed_.freeCoordinates().data();
+  auto store = [&](const auto& full, Eigen::VectorXd& out) {
+    out.resize(n_);
+    for (int i = 0; i < n_; ++i) out(i) = full(free ? free[i] : i);
+  };
+  store(g.q0, y);
+  in.rhs.resize(nc_);
+  con_.phiT(t0, in.rhs.data());
+  in.rhs = -in.rhs;
+  solve(in.rhs, in.qdot);
+  store(in.qdot, yp);
+  con_.gamma(g, in.frames, in.qdot.data(), t0, in.rhs.data());
+  solve(in.rhs, in.x);
+  store(in.x, ypp);
+  const int ns = geo.ns();
+  s.resize(static_cast<size_t>(ns));
+  sp.resize(static_cast<size_t>(ns));
+  for (int k = 0; k < ns; ++k) {
+    in.rhs.setZero();
+    con_.forEachPhiqV_q(g, in.frames, in.qdot.data(), [&](int r, int c, double v) { in.rhs(r) += v * geo.q0_p(c, k); });
+    con_.addPhiqV_p(geo, in.frames, in.qdot.data(), k, in.rhs.data());
+    in.rhs = -in.rhs;
+    solve(in.rhs, in.x);
+    store(geo.q0_p.col(k), s[static_cast<size_t>(k)]);
+    store(in.x, sp[static_cast<size_t>(k)]);
+  }
+}
+
+}  // namespace mechsynth::multibody

@@ -1,0 +1,148 @@
+// The DAE F(t, y, y') = 0 that IDAS integrates, its Jacobian
+// dF/dy + cj dF/dy', its sensitivity residual F_y s + F_y' s' + F_p, and its
+// consistent initial values — plain Eigen, no SUNDIALS (see simulator.hpp
+// for the two formulations).
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+
+#include <Eigen/LU>
+
+#include "multibody/dae/constraints.hpp"
+#include "multibody/dae/forces.hpp"
+#include "multibody/dae/prescribed.hpp"
+
+namespace mechsynth::multibody {
+
+class Equations {
+ public:
+  /// eliminate_prescribed: kinematic analysis integrates only the bodies that
+  /// no driver prescribes outright (prescribed.hpp).
+  explicit Equations(const Model& model, bool eliminate_prescribed = true);
+
+  Analysis analysis() const { return analysis_; }
+  /// Number of unknowns. Kinematic analysis integrates only the bodies that
+  /// no driver prescribes outright (see prescribed.hpp): y holds their
+  /// coordinates, in the order of prescribed().freeCoordinates().
+  int size() const { return n_; }
+  int nq() const { return nq_; }
+  int nc() const { return nc_; }
+  const Constraints& constraints() const { return con_; }
+  const Forces& forces() const { return forces_; }
+  /// 1 for differential unknowns, 0 for algebraic ones.
+  Eigen::VectorXd differentialMask() const;
+  /// Per unknown: atol_length for a length or a length rate, atol_length /
+  /// length_scale for an angle or an angular rate, atol_multipliers for the
+  /// multipliers of dynamic analysis.
+  Eigen::VectorXd absoluteTolerances(double atol_length, double length_scale, double atol_multipliers) const;
+
+  /// The geometry of the current run (must outlive the calls).
+  void setGeometry(const Geometry* g) {
+    geo_ = g;
+    q_full_t_ = std::nan("");
+  }
+  const Geometry& geometry() const { return *geo_; }
+
+  void residual(double t, const double* y, const double* yp, double* F) const;
+  /// f(row, col, value) for each structural non-zero of dF/dy + cj dF/dy', in a fixed order.
+  template <class Fn>
+  void forEachJacobian(double t, const double* y, double cj, Fn&& f) const;
+  /// out_k = F_y s_k + F_y' s'_k + F_p_k for k = 0 .. ns-1.
+  void sensitivityResidual(double t, const double* y, const double* yp, int ns, const double* const* s,
+                           const double* const* sp, double* const* out) const;
+
+  /// Kinematic analysis: the prescribed bodies (none for dynamic analysis).
+  const PrescribedMotion& prescribed() const { return prescribed_; }
+  /// Kinematic analysis: all body coordinates q (nq) at t from the unknowns y;
+  /// with yp also their rates qdot, with s_k also dq/dp_k (each may be null).
+  void fullCoordinates(double t, const double* y, double* q) const;
+  void fullRates(double t, const double* y, const double* yp, double* qdot) const;
+  void fullSensitivity(double t, const double* y, int k, const double* s, double* dq) const;
+  /// Kinematic analysis: |det Phi_q| / prod_i |row_i| of the integrated
+  /// system's Phi_q at (t, y), the measure the dense solver also yields.
+  double singularityMeasure(double t, const double* y) const;
+
+  /// Consistent y(t0), y'(t0) and, for the geometry's sensitivity parameters,
+  /// s(t0), s'(t0); for kinematic analysis also y''(t0) (Phi_q q'' = gamma),
+  /// from which the simulator sizes its first step (empty for dynamic analysis).
+  void initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
+                     Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp,
+                     Eigen::VectorXd& ypp) const;
+
+ private:
+  Analysis analysis_;
+  int nq_, nc_, n_;
+  Constraints con_;
+  Forces forces_;
+  PrescribedMotion prescribed_;
+  const Geometry* geo_ = nullptr;
+  mutable std::vector<double> q_full_;   // the last full q: prescribed at q_full_t_, then y
+  mutable double q_full_t_ = 0.0;
+  mutable std::vector<double> phi_full_;  // (nc) all rows, before the identities are dropped
+  mutable std::vector<double> dq_rows_;   // (nq x ns) row by row: dq/dp, for the sensitivity residual
+  struct InitialValueBuffers {  // kinematicInitialValues' work, kept from run to run
+    Frames<double> frames;
+    Eigen::MatrixXd jacobian;
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+    // Beyond kSparseStart coordinates a dense LU grows as nq^3: sparse LU.
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::SparseMatrix<double> sparse_jacobian;
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> sparse_lu;
+    Eigen::VectorXd rhs, qdot, x;
+  };
+  mutable InitialValueBuffers init_;
+  /// q_full_ at (t, y) (y itself without prescribed bodies).
+  const double* fullQ(double t, const double* y) const;
+  mutable std::vector<double> scratch_;
+  mutable Frames<double> frames_;  // body rotations of the current evaluation
+  mutable std::vector<double> frame_angles_;  // the angles frames_ holds
+  mutable std::vector<double> sens_out_;  // (nc x ns) row by row, for the sensitivity residual
+  /// frames_ at q: IDAS evaluates the Jacobian at the point of the residual
+  /// before it, so the rotations are often those already there.
+  void updateFrames(const double* q) const;
+  void kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
+                              std::vector<Eigen::VectorXd>& sp, Eigen::VectorXd& ypp) const;
+};
+
+template <class Fn>
+void Equations::forEachJacobian(double t, const double* y, double cj, Fn&& f) const {
+  const auto& g = geo_->value;
+  if (analysis_ == Analysis::Kinematic) {
+    updateFrames(fullQ(t, y));
+    if (prescribed_.empty()) return con_.forEachPhiq(g, frames_, f);
+    const int* row = prescribed_.reducedRow().data();
+    const int* col = prescribed_.reducedCoordinate().data();
+    con_.forEachPhiq(g, frames_, [&](int r, int c, double v) {
+      if (row[r] >= 0 && col[c] >= 0) f(row[r], col[c], v);
+    });
+    return;
+  }
+  updateFrames(y);
+  const double* q = y;
+  const double* v = y + nq_;
+  const double* lambda = y + 2 * nq_;
+  const double* mu = y + 2 * nq_ + nc_;
+  const int iv = nq_, il = 2 * nq_, im = 2 * nq_ + nc_;
+  const Eigen::VectorXd& M = forces_.massDiagonal();
+  for (int k = 0; k < nq_; ++k) {
+    f(k, k, cj);
+    f(k, iv + k, -1.0);
+    f(iv + k, iv + k, cj * M(k));
+  }
+  con_.forEachPhiq(g, frames_, [&](int r, int c, double val) {
+    f(c, im + r, -val);      // -Phi_q^T mu
+    f(iv + c, il + r, val);  // Phi_q^T lambda
+    f(il + r, iv + c, val);  // Phi_q v
+    f(im + r, c, val);       // Phi
+  });
+  con_.forEachPhiqTL_q(g, frames_, mu, [&](int r, int c, double val) { f(r, c, -val); });
+  con_.forEachPhiqTL_q(g, frames_, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
+  con_.forEachPhiqV_q(g, frames_, v, [&](int r, int c, double val) { f(il + r, c, val); });
+  forces_.forEachJacobian(g, q, v, [&](int r, int c, double val) { f(iv + r, c, -val); });
+}
+
+}  // namespace mechsynth::multibody

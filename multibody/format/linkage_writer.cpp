@@ -1,0 +1,109 @@
+// Writes a Model as linkage text. Angles are written in radians and every
+// point as an expression of the parameters, so reading the text back gives
+// the same model.
+#include <sstream>
+
+#include "multibody/format/linkage_format.hpp"
+
+namespace mechsynth::multibody {
+
+namespace {
+
+std::string number(double x) {
+  std::ostringstream os;
+  os.precision(17);
+  os << x;
+  return os.str();
+}
+
+std::string law(const MotionLaw& m) {
+  const std::vector<std::string> t{"t"};
+  switch (m.kind) {
+    case MotionLaw::Kind::ConstantSpeed: return number(m.c[0]) + " * t";
+    case MotionLaw::Kind::Polynomial: {
+      std::string s;
+      for (size_t k = 0; k < m.c.size(); ++k) {
+        if (k) s += " + ";
+        s += number(m.c[k]);
+        for (size_t j = 0; j < k; ++j) s += " * t";
+      }
+      return s.empty() ? "0" : s;
+    }
+    case MotionLaw::Kind::Harmonic:
+      return number(m.c[0]) + " * sin(" + number(m.c[1]) + " * t + " + number(m.c[2]) + ")";
+    case MotionLaw::Kind::Expression: return m.f->toString(t);
+  }
+  return "0";
+}
+
+}  // namespace
+
+std::string writeLinkage(const Model& m, std::span<const double> p) {
+  const std::vector<std::string> names = m.parameterNames();
+  std::ostringstream os;
+  os << "# written by mechsynth\n";
+  os << "units length " << m.lengthUnit() << "  angle rad  time s\n\n";
+  for (size_t k = 0; k < m.parameters().size(); ++k) {
+    const auto& q = m.parameters()[k];
+    const double v = p.empty() ? q.nominal : p[k];
+    os << "param " << q.name << " = " << number(v) << " in [" << number(q.lower) << ", " << number(q.upper) << "]";
+    if (q.step > 0) os << " step " << number(q.step);
+    os << '\n';
+  }
+  os << '\n';
+  // Points refer to other points by name (P.x, P.y) where they share an
+  // expression, so the text stays as small as the model.
+  std::vector<std::pair<Expr, std::string>> named;
+  for (const auto& pt : m.points()) named.emplace_back(pt.p0.x, pt.name + ".x"), named.emplace_back(pt.p0.y, pt.name + ".y");
+  auto point = [&](const PointExpr& e) {
+    std::string s(1, '(');  // (appending, not "(" + ...: GCC 12's -Wrestrict false positive, bug 105651)
+    s += e.x.toString(names, named);
+    s += ", ";
+    s += e.y.toString(names, named);
+    s += ')';
+    return s;
+  };
+  for (const auto& pt : m.points()) os << "point " << pt.name << " = " << point(pt.p0) << '\n';
+  os << '\n';
+  const auto& bodies = m.bodies();
+  for (size_t b = 1; b < bodies.size(); ++b) {
+    os << "body " << bodies[b].name;
+    for (auto p0 : bodies[b].points) os << ' ' << m.points()[p0.u()].name;
+    if (bodies[b].mass) {
+      os << " mass " << number(bodies[b].mass->mass) << " inertia " << number(bodies[b].mass->inertia);
+      if (bodies[b].mass->com) os << " com " << point(*bodies[b].mass->com);
+    }
+    os << '\n';
+  }
+  for (const auto& j : m.joints()) {
+    // a joint is named by its point
+    os << "revolute " << m.points()[j.at.u()].name << ' ' << bodies[j.i.u()].name << ' ' << bodies[j.j.u()].name
+       << '\n';
+  }
+  for (const auto& d : m.drivers()) {
+    if (d.kind == Driver::Kind::BodyAngle)
+      os << "drive " << bodies[d.body.u()].name;
+    else
+      os << "drive revolute " << m.points()[m.joints()[d.joint.u()].at.u()].name;
+    os << " angle = " << law(d.law) << '\n';
+  }
+  for (const auto& s : m.springs()) {
+    os << "spring " << s.name << ' ' << m.points()[s.a.u()].name << '@' << bodies[s.body_a.u()].name << ' '
+       << m.points()[s.b.u()].name << '@' << bodies[s.body_b.u()].name << " stiffness " << number(s.stiffness);
+    if (s.damping > 0) os << " damping " << number(s.damping);
+    if (s.free_length) os << " length " << s.free_length->toString(names, named);
+    os << '\n';
+  }
+  for (const auto& t : m.torques()) os << "torque " << t.name << ' ' << bodies[t.body.u()].name << ' ' << number(t.value) << '\n';
+  if (!m.gravity().isZero()) os << "gravity (" << number(m.gravity().x()) << ", " << number(m.gravity().y()) << ")\n";
+  os << "simulate t = " << number(m.span().t0) << " .. " << number(m.span().t1) << " samples " << m.span().samples
+     << '\n';
+  if (!m.outputs().empty()) {
+    os << "output";
+    for (auto o : m.outputs()) os << ' ' << m.points()[o.u()].name;
+    os << '\n';
+  }
+  return os.str();
+}
+
+}  // namespace mechsynth::multibody

@@ -1,0 +1,144 @@
+#include "multibody/model/geometry.hpp"
+
+#include <cmath>
+
+#include "multibody/model/dual_math.hpp"
+
+namespace mechsynth::multibody {
+
+namespace {
+double value(double x) { return x; }
+template <class D>
+double value(const Eigen::AutoDiffScalar<D>& x) { return x.value(); }
+}  // namespace
+
+template <class S>
+GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
+  using std::cos, std::sin, std::sqrt;
+  GeometryT<S> g;
+  const auto& bodies = model.bodies();
+  // One pass over the compiled geometry: points, frame origins, free lengths.
+  const ExprTape& tape = model.geometryTape();
+  thread_local std::vector<S> work, values;
+  values.resize(2 * model.points().size() + 2 * (bodies.size() - 1) + model.springs().size());
+  tape.eval<S>(p, work, values.data());
+  std::vector<Vec2<S>> world(model.points().size());
+  for (size_t k = 0; k < world.size(); ++k) {
+    world[k] = Vec2<S>(values[2 * k], values[2 * k + 1]);
+    if (g.degenerate.empty() && !(std::isfinite(value(world[k].x())) && std::isfinite(value(world[k].y())))) {
+      g.degenerate = "point '" + model.points()[k].name + "' has no real value (an intersection that does not exist?)";
+      g.degenerate_subject = "point:" + model.points()[k].name;
+    }
+  }
+
+  // Body frames: origin, and x axis from the first to the second point.
+  const S zero = constantLike<S>(0.0, p);  // ground's frame: a zero gradient, never an empty one
+  std::vector<Vec2<S>> origin(bodies.size(), Vec2<S>(zero, zero));
+  std::vector<S> angle(bodies.size(), zero);
+  g.q0.resize(model.nq());
+  for (size_t b = 1; b < bodies.size(); ++b) {
+    const Vec2<S> d = world[bodies[b].points[1].u()] - world[bodies[b].points[0].u()];
+    if (value(d.x()) == 0.0 && value(d.y()) == 0.0 && g.degenerate.empty()) {
+      g.degenerate = "body '" + bodies[b].name + "': its points '" + model.points()[bodies[b].points[0].u()].name +
+                     "' and '" + model.points()[bodies[b].points[1].u()].name + "' coincide";
+      g.degenerate_subject = "body:" + bodies[b].name;
+      angle[b] = zero;
+    } else {
+      angle[b] = atan2Of(d.y(), d.x());
+    }
+    const size_t o = 2 * world.size() + 2 * (b - 1);
+    origin[b] = Vec2<S>(values[o], values[o + 1]);
+    g.q0(3 * static_cast<int>(b - 1) + 0) = origin[b].x();
+    g.q0(3 * static_cast<int>(b - 1) + 1) = origin[b].y();
+    g.q0(3 * static_cast<int>(b - 1) + 2) = angle[b];
+  }
+  g.s.reserve(model.attachments().size());
+  for (const auto& a : model.attachments()) {
+    const Vec2<S> d = world[a.point.u()] - origin[a.body.u()];
+    const S c = cos(angle[a.body.u()]), sn = sin(angle[a.body.u()]);
+    g.s.emplace_back(c * d.x() + sn * d.y(), -sn * d.x() + c * d.y());  // A(phi)^T d
+  }
+  for (const auto& drv : model.drivers()) {
+    if (drv.kind == Driver::Kind::BodyAngle) {
+      g.driver_offset.push_back(angle[drv.body.u()]);
+    } else {
+      const auto& j = model.joints()[drv.joint.u()];
+      g.driver_offset.push_back(S(angle[j.j.u()] - angle[j.i.u()]));
+    }
+  }
+  size_t next_length = 2 * world.size() + 2 * (bodies.size() - 1);
+  for (const auto& sp : model.springs()) {
+    if (sp.free_length) {
+      g.free_length.push_back(values[next_length++]);
+    } else {
+      const Vec2<S> d = world[sp.b.u()] - world[sp.a.u()];
+      g.free_length.push_back(hypotOf(d.x(), d.y()));
+    }
+  }
+  return g;
+}
+
+template GeometryT<double> evaluateGeometry(const Model&, std::span<const double>);
+template GeometryT<Dual> evaluateGeometry(const Model&, std::span<const Dual>);
+template GeometryT<InlineDual> evaluateGeometry(const Model&, std::span<const InlineDual>);
+
+namespace {
+template <class D>
+std::vector<D> seed(std::span<const double> p, const std::vector<int>& sens) {
+  const auto ns = static_cast<Eigen::Index>(sens.size());
+  std::vector<D> d(p.size());
+  for (size_t k = 0; k < p.size(); ++k) d[k] = D(p[k], D::DerType::Zero(ns));
+  for (Eigen::Index k = 0; k < ns; ++k) d[static_cast<size_t>(sens[static_cast<size_t>(k)])].derivatives()(k) = 1.0;
+  return d;
+}
+
+template <class D>
+void fillGeometry(const Model& model, std::span<const double> p, Geometry& out) {
+  const std::vector<D> pd = seed<D>(p, out.sens);
+  const GeometryT<D> gd = evaluateGeometry<D>(model, std::span<const D>(pd));
+  const auto ns = static_cast<Eigen::Index>(out.sens.size());
+  auto setRow = [ns](Eigen::MatrixXd& m, Eigen::Index r, const D& x) {
+    // A dual that never met a parameter carries an empty gradient.
+    if (x.derivatives().size() == ns) m.row(r) = x.derivatives().transpose();
+    else m.row(r).setZero();
+  };
+  auto& v = out.value;
+  v.degenerate = gd.degenerate;
+  v.degenerate_subject = gd.degenerate_subject;
+  out.s_p.resize(2 * static_cast<Eigen::Index>(gd.s.size()), ns);
+  for (size_t k = 0; k < gd.s.size(); ++k) {
+    v.s.emplace_back(gd.s[k].x().value(), gd.s[k].y().value());
+    setRow(out.s_p, 2 * static_cast<Eigen::Index>(k), gd.s[k].x());
+    setRow(out.s_p, 2 * static_cast<Eigen::Index>(k) + 1, gd.s[k].y());
+  }
+  out.offset_p.resize(static_cast<Eigen::Index>(gd.driver_offset.size()), ns);
+  for (size_t k = 0; k < gd.driver_offset.size(); ++k) {
+    v.driver_offset.push_back(gd.driver_offset[k].value());
+    setRow(out.offset_p, static_cast<Eigen::Index>(k), gd.driver_offset[k]);
+  }
+  out.length_p.resize(static_cast<Eigen::Index>(gd.free_length.size()), ns);
+  for (size_t k = 0; k < gd.free_length.size(); ++k) {
+    v.free_length.push_back(gd.free_length[k].value());
+    setRow(out.length_p, static_cast<Eigen::Index>(k), gd.free_length[k]);
+  }
+  v.q0.resize(gd.q0.size());
+  out.q0_p.resize(gd.q0.size(), ns);
+  for (Eigen::Index k = 0; k < gd.q0.size(); ++k) {
+    v.q0(k) = gd.q0(k).value();
+    setRow(out.q0_p, k, gd.q0(k));
+  }
+}
+}  // namespace
+
+std::vector<Dual> seedDuals(std::span<const double> p, const std::vector<int>& sens) { return seed<Dual>(p, sens); }
+
+Geometry computeGeometry(const Model& model, std::span<const double> p, const std::vector<int>& sens) {
+  Geometry out;
+  out.sens = sens;
+  if (sens.empty()) out.value = evaluateGeometry<double>(model, p);
+  else if (sens.size() <= static_cast<size_t>(kInlineDuals)) fillGeometry<InlineDual>(model, p, out);
+  else fillGeometry<Dual>(model, p, out);
+  return out;
+}
+
+}  // namespace mechsynth::multibody

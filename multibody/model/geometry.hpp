@@ -1,0 +1,49 @@
+// Geometry: everything the equations need from the parameters p, evaluated
+// once per run — each point's coordinates in each body frame that carries
+// it, the drivers' initial angles, the springs' free lengths and the initial
+// body coordinates q0. Evaluated in dual numbers it also gives their exact
+// derivatives with respect to the chosen parameters.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "multibody/model/model.hpp"
+
+namespace mechsynth::multibody {
+
+template <class S>
+using Vec2 = Eigen::Matrix<S, 2, 1>;
+
+template <class S>
+struct GeometryT {
+  std::vector<Vec2<S>> s;         ///< (attachments) point in body frame [length]
+  std::vector<S> driver_offset;   ///< (drivers) driven angle at t = 0 [rad]
+  std::vector<S> free_length;     ///< (springs) [length]
+  Eigen::Matrix<S, Eigen::Dynamic, 1> q0;  ///< (nq) body coordinates at t = 0 [length, rad]
+  std::string degenerate;         ///< non-empty: why the geometry cannot be used
+  std::string degenerate_subject; ///< "body:name" of the degenerate body
+};
+
+template <class S>
+GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p);
+
+/// Geometry values and, for `sens` parameters, their derivatives.
+struct Geometry {
+  GeometryT<double> value;
+  std::vector<int> sens;       ///< parameter indices the derivatives are taken for
+  Eigen::MatrixXd s_p;         ///< (2 attachments x ns)
+  Eigen::MatrixXd offset_p;    ///< (drivers x ns)
+  Eigen::MatrixXd length_p;    ///< (springs x ns)
+  Eigen::MatrixXd q0_p;        ///< (nq x ns)
+  int ns() const { return static_cast<int>(sens.size()); }
+};
+
+/// Geometry at p; derivatives only when `sens` is not empty.
+Geometry computeGeometry(const Model& model, std::span<const double> p, const std::vector<int>& sens);
+
+/// p as dual numbers seeded for the `sens` parameters.
+std::vector<Dual> seedDuals(std::span<const double> p, const std::vector<int>& sens);
+
+}  // namespace mechsynth::multibody

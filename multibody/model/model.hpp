@@ -1,0 +1,255 @@
+// The planar multibody model: parameters, points, bodies, joints, drivers,
+// forces and outputs, validated once by ModelBuilder::build() into an
+// immutable Model (no half-built model can exist).
+//
+// Coordinates are absolute: each moving body b has q_b = (x, y, phi), the
+// world position of its frame origin and the angle of its x axis [length
+// unit, rad]. Ground is body 0 and carries no coordinates. A body's x axis
+// points from its first listed point to its second; its origin is its first
+// point for kinematic analysis and its centre of mass for dynamic analysis
+// (so that the mass matrix is constant and diagonal).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include "multibody/model/expression.hpp"
+
+namespace mechsynth::multibody {
+
+/// An index that cannot be confused with an index of another kind.
+template <class Tag>
+struct Index {
+  int value = -1;
+  constexpr Index() = default;
+  constexpr explicit Index(int v) : value(v) {}
+  constexpr bool valid() const { return value >= 0; }
+  constexpr size_t u() const { return static_cast<size_t>(value); }
+  friend constexpr bool operator==(Index a, Index b) { return a.value == b.value; }
+};
+using ParamIndex = Index<struct ParamTag>;
+using PointIndex = Index<struct PointTag>;
+using BodyIndex = Index<struct BodyTag>;
+using JointIndex = Index<struct JointTag>;
+using DriverIndex = Index<struct DriverTag>;
+
+inline constexpr BodyIndex kGround{0};
+
+/// Thrown by ModelBuilder for an invalid model. `subject` names the element
+/// at fault as "kind:name" (kind: parameter, point, body, joint, driver,
+/// force), so that a file reader can point at its line.
+struct ModelError : std::runtime_error {
+  explicit ModelError(const std::string& message, std::string subject_ = "")
+      : std::runtime_error(message), subject(std::move(subject_)) {}
+  std::string subject;
+};
+
+struct Parameter {
+  std::string name;
+  double nominal = 0.0;  ///< value used when none is given [its unit]
+  double lower = 0.0;    ///< range lower bound
+  double upper = 0.0;    ///< range upper bound
+  double step = 0.0;     ///< grid step (0: no grid)
+};
+
+struct Point {
+  std::string name;
+  PointExpr p0;  ///< world position at t = 0 [length unit]
+};
+
+struct MassProperties {
+  double mass = 0.0;     ///< [mass unit]
+  double inertia = 0.0;  ///< about the centre of mass [mass unit * length unit^2]
+  std::optional<PointExpr> com;  ///< centre of mass at t = 0; default: centroid of the points
+};
+
+struct Body {
+  std::string name;
+  std::vector<PointIndex> points;  ///< carried points; the first two define the frame
+  std::optional<MassProperties> mass;
+};
+
+struct RevoluteJoint {
+  std::string name;
+  PointIndex at;
+  BodyIndex i, j;  ///< the two bodies (either may be ground)
+};
+
+/// Prescribed motion f(t) [rad]; a driver imposes angle(t) = angle(0) + f(t) - f(0).
+struct MotionLaw {
+  enum class Kind { ConstantSpeed, Polynomial, Harmonic, Expression } kind = Kind::ConstantSpeed;
+  /// ConstantSpeed: {omega [rad/s]}; Polynomial: {c0, c1, ...} with f = sum c_k t^k;
+  /// Harmonic: {amplitude [rad], omega [rad/s], phase [rad]} with f = a sin(omega t + phase).
+  std::vector<double> c;
+  /// Expression: f(t) with t as parameter 0 and no other parameter [rad].
+  std::optional<Expr> f;
+  std::shared_ptr<const ExprTape> tape;  ///< f compiled once (evaluated every residual)
+
+  static MotionLaw constantSpeed(double omega) { return {Kind::ConstantSpeed, {omega}, std::nullopt, nullptr}; }
+  static MotionLaw polynomial(std::vector<double> coefficients) {
+    return {Kind::Polynomial, std::move(coefficients), std::nullopt, nullptr};
+  }
+  static MotionLaw harmonic(double amplitude, double omega, double phase) {
+    return {Kind::Harmonic, {amplitude, omega, phase}, std::nullopt, nullptr};
+  }
+  /// f(t) given as an expression in t = Expr::parameter(0).
+  static MotionLaw expression(Expr f) {
+    auto tape = std::make_shared<const ExprTape>(std::vector<Expr>{f});
+    return {Kind::Expression, {}, std::move(f), std::move(tape)};
+  }
+  /// d^k f / dt^k at t, k = 0, 1, 2.
+  double derivative(int k, double t) const;
+};
+
+struct Driver {
+  std::string name;
+  enum class Kind { BodyAngle, JointAngle } kind = Kind::BodyAngle;
+  BodyIndex body;    ///< BodyAngle: the driven body's absolute angle
+  JointIndex joint;  ///< JointAngle: angle of body j relative to body i of this joint
+  MotionLaw law;
+};
+
+/// Point-to-point spring-damper; tension f = k (L - L0) + c dL/dt acts along the line.
+struct SpringDamper {
+  std::string name;
+  PointIndex a, b;
+  BodyIndex body_a, body_b;
+  double stiffness = 0.0;  ///< [force unit / length unit]
+  double damping = 0.0;    ///< [force unit * s / length unit]
+  std::optional<Expr> free_length;  ///< default: the distance at t = 0
+};
+
+struct Torque {
+  std::string name;
+  BodyIndex body;
+  double value = 0.0;  ///< constant torque [force unit * length unit]
+};
+
+struct TimeSpan {
+  double t0 = 0.0, t1 = 1.0;  ///< [s]
+  int samples = 101;          ///< output instants, t0 and t1 included
+};
+
+enum class Analysis { Kinematic, Dynamic };
+
+/// One (body, point) pair: the point's coordinates in the body frame are a
+/// geometry quantity evaluated from the parameters.
+struct Attachment {
+  BodyIndex body;
+  PointIndex point;
+};
+
+/// The most moving bodies a model may have (1,000 driven bodies build and
+/// simulate in about 3 s).
+inline constexpr size_t kMaxBodies = 1000;
+
+class ModelBuilder;
+
+class Model {
+ public:
+  const std::vector<Parameter>& parameters() const { return parameters_; }
+  const std::vector<Point>& points() const { return points_; }
+  const std::vector<Body>& bodies() const { return bodies_; }  ///< bodies()[0] is ground
+  const std::vector<RevoluteJoint>& joints() const { return joints_; }
+  const std::vector<Driver>& drivers() const { return drivers_; }
+  const std::vector<SpringDamper>& springs() const { return springs_; }
+  const std::vector<Torque>& torques() const { return torques_; }
+  const Eigen::Vector2d& gravity() const { return gravity_; }  ///< [length unit / s^2]
+  const std::vector<PointIndex>& outputs() const { return outputs_; }
+  const TimeSpan& span() const { return span_; }
+  const std::string& lengthUnit() const { return length_unit_; }
+  /// The unit angles are shown in ("deg" or "rad"); internally always radians.
+  const std::string& angleUnit() const { return angle_unit_; }
+
+  /// The model's size [length]: the RMS distance of its points from their
+  /// centroid at t = 0 and the nominal parameters. Default absolute
+  /// tolerances scale with it, so that a model's accuracy does not depend on
+  /// the unit its lengths are written in.
+  double lengthScale() const { return length_scale_; }
+
+  Analysis analysis() const { return analysis_; }
+  int dof() const { return dof_; }  ///< degrees of freedom left by joints and drivers
+  int nq() const { return 3 * (static_cast<int>(bodies_.size()) - 1); }  ///< body coordinates
+  int nc() const { return 2 * static_cast<int>(joints_.size()) + static_cast<int>(drivers_.size()); }
+  int np() const { return static_cast<int>(parameters_.size()); }
+
+  std::vector<double> nominal() const;
+  std::vector<std::string> parameterNames() const;
+  std::optional<ParamIndex> findParameter(const std::string& name) const;
+  std::optional<PointIndex> findPoint(const std::string& name) const;
+  std::optional<BodyIndex> findBody(const std::string& name) const;
+
+  // Derived layout, fixed at build().
+  const std::vector<Attachment>& attachments() const { return attachments_; }
+  int attachment(BodyIndex b, PointIndex p) const;  ///< index in attachments(), -1 if none
+  /// The name of constraint row r (e.g. "revolute A (x)", "driver crank").
+  std::string constraintName(int row) const;
+  /// Every point (x, y), then every moving body's frame origin (x, y), then
+  /// every given spring free length, compiled into one program.
+  const ExprTape& geometryTape() const { return geometry_tape_; }
+
+ private:
+  friend class ModelBuilder;
+  std::vector<Parameter> parameters_;
+  std::vector<Point> points_;
+  std::vector<Body> bodies_;
+  std::vector<RevoluteJoint> joints_;
+  std::vector<Driver> drivers_;
+  std::vector<SpringDamper> springs_;
+  std::vector<Torque> torques_;
+  Eigen::Vector2d gravity_ = Eigen::Vector2d::Zero();
+  std::vector<PointIndex> outputs_;
+  TimeSpan span_;
+  std::string length_unit_ = "mm";
+  std::string angle_unit_ = "rad";
+
+  Analysis analysis_ = Analysis::Kinematic;
+  int dof_ = 0;
+  double length_scale_ = 1.0;
+  std::vector<Attachment> attachments_;
+  std::vector<std::vector<int>> attachment_of_;  // [body][point] -> attachment or -1
+  std::vector<PointExpr> frame_origin_;
+  ExprTape geometry_tape_;
+  void compileGeometry();
+};
+
+/// Builds and validates a Model. Every add returns the new element's index.
+class ModelBuilder {
+ public:
+  ModelBuilder();
+  Expr addParameter(const std::string& name, double nominal, double lower, double upper, double step = 0.0);
+  PointIndex addPoint(const std::string& name, const PointExpr& p0);
+  /// The world position expression of a point at t = 0.
+  const PointExpr& point(PointIndex p) const { return m_.points_.at(p.u()).p0; }
+  /// The points a body added so far carries.
+  const std::vector<PointIndex>& bodyPoints(BodyIndex b) const { return m_.bodies_.at(b.u()).points; }
+  BodyIndex addBody(const std::string& name, const std::vector<PointIndex>& points,
+                    std::optional<MassProperties> mass = std::nullopt);
+  JointIndex addRevolute(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j);
+  DriverIndex addBodyAngleDriver(const std::string& name, BodyIndex body, MotionLaw law);
+  DriverIndex addJointAngleDriver(const std::string& name, JointIndex joint, MotionLaw law);
+  void setGravity(const Eigen::Vector2d& g);
+  void addSpringDamper(SpringDamper spring);
+  void addTorque(const std::string& name, BodyIndex body, double value);
+  void addOutput(PointIndex p);
+  void setSpan(TimeSpan span);
+  void setLengthUnit(std::string unit);
+  void setAngleUnit(std::string unit);  ///< "deg" or "rad": how angles are shown
+
+  /// Validates and returns the model; throws ModelError naming what is wrong.
+  Model build() const;
+
+ private:
+  // Names are unique within a kind: parameters and points share one
+  // namespace (both appear in expressions), then bodies, joints, drivers, forces.
+  enum Kind { kValue, kBody, kJoint, kDriver, kForce, kKinds };
+  void claimName(Kind kind, const std::string& name);
+  Model m_;
+  std::unordered_set<std::string> names_[kKinds];  // hashed: a file of 100,000 points parses in linear time
+};
+
+}  // namespace mechsynth::multibody

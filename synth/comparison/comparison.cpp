@@ -1,0 +1,107 @@
+#include "synth/comparison/comparison.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "common/progress.hpp"
+
+namespace mechsynth::synth {
+
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+}  // namespace
+
+std::vector<CaseResult> runComparison(const multibody::Model& model, const std::vector<ComparedMethod>& methods,
+                                      const ComparisonOptions& o) {
+  const DesignSpace design = DesignSpace::all(model);
+  // the cases: uniform draws in the ranges (off any grid), kept if they complete the motion
+  std::vector<CaseResult> cases;
+  {
+    std::mt19937_64 rng(o.seed);
+    multibody::Simulator sim(model, {});
+    multibody::SimulationResult r;
+    while (static_cast<int>(cases.size()) < o.cases) {
+      std::vector<double> p(design.base);
+      for (size_t k = 0; k < design.index.size(); ++k)
+        p[static_cast<size_t>(design.index[k])] = std::uniform_real_distribution<double>(design.lower[k], design.upper[k])(rng);
+      sim.run(p, r);
+      if (!r.summary.ok()) continue;
+      CaseResult c;
+      c.truth = p;
+      c.target = r.points.leftCols(2);
+      cases.push_back(std::move(c));
+    }
+  }
+  const auto& sp = model.span();
+  TargetPoints proto;
+  for (int k = 0; k < sp.samples; ++k) proto.t.push_back(sp.t0 + (sp.t1 - sp.t0) * k / (sp.samples - 1));
+  common::ProgressBar bar("comparing", o.cases, o.progress);
+  std::atomic<int> next{0}, done{0};
+  std::exception_ptr error;
+  std::mutex m;
+  auto worker = [&] {
+    try {
+      for (int i = next++; i < o.cases; i = next++) {
+        CaseResult& c = cases[static_cast<size_t>(i)];
+        TargetPoints t = proto;
+        for (Eigen::Index k = 0; k < c.target.rows(); ++k) t.x.push_back(c.target(k, 0)), t.y.push_back(c.target(k, 1));
+        TrajectoryObjective f(model, design, t);
+        for (const auto& meth : methods) {
+          SolverOptions so = o.solver;
+          so.seed = o.seed + static_cast<uint64_t>(i);
+          c.result.push_back(synthesise(f, meth.method, so, meth.network));
+        }
+        std::lock_guard<std::mutex> l(m);
+        bar.update(++done);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> l(m);
+      if (!error) error = std::current_exception();
+      next = o.cases;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < o.threads; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  bar.finish(o.cases);
+  return cases;
+}
+
+MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const std::string& label) {
+  MethodStats s;
+  s.label = label;
+  std::vector<double> rmse, perr, calls, ms;
+  for (const auto& c : cases) {
+    const SynthesisResult& r = c.result[method];
+    rmse.push_back(r.score);  // a singular design ranks by its penalty
+    double e = 0;
+    for (size_t k = 0; k < c.truth.size(); ++k) e += std::abs(r.parameters[k] - c.truth[k]);
+    perr.push_back(e / static_cast<double>(c.truth.size()));
+    calls.push_back(static_cast<double>(r.simulator_calls));
+    ms.push_back(r.wall_s * 1e3);
+    s.under_001 += r.score < 0.01 && !r.singular, s.under_1 += r.score < 1.0 && !r.singular, s.singular += r.singular;
+  }
+  const auto n = static_cast<double>(cases.size());
+  s.under_001 /= n, s.under_1 /= n, s.singular /= n;
+  s.rmse_median = quantile(rmse, 0.5), s.rmse_p90 = quantile(rmse, 0.9), s.rmse_max = quantile(rmse, 1.0);
+  s.param_error_median = quantile(perr, 0.5);
+  s.calls_median = quantile(calls, 0.5), s.ms_median = quantile(ms, 0.5);
+  for (double v : ms) s.ms_mean += v / n;
+  return s;
+}
+
+}  // namespace mechsynth::synth

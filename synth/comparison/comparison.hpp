@@ -1,0 +1,48 @@
+// The paper's evaluation protocol (spec, section 5) for every method: N
+// seeded random non-singular cases inside the parameter ranges, the true
+// trajectory of each simulated, every method asked for the parameters, the
+// estimate simulated and compared. Cases run in parallel, each with its
+// own simulators; the results do not depend on the thread count (only the
+// times do).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "synth/synthesis/synthesis.hpp"
+
+namespace mechsynth::synth {
+
+struct ComparedMethod {
+  std::string label;  ///< e.g. "surrogate lambda0.3", "local"
+  Method method;
+  const surrogate::SurrogateModel* network = nullptr;
+};
+
+struct CaseResult {
+  std::vector<double> truth;            ///< the case's parameters
+  Eigen::MatrixXd target;               ///< its trajectory (T x 2)
+  std::vector<SynthesisResult> result;  ///< per method, in the order given
+};
+
+struct MethodStats {
+  std::string label;
+  double rmse_median = 0, rmse_p90 = 0, rmse_max = 0;
+  double under_001 = 0, under_1 = 0, singular = 0;  ///< shares of the cases
+  double param_error_median = 0;                    ///< median over cases of mean |p - p_true|
+  double calls_median = 0, ms_median = 0, ms_mean = 0;
+};
+
+struct ComparisonOptions {
+  int cases = 100;
+  uint64_t seed = 1;
+  int threads = 2;
+  SolverOptions solver;
+  bool progress = true;
+};
+
+std::vector<CaseResult> runComparison(const multibody::Model& model, const std::vector<ComparedMethod>& methods,
+                                      const ComparisonOptions& o);
+MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const std::string& label);
+
+}  // namespace mechsynth::synth

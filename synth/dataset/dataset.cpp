@@ -1,0 +1,592 @@
+#include "synth/dataset/dataset.hpp"
+
+#include "surrogate/bytes.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <chrono>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "common/atomic_file.hpp"
+#include "common/checksum.hpp"
+#include "synth/dataset/parameter_space.hpp"
+#include "common/progress.hpp"
+
+namespace fs = std::filesystem;
+
+namespace mechsynth::synth {
+
+using common::AtomicFile;
+using common::writeFileAtomically;
+
+using multibody::Model;
+using multibody::SimulationResult;
+using multibody::Simulator;
+
+namespace {
+
+using surrogate::fnv1a;
+
+constexpr char kChunkMagic[8] = {'M', 'S', 'C', 'H', 'U', 'N', 'K', '2'};
+
+// The chunks' checksum, against torn or damaged files (not an adversary):
+// 64-bit words in four independent lanes, some 10x faster than byte-wise
+// FNV-1a, which took 7 % of the job (the grid's chunks hold 16 GB).
+uint64_t checksum(const char* data, size_t n) {
+  constexpr uint64_t kMul = 0x9E3779B97F4A7C15ull;
+  uint64_t lane[4] = {0x243F6A8885A308D3ull, 0x13198A2E03707344ull, 0xA4093822299F31D0ull, 0x082EFA98EC4E6C89ull};
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32)
+    for (int k = 0; k < 4; ++k) {
+      uint64_t w;
+      std::memcpy(&w, data + i + 8 * k, 8);
+      lane[k] = (lane[k] ^ w) * kMul;
+      lane[k] ^= lane[k] >> 29;
+    }
+  uint64_t h = fnv1a(data + i, n - i) ^ n;
+  for (uint64_t l : lane) h = (h ^ l) * kMul, h ^= h >> 31;
+  return h;
+}
+
+std::string hex(uint64_t h) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// One finished chunk: the valid sets of positions [first, first + count) of this shard.
+struct Chunk {
+  int64_t first = 0, count = 0;
+  std::vector<int64_t> index;
+  std::vector<double> params;
+  std::vector<float> traj;
+  std::map<std::string, int64_t> causes;
+  int64_t valid() const { return static_cast<int64_t>(index.size()); }
+};
+
+// A chunk file read back: its header, and its bytes, in which index[],
+// params[] and traj[] follow one another from payload_at.
+struct ChunkFile {
+  int64_t first = 0, count = 0, valid = 0;
+  std::map<std::string, int64_t> causes;
+  std::string bytes;
+  size_t payload_at = 0;
+};
+
+// Binary layout: magic, first, count, valid, P, T2, ncauses, {len, name, n}...,
+// index[valid], params[valid*P], traj[valid*T2], checksum() of all that.
+std::string encode(const Chunk& c, int64_t P, int64_t T2) {
+  std::string b(kChunkMagic, 8);
+  size_t bytes = 8 + 6 * 8 + 8 + c.index.size() * 8 + c.params.size() * 8 + c.traj.size() * 4;
+  for (const auto& [name, n] : c.causes) bytes += 16 + name.size();
+  b.reserve(bytes);  // one copy of the payload, not the doublings of a growing string
+  auto put = [&](int64_t v) { b.append(reinterpret_cast<const char*>(&v), 8); };
+  put(c.first), put(c.count), put(c.valid()), put(P), put(T2), put(static_cast<int64_t>(c.causes.size()));
+  for (const auto& [name, n] : c.causes) {
+    put(static_cast<int64_t>(name.size()));
+    b += name;
+    put(n);
+  }
+  b.append(reinterpret_cast<const char*>(c.index.data()), c.index.size() * 8);
+  b.append(reinterpret_cast<const char*>(c.params.data()), c.params.size() * 8);
+  b.append(reinterpret_cast<const char*>(c.traj.data()), c.traj.size() * 4);
+  const uint64_t h = checksum(b.data(), b.size());
+  b.append(reinterpret_cast<const char*>(&h), 8);
+  return b;
+}
+
+// Reads a chunk file; false if it is missing, truncated, foreign or corrupt
+// (then it is simply computed again).
+bool decode(const fs::path& path, int64_t P, int64_t T2, ChunkFile& c) {
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  std::ifstream in(path, std::ios::binary);
+  if (ec || !in) return false;
+  std::string b(static_cast<size_t>(size), '\0');
+  if (!in.read(b.data(), static_cast<std::streamsize>(size))) return false;
+  if (b.size() < 8 + 6 * 8 + 8 || std::memcmp(b.data(), kChunkMagic, 8) != 0) return false;
+  uint64_t h = 0;
+  std::memcpy(&h, b.data() + b.size() - 8, 8);
+  if (checksum(b.data(), b.size() - 8) != h) return false;
+  size_t pos = 8;
+  auto get = [&](int64_t& v) {
+    if (pos + 8 > b.size() - 8) return false;
+    std::memcpy(&v, b.data() + pos, 8);
+    pos += 8;
+    return true;
+  };
+  int64_t p = 0, t2 = 0, ncauses = 0;
+  if (!get(c.first) || !get(c.count) || !get(c.valid) || !get(p) || !get(t2) || !get(ncauses)) return false;
+  if (p != P || t2 != T2 || c.valid < 0 || c.valid > c.count || ncauses < 0 || ncauses > 64) return false;
+  c.causes.clear();
+  for (int64_t k = 0; k < ncauses; ++k) {
+    int64_t len = 0, n = 0;
+    if (!get(len) || len < 0 || pos + static_cast<size_t>(len) > b.size()) return false;
+    std::string name = b.substr(pos, static_cast<size_t>(len));
+    pos += static_cast<size_t>(len);
+    if (!get(n)) return false;
+    c.causes[name] = n;
+  }
+  const size_t need = static_cast<size_t>(c.valid) * (8 + 8 * static_cast<size_t>(P) + 4 * static_cast<size_t>(T2));
+  if (pos + need + 8 != b.size()) return false;
+  c.payload_at = pos;
+  c.bytes = std::move(b);
+  return true;
+}
+
+fs::path chunkPath(const fs::path& dir, int64_t k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "chunk_%08lld.bin", static_cast<long long>(k));
+  return dir / name;
+}
+
+}  // namespace
+
+std::string singularCategory(const multibody::SimulationSummary& s) {
+  using multibody::StopReason;
+  switch (s.reason) {
+    case StopReason::DegenerateGeometry:
+    case StopReason::SingularAtStart:
+    case StopReason::SingularConfiguration:
+    case StopReason::IntegratorFailure: return multibody::stopReasonName(s.reason);
+    default: return "other failure";  // (the names meta.json has always used)
+  }
+}
+
+std::string DatasetOptions::describe() const {
+  std::ostringstream os;
+  os << (mode == Mode::Grid ? "grid" : "random " + std::to_string(random_count) + " seed " + std::to_string(seed))
+     << ", shard " << shard << "/" << shards << ", limit " << limit << ", chunk " << chunk;
+  return os.str();
+}
+
+DatasetSummary generateDataset(const Model& model, const std::string& model_text, const std::string& model_path,
+                               const DatasetOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards) throw std::invalid_argument("shard must be K/M with 0 <= K < M");
+  if (o.threads < 1) throw std::invalid_argument("threads must be at least 1");
+  if (o.chunk < 1) throw std::invalid_argument("chunk must be at least 1");
+  if (model.outputs().empty()) throw std::invalid_argument("the model has no output point to store");
+  const ParameterSpace space = o.mode == DatasetOptions::Mode::Grid
+                                   ? ParameterSpace::grid(model)
+                                   : ParameterSpace::random(model, o.random_count, o.seed);
+  // ceil((size - shard) / shards), without overflow for a size near 2^63
+  const int64_t inShard = space.size() > o.shard ? (space.size() - o.shard - 1) / o.shards + 1 : 0;
+  const int64_t total = o.limit >= 0 ? std::min(inShard, o.limit) : inShard;
+  const int64_t P = model.np();
+  const auto nt = static_cast<int64_t>(o.simulator.times.empty() ? model.span().samples : o.simulator.times.size());
+  const int64_t width = 2 * static_cast<int64_t>(model.outputs().size());  // x, y of each output point
+  const int64_t T2 = nt * width;
+  // The job keeps a few bytes per chunk in memory: bound it (10^12 sets are
+  // some 10^5 machine-years of simulation; shards cut a larger job).
+  constexpr int64_t kMostSets = 1'000'000'000'000;
+  if (total > kMostSets)
+    throw std::invalid_argument("the job has " + std::to_string(total) + " sets, more than the 10^12 one folder "
+                                "holds; cut it with --shard K/M or --limit N");
+  const int64_t nchunks = (total + o.chunk - 1) / o.chunk;
+
+  // The job's identity: a folder holds one job, which a rerun resumes.
+  const fs::path dir(o.out), chunks = dir / "chunks";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
+  const auto tolerances = o.simulator.resolved(model);
+  nlohmann::json job{{"model_hash", textHash(model_text)},
+                     {"job", o.describe()},
+                     {"sets", total},
+                     {"rtol", tolerances.rtol},
+                     {"atol", tolerances.atol}};
+  const fs::path jobFile = dir / "job.json";
+  if (fs::exists(jobFile)) {
+    std::ifstream in(jobFile);
+    nlohmann::json old;
+    try {
+      in >> old;
+    } catch (const std::exception&) {
+      old = nullptr;
+    }
+    if (old != job)
+      throw std::invalid_argument("'" + dir.string() + "' holds another dataset job (" +
+                               (old.is_object() ? old.value("job", std::string("?")) : std::string("unreadable")) +
+                               "); choose another --out or remove it");
+  } else {
+    // A folder without a job of ours: never overwrite what someone else put there.
+    for (const char* f : {"params.npy", "trajectories.npy", "index.npy", "meta.json", "chunks"})
+      if (fs::exists(dir / f))
+        throw std::invalid_argument("'" + dir.string() + "' holds a " + f +
+                                    " that no mechsynth dataset job wrote; choose another --out or remove it");
+    writeFileAtomically(jobFile.string(), job.dump(1) + "\n");
+  }
+  // What writers killed in earlier runs left behind (a kill leaves its temporary files).
+  common::removeStaleTemporaries(dir.string());
+  common::removeStaleTemporaries(chunks.string());
+
+  DatasetSummary sum;
+  sum.requested = total;
+  sum.chunks = nchunks;
+  if (fs::exists(dir / "meta.json") && !fs::exists(chunks / "incomplete")) {
+    // Complete only if its files are what the job wrote, byte for byte.
+    try {
+      const DatasetReader whole({dir.string()}, DatasetCheck::Full);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string(e.what()) + "; the finished dataset is damaged: remove params.npy, "
+                                  "trajectories.npy, index.npy and meta.json from '" + dir.string() +
+                                  "' to make it again");
+    }
+    std::ifstream in(dir / "meta.json");
+    nlohmann::json meta;
+    in >> meta;
+    sum.valid = meta["counts"]["valid"];
+    sum.singular = meta["counts"]["singular"];
+    for (auto& [k, v] : meta["counts"]["singular_by_cause"].items()) sum.causes[k] = v;
+    sum.already_complete = true;
+    return sum;
+  }
+  fs::create_directories(chunks, ec);
+  if (ec) throw std::runtime_error("cannot create '" + chunks.string() + "': " + ec.message());
+  writeFileAtomically((chunks / "incomplete").string(), "chunks of an unfinished job\n");
+
+  // Which chunks are already done (complete and intact)? Each chunk's counts
+  // are kept from here or from the worker that writes it, so that joining
+  // reads every chunk only once.
+  std::vector<char> done(static_cast<size_t>(nchunks), 0);
+  std::vector<int64_t> validOf(static_cast<size_t>(nchunks), 0);
+  std::vector<std::map<std::string, int64_t>> causesOf(static_cast<size_t>(nchunks));
+  int64_t reusedSets = 0;
+  for (int64_t k = 0; k < nchunks; ++k) {
+    ChunkFile c;
+    if (decode(chunkPath(chunks, k), P, T2, c) && c.first == k * o.chunk &&
+        c.count == std::min(o.chunk, total - k * o.chunk)) {
+      done[static_cast<size_t>(k)] = 1;
+      validOf[static_cast<size_t>(k)] = c.valid;
+      causesOf[static_cast<size_t>(k)] = c.causes;
+      ++sum.chunks_reused;
+      reusedSets += c.count;
+    }
+  }
+
+  std::atomic<int64_t> nextChunk{0}, setsDone{reusedSets};
+  std::exception_ptr failure;
+  std::mutex mutex;  // guards done, validOf, causesOf and failure while the workers run
+  std::condition_variable chunkDone;
+  auto worker = [&] {
+    try {
+      Simulator sim(model, o.simulator);
+      SimulationResult r;
+      std::vector<double> p(static_cast<size_t>(P));
+      for (int64_t k; (k = nextChunk++) < nchunks;) {
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (done[static_cast<size_t>(k)]) continue;
+        }
+        Chunk c;
+        c.first = k * o.chunk;
+        c.count = std::min(o.chunk, total - c.first);
+        c.traj.reserve(static_cast<size_t>(c.count * T2));
+        for (int64_t j = c.first; j < c.first + c.count; ++j) {
+          const int64_t index = space.shuffled(o.shard + j * o.shards);
+          space.at(index, p.data());
+          sim.run(p, r);
+          if (!r.summary.ok()) {
+            ++c.causes[singularCategory(r.summary)];
+            continue;
+          }
+          c.index.push_back(index);
+          c.params.insert(c.params.end(), p.begin(), p.end());
+          for (Eigen::Index t = 0; t < r.points.rows(); ++t)
+            for (Eigen::Index q = 0; q < r.points.cols(); ++q) c.traj.push_back(static_cast<float>(r.points(t, q)));
+          ++setsDone;
+        }
+        setsDone += c.count - c.valid();
+        // Not synced: a chunk torn by a crash fails its checksum and is
+        // computed again (a sync per chunk cost the job some 10 %).
+        writeFileAtomically(chunkPath(chunks, k).string(), encode(c, P, T2), false);
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          validOf[static_cast<size_t>(k)] = c.valid();
+          causesOf[static_cast<size_t>(k)] = c.causes;
+          done[static_cast<size_t>(k)] = 1;
+          if (failure) return;
+        }
+        chunkDone.notify_all();
+      }
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+      }
+      nextChunk = nchunks;  // the others stop after their chunk
+      chunkDone.notify_all();
+    }
+  };
+  // Join the chunks, in order, into the final files while the workers run
+  // (joining afterwards took a seventh of the job). The headers, written with
+  // the largest possible count, take the final one at the end.
+  const std::string hp = common::npyHeader(common::NpyType::Float64, {total, P}), ht = common::npyHeader(common::NpyType::Float32, {total, nt, width}),
+                    hi = common::npyHeader(common::NpyType::Int64, {total});
+  AtomicFile fp((dir / "params.npy").string()), ft((dir / "trajectories.npy").string()),
+      fi((dir / "index.npy").string());
+  fp.write(hp), ft.write(ht), fi.write(hi);
+  common::ProgressBar bar("simulating", total, o.progress);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < o.threads; ++t) pool.emplace_back(worker);
+  std::atomic<bool> finished{false};
+  std::thread reporter([&] {
+    while (!finished) {
+      bar.update(setsDone.load());
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+
+  auto joinChunks = [&] {
+    for (int64_t k = 0; k < nchunks; ++k) {
+      int64_t valid = 0;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        chunkDone.wait(lock, [&] { return done[static_cast<size_t>(k)] || failure; });
+        if (failure) return;
+        valid = validOf[static_cast<size_t>(k)];
+        sum.valid += valid;
+        for (const auto& [name, n] : causesOf[static_cast<size_t>(k)]) sum.causes[name] += n, sum.singular += n;
+      }
+      ChunkFile c;
+      if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid != valid)
+        throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
+      const auto v = static_cast<size_t>(c.valid);
+      const char* index = c.bytes.data() + c.payload_at;
+      const char* params = index + v * 8;
+      fp.write(params, v * static_cast<size_t>(P) * 8);
+      ft.write(params + v * static_cast<size_t>(P) * 8, v * static_cast<size_t>(T2) * 4);
+      fi.write(index, v * 8);
+    }
+  };
+  std::exception_ptr joinFailure;
+  try {
+    joinChunks();
+  } catch (...) {
+    joinFailure = std::current_exception();
+    nextChunk = nchunks;
+  }
+  for (auto& t : pool) t.join();
+  finished = true;
+  reporter.join();
+  if (failure) std::rethrow_exception(failure);
+  if (joinFailure) std::rethrow_exception(joinFailure);
+  bar.finish(setsDone.load());
+  fp.overwrite(0, common::npyHeader(common::NpyType::Float64, {sum.valid, P}, hp.size()));
+  ft.overwrite(0, common::npyHeader(common::NpyType::Float32, {sum.valid, nt, width}, ht.size()));
+  fi.overwrite(0, common::npyHeader(common::NpyType::Int64, {sum.valid}, hi.size()));
+  fp.commit();
+  ft.commit();
+  fi.commit();
+  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  nlohmann::json meta;
+  meta["model"] = {{"file", model_path}, {"fnv1a64", job["model_hash"]}};
+  for (const auto& q : model.parameters())
+    meta["parameters"].push_back({{"name", q.name}, {"lower", q.lower}, {"upper", q.upper}, {"step", q.step}});
+  std::vector<double> times = o.simulator.times;
+  if (times.empty())
+    for (int k = 0; k < model.span().samples; ++k)
+      times.push_back(model.span().t0 + (model.span().t1 - model.span().t0) * k / (model.span().samples - 1));
+  meta["times"] = times;
+  for (auto p0 : model.outputs()) meta["outputs"].push_back(model.points()[p0.u()].name);
+  const std::string kind = o.mode == DatasetOptions::Mode::Grid ? "grid" : "random";
+  meta["sets"] = {{"kind", kind},
+                  {"description", space.describe()},
+                  {"seed", o.seed},
+                  {"shard", o.shard},
+                  {"shards", o.shards},
+                  {"limit", o.limit},
+                  {"index_rule", kind == "grid" ? "set number = feistel(shard + k * shards), a fixed permutation "
+                                                     "of the grid (synth/parameter_space.hpp), k = 0, 1, ..."
+                                               : "set number = shard + k * shards, k = 0, 1, ..."}};
+  meta["counts"] = {{"requested", sum.requested}, {"valid", sum.valid}, {"singular", sum.singular},
+                    {"singular_by_cause", sum.causes}};
+  meta["files"] = {{"params.npy", "valid x parameters, float64"},
+                   {"trajectories.npy", "valid x samples x (2 outputs), float32, x then y"},
+                   {"index.npy", "valid, int64: each row's set number"}};
+  // Checksums of the files as written (read back: the headers were completed last).
+  for (const char* f : {"params.npy", "trajectories.npy", "index.npy"}) {
+    const common::NpyArray a((dir / f).string());
+    meta["checksums"][f] = {{"bytes", a.file().size()}, {"xxh3", common::xxh3Hex(a.file())}};
+  }
+  meta["tolerances"] = {{"rtol", tolerances.rtol}, {"atol", tolerances.atol}};
+  meta["versions"] = {{"mechsynth", "0.1.0"}, {"sundials", multibody::sundialsVersion()}};
+  meta["threads"] = o.threads;
+  meta["wall_s"] = sum.wall_s;
+  meta["chunks_reused"] = sum.chunks_reused;
+  writeFileAtomically((dir / "meta.json").string(), meta.dump(1) + "\n");
+  // The final files are in place: the chunks are no longer needed.
+  fs::remove(chunks / "incomplete");
+  if (!o.keep_chunks) fs::remove_all(chunks, ec);
+  return sum;
+}
+
+// ---------------------------------------------------------------------------
+
+DatasetReader::DatasetReader(const std::vector<std::string>& folders, DatasetCheck check) {
+  if (folders.empty()) throw std::invalid_argument("no dataset folder given");
+  for (size_t a = 0; a < folders.size(); ++a)
+    for (size_t b = 0; b < a; ++b) {
+      std::error_code ec;
+      if (fs::equivalent(folders[a], folders[b], ec))
+        throw std::invalid_argument("'" + folders[a] + "' is given twice: its sets would be read twice, and the "
+                                    "validation sets would be among the training sets");
+    }
+  for (const auto& f : folders) {
+    const fs::path d(f);
+    auto fail = [&](const std::string& why) { throw std::invalid_argument("'" + f + "'" + why); };
+    std::ifstream in(d / "meta.json");
+    if (!in) fail(" is not a finished dataset (no meta.json)");
+    nlohmann::json meta;
+    std::vector<std::string> names;
+    std::vector<double> lower, upper;
+    std::string hash, modelFile;
+    int64_t nt = 0, width = 0, valid = 0;
+    try {
+      in >> meta;
+      for (const auto& p : meta.at("parameters")) {
+        names.push_back(p.at("name"));
+        lower.push_back(p.at("lower")), upper.push_back(p.at("upper"));
+      }
+      hash = meta.at("model").at("fnv1a64");
+      modelFile = meta.at("model").at("file");
+      nt = static_cast<int64_t>(meta.at("times").size());
+      width = 2 * static_cast<int64_t>(meta.at("outputs").size());
+      const auto& counts = meta.at("counts");
+      valid = counts.at("valid");
+      int64_t singular = 0;
+      for (const auto& [cause, n] : counts.at("singular_by_cause").items()) singular += n.get<int64_t>();
+      if (valid < 0 || singular != counts.at("singular").get<int64_t>() ||
+          counts.at("requested").get<int64_t>() != valid + singular)
+        fail("/meta.json: its counts do not add up (requested = valid + singular, singular = the sum of its causes)");
+    } catch (const nlohmann::json::exception& e) {
+      fail("/meta.json is damaged or not a dataset's: " + std::string(e.what()));
+    }
+    if (parts_.empty()) {
+      names_ = names, lower_ = lower, upper_ = upper;
+      model_file_ = modelFile;
+      model_hash_ = hash;
+    } else if (names != names_) {
+      fail(" has other parameters than '" + folders[0] + "'");
+    } else if (hash != model_hash_) {
+      fail(" was made from another linkage file than '" + folders[0] + "'");
+    }
+    Part part = [&] {
+      try {
+        return Part{common::NpyArray((d / "params.npy").string()), common::NpyArray((d / "trajectories.npy").string()),
+                    common::NpyArray((d / "index.npy").string()), size_};
+      } catch (const std::runtime_error& e) {
+        throw std::invalid_argument(e.what());
+      }
+    }();
+    if (part.params.rows() != part.trajectories.rows() || part.params.rows() != part.index.rows() ||
+        part.params.type() != common::NpyType::Float64 || part.trajectories.type() != common::NpyType::Float32 ||
+        part.index.type() != common::NpyType::Int64)
+      fail(": the arrays do not match");
+    // The arrays' shapes are what meta.json says: N x P, N x T x (2 outputs), N.
+    const auto& ts = part.trajectories.shape();
+    if (part.params.shape().size() != 2 || part.params.shape()[1] != static_cast<int64_t>(names.size()))
+      fail("/params.npy: not sets x " + std::to_string(names.size()) + " parameters");
+    if (ts.size() != 3 || ts[1] != nt || ts[2] != width)
+      fail("/trajectories.npy: not sets x " + std::to_string(nt) + " instants x " + std::to_string(width) +
+           " coordinates, as meta.json says");
+    if (part.index.shape().size() != 1) fail("/index.npy: not one index per set");
+    if (part.params.rows() != valid)
+      fail(": the arrays hold " + std::to_string(part.params.rows()) + " sets, meta.json counts " +
+           std::to_string(valid) + " valid ones");
+    // A NaN or infinity would reach the loss as a diverged training: refuse it here, by row.
+    const double* pv = part.params.data<double>();
+    const float* tv = part.trajectories.data<float>();
+    for (int64_t i = 0; i < part.params.rows(); ++i) {
+      bool finite = true;
+      for (int64_t k = 0; k < part.params.rowSize(); ++k) finite &= std::isfinite(pv[i * part.params.rowSize() + k]);
+      for (int64_t k = 0; k < part.trajectories.rowSize(); ++k)
+        finite &= std::isfinite(tv[i * part.trajectories.rowSize() + k]);
+      if (!finite)
+        fail(": row " + std::to_string(i) + " (set " + std::to_string(part.index.data<int64_t>()[i]) +
+             ") holds a value that is not finite");
+    }
+    // The files are the ones the job wrote: sizes always, checksums on a full check.
+    if (meta.contains("checksums")) {
+      const std::pair<const char*, const common::NpyArray*> files[] = {
+          {"params.npy", &part.params}, {"trajectories.npy", &part.trajectories}, {"index.npy", &part.index}};
+      for (const auto& [name, array] : files) {
+        std::string sum;
+        uint64_t bytes = 0;
+        try {
+          bytes = meta["checksums"].at(name).at("bytes");
+          sum = meta["checksums"].at(name).at("xxh3");
+        } catch (const nlohmann::json::exception& e) {
+          fail("/meta.json: no checksum of " + std::string(name));
+        }
+        if (array->file().size() != bytes)
+          fail("/" + std::string(name) + " holds " + std::to_string(array->file().size()) + " bytes, meta.json says " +
+               std::to_string(bytes));
+        if (check == DatasetCheck::Full && common::xxh3Hex(array->file()) != sum)
+          fail("/" + std::string(name) + " does not match its checksum in meta.json (damaged or changed since written)");
+      }
+    }
+    if (parts_.empty()) {
+      params_ = static_cast<int>(part.params.rowSize());
+      traj_ = part.trajectories.rowSize();
+    } else if (part.params.rowSize() != params_ || part.trajectories.rowSize() != traj_) {
+      fail(": other array shapes than '" + folders[0] + "'");
+    }
+    size_ += part.params.rows();
+    parts_.push_back(std::move(part));
+  }
+  // Shards of one job hold disjoint sets; a copy of a shard would repeat them.
+  if (parts_.size() > 1) {
+    std::vector<int64_t> all;
+    all.reserve(static_cast<size_t>(size_));
+    for (const auto& p : parts_) all.insert(all.end(), p.index.data<int64_t>(), p.index.data<int64_t>() + p.index.rows());
+    std::sort(all.begin(), all.end());
+    if (const auto it = std::adjacent_find(all.begin(), all.end()); it != all.end())
+      throw std::invalid_argument("set " + std::to_string(*it) + " is in more than one of the folders (a shard given "
+                                  "twice, or shards of different jobs?)");
+  }
+}
+
+const DatasetReader::Part& DatasetReader::part(int64_t i, int64_t& local) const {
+  if (i < 0 || i >= size_) throw std::out_of_range("dataset row out of range");
+  size_t k = parts_.size() - 1;
+  while (parts_[k].first > i) --k;
+  local = i - parts_[k].first;
+  return parts_[k];
+}
+
+const double* DatasetReader::params(int64_t i) const {
+  int64_t l = 0;
+  const Part& p = part(i, l);
+  return p.params.data<double>() + l * params_;
+}
+
+const float* DatasetReader::trajectory(int64_t i) const {
+  int64_t l = 0;
+  const Part& p = part(i, l);
+  return p.trajectories.data<float>() + l * traj_;
+}
+
+int64_t DatasetReader::index(int64_t i) const {
+  int64_t l = 0;
+  const Part& p = part(i, l);
+  return p.index.data<int64_t>()[l];
+}
+
+}  // namespace mechsynth::synth
+
+namespace mechsynth::synth {
+std::string textHash(const std::string& text) { return hex(fnv1a(text.data(), text.size())); }
+}  // namespace mechsynth::synth

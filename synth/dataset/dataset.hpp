@@ -1,0 +1,113 @@
+// Training sets at scale: every parameter set of a grid or of seeded random
+// draws simulated by the multibody engine, singular ones dropped and counted
+// by cause, the rest stored as .npy for numpy and for the trainer.
+//
+// The job is cut into chunks of consecutive sets (of this shard). Worker
+// threads take chunk numbers from a shared counter, each with its own
+// Simulator, and write each finished chunk atomically with a checksum, so
+// memory stays bounded (threads x chunk) and a killed run resumes from the
+// chunks on disk. The chunks are then joined in order into the final files,
+// so the output does not depend on the thread count. A shard K/M takes the
+// positions K mod M of the sets' order (for a grid, a fixed permutation that
+// spreads every shard over the whole grid): M machines (later M MPI ranks)
+// each make one, and a reader takes the M folders together.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "multibody/integrator/simulator.hpp"
+#include "common/npy.hpp"
+#include "surrogate/training_data.hpp"
+
+namespace mechsynth::synth {
+
+inline multibody::SimulatorOptions datasetSimulatorOptions() {
+  auto o = multibody::SimulatorOptions::outputsOnly();
+  o.rtol = 3e-7;  // atol: rtol times the model's size
+  return o;
+}
+
+struct DatasetOptions {
+  enum class Mode { Grid, Random } mode = Mode::Random;
+  int64_t random_count = 0;  ///< Random: number of draws
+  uint64_t seed = 1;         ///< Random: seed
+  std::string out;           ///< output folder
+  int threads = 1;
+  int shard = 0, shards = 1;  ///< take sets with number = shard (mod shards)
+  int64_t limit = -1;         ///< at most this many sets of the shard (-1: all)
+  int64_t chunk = 4096;       ///< sets per chunk file
+  bool progress = true;       ///< progress bar on stderr
+  bool keep_chunks = false;   ///< keep the chunk files after joining
+  /// E alone is stored, as float32 (whose rounding is 1e-5 mm at 200 mm):
+  /// IDAS at 3e-7 keeps it within 1.9e-5 mm of the closed form over 200 sets
+  /// (bench engine --tol 3e-7) and 2.8e-5 mm as stored over the 2,000 of the
+  /// dataset test (the target is 1e-4), splits the 1 % grid shard as 1e-7
+  /// did, and takes 33 instead of 53 steps per valid set (1e-7: 36.6).
+  multibody::SimulatorOptions simulator = datasetSimulatorOptions();
+  std::string describe() const;
+};
+
+struct DatasetSummary {
+  int64_t requested = 0, valid = 0, singular = 0;
+  std::map<std::string, int64_t> causes;  ///< singular sets by cause
+  int64_t chunks = 0, chunks_reused = 0;
+  double wall_s = 0.0;
+  bool already_complete = false;
+};
+
+/// Runs (or resumes) the job; throws std::runtime_error with a clear message
+/// for an unwritable folder, a full disk, or a folder that holds another job.
+DatasetSummary generateDataset(const multibody::Model& model, const std::string& model_text,
+                               const std::string& model_path, const DatasetOptions& options);
+
+/// The singular-set category of a run's summary ("dead centre", "degenerate", ...).
+std::string singularCategory(const multibody::SimulationSummary& s);
+
+/// One or more dataset folders read as one, memory-mapped (never loaded
+/// whole); the folders must come from the same linkage file.
+/// How much of a dataset folder is checked when it is opened. Header: the
+/// files' sizes against meta.json, the arrays' shapes and counts, every value
+/// finite. Full: also each file's XXH3 checksum (meta.json "checksums"; what
+/// `xxhsum -H3` prints), which catches a flipped byte anywhere.
+enum class DatasetCheck { Header, Full };
+
+class DatasetReader final : public surrogate::TrainingData {
+ public:
+  /// Throws std::invalid_argument naming the folder, the file and the fault.
+  explicit DatasetReader(const std::vector<std::string>& folders, DatasetCheck check = DatasetCheck::Full);
+  int64_t size() const override { return size_; }
+  int parameters() const { return params_; }
+  int64_t trajectoryFloats() const override { return traj_; }  ///< per set (samples x 2 outputs)
+  /// Row i: its parameters (P doubles), trajectory (T x 2 floats) and index.
+  const double* params(int64_t i) const override;
+  const float* trajectory(int64_t i) const override;
+  int64_t index(int64_t i) const;
+  const std::vector<std::string>& parameterNames() const { return names_; }
+  const std::vector<double>& lower() const { return lower_; }  ///< the parameters' ranges
+  const std::vector<double>& upper() const { return upper_; }
+  const std::string& modelFile() const { return model_file_; }  ///< as given to `mechsynth dataset`
+  const std::string& modelHash() const { return model_hash_; }  ///< FNV-1a 64 of its text, hex
+
+ private:
+  struct Part {
+    common::NpyArray params, trajectories, index;
+    int64_t first;
+  };
+  const Part& part(int64_t i, int64_t& local) const;
+  std::vector<Part> parts_;
+  std::vector<std::string> names_;
+  std::vector<double> lower_, upper_;
+  std::string model_file_, model_hash_;
+  int64_t size_ = 0, traj_ = 0;
+  int params_ = 0;
+};
+
+}  // namespace mechsynth::synth
+
+namespace mechsynth::synth {
+/// FNV-1a 64 of a text as 16 hex digits (the dataset's model hash).
+std::string textHash(const std::string& text);
+}  // namespace mechsynth::synth

@@ -1,0 +1,470 @@
+#include "synth/synthesis/synthesis.hpp"
+
+#include <nlopt.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/bounded_read.hpp"
+#include "synth/synthesis/model_identity.hpp"
+#include "multibody/format/linkage_lexer.hpp"
+#include "surrogate/trainer.hpp"
+
+namespace mechsynth::synth {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+}  // namespace
+
+DesignSpace DesignSpace::all(const multibody::Model& m) {
+  DesignSpace d;
+  for (int k = 0; k < m.np(); ++k) {
+    const auto& p = m.parameters()[static_cast<size_t>(k)];
+    d.index.push_back(k), d.lower.push_back(p.lower), d.upper.push_back(p.upper), d.base.push_back(p.nominal);
+  }
+  return d;
+}
+
+std::vector<double> DesignSpace::full(std::span<const double> x) const {
+  std::vector<double> p = base;
+  for (size_t k = 0; k < index.size(); ++k) p[static_cast<size_t>(index[k])] = x[k];
+  return p;
+}
+
+std::vector<double> DesignSpace::centre() const {
+  std::vector<double> c(index.size());
+  for (size_t k = 0; k < c.size(); ++k) c[k] = 0.5 * (lower[k] + upper[k]);
+  return c;
+}
+
+TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSpace design, TargetPoints target,
+                                         double tol, double coarse_tol)
+    : model_(model), design_(std::move(design)), target_(std::move(target)) {
+  multibody::SimulatorOptions o = multibody::SimulatorOptions::outputsOnly();
+  o.rtol = tol;  // atol: rtol times the model's size
+  const auto& sp = model_.span();
+  if (target_.t.front() < sp.t0 - 1e-12 || target_.t.back() > sp.t1 + 1e-12)
+    throw std::invalid_argument("target times must lie in the model's span [" + std::to_string(sp.t0) + ", " +
+                                std::to_string(sp.t1) + "] s");
+  // the motion starts from the assembly at t0: simulate from there
+  skip_ = target_.t.front() > sp.t0 + 1e-12 ? 1 : 0;
+  if (skip_) o.times.push_back(sp.t0);
+  o.times.insert(o.times.end(), target_.t.begin(), target_.t.end());
+  if (o.times.size() < 2) o.times.push_back(sp.t1);
+  target_.dense = target_.t.size() == static_cast<size_t>(sp.samples) && std::abs(target_.t.front() - sp.t0) < 1e-9 &&
+                  std::abs(target_.t.back() - sp.t1) < 1e-9;
+  plain_ = std::make_unique<multibody::Simulator>(model_, o);
+  o.sensitivities = true;
+  for (int k : design_.index) o.sens_parameters.push_back(model_.parameters()[static_cast<size_t>(k)].name);
+  sens_ = std::make_unique<multibody::Simulator>(model_, o);
+  if (coarse_tol > tol) {
+    o.rtol = coarse_tol;
+    coarseSens_ = std::make_unique<multibody::Simulator>(model_, o);
+    o.sensitivities = false;
+    coarsePlain_ = std::make_unique<multibody::Simulator>(model_, o);
+  }
+  // a point not reached costs as much as being a whole design range away
+  double span = 0;
+  for (size_t k = 0; k < design_.index.size(); ++k) span = std::max(span, design_.upper[k] - design_.lower[k]);
+  penalty_ = std::max(1.0, span * span);
+}
+
+TrajectoryObjective::~TrajectoryObjective() = default;
+
+double TrajectoryObjective::operator()(std::span<const double> x, std::span<double> grad) {
+  ++calls_;
+  const std::vector<double> p = design_.full(x);
+  simulator(!grad.empty()).run(p, r_);
+  const auto K = static_cast<Eigen::Index>(target_.t.size());
+  const Eigen::Index skip = skip_;
+  const Eigen::Index reached = std::max<Eigen::Index>(0, r_.points.rows() - skip);
+  double f = 0;
+  if (!grad.empty()) std::fill(grad.begin(), grad.end(), 0.0);
+  for (Eigen::Index k = 0; k < std::min(K, reached); ++k) {
+    const double ex = r_.points(k + skip, 0) - target_.x[static_cast<size_t>(k)];
+    const double ey = r_.points(k + skip, 1) - target_.y[static_cast<size_t>(k)];
+    f += ex * ex + ey * ey;
+    if (!grad.empty())
+      for (size_t j = 0; j < grad.size(); ++j)
+        grad[j] += 2 * (ex * r_.dpoints[j](k + skip, 0) + ey * r_.dpoints[j](k + skip, 1));
+  }
+  complete_ = reached >= K;
+  reached_ = static_cast<long>(std::min(K, reached));
+  sse_ = f;
+  f += static_cast<double>(K - std::min(K, reached)) * penalty_;
+  for (double& g : grad) g /= static_cast<double>(K);
+  return f / static_cast<double>(K);
+}
+
+bool TrajectoryObjective::residuals(std::span<const double> x, Eigen::VectorXd& res, Eigen::MatrixXd* J) {
+  ++calls_;
+  simulator(J != nullptr).run(design_.full(x), r_);
+  const auto K = static_cast<Eigen::Index>(target_.t.size());
+  const Eigen::Index skip = skip_;
+  if (r_.points.rows() - skip < K) return false;
+  const double w = 1.0 / std::sqrt(static_cast<double>(K));
+  res.resize(2 * K);
+  for (Eigen::Index k = 0; k < K; ++k) {
+    res(2 * k) = w * (r_.points(k + skip, 0) - target_.x[static_cast<size_t>(k)]);
+    res(2 * k + 1) = w * (r_.points(k + skip, 1) - target_.y[static_cast<size_t>(k)]);
+  }
+  if (J) {
+    const auto n = static_cast<Eigen::Index>(design_.index.size());
+    J->resize(2 * K, n);
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index k = 0; k < K; ++k) {
+        (*J)(2 * k, j) = w * r_.dpoints[static_cast<size_t>(j)](k + skip, 0);
+        (*J)(2 * k + 1, j) = w * r_.dpoints[static_cast<size_t>(j)](k + skip, 1);
+      }
+  }
+  return true;
+}
+
+Method parseMethod(const std::string& n) {
+  if (n == "surrogate") return Method::Surrogate;
+  if (n == "local") return Method::Local;
+  if (n == "derivative-free") return Method::DerivativeFree;
+  if (n == "global") return Method::Global;
+  if (n == "hybrid") return Method::Hybrid;
+  throw std::invalid_argument("unknown method '" + n + "' (surrogate, local, derivative-free, global, hybrid)");
+}
+
+std::string methodName(Method m) {
+  switch (m) {
+    case Method::Surrogate: return "surrogate";
+    case Method::Local: return "local";
+    case Method::DerivativeFree: return "derivative-free";
+    case Method::Global: return "global";
+    case Method::Hybrid: return "hybrid";
+  }
+  return "?";
+}
+
+namespace {
+
+nlopt::algorithm algorithmByName(const std::string& name) {
+  static const std::vector<std::pair<std::string, nlopt::algorithm>> known{
+      {"LD_SLSQP", nlopt::LD_SLSQP},     {"LD_LBFGS", nlopt::LD_LBFGS},       {"LD_MMA", nlopt::LD_MMA},
+      {"LN_BOBYQA", nlopt::LN_BOBYQA},   {"LN_SBPLX", nlopt::LN_SBPLX},       {"GN_CRS2_LM", nlopt::GN_CRS2_LM},
+      {"GN_ISRES", nlopt::GN_ISRES},     {"G_MLSL_LDS", nlopt::G_MLSL_LDS}};
+  for (const auto& [n, a] : known)
+    if (n == name) return a;
+  std::string list = "LM (local methods)";
+  for (const auto& k : known) list += ", " + k.first;
+  throw std::invalid_argument("unknown NLopt algorithm '" + name + "' (" + list + ")");
+}
+
+std::string resultName(nlopt::result r) {
+  switch (r) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "target RMSE reached";
+    case nlopt::FTOL_REACHED: return "objective tolerance reached";
+    case nlopt::XTOL_REACHED: return "design tolerance reached";
+    case nlopt::MAXEVAL_REACHED: return "evaluation budget used";
+    case nlopt::MAXTIME_REACHED: return "time budget used";
+    case nlopt::ROUNDOFF_LIMITED: return "round-off limited";
+    default: return "failure";
+  }
+}
+
+// One NLopt run on the unit box z in [0, 1]^d (x = lower + z (upper - lower)).
+void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>& x, int evals, double stopRmse,
+              std::string& termination, const std::string& localName = "") {
+  const DesignSpace& d = f.design();
+  const size_t n = d.index.size();
+  std::vector<double> w(n), z(n);
+  for (size_t k = 0; k < n; ++k) {
+    w[k] = d.upper[k] - d.lower[k];
+    z[k] = std::clamp((x[k] - d.lower[k]) / w[k], 0.0, 1.0);
+  }
+  nlopt::opt opt(alg, static_cast<unsigned>(n));
+  opt.set_lower_bounds(std::vector<double>(n, 0.0));
+  opt.set_upper_bounds(std::vector<double>(n, 1.0));
+  struct Ctx {
+    TrajectoryObjective* f;
+    const DesignSpace* d;
+    const std::vector<double>* w;
+  } ctx{&f, &d, &w};
+  opt.set_min_objective(
+      [](unsigned m, const double* zz, double* g, void* data) -> double {
+        auto& c = *static_cast<Ctx*>(data);
+        std::vector<double> xx(m), gx(g ? m : 0);
+        for (unsigned k = 0; k < m; ++k) xx[k] = c.d->lower[k] + zz[k] * (*c.w)[k];
+        const double v = (*c.f)(xx, gx);
+        if (g)
+          for (unsigned k = 0; k < m; ++k) g[k] = gx[k] * (*c.w)[k];
+        return v;
+      },
+      &ctx);
+  opt.set_stopval(stopRmse * stopRmse);
+  opt.set_maxeval(evals);
+  opt.set_xtol_rel(1e-12);
+  opt.set_ftol_rel(1e-15);
+  if (alg == nlopt::G_MLSL_LDS) {
+    nlopt::opt local(algorithmByName(localName.empty() ? "LD_SLSQP" : localName), static_cast<unsigned>(n));
+    local.set_xtol_rel(1e-10);
+    local.set_ftol_rel(1e-14);
+    local.set_stopval(stopRmse * stopRmse);
+    local.set_maxeval(100);
+    opt.set_local_optimizer(local);
+  }
+  if (alg == nlopt::GN_CRS2_LM) opt.set_population(static_cast<unsigned>(10 * (n + 1)));
+  double v = 0;
+  try {
+    termination = resultName(opt.optimize(z, v));
+  } catch (const nlopt::roundoff_limited&) {
+    termination = "round-off limited";
+  } catch (const nlopt::forced_stop&) {
+    termination = "stopped";
+  } catch (const std::runtime_error& e) {
+    // NLopt's SLSQP reports its own inner iteration limit as "bug: more than
+    // iter SQP iterations"; it is a stop, not a defect.
+    const std::string what = e.what();
+    termination = what.find("more than iter SQP iterations") != std::string::npos
+                      ? "SLSQP's inner iteration limit reached"
+                      : "NLopt stopped with a failure (" + what + ")";
+  }
+  for (size_t k = 0; k < n; ++k) x[k] = d.lower[k] + z[k] * w[k];
+}
+
+// Levenberg-Marquardt (Marquardt's diagonal scaling) on the unit box, each
+// trial projected onto it: for a least-squares objective with the exact
+// Jacobian it needs a handful of simulations where a general method needs
+// dozens. A singular trial is rejected like a worse one. Returns the final
+// objective, or nothing if the start itself is singular.
+std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int evals, double stopRmse,
+                                          std::string& termination) {
+  const DesignSpace& d = f.design();
+  const auto n = static_cast<Eigen::Index>(d.index.size());
+  Eigen::VectorXd w(n), z(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const auto K = static_cast<size_t>(k);
+    w(k) = d.upper[K] - d.lower[K];
+    z(k) = std::clamp((x[K] - d.lower[K]) / w(k), 0.0, 1.0);
+  }
+  auto toX = [&](const Eigen::VectorXd& zz) {
+    std::vector<double> xx(static_cast<size_t>(n));
+    for (Eigen::Index k = 0; k < n; ++k) xx[static_cast<size_t>(k)] = d.lower[static_cast<size_t>(k)] + zz(k) * w(k);
+    return xx;
+  };
+  Eigen::VectorXd r, rt;
+  Eigen::MatrixXd J, Jt;
+  if (!f.residuals(toX(z), r, &J)) return std::nullopt;
+  J = J * w.asDiagonal();
+  double cost = r.squaredNorm(), mu = -1;
+  int used = 1;
+  termination = "evaluation budget used";
+  while (used < evals) {
+    if (std::sqrt(cost) <= stopRmse) {
+      termination = "target RMSE reached";
+      break;
+    }
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * r;
+    if (mu < 0) mu = 1e-3 * A.diagonal().maxCoeff();
+    const Eigen::VectorXd D = A.diagonal().cwiseMax(1e-12 * A.diagonal().maxCoeff() + 1e-300);
+    const Eigen::VectorXd step = (A + mu * Eigen::MatrixXd(D.asDiagonal())).ldlt().solve(-g);
+    const Eigen::VectorXd zt = (z + step).cwiseMax(0.0).cwiseMin(1.0);
+    if ((zt - z).norm() < 1e-15) {
+      termination = "design tolerance reached";
+      break;
+    }
+    ++used;
+    if (f.residuals(toX(zt), rt, &Jt) && rt.squaredNorm() < cost) {
+      z = zt, r = rt, J = Jt * w.asDiagonal(), cost = rt.squaredNorm();
+      mu = std::max(mu * 0.2, 1e-20);
+    } else {
+      mu *= 8;
+      if (mu > 1e20) {
+        termination = "no further descent";
+        break;
+      }
+    }
+  }
+  x = toX(z);
+  return cost;
+}
+
+void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<double>& x, int evals, double stopRmse,
+              std::string& termination) {
+  if (name == "LM") {
+    if (const auto cost = levenbergMarquardt(f, x, evals, stopRmse, termination)) {
+      // stuck (a valley of singular designs, the box): SLSQP from where LM stopped
+      if (std::sqrt(*cost) > 10 * stopRmse) {
+        runNlopt(f, nlopt::LD_SLSQP, x, evals, stopRmse, termination);
+        termination = "LM stalled, then LD_SLSQP: " + termination;
+      }
+      return;
+    }
+    // a singular start has no residual Jacobian: let SLSQP find its way out of the penalty first
+    runNlopt(f, nlopt::LD_SLSQP, x, evals, stopRmse, termination);
+    std::string more;
+    if (levenbergMarquardt(f, x, evals, stopRmse, more)) termination += ", then LM: " + more;
+    return;
+  }
+  runNlopt(f, algorithmByName(name), x, evals, stopRmse, termination);
+}
+
+// runLocal, the way down at the coarse tolerance (to o.coarse_rmse), the
+// end at the scoring one.
+void descend(TrajectoryObjective& f, const std::string& name, std::vector<double>& x, const SolverOptions& o,
+             std::string& termination) {
+  const long calls0 = f.calls();
+  if (o.coarse_rmse > o.stop_rmse) {
+    f.useCoarse(true);
+    runLocal(f, name, x, o.max_evals, o.coarse_rmse, termination);
+    f.useCoarse(false);
+  }
+  const int left = std::max(10, o.max_evals - static_cast<int>(f.calls() - calls0));
+  runLocal(f, name, x, left, o.stop_rmse, termination);
+}
+
+// The global method: its search over the whole box, then the local polish;
+// restarted (up to o.global_restarts times) while the result is not
+// converged. Even restarts search again with another seed; odd ones run the
+// polish from kMultistarts seeded random points of the box instead: a
+// population method can settle, seed after seed, in the same wide basin on a
+// bound while the answer sits in a narrow one (seen on case 0 of seed 1:
+// CRS2 four times at yO2 = 0, RMSE 1.34 mm). 16 starts: that case's basin
+// is narrow, and which start finds it moves with the integrator's rounding
+// (4 starts took restart 3; 8 took restart 1 until a change of 1e-13 in the
+// interpolant made all 16 of restarts 1 and 3 miss; 16 find it at start 10
+// of restart 1). Each start costs only where the search did not converge. Starts
+// drawn only among designs whose motion completes did worse (99 % instead of
+// 100 % on two of three 100-case seeds): LM from a singular start follows the
+// penalty out. Returns the best design found.
+std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
+                                 std::string& termination) {
+  constexpr int kMultistarts = 16;
+  std::vector<double> best;
+  double bestF = 0;
+  auto keep = [&](const std::vector<double>& x) {
+    const double v = f(x, {});
+    if (best.empty() || v < bestF) best = x, bestF = v;
+    return std::sqrt(bestF) <= 10 * o.stop_rmse;
+  };
+  const DesignSpace& d = f.design();
+  for (int k = 0; k <= o.global_restarts; ++k) {
+    const unsigned long seed = o.seed + static_cast<unsigned long>(k) * 7919;
+    std::string first, second;
+    if (k % 2 == 1) {
+      std::mt19937_64 rng(seed);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      bool done = false;
+      for (int j = 0; j < kMultistarts && !done; ++j) {
+        std::vector<double> x(d.lower.size());
+        for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
+        descend(f, "LM", x, o, second);
+        done = keep(x);
+        termination = "restart " + std::to_string(k) + ": LM from random start " + std::to_string(j + 1) + ", " + second;
+      }
+      if (done) break;
+      continue;
+    }
+    nlopt::srand(seed);
+    std::vector<double> x = d.centre();
+    f.useCoarse(o.coarse_rmse > o.stop_rmse);  // exploring: the coarse tolerance
+    runNlopt(f, algorithmByName(alg), x, o.global_evals, o.stop_rmse, first);
+    f.useCoarse(false);
+    descend(f, "LM", x, o, second);
+    termination = (k ? "restart " + std::to_string(k) + ": " : std::string()) + first + ", then " + second;
+    if (keep(x)) break;
+  }
+  return best;
+}
+
+}  // namespace
+
+SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
+                           const surrogate::SurrogateModel* net) {
+  const auto t0 = Clock::now();
+  const long calls0 = f.calls();
+  SynthesisResult r;
+  r.method = methodName(method);
+  const DesignSpace& d = f.design();
+  std::vector<double> x = o.start ? *o.start : d.centre();
+  if (x.size() != d.index.size()) throw std::invalid_argument("the start has the wrong number of design variables");
+  if (method == Method::Surrogate || method == Method::Hybrid) {
+    if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate)");
+    requireNetworkFor(*net, f.model());
+    if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)
+      throw std::invalid_argument("the network needs the dense trajectory: " + std::to_string(net->arch.steps) +
+                                  " points at the model's sample instants");
+    if (net->names.size() != d.index.size())
+      throw std::invalid_argument("the network predicts other parameters than the design variables");
+    for (size_t k = 0; k < d.index.size(); ++k)
+      if (net->names[k] != f.model().parameters()[static_cast<size_t>(d.index[k])].name)
+        throw std::invalid_argument("the network predicts '" + net->names[k] + "' where the design has '" +
+                                    f.model().parameters()[static_cast<size_t>(d.index[k])].name + "'");
+    std::vector<float> traj;
+    for (size_t k = 0; k < f.target().t.size(); ++k)
+      traj.push_back(static_cast<float>(f.target().x[k])), traj.push_back(static_cast<float>(f.target().y[k]));
+    x = surrogate::predict(*net, traj.data());
+    r.termination = "network estimate";
+    r.algorithm = "network";
+  }
+  switch (method) {
+    case Method::Surrogate: break;
+    case Method::Hybrid:
+    case Method::Local:
+    {
+      // the hybrid starts close: Levenberg-Marquardt on the residuals converges in a few simulations
+      const std::string alg = !o.algorithm.empty() ? o.algorithm : method == Method::Hybrid ? "LM" : "LD_SLSQP";
+      r.algorithm = (method == Method::Hybrid ? "network + " : "") + alg;
+      // the network's estimate is close already: no coarse descent (it only adds calls)
+      if (method == Method::Hybrid) runLocal(f, alg, x, o.max_evals, o.stop_rmse, r.termination);
+      else descend(f, alg, x, o, r.termination);
+      break;
+    }
+    case Method::DerivativeFree:
+      r.algorithm = o.algorithm.empty() ? "LN_BOBYQA" : o.algorithm;
+      runNlopt(f, algorithmByName(r.algorithm), x, 4 * o.max_evals, o.stop_rmse, r.termination);
+      break;
+    case Method::Global: {
+      const std::string g = o.algorithm.empty() ? "GN_CRS2_LM" : o.algorithm;
+      r.algorithm = g + " + LM";
+      x = globalSearch(f, g, o, r.termination);
+      break;
+    }
+  }
+  r.objective = f(x, {});
+  bool complete = f.lastComplete();
+  if (method == Method::Hybrid && std::sqrt(r.objective) > 10 * o.stop_rmse) {
+    // the network's estimate lay in another basin (the inverse is not unique): search globally
+    std::string how;
+    const std::vector<double> g = globalSearch(f, "GN_CRS2_LM", o, how);
+    if (const double fg = f(g, {}); fg < r.objective) x = g, r.objective = fg, complete = f.lastComplete();
+    r.termination += "; not converged, then global: " + how;
+  }
+  r.design = x;
+  r.parameters = d.full(x);
+  r.singular = !complete;
+  r.score = std::sqrt(r.objective);
+  r.rmse = r.score;
+  r.reached = static_cast<long>(f.target().t.size());
+  if (r.singular) {
+    // What the user reads is the error where the design runs, and where it stops, not the penalty score.
+    f(x, {});
+    r.reached = f.lastReached();
+    r.rmse = r.reached > 0 ? std::sqrt(f.lastSse() / static_cast<double>(r.reached)) : std::nan("");
+    std::ostringstream why;
+    why << f.lastSummary().cause;
+    if (f.lastSummary().cause.find("t = ") == std::string::npos) why << " at t = " << f.lastSummary().t_end << " s";
+    r.singular_cause = why.str();
+  }
+  r.simulator_calls = f.calls() - calls0;
+  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace mechsynth::synth

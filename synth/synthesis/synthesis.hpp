@@ -1,0 +1,129 @@
+// Trajectory synthesis: find the design parameters of a linkage whose first
+// output point follows a target (a dense trajectory or a few precision
+// points at given times). The objective is the mean squared distance
+// between target and simulated points [length^2], scored by the real
+// simulator; its gradient comes from the IDAS sensitivities. A design the
+// engine cannot complete (a dead centre on the way) is scored by the points
+// it reached plus a fixed penalty per point it did not reach: finite, never
+// NaN, and worse than any completed design near the target.
+//
+// Solvers (NLopt unless said): the trained network alone; a local gradient
+// method; a derivative-free local method; a global method followed by the
+// local one; and the hybrid: the network's estimate refined by a local
+// method, by default mechsynth's Levenberg-Marquardt on the residuals, and
+// by the global method if that does not converge (the
+// objective is a least-squares sum and IDAS gives its exact Jacobian: from
+// the network's estimate it converges in about ten simulations, where
+// NLopt's SLSQP needs forty). NLopt sees the design scaled to the unit box.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "multibody/integrator/simulator.hpp"
+#include "surrogate/model_file.hpp"
+#include "synth/synthesis/target_csv.hpp"
+
+namespace mechsynth::synth {
+
+/// The design variables: parameters of the model by index, with bounds; the
+/// others stay at `base`.
+struct DesignSpace {
+  std::vector<int> index;
+  std::vector<double> lower, upper;
+  std::vector<double> base;  ///< every parameter of the model
+  /// Every parameter with its range from the model file.
+  static DesignSpace all(const multibody::Model& m);
+  std::vector<double> full(std::span<const double> x) const;
+  std::vector<double> centre() const;
+};
+
+class TrajectoryObjective {
+ public:
+  /// tol: IDAS rtol (atol: rtol times the model's size) of the scoring simulations; coarse_tol: of the
+  /// exploring ones (see useCoarse), 0 for none.
+  TrajectoryObjective(const multibody::Model& model, DesignSpace design, TargetPoints target, double tol = 1e-9,
+                      double coarse_tol = 1e-6);
+  ~TrajectoryObjective();
+  /// Mean squared distance at design x; grad (same size as x) if not empty.
+  double operator()(std::span<const double> x, std::span<double> grad);
+  /// Residuals (Ehat_k - E_k) / sqrt(K), x then y per point, so |r|^2 is the
+  /// objective, and their Jacobian if J; false (r, J untouched) if x is singular.
+  bool residuals(std::span<const double> x, Eigen::VectorXd& r, Eigen::MatrixXd* J);
+  /// Evaluate at the coarse tolerance (about 2x cheaper; on the reference
+  /// four-bar within 7e-5 mm RMSE, a test) while true: for the way towards a
+  /// solution, not its end.
+  void useCoarse(bool on) { coarse_ = on && coarsePlain_; }
+  /// Whether the last evaluation's design completed the motion.
+  bool lastComplete() const { return complete_; }
+  /// The last evaluation: target points reached, their sum of squared
+  /// errors (without the penalty of those not reached), and the run.
+  long lastReached() const { return reached_; }
+  double lastSse() const { return sse_; }
+  const multibody::SimulationSummary& lastSummary() const { return r_.summary; }
+  long calls() const { return calls_; }
+  const DesignSpace& design() const { return design_; }
+  const TargetPoints& target() const { return target_; }
+  const multibody::Model& model() const { return model_; }
+  /// Penalty per unreached point [length^2].
+  double penalty() const { return penalty_; }
+
+ private:
+  const multibody::Model& model_;
+  DesignSpace design_;
+  TargetPoints target_;
+  std::unique_ptr<multibody::Simulator> plain_, sens_, coarsePlain_, coarseSens_;
+  bool coarse_ = false;
+  multibody::Simulator& simulator(bool sensitivities) {
+    return sensitivities ? *(coarse_ ? coarseSens_ : sens_) : *(coarse_ ? coarsePlain_ : plain_);
+  }
+  multibody::SimulationResult r_;
+  double penalty_ = 0;
+  long calls_ = 0;
+  Eigen::Index skip_ = 0;  ///< 1 if the simulation starts at t0 before the first target instant
+  bool complete_ = true;
+  long reached_ = 0;
+  double sse_ = 0;
+};
+
+struct SolverOptions {
+  /// NLopt name (LD_SLSQP, ...) or LM (mechsynth's Levenberg-Marquardt on the
+  /// residuals, local methods only); empty: the method's default
+  std::string algorithm;
+  int max_evals = 300;         ///< local methods
+  int global_evals = 3000;     ///< the global search's budget before the local polish
+  int global_restarts = 3;     ///< further global searches (other seeds) while not converged
+  double stop_rmse = 1e-7;     ///< stop when the RMSE falls below this [length]
+  /// local methods and the global search: descend at the objective's coarse
+  /// tolerance down to this RMSE [length] first (0: never coarse)
+  double coarse_rmse = 1e-3;
+  uint64_t seed = 1;           ///< stochastic global methods
+  std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
+};
+
+struct SynthesisResult {
+  std::string method, algorithm, termination;
+  std::vector<double> design;      ///< the design variables
+  std::vector<double> parameters;  ///< every parameter of the model
+  double objective = 0;  ///< mean squared error, a point not reached at the penalty [length^2]
+  double score = 0;      ///< sqrt(objective): what comparisons rank [length]
+  double rmse = 0;       ///< over the target points the design reaches [length]
+  bool singular = false;  ///< the design cannot complete the motion
+  long reached = 0;       ///< target points reached (all unless singular)
+  std::string singular_cause;  ///< the run's cause and time, when singular
+  long simulator_calls = 0;
+  double wall_s = 0;
+};
+
+enum class Method { Surrogate, Local, DerivativeFree, Global, Hybrid };
+Method parseMethod(const std::string& name);  ///< throws std::invalid_argument listing the names
+std::string methodName(Method m);
+
+/// Runs `method`; the surrogate and hybrid methods need `network` and a dense target.
+SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
+                           const surrogate::SurrogateModel* network = nullptr);
+
+}  // namespace mechsynth::synth

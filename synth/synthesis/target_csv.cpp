@@ -1,0 +1,93 @@
+#include "synth/synthesis/target_csv.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#include "common/bounded_read.hpp"
+#include "multibody/format/linkage_lexer.hpp"
+
+namespace mechsynth::synth {
+
+namespace {
+
+constexpr size_t kMostColumns = 10000;
+
+// The first `most` columns of one CSV line, with the column (1-based) where
+// each starts (a line of millions of commas costs no more than `most` cells).
+std::vector<std::pair<std::string, int>> splitCsv(const std::string& line, size_t most) {
+  std::vector<std::pair<std::string, int>> cells;
+  size_t start = 0;
+  while (cells.size() < most) {
+    const size_t comma = line.find(',', start);
+    std::string cell = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const size_t a = cell.find_first_not_of(" \t\r"), b = cell.find_last_not_of(" \t\r");
+    cells.emplace_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1), static_cast<int>(start) + 1);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+}  // namespace
+
+TargetPoints parseTarget(const std::string& text, const std::string& path, const multibody::TimeSpan* span) {
+  std::istringstream in(text);
+  auto fail = [&](int line, int col, const std::string& msg) -> TargetPoints {
+    throw multibody::LinkageError(path, {line, col}, msg);
+  };
+  std::string line;
+  int lineNo = 0;
+  int ct = -1, cx = -1, cy = -1;
+  bool any = false;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if ((any = line.find_first_not_of(" \t\r") != std::string::npos)) break;
+  }
+  if (!any) return fail(std::max(lineNo, 1), 1, "the target file is empty (expected a header t,x,y and rows)");
+  const auto head = splitCsv(line, kMostColumns + 1);
+  if (head.size() > kMostColumns) return fail(lineNo, 1, "the header has more than 10000 columns");
+  for (size_t k = 0; k < head.size(); ++k) {
+    if (head[k].first == "t") ct = static_cast<int>(k);
+    if (head[k].first == "x") cx = static_cast<int>(k);
+    if (head[k].first == "y") cy = static_cast<int>(k);
+  }
+  if (ct < 0 || cx < 0 || cy < 0) return fail(lineNo, 1, "the header must name the columns t, x and y");
+  TargetPoints tp;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const auto cells = splitCsv(line, static_cast<size_t>(std::max({ct, cx, cy})) + 1);
+    double v[3];
+    const int cols[3] = {ct, cx, cy};
+    for (int j = 0; j < 3; ++j) {
+      const auto c = static_cast<size_t>(cols[j]);
+      if (c >= cells.size()) return fail(lineNo, static_cast<int>(line.size()) + 1, "missing column " + head[c].first);
+      size_t used = 0;
+      try {
+        v[j] = std::stod(cells[c].first, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != cells[c].first.size() || !std::isfinite(v[j]))
+        return fail(lineNo, cells[c].second, "'" + cells[c].first + "' is not a number");
+    }
+    if (!tp.t.empty() && !(v[0] > tp.t.back()))
+      return fail(lineNo, cells[static_cast<size_t>(ct)].second, "times must increase strictly");
+    if (span && (v[0] < span->t0 - 1e-12 || v[0] > span->t1 + 1e-12)) {
+      std::ostringstream msg;
+      msg << "time " << v[0] << " s lies outside the model's span [" << span->t0 << ", " << span->t1 << "] s";
+      return fail(lineNo, cells[static_cast<size_t>(ct)].second, msg.str());
+    }
+    tp.t.push_back(v[0]), tp.x.push_back(v[1]), tp.y.push_back(v[2]);
+  }
+  if (tp.t.empty()) return fail(lineNo, 1, "no target points");
+  return tp;
+}
+
+TargetPoints readTarget(const std::string& path, const multibody::TimeSpan* span) {
+  return parseTarget(common::readFileBounded(path, common::kTargetFileBudget, "target file"), path, span);
+}
+
+}  // namespace mechsynth::synth

@@ -1,0 +1,24 @@
+// Target trajectories as CSV: a header naming the columns t, x and y (any
+// order, other columns ignored), then one point per row.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "multibody/model/model.hpp"
+
+namespace mechsynth::synth {
+
+struct TargetPoints {
+  std::vector<double> t, x, y;
+  bool dense = false;  ///< the model's own sample instants (what a surrogate needs)
+};
+
+/// Errors are multibody::LinkageError "file:line:col: message", among them
+/// a time outside `span` when it is given; common::InputError for a file
+/// that cannot be read or is over its budget.
+TargetPoints readTarget(const std::string& path, const multibody::TimeSpan* span = nullptr);
+/// The same from the file's text (`path` names it in messages).
+TargetPoints parseTarget(const std::string& text, const std::string& path, const multibody::TimeSpan* span = nullptr);
+
+}  // namespace mechsynth::synth
