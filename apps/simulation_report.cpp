@@ -126,13 +126,14 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
   const bool masses = std::any_of(m.bodies().begin() + 1, m.bodies().end(), [](const Body& b) { return b.mass.has_value(); });
   if (r.t.size() > 0 && (m.analysis() == Analysis::Dynamic || masses)) {
     const Eigen::MatrixXd lambda = m.analysis() == Analysis::Dynamic ? r.lambda : kinematicMultipliers(m, p, r);
-    // Revolute k's rows carry +I for body i and -I for body j: it pushes body j with +lambda_k.
+    // A revolute's rows carry +I for body i and -I for body j: it pushes body j with +lambda.
     for (size_t k = 0; k < m.joints().size(); ++k) {
       const auto& jt = m.joints()[k];
       std::vector<double> fx, fy;
       for (Eigen::Index row = 0; row < lambda.rows(); ++row) {
-        fx.push_back(lambda(row, 2 * static_cast<Eigen::Index>(k)));
-        fy.push_back(lambda(row, 2 * static_cast<Eigen::Index>(k) + 1));
+        const Eigen::Index c = m.jointRow(JointIndex(static_cast<int>(k)));
+        fx.push_back(lambda(row, c));
+        fy.push_back(lambda(row, c + 1));
       }
       j["joint_forces"][jt.name] = {{"on", m.bodies()[jt.j.u()].name}, {"from", m.bodies()[jt.i.u()].name},
                                     {"fx", fx}, {"fy", fy}};

@@ -12,14 +12,12 @@ EnergyBalance energyBalance(const Model& m, std::span<const double> p, const Sim
   const Geometry g = computeGeometry(m, p, {});
   const Forces f(m);
   EnergyBalance e;
+  const Eigen::VectorXd q0 = r.q.row(0).transpose();
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
     const Eigen::VectorXd q = r.q.row(k).transpose(), v = r.v.row(k).transpose();
     const double T = f.kineticEnergy(v.data());
     double E = T + f.potentialEnergy(g.value, q.data());
-    for (const auto& tq : m.torques()) {
-      const int c = 3 * (tq.body.value - 1) + 2;
-      E -= tq.value * (r.q(k, c) - r.q(0, c));
-    }
+    E -= f.torqueWork(q0.data(), q.data());
     if (k == 0) e.initial = E;
     e.max_drift = std::max(e.max_drift, std::abs(E - e.initial));
     e.max_kinetic = std::max(e.max_kinetic, T);

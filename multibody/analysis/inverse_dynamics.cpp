@@ -44,7 +44,7 @@ Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double>
     const Eigen::VectorXd a = lu.solve(gam);
     Q.setZero();
     forces.addSprings(g, q.data(), v.data(), Q.data());
-    for (const auto& t : model.torques()) Q(3 * (t.body.value - 1) + 2) += t.value;
+    forces.addTorques(Q.data());
     for (size_t b = 1; b < bodies.size(); ++b) {
       if (!bodies[b].mass) continue;
       const int o = 3 * static_cast<int>(b - 1);
@@ -65,9 +65,13 @@ Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double>
 }
 
 Eigen::MatrixXd driverTorques(const Model& model, const Eigen::MatrixXd& lambda) {
-  const auto nd = static_cast<Eigen::Index>(model.drivers().size());
-  // The driver row has +1 at the driven angle: it applies -lambda to that body.
-  return -lambda.rightCols(nd);
+  const Constraints con(model);
+  Eigen::MatrixXd tau(lambda.rows(), static_cast<Eigen::Index>(con.drivers().size()));
+  for (Eigen::Index k = 0; k < lambda.rows(); ++k) {
+    const Eigen::VectorXd l = lambda.row(k).transpose();
+    for (size_t d = 0; d < con.drivers().size(); ++d) tau(k, static_cast<Eigen::Index>(d)) = con.drivers()[d].torqueOnJ(l.data());
+  }
+  return tau;
 }
 
 }  // namespace mechsynth::multibody

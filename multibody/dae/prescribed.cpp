@@ -39,11 +39,14 @@ PrescribedMotion::PrescribedMotion(const Constraints& c) : c_(&c) {
         reduced_coordinate_[static_cast<size_t>(3 * b + k)] = static_cast<int>(free_coordinates_.size());
         free_coordinates_.push_back(3 * b + k);
       }
+  // the rows the explicit motion satisfies by construction
+  std::vector<bool> held(static_cast<size_t>(c.nc()), false);
+  for (size_t r = 0; r < revs.size(); ++r)
+    for (int k = 0; k < RevoluteConstraint::kRows; ++k) held[static_cast<size_t>(revs[r].row + k)] = rev_used[r];
+  for (size_t d = 0; d < drvs.size(); ++d) held[static_cast<size_t>(drvs[d].row)] = drv_used[d];
   reduced_row_.assign(static_cast<size_t>(c.nc()), -1);
   for (int r = 0; r < c.nc(); ++r) {
-    const int rev = r / 2, drv = r - 2 * static_cast<int>(revs.size());
-    const bool holds = drv >= 0 ? drv_used[static_cast<size_t>(drv)] : rev_used[static_cast<size_t>(rev)];
-    if (holds) continue;
+    if (held[static_cast<size_t>(r)]) continue;
     reduced_row_[static_cast<size_t>(r)] = static_cast<int>(kept_rows_.size());
     kept_rows_.push_back(r);
   }
@@ -53,7 +56,6 @@ PrescribedMotion::PrescribedMotion(const Constraints& c) : c_(&c) {
 
 namespace {
 Vec2<double> rotated(double c, double s, const Vec2<double>& v) { return {c * v.x() - s * v.y(), s * v.x() + c * v.y()}; }
-Vec2<double> perp(const Vec2<double>& a) { return {-a.y(), a.x()}; }
 }  // namespace
 
 void PrescribedMotion::positions(const GeometryT<double>& g, double t, double* q, double* qdot,

@@ -85,10 +85,16 @@ void Model::compileGeometry() {
 }
 
 std::string Model::constraintName(int row) const {
-  const int nrev = 2 * static_cast<int>(joints_.size());
-  if (row < nrev)
-    return "revolute '" + joints_[static_cast<size_t>(row / 2)].name + "' (" + (row % 2 ? "y" : "x") + ")";
-  return "driver '" + drivers_.at(static_cast<size_t>(row - nrev)).name + "'";
+  const RowOwner& o = rowOwner(row);
+  if (o.kind == RowOwner::Kind::Joint)
+    return "revolute '" + joints_[static_cast<size_t>(o.index)].name + "' (" + (o.component ? "y" : "x") + ")";
+  return "driver '" + drivers_[static_cast<size_t>(o.index)].name + "'";
+}
+
+std::string Model::constraintSubject(int row) const {
+  const RowOwner& o = rowOwner(row);
+  if (o.kind == RowOwner::Kind::Joint) return "joint:" + joints_[static_cast<size_t>(o.index)].name;
+  return "driver:" + drivers_[static_cast<size_t>(o.index)].name;
 }
 
 // ---------------------------------------------------------------------------
@@ -224,6 +230,19 @@ double lengthScaleOf(const Model& m, const std::vector<double>& p) {
 }
 }  // namespace
 
+void ModelBuilder::assignRows(Model& m) {
+  using Kind = Model::RowOwner::Kind;
+  auto claim = [&](Kind kind, size_t index, int rows) {
+    const int first = static_cast<int>(m.row_owner_.size());
+    for (int c = 0; c < rows; ++c) m.row_owner_.push_back({kind, static_cast<int>(index), c});
+    return first;
+  };
+  m.joint_row_.clear(), m.driver_row_.clear(), m.row_owner_.clear();
+  for (size_t k = 0; k < m.joints_.size(); ++k) m.joint_row_.push_back(claim(Kind::Joint, k, RevoluteConstraint::kRows));
+  for (size_t k = 0; k < m.drivers_.size(); ++k)
+    m.driver_row_.push_back(claim(Kind::Driver, k, AngleDriverConstraint::kRows));
+}
+
 Model ModelBuilder::build() const {
   Model m = m_;
   const size_t nb = m.bodies_.size();
@@ -280,15 +299,13 @@ Model ModelBuilder::build() const {
   const auto g = evaluateGeometry<double>(m, std::span<const double>(p0));
   if (!g.degenerate.empty()) throw ModelError(g.degenerate + " at the nominal parameters", g.degenerate_subject);
   m.length_scale_ = lengthScaleOf(m, p0);
+  assignRows(m);
   const Constraints c(m);
   const DofReport dof = analyseDof(c, g);
   if (!dof.redundant.empty()) {
     std::string names;
     for (int r : dof.redundant) names += (names.empty() ? "" : ", ") + m.constraintName(r);
-    const int r0 = dof.redundant.front(), nrev = 2 * static_cast<int>(m.joints_.size());
-    throw ModelError("redundant or conflicting constraints: " + names,
-                     r0 < nrev ? "joint:" + m.joints_[static_cast<size_t>(r0 / 2)].name
-                               : "driver:" + m.drivers_[static_cast<size_t>(r0 - nrev)].name);
+    throw ModelError("redundant or conflicting constraints: " + names, m.constraintSubject(dof.redundant.front()));
   }
   m.dof_ = dof.dof;
   m.analysis_ = dof.dof == 0 ? Analysis::Kinematic : Analysis::Dynamic;

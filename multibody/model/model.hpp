@@ -174,7 +174,7 @@ class Model {
   Analysis analysis() const { return analysis_; }
   int dof() const { return dof_; }  ///< degrees of freedom left by joints and drivers
   int nq() const { return 3 * (static_cast<int>(bodies_.size()) - 1); }  ///< body coordinates
-  int nc() const { return 2 * static_cast<int>(joints_.size()) + static_cast<int>(drivers_.size()); }
+  int nc() const { return static_cast<int>(row_owner_.size()); }  ///< constraint rows
   int np() const { return static_cast<int>(parameters_.size()); }
 
   std::vector<double> nominal() const;
@@ -186,8 +186,21 @@ class Model {
   // Derived layout, fixed at build().
   const std::vector<Attachment>& attachments() const { return attachments_; }
   int attachment(BodyIndex b, PointIndex p) const;  ///< index in attachments(), -1 if none
+  /// The first constraint row of a joint or a driver (each element's rows
+  /// are consecutive; the row counts are the elements' own, see elements/).
+  int jointRow(JointIndex j) const { return joint_row_.at(j.u()); }
+  int driverRow(DriverIndex d) const { return driver_row_.at(d.u()); }
+  /// The element that owns constraint row r.
+  struct RowOwner {
+    enum class Kind { Joint, Driver } kind = Kind::Joint;
+    int index = 0;      ///< its index among the joints or the drivers
+    int component = 0;  ///< which of its rows (a revolute's x = 0, y = 1)
+  };
+  const RowOwner& rowOwner(int row) const { return row_owner_.at(static_cast<size_t>(row)); }
   /// The name of constraint row r (e.g. "revolute A (x)", "driver crank").
   std::string constraintName(int row) const;
+  /// "joint:name" or "driver:name" of the element owning row r (ModelError's subject).
+  std::string constraintSubject(int row) const;
   /// Every point (x, y), then every moving body's frame origin (x, y), then
   /// every given spring free length, compiled into one program.
   const ExprTape& geometryTape() const { return geometry_tape_; }
@@ -210,6 +223,8 @@ class Model {
   Analysis analysis_ = Analysis::Kinematic;
   int dof_ = 0;
   double length_scale_ = 1.0;
+  std::vector<int> joint_row_, driver_row_;
+  std::vector<RowOwner> row_owner_;
   std::vector<Attachment> attachments_;
   std::vector<std::vector<int>> attachment_of_;  // [body][point] -> attachment or -1
   std::vector<PointExpr> frame_origin_;
@@ -248,6 +263,7 @@ class ModelBuilder {
   // namespace (both appear in expressions), then bodies, joints, drivers, forces.
   enum Kind { kValue, kBody, kJoint, kDriver, kForce, kKinds };
   void claimName(Kind kind, const std::string& name);
+  static void assignRows(Model& m);  // each element's constraint rows, stored once
   Model m_;
   std::unordered_set<std::string> names_[kKinds];  // hashed: a file of 100,000 points parses in linear time
 };
