@@ -2,6 +2,10 @@ add_executable(mechsynth_tests
   main.cpp
   multibody/analysis/test_inverse_dynamics.cpp
   multibody/dae/test_constraints.cpp
+  multibody/elements/test_revolute_joint.cpp
+  multibody/elements/test_angle_driver.cpp
+  multibody/elements/test_spring_damper.cpp
+  multibody/elements/test_gravity_and_torque.cpp
   multibody/dae/test_prescribed.cpp
   multibody/format/test_linkage_format.cpp
   multibody/integrator/test_dense_linear_solver.cpp

@@ -1,0 +1,52 @@
+// Gravity and the constant torque: each generalised force is minus the
+// gradient of its energy (gravity's potential, the torque's negative work),
+// checked by central differences on seeded chains, and both are constant.
+#include "element_checks.hpp"
+
+#include "multibody/elements/constant_torque.hpp"
+#include "multibody/elements/gravity.hpp"
+
+using namespace mechsynth;
+using namespace mechsynth::multibody;
+
+TEST_CASE("gravity: Q = -dV/dq (central differences) and the weight m g on the body's coordinates") {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const Model m = test::forcedChain(seed);
+    std::mt19937_64 rng(seed);
+    const Eigen::VectorXd q = test::randomState(m, rng, m.lengthScale());
+    for (size_t b = 1; b < m.bodies().size(); ++b) {
+      const GravityForce e(static_cast<int>(b - 1), m.bodies()[b].mass->mass, m.gravity());
+      Eigen::VectorXd Q = Eigen::VectorXd::Zero(m.nq());
+      e.addQ(Q.data());
+      CHECK((Q.segment<2>(3 * static_cast<Eigen::Index>(b - 1)) - m.bodies()[b].mass->mass * m.gravity()).norm() <
+            1e-12 * m.gravity().norm());
+      const Eigen::MatrixXd grad = test::centralJacobian([&](const Eigen::VectorXd& x) {
+        double V = 0.0;
+        e.addPotentialEnergy(x.data(), V);
+        return Eigen::VectorXd::Constant(1, V);
+      }, q, 1, 1e-3);
+      CHECK(test::relativeError(-grad.transpose(), Q) < 1e-9);
+    }
+  }
+}
+
+TEST_CASE("constant torque: Q = dW/dq (central differences of its work), on the body's angle only") {
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const Model m = test::forcedChain(seed);
+    REQUIRE(m.torques().size() == 2);
+    std::mt19937_64 rng(seed);
+    const Eigen::VectorXd q0 = test::randomState(m, rng, m.lengthScale()), q = test::randomState(m, rng, m.lengthScale());
+    for (const auto& t : m.torques()) {
+      const ConstantTorqueForce e(t);
+      Eigen::VectorXd Q = Eigen::VectorXd::Zero(m.nq());
+      e.addQ(Q.data());
+      CHECK(Q(3 * (t.body.value - 1) + 2) == t.value);
+      CHECK(Q.cwiseAbs().sum() == doctest::Approx(std::abs(t.value)).epsilon(1e-15));
+      const Eigen::MatrixXd grad = test::centralJacobian([&](const Eigen::VectorXd& x) {
+        return Eigen::VectorXd::Constant(1, e.work(q0.data(), x.data()));
+      }, q, 1, 1e-3);
+      CHECK(test::relativeError(grad.transpose(), Q) < 1e-9);
+      CHECK(e.work(q0.data(), q0.data()) == 0.0);
+    }
+  }
+}
