@@ -31,7 +31,7 @@ find_package(Threads REQUIRED)
 option(MECHSYNTH_FUZZ "Build only the fuzz targets (needs clang)" OFF)
 if(MECHSYNTH_FUZZ)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-  set(fuzz_model_sources multibody/model/expression.cpp multibody/model/model.cpp multibody/model/geometry.cpp
+  set(fuzz_model_sources multibody/model/expression.cpp multibody/model/model.cpp multibody/model/geometry.cpp multibody/builder/model_builder.cpp
       multibody/dae/constraints.cpp multibody/dae/dof.cpp multibody/format/linkage_lexer.cpp
       multibody/format/linkage_parser.cpp multibody/format/linkage_writer.cpp common/bounded_read.cpp)
   add_executable(fuzz_linkage tests/fuzz/fuzz_linkage.cpp ${fuzz_model_sources})

@@ -1,7 +1,10 @@
-# The planar multibody engine, in layers that include only downward:
+# The planar multibody engine, in layers that include only downward
+# (tests/layering_check.cmake holds the rule):
 #   model/       parameters, expressions, the Model and its geometry
-#   format/      the linkage text format (lexer, parser, writer)
-#   dae/         constraint and force equations, their rank and singularity
+#   elements/    one file per joint, driver and force: its rows or forces, Jacobians, energy
+#   dae/         the elements composed: constraint and force equations, rank, singularity
+#   builder/     ModelBuilder: validates a model (its rank included) and assigns its rows
+#   format/      the linkage text format (lexer, parser, writer), on the builder
 #   integrator/  the IDAS session, its SUNDIALS adapters and the Simulator
 #   analysis/    what is computed from a finished run (energy, reactions, checks)
 add_library(multibody
@@ -9,6 +12,7 @@ add_library(multibody
   model/model.cpp
   model/geometry.cpp
   model/linkage_catalogue.cpp
+  builder/model_builder.cpp
   format/linkage_lexer.cpp
   format/linkage_parser.cpp
   format/linkage_writer.cpp

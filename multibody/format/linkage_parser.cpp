@@ -19,6 +19,7 @@
 
 #include "multibody/format/linkage_format.hpp"
 
+#include "multibody/builder/model_builder.hpp"
 #include "common/bounded_read.hpp"
 
 namespace mechsynth::multibody {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "multibody/builder/model_builder.hpp"
 #include "synth/reference/fourbar_closed_form.hpp"
 
 namespace mechsynth::synth {

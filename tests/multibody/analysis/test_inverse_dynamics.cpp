@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "multibody/analysis/inverse_dynamics.hpp"
+#include "multibody/builder/model_builder.hpp"
 #include "multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "multibody/builder/model_builder.hpp"
 #include "multibody/dae/constraints.hpp"
 #include "multibody/analysis/energy.hpp"
 #include "multibody/format/linkage_format.hpp"

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "multibody/model/geometry.hpp"
+#include "multibody/builder/model_builder.hpp"
 #include "multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;

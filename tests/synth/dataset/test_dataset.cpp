@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "multibody/format/linkage_format.hpp"
+#include "multibody/builder/model_builder.hpp"
 #include "synth/dataset/dataset.hpp"
 #include "synth/dataset/parameter_space.hpp"
 #include "synth/reference/fourbar_closed_form.hpp"
