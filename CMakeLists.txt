@@ -31,20 +31,19 @@ find_package(Threads REQUIRED)
 option(MECHSYNTH_FUZZ "Build only the fuzz targets (needs clang)" OFF)
 if(MECHSYNTH_FUZZ)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-  set(fuzz_model_sources multibody/model/expression.cpp multibody/model/model.cpp multibody/model/geometry.cpp multibody/builder/model_builder.cpp
-      multibody/dae/constraints.cpp multibody/dae/dof.cpp multibody/format/linkage_lexer.cpp
-      multibody/format/linkage_parser.cpp multibody/format/linkage_writer.cpp common/bounded_read.cpp)
-  add_executable(fuzz_linkage tests/fuzz/fuzz_linkage.cpp ${fuzz_model_sources})
-  add_executable(fuzz_target_csv tests/fuzz/fuzz_target_csv.cpp synth/synthesis/target_csv.cpp common/bounded_read.cpp
-                 multibody/format/linkage_lexer.cpp)
-  add_executable(fuzz_model_file tests/fuzz/fuzz_model_file.cpp surrogate/model_file.cpp common/atomic_file.cpp
-                 common/bounded_read.cpp)
-  foreach(t fuzz_linkage fuzz_target_csv fuzz_model_file)
-    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR})
-    target_link_libraries(${t} PRIVATE Eigen3::Eigen Threads::Threads)
-    target_compile_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined -g)
-    target_link_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined)
-  endforeach()
+  include(GNUInstallDirs)
+  # the libraries instrumented too, so that the fuzzer sees their branches
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -g)
+  add_link_options(-fsanitize=fuzzer,address,undefined)
+  add_subdirectory(common)
+  add_subdirectory(multibody)  # only multibody_core: the model, its format and its equations, no SUNDIALS
+  add_subdirectory(surrogate)
+  add_executable(fuzz_linkage tests/fuzz/fuzz_linkage.cpp)
+  target_link_libraries(fuzz_linkage PRIVATE multibody_core)
+  add_executable(fuzz_target_csv tests/fuzz/fuzz_target_csv.cpp synth/synthesis/target_csv.cpp)
+  target_link_libraries(fuzz_target_csv PRIVATE multibody_core)
+  add_executable(fuzz_model_file tests/fuzz/fuzz_model_file.cpp)
+  target_link_libraries(fuzz_model_file PRIVATE surrogate)
   return()
 endif()
 

@@ -1,12 +1,12 @@
 # `cmake --install`: the libraries (static), their public headers under
 # include/mechsynth/, the `mechsynth` command, and a package that
 # `find_package(mechsynth)` finds, with the targets mechsynth::common,
-# mechsynth::multibody, mechsynth::surrogate and mechsynth::synth.
+# mechsynth::multibody_core (no SUNDIALS), mechsynth::multibody, mechsynth::surrogate and mechsynth::synth.
 # SUNDIALS, KLU, NLopt and xxHash are private: no installed header includes
 # them, but a static library still needs them at link time, so the package
 # finds them again (SUNDIALS where this build found it).
 include(CMakePackageConfigHelpers)
-install(TARGETS common multibody surrogate synth EXPORT mechsynthTargets
+install(TARGETS common multibody_core multibody surrogate synth EXPORT mechsynthTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mechsynth)
 install(TARGETS mechsynth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # the public headers, in their layer folders: everything but the SUNDIALS

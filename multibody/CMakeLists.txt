@@ -7,21 +7,34 @@
 #   format/      the linkage text format (lexer, parser, writer), on the builder
 #   integrator/  the IDAS session, its SUNDIALS adapters and the Simulator
 #   analysis/    what is computed from a finished run (energy, reactions, checks)
-add_library(multibody
+# multibody_core: everything but the integrator (a model, its format, its
+# equations), without SUNDIALS: what a program that only reads, writes or
+# checks linkage files links, and what the fuzzers instrument.
+add_library(multibody_core
   model/expression.cpp
   model/model.cpp
   model/geometry.cpp
   model/linkage_catalogue.cpp
-  builder/model_builder.cpp
-  format/linkage_lexer.cpp
-  format/linkage_parser.cpp
-  format/linkage_writer.cpp
   dae/constraints.cpp
   dae/forces.cpp
   dae/dof.cpp
   dae/fold.cpp
   dae/prescribed.cpp
   dae/equations.cpp
+  builder/model_builder.cpp
+  format/linkage_lexer.cpp
+  format/linkage_parser.cpp
+  format/linkage_writer.cpp
+)
+target_include_directories(multibody_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
+target_link_libraries(multibody_core PUBLIC common Eigen3::Eigen)
+target_compile_options(multibody_core PRIVATE ${MECHSYNTH_WARNINGS})
+if(MECHSYNTH_FUZZ)
+  return()
+endif()
+
+# multibody: the IDAS session and the Simulator, and the analyses of runs.
+add_library(multibody
   integrator/step_history.cpp
   integrator/sample_batch.cpp
   integrator/dense_linear_solver.cpp
@@ -36,7 +49,7 @@ add_library(multibody
 target_include_directories(multibody PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
 target_include_directories(multibody PRIVATE ${KLU_INCLUDE_DIR})
 target_link_libraries(multibody
-  PUBLIC common Eigen3::Eigen
+  PUBLIC multibody_core
   PRIVATE SUNDIALS::idas SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
           SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu ${KLU_LIBRARY})
 target_compile_options(multibody PRIVATE ${MECHSYNTH_WARNINGS})
