@@ -41,6 +41,7 @@ add_library(multibody
   integrator/fresh_newton.cpp
   integrator/fast_nvector.cpp
   integrator/condition_estimate.cpp
+  integrator/idas_session.cpp
   integrator/simulator.cpp
   analysis/derivative_check.cpp
   analysis/inverse_dynamics.cpp

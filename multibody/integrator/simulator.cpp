@@ -27,6 +27,7 @@
 #include "multibody/integrator/fast_nvector.hpp"
 #include "multibody/dae/fold.hpp"
 #include "multibody/integrator/fresh_newton.hpp"
+#include "multibody/integrator/idas_session.hpp"
 #include "multibody/integrator/sample_batch.hpp"
 #include "multibody/integrator/step_history.hpp"
 #include "multibody/integrator/rotation_near.hpp"
@@ -95,16 +96,16 @@ struct Simulator::Impl {
   Geometry geo;
   std::vector<std::pair<int, int>> output_attachment;  // (moving body or -1, attachment)
 
-  SUNContext ctx = nullptr;
-  void* ida = nullptr;
-  N_Vector y = nullptr, yp = nullptr, ytmp = nullptr, id = nullptr, atol = nullptr;
-  N_Vector* yS = nullptr;
-  N_Vector* ypS = nullptr;
-  N_Vector* atolS = nullptr;  // (ns) absolute tolerances of the sensitivities
-  Eigen::VectorXd atol_y;     // (n) absolute tolerances of the unknowns
-  SUNMatrix A = nullptr;
-  SUNLinearSolver LS = nullptr;
-  SUNNonlinearSolver NLS = nullptr, NLSsens = nullptr;  // kinematic analysis only
+  IdasSession session;      // every SUNDIALS object of the run, freed with it
+  // the session's objects by their SUNDIALS names
+  SUNContext& ctx = session.ctx;
+  void*& ida = session.ida;
+  N_Vector &y = session.y, &yp = session.yp, &ytmp = session.ytmp, &id = session.id, &atol = session.atol;
+  N_Vector *&yS = session.yS, *&ypS = session.ypS, *&atolS = session.atolS;
+  SUNMatrix& A = session.A;
+  SUNLinearSolver& LS = session.LS;
+  SUNNonlinearSolver &NLS = session.NLS, &NLSsens = session.NLSsens;
+  Eigen::VectorXd atol_y;   // (n) absolute tolerances of the unknowns
   std::exception_ptr error;
   std::vector<const double*> sens_in, sens_rate_in;
   std::vector<double*> sens_out;
@@ -146,17 +147,8 @@ struct Simulator::Impl {
     }
     sparse = opt.linear_solver == LinearSolverKind::Sparse ||
              (opt.linear_solver == LinearSolverKind::Auto && eq.size() > 60);
-    // The destructor does not run when a constructor throws: free what
-    // create() had made before it failed.
-    try {
-      create();
-    } catch (...) {
-      destroy();
-      throw;
-    }
+    create();  // what it made before a failure is freed with the session
   }
-
-  ~Impl() { destroy(); }
 
   /// What a run records is held in memory: refuse up front, with the sizes,
   /// a run that would hold more than kRecordingBudget (samples 10,000,000
@@ -369,6 +361,7 @@ struct Simulator::Impl {
     check(IDASetDeltaCjLSetup(ida, 1e-6), "IDASetDeltaCjLSetup");
     if (!sens.empty()) {
       const int ns = static_cast<int>(sens.size());
+      session.ns = ns;
       yS = N_VCloneVectorArray(ns, y);
       ypS = N_VCloneVectorArray(ns, y);
       for (int k = 0; k < ns; ++k) {
@@ -394,20 +387,6 @@ struct Simulator::Impl {
         check(IDASetNonlinearSolverSensStg(ida, NLSsens), "IDASetNonlinearSolverSensStg");
       }
     }
-  }
-
-  void destroy() {
-    if (ida) IDAFree(&ida);
-    if (NLSsens) SUNNonlinSolFree(NLSsens);
-    if (NLS) SUNNonlinSolFree(NLS);
-    if (LS) SUNLinSolFree(LS);
-    if (A) SUNMatDestroy(A);
-    if (yS) N_VDestroyVectorArray(yS, static_cast<int>(sens.size()));
-    if (ypS) N_VDestroyVectorArray(ypS, static_cast<int>(sens.size()));
-    if (atolS) N_VDestroyVectorArray(atolS, static_cast<int>(sens.size()));
-    for (N_Vector v : {y, yp, ytmp, id, atol})
-      if (v) N_VDestroy(v);
-    if (ctx) SUNContext_Free(&ctx);
   }
 
   // IDAS's interpolant over the last step in Newton's form about its end tn
