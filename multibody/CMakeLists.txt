@@ -42,6 +42,7 @@ add_library(multibody
   integrator/fast_nvector.cpp
   integrator/condition_estimate.cpp
   integrator/idas_session.cpp
+  integrator/singularity_monitor.cpp
   integrator/simulator.cpp
   analysis/derivative_check.cpp
   analysis/inverse_dynamics.cpp

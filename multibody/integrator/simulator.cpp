@@ -29,6 +29,7 @@
 #include "multibody/integrator/fresh_newton.hpp"
 #include "multibody/integrator/idas_session.hpp"
 #include "multibody/integrator/sample_batch.hpp"
+#include "multibody/integrator/singularity_monitor.hpp"
 #include "multibody/integrator/step_history.hpp"
 #include "multibody/integrator/rotation_near.hpp"
 
@@ -92,7 +93,8 @@ struct Simulator::Impl {
   Equations eq;
   std::vector<int> sens;
   std::vector<double> times;
-  bool sparse = false;
+  bool sparse = false;  // KLU, for models of more than 60 unknowns unless told
+  SingularityMonitor monitor;
   Geometry geo;
   std::vector<std::pair<int, int>> output_attachment;  // (moving body or -1, attachment)
 
@@ -113,7 +115,13 @@ struct Simulator::Impl {
   std::vector<int> slot;
   std::vector<sunindextype> colptr, rowval;
 
-  Impl(const Model& m, const SimulatorOptions& o) : model(m), opt(o.resolved(m)), eq(m, opt.eliminate_prescribed) {
+  Impl(const Model& m, const SimulatorOptions& o)
+      : model(m),
+        opt(o.resolved(m)),
+        eq(m, opt.eliminate_prescribed),
+        sparse(opt.linear_solver == LinearSolverKind::Sparse ||
+               (opt.linear_solver == LinearSolverKind::Auto && eq.size() > 60)),
+        monitor(eq, opt, sparse) {
     std::string why;
     if (!opt.isValid(&why)) throw std::invalid_argument("simulator options: " + why);
     if (opt.sensitivities) {
@@ -145,8 +153,6 @@ struct Simulator::Impl {
         }
       }
     }
-    sparse = opt.linear_solver == LinearSolverKind::Sparse ||
-             (opt.linear_solver == LinearSolverKind::Auto && eq.size() > 60);
     create();  // what it made before a failure is freed with the session
   }
 
@@ -664,7 +670,7 @@ struct Simulator::Impl {
     eq.setGeometry(&geo);
     // A start at a singular configuration: rank loss of Phi_q(q0), judged row
     // by row relative to each row's size (scale-free).
-    const DofReport rank0 = startRank();
+    const DofReport rank0 = monitor.startRank(geo);
     if (!rank0.redundant.empty()) {
       sum.termination = Termination::Singular;
       sum.reason = StopReason::SingularAtStart;
@@ -674,9 +680,7 @@ struct Simulator::Impl {
       return;
     }
     eq.initialValues(model, p, times.front(), start_y, start_yp, start_s, start_sp, start_ypp);
-    measure0 = sparseKinematic() ? 1.0 : rawMeasure(times.front(), start_y.data());
-    rcond0 = 0.0;  // the first step's sets it
-    det_sign = 0, crossing.clear();
+    monitor.start(geo, times.front(), times.back(), start_y.data());
     sum.singularity_measure = 1.0;
     const auto n = static_cast<Eigen::Index>(eq.size());
     Eigen::Map<Eigen::VectorXd>(serialData(y), n) = start_y;
@@ -716,9 +720,6 @@ struct Simulator::Impl {
 
     double tret = times.front();
     int flag = IDA_SUCCESS;
-    next_fold_try = opt.fold_trigger;
-    prev_t = times.front();
-    prev_measure = 1.0;
     while (row < nt) {
       flag = IDASolve(ida, times.back(), &tret, ytmp, yp, IDA_ONE_STEP);
       if (error) std::rethrow_exception(error);
@@ -747,28 +748,28 @@ struct Simulator::Impl {
         recordSample(r, row++, t, ys.data(), yds.data(), sptr);
       }
       sum.t_end = tret;
-      sum.singularity_measure = measureAt(history.newestTime(), history.newest());
+      sum.singularity_measure = monitor.afterStep(history.newestTime(), history.newest(), LS, A);
       if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
         sum.termination = Termination::Singular;
         sum.reason = StopReason::SingularConfiguration;
-        sum.cause = crossing.empty() ? singularCause(sum.singularity_measure) : crossing;
+        sum.cause = monitor.stopCause(sum.singularity_measure);
         break;
       }
-      if (foldAhead(tret, sum)) break;
+      if (monitor.foldAhead(tret, history, sum)) break;
       if (flag == IDA_TSTOP_RETURN) break;
     }
     fillCounters(sum);
     sum.ida_flag = flagName(flag);
     if (flag < 0) {
-      sum.singularity_measure = sparseKinematic() ? stepMeasure(history.newestTime()) : rawMeasure(history.newestTime(), history.newest()) / measure0;
+      sum.singularity_measure = monitor.afresh(history.newestTime(), history.newest(), LS, A);
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
       sum.termination = sum.singularity_measure < 0.1 ? Termination::Singular : Termination::Failure;
       sum.reason = sum.termination == Termination::Singular ? StopReason::SingularConfiguration
                                                             : StopReason::IntegratorFailure;
       sum.cause = sum.termination == Termination::Singular
-                      ? singularCause(sum.singularity_measure)
+                      ? SingularityMonitor::singularCause(sum.singularity_measure)
                       : std::string("integrator failure: ") + ida_message;
     } else if (row < nt && sum.termination == Termination::Success) {
       sum.termination = Termination::Failure;
@@ -778,101 +779,7 @@ struct Simulator::Impl {
     finish(row);
   }
 
-  /// The singularity measure at the step just taken, relative to its value at
-  /// t0 (so that it does not depend on the mechanism's size). For kinematic
-  /// analysis with the dense solver, the last factorisation of Phi_q already
-  /// holds it (possibly a few steps old): evaluate afresh only when it is close.
-  double measure0 = 1.0;
   double min_step = 0;  ///< the floor of the step size [s]
-  double measureAt(double t, const double* yv) {
-    if (sparseKinematic()) return stepMeasure(t);
-    if (eq.analysis() == Analysis::Kinematic && !sparse) {
-      const double m = smallDenseMeasure(LS) / measure0;
-      if (m > 1e3 * opt.singular_threshold) return m;
-    }
-    return rawMeasure(t, yv) / measure0;
-  }
-  /// Kinematic analysis with KLU: the measure is the reciprocal condition
-  /// number of Phi_q, estimated from the factorisation the step just used
-  /// (klu_condest: a few solves, linear in the model's size), relative to the
-  /// first step's. A determinant cannot serve here: it falls exponentially
-  /// with the number of bodies (1e-389 for 128 four-bars in a chain).
-  bool sparseKinematic() const { return sparse && eq.analysis() == Analysis::Kinematic; }
-  double rcond0 = 0.0;
-  /// The sign of det Phi_q at the last step, and when: a change of sign
-  /// between two steps is a dead centre (or a change of branch) crossed
-  /// within one step, which no condition number at the steps would show.
-  int det_sign = 0;
-  double det_sign_t = 0.0;
-  std::string crossing;
-  double stepMeasure(double t) {
-    auto* symbolic = SUNLinSol_KLUGetSymbolic(LS);
-    auto* numeric = SUNLinSol_KLUGetNumeric(LS);
-    auto* common = SUNLinSol_KLUGetCommon(LS);
-    if (!symbolic || !numeric) return 1.0;  // no factorisation yet
-    double r = 0.0;
-    if (sun_klu_condest(SUNSparseMatrix_IndexPointers(A), SUNSparseMatrix_Data(A), symbolic, numeric, common) &&
-        common->condest > 0.0)
-      r = 1.0 / common->condest;
-    if (rcond0 == 0.0) rcond0 = r > 0.0 ? r : 1.0;
-    const int sign = determinantSign(*symbolic, *numeric);
-    if (det_sign != 0 && sign != 0 && sign != det_sign) {
-      std::ostringstream os;
-      os << kSingular << " between t = " << det_sign_t << " and " << t << " s (det Phi_q changes sign)";
-      crossing = os.str();
-      return 0.0;
-    }
-    det_sign = sign, det_sign_t = t;
-    return r / rcond0;
-  }
-  /// sign det(A) from KLU's factors L U = P R A Q (L unit, R positive):
-  /// the permutations' parities times the signs of U's diagonal.
-  static int determinantSign(const sun_klu_symbolic& s, const sun_klu_numeric& nm) {
-    const auto n = static_cast<size_t>(nm.n);
-    auto parity = [n](const auto* perm) {
-      std::vector<char> seen(n, 0);
-      size_t cycles = 0;
-      for (size_t i = 0; i < n; ++i) {
-        if (seen[i]) continue;
-        ++cycles;
-        for (size_t j = i; !seen[j]; j = static_cast<size_t>(perm[j])) seen[j] = 1;
-      }
-      return (n - cycles) % 2 == 0 ? 1 : -1;
-    };
-    int sign = parity(nm.Pnum) * parity(s.Q);
-    const auto* u = static_cast<const double*>(nm.Udiag);
-    for (size_t i = 0; i < n; ++i) {
-      if (u[i] == 0.0) return 0;
-      if (u[i] < 0.0) sign = -sign;
-    }
-    return sign;
-  }
-  /// Phi_q(q0)'s rank at the start. With KLU, a well-conditioned start is
-  /// found so from a sparse factorisation and the dense row-by-row analysis
-  /// (cubic in the model's size) runs only to name the row of a deficient one.
-  DofReport startRank() const {
-    if (!sparseKinematic()) return analyseDof(eq.constraints(), geo.value);
-    Frames<double> f;
-    eq.constraints().frames(geo.value.q0.data(), f);
-    std::vector<Eigen::Triplet<double, std::int64_t>> entries;
-    eq.constraints().forEachPhiq(geo.value, f, [&](int r, int c, double v) { entries.emplace_back(r, c, v); });
-    Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t> J(eq.constraints().nc(), eq.constraints().nq());
-    J.setFromTriplets(entries.begin(), entries.end());
-    J.makeCompressed();
-    if (J.rows() == J.cols() &&
-        reciprocalCondition(J.rows(), J.outerIndexPtr(), J.innerIndexPtr(), J.valuePtr()) > kWellConditionedStart) {
-      DofReport ok;
-      ok.nq = ok.nc = ok.rank = static_cast<int>(J.rows());
-      return ok;
-    }
-    return analyseDof(eq.constraints(), geo.value);
-  }
-  static constexpr double kWellConditionedStart = 1e-11;
-  /// The measure of the integrated system's Phi_q at (t, y), unscaled.
-  double rawMeasure(double t, const double* yv) const {
-    return eq.analysis() == Analysis::Kinematic ? eq.singularityMeasure(t, yv)
-                                                : singularityMeasure(eq.constraints(), geo.value, yv);
-  }
 
   /// The first step: opt.initial_step if set; otherwise (kinematic analysis)
   /// the step whose first-order error h^2/2 |y''| is a fixed fraction of the
@@ -894,44 +801,6 @@ struct Simulator::Impl {
     // fewest steps on the reference four-bar from 1e-5 to 3e-9 (0.1 to 1 tried).
     const double h = norm > 0.0 ? 0.5 * std::sqrt(2.0 / norm) : 0.01 * span;
     return std::clamp(h, 1e-6 * min_step, 0.01 * span);
-  }
-
-  /// The measure at the step before, and the measure below which the next
-  /// search for a fold is made.
-  double prev_t = 0.0, prev_measure = 1.0, next_fold_try = 0.0;
-
-  /// After the step to t: true (and the summary says where) if the motion
-  /// runs into a dead centre before the span ends. The fold must lie about
-  /// where the measure's square, which falls linearly in time towards it,
-  /// would reach zero (up to 3x as far): a fold elsewhere (another branch, or
-  /// a near miss that passes it) is not the one this motion meets.
-  bool foldAhead(double t, SimulationSummary& sum) {
-    const double m = sum.singularity_measure, tp = prev_t, mp = prev_measure;
-    prev_t = t;
-    prev_measure = m;
-    if (eq.analysis() != Analysis::Kinematic || sparse || !(m < next_fold_try) || !(m < mp) || !(t > tp)) return false;
-    next_fold_try = m / 4;
-    const double span = times.back() - times.front();
-    const double t_lin = t + m * m * (t - tp) / (mp * mp - m * m);
-    Eigen::VectorXd q(eq.nq());
-    eq.fullCoordinates(history.newestTime(), history.newest(), q.data());
-    const FoldPoint f = locateFold(eq.constraints(), geo.value, q.data(), t, 3 * (t_lin - t) + 1e-9 * span);
-    if (!f.found || f.t < t - 1e-12 * span || f.t > times.back()) return false;
-    sum.termination = Termination::Singular;
-    sum.reason = StopReason::SingularConfiguration;
-    sum.t_end = f.t;
-    std::ostringstream os;
-    os << kSingular << " at t = " << f.t << " s (located by Newton's method on Phi = 0, det Phi_q = 0 from measure "
-       << m << " at t = " << t << " s)";
-    sum.cause = os.str();
-    return true;
-  }
-
-  static constexpr const char* kSingular = "singular configuration (dead centre or lost assembly): Phi_q loses rank";
-  std::string singularCause(double measure) const {
-    std::ostringstream os;
-    os << kSingular << " (measure " << measure << " of its value at the start)";
-    return os.str();
   }
 };
 
