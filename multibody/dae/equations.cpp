@@ -38,80 +38,80 @@ Eigen::VectorXd Equations::absoluteTolerances(double atol_length, double length_
   return atol;
 }
 
-void Equations::updateFrames(const double* q) const {
+void Equations::updateFrames(EquationsData& d, const double* q) const {
   const auto nb = static_cast<size_t>(nq_ / 3);
-  if (frame_angles_.size() != nb) {
-    con_.frames(q, frames_);
-    frame_angles_.resize(nb);
-    for (size_t b = 0; b < nb; ++b) frame_angles_[b] = q[3 * b + 2];
+  if (d.frame_angles.size() != nb) {
+    con_.frames(q, d.frames);
+    d.frame_angles.resize(nb);
+    for (size_t b = 0; b < nb; ++b) d.frame_angles[b] = q[3 * b + 2];
     return;
   }
   for (size_t b = 0; b < nb; ++b)  // only the rotations that changed
-    if (frame_angles_[b] != q[3 * b + 2]) {
-      frame_angles_[b] = q[3 * b + 2];
-      frames_[b] = Vec2<double>(std::cos(q[3 * b + 2]), std::sin(q[3 * b + 2]));
+    if (d.frame_angles[b] != q[3 * b + 2]) {
+      d.frame_angles[b] = q[3 * b + 2];
+      d.frames[b] = Vec2<double>(std::cos(q[3 * b + 2]), std::sin(q[3 * b + 2]));
     }
 }
 
-const double* Equations::fullQ(double t, const double* y) const {
+const double* Equations::fullQ(EquationsData& d, double t, const double* y) const {
   if (prescribed_.empty()) return y;
-  q_full_.resize(static_cast<size_t>(nq_));
-  if (!(t == q_full_t_)) {  // the prescribed bodies depend on t alone
+  d.q_full.resize(static_cast<size_t>(nq_));
+  if (!(t == d.q_full_t)) {  // the prescribed bodies depend on t alone
     const auto nb = static_cast<size_t>(nq_ / 3);
-    if (frame_angles_.size() != nb) frames_.resize(nb), frame_angles_.assign(nb, std::nan(""));
+    if (d.frame_angles.size() != nb) d.frames.resize(nb), d.frame_angles.assign(nb, std::nan(""));
     // their rotations too: updateFrames then finds them current
-    prescribed_.positions(geo_->value, t, q_full_.data(), nullptr, frames_);
+    prescribed_.positions(d.geo->value, t, d.q_full.data(), nullptr, d.frames);
     for (size_t b = 0; b < nb; ++b)
-      if (prescribed_.reducedCoordinate()[3 * b] < 0) frame_angles_[b] = q_full_[3 * b + 2];
-    q_full_t_ = t;
+      if (prescribed_.reducedCoordinate()[3 * b] < 0) d.frame_angles[b] = d.q_full[3 * b + 2];
+    d.q_full_t = t;
   }
   const int* free = prescribed_.freeCoordinates().data();
-  for (int i = 0; i < n_; ++i) q_full_[static_cast<size_t>(free[i])] = y[i];
-  return q_full_.data();
+  for (int i = 0; i < n_; ++i) d.q_full[static_cast<size_t>(free[i])] = y[i];
+  return d.q_full.data();
 }
 
-void Equations::fullCoordinates(double t, const double* y, double* q) const {
-  std::copy_n(fullQ(t, y), nq_, q);
+void Equations::fullCoordinates(EquationsData& d, double t, const double* y, double* q) const {
+  std::copy_n(fullQ(d, t, y), nq_, q);
 }
 
-void Equations::fullRates(double t, const double* y, const double* yp, double* qdot) const {
+void Equations::fullRates(EquationsData& d, double t, const double* y, const double* yp, double* qdot) const {
   if (prescribed_.empty()) return (void)std::copy_n(yp, nq_, qdot);
-  const double* qf = fullQ(t, y);
-  std::vector<double>& q = scratch_;
+  const double* qf = fullQ(d, t, y);
+  std::vector<double>& q = d.scratch;
   q.assign(qf, qf + nq_);
   Frames<double> fr(static_cast<size_t>(nq_ / 3));
-  prescribed_.positions(geo_->value, t, q.data(), qdot, fr);
+  prescribed_.positions(d.geo->value, t, q.data(), qdot, fr);
   const int* free = prescribed_.freeCoordinates().data();
   for (int i = 0; i < n_; ++i) qdot[free[i]] = yp[i];
 }
 
-void Equations::fullSensitivity(double t, const double* y, int k, const double* s, double* dq) const {
+void Equations::fullSensitivity(EquationsData& d, double t, const double* y, int k, const double* s, double* dq) const {
   if (prescribed_.empty()) return (void)std::copy_n(s, nq_, dq);
-  updateFrames(fullQ(t, y));
-  prescribed_.sensitivity(*geo_, frames_, k, dq);
+  updateFrames(d, fullQ(d, t, y));
+  prescribed_.sensitivity(*d.geo, d.frames, k, dq);
   const int* free = prescribed_.freeCoordinates().data();
   for (int i = 0; i < n_; ++i) dq[free[i]] = s[i];
 }
 
-double Equations::singularityMeasure(double t, const double* y) const {
+double Equations::singularityMeasure(EquationsData& d, double t, const double* y) const {
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n_, n_);
-  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) { J(r, c) += v; });
+  forEachJacobian(d, t, y, 0.0, [&](int r, int c, double v) { J(r, c) += v; });
   return std::abs(normalisedDeterminant(std::move(J)));
 }
 
-void Equations::residual(double t, const double* y, const double* yp, double* F) const {
-  const auto& g = geo_->value;
+void Equations::residual(EquationsData& d, double t, const double* y, const double* yp, double* F) const {
+  const auto& g = d.geo->value;
   if (analysis_ == Analysis::Kinematic) {
-    const double* q = fullQ(t, y);
-    updateFrames(q);
-    if (prescribed_.empty()) return con_.phi(g, q, frames_, t, F);
-    phi_full_.resize(static_cast<size_t>(nc_));
-    con_.phi(g, q, frames_, t, phi_full_.data());
+    const double* q = fullQ(d, t, y);
+    updateFrames(d, q);
+    if (prescribed_.empty()) return con_.phi(g, q, d.frames, t, F);
+    d.phi_full.resize(static_cast<size_t>(nc_));
+    con_.phi(g, q, d.frames, t, d.phi_full.data());
     const int* kept = prescribed_.keptRows().data();
-    for (int i = 0; i < n_; ++i) F[i] = phi_full_[static_cast<size_t>(kept[i])];
+    for (int i = 0; i < n_; ++i) F[i] = d.phi_full[static_cast<size_t>(kept[i])];
     return;
   }
-  updateFrames(y);
+  updateFrames(d, y);
   const double* q = y;
   const double* v = y + nq_;
   const double* lambda = y + 2 * nq_;
@@ -127,50 +127,50 @@ void Equations::residual(double t, const double* y, const double* yp, double* F)
     Fv[k] = M(k) * yp[nq_ + k] - Fv[k];
   }
   con_.phiT(t, Fl);
-  con_.forEachPhiq(g, frames_, [&](int r, int c, double val) {
+  con_.forEachPhiq(g, d.frames, [&](int r, int c, double val) {
     Fq[c] -= val * mu[r];
     Fv[c] += val * lambda[r];
     Fl[r] += val * v[c];
   });
-  con_.phi(g, q, frames_, t, Fm);
+  con_.phi(g, q, d.frames, t, Fm);
 }
 
-void Equations::sensitivityResidual(double t, const double* y, const double* yp, int ns, const double* const* s,
+void Equations::sensitivityResidual(EquationsData& d, double t, const double* y, const double* yp, int ns, const double* const* s,
                                     const double* const* sp, double* const* out) const {
   (void)yp;
-  const Geometry& geo = *geo_;
+  const Geometry& geo = *d.geo;
   if (analysis_ == Analysis::Kinematic) {
     // Phi_q dq/dp + Phi_p for all ns parameters in one pass over the joints
     // (constraints.hpp), with dq/dp gathered coordinate by coordinate (nq x
     // ns): the integrated bodies' from s, the prescribed ones' closed form.
-    updateFrames(fullQ(t, y));
+    updateFrames(d, fullQ(d, t, y));
     const auto m = static_cast<size_t>(ns);
     const auto nq = static_cast<size_t>(nq_);
-    dq_rows_.resize(nq * m);
+    d.dq_rows.resize(nq * m);
     const int* col = prescribed_.empty() ? nullptr : prescribed_.reducedCoordinate().data();
     if (col) {
-      scratch_.assign(nq, 0.0);
+      d.scratch.assign(nq, 0.0);
       for (size_t k = 0; k < m; ++k) {
-        prescribed_.sensitivity(geo, frames_, static_cast<int>(k), scratch_.data());
+        prescribed_.sensitivity(geo, d.frames, static_cast<int>(k), d.scratch.data());
         for (size_t c = 0; c < nq; ++c)
-          if (col[c] < 0) dq_rows_[c * m + k] = scratch_[c];
+          if (col[c] < 0) d.dq_rows[c * m + k] = d.scratch[c];
       }
     }
     for (size_t c = 0; c < nq; ++c) {
       const int yc = col ? col[c] : static_cast<int>(c);
       if (yc >= 0)
-        for (size_t k = 0; k < m; ++k) dq_rows_[c * m + k] = s[k][yc];
+        for (size_t k = 0; k < m; ++k) d.dq_rows[c * m + k] = s[k][yc];
     }
-    sens_out_.resize(static_cast<size_t>(nc_) * m);
-    con_.sensitivityResidual(geo, frames_, ns, dq_rows_.data(), sens_out_.data());
+    d.sens_out.resize(static_cast<size_t>(nc_) * m);
+    con_.sensitivityResidual(geo, d.frames, ns, d.dq_rows.data(), d.sens_out.data());
     const int* kept = col ? prescribed_.keptRows().data() : nullptr;
     for (size_t k = 0; k < m; ++k)
-      for (int i = 0; i < n_; ++i) out[k][i] = sens_out_[static_cast<size_t>(kept ? kept[i] : i) * m + k];
+      for (int i = 0; i < n_; ++i) out[k][i] = d.sens_out[static_cast<size_t>(kept ? kept[i] : i) * m + k];
     return;
   }
   for (int k = 0; k < ns; ++k) std::fill_n(out[k], n_, 0.0);
-  // F_y s for every k in one pass over the Jacobian (cj = 0 drops nothing but the y' part); sets frames_
-  forEachJacobian(t, y, 0.0, [&](int r, int c, double v) {
+  // F_y s for every k in one pass over the Jacobian (cj = 0 drops nothing but the y' part); sets d.frames
+  forEachJacobian(d, t, y, 0.0, [&](int r, int c, double v) {
     for (int k = 0; k < ns; ++k) out[k][r] += v * s[k][c];
   });
   const Eigen::VectorXd& M = forces_.massDiagonal();
@@ -185,18 +185,18 @@ void Equations::sensitivityResidual(double t, const double* y, const double* yp,
       o[nq_ + i] += M(i) * sp[k][nq_ + i];  // M v' part
     }
     // F_p through the geometry.
-    auto& tmp = scratch_;
+    auto& tmp = d.scratch;
     tmp.assign(static_cast<size_t>(nq_), 0.0);
-    con_.addPhiqTL_p(geo, frames_, mu, k, tmp.data());
+    con_.addPhiqTL_p(geo, d.frames, mu, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[i] -= tmp[static_cast<size_t>(i)];
     std::fill(tmp.begin(), tmp.end(), 0.0);
-    con_.addPhiqTL_p(geo, frames_, lambda, k, tmp.data());
+    con_.addPhiqTL_p(geo, d.frames, lambda, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[nq_ + i] += tmp[static_cast<size_t>(i)];
     std::fill(tmp.begin(), tmp.end(), 0.0);
     forces_.addQ_p(geo, q, v, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[nq_ + i] -= tmp[static_cast<size_t>(i)];
-    con_.addPhiqV_p(geo, frames_, v, k, o + 2 * nq_);
-    con_.addPhi_p(geo, frames_, k, o + 2 * nq_ + nc_);
+    con_.addPhiqV_p(geo, d.frames, v, k, o + 2 * nq_);
+    con_.addPhi_p(geo, d.frames, k, o + 2 * nq_ + nc_);
   }
 }
 
@@ -227,12 +227,12 @@ DualVector solveDual(const DualMatrix& K, const DualVector& b, int ns) {
 
 }  // namespace
 
-void Equations::initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
+void Equations::initialValues(EquationsData& d, const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
                               Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
                               std::vector<Eigen::VectorXd>& sp, Eigen::VectorXd& ypp) const {
-  if (analysis_ == Analysis::Kinematic) return kinematicInitialValues(t0, y, yp, s, sp, ypp);
+  if (analysis_ == Analysis::Kinematic) return kinematicInitialValues(d, t0, y, yp, s, sp, ypp);
   ypp.resize(0);
-  const auto& sens = geo_->sens;
+  const auto& sens = d.geo->sens;
   const int ns = static_cast<int>(sens.size());
   const std::vector<Dual> pd = seedDuals(p, sens);
   const GeometryT<Dual> g = evaluateGeometry<Dual>(model, std::span<const Dual>(pd));
@@ -292,15 +292,15 @@ void Equations::initialValues(const Model& model, std::span<const double> p, dou
 // Kinematic analysis in plain numbers: the geometry already holds q0 and
 // dq0/dp, and differentiating Phi_q q' + Phi_t = 0 (Phi_t does not depend on
 // p) gives Phi_q s' = -((Phi_q q')_q s + (Phi_q q')_p).
-void Equations::kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp,
+void Equations::kinematicInitialValues(EquationsData& d, double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp,
                                        std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp,
                                        Eigen::VectorXd& ypp) const {
   // Every run starts here: the work is done in the full coordinates, in
   // buffers kept from the run before; the unknowns' part of the full solution
   // solves the reduced system.
-  const Geometry& geo = *geo_;
+  const Geometry& geo = *d.geo;
   const auto& g = geo.value;
-  auto& in = init_;
+  auto& in = d.init;
   con_.frames(g.q0.data(), in.frames);
   // Of full rank: the run checks it first. Small models keep the dense LU
   // (their results are its rounding); large ones factor the sparse Phi_q.

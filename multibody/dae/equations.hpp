@@ -18,6 +18,43 @@
 
 namespace mechsynth::multibody {
 
+/// The per-run state of the equations (Pinocchio's Data, MuJoCo's mjData):
+/// the run's geometry, the last full coordinates and the body rotations they
+/// hold, and the buffers of each evaluation, sized from the model's
+/// coordinates and constraints. Equations itself holds nothing that a call
+/// changes, so one may serve several runs, each with its own data.
+struct EquationsData {
+  EquationsData(int nq, int nc)
+      : q_full(static_cast<size_t>(nq)), phi_full(static_cast<size_t>(nc)), scratch(static_cast<size_t>(nq)) {}
+
+  /// The geometry of the current run (must outlive the calls): set by setGeometry.
+  const Geometry* geo = nullptr;
+  void setGeometry(const Geometry* g) {
+    geo = g;
+    q_full_t = std::nan("");
+  }
+  const Geometry& geometry() const { return *geo; }
+
+  std::vector<double> q_full;     // the last full q: prescribed at q_full_t, then y
+  double q_full_t = 0.0;
+  std::vector<double> phi_full;   // (nc) all rows, before the identities are dropped
+  std::vector<double> dq_rows;    // (nq x ns) row by row: dq/dp, for the sensitivity residual
+  struct InitialValueBuffers {    // kinematicInitialValues' work, kept from run to run
+    Frames<double> frames;
+    Eigen::MatrixXd jacobian;
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+    // Beyond kSparseStart coordinates a dense LU grows as nq^3: sparse LU.
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::SparseMatrix<double> sparse_jacobian;
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> sparse_lu;
+    Eigen::VectorXd rhs, qdot, x;
+  } init;
+  std::vector<double> scratch;
+  Frames<double> frames;              // body rotations of the current evaluation
+  std::vector<double> frame_angles;   // the angles frames holds
+  std::vector<double> sens_out;       // (nc x ns) row by row, for the sensitivity residual
+};
+
 class Equations {
  public:
   /// eliminate_prescribed: kinematic analysis integrates only the bodies that
@@ -40,36 +77,29 @@ class Equations {
   /// multipliers of dynamic analysis.
   Eigen::VectorXd absoluteTolerances(double atol_length, double length_scale, double atol_multipliers) const;
 
-  /// The geometry of the current run (must outlive the calls).
-  void setGeometry(const Geometry* g) {
-    geo_ = g;
-    q_full_t_ = std::nan("");
-  }
-  const Geometry& geometry() const { return *geo_; }
-
-  void residual(double t, const double* y, const double* yp, double* F) const;
+  void residual(EquationsData& d, double t, const double* y, const double* yp, double* F) const;
   /// f(row, col, value) for each structural non-zero of dF/dy + cj dF/dy', in a fixed order.
   template <class Fn>
-  void forEachJacobian(double t, const double* y, double cj, Fn&& f) const;
+  void forEachJacobian(EquationsData& d, double t, const double* y, double cj, Fn&& f) const;
   /// out_k = F_y s_k + F_y' s'_k + F_p_k for k = 0 .. ns-1.
-  void sensitivityResidual(double t, const double* y, const double* yp, int ns, const double* const* s,
+  void sensitivityResidual(EquationsData& d, double t, const double* y, const double* yp, int ns, const double* const* s,
                            const double* const* sp, double* const* out) const;
 
   /// Kinematic analysis: the prescribed bodies (none for dynamic analysis).
   const PrescribedMotion& prescribed() const { return prescribed_; }
   /// Kinematic analysis: all body coordinates q (nq) at t from the unknowns y;
   /// with yp also their rates qdot, with s_k also dq/dp_k (each may be null).
-  void fullCoordinates(double t, const double* y, double* q) const;
-  void fullRates(double t, const double* y, const double* yp, double* qdot) const;
-  void fullSensitivity(double t, const double* y, int k, const double* s, double* dq) const;
+  void fullCoordinates(EquationsData& d, double t, const double* y, double* q) const;
+  void fullRates(EquationsData& d, double t, const double* y, const double* yp, double* qdot) const;
+  void fullSensitivity(EquationsData& d, double t, const double* y, int k, const double* s, double* dq) const;
   /// Kinematic analysis: |det Phi_q| / prod_i |row_i| of the integrated
   /// system's Phi_q at (t, y), the measure the dense solver also yields.
-  double singularityMeasure(double t, const double* y) const;
+  double singularityMeasure(EquationsData& d, double t, const double* y) const;
 
   /// Consistent y(t0), y'(t0) and, for the geometry's sensitivity parameters,
   /// s(t0), s'(t0); for kinematic analysis also y''(t0) (Phi_q q'' = gamma),
   /// from which the simulator sizes its first step (empty for dynamic analysis).
-  void initialValues(const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
+  void initialValues(EquationsData& d, const Model& model, std::span<const double> p, double t0, Eigen::VectorXd& y,
                      Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s, std::vector<Eigen::VectorXd>& sp,
                      Eigen::VectorXd& ypp) const;
 
@@ -79,49 +109,29 @@ class Equations {
   Constraints con_;
   Forces forces_;
   PrescribedMotion prescribed_;
-  const Geometry* geo_ = nullptr;
-  mutable std::vector<double> q_full_;   // the last full q: prescribed at q_full_t_, then y
-  mutable double q_full_t_ = 0.0;
-  mutable std::vector<double> phi_full_;  // (nc) all rows, before the identities are dropped
-  mutable std::vector<double> dq_rows_;   // (nq x ns) row by row: dq/dp, for the sensitivity residual
-  struct InitialValueBuffers {  // kinematicInitialValues' work, kept from run to run
-    Frames<double> frames;
-    Eigen::MatrixXd jacobian;
-    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
-    // Beyond kSparseStart coordinates a dense LU grows as nq^3: sparse LU.
-    std::vector<Eigen::Triplet<double>> entries;
-    Eigen::SparseMatrix<double> sparse_jacobian;
-    Eigen::SparseLU<Eigen::SparseMatrix<double>> sparse_lu;
-    Eigen::VectorXd rhs, qdot, x;
-  };
-  mutable InitialValueBuffers init_;
-  /// q_full_ at (t, y) (y itself without prescribed bodies).
-  const double* fullQ(double t, const double* y) const;
-  mutable std::vector<double> scratch_;
-  mutable Frames<double> frames_;  // body rotations of the current evaluation
-  mutable std::vector<double> frame_angles_;  // the angles frames_ holds
-  mutable std::vector<double> sens_out_;  // (nc x ns) row by row, for the sensitivity residual
-  /// frames_ at q: IDAS evaluates the Jacobian at the point of the residual
+  /// d.q_full at (t, y) (y itself without prescribed bodies).
+  const double* fullQ(EquationsData& d, double t, const double* y) const;
+  /// d.frames at q: IDAS evaluates the Jacobian at the point of the residual
   /// before it, so the rotations are often those already there.
-  void updateFrames(const double* q) const;
-  void kinematicInitialValues(double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
+  void updateFrames(EquationsData& d, const double* q) const;
+  void kinematicInitialValues(EquationsData& d, double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
                               std::vector<Eigen::VectorXd>& sp, Eigen::VectorXd& ypp) const;
 };
 
 template <class Fn>
-void Equations::forEachJacobian(double t, const double* y, double cj, Fn&& f) const {
-  const auto& g = geo_->value;
+void Equations::forEachJacobian(EquationsData& d, double t, const double* y, double cj, Fn&& f) const {
+  const auto& g = d.geo->value;
   if (analysis_ == Analysis::Kinematic) {
-    updateFrames(fullQ(t, y));
-    if (prescribed_.empty()) return con_.forEachPhiq(g, frames_, f);
+    updateFrames(d, fullQ(d, t, y));
+    if (prescribed_.empty()) return con_.forEachPhiq(g, d.frames, f);
     const int* row = prescribed_.reducedRow().data();
     const int* col = prescribed_.reducedCoordinate().data();
-    con_.forEachPhiq(g, frames_, [&](int r, int c, double v) {
+    con_.forEachPhiq(g, d.frames, [&](int r, int c, double v) {
       if (row[r] >= 0 && col[c] >= 0) f(row[r], col[c], v);
     });
     return;
   }
-  updateFrames(y);
+  updateFrames(d, y);
   const double* q = y;
   const double* v = y + nq_;
   const double* lambda = y + 2 * nq_;
@@ -133,15 +143,15 @@ void Equations::forEachJacobian(double t, const double* y, double cj, Fn&& f) co
     f(k, iv + k, -1.0);
     f(iv + k, iv + k, cj * M(k));
   }
-  con_.forEachPhiq(g, frames_, [&](int r, int c, double val) {
+  con_.forEachPhiq(g, d.frames, [&](int r, int c, double val) {
     f(c, im + r, -val);      // -Phi_q^T mu
     f(iv + c, il + r, val);  // Phi_q^T lambda
     f(il + r, iv + c, val);  // Phi_q v
     f(im + r, c, val);       // Phi
   });
-  con_.forEachPhiqTL_q(g, frames_, mu, [&](int r, int c, double val) { f(r, c, -val); });
-  con_.forEachPhiqTL_q(g, frames_, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
-  con_.forEachPhiqV_q(g, frames_, v, [&](int r, int c, double val) { f(il + r, c, val); });
+  con_.forEachPhiqTL_q(g, d.frames, mu, [&](int r, int c, double val) { f(r, c, -val); });
+  con_.forEachPhiqTL_q(g, d.frames, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
+  con_.forEachPhiqV_q(g, d.frames, v, [&](int r, int c, double val) { f(il + r, c, val); });
   forces_.forEachJacobian(g, q, v, [&](int r, int c, double val) { f(iv + r, c, -val); });
 }
 

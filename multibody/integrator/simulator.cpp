@@ -94,6 +94,7 @@ struct Simulator::Impl {
   std::vector<int> sens;
   std::vector<double> times;
   bool sparse = false;  // KLU, for models of more than 60 unknowns unless told
+  EquationsData data;   // the equations' state in this run
   SingularityMonitor monitor;
   Geometry geo;
   std::vector<std::pair<int, int>> output_attachment;  // (moving body or -1, attachment)
@@ -121,7 +122,8 @@ struct Simulator::Impl {
         eq(m, opt.eliminate_prescribed),
         sparse(opt.linear_solver == LinearSolverKind::Sparse ||
                (opt.linear_solver == LinearSolverKind::Auto && eq.size() > 60)),
-        monitor(eq, opt, sparse) {
+        data(eq.nq(), eq.nc()),
+        monitor(eq, data, opt, sparse) {
     std::string why;
     if (!opt.isValid(&why)) throw std::invalid_argument("simulator options: " + why);
     if (opt.sensitivities) {
@@ -191,7 +193,7 @@ struct Simulator::Impl {
   static int res(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* user) {
     auto& s = self(user);
     try {
-      s.eq.residual(t, serialData(y), serialData(yp), serialData(r));
+      s.eq.residual(s.data, t, serialData(y), serialData(yp), serialData(r));
       for (int k = 0; k < s.eq.size(); ++k)
         if (!std::isfinite(NV_Ith_S(r, k))) return 1;  // recoverable: IDAS cuts the step
       return 0;
@@ -207,7 +209,7 @@ struct Simulator::Impl {
     try {
       double* data = SM_DATA_D(J);
       const sunindextype ld = SM_ROWS_D(J);
-      s.eq.forEachJacobian(t, serialData(y), cj, [&](int r, int c, double v) { data[c * ld + r] += v; });
+      s.eq.forEachJacobian(s.data, t, serialData(y), cj, [&](int r, int c, double v) { data[c * ld + r] += v; });
       return 0;
     } catch (...) {
       s.error = std::current_exception();
@@ -224,7 +226,7 @@ struct Simulator::Impl {
       std::copy(s.rowval.begin(), s.rowval.end(), SM_INDEXVALS_S(J));
       double* data = SM_DATA_S(J);
       size_t k = 0;
-      s.eq.forEachJacobian(t, serialData(y), cj, [&](int, int, double v) { data[s.slot[k++]] += v; });
+      s.eq.forEachJacobian(s.data, t, serialData(y), cj, [&](int, int, double v) { data[s.slot[k++]] += v; });
       return 0;
     } catch (...) {
       s.error = std::current_exception();
@@ -247,7 +249,7 @@ struct Simulator::Impl {
         spv[static_cast<size_t>(k)] = serialData(ypS[k]);
         out[static_cast<size_t>(k)] = serialData(rS[k]);
       }
-      s.eq.sensitivityResidual(t, serialData(y), serialData(yp), ns, sv.data(), spv.data(),
+      s.eq.sensitivityResidual(s.data, t, serialData(y), serialData(yp), ns, sv.data(), spv.data(),
                                out.data());
       return 0;
     } catch (...) {
@@ -262,9 +264,9 @@ struct Simulator::Impl {
     Eigen::VectorXd y0 = Eigen::VectorXd::Zero(eq.size());
     const std::vector<double> p0 = model.nominal();
     Geometry g = computeGeometry(model, p0, {});
-    eq.setGeometry(&g);
-    eq.forEachJacobian(0.0, y0.data(), 1.0, [&](int r, int c, double) { entries.emplace_back(c, r); });
-    eq.setGeometry(nullptr);
+    data.setGeometry(&g);
+    eq.forEachJacobian(data, 0.0, y0.data(), 1.0, [&](int r, int c, double) { entries.emplace_back(c, r); });
+    data.setGeometry(nullptr);
     std::vector<std::pair<int, int>> unique = entries;
     std::sort(unique.begin(), unique.end());
     unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
@@ -548,11 +550,11 @@ struct Simulator::Impl {
     const int nq = eq.nq();
     const std::vector<const double*>* sv_ptr = &sv_in;
     if (samples_in_full) {  // all bodies' coordinates, the prescribed ones in closed form
-      eq.fullCoordinates(t, yv, q_full.data());
-      if (!outputs_only) eq.fullRates(t, yv, qdot, qdot_full.data());
+      eq.fullCoordinates(data, t, yv, q_full.data());
+      if (!outputs_only) eq.fullRates(data, t, yv, qdot, qdot_full.data());
       s_full_ptr.resize(sv_in.size());
       for (size_t k = 0; k < sv_in.size(); ++k) {
-        eq.fullSensitivity(t, yv, static_cast<int>(k), sv_in[k], s_full[k].data());
+        eq.fullSensitivity(data, t, yv, static_cast<int>(k), sv_in[k], s_full[k].data());
         s_full_ptr[k] = s_full[k].data();
       }
       yv = q_full.data(), qdot = qdot_full.data(), sv_ptr = &s_full_ptr;
@@ -667,7 +669,7 @@ struct Simulator::Impl {
       finish(0);
       return;
     }
-    eq.setGeometry(&geo);
+    data.setGeometry(&geo);
     // A start at a singular configuration: rank loss of Phi_q(q0), judged row
     // by row relative to each row's size (scale-free).
     const DofReport rank0 = monitor.startRank(geo);
@@ -679,7 +681,7 @@ struct Simulator::Impl {
       finish(0);
       return;
     }
-    eq.initialValues(model, p, times.front(), start_y, start_yp, start_s, start_sp, start_ypp);
+    eq.initialValues(data, model, p, times.front(), start_y, start_yp, start_s, start_sp, start_ypp);
     monitor.start(geo, times.front(), times.back(), start_y.data());
     sum.singularity_measure = 1.0;
     const auto n = static_cast<Eigen::Index>(eq.size());

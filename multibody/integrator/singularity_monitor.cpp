@@ -114,7 +114,7 @@ double SingularityMonitor::stepMeasure(double t, SUNLinearSolver LS, SUNMatrix A
 }
 
 double SingularityMonitor::rawMeasure(double t, const double* y) const {
-  return eq_.analysis() == Analysis::Kinematic ? eq_.singularityMeasure(t, y)
+  return eq_.analysis() == Analysis::Kinematic ? eq_.singularityMeasure(data_, t, y)
                                                : singularityMeasure(eq_.constraints(), geo_->value, y);
 }
 
@@ -130,7 +130,7 @@ bool SingularityMonitor::foldAhead(double t, const StepHistory& history, Simulat
   const double span = t1_ - t0_;
   const double t_lin = t + m * m * (t - tp) / (mp * mp - m * m);
   Eigen::VectorXd q(eq_.nq());
-  eq_.fullCoordinates(history.newestTime(), history.newest(), q.data());
+  eq_.fullCoordinates(data_, history.newestTime(), history.newest(), q.data());
   const FoldPoint f = locateFold(eq_.constraints(), geo_->value, q.data(), t, 3 * (t_lin - t) + 1e-9 * span);
   if (!f.found || f.t < t - 1e-12 * span || f.t > t1_) return false;
   sum.termination = Termination::Singular;

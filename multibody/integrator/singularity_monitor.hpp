@@ -25,8 +25,8 @@ namespace mechsynth::multibody {
 
 class SingularityMonitor {
  public:
-  SingularityMonitor(const Equations& eq, const SimulatorOptions& opt, bool sparse)
-      : eq_(eq), opt_(opt), sparse_(sparse) {}
+  SingularityMonitor(const Equations& eq, EquationsData& data, const SimulatorOptions& opt, bool sparse)
+      : eq_(eq), data_(data), opt_(opt), sparse_(sparse) {}
 
   /// Phi_q(q0)'s rank at the start. With KLU, a well-conditioned start is
   /// found so from a sparse factorisation and the dense row-by-row analysis
@@ -53,6 +53,7 @@ class SingularityMonitor {
 
   static constexpr double kWellConditionedStart = 1e-11;
   const Equations& eq_;
+  EquationsData& data_;  // the run's, shared with the simulator
   const SimulatorOptions& opt_;
   bool sparse_ = false;
   const Geometry* geo_ = nullptr;
