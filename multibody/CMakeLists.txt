@@ -43,6 +43,7 @@ add_library(multibody
   integrator/condition_estimate.cpp
   integrator/idas_session.cpp
   integrator/singularity_monitor.cpp
+  integrator/output_sampler.cpp
   integrator/simulator.cpp
   analysis/derivative_check.cpp
   analysis/inverse_dynamics.cpp

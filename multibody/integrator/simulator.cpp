@@ -1,10 +1,10 @@
-// IDAS glue: memory, tolerances, the linear solver and the callbacks, kept
-// in this one file behind RAII. Callbacks never let an exception cross into
-// C: they store it and return -1.
+// The simulator: the IDAS integration (its session, tolerances, linear and
+// nonlinear solvers and the callbacks into the equations) composed with the
+// output sampler and the singularity monitor. Callbacks never let an
+// exception cross into C: they store it and return -1.
 #include "multibody/integrator/simulator.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -28,10 +28,9 @@
 #include "multibody/dae/fold.hpp"
 #include "multibody/integrator/fresh_newton.hpp"
 #include "multibody/integrator/idas_session.hpp"
-#include "multibody/integrator/sample_batch.hpp"
+#include "multibody/integrator/output_sampler.hpp"
 #include "multibody/integrator/singularity_monitor.hpp"
 #include "multibody/integrator/step_history.hpp"
-#include "multibody/integrator/rotation_near.hpp"
 
 namespace mechsynth::multibody {
 
@@ -87,6 +86,37 @@ std::string SimulationSummary::briefReport() const {
   return os.str();
 }
 
+namespace {
+// The options' sensitivity parameters by index (all, if none is named).
+std::vector<int> sensitivityParameters(const Model& m, const SimulatorOptions& opt) {
+  std::string why;
+  if (!opt.isValid(&why)) throw std::invalid_argument("simulator options: " + why);
+  std::vector<int> sens;
+  if (!opt.sensitivities) return sens;
+  if (opt.sens_parameters.empty()) {
+    for (int k = 0; k < m.np(); ++k) sens.push_back(k);
+  } else {
+    for (const auto& name : opt.sens_parameters) {
+      auto k = m.findParameter(name);
+      if (!k) throw std::invalid_argument("sensitivity parameter '" + name + "' is not a parameter of the model");
+      sens.push_back(k->value);
+    }
+  }
+  if (sens.empty()) throw std::invalid_argument("sensitivities requested but the model has no parameter");
+  return sens;
+}
+
+// The options' output instants, or the model's span sampled evenly.
+std::vector<double> outputTimes(const Model& m, const SimulatorOptions& opt) {
+  std::vector<double> times = opt.times;
+  if (times.empty()) {
+    const auto& sp = m.span();
+    for (int k = 0; k < sp.samples; ++k) times.push_back(sp.t0 + (sp.t1 - sp.t0) * k / (sp.samples - 1));
+  }
+  return times;
+}
+}  // namespace
+
 struct Simulator::Impl {
   const Model& model;
   SimulatorOptions opt;
@@ -96,8 +126,8 @@ struct Simulator::Impl {
   bool sparse = false;  // KLU, for models of more than 60 unknowns unless told
   EquationsData data;   // the equations' state in this run
   SingularityMonitor monitor;
+  OutputSampler sampler;
   Geometry geo;
-  std::vector<std::pair<int, int>> output_attachment;  // (moving body or -1, attachment)
 
   IdasSession session;      // every SUNDIALS object of the run, freed with it
   // the session's objects by their SUNDIALS names
@@ -120,41 +150,15 @@ struct Simulator::Impl {
       : model(m),
         opt(o.resolved(m)),
         eq(m, opt.eliminate_prescribed),
+        sens(sensitivityParameters(m, opt)),
+        times(outputTimes(m, opt)),
         sparse(opt.linear_solver == LinearSolverKind::Sparse ||
                (opt.linear_solver == LinearSolverKind::Auto && eq.size() > 60)),
         data(eq.nq(), eq.nc()),
-        monitor(eq, data, opt, sparse) {
-    std::string why;
-    if (!opt.isValid(&why)) throw std::invalid_argument("simulator options: " + why);
-    if (opt.sensitivities) {
-      if (opt.sens_parameters.empty()) {
-        for (int k = 0; k < m.np(); ++k) sens.push_back(k);
-      } else {
-        for (const auto& name : opt.sens_parameters) {
-          auto k = m.findParameter(name);
-          if (!k) throw std::invalid_argument("sensitivity parameter '" + name + "' is not a parameter of the model");
-          sens.push_back(k->value);
-        }
-      }
-      if (sens.empty()) throw std::invalid_argument("sensitivities requested but the model has no parameter");
-    }
-    times = opt.times;
-    if (times.empty()) {
-      const auto& sp = m.span();
-      for (int k = 0; k < sp.samples; ++k)
-        times.push_back(sp.t0 + (sp.t1 - sp.t0) * k / (sp.samples - 1));
-    }
+        monitor(eq, data, opt, sparse),
+        sampler(m, eq, data, opt, sens, times) {
     if (times.size() < 2) throw std::invalid_argument("simulator options: need at least two output times");
     checkRecordingBudget();
-    for (auto p : m.outputs()) {
-      for (size_t b = 1; b < m.bodies().size(); ++b) {
-        const int a = m.attachment(BodyIndex(static_cast<int>(b)), p);
-        if (a >= 0) {
-          output_attachment.emplace_back(static_cast<int>(b) - 1, a);
-          break;
-        }
-      }
-    }
     create();  // what it made before a failure is freed with the session
   }
 
@@ -304,36 +308,6 @@ struct Simulator::Impl {
       check(IDASetSuppressAlg(ida, SUNTRUE), "IDASetSuppressAlg");
     }
     check(IDASVtolerances(ida, opt.rtol, atol), "IDASVtolerances");
-    Dn.resize(n, StepHistory::kMaxOrder + 1);
-    ys.resize(n);
-    yds.resize(n);
-    ss.assign(sens.size(), Eigen::VectorXd::Zero(n));
-    for (auto* M : {&S0, &Sd0, &S1, &Sd1}) M->setZero(n, static_cast<Eigen::Index>(sens.size()));
-    outputs_only = !opt.record_bodies && eq.analysis() == Analysis::Kinematic;
-    // Where each output body's coordinates are in y (-1: a prescribed body's).
-    const PrescribedMotion& pm = eq.prescribed();
-    output_row.clear();
-    for (const auto& [b, a] : output_attachment)
-      output_row.push_back(pm.empty() ? 3 * b : pm.reducedCoordinate()[static_cast<size_t>(3 * b)]);
-    samples_in_full = !pm.empty() && (!outputs_only || opt.body_sensitivities ||
-                                      std::find(output_row.begin(), output_row.end(), -1) != output_row.end());
-    if (samples_in_full) {
-      q_full.resize(eq.nq()), qdot_full.resize(eq.nq());
-      s_full.assign(sens.size(), Eigen::VectorXd::Zero(eq.nq()));
-    }
-    std::vector<int> output_rows;  // the rows of y that the output points need
-    for (const int o : output_row)
-      for (int c = 0; o >= 0 && c < 3; ++c)
-        if (std::find(output_rows.begin(), output_rows.end(), o + c) == output_rows.end()) output_rows.push_back(o + c);
-    const int body_rows = std::min(eq.nq(), static_cast<int>(n));  // q in y: all of y for kinematic analysis
-    for (int r = 0; r < static_cast<int>(n); ++r) interp_rows.push_back(r);
-    if (outputs_only && !samples_in_full) interp_rows = output_rows;
-    for (int r = 0; r < body_rows; ++r) sens_rows.push_back(r);
-    if (!opt.body_sensitivities && !samples_in_full) sens_rows = output_rows;
-    batch_outputs = outputs_only && !samples_in_full;
-    sens_slot.assign(static_cast<size_t>(n), -1);
-    for (size_t i = 0; i < sens_rows.size(); ++i) sens_slot[static_cast<size_t>(sens_rows[i])] = static_cast<int>(i);
-    for (auto* v : {&b_dt, &b_u, &b_c, &b_s, &b_ax, &b_ay, &b_y[0], &b_y[1], &b_y[2]}) v->assign(times.size(), 0.0);
     if (sparse) {
       buildSparsePattern();
       A = SUNSparseMatrix(n, n, static_cast<sunindextype>(rowval.size()), CSC_MAT, ctx);
@@ -397,201 +371,23 @@ struct Simulator::Impl {
     }
   }
 
-  // IDAS's interpolant over the last step in Newton's form about its end tn
-  // (step_history.hpp): loaded once per step instead of evaluated through
-  // IDAS once or twice per output instant.
-  Eigen::MatrixXd Dn;                // (n x order+1) Newton coefficients d_j
-  StepHistory::Nodes interp_z{};     // its nodes t_{n-j} - tn
-  int interp_order = 0;
-  double interp_tn = 0.0;
-  Eigen::VectorXd ys, yds;           // y and y' at an output instant
   Eigen::VectorXd start_y, start_yp, start_ypp;  // the run's initial values (members: buffers reused)
   std::vector<Eigen::VectorXd> start_s, start_sp;
-  std::vector<Eigen::VectorXd> ss;   // sensitivities at an output instant
+  StepHistory history;  // the last step ends: the interpolant, and the state a failure reports on
+  std::vector<const double*> s_n, s_pred, sp_pred;  // IDAS's sensitivity vectors at a step's end
 
-  // Sensitivities between step ends by cubic Hermite interpolation of s and
-  // s' at both ends, which the corrector leaves (loadSensitivityEnd): no
-  // IDAS interpolation at all, the cost that dominated with 6 parameters. The
-  // step sizes IDAS picks for its order-k error test keep the interpolation
-  // error far below it.
-  Eigen::MatrixXd S0, Sd0, S1, Sd1;  // (n x ns) s and s' at the previous and last step end
-  double ts0 = 0.0, ts1 = 0.0;
-  std::vector<int> sens_rows;        // components of s that outputs need
-  std::vector<int> interp_rows;      // components of y interpolated at outputs (all, unless bodies are not recorded)
-  bool outputs_only = false;         // kinematic analysis without recording the bodies
-
-  /// s and s' at the step's end tn as the staggered corrector left them:
-  /// s_n, and s'_n = s'_pred + cj (s_n - s_pred), the BDF formula IDAS's
-  /// final update applies (its own s' vectors may be scratch by now).
+  /// Hands the sampler s and s' at the step's end tn from IDAS's corrector.
   void loadSensitivityEnd(double tn) {
-    std::swap(S0, S1);
-    std::swap(Sd0, Sd1);
-    ts0 = ts1;
-    ts1 = tn;
-    const auto n = static_cast<Eigen::Index>(eq.size());
     double t_n = 0.0, cj = 0.0;
-    N_Vector *s_pred = nullptr, *sp_pred = nullptr, *s_n = nullptr, *sp_n = nullptr;
+    N_Vector *s_pred_v = nullptr, *sp_pred_v = nullptr, *s_n_v = nullptr, *sp_n_v = nullptr;
     void* user = nullptr;
-    check(IDAGetNonlinearSystemDataSens(ida, &t_n, &s_pred, &sp_pred, &s_n, &sp_n, &cj, &user),
+    check(IDAGetNonlinearSystemDataSens(ida, &t_n, &s_pred_v, &sp_pred_v, &s_n_v, &sp_n_v, &cj, &user),
           "IDAGetNonlinearSystemDataSens");
-    for (size_t i = 0; i < sens.size(); ++i) {
-      const auto k = static_cast<Eigen::Index>(i);
-      using Map = Eigen::Map<const Eigen::VectorXd>;
-      const Map s(serialData(s_n[i]), n), s0(serialData(s_pred[i]), n);
-      S1.col(k) = s;
-      Sd1.col(k) = Map(serialData(sp_pred[i]), n) + cj * (s - s0);
-    }
-  }
-
-  /// The Hermite cubic of each needed component as a polynomial in
-  /// u = (t - ts0) / h, once per step: s = ((c3 u + c2) u + c1) u + c0.
-  std::vector<double> sens_poly;  // (ns x sens_rows x 4)
-  void loadSensitivityPolynomials() {
-    const double h = ts1 - ts0;
-    const size_t nr = sens_rows.size();
-    sens_poly.resize(sens.size() * nr * 4);
-    double* c = sens_poly.data();
-    for (size_t i = 0; i < sens.size(); ++i) {
-      const auto k = static_cast<Eigen::Index>(i);
-      for (const int r : sens_rows) {
-        const double s0 = S0(r, k), d0 = h * Sd0(r, k), s1 = S1(r, k), d1 = h * Sd1(r, k);
-        c[0] = s0;
-        c[1] = d0;
-        c[2] = 3 * (s1 - s0) - 2 * d0 - d1;
-        c[3] = 2 * (s0 - s1) + d0 + d1;
-        c += 4;
-      }
-    }
-  }
-
-  void evalSensitivities(double t) {
-    const double h = ts1 - ts0, u = h > 0.0 ? (t - ts0) / h : 1.0;
-    const double* c = sens_poly.data();
-    for (size_t i = 0; i < sens.size(); ++i) {
-      double* out = ss[i].data();
-      for (const int r : sens_rows) {
-        out[r] = ((c[3] * u + c[2]) * u + c[1]) * u + c[0];
-        c += 4;
-      }
-    }
-  }
-
-  /// The interpolant through the last step ends (step_history.hpp). IDAS's
-  /// y' at tn is the BDF formula's, not this interpolant's derivative (with
-  /// it, E was 3x farther from the closed form).
-  StepHistory history;
-  void loadInterpolant(double tn) {
-    IDAGetLastOrder(ida, &interp_order);
-    interp_tn = tn;
-    history.newton(interp_order, interp_rows, Dn, interp_z);
-  }
-
-  /// Each output body's rotation, near the last sample's (see rotation_near.hpp).
-  std::vector<RotationNear> output_rotation;
-
-  void evalInterpolant(double t) {
-    const double dt = t - interp_tn;
-    const int ld = static_cast<int>(Dn.rows());
-    for (const int r : interp_rows) {
-      ys(r) = StepHistory::value(&Dn(r, 0), ld, interp_z, interp_order, dt);
-      if (!outputs_only) yds(r) = StepHistory::derivative(&Dn(r, 0), ld, interp_z, interp_order, dt);  // rates recorded
-    }
-  }
-
-  /// The samples one step passed, on the common path (kinematic analysis,
-  /// output points of integrated bodies only): each quantity for all of them
-  /// in one loop, written into the result's columns, which run along time.
-  bool batch_outputs = false;
-  std::vector<int> sens_slot;  // row of y -> its place in sens_rows (-1: not interpolated)
-  std::vector<double> b_dt, b_u, b_c, b_s, b_ax, b_ay;  // (samples) scratch
-  std::array<std::vector<double>, 3> b_y;                // x, y, phi of a body at the samples
-  void recordBatch(SimulationResult& r, Eigen::Index first, int m, double tret) {
-    if (m <= 0) return;
-    const double* t = times.data() + first;
-    const double h = ts1 - ts0;
-    for (int j = 0; j < m; ++j) {
-      const double tj = std::min(t[j], tret);
-      b_dt[static_cast<size_t>(j)] = tj - interp_tn;
-      b_u[static_cast<size_t>(j)] = h > 0.0 ? (tj - ts0) / h : 1.0;
-    }
-    r.t.segment(first, m) = Eigen::Map<const Eigen::VectorXd>(t, m);
-    const size_t nr = sens_rows.size();
-    const int ld = static_cast<int>(Dn.rows());
-    for (size_t o = 0; o < output_attachment.size(); ++o) {
-      const int a = output_attachment[o].second, b3 = output_row[o];
-      for (int c = 0; c < 3; ++c)
-        batch::newton(m, b_dt.data(), &Dn(b3 + c, 0), ld, interp_z.data(), interp_order, b_y[c].data());
-      output_rotation[o].at(b_y[2].data(), m, b_c.data(), b_s.data());
-      const auto& s = geo.value.s[static_cast<size_t>(a)];
-      const auto col = 2 * static_cast<Eigen::Index>(o);
-      batch::point(m, b_y[0].data(), b_y[1].data(), b_c.data(), b_s.data(), s.x(), s.y(), b_ax.data(), b_ay.data(),
-                   &r.points(first, col), &r.points(first, col + 1));
-      for (size_t k = 0; k < sens.size(); ++k) {
-        auto poly = [&](int yrow) {
-          return sens_poly.data() + (k * nr + static_cast<size_t>(sens_slot[static_cast<size_t>(yrow)])) * 4;
-        };
-        const auto kk = static_cast<Eigen::Index>(k);
-        batch::pointSensitivity(m, b_u.data(), poly(b3), poly(b3 + 1), poly(b3 + 2), b_c.data(), b_s.data(),
-                                b_ax.data(), b_ay.data(), geo.s_p(2 * a, kk), geo.s_p(2 * a + 1, kk),
-                                &r.dpoints[k](first, col), &r.dpoints[k](first, col + 1));
-      }
-    }
-  }
-
-  std::vector<int> output_row;   // offset of each output body's coordinates in y, -1 if prescribed
-  bool samples_in_full = false;  // the samples need the prescribed bodies too
-  Eigen::VectorXd q_full, qdot_full;
-  std::vector<Eigen::VectorXd> s_full;
-  std::vector<const double*> s_full_ptr;
-
-  /// Stores output row `row` from y (n), y' (kinematic) and the sensitivities (ns x n).
-  void recordSample(SimulationResult& r, Eigen::Index row, double t, const double* yv, const double* qdot,
-                    const std::vector<const double*>& sv_in) {
-    const int nq = eq.nq();
-    const std::vector<const double*>* sv_ptr = &sv_in;
-    if (samples_in_full) {  // all bodies' coordinates, the prescribed ones in closed form
-      eq.fullCoordinates(data, t, yv, q_full.data());
-      if (!outputs_only) eq.fullRates(data, t, yv, qdot, qdot_full.data());
-      s_full_ptr.resize(sv_in.size());
-      for (size_t k = 0; k < sv_in.size(); ++k) {
-        eq.fullSensitivity(data, t, yv, static_cast<int>(k), sv_in[k], s_full[k].data());
-        s_full_ptr[k] = s_full[k].data();
-      }
-      yv = q_full.data(), qdot = qdot_full.data(), sv_ptr = &s_full_ptr;
-    }
-    const auto& sv_all = *sv_ptr;
-    r.t(row) = t;
-    if (eq.analysis() == Analysis::Dynamic) {
-      r.q.row(row) = Eigen::Map<const Eigen::VectorXd>(yv, nq).transpose();
-      r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(yv + nq, nq).transpose();
-      r.lambda.row(row) = Eigen::Map<const Eigen::VectorXd>(yv + 2 * nq, eq.nc()).transpose();
-    } else if (!outputs_only) {
-      r.q.row(row) = Eigen::Map<const Eigen::VectorXd>(yv, nq).transpose();
-      r.v.row(row) = Eigen::Map<const Eigen::VectorXd>(qdot, nq).transpose();
-    }
-    for (size_t o = 0; o < output_attachment.size(); ++o) {
-      const auto [body, a] = output_attachment[o];
-      const int b3 = samples_in_full ? 3 * body : output_row[o];  // the body's x, y, phi
-      const auto& s = geo.value.s[static_cast<size_t>(a)];
-      double c, sn;
-      output_rotation[o].at(yv[b3 + 2], c, sn);
-      const double ax = c * s.x() - sn * s.y(), ay = sn * s.x() + c * s.y();
-      const auto col = 2 * static_cast<Eigen::Index>(o);
-      r.points(row, col) = yv[b3] + ax;
-      r.points(row, col + 1) = yv[b3 + 1] + ay;
-      for (size_t k = 0; k < sv_all.size(); ++k) {
-        // d(r + A s)/dp = dr + perp(A s) dphi + A ds
-        const double* sv = sv_all[k];
-        const double dsx = geo.s_p(2 * a, static_cast<Eigen::Index>(k));
-        const double dsy = geo.s_p(2 * a + 1, static_cast<Eigen::Index>(k));
-        const double dphi = sv[b3 + 2];
-        r.dpoints[k](row, col) = sv[b3] - ay * dphi + c * dsx - sn * dsy;
-        r.dpoints[k](row, col + 1) = sv[b3 + 1] + ax * dphi + sn * dsx + c * dsy;
-      }
-    }
-    if (opt.body_sensitivities)
-      for (size_t k = 0; k < sv_all.size(); ++k)
-        r.dq[k].row(row) = Eigen::Map<const Eigen::VectorXd>(sv_all[k], nq).transpose();
+    const size_t ns = sens.size();
+    s_n.resize(ns), s_pred.resize(ns), sp_pred.resize(ns);
+    for (size_t i = 0; i < ns; ++i)
+      s_n[i] = serialData(s_n_v[i]), s_pred[i] = serialData(s_pred_v[i]), sp_pred[i] = serialData(sp_pred_v[i]);
+    sampler.sensitivityEnd(tn, s_n.data(), s_pred.data(), sp_pred.data(), cj);
   }
 
   void fillCounters(SimulationSummary& s) {
@@ -621,15 +417,14 @@ struct Simulator::Impl {
                                   std::to_string(p.size()));
     r.sens = sens;
     r.summary = SimulationSummary();
-    output_rotation.assign(output_attachment.size(), RotationNear());  // nothing from the run before
     auto& sum = r.summary;
     sum.analysis = eq.analysis();
     const auto nt = static_cast<Eigen::Index>(times.size());
     const int nq = eq.nq();
     r.t.resize(nt);
-    r.q.resize(outputs_only ? 0 : nt, nq);
-    r.v.resize(outputs_only ? 0 : nt, nq);
-    r.points.resize(nt, 2 * static_cast<Eigen::Index>(output_attachment.size()));
+    r.q.resize(sampler.outputsOnly() ? 0 : nt, nq);
+    r.v.resize(sampler.outputsOnly() ? 0 : nt, nq);
+    r.points.resize(nt, sampler.pointColumns());
     if (eq.analysis() == Analysis::Dynamic) r.lambda.resize(nt, eq.nc());
     r.dq.resize(opt.body_sensitivities ? sens.size() : 0);
     r.dpoints.resize(sens.size());
@@ -638,7 +433,7 @@ struct Simulator::Impl {
 
     auto finish = [&](Eigen::Index rows) {
       r.t.conservativeResize(rows);
-      if (!outputs_only) r.q.conservativeResize(rows, Eigen::NoChange), r.v.conservativeResize(rows, Eigen::NoChange);
+      if (!sampler.outputsOnly()) r.q.conservativeResize(rows, Eigen::NoChange), r.v.conservativeResize(rows, Eigen::NoChange);
       r.points.conservativeResize(rows, Eigen::NoChange);
       if (eq.analysis() == Analysis::Dynamic) r.lambda.conservativeResize(rows, Eigen::NoChange);
       for (auto& m : r.dq) m.conservativeResize(rows, Eigen::NoChange);
@@ -711,14 +506,9 @@ struct Simulator::Impl {
     // First sample: the initial state itself.
     Eigen::Index row = 0;
     std::vector<const double*> sptr(sens.size());
-    for (size_t k = 0; k < sens.size(); ++k) {
-      sptr[k] = start_s[k].data();
-      S1.col(static_cast<Eigen::Index>(k)) = start_s[k];
-      Sd1.col(static_cast<Eigen::Index>(k)) = start_sp[k];
-    }
-    ts1 = times.front();
-    recordSample(r, row++, times.front(), start_y.data(), start_yp.data(), sptr);
-    for (size_t k = 0; k < sens.size(); ++k) sptr[k] = ss[k].data();
+    for (size_t k = 0; k < sens.size(); ++k) sptr[k] = start_s[k].data();
+    sampler.start(geo, times.front(), start_s, start_sp);
+    sampler.record(r, row++, times.front(), start_y.data(), start_yp.data(), sptr);
 
     double tret = times.front();
     int flag = IDA_SUCCESS;
@@ -735,19 +525,10 @@ struct Simulator::Impl {
       // Outputs passed by this step, interpolated from IDAS's history.
       if (!sens.empty()) loadSensitivityEnd(tret);
       if (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
-        loadInterpolant(tret);
-        if (!sens.empty()) loadSensitivityPolynomials();
-      }
-      if (batch_outputs) {
-        const Eigen::Index first = row;
-        while (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) ++row;
-        recordBatch(r, first, static_cast<int>(row - first), tret);
-      }
-      while (row < nt && times[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
-        const double t = times[static_cast<size_t>(row)];
-        evalInterpolant(std::min(t, tret));
-        if (!sens.empty()) evalSensitivities(std::min(t, tret));
-        recordSample(r, row++, t, ys.data(), yds.data(), sptr);
+        int order = 0;
+        IDAGetLastOrder(ida, &order);
+        sampler.loadStep(tret, order, history);
+        row = sampler.recordStep(r, row, tret);
       }
       sum.t_end = tret;
       sum.singularity_measure = monitor.afterStep(history.newestTime(), history.newest(), LS, A);
