@@ -6,8 +6,7 @@
 // and the joint's and the driver's three rows of Phi hold identically.
 // Ordered parents first, Phi_q is block triangular with a unit-determinant
 // block for each such body, so kinematic analysis can integrate the other
-// bodies alone: the same solution, the same det Phi_q, and for the four-bar
-// 6 unknowns instead of 9.
+// bodies alone, with the same solution and the same det Phi_q.
 #pragma once
 
 #include <vector>

@@ -353,9 +353,7 @@ struct Simulator::Impl {
       check(IDASensInit(ida, ns, IDA_STAGGERED, resS, yS, ypS), "IDASensInit");
       // d y / d p_k has y's units per p_k's: y's tolerances over a step of
       // 1 % of p_k's scale, i.e. s_k dp_k is held to y's tolerance for
-      // dp_k = 0.01 max(|p_k|, range width). (Over the whole scale the angles'
-      // sensitivities of the reference four-bar got 10x smaller errors for
-      // 50 % more time, and a start near a dead centre failed below 1e-9.)
+      // dp_k = 0.01 max(|p_k|, range width) (docs/engineering-notes.md).
       atolS = N_VCloneVectorArray(ns, y);
       for (int k = 0; k < ns; ++k) {
         const auto& par = model.parameters()[static_cast<size_t>(sens[static_cast<size_t>(k)])];

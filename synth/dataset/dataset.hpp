@@ -41,11 +41,9 @@ struct DatasetOptions {
   int64_t chunk = 4096;       ///< sets per chunk file
   bool progress = true;       ///< progress bar on stderr
   bool keep_chunks = false;   ///< keep the chunk files after joining
-  /// E alone is stored, as float32 (whose rounding is 1e-5 mm at 200 mm):
-  /// IDAS at 3e-7 keeps it within 1.9e-5 mm of the closed form over 200 sets
-  /// (bench engine --tol 3e-7) and 2.8e-5 mm as stored over the 2,000 of the
-  /// dataset test (the target is 1e-4), splits the 1 % grid shard as 1e-7
-  /// did, and takes 33 instead of 53 steps per valid set (1e-7: 36.6).
+  /// E alone is stored, as float32 (rounding 1e-5 mm at 200 mm): rtol 3e-7
+  /// keeps it within 1e-4 mm of the closed form, the dataset test's bound
+  /// (docs/engineering-notes.md has the measurements).
   multibody::SimulatorOptions simulator = datasetSimulatorOptions();
   std::string describe() const;
 };

@@ -1,0 +1,245 @@
+#include "multibody/builder/model_builder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "multibody/dae/constraints.hpp"
+#include "multibody/dae/dof.hpp"
+#include "multibody/model/geometry.hpp"
+#include "multibody/model/jet.hpp"
+
+namespace mechsynth::multibody {
+
+ModelBuilder::ModelBuilder() {
+  m_.bodies_.push_back(Body{"ground", {}, std::nullopt});
+  names_[kBody].insert("ground");
+}
+
+void ModelBuilder::claimName(Kind kind, const std::string& name) {
+  if (name.empty()) throw ModelError("empty name");
+  if (!names_[kind].insert(name).second) throw ModelError("duplicate name '" + name + "'");
+}
+
+Expr ModelBuilder::addParameter(const std::string& name, double nominal, double lower, double upper, double step) {
+  claimName(kValue, name);
+  const std::string subject = "parameter:" + name;
+  if (!(lower <= upper)) throw ModelError("parameter '" + name + "': empty range", subject);
+  if (nominal < lower || nominal > upper)
+    throw ModelError("parameter '" + name + "': nominal value outside its range", subject);
+  if (step < 0.0) throw ModelError("parameter '" + name + "': negative grid step", subject);
+  m_.parameters_.push_back({name, nominal, lower, upper, step});
+  return Expr::parameter(static_cast<int>(m_.parameters_.size()) - 1);
+}
+
+PointIndex ModelBuilder::addPoint(const std::string& name, const PointExpr& p0) {
+  claimName(kValue, name);
+  m_.points_.push_back({name, p0});
+  return PointIndex(static_cast<int>(m_.points_.size()) - 1);
+}
+
+BodyIndex ModelBuilder::addBody(const std::string& name, const std::vector<PointIndex>& points,
+                                std::optional<MassProperties> mass) {
+  claimName(kBody, name);
+  if (points.size() < 2) throw ModelError("body '" + name + "' needs at least two points (they define its frame)");
+  for (auto p : points)
+    if (!p.valid() || p.u() >= m_.points_.size()) throw ModelError("body '" + name + "': unknown point");
+  std::set<int> seen;
+  for (auto p : points)
+    if (!seen.insert(p.value).second)
+      throw ModelError("body '" + name + "' lists point '" + m_.points_[p.u()].name + "' twice");
+  if (mass && (!(mass->mass > 0.0) || !(mass->inertia > 0.0)))
+    throw ModelError("body '" + name + "': mass and inertia must be positive");
+  m_.bodies_.push_back({name, points, std::move(mass)});
+  return BodyIndex(static_cast<int>(m_.bodies_.size()) - 1);
+}
+
+JointIndex ModelBuilder::addRevolute(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j) {
+  claimName(kJoint, name);
+  auto check = [&](BodyIndex b) {
+    if (!b.valid() || b.u() >= m_.bodies_.size()) throw ModelError("revolute '" + name + "': unknown body");
+    if (b.value != 0) {
+      const auto& pts = m_.bodies_[b.u()].points;
+      if (std::find(pts.begin(), pts.end(), at) == pts.end())
+        throw ModelError("revolute '" + name + "': body '" + m_.bodies_[b.u()].name + "' does not carry point '" +
+                         m_.points_.at(at.u()).name + "'");
+    }
+  };
+  if (!at.valid() || at.u() >= m_.points_.size()) throw ModelError("revolute '" + name + "': unknown point");
+  check(i);
+  check(j);
+  if (i == j) throw ModelError("revolute '" + name + "' joins body '" + m_.bodies_[i.u()].name + "' to itself");
+  m_.joints_.push_back({name, at, i, j});
+  return JointIndex(static_cast<int>(m_.joints_.size()) - 1);
+}
+
+DriverIndex ModelBuilder::addBodyAngleDriver(const std::string& name, BodyIndex body, MotionLaw law) {
+  claimName(kDriver, name);
+  if (!body.valid() || body.value == 0 || body.u() >= m_.bodies_.size())
+    throw ModelError("driver '" + name + "': needs a moving body");
+  m_.drivers_.push_back({name, Driver::Kind::BodyAngle, body, JointIndex(), std::move(law)});
+  return DriverIndex(static_cast<int>(m_.drivers_.size()) - 1);
+}
+
+DriverIndex ModelBuilder::addJointAngleDriver(const std::string& name, JointIndex joint, MotionLaw law) {
+  claimName(kDriver, name);
+  if (!joint.valid() || joint.u() >= m_.joints_.size()) throw ModelError("driver '" + name + "': unknown joint");
+  m_.drivers_.push_back({name, Driver::Kind::JointAngle, BodyIndex(), joint, std::move(law)});
+  return DriverIndex(static_cast<int>(m_.drivers_.size()) - 1);
+}
+
+void ModelBuilder::setGravity(const Eigen::Vector2d& g) { m_.gravity_ = g; }
+
+void ModelBuilder::addSpringDamper(SpringDamper s) {
+  claimName(kForce, s.name);
+  auto carries = [&](BodyIndex b, PointIndex p) {
+    if (!b.valid() || b.u() >= m_.bodies_.size() || !p.valid() || p.u() >= m_.points_.size()) return false;
+    if (b.value == 0) return true;
+    const auto& pts = m_.bodies_[b.u()].points;
+    return std::find(pts.begin(), pts.end(), p) != pts.end();
+  };
+  if (!carries(s.body_a, s.a) || !carries(s.body_b, s.b))
+    throw ModelError("spring '" + s.name + "': each end must be a point of its body");
+  if (s.stiffness < 0.0 || s.damping < 0.0) throw ModelError("spring '" + s.name + "': negative stiffness or damping");
+  m_.springs_.push_back(std::move(s));
+}
+
+void ModelBuilder::addTorque(const std::string& name, BodyIndex body, double value) {
+  claimName(kForce, name);
+  if (!body.valid() || body.value == 0 || body.u() >= m_.bodies_.size())
+    throw ModelError("torque '" + name + "': needs a moving body");
+  m_.torques_.push_back({name, body, value});
+}
+
+void ModelBuilder::addOutput(PointIndex p) {
+  if (!p.valid() || p.u() >= m_.points_.size()) throw ModelError("output: unknown point");
+  m_.outputs_.push_back(p);
+}
+
+void ModelBuilder::setSpan(TimeSpan span) {
+  if (!(span.t1 > span.t0) || span.samples < 2) throw ModelError("time span: need t1 > t0 and at least 2 samples");
+  m_.span_ = span;
+}
+
+void ModelBuilder::setLengthUnit(std::string unit) { m_.length_unit_ = std::move(unit); }
+
+void ModelBuilder::setAngleUnit(std::string unit) {
+  if (unit != "deg" && unit != "rad") throw ModelError("angle unit must be deg or rad");
+  m_.angle_unit_ = std::move(unit);
+}
+
+namespace {
+// RMS distance of the points from their centroid at t = 0 [length]; a
+// single point's distance from the origin; 1 when even that is zero.
+double lengthScaleOf(const Model& m, const std::vector<double>& p) {
+  std::vector<double> work, xy(2 * m.points().size() + 2 * (m.bodies().size() - 1) + m.springs().size());
+  m.geometryTape().eval<double>(std::span<const double>(p), work, xy.data());
+  const auto n = static_cast<Eigen::Index>(m.points().size());
+  const Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic>> pts(xy.data(), 2, n);
+  const Eigen::Vector2d c = n > 1 ? Eigen::Vector2d(pts.rowwise().mean()) : Eigen::Vector2d::Zero();
+  const double rms = std::sqrt((pts.colwise() - c).squaredNorm() / static_cast<double>(n));
+  return rms > 0.0 && std::isfinite(rms) ? rms : 1.0;
+}
+}  // namespace
+
+void ModelBuilder::assignRows(Model& m) {
+  using Kind = Model::RowOwner::Kind;
+  auto claim = [&](Kind kind, size_t index, int rows) {
+    const int first = static_cast<int>(m.row_owner_.size());
+    for (int c = 0; c < rows; ++c) m.row_owner_.push_back({kind, static_cast<int>(index), c});
+    return first;
+  };
+  m.joint_row_.clear(), m.driver_row_.clear(), m.row_owner_.clear();
+  for (size_t k = 0; k < m.joints_.size(); ++k) m.joint_row_.push_back(claim(Kind::Joint, k, RevoluteConstraint::kRows));
+  for (size_t k = 0; k < m.drivers_.size(); ++k)
+    m.driver_row_.push_back(claim(Kind::Driver, k, AngleDriverConstraint::kRows));
+}
+
+Model ModelBuilder::build() const {
+  Model m = m_;
+  const size_t nb = m.bodies_.size();
+  if (nb < 2) throw ModelError("the model has no moving body");
+  // The singularity measure factors a dense Phi_q at every step (cubic in the
+  // bodies): beyond this a run takes minutes, so say so instead.
+  if (nb - 1 > kMaxBodies)
+    throw ModelError("the model has " + std::to_string(nb - 1) + " moving bodies; mechsynth analyses at most " +
+                     std::to_string(kMaxBodies));
+
+  // Ground carries every point that a ground joint or spring uses.
+  auto& ground = m.bodies_[0].points;
+  auto addGround = [&](PointIndex p) {
+    if (std::find(ground.begin(), ground.end(), p) == ground.end()) ground.push_back(p);
+  };
+  for (const auto& j : m.joints_)
+    if (j.i.value == 0 || j.j.value == 0) addGround(j.at);
+  for (const auto& s : m.springs_) {
+    if (s.body_a.value == 0) addGround(s.a);
+    if (s.body_b.value == 0) addGround(s.b);
+  }
+
+  // Every moving body must be connected to something.
+  for (size_t b = 1; b < nb; ++b) {
+    const bool joined = std::any_of(m.joints_.begin(), m.joints_.end(), [&](const RevoluteJoint& j) {
+      return j.i.u() == b || j.j.u() == b;
+    });
+    if (!joined)
+      throw ModelError("body '" + m.bodies_[b].name + "' is not connected by any joint", "body:" + m.bodies_[b].name);
+  }
+  for (auto p : m.outputs_) {
+    const bool carried = std::any_of(m.bodies_.begin() + 1, m.bodies_.end(), [&](const Body& b) {
+      return std::find(b.points.begin(), b.points.end(), p) != b.points.end();
+    });
+    if (!carried)
+      throw ModelError("output point '" + m.points_[p.u()].name + "' is not on a moving body",
+                       "point:" + m.points_[p.u()].name);
+  }
+
+  // Attachments: every point of every body.
+  m.attachment_of_.assign(nb, std::vector<int>(m.points_.size(), -1));
+  for (size_t b = 0; b < nb; ++b)
+    for (auto p : m.bodies_[b].points) {
+      m.attachment_of_[b][p.u()] = static_cast<int>(m.attachments_.size());
+      m.attachments_.push_back({BodyIndex(static_cast<int>(b)), p});
+    }
+
+  // Rank analysis at the nominal parameters with kinematic frames (the rank
+  // does not depend on where the frames sit).
+  m.frame_origin_.assign(nb, PointExpr{0.0, 0.0});
+  for (size_t b = 1; b < nb; ++b) m.frame_origin_[b] = m.points_[m.bodies_[b].points[0].u()].p0;
+  m.compileGeometry();
+  const std::vector<double> p0 = m.nominal();
+  const auto g = evaluateGeometry<double>(m, std::span<const double>(p0));
+  if (!g.degenerate.empty()) throw ModelError(g.degenerate + " at the nominal parameters", g.degenerate_subject);
+  m.length_scale_ = lengthScaleOf(m, p0);
+  assignRows(m);
+  const Constraints c(m);
+  const DofReport dof = analyseDof(c, g);
+  if (!dof.redundant.empty()) {
+    std::string names;
+    for (int r : dof.redundant) names += (names.empty() ? "" : ", ") + m.constraintName(r);
+    throw ModelError("redundant or conflicting constraints: " + names, m.constraintSubject(dof.redundant.front()));
+  }
+  m.dof_ = dof.dof;
+  m.analysis_ = dof.dof == 0 ? Analysis::Kinematic : Analysis::Dynamic;
+  if (m.analysis_ == Analysis::Dynamic) {
+    for (size_t b = 1; b < nb; ++b) {
+      const auto& body = m.bodies_[b];
+      if (!body.mass)
+        throw ModelError("body '" + body.name + "' needs a mass and inertia: the model has " + std::to_string(dof.dof) +
+                             " degree(s) of freedom left by its joints and drivers, so it is analysed dynamically"
+                             " (add " + std::to_string(dof.dof) + " driver(s) for kinematic analysis)",
+                         "body:" + body.name);
+      if (body.mass->com) {
+        m.frame_origin_[b] = *body.mass->com;
+      } else {
+        PointExpr sum = m.points_[body.points[0].u()].p0;
+        for (size_t k = 1; k < body.points.size(); ++k) sum = sum + m.points_[body.points[k].u()].p0;
+        m.frame_origin_[b] = sum / Expr(static_cast<double>(body.points.size()));
+      }
+    }
+    m.compileGeometry();
+  }
+  return m;
+}
+
+}  // namespace mechsynth::multibody

@@ -1,0 +1,52 @@
+// ModelBuilder: the one way to make a Model. Each add names an element and
+// returns its index; build() validates the whole (names, references,
+// geometry at the nominal parameters, the rank of the constraint Jacobian:
+// redundant rows are named, the degrees of freedom choose kinematic or
+// dynamic analysis, a dynamic model needs every body's mass) and assigns
+// each element's constraint rows. It sits above the model, its elements and
+// its equations because validating needs all three.
+#pragma once
+
+#include <unordered_set>
+
+#include "multibody/model/model.hpp"
+
+namespace mechsynth::multibody {
+
+/// Builds and validates a Model. Every add returns the new element's index.
+class ModelBuilder {
+ public:
+  ModelBuilder();
+  Expr addParameter(const std::string& name, double nominal, double lower, double upper, double step = 0.0);
+  PointIndex addPoint(const std::string& name, const PointExpr& p0);
+  /// The world position expression of a point at t = 0.
+  const PointExpr& point(PointIndex p) const { return m_.points_.at(p.u()).p0; }
+  /// The points a body added so far carries.
+  const std::vector<PointIndex>& bodyPoints(BodyIndex b) const { return m_.bodies_.at(b.u()).points; }
+  BodyIndex addBody(const std::string& name, const std::vector<PointIndex>& points,
+                    std::optional<MassProperties> mass = std::nullopt);
+  JointIndex addRevolute(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j);
+  DriverIndex addBodyAngleDriver(const std::string& name, BodyIndex body, MotionLaw law);
+  DriverIndex addJointAngleDriver(const std::string& name, JointIndex joint, MotionLaw law);
+  void setGravity(const Eigen::Vector2d& g);
+  void addSpringDamper(SpringDamper spring);
+  void addTorque(const std::string& name, BodyIndex body, double value);
+  void addOutput(PointIndex p);
+  void setSpan(TimeSpan span);
+  void setLengthUnit(std::string unit);
+  void setAngleUnit(std::string unit);  ///< "deg" or "rad": how angles are shown
+
+  /// Validates and returns the model; throws ModelError naming what is wrong.
+  Model build() const;
+
+ private:
+  // Names are unique within a kind: parameters and points share one
+  // namespace (both appear in expressions), then bodies, joints, drivers, forces.
+  enum Kind { kValue, kBody, kJoint, kDriver, kForce, kKinds };
+  void claimName(Kind kind, const std::string& name);
+  static void assignRows(Model& m);  // each element's constraint rows, stored once
+  Model m_;
+  std::unordered_set<std::string> names_[kKinds];  // hashed: a file of 100,000 points parses in linear time
+};
+
+}  // namespace mechsynth::multibody
