@@ -14,12 +14,12 @@ void Constraints::phiT(double t, double* out) const {
   for (const auto& d : drv_) d.phiT(t, out);
 }
 
-void Constraints::addPhi_p(const Geometry& g, const Frames<double>& fr, int k, double* out) const {
+MECHSYNTH_FLATTEN void Constraints::addPhi_p(const Geometry& g, const Frames<double>& fr, int k, double* out) const {
   for (const auto& j : rev_) j.addPhi_p(g, fr, k, out);
   for (const auto& d : drv_) d.addPhi_p(g, k, out);
 }
 
-void Constraints::sensitivityResidual(const Geometry& g, const Frames<double>& fr, int ns, const double* dq,
+MECHSYNTH_FLATTEN void Constraints::sensitivityResidual(const Geometry& g, const Frames<double>& fr, int ns, const double* dq,
                                       double* out) const {
   for (const auto& j : rev_) j.sensitivityResidual(g, fr, ns, dq, out);
   for (const auto& d : drv_) d.sensitivityResidual(g, ns, dq, out);

@@ -11,6 +11,15 @@
 #include "multibody/elements/angle_driver.hpp"
 #include "multibody/elements/revolute_joint.hpp"
 
+// The composers run once per non-zero of every evaluation: each is compiled
+// as one body with its elements and the caller's callback inlined (GCC's
+// heuristics otherwise leave the callback a call per non-zero: 3 % of a run).
+#if defined(__GNUC__)
+#define MECHSYNTH_FLATTEN [[gnu::flatten]]
+#else
+#define MECHSYNTH_FLATTEN
+#endif
+
 namespace mechsynth::multibody {
 
 class Constraints {
@@ -26,13 +35,13 @@ class Constraints {
 
   /// Phi(q, t) -> out (nc).
   template <class S>
-  void phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, double t, S* out) const {
+  MECHSYNTH_FLATTEN void phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, double t, S* out) const {
     for (const auto& j : rev_) j.phi(g, q, f, out);
     for (const auto& d : drv_) d.phi(g, q, t, out);
   }
   /// Calls f(row, col, value) for every structural non-zero of Phi_q.
   template <class S, class F>
-  void forEachPhiq(const GeometryT<S>& g, const Frames<S>& fr, F&& f) const {
+  MECHSYNTH_FLATTEN void forEachPhiq(const GeometryT<S>& g, const Frames<S>& fr, F&& f) const {
     for (const auto& j : rev_) j.forEachPhiq(g, fr, f);
     for (const auto& d : drv_) d.template forEachPhiq<S>(f);
   }
@@ -40,19 +49,19 @@ class Constraints {
   void phiT(double t, double* out) const;
   /// gamma = Phi_q qdd (acceleration right-hand side) -> out (nc).
   template <class S>
-  void gamma(const GeometryT<S>& g, const Frames<S>& fr, const S* v, double t, S* out) const {
+  MECHSYNTH_FLATTEN void gamma(const GeometryT<S>& g, const Frames<S>& fr, const S* v, double t, S* out) const {
     for (const auto& j : rev_) j.gamma(g, fr, v, out);
     for (const auto& d : drv_) d.gamma(t, out);
   }
 
   /// f(row, col, value) for d(Phi_q v)/dq (only angle columns).
   template <class F>
-  void forEachPhiqV_q(const GeometryT<double>& g, const Frames<double>& fr, const double* v, F&& f) const {
+  MECHSYNTH_FLATTEN void forEachPhiqV_q(const GeometryT<double>& g, const Frames<double>& fr, const double* v, F&& f) const {
     for (const auto& j : rev_) j.forEachPhiqV_q(g, fr, v, f);
   }
   /// f(row, col, value) for d(Phi_q^T lambda)/dq (only angle rows and columns).
   template <class F>
-  void forEachPhiqTL_q(const GeometryT<double>& g, const Frames<double>& fr, const double* lambda, F&& f) const {
+  MECHSYNTH_FLATTEN void forEachPhiqTL_q(const GeometryT<double>& g, const Frames<double>& fr, const double* lambda, F&& f) const {
     for (const auto& j : rev_) j.forEachPhiqTL_q(g, fr, lambda, f);
   }
 

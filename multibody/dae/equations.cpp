@@ -279,13 +279,13 @@ void Equations::initialValues(EquationsData& d, const Model& model, std::span<co
     ypd.head(nq_) = qp0;
     ypd.segment(nq_, nq_) = vp0;
   }
-  y = yd.unaryExpr([](const Dual& d) { return valueOf(d); });
-  yp = ypd.unaryExpr([](const Dual& d) { return valueOf(d); });
+  y = yd.unaryExpr([](const Dual& x) { return valueOf(x); });
+  yp = ypd.unaryExpr([](const Dual& x) { return valueOf(x); });
   s.assign(static_cast<size_t>(ns), Eigen::VectorXd());
   sp.assign(static_cast<size_t>(ns), Eigen::VectorXd());
   for (int k = 0; k < ns; ++k) {
-    s[static_cast<size_t>(k)] = yd.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
-    sp[static_cast<size_t>(k)] = ypd.unaryExpr([k](const Dual& d) { return derivOf(d, k); });
+    s[static_cast<size_t>(k)] = yd.unaryExpr([k](const Dual& x) { return derivOf(x, k); });
+    sp[static_cast<size_t>(k)] = ypd.unaryExpr([k](const Dual& x) { return derivOf(x, k); });
   }
 }
 

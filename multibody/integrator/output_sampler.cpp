@@ -126,22 +126,6 @@ void OutputSampler::evalInterpolant(double t) {
   }
 }
 
-Eigen::Index OutputSampler::recordStep(SimulationResult& r, Eigen::Index row, double tret) {
-  const auto nt = static_cast<Eigen::Index>(times_.size());
-  if (batch_outputs_) {
-    const Eigen::Index first = row;
-    while (row < nt && times_[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) ++row;
-    recordBatch(r, first, static_cast<int>(row - first), tret);
-  }
-  while (row < nt && times_[static_cast<size_t>(row)] <= tret * (1 + 1e-15)) {
-    const double t = times_[static_cast<size_t>(row)];
-    evalInterpolant(std::min(t, tret));
-    if (!sens_.empty()) evalSensitivities(std::min(t, tret));
-    record(r, row++, t, ys_.data(), yds_.data(), s_ptr_);
-  }
-  return row;
-}
-
 void OutputSampler::recordBatch(SimulationResult& r, Eigen::Index first, int m, double tret) {
   if (m <= 0) return;
   const Geometry& geo = *geo_;

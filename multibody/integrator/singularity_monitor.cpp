@@ -77,17 +77,6 @@ void SingularityMonitor::start(const Geometry& geo, double t0, double t1, const 
   prev_measure_ = 1.0;
 }
 
-double SingularityMonitor::afterStep(double t, const double* y, SUNLinearSolver LS, SUNMatrix A) {
-  if (sparseKinematic()) return stepMeasure(t, LS, A);
-  // the dense kinematic solver's last factorisation of Phi_q (possibly a
-  // few steps old) holds the measure: evaluate afresh only when it is close
-  if (eq_.analysis() == Analysis::Kinematic && !sparse_) {
-    const double m = smallDenseMeasure(LS) / measure0_;
-    if (m > 1e3 * opt_.singular_threshold) return m;
-  }
-  return rawMeasure(t, y) / measure0_;
-}
-
 double SingularityMonitor::afresh(double t, const double* y, SUNLinearSolver LS, SUNMatrix A) {
   return sparseKinematic() ? stepMeasure(t, LS, A) : rawMeasure(t, y) / measure0_;
 }

@@ -18,6 +18,7 @@
 
 #include "multibody/dae/dof.hpp"
 #include "multibody/dae/equations.hpp"
+#include "multibody/integrator/dense_linear_solver.hpp"
 #include "multibody/integrator/simulator.hpp"
 #include "multibody/integrator/step_history.hpp"
 
@@ -65,5 +66,17 @@ class SingularityMonitor {
   std::string crossing_;   // a sign change seen: where
   double prev_t_ = 0.0, prev_measure_ = 1.0, next_fold_try_ = 0.0;
 };
+
+// once per step: inline
+inline double SingularityMonitor::afterStep(double t, const double* y, SUNLinearSolver LS, SUNMatrix A) {
+  if (sparseKinematic()) return stepMeasure(t, LS, A);
+  // the dense kinematic solver's last factorisation of Phi_q (possibly a
+  // few steps old) holds the measure: evaluate afresh only when it is close
+  if (eq_.analysis() == Analysis::Kinematic && !sparse_) {
+    const double m = smallDenseMeasure(LS) / measure0_;
+    if (m > 1e3 * opt_.singular_threshold) return m;
+  }
+  return rawMeasure(t, y) / measure0_;
+}
 
 }  // namespace mechsynth::multibody
