@@ -138,7 +138,7 @@ std::string runCompare(const CompareJob& job) {
       const auto& r = cases[i].result[m];
       c["results"][methods[m].label] = {{"parameters", r.parameters}, {"rmse_mm", r.rmse}, {"singular", r.singular},
                                         {"simulator_calls", r.simulator_calls}, {"wall_s", r.wall_s},
-                                        {"termination", r.termination}};
+                                        {"termination", r.termination}, {"stop", synth::synthesisStopName(r.stop)}};
     }
     j["per_case"].push_back(c);
   }

@@ -45,7 +45,8 @@ nlohmann::json summaryJson(const synth::SynthesisResult& r, const multibody::Mod
   nlohmann::json j{{"method", r.method},          {"algorithm", r.algorithm}, {"objective", r.objective},
                    {"rmse_mm", r.rmse},           {"singular", r.singular},   {"simulator_calls", r.simulator_calls},
                    {"points_reached", r.reached},
-                   {"wall_s", r.wall_s},          {"termination", r.termination}};
+                   {"wall_s", r.wall_s},          {"termination", r.termination},
+                   {"stop", synth::synthesisStopName(r.stop)}};
   if (r.singular) j["singular_cause"] = r.singular_cause;
   for (int k = 0; k < m.np(); ++k) j["parameters"][m.parameters()[static_cast<size_t>(k)].name] = r.parameters[static_cast<size_t>(k)];
   return j;

@@ -139,6 +139,18 @@ Method parseMethod(const std::string& n) {
   throw std::invalid_argument("unknown method '" + n + "' (surrogate, local, derivative-free, global, hybrid)");
 }
 
+const char* synthesisStopName(SynthesisStop s) {
+  switch (s) {
+    case SynthesisStop::TargetReached: return "target reached";
+    case SynthesisStop::Converged: return "converged";
+    case SynthesisStop::BudgetUsed: return "budget used";
+    case SynthesisStop::NetworkEstimate: return "network estimate";
+    case SynthesisStop::Singular: return "singular";
+    case SynthesisStop::Failed: return "failed";
+  }
+  return "?";
+}
+
 std::string methodName(Method m) {
   switch (m) {
     case Method::Surrogate: return "surrogate";
@@ -164,22 +176,28 @@ nlopt::algorithm algorithmByName(const std::string& name) {
   throw std::invalid_argument("unknown NLopt algorithm '" + name + "' (" + list + ")");
 }
 
-std::string resultName(nlopt::result r) {
+// How a stage of a method ended: for programs and for people.
+struct Stop {
+  SynthesisStop reason = SynthesisStop::Failed;
+  std::string text;
+};
+
+Stop resultOf(nlopt::result r) {
   switch (r) {
-    case nlopt::SUCCESS: return "success";
-    case nlopt::STOPVAL_REACHED: return "target RMSE reached";
-    case nlopt::FTOL_REACHED: return "objective tolerance reached";
-    case nlopt::XTOL_REACHED: return "design tolerance reached";
-    case nlopt::MAXEVAL_REACHED: return "evaluation budget used";
-    case nlopt::MAXTIME_REACHED: return "time budget used";
-    case nlopt::ROUNDOFF_LIMITED: return "round-off limited";
-    default: return "failure";
+    case nlopt::SUCCESS: return {SynthesisStop::Converged, "success"};
+    case nlopt::STOPVAL_REACHED: return {SynthesisStop::TargetReached, "target RMSE reached"};
+    case nlopt::FTOL_REACHED: return {SynthesisStop::Converged, "objective tolerance reached"};
+    case nlopt::XTOL_REACHED: return {SynthesisStop::Converged, "design tolerance reached"};
+    case nlopt::MAXEVAL_REACHED: return {SynthesisStop::BudgetUsed, "evaluation budget used"};
+    case nlopt::MAXTIME_REACHED: return {SynthesisStop::BudgetUsed, "time budget used"};
+    case nlopt::ROUNDOFF_LIMITED: return {SynthesisStop::Converged, "round-off limited"};
+    default: return {SynthesisStop::Failed, "failure"};
   }
 }
 
 // One NLopt run on the unit box z in [0, 1]^d (x = lower + z (upper - lower)).
 void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>& x, int evals, double stopRmse,
-              std::string& termination, const std::string& localName = "") {
+              Stop& termination, const std::string& localName = "") {
   const DesignSpace& d = f.design();
   const size_t n = d.index.size();
   std::vector<double> w(n), z(n);
@@ -221,18 +239,18 @@ void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>&
   if (alg == nlopt::GN_CRS2_LM) opt.set_population(static_cast<unsigned>(10 * (n + 1)));
   double v = 0;
   try {
-    termination = resultName(opt.optimize(z, v));
+    termination = resultOf(opt.optimize(z, v));
   } catch (const nlopt::roundoff_limited&) {
-    termination = "round-off limited";
+    termination = {SynthesisStop::Converged, "round-off limited"};
   } catch (const nlopt::forced_stop&) {
-    termination = "stopped";
+    termination = {SynthesisStop::Failed, "stopped"};
   } catch (const std::runtime_error& e) {
     // NLopt's SLSQP reports its own inner iteration limit as "bug: more than
     // iter SQP iterations"; it is a stop, not a defect.
     const std::string what = e.what();
     termination = what.find("more than iter SQP iterations") != std::string::npos
-                      ? "SLSQP's inner iteration limit reached"
-                      : "NLopt stopped with a failure (" + what + ")";
+                      ? Stop{SynthesisStop::BudgetUsed, "SLSQP's inner iteration limit reached"}
+                      : Stop{SynthesisStop::Failed, "NLopt stopped with a failure (" + what + ")"};
   }
   for (size_t k = 0; k < n; ++k) x[k] = d.lower[k] + z[k] * w[k];
 }
@@ -243,7 +261,7 @@ void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>&
 // dozens. A singular trial is rejected like a worse one. Returns the final
 // objective, or nothing if the start itself is singular.
 std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int evals, double stopRmse,
-                                          std::string& termination) {
+                                          Stop& termination) {
   const DesignSpace& d = f.design();
   const auto n = static_cast<Eigen::Index>(d.index.size());
   Eigen::VectorXd w(n), z(n);
@@ -263,10 +281,10 @@ std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<dou
   J = J * w.asDiagonal();
   double cost = r.squaredNorm(), mu = -1;
   int used = 1;
-  termination = "evaluation budget used";
+  termination = {SynthesisStop::BudgetUsed, "evaluation budget used"};
   while (used < evals) {
     if (std::sqrt(cost) <= stopRmse) {
-      termination = "target RMSE reached";
+      termination = {SynthesisStop::TargetReached, "target RMSE reached"};
       break;
     }
     const Eigen::MatrixXd A = J.transpose() * J;
@@ -276,7 +294,7 @@ std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<dou
     const Eigen::VectorXd step = (A + mu * Eigen::MatrixXd(D.asDiagonal())).ldlt().solve(-g);
     const Eigen::VectorXd zt = (z + step).cwiseMax(0.0).cwiseMin(1.0);
     if ((zt - z).norm() < 1e-15) {
-      termination = "design tolerance reached";
+      termination = {SynthesisStop::Converged, "design tolerance reached"};
       break;
     }
     ++used;
@@ -286,7 +304,7 @@ std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<dou
     } else {
       mu *= 8;
       if (mu > 1e20) {
-        termination = "no further descent";
+        termination = {SynthesisStop::Converged, "no further descent"};
         break;
       }
     }
@@ -296,20 +314,20 @@ std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<dou
 }
 
 void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<double>& x, int evals, double stopRmse,
-              std::string& termination) {
+              Stop& termination) {
   if (name == "LM") {
     if (const auto cost = levenbergMarquardt(f, x, evals, stopRmse, termination)) {
       // stuck (a valley of singular designs, the box): SLSQP from where LM stopped
       if (std::sqrt(*cost) > 10 * stopRmse) {
         runNlopt(f, nlopt::LD_SLSQP, x, evals, stopRmse, termination);
-        termination = "LM stalled, then LD_SLSQP: " + termination;
+        termination.text = "LM stalled, then LD_SLSQP: " + termination.text;
       }
       return;
     }
     // a singular start has no residual Jacobian: let SLSQP find its way out of the penalty first
     runNlopt(f, nlopt::LD_SLSQP, x, evals, stopRmse, termination);
-    std::string more;
-    if (levenbergMarquardt(f, x, evals, stopRmse, more)) termination += ", then LM: " + more;
+    Stop more;
+    if (levenbergMarquardt(f, x, evals, stopRmse, more)) termination = {more.reason, termination.text + ", then LM: " + more.text};
     return;
   }
   runNlopt(f, algorithmByName(name), x, evals, stopRmse, termination);
@@ -318,7 +336,7 @@ void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<doubl
 // runLocal, the way down at the coarse tolerance (to o.coarse_rmse), the
 // end at the scoring one.
 void descend(TrajectoryObjective& f, const std::string& name, std::vector<double>& x, const SolverOptions& o,
-             std::string& termination) {
+             Stop& termination) {
   const long calls0 = f.calls();
   if (o.coarse_rmse > o.stop_rmse) {
     f.useCoarse(true);
@@ -344,7 +362,7 @@ void descend(TrajectoryObjective& f, const std::string& name, std::vector<double
 // 100 % on two of three 100-case seeds): LM from a singular start follows the
 // penalty out. Returns the best design found.
 std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
-                                 std::string& termination) {
+                                 Stop& termination) {
   constexpr int kMultistarts = 16;
   std::vector<double> best;
   double bestF = 0;
@@ -356,7 +374,7 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
   const DesignSpace& d = f.design();
   for (int k = 0; k <= o.global_restarts; ++k) {
     const unsigned long seed = o.seed + static_cast<unsigned long>(k) * 7919;
-    std::string first, second;
+    Stop first, second;
     if (k % 2 == 1) {
       std::mt19937_64 rng(seed);
       std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -366,7 +384,7 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
         for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
         descend(f, "LM", x, o, second);
         done = keep(x);
-        termination = "restart " + std::to_string(k) + ": LM from random start " + std::to_string(j + 1) + ", " + second;
+        termination = {second.reason, "restart " + std::to_string(k) + ": LM from random start " + std::to_string(j + 1) + ", " + second.text};
       }
       if (done) break;
       continue;
@@ -377,7 +395,7 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
     runNlopt(f, algorithmByName(alg), x, o.global_evals, o.stop_rmse, first);
     f.useCoarse(false);
     descend(f, "LM", x, o, second);
-    termination = (k ? "restart " + std::to_string(k) + ": " : std::string()) + first + ", then " + second;
+    termination = {second.reason, (k ? "restart " + std::to_string(k) + ": " : std::string()) + first.text + ", then " + second.text};
     if (keep(x)) break;
   }
   return best;
@@ -390,6 +408,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   const auto t0 = Clock::now();
   const long calls0 = f.calls();
   SynthesisResult r;
+  Stop stop;
   r.method = methodName(method);
   const DesignSpace& d = f.design();
   std::vector<double> x = o.start ? *o.start : d.centre();
@@ -410,7 +429,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     for (size_t k = 0; k < f.target().t.size(); ++k)
       traj.push_back(static_cast<float>(f.target().x[k])), traj.push_back(static_cast<float>(f.target().y[k]));
     x = surrogate::predict(*net, traj.data());
-    r.termination = "network estimate";
+    stop = {SynthesisStop::NetworkEstimate, "network estimate"};
     r.algorithm = "network";
   }
   switch (method) {
@@ -422,18 +441,18 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       const std::string alg = !o.algorithm.empty() ? o.algorithm : method == Method::Hybrid ? "LM" : "LD_SLSQP";
       r.algorithm = (method == Method::Hybrid ? "network + " : "") + alg;
       // the network's estimate is close already: no coarse descent (it only adds calls)
-      if (method == Method::Hybrid) runLocal(f, alg, x, o.max_evals, o.stop_rmse, r.termination);
-      else descend(f, alg, x, o, r.termination);
+      if (method == Method::Hybrid) runLocal(f, alg, x, o.max_evals, o.stop_rmse, stop);
+      else descend(f, alg, x, o, stop);
       break;
     }
     case Method::DerivativeFree:
       r.algorithm = o.algorithm.empty() ? "LN_BOBYQA" : o.algorithm;
-      runNlopt(f, algorithmByName(r.algorithm), x, 4 * o.max_evals, o.stop_rmse, r.termination);
+      runNlopt(f, algorithmByName(r.algorithm), x, 4 * o.max_evals, o.stop_rmse, stop);
       break;
     case Method::Global: {
       const std::string g = o.algorithm.empty() ? "GN_CRS2_LM" : o.algorithm;
       r.algorithm = g + " + LM";
-      x = globalSearch(f, g, o, r.termination);
+      x = globalSearch(f, g, o, stop);
       break;
     }
   }
@@ -441,13 +460,15 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   bool complete = f.lastComplete();
   if (method == Method::Hybrid && std::sqrt(r.objective) > 10 * o.stop_rmse) {
     // the network's estimate lay in another basin (the inverse is not unique): search globally
-    std::string how;
+    Stop how;
     const std::vector<double> g = globalSearch(f, "GN_CRS2_LM", o, how);
     if (const double fg = f(g, {}); fg < r.objective) x = g, r.objective = fg, complete = f.lastComplete();
-    r.termination += "; not converged, then global: " + how;
+    stop = {how.reason, stop.text + "; not converged, then global: " + how.text};
   }
   r.design = x;
   r.parameters = d.full(x);
+  r.termination = stop.text;
+  r.stop = stop.reason;
   r.singular = !complete;
   r.score = std::sqrt(r.objective);
   r.rmse = r.score;
@@ -461,6 +482,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     why << f.lastSummary().cause;
     if (f.lastSummary().cause.find("t = ") == std::string::npos) why << " at t = " << f.lastSummary().t_end << " s";
     r.singular_cause = why.str();
+    r.stop = SynthesisStop::Singular;
   }
   r.simulator_calls = f.calls() - calls0;
   r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -104,8 +104,22 @@ struct SolverOptions {
   std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
 };
 
+/// Why a method stopped, for programs; SynthesisResult::termination says it
+/// for people (every stage of the method, in order). The reason is the last
+/// stage's, except that a design that cannot complete the motion is Singular.
+enum class SynthesisStop {
+  TargetReached,    ///< the RMSE fell to SolverOptions::stop_rmse
+  Converged,        ///< the design or the objective stopped changing (a local minimum, or round-off)
+  BudgetUsed,       ///< the evaluation budget (or an inner iteration limit) ran out first
+  NetworkEstimate,  ///< the surrogate's prediction, not refined
+  Singular,         ///< the design stops at a dead centre before the target's end
+  Failed,           ///< the optimiser failed or was stopped
+};
+const char* synthesisStopName(SynthesisStop s);
+
 struct SynthesisResult {
   std::string method, algorithm, termination;
+  SynthesisStop stop = SynthesisStop::Failed;
   std::vector<double> design;      ///< the design variables
   std::vector<double> parameters;  ///< every parameter of the model
   double objective = 0;  ///< mean squared error, a point not reached at the penalty [length^2]

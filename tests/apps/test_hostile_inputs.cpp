@@ -303,6 +303,7 @@ TEST_CASE("hostile: a singular synthesis result says where it stops and the RMSE
   const auto reached = j["points_reached"].get<double>();
   CHECK(objective * 10 == doctest::Approx(rmse * rmse * reached + (10 - reached) * 1.0).epsilon(1e-9));
   CHECK(j["singular_cause"].get<std::string>().find("t = ") != std::string::npos);
+  CHECK(j["stop"].get<std::string>() == "singular");
 }
 
 TEST_CASE("hostile: --csv /dev/stdout writes into a pipe and into a redirect, never beside them") {

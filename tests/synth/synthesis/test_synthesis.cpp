@@ -81,6 +81,8 @@ TEST_CASE("local methods from a start 5 mm off recover the true set: dense traje
       const auto r = synth::synthesise(dense, synth::Method::Local, o);
       CHECK(r.rmse < 1e-6);
       CHECK_FALSE(r.singular);
+      // reached the stop RMSE (1e-7 mm), or converged there with the design tolerance
+      CHECK((r.stop == synth::SynthesisStop::TargetReached || r.stop == synth::SynthesisStop::Converged));
       synth::TrajectoryObjective points(model, synth::DesignSpace::all(model), trajectoryOf(model, p, {0, 120, 250, 380, 499}));
       CHECK_FALSE(points.target().dense);
       const auto q = synth::synthesise(points, synth::Method::Local, o);
@@ -156,6 +158,7 @@ TEST_CASE("global: the success rate over random cases, the documented hard case 
     const auto r = synth::synthesise(f, synth::Method::Global, synth::SolverOptions{});
     MESSAGE(r.termination << ": RMSE " << r.rmse << " mm, " << r.simulator_calls << " simulations");
     if (r.rmse < 1e-3) ++solved;
+    if (r.rmse < 1e-3) CHECK(r.stop != synth::SynthesisStop::Failed);
   }
   MESSAGE(solved << " of " << cases.size() << " solved");
   CHECK(solved >= 22);
