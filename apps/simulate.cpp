@@ -85,10 +85,15 @@ int runSimulate(const SimulateOptions& o) {
     std::snprintf(buf, sizeof buf, "%.6g", r.summary.t_end);
     std::ostringstream msg;  // (a stream: GCC 12 -Wrestrict false positive on "..." + string, bug 105651)
     msg << "numerical failure at t = " << buf << " s";
-    if (!r.summary.driver_angles.empty()) {
-      msg << " (driver angle";
-      for (double a : r.summary.driver_angles) msg << ' ' << std::to_string(a * 180.0 / M_PI);
-      msg << " deg)";
+    if (!r.summary.driver_positions.empty()) {
+      msg << " (";
+      for (size_t d = 0; d < r.summary.driver_positions.size(); ++d) {
+        const bool slide = r.summary.driver_slides[d];
+        const double a = r.summary.driver_positions[d];
+        msg << (d ? ", " : "") << (slide ? "driver slide " : "driver angle ") << std::to_string(slide ? a : a * 180.0 / M_PI)
+            << (slide ? "" : " deg");
+      }
+      msg << ")";
     }
     throw ExitError(3, msg.str() + ": " + r.summary.cause);
   }

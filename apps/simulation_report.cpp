@@ -117,8 +117,10 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
            {"singularity_measure", s.singularity_measure},
            {"wall_s", s.wall_s},
            {"sensitivities", r.sens.size()}};
-  for (size_t d = 0; d < m.drivers().size() && d < s.driver_angles.size(); ++d)
-    run["driver_angles_deg"][m.drivers()[d].name] = s.driver_angles[d] * 180.0 / M_PI;
+  for (size_t d = 0; d < m.drivers().size() && d < s.driver_positions.size(); ++d) {
+    if (m.drivers()[d].kind == Driver::Kind::Slide) run["driver_slides"][m.drivers()[d].name] = s.driver_positions[d];
+    else run["driver_angles_deg"][m.drivers()[d].name] = s.driver_positions[d] * 180.0 / M_PI;
+  }
   j["run"] = run;
 
   // Driver torques: the multipliers of dynamic analysis, or inverse dynamics of
@@ -215,6 +217,20 @@ std::string mechanismSvg(const Model& m, std::span<const double> p, const Simula
       const Vec2<double> w = world(m, g, r, 0, b, j.at);
       if (j.i.value == 0 || j.j.value == 0) c.triangle(w.x(), w.y(), 7, Style{"#222", 1.2, "#bbb", 1.0, ""});
       c.circle(w.x(), w.y(), 3.5, Style{"#222", 1.2, "white", 1.0, ""});
+    }
+    // a prismatic joint: its guide line through the slider's point, and the slider as a square
+    for (size_t k = 0; k < m.prismatics().size(); ++k) {
+      const auto& j = m.prismatics()[k];
+      const double phi = j.i.value != 0 ? g.value.q0(3 * (j.i.value - 1) + 2) : 0.0;
+      const Vec2<double>& u = g.value.axis[k];
+      const Vec2<double> a(std::cos(phi) * u.x() - std::sin(phi) * u.y(), std::sin(phi) * u.x() + std::cos(phi) * u.y());
+      const Vec2<double> w = world(m, g, r, 0, j.j.value != 0 ? j.j.value : j.i.value, j.at);
+      const double L = 1.5 * m.lengthScale();
+      c.polyline({w.x() - L * a.x(), w.x() + L * a.x()}, {w.y() - L * a.y(), w.y() + L * a.y()},
+                 Style{"#555", 1.2, "none", 1.0, "6,4"});
+      const double h = 0.06 * m.lengthScale();
+      c.polygon({w.x() - h, w.x() + h, w.x() + h, w.x() - h}, {w.y() - h, w.y() - h, w.y() + h, w.y() + h},
+                Style{"#222", 1.2, "#bbb", 1.0, ""});
     }
     for (const auto& pt : m.points()) {
       for (size_t b = 1; b < m.bodies().size(); ++b) {

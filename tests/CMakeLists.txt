@@ -6,6 +6,7 @@ add_executable(mechsynth_tests
   multibody/elements/test_angle_driver.cpp
   multibody/elements/test_spring_damper.cpp
   multibody/elements/test_gravity_and_torque.cpp
+  multibody/elements/test_prismatic_joint.cpp
   multibody/dae/test_prescribed.cpp
   multibody/format/test_linkage_format.cpp
   multibody/integrator/test_dense_linear_solver.cpp
@@ -14,6 +15,7 @@ add_executable(mechsynth_tests
   multibody/integrator/test_nonfinite.cpp
   multibody/integrator/test_random_sensitivities.cpp
   multibody/integrator/test_scaling.cpp
+  multibody/integrator/test_slider_crank.cpp
   multibody/integrator/test_step_history.cpp
   multibody/integrator/test_tolerances.cpp
   multibody/model/test_model.cpp

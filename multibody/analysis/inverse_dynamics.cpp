@@ -38,8 +38,8 @@ Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double>
     const Eigen::VectorXd q = r.q.row(k).transpose(), v = r.v.row(k).transpose();
     con.frames(q.data(), fr);
     Phi_q.setZero();
-    con.forEachPhiq(g, fr, [&](int i, int j, double x) { Phi_q(i, j) += x; });
-    con.gamma(g, fr, v.data(), r.t(k), gam.data());
+    con.forEachPhiq(g, q.data(), fr, [&](int i, int j, double x) { Phi_q(i, j) += x; });
+    con.gamma(g, q.data(), fr, v.data(), r.t(k), gam.data());
     const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Phi_q);
     const Eigen::VectorXd a = lu.solve(gam);
     Q.setZero();

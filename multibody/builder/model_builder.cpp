@@ -77,14 +77,44 @@ DriverIndex ModelBuilder::addBodyAngleDriver(const std::string& name, BodyIndex 
   claimName(kDriver, name);
   if (!body.valid() || body.value == 0 || body.u() >= m_.bodies_.size())
     throw ModelError("driver '" + name + "': needs a moving body");
-  m_.drivers_.push_back({name, Driver::Kind::BodyAngle, body, JointIndex(), std::move(law)});
+  m_.drivers_.push_back({name, Driver::Kind::BodyAngle, body, JointIndex(), PrismaticIndex(), std::move(law)});
   return DriverIndex(static_cast<int>(m_.drivers_.size()) - 1);
 }
 
 DriverIndex ModelBuilder::addJointAngleDriver(const std::string& name, JointIndex joint, MotionLaw law) {
   claimName(kDriver, name);
   if (!joint.valid() || joint.u() >= m_.joints_.size()) throw ModelError("driver '" + name + "': unknown joint");
-  m_.drivers_.push_back({name, Driver::Kind::JointAngle, BodyIndex(), joint, std::move(law)});
+  m_.drivers_.push_back({name, Driver::Kind::JointAngle, BodyIndex(), joint, PrismaticIndex(), std::move(law)});
+  return DriverIndex(static_cast<int>(m_.drivers_.size()) - 1);
+}
+
+PrismaticIndex ModelBuilder::addPrismatic(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j,
+                                          std::optional<Expr> angle, PointIndex toward) {
+  claimName(kPrismatic, name);
+  auto known = [&](BodyIndex b) { return b.valid() && b.u() < m_.bodies_.size(); };
+  if (!at.valid() || at.u() >= m_.points_.size()) throw ModelError("prismatic '" + name + "': unknown point");
+  if (!known(i) || !known(j)) throw ModelError("prismatic '" + name + "': unknown body");
+  if (i == j) throw ModelError("prismatic '" + name + "' joins body '" + m_.bodies_[i.u()].name + "' to itself");
+  if (j.value != 0) {
+    const auto& pts = m_.bodies_[j.u()].points;
+    if (std::find(pts.begin(), pts.end(), at) == pts.end())
+      throw ModelError("prismatic '" + name + "': the slider '" + m_.bodies_[j.u()].name + "' does not carry point '" +
+                       m_.points_[at.u()].name + "'");
+  }
+  if (!angle) {
+    if (!toward.valid() || toward.u() >= m_.points_.size())
+      throw ModelError("prismatic '" + name + "': the axis needs an angle or a second point");
+    if (toward == at) throw ModelError("prismatic '" + name + "': the axis runs from '" + m_.points_[at.u()].name +
+                                       "' toward itself");
+  }
+  m_.prismatics_.push_back({name, at, i, j, std::move(angle), toward});
+  return PrismaticIndex(static_cast<int>(m_.prismatics_.size()) - 1);
+}
+
+DriverIndex ModelBuilder::addSlideDriver(const std::string& name, PrismaticIndex joint, MotionLaw law) {
+  claimName(kDriver, name);
+  if (!joint.valid() || joint.u() >= m_.prismatics_.size()) throw ModelError("driver '" + name + "': unknown prismatic joint");
+  m_.drivers_.push_back({name, Driver::Kind::Slide, BodyIndex(), JointIndex(), joint, std::move(law)});
   return DriverIndex(static_cast<int>(m_.drivers_.size()) - 1);
 }
 
@@ -132,7 +162,7 @@ namespace {
 // RMS distance of the points from their centroid at t = 0 [length]; a
 // single point's distance from the origin; 1 when even that is zero.
 double lengthScaleOf(const Model& m, const std::vector<double>& p) {
-  std::vector<double> work, xy(2 * m.points().size() + 2 * (m.bodies().size() - 1) + m.springs().size());
+  std::vector<double> work, xy(m.geometryTape().outputs());
   m.geometryTape().eval<double>(std::span<const double>(p), work, xy.data());
   const auto n = static_cast<Eigen::Index>(m.points().size());
   const Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic>> pts(xy.data(), 2, n);
@@ -149,8 +179,10 @@ void ModelBuilder::assignRows(Model& m) {
     for (int c = 0; c < rows; ++c) m.row_owner_.push_back({kind, static_cast<int>(index), c});
     return first;
   };
-  m.joint_row_.clear(), m.driver_row_.clear(), m.row_owner_.clear();
+  m.joint_row_.clear(), m.prismatic_row_.clear(), m.driver_row_.clear(), m.row_owner_.clear();
   for (size_t k = 0; k < m.joints_.size(); ++k) m.joint_row_.push_back(claim(Kind::Joint, k, RevoluteConstraint::kRows));
+  for (size_t k = 0; k < m.prismatics_.size(); ++k)
+    m.prismatic_row_.push_back(claim(Kind::Prismatic, k, PrismaticConstraint::kRows));
   for (size_t k = 0; k < m.drivers_.size(); ++k)
     m.driver_row_.push_back(claim(Kind::Driver, k, AngleDriverConstraint::kRows));
 }
@@ -172,6 +204,8 @@ Model ModelBuilder::build() const {
   };
   for (const auto& j : m.joints_)
     if (j.i.value == 0 || j.j.value == 0) addGround(j.at);
+  for (const auto& j : m.prismatics_)
+    if (j.i.value == 0 || j.j.value == 0) addGround(j.at);
   for (const auto& s : m.springs_) {
     if (s.body_a.value == 0) addGround(s.a);
     if (s.body_b.value == 0) addGround(s.b);
@@ -180,6 +214,8 @@ Model ModelBuilder::build() const {
   // Every moving body must be connected to something.
   for (size_t b = 1; b < nb; ++b) {
     const bool joined = std::any_of(m.joints_.begin(), m.joints_.end(), [&](const RevoluteJoint& j) {
+      return j.i.u() == b || j.j.u() == b;
+    }) || std::any_of(m.prismatics_.begin(), m.prismatics_.end(), [&](const PrismaticJoint& j) {
       return j.i.u() == b || j.j.u() == b;
     });
     if (!joined)
@@ -200,6 +236,13 @@ Model ModelBuilder::build() const {
     for (auto p : m.bodies_[b].points) {
       m.attachment_of_[b][p.u()] = static_cast<int>(m.attachments_.size());
       m.attachments_.push_back({BodyIndex(static_cast<int>(b)), p});
+    }
+  // A prismatic joint's point rides on its guide too, which need not list it
+  // (listing it would move the guide's default centre of mass).
+  for (const auto& j : m.prismatics_)
+    if (m.attachment_of_[j.i.u()][j.at.u()] < 0) {
+      m.attachment_of_[j.i.u()][j.at.u()] = static_cast<int>(m.attachments_.size());
+      m.attachments_.push_back({j.i, j.at});
     }
 
   // Rank analysis at the nominal parameters with kinematic frames (the rank

@@ -28,6 +28,12 @@ class ModelBuilder {
   JointIndex addRevolute(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j);
   DriverIndex addBodyAngleDriver(const std::string& name, BodyIndex body, MotionLaw law);
   DriverIndex addJointAngleDriver(const std::string& name, JointIndex joint, MotionLaw law);
+  /// Body j slides on body i along an axis through `at`: at `angle` [rad,
+  /// world, t = 0] or, without one, toward the point `toward`.
+  PrismaticIndex addPrismatic(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j,
+                              std::optional<Expr> angle, PointIndex toward = PointIndex());
+  /// The slide of a prismatic joint's body j along its axis: law(t) - law(0) [length].
+  DriverIndex addSlideDriver(const std::string& name, PrismaticIndex joint, MotionLaw law);
   void setGravity(const Eigen::Vector2d& g);
   void addSpringDamper(SpringDamper spring);
   void addTorque(const std::string& name, BodyIndex body, double value);
@@ -42,7 +48,7 @@ class ModelBuilder {
  private:
   // Names are unique within a kind: parameters and points share one
   // namespace (both appear in expressions), then bodies, joints, drivers, forces.
-  enum Kind { kValue, kBody, kJoint, kDriver, kForce, kKinds };
+  enum Kind { kValue, kBody, kJoint, kPrismatic, kDriver, kForce, kKinds };
   void claimName(Kind kind, const std::string& name);
   static void assignRows(Model& m);  // each element's constraint rows, stored once
   Model m_;

@@ -1,14 +1,16 @@
 // The constraint equations Phi(q, t) = 0 of a model: its elements' rows
-// (multibody/elements/: revolute joints, angle drivers) composed at the row
-// offsets the model assigns them, in absolute planar coordinates. Every
-// function visits the elements in one fixed order (revolutes, then
-// drivers), so the same code fills a dense matrix, a sparse pattern or a
-// matrix-vector product.
+// (multibody/elements/: revolute and prismatic joints, angle and linear
+// drivers) composed at the row offsets the model assigns them, in absolute
+// planar coordinates. Every function visits the elements in one fixed order
+// (revolutes, angle drivers, prismatics, linear drivers), so the same code
+// fills a dense matrix, a sparse pattern or a matrix-vector product.
 #pragma once
 
 #include <vector>
 
 #include "multibody/elements/angle_driver.hpp"
+#include "multibody/elements/linear_driver.hpp"
+#include "multibody/elements/prismatic_joint.hpp"
 #include "multibody/elements/revolute_joint.hpp"
 
 // The composers run once per non-zero of every evaluation: each is compiled
@@ -38,55 +40,77 @@ class Constraints {
   MECHSYNTH_FLATTEN void phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, double t, S* out) const {
     for (const auto& j : rev_) j.phi(g, q, f, out);
     for (const auto& d : drv_) d.phi(g, q, t, out);
+    for (const auto& j : pri_) j.phi(g, q, f, out);
+    for (const auto& d : lin_) d.phi(g, q, f, t, out);
   }
   /// Calls f(row, col, value) for every structural non-zero of Phi_q.
   template <class S, class F>
-  MECHSYNTH_FLATTEN void forEachPhiq(const GeometryT<S>& g, const Frames<S>& fr, F&& f) const {
+  MECHSYNTH_FLATTEN void forEachPhiq(const GeometryT<S>& g, const S* q, const Frames<S>& fr, F&& f) const {
     for (const auto& j : rev_) j.forEachPhiq(g, fr, f);
     for (const auto& d : drv_) d.template forEachPhiq<S>(f);
+    for (const auto& j : pri_) j.forEachPhiq(g, q, fr, f);
+    for (const auto& d : lin_) d.forEachPhiq(g, q, fr, f);
   }
   /// Phi_t(t) -> out (nc).
   void phiT(double t, double* out) const;
   /// gamma = Phi_q qdd (acceleration right-hand side) -> out (nc).
   template <class S>
-  MECHSYNTH_FLATTEN void gamma(const GeometryT<S>& g, const Frames<S>& fr, const S* v, double t, S* out) const {
+  MECHSYNTH_FLATTEN void gamma(const GeometryT<S>& g, const S* q, const Frames<S>& fr, const S* v, double t,
+                               S* out) const {
     for (const auto& j : rev_) j.gamma(g, fr, v, out);
     for (const auto& d : drv_) d.gamma(t, out);
+    for (const auto& j : pri_) j.gamma(g, q, fr, v, out);
+    for (const auto& d : lin_) d.gamma(g, q, fr, v, t, out);
   }
 
   /// f(row, col, value) for d(Phi_q v)/dq (only angle columns).
   template <class F>
-  MECHSYNTH_FLATTEN void forEachPhiqV_q(const GeometryT<double>& g, const Frames<double>& fr, const double* v, F&& f) const {
+  MECHSYNTH_FLATTEN void forEachPhiqV_q(const GeometryT<double>& g, const double* q, const Frames<double>& fr,
+                                        const double* v, F&& f) const {
     for (const auto& j : rev_) j.forEachPhiqV_q(g, fr, v, f);
+    for (const auto& j : pri_) j.forEachPhiqV_q(g, q, fr, v, f);
+    for (const auto& d : lin_) d.forEachPhiqV_q(g, q, fr, v, f);
   }
   /// f(row, col, value) for d(Phi_q^T lambda)/dq (only angle rows and columns).
   template <class F>
-  MECHSYNTH_FLATTEN void forEachPhiqTL_q(const GeometryT<double>& g, const Frames<double>& fr, const double* lambda, F&& f) const {
+  MECHSYNTH_FLATTEN void forEachPhiqTL_q(const GeometryT<double>& g, const double* q, const Frames<double>& fr,
+                                         const double* lambda, F&& f) const {
     for (const auto& j : rev_) j.forEachPhiqTL_q(g, fr, lambda, f);
+    for (const auto& j : pri_) j.forEachPhiqTL_q(g, q, fr, lambda, f);
+    for (const auto& d : lin_) d.forEachPhiqTL_q(g, q, fr, lambda, f);
   }
 
   /// Derivatives with respect to sensitivity parameter k through the geometry:
   /// Phi_p (nc), (Phi_q v)_p (nc) and (Phi_q^T lambda)_p (nq), each added to out.
-  void addPhi_p(const Geometry& g, const Frames<double>& fr, int k, double* out) const;
+  void addPhi_p(const Geometry& g, const double* q, const Frames<double>& fr, int k, double* out) const;
   /// Phi_q dq/dp + Phi_p for all ns sensitivity parameters at once (the
   /// kinematic sensitivity residual), both row by row: dq (nq x ns), in
   /// dq[c ns + k] = d q_c / d p_k; out (nc x ns), overwritten.
-  void sensitivityResidual(const Geometry& g, const Frames<double>& fr, int ns, const double* dq, double* out) const;
-  void addPhiqV_p(const Geometry& g, const Frames<double>& fr, const double* v, int k, double* out) const;
-  void addPhiqTL_p(const Geometry& g, const Frames<double>& fr, const double* lambda, int k, double* out) const;
+  void sensitivityResidual(const Geometry& g, const double* q, const Frames<double>& fr, int ns, const double* dq,
+                           double* out) const;
+  void addPhiqV_p(const Geometry& g, const double* q, const Frames<double>& fr, const double* v, int k,
+                  double* out) const;
+  void addPhiqTL_p(const Geometry& g, const double* q, const Frames<double>& fr, const double* lambda, int k,
+                   double* out) const;
 
-  /// Driven angle of driver d at time t [rad].
-  double driverAngle(const GeometryT<double>& g, int d, double t) const {
-    return drv_[static_cast<size_t>(d)].angle(g, t);
+  /// Where model driver d puts its joint at time t: an angle [rad] or a slide [length].
+  double driverPosition(const GeometryT<double>& g, int d, double t) const {
+    const auto [linear, k] = driver_slot_[static_cast<size_t>(d)];
+    return linear ? lin_[static_cast<size_t>(k)].slide(t) : drv_[static_cast<size_t>(k)].angle(g, t);
   }
 
   const std::vector<RevoluteConstraint>& revolutes() const { return rev_; }
-  const std::vector<AngleDriverConstraint>& drivers() const { return drv_; }
+  const std::vector<AngleDriverConstraint>& drivers() const { return drv_; }  ///< the angle drivers
+  const std::vector<PrismaticConstraint>& prismatics() const { return pri_; }
+  const std::vector<LinearDriverConstraint>& linearDrivers() const { return lin_; }
 
  private:
   int nq_ = 0, nc_ = 0;
   std::vector<RevoluteConstraint> rev_;
   std::vector<AngleDriverConstraint> drv_;
+  std::vector<PrismaticConstraint> pri_;
+  std::vector<LinearDriverConstraint> lin_;
+  std::vector<std::pair<bool, int>> driver_slot_;  // model driver -> (linear, its place in drv_ or lin_)
 };
 
 template <class S>

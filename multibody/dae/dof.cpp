@@ -13,7 +13,7 @@ Eigen::MatrixXd constraintJacobian(const Constraints& c, const GeometryT<double>
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(c.nc(), c.nq());
   Frames<double> f;
   c.frames(q, f);
-  c.forEachPhiq(g, f, [&](int r, int k, double v) { J(r, k) += v; });
+  c.forEachPhiq(g, q, f, [&](int r, int k, double v) { J(r, k) += v; });
   return J;
 }
 
@@ -57,7 +57,7 @@ DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double to
     double value;
   };
   std::vector<Entry> entries;
-  c.forEachPhiq(g, f, [&](int r, int k, double v) { entries.push_back({r, k, v}); });
+  c.forEachPhiq(g, g.q0.data(), f, [&](int r, int k, double v) { entries.push_back({r, k, v}); });
   std::vector<int> parent(static_cast<size_t>(rep.nq));
   std::iota(parent.begin(), parent.end(), 0);
   auto root = [&](int k) {

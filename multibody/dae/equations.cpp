@@ -127,7 +127,7 @@ void Equations::residual(EquationsData& d, double t, const double* y, const doub
     Fv[k] = M(k) * yp[nq_ + k] - Fv[k];
   }
   con_.phiT(t, Fl);
-  con_.forEachPhiq(g, d.frames, [&](int r, int c, double val) {
+  con_.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) {
     Fq[c] -= val * mu[r];
     Fv[c] += val * lambda[r];
     Fl[r] += val * v[c];
@@ -143,7 +143,8 @@ void Equations::sensitivityResidual(EquationsData& d, double t, const double* y,
     // Phi_q dq/dp + Phi_p for all ns parameters in one pass over the joints
     // (constraints.hpp), with dq/dp gathered coordinate by coordinate (nq x
     // ns): the integrated bodies' from s, the prescribed ones' closed form.
-    updateFrames(d, fullQ(d, t, y));
+    const double* qf = fullQ(d, t, y);
+    updateFrames(d, qf);
     const auto m = static_cast<size_t>(ns);
     const auto nq = static_cast<size_t>(nq_);
     d.dq_rows.resize(nq * m);
@@ -162,7 +163,7 @@ void Equations::sensitivityResidual(EquationsData& d, double t, const double* y,
         for (size_t k = 0; k < m; ++k) d.dq_rows[c * m + k] = s[k][yc];
     }
     d.sens_out.resize(static_cast<size_t>(nc_) * m);
-    con_.sensitivityResidual(geo, d.frames, ns, d.dq_rows.data(), d.sens_out.data());
+    con_.sensitivityResidual(geo, qf, d.frames, ns, d.dq_rows.data(), d.sens_out.data());
     const int* kept = col ? prescribed_.keptRows().data() : nullptr;
     for (size_t k = 0; k < m; ++k)
       for (int i = 0; i < n_; ++i) out[k][i] = d.sens_out[static_cast<size_t>(kept ? kept[i] : i) * m + k];
@@ -187,16 +188,16 @@ void Equations::sensitivityResidual(EquationsData& d, double t, const double* y,
     // F_p through the geometry.
     auto& tmp = d.scratch;
     tmp.assign(static_cast<size_t>(nq_), 0.0);
-    con_.addPhiqTL_p(geo, d.frames, mu, k, tmp.data());
+    con_.addPhiqTL_p(geo, q, d.frames, mu, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[i] -= tmp[static_cast<size_t>(i)];
     std::fill(tmp.begin(), tmp.end(), 0.0);
-    con_.addPhiqTL_p(geo, d.frames, lambda, k, tmp.data());
+    con_.addPhiqTL_p(geo, q, d.frames, lambda, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[nq_ + i] += tmp[static_cast<size_t>(i)];
     std::fill(tmp.begin(), tmp.end(), 0.0);
     forces_.addQ_p(geo, q, v, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[nq_ + i] -= tmp[static_cast<size_t>(i)];
-    con_.addPhiqV_p(geo, d.frames, v, k, o + 2 * nq_);
-    con_.addPhi_p(geo, d.frames, k, o + 2 * nq_ + nc_);
+    con_.addPhiqV_p(geo, q, d.frames, v, k, o + 2 * nq_);
+    con_.addPhi_p(geo, q, d.frames, k, o + 2 * nq_ + nc_);
   }
 }
 
@@ -241,7 +242,7 @@ void Equations::initialValues(EquationsData& d, const Model& model, std::span<co
   Frames<Dual> f0;
   con_.frames(q0.data(), f0);
   DualMatrix Phi_q = DualMatrix::Constant(nc_, nq_, Dual(0.0));
-  con_.forEachPhiq(g, f0, [&](int r, int c, const Dual& v) { Phi_q(r, c) += v; });
+  con_.forEachPhiq(g, q0.data(), f0, [&](int r, int c, const Dual& v) { Phi_q(r, c) += v; });
   Eigen::VectorXd phit(nc_);
   con_.phiT(t0, phit.data());
 
@@ -261,7 +262,7 @@ void Equations::initialValues(EquationsData& d, const Model& model, std::span<co
     qp0 = solveDual(K, rhs, ns).head(nq_);
     DualVector Q(nq_), gam(nc_);
     forces_.generalized(g, q0.data(), qp0.data(), Q.data());
-    con_.gamma(g, f0, qp0.data(), t0, gam.data());
+    con_.gamma(g, q0.data(), f0, qp0.data(), t0, gam.data());
     rhs << Q, gam;
     const DualVector sol = solveDual(K, rhs, ns);
     vp0 = sol.head(nq_);
@@ -308,13 +309,13 @@ void Equations::kinematicInitialValues(EquationsData& d, double t0, Eigen::Vecto
   const bool sparse = nq_ > kSparseStart;
   if (sparse) {
     in.entries.clear();
-    con_.forEachPhiq(g, in.frames, [&](int r, int c, double v) { in.entries.emplace_back(r, c, v); });
+    con_.forEachPhiq(g, g.q0.data(), in.frames, [&](int r, int c, double v) { in.entries.emplace_back(r, c, v); });
     in.sparse_jacobian.resize(nc_, nq_);
     in.sparse_jacobian.setFromTriplets(in.entries.begin(), in.entries.end());
     in.sparse_lu.compute(in.sparse_jacobian);
   } else {
     in.jacobian.setZero(nc_, nq_);
-    con_.forEachPhiq(g, in.frames, [&](int r, int c, double v) { in.jacobian(r, c) += v; });
+    con_.forEachPhiq(g, g.q0.data(), in.frames, [&](int r, int c, double v) { in.jacobian(r, c) += v; });
     in.lu.compute(in.jacobian);
   }
   auto solve = [&](const Eigen::VectorXd& b, Eigen::VectorXd& x) {
@@ -332,7 +333,7 @@ void Equations::kinematicInitialValues(EquationsData& d, double t0, Eigen::Vecto
   in.rhs = -in.rhs;
   solve(in.rhs, in.qdot);
   store(in.qdot, yp);
-  con_.gamma(g, in.frames, in.qdot.data(), t0, in.rhs.data());
+  con_.gamma(g, g.q0.data(), in.frames, in.qdot.data(), t0, in.rhs.data());
   solve(in.rhs, in.x);
   store(in.x, ypp);
   const int ns = geo.ns();
@@ -340,8 +341,9 @@ void Equations::kinematicInitialValues(EquationsData& d, double t0, Eigen::Vecto
   sp.resize(static_cast<size_t>(ns));
   for (int k = 0; k < ns; ++k) {
     in.rhs.setZero();
-    con_.forEachPhiqV_q(g, in.frames, in.qdot.data(), [&](int r, int c, double v) { in.rhs(r) += v * geo.q0_p(c, k); });
-    con_.addPhiqV_p(geo, in.frames, in.qdot.data(), k, in.rhs.data());
+    con_.forEachPhiqV_q(g, g.q0.data(), in.frames, in.qdot.data(),
+                        [&](int r, int c, double v) { in.rhs(r) += v * geo.q0_p(c, k); });
+    con_.addPhiqV_p(geo, g.q0.data(), in.frames, in.qdot.data(), k, in.rhs.data());
     in.rhs = -in.rhs;
     solve(in.rhs, in.x);
     store(geo.q0_p.col(k), s[static_cast<size_t>(k)]);

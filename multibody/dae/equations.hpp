@@ -122,11 +122,12 @@ template <class Fn>
 void Equations::forEachJacobian(EquationsData& d, double t, const double* y, double cj, Fn&& f) const {
   const auto& g = d.geo->value;
   if (analysis_ == Analysis::Kinematic) {
-    updateFrames(d, fullQ(d, t, y));
-    if (prescribed_.empty()) return con_.forEachPhiq(g, d.frames, f);
+    const double* qf = fullQ(d, t, y);
+    updateFrames(d, qf);
+    if (prescribed_.empty()) return con_.forEachPhiq(g, qf, d.frames, f);
     const int* row = prescribed_.reducedRow().data();
     const int* col = prescribed_.reducedCoordinate().data();
-    con_.forEachPhiq(g, d.frames, [&](int r, int c, double v) {
+    con_.forEachPhiq(g, qf, d.frames, [&](int r, int c, double v) {
       if (row[r] >= 0 && col[c] >= 0) f(row[r], col[c], v);
     });
     return;
@@ -143,15 +144,15 @@ void Equations::forEachJacobian(EquationsData& d, double t, const double* y, dou
     f(k, iv + k, -1.0);
     f(iv + k, iv + k, cj * M(k));
   }
-  con_.forEachPhiq(g, d.frames, [&](int r, int c, double val) {
+  con_.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) {
     f(c, im + r, -val);      // -Phi_q^T mu
     f(iv + c, il + r, val);  // Phi_q^T lambda
     f(il + r, iv + c, val);  // Phi_q v
     f(im + r, c, val);       // Phi
   });
-  con_.forEachPhiqTL_q(g, d.frames, mu, [&](int r, int c, double val) { f(r, c, -val); });
-  con_.forEachPhiqTL_q(g, d.frames, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
-  con_.forEachPhiqV_q(g, d.frames, v, [&](int r, int c, double val) { f(il + r, c, val); });
+  con_.forEachPhiqTL_q(g, q, d.frames, mu, [&](int r, int c, double val) { f(r, c, -val); });
+  con_.forEachPhiqTL_q(g, q, d.frames, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
+  con_.forEachPhiqV_q(g, q, d.frames, v, [&](int r, int c, double val) { f(il + r, c, val); });
   forces_.forEachJacobian(g, q, v, [&](int r, int c, double val) { f(iv + r, c, -val); });
 }
 

@@ -64,7 +64,7 @@ void PrescribedMotion::positions(const GeometryT<double>& g, double t, double* q
   for (const auto& l : links_) {  // a parent's rotation is in fr before its child's
     const double* qp = l.parent >= 0 ? q + 3 * l.parent : nullptr;
     const double phi_p = qp ? qp[2] : 0.0;
-    const double phi = phi_p + l.sign * c_->driverAngle(g, l.driver, t);
+    const double phi = phi_p + l.sign * drvs[static_cast<size_t>(l.driver)].angle(g, t);
     const Vec2<double> rp = qp ? fr[static_cast<size_t>(l.parent)] : Vec2<double>(1.0, 0.0);
     Vec2<double>& rc = fr[static_cast<size_t>(l.child)];
     rc = Vec2<double>(std::cos(phi), std::sin(phi));

@@ -317,6 +317,7 @@ class Reader {
   void param(Cursor& c);
   void body(Cursor& c);
   void revolute(Cursor& c);
+  void prismatic(Cursor& c);
   void drive(Cursor& c);
   void spring(Cursor& c);
   void torque(Cursor& c);
@@ -344,6 +345,7 @@ class Reader {
   std::vector<std::string> point_order_;
   std::map<std::string, BodyIndex> bodies_;
   std::map<std::string, JointIndex> joints_;
+  std::map<std::string, PrismaticIndex> prismatics_;
   std::vector<std::string> body_names_;
   bool span_set_ = false;
 };
@@ -652,11 +654,75 @@ void Reader::revolute(Cursor& c) {
   defined_["joint:" + name] = at.at;
 }
 
+// prismatic P GUIDE SLIDER angle EXPR | toward Q: SLIDER slides on GUIDE
+// through P along the angle (the file's unit, at t = 0) or toward point Q.
+void Reader::prismatic(Cursor& c) {
+  const Token& at = c.expectName("the joint's point");
+  if (!points_.count(at.text)) {
+    std::vector<std::string> known;
+    for (const auto& [n, p] : points_) known.push_back(n);
+    c.fail(at, "unknown point '" + at.text + "'" + hint(at.text, known));
+  }
+  const Token& bi = c.expectName("the guide body");
+  const Token& bj = c.expectName("the sliding body");
+  const Token& how = c.expectName("'angle' or 'toward'");
+  std::optional<Expr> angle;
+  PointIndex toward;
+  if (how.isName("angle")) {
+    const AstPtr e = c.expression();
+    angle = toRadians(scalar(*e, Scope{}, "the axis angle"));
+  } else if (how.isName("toward")) {
+    const Token& q = c.expectName("the point the axis runs toward");
+    if (!points_.count(q.text)) {
+      std::vector<std::string> known;
+      for (const auto& [n, p] : points_) known.push_back(n);
+      c.fail(q, "unknown point '" + q.text + "'" + hint(q.text, known));
+    }
+    if (q.text == at.text) c.fail(q, "the axis runs from '" + at.text + "' toward another point");
+    toward = resolvePoint(q.text, q.at);
+  } else {
+    c.fail(how, "expected 'angle' or 'toward' after the bodies, found '" + how.text + "'");
+  }
+  c.expectEnd();
+  const PointIndex p = resolvePoint(at.text, at.at);
+  const BodyIndex i = body(bi), j = body(bj);
+  if (i == j) c.fail(bj, "a prismatic joint joins two different bodies");
+  if (j.value != 0) {
+    const auto& pts = b_.bodyPoints(j);
+    if (std::find(pts.begin(), pts.end(), p) == pts.end())
+      c.fail(bj, "the sliding body '" + bj.text + "' does not carry point '" + at.text + "' (list it on the body's line)");
+  }
+  std::string name = at.text;
+  for (int k = 2; prismatics_.count(name); ++k) name = at.text + "_" + std::to_string(k);
+  prismatics_[name] = b_.addPrismatic(name, p, i, j, angle, toward);
+  defined_["prismatic:" + name] = at.at;
+}
+
 void Reader::drive(Cursor& c) {
-  const Token& first = c.expectName("a body or 'revolute'");
+  const Token& first = c.expectName("a body, 'revolute' or 'prismatic'");
   std::string name = first.text;
   bool joint = false;
   const Token* target = &first;
+  if (first.isName("prismatic")) {
+    target = &c.expectName("the driven joint's point");
+    name = target->text;
+    c.expectKeyword("distance");
+    c.expectPunct("=");
+    const AstPtr law = c.expression();
+    c.expectEnd();
+    MotionLaw m = MotionLaw::expression(scalar(*law, Scope{true, false, false}, "the drive law"));
+    if (!std::isfinite(m.derivative(0, 0.0)) || !std::isfinite(m.derivative(2, 0.0)))
+      fail(law->at, "the drive law is not finite at t = 0");
+    const auto it = prismatics_.find(name);
+    if (it == prismatics_.end()) {
+      std::vector<std::string> known;
+      for (const auto& [n, j] : prismatics_) known.push_back(n);
+      c.fail(*target, "unknown prismatic joint '" + name + "'" + hint(name, known));
+    }
+    b_.addSlideDriver(name, it->second, m);
+    defined_["driver:" + name] = target->at;
+    return;
+  }
   if (first.isName("revolute")) {
     joint = true;
     target = &c.expectName("the driven joint's point");
@@ -783,8 +849,9 @@ void Reader::output(Cursor& c) {
 }
 
 Model Reader::read() {
-  static const std::vector<std::string> keywords = {"units",  "param",  "point",    "body",     "revolute", "drive",
-                                                    "spring", "torque", "gravity", "simulate", "output"};
+  static const std::vector<std::string> keywords = {"units",  "param",    "point",  "body",    "revolute",
+                                                    "prismatic", "drive", "spring", "torque", "gravity",
+                                                    "simulate", "output"};
   // Pass 1: keywords, names and their places, so that any order works.
   std::vector<std::pair<const Statement*, std::string>> byKind;
   for (const auto& s : statements_) {
@@ -831,6 +898,7 @@ Model Reader::read() {
   resolvePointsInOrder();
   each("body", [&](Cursor& c) { body(c); });
   each("revolute", [&](Cursor& c) { revolute(c); });
+  each("prismatic", [&](Cursor& c) { prismatic(c); });
   each("drive", [&](Cursor& c) { drive(c); });
   each("spring", [&](Cursor& c) { spring(c); });
   each("torque", [&](Cursor& c) { torque(c); });

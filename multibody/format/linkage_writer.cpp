@@ -55,15 +55,21 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
   // expression, so the text stays as small as the model.
   std::vector<std::pair<Expr, std::string>> named;
   for (const auto& pt : m.points()) named.emplace_back(pt.p0.x, pt.name + ".x"), named.emplace_back(pt.p0.y, pt.name + ".y");
-  auto point = [&](const PointExpr& e) {
+  // A point may name only the points written before it: naming a later one
+  // (or itself, when its own coordinate appears inside it) could make a cycle.
+  auto pointNaming = [&](const PointExpr& e, size_t names_allowed) {
+    const std::vector<std::pair<Expr, std::string>> earlier(named.begin(),
+                                                            named.begin() + static_cast<std::ptrdiff_t>(names_allowed));
     std::string s(1, '(');  // (appending, not "(" + ...: GCC 12's -Wrestrict false positive, bug 105651)
-    s += e.x.toString(names, named);
+    s += e.x.toString(names, earlier);
     s += ", ";
-    s += e.y.toString(names, named);
+    s += e.y.toString(names, earlier);
     s += ')';
     return s;
   };
-  for (const auto& pt : m.points()) os << "point " << pt.name << " = " << point(pt.p0) << '\n';
+  auto point = [&](const PointExpr& e) { return pointNaming(e, named.size()); };
+  for (size_t k = 0; k < m.points().size(); ++k)
+    os << "point " << m.points()[k].name << " = " << pointNaming(m.points()[k].p0, 2 * k) << '\n';
   os << '\n';
   const auto& bodies = m.bodies();
   for (size_t b = 1; b < bodies.size(); ++b) {
@@ -80,12 +86,20 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
     os << "revolute " << m.points()[j.at.u()].name << ' ' << bodies[j.i.u()].name << ' ' << bodies[j.j.u()].name
        << '\n';
   }
+  for (const auto& j : m.prismatics()) {
+    os << "prismatic " << m.points()[j.at.u()].name << ' ' << bodies[j.i.u()].name << ' ' << bodies[j.j.u()].name;
+    if (j.angle) os << " angle " << j.angle->toString(names, named);
+    else os << " toward " << m.points()[j.toward.u()].name;
+    os << '\n';
+  }
   for (const auto& d : m.drivers()) {
     if (d.kind == Driver::Kind::BodyAngle)
-      os << "drive " << bodies[d.body.u()].name;
+      os << "drive " << bodies[d.body.u()].name << " angle = ";
+    else if (d.kind == Driver::Kind::JointAngle)
+      os << "drive revolute " << m.points()[m.joints()[d.joint.u()].at.u()].name << " angle = ";
     else
-      os << "drive revolute " << m.points()[m.joints()[d.joint.u()].at.u()].name;
-    os << " angle = " << law(d.law) << '\n';
+      os << "drive prismatic " << m.points()[m.prismatics()[d.prismatic.u()].at.u()].name << " distance = ";
+    os << law(d.law) << '\n';
   }
   for (const auto& s : m.springs()) {
     os << "spring " << s.name << ' ' << m.points()[s.a.u()].name << '@' << bodies[s.body_a.u()].name << ' '

@@ -72,10 +72,14 @@ std::string SimulationSummary::briefReport() const {
     case Termination::Failure: os << "FAILED"; break;
   }
   os << " at t = " << t_end << " s";
-  if (!driver_angles.empty()) {
-    os << " (driver angle";
-    for (double a : driver_angles) os << ' ' << a * 180.0 / M_PI;
-    os << " deg)";
+  if (!driver_positions.empty()) {
+    os << " (";
+    for (size_t d = 0; d < driver_positions.size(); ++d) {
+      const bool slide = d < driver_slides.size() && driver_slides[d];
+      os << (d ? ", " : "") << (slide ? "driver slide " : "driver angle ")
+         << (slide ? driver_positions[d] : driver_positions[d] * 180.0 / M_PI) << (slide ? "" : " deg");
+    }
+    os << ")";
   }
   if (!cause.empty()) os << ": " << cause;
   os << "; singularity measure " << singularity_measure << " (1 at the start); " << ida_flag << ", " << steps << " steps, " << residual_evals << " residuals, " << jacobian_evals
@@ -437,7 +441,8 @@ struct Simulator::Impl {
       for (auto& m : r.dq) m.conservativeResize(rows, Eigen::NoChange);
       for (auto& m : r.dpoints) m.conservativeResize(rows, Eigen::NoChange);
       for (int d = 0; d < static_cast<int>(geo.value.driver_offset.size()); ++d)
-        sum.driver_angles.push_back(eq.constraints().driverAngle(geo.value, d, sum.t_end));
+        sum.driver_positions.push_back(eq.constraints().driverPosition(geo.value, d, sum.t_end)),
+            sum.driver_slides.push_back(model.drivers()[static_cast<size_t>(d)].kind == Driver::Kind::Slide);
       sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
 

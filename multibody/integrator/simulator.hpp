@@ -119,7 +119,10 @@ struct SimulationSummary {
   std::string cause;          ///< empty on success
   std::string ida_flag;       ///< IDAS return flag name
   double t_end = 0.0;         ///< last time reached [s]
-  std::vector<double> driver_angles;  ///< at t_end [rad]
+  /// Each driver's joint at t_end, in the model's driver order: an angle [rad],
+  /// or for a linear driver (driver_slides[d]) a slide [length].
+  std::vector<double> driver_positions;
+  std::vector<bool> driver_slides;
   double singularity_measure = 0.0;   ///< at t_end, relative to t0
   long steps = 0, residual_evals = 0, jacobian_evals = 0, linear_setups = 0;
   long newton_iterations = 0, newton_failures = 0, error_test_failures = 0;

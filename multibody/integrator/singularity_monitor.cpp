@@ -53,7 +53,7 @@ DofReport SingularityMonitor::startRank(const Geometry& geo) const {
   Frames<double> f;
   eq_.constraints().frames(geo.value.q0.data(), f);
   std::vector<Eigen::Triplet<double, std::int64_t>> entries;
-  eq_.constraints().forEachPhiq(geo.value, f, [&](int r, int c, double v) { entries.emplace_back(r, c, v); });
+  eq_.constraints().forEachPhiq(geo.value, geo.value.q0.data(), f, [&](int r, int c, double v) { entries.emplace_back(r, c, v); });
   Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t> J(eq_.constraints().nc(), eq_.constraints().nq());
   J.setFromTriplets(entries.begin(), entries.end());
   J.makeCompressed();

@@ -77,6 +77,8 @@ class ExprTape {
   template <class S>
   void eval(std::span<const S> p, std::vector<S>& work, S* out) const;
   size_t size() const { return code_.size(); }
+  /// How many values eval writes to out.
+  size_t outputs() const { return roots_.size(); }
   bool usesParameters() const;
 
  private:

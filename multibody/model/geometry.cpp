@@ -20,7 +20,7 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   // One pass over the compiled geometry: points, frame origins, free lengths.
   const ExprTape& tape = model.geometryTape();
   thread_local std::vector<S> work, values;
-  values.resize(2 * model.points().size() + 2 * (bodies.size() - 1) + model.springs().size());
+  values.resize(tape.outputs());
   tape.eval<S>(p, work, values.data());
   std::vector<Vec2<S>> world(model.points().size());
   for (size_t k = 0; k < world.size(); ++k) {
@@ -61,6 +61,8 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   for (const auto& drv : model.drivers()) {
     if (drv.kind == Driver::Kind::BodyAngle) {
       g.driver_offset.push_back(angle[drv.body.u()]);
+    } else if (drv.kind == Driver::Kind::Slide) {
+      g.driver_offset.push_back(zero);  // the slide is zero at t = 0 by construction
     } else {
       const auto& j = model.joints()[drv.joint.u()];
       g.driver_offset.push_back(S(angle[j.j.u()] - angle[j.i.u()]));
@@ -74,6 +76,25 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
       const Vec2<S> d = world[sp.b.u()] - world[sp.a.u()];
       g.free_length.push_back(hypotOf(d.x(), d.y()));
     }
+  }
+  for (const auto& pj : model.prismatics()) {
+    Vec2<S> w;
+    if (pj.angle) {
+      const S a = values[next_length++];
+      w = Vec2<S>(cos(a), sin(a));
+    } else {
+      const Vec2<S> d = world[pj.toward.u()] - world[pj.at.u()];
+      const S L = hypotOf(d.x(), d.y());
+      if (!(value(L) > 0.0) && g.degenerate.empty()) {
+        g.degenerate = "prismatic '" + pj.name + "': its axis points '" + model.points()[pj.at.u()].name + "' and '" +
+                       model.points()[pj.toward.u()].name + "' coincide";
+        g.degenerate_subject = "joint:" + pj.name;
+      }
+      w = value(L) > 0.0 ? Vec2<S>(d / L) : Vec2<S>(S(1.0) + zero, zero);
+    }
+    const S c = cos(angle[pj.i.u()]), sn = sin(angle[pj.i.u()]);
+    g.axis.emplace_back(c * w.x() + sn * w.y(), -sn * w.x() + c * w.y());  // A_i^T w
+    g.slide_angle.push_back(S(angle[pj.j.u()] - angle[pj.i.u()]));
   }
   return g;
 }
@@ -120,6 +141,15 @@ void fillGeometry(const Model& model, std::span<const double> p, Geometry& out) 
   for (size_t k = 0; k < gd.free_length.size(); ++k) {
     v.free_length.push_back(gd.free_length[k].value());
     setRow(out.length_p, static_cast<Eigen::Index>(k), gd.free_length[k]);
+  }
+  out.axis_p.resize(2 * static_cast<Eigen::Index>(gd.axis.size()), ns);
+  out.slide_angle_p.resize(static_cast<Eigen::Index>(gd.axis.size()), ns);
+  for (size_t k = 0; k < gd.axis.size(); ++k) {
+    v.axis.emplace_back(gd.axis[k].x().value(), gd.axis[k].y().value());
+    setRow(out.axis_p, 2 * static_cast<Eigen::Index>(k), gd.axis[k].x());
+    setRow(out.axis_p, 2 * static_cast<Eigen::Index>(k) + 1, gd.axis[k].y());
+    v.slide_angle.push_back(gd.slide_angle[k].value());
+    setRow(out.slide_angle_p, static_cast<Eigen::Index>(k), gd.slide_angle[k]);
   }
   v.q0.resize(gd.q0.size());
   out.q0_p.resize(gd.q0.size(), ns);

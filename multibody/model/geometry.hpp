@@ -21,6 +21,8 @@ struct GeometryT {
   std::vector<Vec2<S>> s;         ///< (attachments) point in body frame [length]
   std::vector<S> driver_offset;   ///< (drivers) driven angle at t = 0 [rad]
   std::vector<S> free_length;     ///< (springs) [length]
+  std::vector<Vec2<S>> axis;      ///< (prismatic joints) unit axis in the guide's frame
+  std::vector<S> slide_angle;     ///< (prismatic joints) slider's angle minus the guide's at t = 0 [rad]
   Eigen::Matrix<S, Eigen::Dynamic, 1> q0;  ///< (nq) body coordinates at t = 0 [length, rad]
   std::string degenerate;         ///< non-empty: why the geometry cannot be used
   std::string degenerate_subject; ///< "body:name" of the degenerate body
@@ -36,6 +38,8 @@ struct Geometry {
   Eigen::MatrixXd s_p;         ///< (2 attachments x ns)
   Eigen::MatrixXd offset_p;    ///< (drivers x ns)
   Eigen::MatrixXd length_p;    ///< (springs x ns)
+  Eigen::MatrixXd axis_p;      ///< (2 prismatic joints x ns)
+  Eigen::MatrixXd slide_angle_p;  ///< (prismatic joints x ns)
   Eigen::MatrixXd q0_p;        ///< (nq x ns)
   int ns() const { return static_cast<int>(sens.size()); }
 };

@@ -79,6 +79,8 @@ void Model::compileGeometry() {
   for (size_t b = 1; b < bodies_.size(); ++b) roots.insert(roots.end(), {frame_origin_[b].x, frame_origin_[b].y});
   for (const auto& s : springs_)
     if (s.free_length) roots.push_back(*s.free_length);
+  for (const auto& j : prismatics_)
+    if (j.angle) roots.push_back(*j.angle);
   geometry_tape_ = ExprTape(roots);
 }
 
@@ -86,12 +88,16 @@ std::string Model::constraintName(int row) const {
   const RowOwner& o = rowOwner(row);
   if (o.kind == RowOwner::Kind::Joint)
     return "revolute '" + joints_[static_cast<size_t>(o.index)].name + "' (" + (o.component ? "y" : "x") + ")";
+  if (o.kind == RowOwner::Kind::Prismatic)
+    return "prismatic '" + prismatics_[static_cast<size_t>(o.index)].name + "' (" +
+           (o.component ? "across the axis" : "rotation") + ")";
   return "driver '" + drivers_[static_cast<size_t>(o.index)].name + "'";
 }
 
 std::string Model::constraintSubject(int row) const {
   const RowOwner& o = rowOwner(row);
   if (o.kind == RowOwner::Kind::Joint) return "joint:" + joints_[static_cast<size_t>(o.index)].name;
+  if (o.kind == RowOwner::Kind::Prismatic) return "prismatic:" + prismatics_[static_cast<size_t>(o.index)].name;
   return "driver:" + drivers_[static_cast<size_t>(o.index)].name;
 }
 

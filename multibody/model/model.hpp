@@ -35,6 +35,7 @@ using PointIndex = Index<struct PointTag>;
 using BodyIndex = Index<struct BodyTag>;
 using JointIndex = Index<struct JointTag>;
 using DriverIndex = Index<struct DriverTag>;
+using PrismaticIndex = Index<struct PrismaticTag>;
 
 inline constexpr BodyIndex kGround{0};
 
@@ -78,6 +79,18 @@ struct RevoluteJoint {
   BodyIndex i, j;  ///< the two bodies (either may be ground)
 };
 
+/// Body j slides on body i along an axis fixed in body i, through the point
+/// `at` (which both bodies carry at t = 0), without turning relative to it.
+struct PrismaticJoint {
+  std::string name;
+  PointIndex at;
+  BodyIndex i, j;  ///< the guide and the slider (either may be ground)
+  /// The axis at t = 0: its direction's angle in the world [rad], or (when
+  /// empty) the line from `at` toward the point `toward`.
+  std::optional<Expr> angle;
+  PointIndex toward;
+};
+
 /// Prescribed motion f(t) [rad]; a driver imposes angle(t) = angle(0) + f(t) - f(0).
 struct MotionLaw {
   enum class Kind { ConstantSpeed, Polynomial, Harmonic, Expression } kind = Kind::ConstantSpeed;
@@ -106,9 +119,10 @@ struct MotionLaw {
 
 struct Driver {
   std::string name;
-  enum class Kind { BodyAngle, JointAngle } kind = Kind::BodyAngle;
+  enum class Kind { BodyAngle, JointAngle, Slide } kind = Kind::BodyAngle;
   BodyIndex body;    ///< BodyAngle: the driven body's absolute angle
   JointIndex joint;  ///< JointAngle: angle of body j relative to body i of this joint
+  PrismaticIndex prismatic;  ///< Slide: body j's travel along this joint's axis from t = 0 [length]
   MotionLaw law;
 };
 
@@ -154,6 +168,7 @@ class Model {
   const std::vector<Point>& points() const { return points_; }
   const std::vector<Body>& bodies() const { return bodies_; }  ///< bodies()[0] is ground
   const std::vector<RevoluteJoint>& joints() const { return joints_; }
+  const std::vector<PrismaticJoint>& prismatics() const { return prismatics_; }
   const std::vector<Driver>& drivers() const { return drivers_; }
   const std::vector<SpringDamper>& springs() const { return springs_; }
   const std::vector<Torque>& torques() const { return torques_; }
@@ -189,11 +204,12 @@ class Model {
   /// are consecutive; the row counts are the elements' own, see elements/).
   int jointRow(JointIndex j) const { return joint_row_.at(j.u()); }
   int driverRow(DriverIndex d) const { return driver_row_.at(d.u()); }
+  int prismaticRow(PrismaticIndex k) const { return prismatic_row_.at(k.u()); }
   /// The element that owns constraint row r.
   struct RowOwner {
-    enum class Kind { Joint, Driver } kind = Kind::Joint;
-    int index = 0;      ///< its index among the joints or the drivers
-    int component = 0;  ///< which of its rows (a revolute's x = 0, y = 1)
+    enum class Kind { Joint, Prismatic, Driver } kind = Kind::Joint;
+    int index = 0;      ///< its index among the revolute joints, prismatic joints or drivers
+    int component = 0;  ///< which of its rows (a revolute's x = 0, y = 1; a prismatic's lock = 0, across = 1)
   };
   const RowOwner& rowOwner(int row) const { return row_owner_.at(static_cast<size_t>(row)); }
   /// The name of constraint row r (e.g. "revolute A (x)", "driver crank").
@@ -210,6 +226,7 @@ class Model {
   std::vector<Point> points_;
   std::vector<Body> bodies_;
   std::vector<RevoluteJoint> joints_;
+  std::vector<PrismaticJoint> prismatics_;
   std::vector<Driver> drivers_;
   std::vector<SpringDamper> springs_;
   std::vector<Torque> torques_;
@@ -222,7 +239,7 @@ class Model {
   Analysis analysis_ = Analysis::Kinematic;
   int dof_ = 0;
   double length_scale_ = 1.0;
-  std::vector<int> joint_row_, driver_row_;
+  std::vector<int> joint_row_, prismatic_row_, driver_row_;
   std::vector<RowOwner> row_owner_;
   std::vector<Attachment> attachments_;
   std::vector<std::vector<int>> attachment_of_;  // [body][point] -> attachment or -1

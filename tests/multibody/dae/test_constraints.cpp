@@ -33,7 +33,7 @@ TEST_CASE("the batched sensitivity residual is Phi_q dq/dp + Phi_p (central diff
     Frames<double> fr;
     con.frames(q.data(), fr);
     std::vector<double> out(static_cast<size_t>(nc * np));
-    con.sensitivityResidual(g, fr, np, dq.data(), out.data());
+    con.sensitivityResidual(g, q.data(), fr, np, dq.data(), out.data());
     const double t = 0.3, e = 1e-6;
     for (int k = 0; k < np; ++k) {
       auto phiAt = [&](double eps) {

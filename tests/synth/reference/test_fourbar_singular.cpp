@@ -38,12 +38,12 @@ TEST_CASE("four-bar driven into a dead centre stops at the closed-form toggle an
       const SimulationResult r = s->run(p);
       REQUIRE_MESSAGE(r.summary.termination == Termination::Singular, r.summary.briefReport());
       CHECK(r.summary.reason == StopReason::SingularConfiguration);
-      REQUIRE(r.summary.driver_angles.size() == 1);
+      REQUIRE(r.summary.driver_positions.size() == 1);
       CHECK(r.summary.cause.find("singular") != std::string::npos);
       CHECK(r.t.size() < synth::kPaperSamples);
       CHECK(r.points.allFinite());
       for (const auto& d : r.dpoints) CHECK(d.allFinite());
-      const double err = std::abs(r.summary.driver_angles[0] - *toggle) * 180 / M_PI;
+      const double err = std::abs(r.summary.driver_positions[0] - *toggle) * 180 / M_PI;
       if (s == &simCrawl) {
         worstCrawl = std::max(worstCrawl, err);
         CHECK_MESSAGE(err < 0.1, r.summary.briefReport() << " toggle " << *toggle * 180 / M_PI);
