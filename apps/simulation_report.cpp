@@ -144,7 +144,7 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
     for (size_t d = 0; d < m.drivers().size(); ++d) {
       std::vector<double> v(static_cast<size_t>(tau.rows()));
       for (Eigen::Index k = 0; k < tau.rows(); ++k) v[static_cast<size_t>(k)] = tau(k, static_cast<Eigen::Index>(d));
-      j["driver_torques"][m.drivers()[d].name] = v;
+      j[m.drivers()[d].kind == Driver::Kind::Slide ? "driver_forces" : "driver_torques"][m.drivers()[d].name] = v;
     }
   }
   if (m.analysis() == Analysis::Dynamic && r.t.size() > 0) {

@@ -65,12 +65,11 @@ Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double>
 }
 
 Eigen::MatrixXd driverTorques(const Model& model, const Eigen::MatrixXd& lambda) {
-  const Constraints con(model);
-  Eigen::MatrixXd tau(lambda.rows(), static_cast<Eigen::Index>(con.drivers().size()));
-  for (Eigen::Index k = 0; k < lambda.rows(); ++k) {
-    const Eigen::VectorXd l = lambda.row(k).transpose();
-    for (size_t d = 0; d < con.drivers().size(); ++d) tau(k, static_cast<Eigen::Index>(d)) = con.drivers()[d].torqueOnJ(l.data());
-  }
+  // Each driver's row has +1 (an angle driver) or the unit axis (a linear
+  // one) at the driven coordinates: it applies -lambda to the driven body.
+  const auto nd = static_cast<Eigen::Index>(model.drivers().size());
+  Eigen::MatrixXd tau(lambda.rows(), nd);
+  for (Eigen::Index d = 0; d < nd; ++d) tau.col(d) = -lambda.col(model.driverRow(DriverIndex(static_cast<int>(d))));
   return tau;
 }
 

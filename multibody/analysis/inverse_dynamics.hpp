@@ -17,7 +17,9 @@ namespace mechsynth::multibody {
 /// (rows of r x nc) multipliers; bodies without mass properties count as massless.
 Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double> p, const SimulationResult& r);
 
-/// Torque each driver applies to its driven body (rows of r x drivers) [force * length].
+/// What each driver applies to its driven body (rows of r x drivers, in the
+/// model's driver order): a torque [force * length] for an angle driver, the
+/// force along the joint's axis [force] for a linear one.
 /// `lambda` are the multipliers of the run (result.lambda for dynamic analysis).
 Eigen::MatrixXd driverTorques(const Model& model, const Eigen::MatrixXd& lambda);
 

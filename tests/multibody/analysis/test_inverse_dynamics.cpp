@@ -100,3 +100,30 @@ TEST_CASE("a driven four-bar with masses: the driver's power equals the rate of 
   CHECK(err / scale < 1e-4);
   CHECK(tau.rows() == 21);
 }
+
+TEST_CASE("a slider pushed up an incline needs F = m (s'' - g . u) along the axis, and the guide carries the rest") {
+  // a block on a guide at angle a, its slide s = c t^2 prescribed; gravity (0, -g)
+  const double m = 2.0, g = 9810, c = 10.0;
+  for (const double a_deg : {0.0, 30.0, 75.0}) {
+    ModelBuilder b;
+    const double a = a_deg * M_PI / 180.0;
+    const auto B = b.addPoint("B", {10.0, 20.0});
+    const auto C = b.addPoint("C", {10.0 + 50.0 * std::cos(a + 0.4), 20.0 + 50.0 * std::sin(a + 0.4)});
+    const auto block = b.addBody("block", {B, C}, MassProperties{m, 100.0, std::nullopt});
+    const auto guide = b.addPrismatic("B", B, kGround, block, Expr(a));
+    b.addSlideDriver("push", guide, MotionLaw::polynomial({0.0, 0.0, c}));
+    b.setGravity({0.0, -g});
+    b.addOutput(C);
+    b.setSpan({0.0, 1.0, 21});
+    const Model model = b.build();
+    REQUIRE(model.analysis() == Analysis::Kinematic);
+    Simulator sim(model);
+    const SimulationResult r = sim.run(model.nominal());
+    REQUIRE(r.summary.ok());
+    REQUIRE(r.summary.driver_slides == std::vector<bool>{true});
+    CHECK(r.summary.driver_positions[0] == doctest::Approx(c).epsilon(1e-9));  // s(1) = c
+    const Eigen::MatrixXd tau = driverTorques(model, kinematicMultipliers(model, model.nominal(), r));
+    const double expected = m * (2 * c + g * std::sin(a));  // m s'' - m g . u with u = (cos a, sin a)
+    CHECK((tau.col(0).array() - expected).abs().maxCoeff() < 1e-6 * expected);
+  }
+}
