@@ -6,6 +6,7 @@
 // fills a dense matrix, a sparse pattern or a matrix-vector product.
 #pragma once
 
+#include <type_traits>
 #include <vector>
 
 #include "multibody/elements/angle_driver.hpp"
@@ -37,32 +38,65 @@ class Constraints {
 
   /// Phi(q, t) -> out (nc).
   template <class S>
-  MECHSYNTH_FLATTEN void phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, double t, S* out) const {
+  void phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, double t, S* out) const {
+    if constexpr (std::is_same_v<S, double>) phiFlat(g, q, f, t, out);
+    else phiOf(g, q, f, t, out);
+  }
+  /// Calls f(row, col, value) for every structural non-zero of Phi_q.
+  template <class S, class F>
+  void forEachPhiq(const GeometryT<S>& g, const S* q, const Frames<S>& fr, F&& f) const {
+    if constexpr (std::is_same_v<S, double>) forEachPhiqFlat(g, q, fr, f);
+    else forEachPhiqOf(g, q, fr, f);
+  }
+  /// gamma = Phi_q qdd (acceleration right-hand side) -> out (nc).
+  template <class S>
+  void gamma(const GeometryT<S>& g, const S* q, const Frames<S>& fr, const S* v, double t, S* out) const {
+    if constexpr (std::is_same_v<S, double>) gammaFlat(g, q, fr, v, t, out);
+    else gammaOf(g, q, fr, v, t, out);
+  }
+
+ private:
+  // The bodies, for any scalar; the double ones (every step's) compiled flat,
+  // the dual ones (initial values) as they are (flattened, their dual
+  // arithmetic makes one function of minutes' compilation under ASan).
+  template <class S>
+  void phiOf(const GeometryT<S>& g, const S* q, const Frames<S>& f, double t, S* out) const {
     for (const auto& j : rev_) j.phi(g, q, f, out);
     for (const auto& d : drv_) d.phi(g, q, t, out);
     for (const auto& j : pri_) j.phi(g, q, f, out);
     for (const auto& d : lin_) d.phi(g, q, f, t, out);
   }
-  /// Calls f(row, col, value) for every structural non-zero of Phi_q.
   template <class S, class F>
-  MECHSYNTH_FLATTEN void forEachPhiq(const GeometryT<S>& g, const S* q, const Frames<S>& fr, F&& f) const {
+  void forEachPhiqOf(const GeometryT<S>& g, const S* q, const Frames<S>& fr, F&& f) const {
     for (const auto& j : rev_) j.forEachPhiq(g, fr, f);
     for (const auto& d : drv_) d.template forEachPhiq<S>(f);
     for (const auto& j : pri_) j.forEachPhiq(g, q, fr, f);
     for (const auto& d : lin_) d.forEachPhiq(g, q, fr, f);
   }
-  /// Phi_t(t) -> out (nc).
-  void phiT(double t, double* out) const;
-  /// gamma = Phi_q qdd (acceleration right-hand side) -> out (nc).
   template <class S>
-  MECHSYNTH_FLATTEN void gamma(const GeometryT<S>& g, const S* q, const Frames<S>& fr, const S* v, double t,
-                               S* out) const {
+  void gammaOf(const GeometryT<S>& g, const S* q, const Frames<S>& fr, const S* v, double t, S* out) const {
     for (const auto& j : rev_) j.gamma(g, fr, v, out);
     for (const auto& d : drv_) d.gamma(t, out);
     for (const auto& j : pri_) j.gamma(g, q, fr, v, out);
     for (const auto& d : lin_) d.gamma(g, q, fr, v, t, out);
   }
+  MECHSYNTH_FLATTEN void phiFlat(const GeometryT<double>& g, const double* q, const Frames<double>& f, double t,
+                                 double* out) const {
+    phiOf(g, q, f, t, out);
+  }
+  template <class F>
+  MECHSYNTH_FLATTEN void forEachPhiqFlat(const GeometryT<double>& g, const double* q, const Frames<double>& fr,
+                                         F&& f) const {
+    forEachPhiqOf(g, q, fr, f);
+  }
+  MECHSYNTH_FLATTEN void gammaFlat(const GeometryT<double>& g, const double* q, const Frames<double>& fr,
+                                   const double* v, double t, double* out) const {
+    gammaOf(g, q, fr, v, t, out);
+  }
 
+ public:
+  /// Phi_t(t) -> out (nc).
+  void phiT(double t, double* out) const;
   /// f(row, col, value) for d(Phi_q v)/dq (only angle columns).
   template <class F>
   MECHSYNTH_FLATTEN void forEachPhiqV_q(const GeometryT<double>& g, const double* q, const Frames<double>& fr,
