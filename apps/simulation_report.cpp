@@ -86,7 +86,7 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
   for (size_t b = 1; b < m.bodies().size(); ++b) {
     json body{{"name", m.bodies()[b].name}};
     for (auto pt : m.bodies()[b].points) body["points"].push_back(m.points()[pt.u()].name);
-    if (m.bodies()[b].mass) body["mass"] = m.bodies()[b].mass->mass, body["inertia"] = m.bodies()[b].mass->inertia;
+    if (m.bodies()[b].mass) body["mass"] = m.bodies()[b].mass->mass.eval<double>(p), body["inertia"] = m.bodies()[b].mass->inertia.eval<double>(p);
     model["bodies"].push_back(body);
   }
   for (const auto& jt : m.joints())

@@ -1,6 +1,8 @@
-// The energy balance of a dynamic run: kinetic + potential (gravity,
-// springs) energy minus the work of the constant torques, which is constant
-// without dampers: a conservation check of the integration.
+// The work-energy balance of a dynamic run: kinetic + potential (gravity,
+// springs, world-fixed point forces) energy, minus the work of the constant
+// torques, plus the energy the dampers dissipated (less the work of
+// body-fixed point forces), integrated over the output samples, is constant:
+// a conservation check of the integration.
 #pragma once
 
 #include <span>
@@ -13,6 +15,7 @@ struct EnergyBalance {
   double initial = 0.0;      ///< E(t0)
   double max_drift = 0.0;    ///< max |E(t) - E(t0)|
   double max_kinetic = 0.0;  ///< the scale the drift is measured against
+  double dissipated = 0.0;   ///< the energy the dampers took out (less body-fixed forces' work) by the end
   double relative() const { return max_kinetic > 0 ? max_drift / max_kinetic : 0.0; }
 };
 

@@ -30,6 +30,8 @@ Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double>
     const double c = std::cos(g.q0(k + 2)), s = std::sin(g.q0(k + 2));
     sc[b] = Vec2<double>(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
   }
+  const auto& lg = model.physicalLayout();
+  const Vec2<double> gravity(g.physical[static_cast<size_t>(lg.gravity)], g.physical[static_cast<size_t>(lg.gravity + 1)]);
   Eigen::MatrixXd lambda(r.t.size(), nc);
   Eigen::MatrixXd Phi_q(nc, nq);
   Eigen::VectorXd gam(nc), Q(nq);
@@ -43,18 +45,17 @@ Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double>
     const Eigen::PartialPivLU<Eigen::MatrixXd> lu(Phi_q);
     const Eigen::VectorXd a = lu.solve(gam);
     Q.setZero();
-    forces.addSprings(g, q.data(), v.data(), Q.data());
-    forces.addTorques(Q.data());
+    forces.addElementForces(g, q.data(), v.data(), Q.data());
     for (size_t b = 1; b < bodies.size(); ++b) {
       if (!bodies[b].mass) continue;
       const int o = 3 * static_cast<int>(b - 1);
-      const double m = bodies[b].mass->mass, J = bodies[b].mass->inertia;
+      const double m = g.mass(o), J = g.mass(o + 2);
       const double c = std::cos(q(o + 2)), s = std::sin(q(o + 2));
       const Vec2<double> rc(c * sc[b].x() - s * sc[b].y(), s * sc[b].x() + c * sc[b].y());
       const Vec2<double> prc(-rc.y(), rc.x());
       const double w = v(o + 2), alpha = a(o + 2);
       const Vec2<double> ac = a.segment<2>(o) + alpha * prc - w * w * rc;
-      const Vec2<double> F = m * (model.gravity() - ac);  // applied minus inertial, at the centre of mass
+      const Vec2<double> F = m * (gravity - ac);  // applied minus inertial, at the centre of mass
       Q(o) += F.x();
       Q(o + 1) += F.y();
       Q(o + 2) += prc.dot(F) - J * alpha;

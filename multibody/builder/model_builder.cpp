@@ -4,8 +4,11 @@
 #include <cmath>
 #include <set>
 
+#include <Eigen/LU>
+
 #include "multibody/dae/constraints.hpp"
 #include "multibody/dae/dof.hpp"
+#include "multibody/elements/initial_rate.hpp"
 #include "multibody/model/geometry.hpp"
 #include "multibody/model/jet.hpp"
 
@@ -48,8 +51,6 @@ BodyIndex ModelBuilder::addBody(const std::string& name, const std::vector<Point
   for (auto p : points)
     if (!seen.insert(p.value).second)
       throw ModelError("body '" + name + "' lists point '" + m_.points_[p.u()].name + "' twice");
-  if (mass && (!(mass->mass > 0.0) || !(mass->inertia > 0.0)))
-    throw ModelError("body '" + name + "': mass and inertia must be positive");
   m_.bodies_.push_back({name, points, std::move(mass)});
   return BodyIndex(static_cast<int>(m_.bodies_.size()) - 1);
 }
@@ -118,7 +119,7 @@ DriverIndex ModelBuilder::addSlideDriver(const std::string& name, PrismaticIndex
   return DriverIndex(static_cast<int>(m_.drivers_.size()) - 1);
 }
 
-void ModelBuilder::setGravity(const Eigen::Vector2d& g) { m_.gravity_ = g; }
+void ModelBuilder::setGravity(const PointExpr& g) { m_.gravity_ = g; }
 
 void ModelBuilder::addSpringDamper(SpringDamper s) {
   claimName(kForce, s.name);
@@ -130,15 +131,33 @@ void ModelBuilder::addSpringDamper(SpringDamper s) {
   };
   if (!carries(s.body_a, s.a) || !carries(s.body_b, s.b))
     throw ModelError("spring '" + s.name + "': each end must be a point of its body");
-  if (s.stiffness < 0.0 || s.damping < 0.0) throw ModelError("spring '" + s.name + "': negative stiffness or damping");
   m_.springs_.push_back(std::move(s));
 }
 
-void ModelBuilder::addTorque(const std::string& name, BodyIndex body, double value) {
+void ModelBuilder::addTorque(const std::string& name, BodyIndex body, const Expr& value) {
   claimName(kForce, name);
   if (!body.valid() || body.value == 0 || body.u() >= m_.bodies_.size())
     throw ModelError("torque '" + name + "': needs a moving body");
   m_.torques_.push_back({name, body, value});
+}
+
+void ModelBuilder::addPointForce(PointForce f) {
+  claimName(kForce, f.name);
+  if (!f.body.valid() || f.body.value == 0 || f.body.u() >= m_.bodies_.size())
+    throw ModelError("force '" + f.name + "': needs a moving body");
+  const auto& pts = m_.bodies_[f.body.u()].points;
+  if (!f.at.valid() || std::find(pts.begin(), pts.end(), f.at) == pts.end())
+    throw ModelError("force '" + f.name + "': its point must be a point of its body");
+  m_.forces_.push_back(std::move(f));
+}
+
+void ModelBuilder::addInitialRate(InitialRate r) {
+  const bool known = (r.kind == Driver::Kind::BodyAngle && r.body.valid() && r.body.value > 0 &&
+                      r.body.u() < m_.bodies_.size()) ||
+                     (r.kind == Driver::Kind::JointAngle && r.joint.valid() && r.joint.u() < m_.joints_.size()) ||
+                     (r.kind == Driver::Kind::Slide && r.prismatic.valid() && r.prismatic.u() < m_.prismatics_.size());
+  if (!known) throw ModelError("initial rate: unknown moving body or joint");
+  m_.rates_.push_back(std::move(r));
 }
 
 void ModelBuilder::addOutput(PointIndex p) {
@@ -186,6 +205,37 @@ void ModelBuilder::assignRows(Model& m) {
   for (size_t k = 0; k < m.drivers_.size(); ++k)
     m.driver_row_.push_back(claim(Kind::Driver, k, AngleDriverConstraint::kRows));
 }
+
+namespace {
+
+// Initial rates belong to a dynamic analysis, and with the constraints'
+// velocity rows they must be independent (no more rates than degrees of
+// freedom, none the constraints fix already): [Phi_q; R] of full row rank.
+void checkInitialRates(const Model& m) {
+  if (m.initialRates().empty()) return;
+  if (m.analysis() != Analysis::Dynamic)
+    throw ModelError("initial rates need a dynamic analysis; this model's drivers prescribe its whole motion", "rate:0");
+  const std::vector<double> p0 = m.nominal();
+  const auto g = evaluateGeometry<double>(m, std::span<const double>(p0));
+  const Constraints c(m);
+  const int nc = m.nc(), nr = static_cast<int>(m.initialRates().size());
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(nc + nr, m.nq());
+  C.topRows(nc) = constraintJacobian(c, g, g.q0.data());
+  Frames<double> fr;
+  c.frames(g.q0.data(), fr);
+  for (int r = 0; r < nr; ++r) {
+    const InitialRateRow row(m, m.initialRates()[static_cast<size_t>(r)], r);
+    row.forEachColumn(g, g.q0.data(), fr, [&](int col, double v) { C(nc + r, col) += v; });
+    Eigen::FullPivLU<Eigen::MatrixXd> lu(C.topRows(nc + r + 1).transpose());
+    lu.setThreshold(1e-9);
+    if (lu.rank() < nc + r + 1)
+      throw ModelError("this initial rate is fixed by the constraints or the rates before it (the model has " +
+                           std::to_string(m.dof()) + " degree(s) of freedom)",
+                       "rate:" + std::to_string(r));
+  }
+}
+
+}  // namespace
 
 Model ModelBuilder::build() const {
   Model m = m_;
@@ -282,6 +332,7 @@ Model ModelBuilder::build() const {
     }
     m.compileGeometry();
   }
+  checkInitialRates(m);
   return m;
 }
 

@@ -34,9 +34,13 @@ class ModelBuilder {
                               std::optional<Expr> angle, PointIndex toward = PointIndex());
   /// The slide of a prismatic joint's body j along its axis: law(t) - law(0) [length].
   DriverIndex addSlideDriver(const std::string& name, PrismaticIndex joint, MotionLaw law);
-  void setGravity(const Eigen::Vector2d& g);
+  void setGravity(const PointExpr& g);
   void addSpringDamper(SpringDamper spring);
-  void addTorque(const std::string& name, BodyIndex body, double value);
+  void addTorque(const std::string& name, BodyIndex body, const Expr& value);
+  /// A constant force at a point the body carries.
+  void addPointForce(PointForce force);
+  /// An initial rate of a dynamic analysis (refused by build() for a kinematic one).
+  void addInitialRate(InitialRate rate);
   void addOutput(PointIndex p);
   void setSpan(TimeSpan span);
   void setLengthUnit(std::string unit);

@@ -18,6 +18,8 @@ Equations::Equations(const Model& model, bool eliminate_prescribed)
       prescribed_(model.analysis() == Analysis::Kinematic && eliminate_prescribed ? PrescribedMotion(con_)
                                                                                   : PrescribedMotion()) {
   if (!prescribed_.empty()) n_ = prescribed_.nfree();
+  for (size_t k = 0; k < model.initialRates().size(); ++k)
+    rates_.emplace_back(model, model.initialRates()[k], static_cast<int>(k));
 }
 
 Eigen::VectorXd Equations::differentialMask() const {
@@ -120,7 +122,7 @@ void Equations::residual(EquationsData& d, double t, const double* y, const doub
   double* Fv = F + nq_;
   double* Fl = F + 2 * nq_;
   double* Fm = F + 2 * nq_ + nc_;
-  const Eigen::VectorXd& M = forces_.massDiagonal();
+  const Eigen::VectorXd& M = g.mass;
   forces_.generalized(g, q, v, Fv);  // Fv = Q for now
   for (int k = 0; k < nq_; ++k) {
     Fq[k] = yp[k] - v[k];
@@ -137,7 +139,6 @@ void Equations::residual(EquationsData& d, double t, const double* y, const doub
 
 void Equations::sensitivityResidual(EquationsData& d, double t, const double* y, const double* yp, int ns, const double* const* s,
                                     const double* const* sp, double* const* out) const {
-  (void)yp;
   const Geometry& geo = *d.geo;
   if (analysis_ == Analysis::Kinematic) {
     // Phi_q dq/dp + Phi_p for all ns parameters in one pass over the joints
@@ -174,7 +175,7 @@ void Equations::sensitivityResidual(EquationsData& d, double t, const double* y,
   forEachJacobian(d, t, y, 0.0, [&](int r, int c, double v) {
     for (int k = 0; k < ns; ++k) out[k][r] += v * s[k][c];
   });
-  const Eigen::VectorXd& M = forces_.massDiagonal();
+  const Eigen::VectorXd& M = geo.value.mass;
   for (int k = 0; k < ns; ++k) {
     double* o = out[k];
     const double* q = y;
@@ -183,7 +184,7 @@ void Equations::sensitivityResidual(EquationsData& d, double t, const double* y,
     const double* mu = y + 2 * nq_ + nc_;
     for (int i = 0; i < nq_; ++i) {
       o[i] += sp[k][i];                   // F_y' s': q' part
-      o[nq_ + i] += M(i) * sp[k][nq_ + i];  // M v' part
+      o[nq_ + i] += M(i) * sp[k][nq_ + i] + geo.mass_p(i, k) * yp[nq_ + i];  // M v' part, and dM/dp v'
     }
     // F_p through the geometry.
     auto& tmp = d.scratch;
@@ -250,16 +251,27 @@ void Equations::initialValues(EquationsData& d, const Model& model, std::span<co
   if (analysis_ == Analysis::Kinematic) {
     qp0 = solveDual(Phi_q, DualVector(-phit.cast<Dual>()), ns);
   } else {
-    // Consistent velocities of least kinetic energy, then accelerations and multipliers:
-    //   [M Phi_q^T; Phi_q 0] [v; k] = [0; -Phi_t],  [M Phi_q^T; Phi_q 0] [v'; lambda] = [Q; gamma].
+    // Consistent velocities of least kinetic energy that meet the initial
+    // rates R v = r, then accelerations and multipliers:
+    //   [M C^T; C 0] [v; k] = [0; -Phi_t; r] with C = [Phi_q; R],
+    //   [M Phi_q^T; Phi_q 0] [v'; lambda] = [Q; gamma].
+    const int nr = static_cast<int>(rates_.size());
+    const int nv = nq_ + nc_ + nr;
+    DualMatrix Kv = DualMatrix::Constant(nv, nv, Dual(0.0));
+    for (int k = 0; k < nq_; ++k) Kv(k, k) = g.mass(k);
+    DualMatrix C = DualMatrix::Constant(nc_ + nr, nq_, Dual(0.0));
+    C.topRows(nc_) = Phi_q;
+    for (int r = 0; r < nr; ++r)
+      rates_[static_cast<size_t>(r)].forEachColumn(g, q0.data(), f0, [&](int c, const Dual& v) { C(nc_ + r, c) += v; });
+    Kv.topRightCorner(nq_, nc_ + nr) = C.transpose();
+    Kv.bottomLeftCorner(nc_ + nr, nq_) = C;
+    DualVector rv = DualVector::Constant(nv, Dual(0.0));
+    for (int r = 0; r < nc_; ++r) rv(nq_ + r) = Dual(-phit(r));
+    for (int r = 0; r < nr; ++r) rv(nq_ + nc_ + r) = rates_[static_cast<size_t>(r)].value(g);
+    qp0 = solveDual(Kv, rv, ns).head(nq_);
     const int n = nq_ + nc_;
-    DualMatrix K = DualMatrix::Constant(n, n, Dual(0.0));
-    for (int k = 0; k < nq_; ++k) K(k, k) = Dual(forces_.massDiagonal()(k));
-    K.topRightCorner(nq_, nc_) = Phi_q.transpose();
-    K.bottomLeftCorner(nc_, nq_) = Phi_q;
-    DualVector rhs = DualVector::Constant(n, Dual(0.0));
-    for (int r = 0; r < nc_; ++r) rhs(nq_ + r) = Dual(-phit(r));
-    qp0 = solveDual(K, rhs, ns).head(nq_);
+    DualMatrix K = Kv.topLeftCorner(n, n);
+    DualVector rhs(n);
     DualVector Q(nq_), gam(nc_);
     forces_.generalized(g, q0.data(), qp0.data(), Q.data());
     con_.gamma(g, q0.data(), f0, qp0.data(), t0, gam.data());

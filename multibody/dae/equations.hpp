@@ -15,6 +15,7 @@
 #include "multibody/dae/constraints.hpp"
 #include "multibody/dae/forces.hpp"
 #include "multibody/dae/prescribed.hpp"
+#include "multibody/elements/initial_rate.hpp"
 
 namespace mechsynth::multibody {
 
@@ -109,6 +110,7 @@ class Equations {
   Constraints con_;
   Forces forces_;
   PrescribedMotion prescribed_;
+  std::vector<InitialRateRow> rates_;
   /// d.q_full at (t, y) (y itself without prescribed bodies).
   const double* fullQ(EquationsData& d, double t, const double* y) const;
   /// d.frames at q: IDAS evaluates the Jacobian at the point of the residual
@@ -138,7 +140,7 @@ void Equations::forEachJacobian(EquationsData& d, double t, const double* y, dou
   const double* lambda = y + 2 * nq_;
   const double* mu = y + 2 * nq_ + nc_;
   const int iv = nq_, il = 2 * nq_, im = 2 * nq_ + nc_;
-  const Eigen::VectorXd& M = forces_.massDiagonal();
+  const Eigen::VectorXd& M = g.mass;
   for (int k = 0; k < nq_; ++k) {
     f(k, k, cj);
     f(k, iv + k, -1.0);

@@ -302,8 +302,28 @@ class Reader {
     const AstPtr a = c.expression();
     return constant(*a, what);
   }
+  /// A physical value: an expression of the parameters (no points, no t).
+  Expr physical(Cursor& c, const char* what) {
+    const AstPtr a = c.expression();
+    return scalar(*a, Scope{false, true, false}, what);
+  }
 
   PointIndex resolvePoint(const std::string& name, SourceLocation usedAt);
+  /// Fails at t unless it names a point (with the nearest name as a hint).
+  void requirePoint(Cursor& c, const Token& t) const {
+    if (points_.count(t.text)) return;
+    std::vector<std::string> known;
+    for (const auto& [n, p] : points_) known.push_back(n);
+    c.fail(t, "unknown point '" + t.text + "'" + hint(t.text, known));
+  }
+  /// The element t names in `by_name` (joints by their point), or a failure at t.
+  template <class Map>
+  typename Map::mapped_type named(Cursor& c, const Token& t, const Map& by_name, const char* kind) const {
+    if (auto it = by_name.find(t.text); it != by_name.end()) return it->second;
+    std::vector<std::string> known;
+    for (const auto& [n, j] : by_name) known.push_back(n);
+    c.fail(t, std::string("unknown ") + kind + " '" + t.text + "'" + hint(t.text, known));
+  }
   /// Every point, each after the points it uses: an iterative depth-first
   /// order, so that a chain of 100,000 points defined by later ones needs no
   /// deeper stack than one point does.
@@ -322,6 +342,8 @@ class Reader {
   void spring(Cursor& c);
   void torque(Cursor& c);
   void gravity(Cursor& c);
+  void force(Cursor& c);
+  void initial(Cursor& c);
   void simulate(Cursor& c);
   void output(Cursor& c);
 
@@ -342,6 +364,7 @@ class Reader {
     PointIndex index;
   };
   std::map<std::string, PendingPoint> points_;
+  std::set<std::string> rates_set_;  // what has an initial rate ("crank", "revolute A")
   std::vector<std::string> point_order_;
   std::map<std::string, BodyIndex> bodies_;
   std::map<std::string, JointIndex> joints_;
@@ -588,25 +611,21 @@ void Reader::param(Cursor& c) {
 void Reader::body(Cursor& c) {
   const Token& name = c.expectName("a body name");
   std::vector<PointIndex> pts;
-  std::optional<double> mass, inertia;
+  std::optional<Expr> mass, inertia;
   std::optional<PointExpr> com;
   SourceLocation massAt = name.at;
   while (!c.done()) {
     const Token& t = c.next();
     if (t.isName("mass")) {
       massAt = t.at;
-      mass = constantExpression(c, "the mass");
+      mass = physical(c, "the mass");
     } else if (t.isName("inertia")) {
-      inertia = constantExpression(c, "the inertia");
+      inertia = physical(c, "the inertia");
     } else if (t.isName("com")) {
       const AstPtr e = c.expression();
       com = vector(*e, Scope{}, "the centre of mass");
     } else if (t.kind == Token::Kind::Name) {
-      if (!points_.count(t.text)) {
-        std::vector<std::string> known;
-        for (const auto& [n, p] : points_) known.push_back(n);
-        c.fail(t, "unknown point '" + t.text + "'" + hint(t.text, known));
-      }
+      requirePoint(c, t);
       const PointIndex p = resolvePoint(t.text, t.at);
       if (std::find(pts.begin(), pts.end(), p) != pts.end()) c.fail(t, "point '" + t.text + "' listed twice");
       pts.push_back(p);
@@ -620,7 +639,6 @@ void Reader::body(Cursor& c) {
   std::optional<MassProperties> mp;
   if (mass || inertia || com) {
     if (!mass || !inertia) fail(massAt, "body '" + name.text + "': give both mass and inertia");
-    if (!(*mass > 0.0) || !(*inertia > 0.0)) fail(massAt, "body '" + name.text + "': mass and inertia must be positive");
     mp = MassProperties{*mass, *inertia, com};
   }
   bodies_[name.text] = b_.addBody(name.text, pts, mp);
@@ -628,11 +646,7 @@ void Reader::body(Cursor& c) {
 
 void Reader::revolute(Cursor& c) {
   const Token& at = c.expectName("the joint's point");
-  if (!points_.count(at.text)) {
-    std::vector<std::string> known;
-    for (const auto& [n, p] : points_) known.push_back(n);
-    c.fail(at, "unknown point '" + at.text + "'" + hint(at.text, known));
-  }
+  requirePoint(c, at);
   const Token& bi = c.expectName("a body");
   const Token& bj = c.expectName("a second body");
   c.expectEnd();
@@ -658,11 +672,7 @@ void Reader::revolute(Cursor& c) {
 // through P along the angle (the file's unit, at t = 0) or toward point Q.
 void Reader::prismatic(Cursor& c) {
   const Token& at = c.expectName("the joint's point");
-  if (!points_.count(at.text)) {
-    std::vector<std::string> known;
-    for (const auto& [n, p] : points_) known.push_back(n);
-    c.fail(at, "unknown point '" + at.text + "'" + hint(at.text, known));
-  }
+  requirePoint(c, at);
   const Token& bi = c.expectName("the guide body");
   const Token& bj = c.expectName("the sliding body");
   const Token& how = c.expectName("'angle' or 'toward'");
@@ -673,11 +683,7 @@ void Reader::prismatic(Cursor& c) {
     angle = toRadians(scalar(*e, Scope{}, "the axis angle"));
   } else if (how.isName("toward")) {
     const Token& q = c.expectName("the point the axis runs toward");
-    if (!points_.count(q.text)) {
-      std::vector<std::string> known;
-      for (const auto& [n, p] : points_) known.push_back(n);
-      c.fail(q, "unknown point '" + q.text + "'" + hint(q.text, known));
-    }
+    requirePoint(c, q);
     if (q.text == at.text) c.fail(q, "the axis runs from '" + at.text + "' toward another point");
     toward = resolvePoint(q.text, q.at);
   } else {
@@ -713,13 +719,7 @@ void Reader::drive(Cursor& c) {
     MotionLaw m = MotionLaw::expression(scalar(*law, Scope{true, false, false}, "the drive law"));
     if (!std::isfinite(m.derivative(0, 0.0)) || !std::isfinite(m.derivative(2, 0.0)))
       fail(law->at, "the drive law is not finite at t = 0");
-    const auto it = prismatics_.find(name);
-    if (it == prismatics_.end()) {
-      std::vector<std::string> known;
-      for (const auto& [n, j] : prismatics_) known.push_back(n);
-      c.fail(*target, "unknown prismatic joint '" + name + "'" + hint(name, known));
-    }
-    b_.addSlideDriver(name, it->second, m);
+    b_.addSlideDriver(name, named(c, *target, prismatics_, "prismatic joint"), m);
     defined_["driver:" + name] = target->at;
     return;
   }
@@ -738,13 +738,7 @@ void Reader::drive(Cursor& c) {
   if (!std::isfinite(m.derivative(0, 0.0)) || !std::isfinite(m.derivative(2, 0.0)))
     fail(law->at, "the drive law is not finite at t = 0");
   if (joint) {
-    const auto it = joints_.find(name);
-    if (it == joints_.end()) {
-      std::vector<std::string> known;
-      for (const auto& [n, j] : joints_) known.push_back(n);
-      c.fail(*target, "unknown revolute '" + name + "'" + hint(name, known));
-    }
-    b_.addJointAngleDriver(name, it->second, m);
+    b_.addJointAngleDriver(name, named(c, *target, joints_, "revolute"), m);
     defined_["driver:" + name] = target->at;
   } else {
     const BodyIndex bi = body(first);
@@ -762,11 +756,7 @@ void Reader::spring(Cursor& c) {
     const Token& pt = c.expectName("a point");
     c.expectPunct("@");
     const Token& bt = c.expectName("a body");
-    if (!points_.count(pt.text)) {
-      std::vector<std::string> known;
-      for (const auto& [n, q] : points_) known.push_back(n);
-      c.fail(pt, "unknown point '" + pt.text + "'" + hint(pt.text, known));
-    }
+    requirePoint(c, pt);
     p = resolvePoint(pt.text, pt.at);
     bd = body(bt);
     if (bd.value != 0) {
@@ -781,10 +771,10 @@ void Reader::spring(Cursor& c) {
   while (!c.done()) {
     const Token& k = c.next();
     if (k.isName("stiffness")) {
-      s.stiffness = constantExpression(c, "the stiffness");
+      s.stiffness = physical(c, "the stiffness");
       stiff = true;
     } else if (k.isName("damping")) {
-      s.damping = constantExpression(c, "the damping");
+      s.damping = physical(c, "the damping");
     } else if (k.isName("length")) {
       const AstPtr e = c.expression();
       s.free_length = scalar(*e, Scope{}, "the free length");
@@ -793,27 +783,93 @@ void Reader::spring(Cursor& c) {
     }
   }
   if (!stiff) fail(name.at, "spring '" + name.text + "' needs a stiffness");
-  if (s.stiffness < 0.0 || s.damping < 0.0) fail(name.at, "negative stiffness or damping");
+  defined_["force:" + s.name] = name.at;
   b_.addSpringDamper(s);
 }
 
 void Reader::torque(Cursor& c) {
   const Token& name = c.expectName("a torque name");
   const Token& bt = c.expectName("a body");
-  const double value = constantExpression(c, "the torque");
+  const Expr value = physical(c, "the torque");
   c.expectEnd();
   const BodyIndex bi = body(bt);
   if (bi.value == 0) c.fail(bt, "a torque acts on a moving body");
+  defined_["force:" + name.text] = name.at;
   b_.addTorque(name.text, bi, value);
 }
 
 void Reader::gravity(Cursor& c) {
   const AstPtr e = c.expression();
   c.expectEnd();
-  const PointExpr g = vector(*e, Scope{false, false, false}, "gravity");
-  const Eigen::Vector2d gv(g.x.eval<double>(std::span<const double>()), g.y.eval<double>(std::span<const double>()));
-  if (!gv.allFinite()) fail(e->at, "gravity is not a finite vector");
-  b_.setGravity(gv);
+  const PointExpr g = vector(*e, Scope{false, true, false}, "gravity");
+  if (g.x.isConstant() && g.y.isConstant()) {
+    const Eigen::Vector2d gv(g.x.eval<double>(std::span<const double>()), g.y.eval<double>(std::span<const double>()));
+    if (!gv.allFinite()) fail(e->at, "gravity is not a finite vector");
+  }
+  b_.setGravity(g);
+}
+
+// force NAME P@BODY (fx, fy) [in world | in body]: a constant force at a
+// point of a moving body, fixed in the world's axes (the default) or the body's.
+void Reader::force(Cursor& c) {
+  const Token& name = c.expectName("a force name");
+  PointForce f;
+  f.name = name.text;
+  const Token& pt = c.expectName("the point the force acts at");
+  c.expectPunct("@");
+  const Token& bt = c.expectName("a body");
+  requirePoint(c, pt);
+  f.at = resolvePoint(pt.text, pt.at);
+  f.body = body(bt);
+  if (f.body.value == 0) c.fail(bt, "a force acts on a moving body");
+  const auto& pts = b_.bodyPoints(f.body);
+  if (std::find(pts.begin(), pts.end(), f.at) == pts.end())
+    c.fail(pt, "body '" + bt.text + "' does not carry point '" + pt.text + "'");
+  const AstPtr e = c.expression();
+  f.value = vector(*e, Scope{false, true, false}, "the force");
+  if (!c.done()) {
+    c.expectKeyword("in");
+    const Token& frame = c.expectName("'world' or 'body'");
+    if (!frame.isName("world") && !frame.isName("body"))
+      c.fail(frame, "expected 'world' or 'body', found '" + frame.text + "'");
+    f.in_body_frame = frame.isName("body");
+  }
+  c.expectEnd();
+  defined_["force:" + name.text] = name.at;
+  b_.addPointForce(std::move(f));
+}
+
+// initial BODY rate = EXPR | initial revolute P rate = EXPR | initial
+// prismatic P rate = EXPR: a rate at t0 of a dynamic analysis, in the file's
+// angle unit per second (a prismatic's: length unit per second).
+void Reader::initial(Cursor& c) {
+  const Token& first = c.expectName("a body, 'revolute' or 'prismatic'");
+  InitialRate r;
+  const Token* target = &first;
+  std::string subject;
+  if (first.isName("revolute") || first.isName("prismatic")) {
+    target = &c.expectName("the joint's point");
+    if (first.isName("revolute")) {
+      r.kind = Driver::Kind::JointAngle;
+      r.joint = named(c, *target, joints_, "revolute");
+    } else {
+      r.kind = Driver::Kind::Slide;
+      r.prismatic = named(c, *target, prismatics_, "prismatic joint");
+    }
+    subject = first.text + " " + target->text;
+  } else {
+    r.body = body(first);
+    if (r.body.value == 0) c.fail(first, "ground has no rate");
+    subject = first.text;
+  }
+  c.expectKeyword("rate");
+  c.expectPunct("=");
+  const Expr v = physical(c, "the initial rate");
+  c.expectEnd();
+  r.value = r.kind == Driver::Kind::Slide ? v : toRadians(v);
+  if (!rates_set_.insert(subject).second) c.fail(first, "a second initial rate of " + subject);
+  defined_["rate:" + std::to_string(rates_set_.size() - 1)] = first.at;
+  b_.addInitialRate(std::move(r));
 }
 
 void Reader::simulate(Cursor& c) {
@@ -839,11 +895,7 @@ void Reader::output(Cursor& c) {
   if (c.done()) c.fail(c.peek(), "expected at least one point after 'output'");
   while (!c.done()) {
     const Token& t = c.expectName("a point");
-    if (!points_.count(t.text)) {
-      std::vector<std::string> known;
-      for (const auto& [n, p] : points_) known.push_back(n);
-      c.fail(t, "unknown point '" + t.text + "'" + hint(t.text, known));
-    }
+    requirePoint(c, t);
     b_.addOutput(resolvePoint(t.text, t.at));
   }
 }
@@ -851,7 +903,7 @@ void Reader::output(Cursor& c) {
 Model Reader::read() {
   static const std::vector<std::string> keywords = {"units",  "param",    "point",  "body",    "revolute",
                                                     "prismatic", "drive", "spring", "torque", "gravity",
-                                                    "simulate", "output"};
+                                                    "force", "initial", "simulate", "output"};
   // Pass 1: keywords, names and their places, so that any order works.
   std::vector<std::pair<const Statement*, std::string>> byKind;
   for (const auto& s : statements_) {
@@ -903,6 +955,8 @@ Model Reader::read() {
   each("spring", [&](Cursor& c) { spring(c); });
   each("torque", [&](Cursor& c) { torque(c); });
   each("gravity", [&](Cursor& c) { gravity(c); });
+  each("force", [&](Cursor& c) { force(c); });
+  each("initial", [&](Cursor& c) { initial(c); });
   each("simulate", [&](Cursor& c) { simulate(c); });
   each("output", [&](Cursor& c) { output(c); });
   if (bodies_.empty()) fail({1, 1}, "the file defines no body");

@@ -68,6 +68,9 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
     return s;
   };
   auto point = [&](const PointExpr& e) { return pointNaming(e, named.size()); };
+  // Physical values are expressions of the parameters alone.
+  auto value = [&](const Expr& e) { return e.toString(names); };
+  auto pair = [&](const PointExpr& e) { return "(" + value(e.x) + ", " + value(e.y) + ")"; };
   for (size_t k = 0; k < m.points().size(); ++k)
     os << "point " << m.points()[k].name << " = " << pointNaming(m.points()[k].p0, 2 * k) << '\n';
   os << '\n';
@@ -76,7 +79,7 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
     os << "body " << bodies[b].name;
     for (auto p0 : bodies[b].points) os << ' ' << m.points()[p0.u()].name;
     if (bodies[b].mass) {
-      os << " mass " << number(bodies[b].mass->mass) << " inertia " << number(bodies[b].mass->inertia);
+      os << " mass " << value(bodies[b].mass->mass) << " inertia " << value(bodies[b].mass->inertia);
       if (bodies[b].mass->com) os << " com " << point(*bodies[b].mass->com);
     }
     os << '\n';
@@ -103,13 +106,23 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
   }
   for (const auto& s : m.springs()) {
     os << "spring " << s.name << ' ' << m.points()[s.a.u()].name << '@' << bodies[s.body_a.u()].name << ' '
-       << m.points()[s.b.u()].name << '@' << bodies[s.body_b.u()].name << " stiffness " << number(s.stiffness);
-    if (s.damping > 0) os << " damping " << number(s.damping);
+       << m.points()[s.b.u()].name << '@' << bodies[s.body_b.u()].name << " stiffness " << value(s.stiffness);
+    if (!s.damping.isConstant() || s.damping.eval<double>(std::span<const double>()) != 0.0)
+      os << " damping " << value(s.damping);
     if (s.free_length) os << " length " << s.free_length->toString(names, named);
     os << '\n';
   }
-  for (const auto& t : m.torques()) os << "torque " << t.name << ' ' << bodies[t.body.u()].name << ' ' << number(t.value) << '\n';
-  if (!m.gravity().isZero()) os << "gravity (" << number(m.gravity().x()) << ", " << number(m.gravity().y()) << ")\n";
+  for (const auto& t : m.torques()) os << "torque " << t.name << ' ' << bodies[t.body.u()].name << ' ' << value(t.value) << '\n';
+  for (const auto& f : m.forces())
+    os << "force " << f.name << ' ' << m.points()[f.at.u()].name << '@' << bodies[f.body.u()].name << ' ' << pair(f.value)
+       << (f.in_body_frame ? " in body" : "") << '\n';
+  if (m.hasGravity()) os << "gravity " << pair(m.gravity()) << '\n';
+  for (const auto& r : m.initialRates()) {
+    if (r.kind == Driver::Kind::BodyAngle) os << "initial " << bodies[r.body.u()].name;
+    else if (r.kind == Driver::Kind::JointAngle) os << "initial revolute " << m.points()[m.joints()[r.joint.u()].at.u()].name;
+    else os << "initial prismatic " << m.points()[m.prismatics()[r.prismatic.u()].at.u()].name;
+    os << " rate = " << value(r.value) << '\n';
+  }
   os << "simulate t = " << number(m.span().t0) << " .. " << number(m.span().t1) << " samples " << m.span().samples
      << '\n';
   if (!m.outputs().empty()) {

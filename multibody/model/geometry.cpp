@@ -12,6 +12,47 @@ template <class D>
 double value(const Eigen::AutoDiffScalar<D>& x) { return x.value(); }
 }  // namespace
 
+// The physical values (the tape's last outputs), the mass matrix's diagonal
+// from them, and the checks that keep the equations meaningful: a body's mass
+// and inertia positive, a spring's stiffness and damping not negative.
+template <class S>
+void physicalValues(const Model& model, const S* values, const S& zero, GeometryT<S>& g) {
+  const PhysicalLayout& l = model.physicalLayout();
+  g.physical.resize(static_cast<size_t>(l.size), zero);
+  for (int k = 0; k < l.size; ++k) g.physical[static_cast<size_t>(k)] = values[k] + zero;  // one gradient size for all
+  auto fail = [&](const std::string& why, const std::string& subject) {
+    if (!g.degenerate.empty()) return;
+    g.degenerate = why;
+    g.degenerate_subject = subject;
+  };
+  const auto& bodies = model.bodies();
+  g.mass.setConstant(model.nq(), zero);
+  for (size_t b = 1; b < bodies.size(); ++b) {
+    if (!bodies[b].mass) continue;
+    const int mb = static_cast<int>(b - 1);
+    const S& m = g.physical[static_cast<size_t>(PhysicalLayout::mass(mb))];
+    const S& J = g.physical[static_cast<size_t>(PhysicalLayout::inertia(mb))];
+    if (!(value(m) > 0.0) || !(value(J) > 0.0))
+      fail("body '" + bodies[b].name + "': mass " + std::to_string(value(m)) + " and inertia " +
+               std::to_string(value(J)) + " must be positive",
+           "body:" + bodies[b].name);
+    g.mass(3 * mb) = m;
+    g.mass(3 * mb + 1) = m;
+    g.mass(3 * mb + 2) = J;
+  }
+  for (size_t k = 0; k < model.springs().size(); ++k) {
+    const double kv = value(g.physical[static_cast<size_t>(l.stiffness(static_cast<int>(k)))]);
+    const double cv = value(g.physical[static_cast<size_t>(l.damping(static_cast<int>(k)))]);
+    if (!(kv >= 0.0) || !(cv >= 0.0))
+      fail("spring '" + model.springs()[k].name + "': stiffness " + std::to_string(kv) + " and damping " +
+               std::to_string(cv) + " must not be negative",
+           "force:" + model.springs()[k].name);
+  }
+  for (int k = 0; k < l.size; ++k)
+    if (!std::isfinite(value(g.physical[static_cast<size_t>(k)])))
+      fail("a physical value (mass, force, rate ...) is not finite", "");
+}
+
 template <class S>
 GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   using std::cos, std::sin, std::sqrt;
@@ -96,6 +137,7 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
     g.axis.emplace_back(c * w.x() + sn * w.y(), -sn * w.x() + c * w.y());  // A_i^T w
     g.slide_angle.push_back(S(angle[pj.j.u()] - angle[pj.i.u()]));
   }
+  physicalValues(model, values.data() + next_length, zero, g);
   return g;
 }
 
@@ -151,12 +193,23 @@ void fillGeometry(const Model& model, std::span<const double> p, Geometry& out) 
     v.slide_angle.push_back(gd.slide_angle[k].value());
     setRow(out.slide_angle_p, static_cast<Eigen::Index>(k), gd.slide_angle[k]);
   }
+  auto column = [&](const auto& from, auto& to, Eigen::MatrixXd& to_p) {
+    const auto n = static_cast<Eigen::Index>(from.size());
+    to.resize(static_cast<size_t>(n));
+    to_p.resize(n, ns);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      to[static_cast<size_t>(k)] = from[static_cast<size_t>(k)].value();
+      setRow(to_p, k, from[static_cast<size_t>(k)]);
+    }
+  };
   v.q0.resize(gd.q0.size());
   out.q0_p.resize(gd.q0.size(), ns);
   for (Eigen::Index k = 0; k < gd.q0.size(); ++k) {
     v.q0(k) = gd.q0(k).value();
     setRow(out.q0_p, k, gd.q0(k));
   }
+  column(gd.mass, v.mass, out.mass_p);
+  column(gd.physical, v.physical, out.physical_p);
 }
 }  // namespace
 

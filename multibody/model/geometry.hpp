@@ -24,6 +24,8 @@ struct GeometryT {
   std::vector<Vec2<S>> axis;      ///< (prismatic joints) unit axis in the guide's frame
   std::vector<S> slide_angle;     ///< (prismatic joints) slider's angle minus the guide's at t = 0 [rad]
   Eigen::Matrix<S, Eigen::Dynamic, 1> q0;  ///< (nq) body coordinates at t = 0 [length, rad]
+  std::vector<S> physical;        ///< the physical values, at Model::physicalLayout()'s places
+  Eigen::Matrix<S, Eigen::Dynamic, 1> mass;  ///< (nq) diagonal of the mass matrix: m, m, J per body
   std::string degenerate;         ///< non-empty: why the geometry cannot be used
   std::string degenerate_subject; ///< "body:name" of the degenerate body
 };
@@ -41,6 +43,8 @@ struct Geometry {
   Eigen::MatrixXd axis_p;      ///< (2 prismatic joints x ns)
   Eigen::MatrixXd slide_angle_p;  ///< (prismatic joints x ns)
   Eigen::MatrixXd q0_p;        ///< (nq x ns)
+  Eigen::MatrixXd physical_p;  ///< (physical values x ns)
+  Eigen::MatrixXd mass_p;      ///< (nq x ns)
   int ns() const { return static_cast<int>(sens.size()); }
 };
 

@@ -81,6 +81,25 @@ void Model::compileGeometry() {
     if (s.free_length) roots.push_back(*s.free_length);
   for (const auto& j : prismatics_)
     if (j.angle) roots.push_back(*j.angle);
+  // The physical values, in physicalLayout()'s order.
+  const size_t first = roots.size();
+  for (size_t b = 1; b < bodies_.size(); ++b) {
+    const auto& mp = bodies_[b].mass;
+    roots.insert(roots.end(), {mp ? mp->mass : Expr(0.0), mp ? mp->inertia : Expr(0.0)});
+  }
+  auto here = [&] { return static_cast<int>(roots.size() - first); };
+  PhysicalLayout& l = physical_layout_;
+  l.springs = here();
+  for (const auto& s : springs_) roots.insert(roots.end(), {s.stiffness, s.damping});
+  l.torques = here();
+  for (const auto& t : torques_) roots.push_back(t.value);
+  l.gravity = here();
+  roots.insert(roots.end(), {gravity_.x, gravity_.y});
+  l.forces = here();
+  for (const auto& f : forces_) roots.insert(roots.end(), {f.value.x, f.value.y});
+  l.rates = here();
+  for (const auto& r : rates_) roots.push_back(r.value);
+  l.size = here();
   geometry_tape_ = ExprTape(roots);
 }
 

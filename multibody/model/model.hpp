@@ -12,6 +12,7 @@
 
 #include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -61,9 +62,14 @@ struct Point {
   PointExpr p0;  ///< world position at t = 0 [length unit]
 };
 
+// Physical quantities (masses, inertias, stiffnesses, dampings, torques,
+// forces, gravity, initial rates) are expressions of the parameters like the
+// geometry, so that a stiffness can be identified as a length can; a model's
+// equations read their values, and their derivatives, from the geometry.
+
 struct MassProperties {
-  double mass = 0.0;     ///< [mass unit]
-  double inertia = 0.0;  ///< about the centre of mass [mass unit * length unit^2]
+  Expr mass;     ///< [mass unit]
+  Expr inertia;  ///< about the centre of mass [mass unit * length unit^2]
   std::optional<PointExpr> com;  ///< centre of mass at t = 0; default: centroid of the points
 };
 
@@ -131,15 +137,52 @@ struct SpringDamper {
   std::string name;
   PointIndex a, b;
   BodyIndex body_a, body_b;
-  double stiffness = 0.0;  ///< [force unit / length unit]
-  double damping = 0.0;    ///< [force unit * s / length unit]
+  Expr stiffness;  ///< [force unit / length unit]
+  Expr damping;    ///< [force unit * s / length unit]
   std::optional<Expr> free_length;  ///< default: the distance at t = 0
 };
 
 struct Torque {
   std::string name;
   BodyIndex body;
-  double value = 0.0;  ///< constant torque [force unit * length unit]
+  Expr value;  ///< constant torque [force unit * length unit]
+};
+
+/// A constant force at a point of a moving body, fixed in the world's axes
+/// or in the body's own (turning with it).
+struct PointForce {
+  std::string name;
+  BodyIndex body;
+  PointIndex at;
+  PointExpr value;  ///< [force unit]
+  bool in_body_frame = false;
+};
+
+/// A prescribed rate at the start of a dynamic analysis: a body's angular
+/// velocity or a revolute joint's relative one [rad/s], or a prismatic
+/// joint's slide rate [length unit/s]. The initial velocities are the ones
+/// of least kinetic energy that satisfy the constraints and these rates.
+struct InitialRate {
+  Driver::Kind kind = Driver::Kind::BodyAngle;  ///< what it sets, as a driver would drive it
+  BodyIndex body;
+  JointIndex joint;
+  PrismaticIndex prismatic;
+  Expr value;
+};
+
+/// Where each physical quantity sits among the geometry's physical values
+/// (GeometryT::physical), fixed at build(): each moving body's mass and
+/// inertia (zero without mass), each spring's stiffness and damping, each
+/// torque, gravity (x, y), each point force (x, y), each initial rate.
+struct PhysicalLayout {
+  int springs = 0, torques = 0, gravity = 0, forces = 0, rates = 0, size = 0;
+  static int mass(int moving_body) { return 2 * moving_body; }
+  static int inertia(int moving_body) { return 2 * moving_body + 1; }
+  int stiffness(int k) const { return springs + 2 * k; }
+  int damping(int k) const { return springs + 2 * k + 1; }
+  int torque(int k) const { return torques + k; }
+  int force(int k) const { return forces + 2 * k; }
+  int rate(int k) const { return rates + k; }
 };
 
 struct TimeSpan {
@@ -172,7 +215,15 @@ class Model {
   const std::vector<Driver>& drivers() const { return drivers_; }
   const std::vector<SpringDamper>& springs() const { return springs_; }
   const std::vector<Torque>& torques() const { return torques_; }
-  const Eigen::Vector2d& gravity() const { return gravity_; }  ///< [length unit / s^2]
+  const std::vector<PointForce>& forces() const { return forces_; }
+  const std::vector<InitialRate>& initialRates() const { return rates_; }
+  const PointExpr& gravity() const { return gravity_; }  ///< [length unit / s^2]
+  /// Whether the model names a gravity other than the constant zero.
+  bool hasGravity() const { return !(gravity_.x.isConstant() && gravity_.y.isConstant() && gravityAt({}).isZero()); }
+  /// Gravity at the parameters p.
+  Eigen::Vector2d gravityAt(std::span<const double> p) const {
+    return {gravity_.x.eval<double>(p), gravity_.y.eval<double>(p)};
+  }
   const std::vector<PointIndex>& outputs() const { return outputs_; }
   const TimeSpan& span() const { return span_; }
   const std::string& lengthUnit() const { return length_unit_; }
@@ -216,9 +267,11 @@ class Model {
   std::string constraintName(int row) const;
   /// "joint:name" or "driver:name" of the element owning row r (ModelError's subject).
   std::string constraintSubject(int row) const;
-  /// Every point (x, y), then every moving body's frame origin (x, y), then
-  /// every given spring free length, compiled into one program.
+  /// Every point (x, y), then every moving body's frame origin (x, y), every
+  /// given spring free length, every prismatic axis angle given, then the
+  /// physical values (physicalLayout()), compiled into one program.
   const ExprTape& geometryTape() const { return geometry_tape_; }
+  const PhysicalLayout& physicalLayout() const { return physical_layout_; }
 
  private:
   friend class ModelBuilder;
@@ -230,7 +283,9 @@ class Model {
   std::vector<Driver> drivers_;
   std::vector<SpringDamper> springs_;
   std::vector<Torque> torques_;
-  Eigen::Vector2d gravity_ = Eigen::Vector2d::Zero();
+  std::vector<PointForce> forces_;
+  std::vector<InitialRate> rates_;
+  PointExpr gravity_{0.0, 0.0};
   std::vector<PointIndex> outputs_;
   TimeSpan span_;
   std::string length_unit_ = "mm";
@@ -245,6 +300,7 @@ class Model {
   std::vector<std::vector<int>> attachment_of_;  // [body][point] -> attachment or -1
   std::vector<PointExpr> frame_origin_;
   ExprTape geometry_tape_;
+  PhysicalLayout physical_layout_;
   void compileGeometry();
 };
 

@@ -32,12 +32,13 @@ struct EnergyReport {
   double max_drift = 0.0;     // max |E(t) - E(0)| - work of torques
   double max_kinetic = 0.0;
   double max_phi = 0.0;       // max |Phi| at the outputs
+  double dissipated = 0.0;
 };
 
 EnergyReport energy(const Model& m, const SimulationResult& r) {
   const std::vector<double> p = m.nominal();
   const EnergyBalance b = energyBalance(m, p, r);
-  EnergyReport e{b.max_drift, b.max_kinetic, 0.0};
+  EnergyReport e{b.max_drift, b.max_kinetic, 0.0, b.dissipated};
   const Geometry g = computeGeometry(m, p, {});
   const Constraints c(m);
   Eigen::VectorXd phi(m.nc());
@@ -174,12 +175,17 @@ TEST_CASE("four-bar with a spring and a torque: work-energy balance, damping dis
   MESSAGE("spring + torque: |E - E0 - work| / max kinetic = " << e.max_drift / e.max_kinetic);
   CHECK(e.max_drift / e.max_kinetic < 1e-6);
 
+  // With a damper the balance counts what it dissipated (Simpson's rule on
+  // the samples: 2001 of them keep the quadrature's error below 1e-7).
   const Model damped = swingingFourBar(true, 0.5);
-  Simulator simd(damped, tight(2.0, 801));
+  Simulator simd(damped, tight(2.0, 2001));
   const SimulationResult rd = simd.run(damped.nominal());
   REQUIRE(rd.summary.ok());
   const EnergyReport ed = energy(damped, rd);
-  CHECK(ed.max_drift / ed.max_kinetic > 1e-3);  // the damper takes energy out
+  MESSAGE("damped: |E - E0 - work + dissipated| / max kinetic = " << ed.max_drift / ed.max_kinetic
+                                                                   << ", dissipated / max kinetic = " << ed.dissipated / ed.max_kinetic);
+  CHECK(ed.dissipated / ed.max_kinetic > 1e-2);  // the damper takes energy out
+  CHECK(ed.max_drift / ed.max_kinetic < 1e-6);
 }
 
 TEST_CASE("dynamic analysis: sensitivities agree with central differences") {
