@@ -150,8 +150,9 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
   if (m.analysis() == Analysis::Dynamic && r.t.size() > 0) {
     const EnergyBalance e = energyBalance(m, p, r);
     j["energy"] = {{"initial", e.initial}, {"max_drift", e.max_drift}, {"max_kinetic", e.max_kinetic},
-                   {"relative_drift", e.relative()},
-                   {"note", "kinetic + potential (gravity, springs) - work of constant torques; dampers dissipate"}};
+                   {"relative_drift", e.relative()}, {"dissipated", e.dissipated},
+                   {"note", "kinetic + potential (gravity, springs, world-fixed forces) - work of constant torques"
+                            " + dissipated by dampers (less body-fixed forces' work, Simpson's rule on the samples)"}};
   }
   return j;
 }

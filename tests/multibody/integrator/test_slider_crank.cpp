@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "multibody/format/linkage_format.hpp"
@@ -72,4 +73,109 @@ TEST_CASE("slider-crank: the slider against the closed form, positions and sensi
     CHECK(worst_pos < 1e-6);
     CHECK(worst_sens < 1e-6 * largest);
   }
+}
+
+namespace {
+
+/// The output points of `m` at parameters p, by a closed form: (samples x 2 outputs).
+using ClosedForm = std::function<Eigen::MatrixXd(const std::vector<double>& p, const Eigen::VectorXd& t)>;
+
+/// Runs the example at the nominal parameters and at `sets` seeded random
+/// sets in its ranges; the outputs against the closed form (1e-6 mm) and
+/// their sensitivities against central differences of the closed form (1e-6
+/// of the largest). Returns the worst position error.
+double checkAgainstClosedForm(const Model& m, const ClosedForm& f, int sets, std::uint64_t seed) {
+  SimulatorOptions o;
+  o.sensitivities = true;
+  o.rtol = 1e-10;
+  Simulator sim(m, o);
+  std::mt19937_64 rng(seed);
+  double worst = 0.0;
+  for (int set = 0; set <= sets; ++set) {
+    std::vector<double> p = m.nominal();
+    if (set > 0)
+      for (size_t k = 0; k < p.size(); ++k)
+        p[k] = std::uniform_real_distribution<double>(m.parameters()[k].lower, m.parameters()[k].upper)(rng);
+    CAPTURE(set);
+    const auto res = sim.run(p);
+    REQUIRE_MESSAGE(res.summary.ok(), res.summary.briefReport());
+    const double pos = (res.points - f(p, res.t)).cwiseAbs().maxCoeff();
+    CHECK(pos < 1e-6);
+    worst = std::max(worst, pos);
+    double largest = 0.0, worst_sens = 0.0;
+    for (size_t k = 0; k < p.size(); ++k) {
+      const double h = 1e-5 * (m.parameters()[k].upper - m.parameters()[k].lower);
+      std::vector<double> pp = p, pm = p;
+      pp[k] += h;
+      pm[k] -= h;
+      const Eigen::MatrixXd fd = (f(pp, res.t) - f(pm, res.t)) / (2 * h);
+      largest = std::max(largest, fd.cwiseAbs().maxCoeff());
+      worst_sens = std::max(worst_sens, (res.dpoints[k] - fd).cwiseAbs().maxCoeff());
+    }
+    CHECK(worst_sens < 1e-6 * largest);
+  }
+  return worst;
+}
+
+Model example(const char* name) { return loadLinkage(std::string(MECHSYNTH_SOURCE_DIR "/examples/") + name); }
+
+}  // namespace
+
+TEST_CASE("in-line slider-crank example: closed form over random sets, and the stroke is 2 r") {
+  const Model m = example("slider_crank_inline.linkage");
+  const ClosedForm f = [](const std::vector<double>& p, const Eigen::VectorXd& t) {
+    const double r = p[0], l = p[1], th0 = p[2];
+    Eigen::MatrixXd B(t.size(), 2);
+    for (Eigen::Index k = 0; k < t.size(); ++k) {
+      const double th = (th0 + 360.0 * t(k)) * M_PI / 180.0;
+      B(k, 0) = r * std::cos(th) + std::sqrt(l * l - r * r * std::sin(th) * std::sin(th));
+      B(k, 1) = 0.0;
+    }
+    return B;
+  };
+  MESSAGE("in-line slider-crank: worst position error " << checkAgainstClosedForm(m, f, 10, 21) << " mm");
+  Simulator sim(m);
+  const auto res = sim.run(m.nominal());  // th0 = 0: both dead centres are samples
+  REQUIRE(res.summary.ok());
+  const double stroke = res.points.col(0).maxCoeff() - res.points.col(0).minCoeff();
+  CHECK(std::abs(stroke - 2 * m.nominal()[0]) < 1e-6);
+}
+
+TEST_CASE("Whitworth quick-return example: the ram against the closed form over random sets") {
+  const Model m = example("whitworth_quick_return.linkage");
+  REQUIRE(m.prismatics().size() == 2);  // the block on the turning lever, the ram on ground
+  const ClosedForm f = [](const std::vector<double>& p, const Eigen::VectorXd& t) {
+    const double d = p[0], r = p[1], R = p[2], l = p[3], yr = p[4], th0 = p[5];
+    Eigen::MatrixXd D(t.size(), 2);
+    for (Eigen::Index k = 0; k < t.size(); ++k) {
+      const double th = (th0 + 360.0 * t(k)) * M_PI / 180.0;
+      const double psi = std::atan2(r * std::sin(th) + d, r * std::cos(th));
+      const double cx = -R * std::cos(psi), cy = -d - R * std::sin(psi);
+      D(k, 0) = cx + std::sqrt(l * l - (yr - cy) * (yr - cy));
+      D(k, 1) = yr;
+    }
+    return D;
+  };
+  MESSAGE("Whitworth: worst position error " << checkAgainstClosedForm(m, f, 10, 22) << " mm");
+}
+
+TEST_CASE("knuckle-joint press example: the ram against the closed form over random sets") {
+  const Model m = example("knuckle_press.linkage");
+  const ClosedForm f = [](const std::vector<double>& p, const Eigen::VectorXd& t) {
+    const double r = p[0], c = p[1], a = p[2], b = p[3], th0 = p[4];
+    Eigen::MatrixXd R(t.size(), 2);
+    for (Eigen::Index k = 0; k < t.size(); ++k) {
+      const double th = (th0 + 360.0 * t(k)) * M_PI / 180.0;
+      const Eigen::Vector2d A(160 + r * std::cos(th), -80 + r * std::sin(th));
+      // K: distance c from A and a from F = (0, 0), left of A -> F
+      const Eigen::Vector2d d = -A;
+      const double L = d.norm(), x = (c * c - a * a + L * L) / (2 * L), h = std::sqrt(c * c - x * x);
+      const Eigen::Vector2d u = d / L, left(-u.y(), u.x());
+      const Eigen::Vector2d K = A + x * u + h * left;
+      R(k, 0) = 0.0;
+      R(k, 1) = K.y() - std::sqrt(b * b - K.x() * K.x());
+    }
+    return R;
+  };
+  MESSAGE("knuckle press: worst position error " << checkAgainstClosedForm(m, f, 10, 23) << " mm");
 }
