@@ -32,6 +32,7 @@ add_executable(mechsynth_tests
   synth/synthesis/test_physics_term.cpp
   synth/synthesis/test_shipped_networks.cpp
   synth/synthesis/test_synthesis.cpp
+  synth/synthesis/test_identification.cpp
   synth/synthesis/test_training.cpp
   apps/test_hostile_inputs.cpp
   apps/test_simulate_cli.cpp
