@@ -540,12 +540,25 @@ DatasetReader::DatasetReader(const std::vector<std::string>& folders, DatasetChe
     }
     if (parts_.empty()) {
       params_ = static_cast<int>(part.params.rowSize());
-      traj_ = part.trajectories.rowSize();
-    } else if (part.params.rowSize() != params_ || part.trajectories.rowSize() != traj_) {
+      row_ = part.trajectories.rowSize();
+      width_ = width;
+    } else if (part.params.rowSize() != params_ || part.trajectories.rowSize() != row_) {
       fail(": other array shapes than '" + folders[0] + "'");
     }
     size_ += part.params.rows();
     parts_.push_back(std::move(part));
+  }
+  // Training and synthesis fit the first output point: of a dataset that
+  // stores several, its x, y are gathered once into one compact array.
+  traj_ = width_ > 0 ? row_ / width_ * 2 : row_;
+  if (width_ > 2) {
+    first_output_.resize(static_cast<size_t>(size_ * traj_));
+    for (const auto& p : parts_)
+      for (int64_t l = 0; l < p.params.rows(); ++l) {
+        const float* from = p.trajectories.data<float>() + l * row_;
+        float* to = first_output_.data() + (p.first + l) * traj_;
+        for (int64_t k = 0; k < traj_ / 2; ++k) to[2 * k] = from[k * width_], to[2 * k + 1] = from[k * width_ + 1];
+      }
   }
   // Shards of one job hold disjoint sets; a copy of a shard would repeat them.
   if (parts_.size() > 1) {
@@ -574,6 +587,10 @@ const double* DatasetReader::params(int64_t i) const {
 }
 
 const float* DatasetReader::trajectory(int64_t i) const {
+  if (!first_output_.empty()) {
+    if (i < 0 || i >= size_) throw std::out_of_range("dataset row out of range");
+    return first_output_.data() + i * traj_;
+  }
   int64_t l = 0;
   const Part& p = part(i, l);
   return p.trajectories.data<float>() + l * traj_;

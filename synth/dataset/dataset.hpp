@@ -78,8 +78,10 @@ class DatasetReader final : public surrogate::TrainingData {
   explicit DatasetReader(const std::vector<std::string>& folders, DatasetCheck check = DatasetCheck::Full);
   int64_t size() const override { return size_; }
   int parameters() const { return params_; }
-  int64_t trajectoryFloats() const override { return traj_; }  ///< per set (samples x 2 outputs)
-  /// Row i: its parameters (P doubles), trajectory (T x 2 floats) and index.
+  /// Per set: samples x 2, the first output point's x and y (what training
+  /// and synthesis fit; a dataset may store more outputs).
+  int64_t trajectoryFloats() const override { return traj_; }
+  /// Row i: its parameters (P doubles), first output's trajectory (T x 2 floats) and index.
   const double* params(int64_t i) const override;
   const float* trajectory(int64_t i) const override;
   int64_t index(int64_t i) const;
@@ -100,6 +102,8 @@ class DatasetReader final : public surrogate::TrainingData {
   std::vector<double> lower_, upper_;
   std::string model_file_, model_hash_;
   int64_t size_ = 0, traj_ = 0;
+  int64_t row_ = 0, width_ = 0;      // a stored set's floats; 2 x the outputs stored
+  std::vector<float> first_output_;  // (size x traj) when more than one output is stored
   int params_ = 0;
 };
 

@@ -27,6 +27,26 @@ simulate t = 0 .. 1 samples 11
 output B
 )";
 
+/// A free slider-crank (dynamic analysis): the base of the prismatic, force,
+/// initial-rate and physical-value cases.
+inline const std::string kFreeSlider = R"(units length mm angle deg time s mass kg
+param k = 40 in [5, 100]
+point O = (0, 0)
+point A = (0, 50)
+point B = (150, 0)
+point C = (180, 0)
+body crank O A mass 0.3 inertia 400
+body rod A B mass 0.4 inertia 800
+body slider B C mass 0.5 inertia 40
+revolute O ground crank
+revolute A crank rod
+revolute B rod slider
+prismatic B ground slider angle 0
+spring pull O@ground B@slider stiffness k
+simulate t = 0 .. 1 samples 11
+output B
+)";
+
 inline std::string replace(std::string s, const std::string& from, const std::string& to) {
   const auto k = s.find(from);
   REQUIRE(k != std::string::npos);
@@ -39,7 +59,7 @@ struct MalformedCase {
 };
 
 inline std::vector<MalformedCase> malformedLinkages() {
-  const std::string fb = kFourBar;
+  const std::string fb = kFourBar, sc = kFreeSlider;
   return {
       {"prm x = 1 in [0, 2]\n", "f.linkage:1:1:", "unknown statement 'prm'; did you mean 'param'?"},
       {"param x = 5 in [0, 2]\n", "f.linkage:1:7:", "outside its range"},
@@ -87,6 +107,37 @@ inline std::vector<MalformedCase> malformedLinkages() {
       {std::string("point A = (0, 0)\x01\n"), "f.linkage:1:17:", "unexpected byte 1"},
       {replace(fb, "output B", "output B\nbody loose A B"), "f.linkage:17:6:", "body 'loose' is not connected by any joint"},
       {replace(fb, "output B", "output B\ngravity (0, -981/0)"), "f.linkage:17:9:", "gravity is not a finite vector"},
+      // prismatic joints and linear drivers
+      {replace(sc, "prismatic B ground slider angle 0", "prismatic Q ground slider angle 0"), "f.linkage:13:11:", "unknown point 'Q'"},
+      {replace(sc, "prismatic B ground slider angle 0", "prismatic B ground slider along 0"), "f.linkage:13:27:", "expected 'angle' or 'toward'"},
+      {replace(sc, "prismatic B ground slider angle 0", "prismatic B ground slider toward Z"), "f.linkage:13:34:", "unknown point 'Z'"},
+      {replace(sc, "prismatic B ground slider angle 0", "prismatic B ground slider toward B"), "f.linkage:13:34:", "the axis runs from 'B' toward another point"},
+      {replace(sc, "prismatic B ground slider angle 0", "prismatic B ground crank angle 0"), "f.linkage:13:20:", "does not carry point 'B'"},
+      {replace(sc, "prismatic B ground slider angle 0", "prismatic B ground slider angle A"), "f.linkage:13:33:", "expected a number for the axis angle"},
+      {replace(sc, "output B", "output B\ndrive prismatic Q distance = 10 * t"), "f.linkage:17:17:", "unknown prismatic joint 'Q'"},
+      {replace(sc, "output B", "output B\ndrive prismatic B angle = 10 * t"), "f.linkage:17:19:", "expected 'distance'"},
+      {replace(sc, "output B", "output B\ndrive prismatic B distance = k * t"), "f.linkage:17:30:", "parameter 'k' cannot appear here"},
+      // point forces
+      {replace(sc, "output B", "output B\nforce push C@slider (-10, 0)\nforce push B@slider (1, 0)"), "f.linkage:18:1:", "duplicate name 'push'"},
+      {replace(sc, "output B", "output B\nforce push C@ground (-10, 0)"), "f.linkage:17:14:", "a force acts on a moving body"},
+      {replace(sc, "output B", "output B\nforce push A@slider (-10, 0)"), "f.linkage:17:12:", "does not carry point 'A'"},
+      {replace(sc, "output B", "output B\nforce push C@slider 10"), "f.linkage:17:21:", "expected a point (x, y) for the force"},
+      {replace(sc, "output B", "output B\nforce push C@slider (-10, 0) in wind"), "f.linkage:17:33:", "expected 'world' or 'body'"},
+      {replace(sc, "output B", "output B\nforce push C@slider (-10 * t, 0)"), "f.linkage:17:28:", "'t' (time) may only appear in a drive law"},
+      {replace(sc, "output B", "output B\nforce push C@slider (B.x, 0)"), "f.linkage:17:22:", "point 'B' cannot appear here"},
+      // initial rates
+      {replace(sc, "output B", "output B\ninitial crunk rate = 10"), "f.linkage:17:9:", "unknown body 'crunk'"},
+      {replace(sc, "output B", "output B\ninitial revolute Q rate = 10"), "f.linkage:17:18:", "unknown revolute 'Q'"},
+      {replace(sc, "output B", "output B\ninitial crank speed = 10"), "f.linkage:17:15:", "expected 'rate'"},
+      {replace(sc, "output B", "output B\ninitial crank rate = 10\ninitial crank rate = 20"), "f.linkage:18:9:", "a second initial rate of crank"},
+      {replace(sc, "output B", "output B\ninitial crank rate = 10\ninitial rod rate = 20"), "f.linkage:18:9:", "fixed by the constraints or the rates before it"},
+      {replace(sc, "output B", "output B\ninitial ground rate = 10"), "f.linkage:17:9:", "ground has no rate"},
+      {replace(fb, "output B", "output B\ninitial crank rate = 10"), "f.linkage:17:9:", "initial rates need a dynamic analysis"},
+      // physical values
+      {replace(sc, "param k = 40 in [5, 100]", "param k = -4 in [-5, 100]"), "f.linkage:14:8:", "must not be negative"},
+      {replace(sc, "mass 0.3 inertia 400", "mass k - 50 inertia 400"), "f.linkage:7:6:", "must be positive"},
+      {replace(sc, "mass 0.3 inertia 400", "mass A inertia 400"), "f.linkage:7:21:", "point 'A' cannot appear here"},
+      {replace(sc, "stiffness k", "stiffness k * t"), "f.linkage:14:45:", "'t' (time) may only appear in a drive law"},
   };
 }
 

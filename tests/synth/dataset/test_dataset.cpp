@@ -308,3 +308,31 @@ TEST_CASE("dataset --out: a folder holding someone's own params.npy is refused, 
   CHECK((WIFEXITED(status) && WEXITSTATUS(status) == 2));
   CHECK(fileBytes(d / "params.npy") == "my own data");
 }
+
+TEST_CASE("a dataset of a model with two outputs stores both; the reader gives training the first one's x, y") {
+  const std::string path = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/slider_crank_offset.linkage";
+  const multibody::Model m = multibody::loadLinkage(path);
+  REQUIRE(m.outputs().size() == 2);
+  const fs::path out = scratch("two_outputs");
+  synth::DatasetOptions o;
+  o.random_count = 40;
+  o.seed = 3;
+  o.out = out.string();
+  o.progress = false;
+  const auto sum = synth::generateDataset(m, fileBytes(path), path, o);
+  REQUIRE(sum.valid == 40);
+  const common::NpyArray stored((out / "trajectories.npy").string());
+  CHECK(stored.shape() == std::vector<int64_t>{40, m.span().samples, 4});
+  const synth::DatasetReader data({out.string()});
+  CHECK(data.trajectoryFloats() == 2 * m.span().samples);
+  multibody::Simulator sim(m);
+  for (int64_t i = 0; i < data.size(); i += 13) {
+    const auto r = sim.run(std::span<const double>(data.params(i), static_cast<size_t>(m.np())));
+    REQUIRE(r.summary.ok());
+    const float* t = data.trajectory(i);
+    double worst = 0;
+    for (Eigen::Index k = 0; k < r.points.rows(); ++k)
+      worst = std::max({worst, std::abs(t[2 * k] - r.points(k, 0)), std::abs(t[2 * k + 1] - r.points(k, 1))});
+    CHECK(worst < 1e-3);  // float storage of a ~200 mm trajectory, at the dataset's tolerance
+  }
+}
