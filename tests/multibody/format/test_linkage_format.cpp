@@ -3,6 +3,8 @@
 // file:line:col message naming the problem.
 #include <doctest/doctest.h>
 
+#include <filesystem>
+
 #include <random>
 
 #include "multibody/format/linkage_format.hpp"
@@ -103,9 +105,12 @@ TEST_CASE("a missing file is a clear error") {
 }
 
 TEST_CASE("every example: write -> read is a fixed point and simulates the same") {
-  for (const char* name : {"fourbar_paper", "pendulum", "double_pendulum", "fourbar_gravity", "crank_rocker_spring",
-                           "watt_sixbar", "stephenson_sixbar", "jansen_leg", "peaucellier", "chebyshev_lambda"}) {
-    const Model m = loadLinkage(std::string(MECHSYNTH_SOURCE_DIR) + "/examples/" + name + ".linkage");
+  int examples = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(MECHSYNTH_SOURCE_DIR) + "/examples")) {
+    if (entry.path().extension() != ".linkage") continue;
+    ++examples;
+    const std::string name = entry.path().stem().string();
+    const Model m = loadLinkage(entry.path().string());
     const std::string text = writeLinkage(m);
     CHECK_MESSAGE(text.size() < 20000, name << " writes " << text.size() << " bytes");
     const Model back = parseLinkage(text, name);
@@ -118,6 +123,7 @@ TEST_CASE("every example: write -> read is a fixed point and simulates the same"
     REQUIRE(rb.summary.ok());
     CHECK_MESSAGE((ra.q - rb.q).cwiseAbs().maxCoeff() < 1e-9, name);
   }
+  CHECK(examples >= 15);
 }
 
 TEST_CASE("deep input: long chains of points in reverse order, huge sums and deep expression trees never overflow the stack") {
