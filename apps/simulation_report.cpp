@@ -233,6 +233,28 @@ std::string mechanismSvg(const Model& m, std::span<const double> p, const Simula
       c.polygon({w.x() - h, w.x() + h, w.x() + h, w.x() - h}, {w.y() - h, w.y() - h, w.y() + h, w.y() + h},
                 Style{"#222", 1.2, "#bbb", 1.0, ""});
     }
+    // a spring-damper as a thin dashed line between its ends
+    for (const auto& sp : m.springs()) {
+      const Vec2<double> a = world(m, g, r, 0, sp.body_a.value, sp.a), b = world(m, g, r, 0, sp.body_b.value, sp.b);
+      c.polyline({a.x(), b.x()}, {a.y(), b.y()}, Style{"#2ca02c", 1.5, "none", 1.0, "3,3"});
+    }
+    // a point force as an arrow along it (its length shows the direction only)
+    for (const auto& f : m.forces()) {
+      const Vec2<double> at = world(m, g, r, 0, f.body.value, f.at);
+      Vec2<double> d(f.value.x.eval<double>(p), f.value.y.eval<double>(p));
+      if (f.in_body_frame) {
+        const double phi = r.q(0, 3 * (f.body.value - 1) + 2);
+        d = Vec2<double>(std::cos(phi) * d.x() - std::sin(phi) * d.y(), std::sin(phi) * d.x() + std::cos(phi) * d.y());
+      }
+      if (!(d.norm() > 0.0)) continue;
+      d *= 0.4 * m.lengthScale() / d.norm();
+      const Vec2<double> tip = at + d, back = -0.25 * d, side(-0.12 * d.y(), 0.12 * d.x());
+      const Style red{"#d62728", 2.0, "none", 1.0, ""};
+      c.polyline({at.x(), tip.x()}, {at.y(), tip.y()}, red);
+      c.polyline({tip.x() + back.x() + side.x(), tip.x(), tip.x() + back.x() - side.x()},
+                 {tip.y() + back.y() + side.y(), tip.y(), tip.y() + back.y() - side.y()}, red);
+      c.text(tip.x(), tip.y(), f.name, 10);
+    }
     for (const auto& pt : m.points()) {
       for (size_t b = 1; b < m.bodies().size(); ++b) {
         const auto& bp = m.bodies()[b].points;
