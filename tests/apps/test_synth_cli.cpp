@@ -150,3 +150,29 @@ TEST_CASE("synth: malformed targets and options are exit 2 with the problem name
   CHECK(synth("--target " + good.string() + " --method hybrid --surrogate " + file("bad.msnet", "MSNET junk").string())
             .code == 2);
 }
+
+// The whole pipeline on a slider-crank: the shipped network of the offset
+// slider-crank (examples/networks/README.md says how `dataset` and `train`
+// made it; its output is the slider's pin B) and `compare --model`: the
+// hybrid (network estimate, then Levenberg-Marquardt on the exact Jacobian)
+// reaches the exact mechanism, RMSE <= 1e-6 mm, on every one of 100 cases.
+TEST_CASE("compare --model on the offset slider-crank: hybrid exact (<= 1e-6 mm) on 100 % of 100 cases") {
+  const std::string model = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/slider_crank_offset.linkage";
+  const std::string net = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/networks/slider_crank_offset.msnet";
+  const fs::path out = dir() / "slider_compare";
+  const std::string cmd = kBin + " compare --model " + model + " --network " + net +
+                          " --methods surrogate hybrid --cases 100 --seed 7 --overlays 0 --no-progress --out " +
+                          out.string() + " >" + (dir() / "cmp.txt").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  INFO(slurp(dir() / "cmp.txt"));
+  REQUIRE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  CHECK(report.at("cases") == 100);
+  const auto& hybrid = report.at("methods").at("hybrid slider_crank_offset");
+  MESSAGE("hybrid: RMSE median " << hybrid.at("rmse_median_mm") << " mm, max " << hybrid.at("rmse_max_mm")
+                                 << " mm, " << hybrid.at("simulator_calls_median") << " simulator calls (median)");
+  CHECK(hybrid.at("rmse_max_mm").get<double>() <= 1e-6);
+  CHECK(hybrid.at("share_singular").get<double>() == 0.0);
+  const auto& surrogate = report.at("methods").at("surrogate slider_crank_offset");
+  CHECK(surrogate.at("rmse_median_mm").get<double>() < 1.0);  // 0.28 mm when shipped
+}
