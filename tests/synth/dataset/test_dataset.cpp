@@ -309,7 +309,7 @@ TEST_CASE("dataset --out: a folder holding someone's own params.npy is refused, 
   CHECK(fileBytes(d / "params.npy") == "my own data");
 }
 
-TEST_CASE("a dataset of a model with two outputs stores both; the reader gives training the first one's x, y") {
+TEST_CASE("a dataset of a model with two outputs stores both, the reader gives training the first one's x, y") {
   const std::string path = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/slider_crank_offset.linkage";
   const multibody::Model m = multibody::loadLinkage(path);
   REQUIRE(m.outputs().size() == 2);
