@@ -21,6 +21,8 @@ struct SynthCommand {
   std::vector<std::string> vars, bounds, start;
   synth::SolverOptions opt;
   double tol = 1e-9;
+  std::string timing;  ///< "free", "given" or empty: free exactly when the target has no column t
+  std::vector<std::string> require;  ///< "grashof-crank"
 };
 
 double number(const std::string& s, const std::string& what) {
@@ -46,7 +48,8 @@ nlohmann::json summaryJson(const synth::SynthesisResult& r, const multibody::Mod
                    {"rmse_mm", r.rmse},           {"singular", r.singular},   {"simulator_calls", r.simulator_calls},
                    {"points_reached", r.reached},
                    {"wall_s", r.wall_s},          {"termination", r.termination},
-                   {"stop", synth::synthesisStopName(r.stop)}};
+                   {"stop", synth::synthesisStopName(r.stop)}, {"sse", r.sse}};
+  if (!r.instants.empty()) j["instants_s"] = r.instants, j["order_excess_s"] = r.order_excess;
   if (r.singular) j["singular_cause"] = r.singular_cause;
   for (int k = 0; k < m.np(); ++k) j["parameters"][m.parameters()[static_cast<size_t>(k)].name] = r.parameters[static_cast<size_t>(k)];
   return j;
@@ -87,6 +90,9 @@ int runSynth(SynthCommand& c) {
     c.opt.start = x;
   }
   synth::TargetPoints target = synth::readTarget(c.target, &model.span());
+  if (c.timing == "free" && target.timed) target.t.clear(), target.timed = false;  // the path alone
+  if (c.timing == "given" && !target.timed)
+    throw ExitError(2, c.target + ": --timing given needs a column t (the target has x and y only)");
   std::optional<surrogate::SurrogateModel> net;
   if (!c.surrogate.empty()) {
     try {
@@ -105,24 +111,34 @@ int runSynth(SynthCommand& c) {
   synth::SynthesisResult r;
   try {
     f = std::make_unique<synth::TrajectoryObjective>(model, d, target, c.tol);
+    for (const auto& q : c.require)
+      if (q == "grashof-crank") f->requireGrashofCrank();
     r = synth::synthesise(*f, method, c.opt, net ? &*net : nullptr);
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
   std::cout << r.method << " (" << r.algorithm << "): RMSE " << r.rmse << " mm over ";
   if (r.singular)
-    std::cout << "the " << r.reached << " of " << target.t.size() << " target points it reaches: the design is singular ("
+    std::cout << "the " << r.reached << " of " << target.size() << " target points it reaches: the design is singular ("
               << r.singular_cause << ")";
   else
-    std::cout << target.t.size() << " target points";
+    std::cout << target.size() << " target points";
   std::cout << ", " << r.simulator_calls << " simulator calls, " << r.wall_s * 1e3 << " ms; " << r.termination << "\n";
+  std::cout << "  SSE " << r.sse << " mm^2\n";
   for (size_t k = 0; k < d.index.size(); ++k)
     std::cout << "  " << model.parameters()[static_cast<size_t>(d.index[k])].name << " = " << r.design[k] << "\n";
+  if (!r.instants.empty()) {
+    std::cout << "  instants [s]:";
+    for (double t : r.instants) std::cout << ' ' << t;
+    std::cout << "\n";
+  }
+  const synth::PathDefects defects = synth::pathDefects(model, r.parameters, r.order_excess);
+  std::cout << "  defects: " << defects.text() << "\n";
   if (!c.out.empty()) common::writeFileAtomically(c.out, multibody::writeLinkage(model, r.parameters));
   if (!c.json.empty()) common::writeFileAtomically(c.json, summaryJson(r, model).dump(1) + "\n");
   if (!c.svg.empty()) {
-    Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.t.size()), 2)};
-    for (size_t k = 0; k < target.t.size(); ++k) t.points(static_cast<Eigen::Index>(k), 0) = target.x[k], t.points(static_cast<Eigen::Index>(k), 1) = target.y[k];
+    Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.size()), 2)};
+    for (size_t k = 0; k < target.size(); ++k) t.points(static_cast<Eigen::Index>(k), 0) = target.x[k], t.points(static_cast<Eigen::Index>(k), 1) = target.y[k];
     // the achieved path densely, not only at the target's instants
     multibody::Simulator sim(model, {});
     const auto run = sim.run(r.parameters);
@@ -154,6 +170,17 @@ void addSynthCommand(CLI::App& app) {
                   "descend at IDAS tolerance 1e-6 down to this RMSE [mm] before the scoring --tol (0: never)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--tol", c->tol, "IDAS rtol of the objective (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
+  cmd->add_option("--starts", c->opt.multistarts,
+                  "random starts of each multistart round of the global method (default 16, 200 for a path without timing)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--require", c->require,
+                  "constraints imposed on the design: grashof-crank (a four-bar whose crank turns fully: "
+                  "s + l <= p + q, the crank the shortest link)")
+      ->check(CLI::IsMember({"grashof-crank"}));
+  cmd->add_option("--timing", c->timing,
+                  "given (the target's t column) or free (each point's instant found with the design, in order within "
+                  "one cycle of the model's span); default: free exactly when the target has no t column")
+      ->check(CLI::IsMember({"given", "free"}));
   cmd->add_option("--out", c->out, "write the found mechanism as a linkage file");
   cmd->add_option("--svg", c->svg, "overlay of target and achieved trajectories");
   cmd->add_option("--json", c->json, "summary (method, parameters, rmse_mm, objective, simulator_calls, wall_s, termination)");

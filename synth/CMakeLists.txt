@@ -8,6 +8,7 @@ add_library(synth
   dataset/dataset.cpp
   synthesis/simulator_physics.cpp
   synthesis/synthesis.cpp
+  synthesis/path_defects.cpp
   synthesis/model_identity.cpp
   synthesis/target_csv.cpp
   comparison/comparison.cpp

@@ -55,6 +55,9 @@ OutputSampler::OutputSampler(const Model& model, const Equations& eq, EquationsD
 void OutputSampler::start(const Geometry& geo, double t0, const std::vector<Eigen::VectorXd>& s0,
                           const std::vector<Eigen::VectorXd>& sp0) {
   geo_ = &geo;
+  // the batch buffers follow the output instants (Simulator::setOutputTimes may change their number)
+  if (b_dt_.size() != times_.size())
+    for (auto* v : {&b_dt_, &b_u_, &b_c_, &b_s_, &b_ax_, &b_ay_, &b_y_[0], &b_y_[1], &b_y_[2]}) v->assign(times_.size(), 0.0);
   output_rotation_.assign(output_attachment_.size(), RotationNear());  // nothing from the run before
   for (size_t k = 0; k < sens_.size(); ++k) {
     S1_.col(static_cast<Eigen::Index>(k)) = s0[k];

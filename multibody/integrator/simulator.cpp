@@ -619,6 +619,16 @@ SimulationResult Simulator::run(std::span<const double> p) {
   return r;
 }
 void Simulator::run(std::span<const double> p, SimulationResult& out) { impl_->run(p, out); }
+
+void Simulator::setOutputTimes(const std::vector<double>& times) {
+  auto& now = impl_->times;
+  if (times.size() < 2 || times.front() != now.front() || times.back() != now.back())
+    throw std::invalid_argument("output times: the first and the last must stay those the simulator was made with");
+  for (size_t k = 1; k < times.size(); ++k)
+    if (!(times[k] > times[k - 1])) throw std::invalid_argument("output times must increase strictly");
+  now = times;  // the sampler reads them by reference, every run
+  impl_->checkRecordingBudget();
+}
 const Model& Simulator::model() const { return impl_->model; }
 const SimulatorOptions& Simulator::options() const { return impl_->opt; }
 

@@ -169,6 +169,10 @@ class Simulator {
   void run(std::span<const double> p, SimulationResult& out);
   const Model& model() const;
   const SimulatorOptions& options() const;
+  /// New output instants for the runs that follow, with the same first and
+  /// last instant (so that the step limits derived from the span hold):
+  /// what a synthesis with free timing moves. Throws std::invalid_argument.
+  void setOutputTimes(const std::vector<double>& times);
 
  private:
   struct Impl;

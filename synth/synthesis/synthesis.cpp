@@ -16,6 +16,7 @@
 #include "common/bounded_read.hpp"
 #include "synth/synthesis/model_identity.hpp"
 #include "multibody/format/linkage_lexer.hpp"
+#include "multibody/model/geometry.hpp"
 #include "surrogate/trainer.hpp"
 
 namespace mechsynth::synth {
@@ -53,6 +54,10 @@ TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSp
   multibody::SimulatorOptions o = multibody::SimulatorOptions::outputsOnly();
   o.rtol = tol;  // atol: rtol times the model's size
   const auto& sp = model_.span();
+  if (!target_.timed) {
+    setUpPath(o, tol, coarse_tol);
+    return;
+  }
   if (target_.t.front() < sp.t0 - 1e-12 || target_.t.back() > sp.t1 + 1e-12)
     throw std::invalid_argument("target times must lie in the model's span [" + std::to_string(sp.t0) + ", " +
                                 std::to_string(sp.t1) + "] s");
@@ -73,15 +78,209 @@ TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSp
     o.sensitivities = false;
     coarsePlain_ = std::make_unique<multibody::Simulator>(model_, o);
   }
+  setPenalty();
+}
+
+void TrajectoryObjective::setPenalty() {
   // a point not reached costs as much as being a whole design range away
   double span = 0;
   for (size_t k = 0; k < design_.index.size(); ++k) span = std::max(span, design_.upper[k] - design_.lower[k]);
   penalty_ = std::max(1.0, span * span);
 }
 
+// A path: the instants are variables after the parameters; the simulators
+// record the bodies (the point's velocity is dE/dtau) at instants each
+// evaluation sets.
+void TrajectoryObjective::setUpPath(multibody::SimulatorOptions o, double tol, double coarse_tol) {
+  const auto& sp = model_.span();
+  const int n = static_cast<int>(target_.size());
+  timing_ = FreeTiming{n, sp.t0, sp.t1 - sp.t0};
+  design_.lower.push_back(sp.t0), design_.upper.push_back(sp.t1);
+  for (int i = 1; i < n; ++i) design_.lower.push_back(0.0), design_.upper.push_back(sp.t1 - sp.t0);
+  const multibody::PointIndex out = model_.outputs().front();
+  for (size_t b = 1; b < model_.bodies().size() && out_att_ == 0; ++b) {
+    const auto& pts = model_.bodies()[b].points;
+    if (std::find(pts.begin(), pts.end(), out) == pts.end()) continue;
+    out_body_ = static_cast<int>(b) - 1;
+    out_att_ = model_.attachment(multibody::BodyIndex(static_cast<int>(b)), out);
+  }
+  samples_ = std::make_unique<multibody::Simulator>(model_, o);  // the model's span and samples
+  o.record_bodies = true;
+  o.times = {sp.t0, sp.t1};
+  plain_ = std::make_unique<multibody::Simulator>(model_, o);
+  o.sensitivities = true;
+  for (int k : design_.index) o.sens_parameters.push_back(model_.parameters()[static_cast<size_t>(k)].name);
+  sens_ = std::make_unique<multibody::Simulator>(model_, o);
+  if (coarse_tol > tol) {
+    o.rtol = coarse_tol;
+    coarseSens_ = std::make_unique<multibody::Simulator>(model_, o);
+    o.sensitivities = false;
+    coarsePlain_ = std::make_unique<multibody::Simulator>(model_, o);
+  }
+  setPenalty();
+}
+
+bool TrajectoryObjective::evaluatePath(std::span<const double> x, bool derivatives) {
+  ++calls_;
+  const size_t np = design_.index.size();
+  const FreeTiming& ft = *timing_;
+  const auto K = static_cast<Eigen::Index>(ft.points);
+  const std::vector<double> tau = ft.instants(x.subspan(np));
+  wrapped_.resize(tau.size());
+  for (size_t i = 0; i < tau.size(); ++i) wrapped_[i] = ft.wrap(tau[i]);
+  // The output instants: t0, the points' instants in time order (coinciding ones shared), the cycle's end.
+  std::vector<size_t> order(tau.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return wrapped_[a] < wrapped_[b]; });
+  const double t1 = ft.t0 + ft.period, close = 1e-12 * ft.period;
+  std::vector<double> times{ft.t0};
+  std::vector<Eigen::Index> row(tau.size());
+  for (size_t i : order) {
+    const double w = std::min(wrapped_[i], t1);
+    if (w - times.back() > close) times.push_back(w);
+    row[i] = static_cast<Eigen::Index>(times.size()) - 1;
+  }
+  if (t1 - times.back() > close) times.push_back(t1);
+  else times.back() = t1;
+  multibody::Simulator& sim = simulator(derivatives);
+  sim.setOutputTimes(times);
+  const std::vector<double> p = design_.full(x);
+  sim.run(p, r_);
+  const auto g = multibody::evaluateGeometry<double>(model_, std::span<const double>(p));
+  const Eigen::Index reached = r_.points.rows();
+  const Eigen::Index n = static_cast<Eigen::Index>(design_.size());
+  const int rows = requirementRows();
+  err_.setZero(2 * K + 1 + rows);
+  if (derivatives) jac_.setZero(2 * K + 1 + rows, n);
+  if (rows) requirements(x, err_.data() + 2 * K + 1, derivatives ? &jac_ : nullptr, 2 * K + 1);
+  reached_ = 0;
+  sse_ = 0;
+  const double L = model_.lengthScale();
+  for (Eigen::Index i = 0; i < K; ++i) {
+    const Eigen::Index k = row[static_cast<size_t>(i)];
+    if (k >= reached) continue;
+    ++reached_;
+    err_(2 * i) = r_.points(k, 0) - target_.x[static_cast<size_t>(i)];
+    err_(2 * i + 1) = r_.points(k, 1) - target_.y[static_cast<size_t>(i)];
+    sse_ += err_.segment<2>(2 * i).squaredNorm();
+    if (!derivatives) continue;
+    for (size_t j = 0; j < np; ++j)
+      jac_(2 * i, static_cast<Eigen::Index>(j)) = r_.dpoints[j](k, 0),
+      jac_(2 * i + 1, static_cast<Eigen::Index>(j)) = r_.dpoints[j](k, 1);
+    // dE/dtau: the point's velocity, v_b + omega perp(A s)
+    const Eigen::Index c = 3 * out_body_;
+    const double phi = r_.q(k, c + 2), w = r_.v(k, c + 2);
+    const auto& sa = g.s[static_cast<size_t>(out_att_)];
+    const double ax = std::cos(phi) * sa.x() - std::sin(phi) * sa.y();
+    const double ay = std::sin(phi) * sa.x() + std::cos(phi) * sa.y();
+    const double vx = r_.v(k, c) - w * ay;
+    const double vy = r_.v(k, c + 1) + w * ax;
+    for (Eigen::Index m = 0; m <= i; ++m)  // tau_i = tau_1 + g_1 + ... + g_i
+      jac_(2 * i, static_cast<Eigen::Index>(np) + m) = vx, jac_(2 * i + 1, static_cast<Eigen::Index>(np) + m) = vy;
+  }
+  // the order: every point within one cycle
+  order_excess_ = ft.orderExcess(x.subspan(np));
+  err_(2 * K) = L * order_excess_ / ft.period;
+  if (derivatives && order_excess_ > 0.0)
+    for (Eigen::Index m = 1; m < K; ++m) jac_(2 * K, static_cast<Eigen::Index>(np) + m) = L / ft.period;
+  // The instants wrap around the cycle: a design that cannot complete it
+  // (stops at a dead centre after the last point) repeats no motion.
+  complete_ = reached_ == K && r_.summary.ok();
+  return complete_;
+}
+
+void TrajectoryObjective::requireGrashofCrank() {
+  crank_rocker_ = fourBarShape(model_);
+  if (!crank_rocker_)
+    throw std::invalid_argument("the Grashof crank-rocker requirement needs a four-bar (three moving bodies, four "
+                                "revolutes, a driven crank pinned to ground)");
+}
+
+void TrajectoryObjective::requirements(std::span<const double> x, double* r, Eigen::MatrixXd* J, Eigen::Index row) const {
+  const std::vector<double> p = design_.full(x);
+  Eigen::MatrixXd dl, de;
+  const FourBarLinks l = fourBarLinks(model_, *crank_rocker_, p, J ? design_.index : std::vector<int>{}, J ? &dl : nullptr);
+  const Eigen::Vector2d e = J ? l.crankRockerExcess(dl, de) : l.crankRockerExcess();
+  for (int k = 0; k < 2; ++k) {
+    r[k] = std::max(0.0, e(k));
+    if (!J) continue;
+    J->row(row + k).setZero();
+    if (e(k) > 0.0) J->row(row + k).head(de.cols()) = de.row(k);
+  }
+}
+
+bool TrajectoryObjective::feasible(std::span<const double> x) {
+  if (crank_rocker_) {
+    double r[2];
+    requirements(x, r, nullptr, 0);
+    if (r[0] > 0.0 || r[1] > 0.0) return false;
+  }
+  multibody::Simulator& sim = samples_ ? *samples_ : *plain_;
+  ++calls_;
+  return sim.run(design_.full(x)).summary.ok();
+}
+
+std::vector<double> TrajectoryObjective::withInstants(std::span<const double> x) {
+  std::vector<double> all(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(design_.index.size()));
+  if (!timing_) return std::vector<double>(x.begin(), x.end());
+  const FreeTiming& ft = *timing_;
+  const multibody::SimulationResult run = samples_->run(design_.full(all));
+  std::vector<double> tau(static_cast<size_t>(ft.points));
+  const Eigen::Index S = run.points.rows();
+  if (S < 2) {  // a design that does not move: the points spread evenly over the cycle
+    for (int i = 0; i < ft.points; ++i) tau[static_cast<size_t>(i)] = ft.t0 + ft.period * i / ft.points;
+  } else {
+    // The assignment of samples to points, in order along the cycle from the
+    // sample nearest the first point, of least total squared distance
+    // (dynamic programming over the samples, prefix minima).
+    auto d2 = [&](int i, Eigen::Index s) {
+      const double dx = run.points(s, 0) - target_.x[static_cast<size_t>(i)], dy = run.points(s, 1) - target_.y[static_cast<size_t>(i)];
+      return dx * dx + dy * dy;
+    };
+    Eigen::Index first = 0;
+    for (Eigen::Index s = 1; s < S; ++s)
+      if (d2(0, s) < d2(0, first)) first = s;
+    auto at = [&](Eigen::Index j) { return (first + j) % S; };  // the samples from `first` around the cycle
+    std::vector<std::vector<double>> best(static_cast<size_t>(ft.points), std::vector<double>(static_cast<size_t>(S)));
+    std::vector<std::vector<Eigen::Index>> from(best.size(), std::vector<Eigen::Index>(static_cast<size_t>(S)));
+    for (Eigen::Index j = 0; j < S; ++j) best[0][static_cast<size_t>(j)] = j == 0 ? d2(0, at(0)) : 1e300;
+    for (int i = 1; i < ft.points; ++i) {
+      double low = 1e300;
+      Eigen::Index arg = 0;
+      for (Eigen::Index j = 0; j < S; ++j) {
+        if (best[static_cast<size_t>(i - 1)][static_cast<size_t>(j)] < low) low = best[static_cast<size_t>(i - 1)][static_cast<size_t>(j)], arg = j;
+        best[static_cast<size_t>(i)][static_cast<size_t>(j)] = low + d2(i, at(j));
+        from[static_cast<size_t>(i)][static_cast<size_t>(j)] = arg;
+      }
+    }
+    const auto& last = best.back();
+    Eigen::Index j = std::min_element(last.begin(), last.end()) - last.begin();
+    for (int i = ft.points - 1; i >= 0; --i) {
+      const Eigen::Index s = at(j);
+      // unwrapped: a sample before `first` lies one cycle later
+      tau[static_cast<size_t>(i)] = run.t(s) + (s < first ? ft.period : 0.0);
+      j = from[static_cast<size_t>(i)][static_cast<size_t>(j)];
+    }
+  }
+  const std::vector<double> z = ft.fromInstants(tau);
+  all.insert(all.end(), z.begin(), z.end());
+  return all;
+}
+
 TrajectoryObjective::~TrajectoryObjective() = default;
 
 double TrajectoryObjective::operator()(std::span<const double> x, std::span<double> grad) {
+  if (timing_) {
+    evaluatePath(x, !grad.empty());
+    const auto K = static_cast<double>(timing_->points);
+    const double order = err_.tail(1 + requirementRows()).squaredNorm();  // the order and the requirements
+    if (!grad.empty()) {
+      const Eigen::VectorXd gr = 2.0 / K * (jac_.transpose() * err_);
+      std::copy(gr.data(), gr.data() + gr.size(), grad.begin());
+    }
+    const long missed = timing_->points - reached_ + (complete_ || reached_ < timing_->points ? 0 : 1);
+    return (sse_ + order + static_cast<double>(missed) * penalty_) / K;
+  }
   ++calls_;
   const std::vector<double> p = design_.full(x);
   simulator(!grad.empty()).run(p, r_);
@@ -102,30 +301,50 @@ double TrajectoryObjective::operator()(std::span<const double> x, std::span<doub
   reached_ = static_cast<long>(std::min(K, reached));
   sse_ = f;
   f += static_cast<double>(K - std::min(K, reached)) * penalty_;
+  if (const int rows = requirementRows()) {
+    req_.resize(rows);
+    req_jac_.resize(rows, static_cast<Eigen::Index>(design_.size()));
+    requirements(x, req_.data(), grad.empty() ? nullptr : &req_jac_, 0);
+    f += req_.squaredNorm();
+    for (size_t j = 0; j < grad.size(); ++j) grad[j] += 2 * req_.dot(req_jac_.col(static_cast<Eigen::Index>(j)));
+  }
   for (double& g : grad) g /= static_cast<double>(K);
   return f / static_cast<double>(K);
 }
 
 bool TrajectoryObjective::residuals(std::span<const double> x, Eigen::VectorXd& res, Eigen::MatrixXd* J) {
+  if (timing_) {
+    if (!evaluatePath(x, J != nullptr)) return false;
+    const double w = 1.0 / std::sqrt(static_cast<double>(timing_->points));
+    res = w * err_;
+    if (J) *J = w * jac_;
+    return true;
+  }
   ++calls_;
   simulator(J != nullptr).run(design_.full(x), r_);
   const auto K = static_cast<Eigen::Index>(target_.t.size());
   const Eigen::Index skip = skip_;
   if (r_.points.rows() - skip < K) return false;
   const double w = 1.0 / std::sqrt(static_cast<double>(K));
-  res.resize(2 * K);
+  const int rows = requirementRows();
+  res.resize(2 * K + rows);
   for (Eigen::Index k = 0; k < K; ++k) {
     res(2 * k) = w * (r_.points(k + skip, 0) - target_.x[static_cast<size_t>(k)]);
     res(2 * k + 1) = w * (r_.points(k + skip, 1) - target_.y[static_cast<size_t>(k)]);
   }
   if (J) {
     const auto n = static_cast<Eigen::Index>(design_.index.size());
-    J->resize(2 * K, n);
+    J->resize(2 * K + rows, n);
     for (Eigen::Index j = 0; j < n; ++j)
       for (Eigen::Index k = 0; k < K; ++k) {
         (*J)(2 * k, j) = w * r_.dpoints[static_cast<size_t>(j)](k + skip, 0);
         (*J)(2 * k + 1, j) = w * r_.dpoints[static_cast<size_t>(j)](k + skip, 1);
       }
+  }
+  if (rows) {
+    requirements(x, res.data() + 2 * K, J, 2 * K);
+    res.tail(rows) *= w;
+    if (J) J->bottomRows(rows) *= w;
   }
   return true;
 }
@@ -199,7 +418,7 @@ Stop resultOf(nlopt::result r) {
 void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>& x, int evals, double stopRmse,
               Stop& termination, const std::string& localName = "") {
   const DesignSpace& d = f.design();
-  const size_t n = d.index.size();
+  const size_t n = d.size();
   std::vector<double> w(n), z(n);
   for (size_t k = 0; k < n; ++k) {
     w[k] = d.upper[k] - d.lower[k];
@@ -263,7 +482,7 @@ void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>&
 std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int evals, double stopRmse,
                                           Stop& termination) {
   const DesignSpace& d = f.design();
-  const auto n = static_cast<Eigen::Index>(d.index.size());
+  const auto n = static_cast<Eigen::Index>(d.size());
   Eigen::VectorXd w(n), z(n);
   for (Eigen::Index k = 0; k < n; ++k) {
     const auto K = static_cast<size_t>(k);
@@ -287,8 +506,14 @@ std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<dou
       termination = {SynthesisStop::TargetReached, "target RMSE reached"};
       break;
     }
-    const Eigen::MatrixXd A = J.transpose() * J;
-    const Eigen::VectorXd g = J.transpose() * r;
+    // A variable on a bound that the descent would push out of the box is
+    // held there (its column dropped): a projected step along it does not
+    // descend, and would stall the iteration at the bound.
+    Eigen::VectorXd g = J.transpose() * r;
+    Eigen::MatrixXd Ja = J;
+    for (Eigen::Index k = 0; k < n; ++k)
+      if ((z(k) <= 0.0 && g(k) > 0.0) || (z(k) >= 1.0 && g(k) < 0.0)) Ja.col(k).setZero(), g(k) = 0.0;
+    const Eigen::MatrixXd A = Ja.transpose() * Ja;
     if (mu < 0) mu = 1e-3 * A.diagonal().maxCoeff();
     const Eigen::VectorXd D = A.diagonal().cwiseMax(1e-12 * A.diagonal().maxCoeff() + 1e-300);
     const Eigen::VectorXd step = (A + mu * Eigen::MatrixXd(D.asDiagonal())).ldlt().solve(-g);
@@ -363,7 +588,7 @@ void descend(TrajectoryObjective& f, const std::string& name, std::vector<double
 // penalty out. Returns the best design found.
 std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
                                  Stop& termination) {
-  constexpr int kMultistarts = 16;
+  const int kMultistarts = o.multistarts > 0 ? o.multistarts : f.timing() ? 200 : 16;
   std::vector<double> best;
   double bestF = 0;
   auto keep = [&](const std::vector<double>& x) {
@@ -372,6 +597,9 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
     return std::sqrt(bestF) <= 10 * o.stop_rmse;
   };
   const DesignSpace& d = f.design();
+  // A path's starts are many and each cheap: from a feasible start LM either
+  // converges in a few dozen simulations or is in another basin.
+  SolverOptions perStart = o;
   for (int k = 0; k <= o.global_restarts; ++k) {
     const unsigned long seed = o.seed + static_cast<unsigned long>(k) * 7919;
     Stop first, second;
@@ -380,9 +608,15 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
       std::uniform_real_distribution<double> u(0.0, 1.0);
       bool done = false;
       for (int j = 0; j < kMultistarts && !done; ++j) {
-        std::vector<double> x(d.lower.size());
-        for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
-        descend(f, "LM", x, o, second);
+        std::vector<double> x(d.index.size());
+        // A path's start is drawn among the designs that meet the
+        // requirements and complete the cycle (its instants wrap around it).
+        for (int draw = 0; draw < 1000; ++draw) {
+          for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
+          if (!f.timing() || f.feasible(x)) break;
+        }
+        x = f.withInstants(x);  // a path: the instants where this design passes nearest the points
+        descend(f, "LM", x, perStart, second);
         done = keep(x);
         termination = {second.reason, "restart " + std::to_string(k) + ": LM from random start " + std::to_string(j + 1) + ", " + second.text};
       }
@@ -390,7 +624,7 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
       continue;
     }
     nlopt::srand(seed);
-    std::vector<double> x = d.centre();
+    std::vector<double> x = f.withInstants(d.centre());
     f.useCoarse(o.coarse_rmse > o.stop_rmse);  // exploring: the coarse tolerance
     runNlopt(f, algorithmByName(alg), x, o.global_evals, o.stop_rmse, first);
     f.useCoarse(false);
@@ -432,6 +666,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     stop = {SynthesisStop::NetworkEstimate, "network estimate"};
     r.algorithm = "network";
   }
+  x = f.withInstants(x);  // a path: the start's instants where it passes nearest the points
   switch (method) {
     case Method::Surrogate: break;
     case Method::Hybrid:
@@ -467,12 +702,15 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   }
   r.design = x;
   r.parameters = d.full(x);
+  f(x, {});  // the last evaluation is the result's: its instants, its errors
+  r.sse = f.lastSse();
+  if (f.timing()) r.instants = f.lastInstants(), r.order_excess = f.lastOrderExcess();
   r.termination = stop.text;
   r.stop = stop.reason;
   r.singular = !complete;
   r.score = std::sqrt(r.objective);
   r.rmse = r.score;
-  r.reached = static_cast<long>(f.target().t.size());
+  r.reached = static_cast<long>(f.target().size());
   if (r.singular) {
     // What the user reads is the error where the design runs, and where it stops, not the penalty score.
     f(x, {});

@@ -25,15 +25,19 @@
 
 #include "multibody/integrator/simulator.hpp"
 #include "surrogate/model_file.hpp"
+#include "synth/synthesis/free_timing.hpp"
+#include "synth/synthesis/path_defects.hpp"
 #include "synth/synthesis/target_csv.hpp"
 
 namespace mechsynth::synth {
 
 /// The design variables: parameters of the model by index, with bounds; the
-/// others stay at `base`.
+/// others stay at `base`. A path without timing appends its instants' variables
+/// (free_timing.hpp) to lower and upper, after the parameters.
 struct DesignSpace {
   std::vector<int> index;
   std::vector<double> lower, upper;
+  size_t size() const { return lower.size(); }  ///< every variable, the instants' too
   std::vector<double> base;  ///< every parameter of the model
   /// Every parameter with its range from the model file.
   static DesignSpace all(const multibody::Model& m);
@@ -50,6 +54,23 @@ class TrajectoryObjective {
   ~TrajectoryObjective();
   /// Mean squared distance at design x; grad (same size as x) if not empty.
   double operator()(std::span<const double> x, std::span<double> grad);
+  /// A path without timing: its instants' variables (nullptr for a timed target).
+  const FreeTiming* timing() const { return timing_ ? &*timing_ : nullptr; }
+  /// Every variable from the parameters' part of x: for a path, the instants
+  /// where the design's path passes nearest the target points in order
+  /// (simulated on the model's own samples); x itself for a timed target.
+  std::vector<double> withInstants(std::span<const double> x);
+  /// A path: the last evaluation's instants within the cycle, and how far
+  /// its points spread beyond one cycle [s] (0: visited in order).
+  const std::vector<double>& lastInstants() const { return wrapped_; }
+  double lastOrderExcess() const { return order_excess_; }
+  /// Impose the Grashof crank-rocker conditions (s + l <= p + q, the crank
+  /// the shortest link) as residuals [length] that are zero where they hold;
+  /// a four-bar model only (std::invalid_argument otherwise).
+  void requireGrashofCrank();
+  /// Whether the parameters' part of x meets the requirements and its motion
+  /// completes the model's span: what a path's random starts are drawn from.
+  bool feasible(std::span<const double> x);
   /// Residuals (Ehat_k - E_k) / sqrt(K), x then y per point, so |r|^2 is the
   /// objective, and their Jacobian if J; false (r, J untouched) if x is singular.
   bool residuals(std::span<const double> x, Eigen::VectorXd& r, Eigen::MatrixXd* J);
@@ -87,6 +108,24 @@ class TrajectoryObjective {
   bool complete_ = true;
   long reached_ = 0;
   double sse_ = 0;
+  Eigen::VectorXd req_;  // the requirements' residuals of the last evaluation
+  Eigen::MatrixXd req_jac_;
+  // free timing
+  std::optional<FreeTiming> timing_;
+  std::unique_ptr<multibody::Simulator> samples_;  // the model's own instants, for withInstants
+  int out_body_ = 0, out_att_ = 0;                  // the output point's moving body and attachment
+  std::vector<double> wrapped_;
+  double order_excess_ = 0;
+  Eigen::VectorXd err_;  // (2 K + 1) errors x, y per point, then the order residual
+  Eigen::MatrixXd jac_;  // their Jacobian in every variable
+  bool evaluatePath(std::span<const double> x, bool derivatives);
+  std::optional<FourBarShape> crank_rocker_;  // requireGrashofCrank
+  int requirementRows() const { return crank_rocker_ ? 2 : 0; }
+  /// The requirements' residuals at x -> r (requirementRows()), their
+  /// Jacobian in every variable -> J's rows from `row` (when J).
+  void requirements(std::span<const double> x, double* r, Eigen::MatrixXd* J, Eigen::Index row) const;
+  void setUpPath(multibody::SimulatorOptions o, double tol, double coarse_tol);
+  void setPenalty();
 };
 
 struct SolverOptions {
@@ -96,6 +135,10 @@ struct SolverOptions {
   int max_evals = 300;         ///< local methods
   int global_evals = 3000;     ///< the global search's budget before the local polish
   int global_restarts = 3;     ///< further global searches (other seeds) while not converged
+  /// Random starts of each multistart round of the global method (its odd
+  /// restarts); 0: 16 for a timed target, 200 for a path without timing,
+  /// whose instants make more basins (the straight-line case B needs about 60).
+  int multistarts = 0;
   double stop_rmse = 1e-7;     ///< stop when the RMSE falls below this [length]
   /// local methods and the global search: descend at the objective's coarse
   /// tolerance down to this RMSE [length] first (0: never coarse)
@@ -125,6 +168,9 @@ struct SynthesisResult {
   double objective = 0;  ///< mean squared error, a point not reached at the penalty [length^2]
   double score = 0;      ///< sqrt(objective): what comparisons rank [length]
   double rmse = 0;       ///< over the target points the design reaches [length]
+  double sse = 0;        ///< the sum of squared distances over them [length^2] (the literature's tracking error)
+  std::vector<double> instants;  ///< a path without timing: each point's instant within the cycle [s]
+  double order_excess = 0;       ///< a path: how far its points spread beyond one cycle [s] (0: in order)
   bool singular = false;  ///< the design cannot complete the motion
   long reached = 0;       ///< target points reached (all unless singular)
   std::string singular_cause;  ///< the run's cause and time, when singular

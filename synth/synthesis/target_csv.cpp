@@ -53,15 +53,17 @@ TargetPoints parseTarget(const std::string& text, const std::string& path, const
     if (head[k].first == "x") cx = static_cast<int>(k);
     if (head[k].first == "y") cy = static_cast<int>(k);
   }
-  if (ct < 0 || cx < 0 || cy < 0) return fail(lineNo, 1, "the header must name the columns t, x and y");
+  if (cx < 0 || cy < 0) return fail(lineNo, 1, "the header must name the columns x and y (and t for a timed target)");
   TargetPoints tp;
+  tp.timed = ct >= 0;
+  std::vector<int> rows;  // each point's line
   while (std::getline(in, line)) {
     ++lineNo;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto cells = splitCsv(line, static_cast<size_t>(std::max({ct, cx, cy})) + 1);
-    double v[3];
+    double v[3] = {0.0, 0.0, 0.0};
     const int cols[3] = {ct, cx, cy};
-    for (int j = 0; j < 3; ++j) {
+    for (int j = tp.timed ? 0 : 1; j < 3; ++j) {
       const auto c = static_cast<size_t>(cols[j]);
       if (c >= cells.size()) return fail(lineNo, static_cast<int>(line.size()) + 1, "missing column " + head[c].first);
       size_t used = 0;
@@ -73,6 +75,15 @@ TargetPoints parseTarget(const std::string& text, const std::string& path, const
       if (used == 0 || used != cells[c].first.size() || !std::isfinite(v[j]))
         return fail(lineNo, cells[c].second, "'" + cells[c].first + "' is not a number");
     }
+    if (!tp.timed) {
+      // a path: in order, and no point twice in a row (it would fix no instant)
+      if (!tp.x.empty() && v[1] == tp.x.back() && v[2] == tp.y.back())
+        return fail(lineNo, cells[static_cast<size_t>(cx)].second,
+                    "this point repeats the one on line " + std::to_string(rows.back()));
+      tp.x.push_back(v[1]), tp.y.push_back(v[2]);
+      rows.push_back(lineNo);
+      continue;
+    }
     if (!tp.t.empty() && !(v[0] > tp.t.back()))
       return fail(lineNo, cells[static_cast<size_t>(ct)].second, "times must increase strictly");
     if (span && (v[0] < span->t0 - 1e-12 || v[0] > span->t1 + 1e-12)) {
@@ -82,7 +93,12 @@ TargetPoints parseTarget(const std::string& text, const std::string& path, const
     }
     tp.t.push_back(v[0]), tp.x.push_back(v[1]), tp.y.push_back(v[2]);
   }
-  if (tp.t.empty()) return fail(lineNo, 1, "no target points");
+  if (tp.x.empty()) return fail(lineNo, 1, "no target points");
+  // A path without timing: each point's instant is found with the design.
+  // Three points are the fewest that make a path (two fix no shape).
+  if (!tp.timed && tp.x.size() < kFewestPathPoints)
+    return fail(lineNo, 1, "a target without times needs at least " + std::to_string(kFewestPathPoints) +
+                               " points (it has " + std::to_string(tp.x.size()) + ")");
   return tp;
 }
 

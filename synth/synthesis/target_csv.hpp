@@ -1,5 +1,7 @@
 // Target trajectories as CSV: a header naming the columns t, x and y (any
-// order, other columns ignored), then one point per row.
+// order, other columns ignored), then one point per row. Without a t column
+// the target is a path: points in the order the mechanism must pass them,
+// at instants the synthesis finds (free timing).
 #pragma once
 
 #include <string>
@@ -10,9 +12,14 @@
 namespace mechsynth::synth {
 
 struct TargetPoints {
-  std::vector<double> t, x, y;
+  std::vector<double> t, x, y;  ///< t empty for a path without timing
+  bool timed = true;   ///< false: a path, its instants free
   bool dense = false;  ///< the model's own sample instants (what a surrogate needs)
+  size_t size() const { return x.size(); }
 };
+
+/// The fewest points a target without times may have.
+inline constexpr size_t kFewestPathPoints = 3;
 
 /// Errors are multibody::LinkageError "file:line:col: message", among them
 /// a time outside `span` when it is given; common::InputError for a file

@@ -1,0 +1,166 @@
+#include "synth/synthesis/path_defects.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "multibody/model/geometry.hpp"
+
+namespace mechsynth::synth {
+
+namespace {
+
+using multibody::BodyIndex;
+using multibody::Dual;
+
+/// The shortest, the longest and the other two lengths.
+std::array<double, 4> sorted(const FourBarLinks& l) {
+  std::array<double, 4> v{l.ground, l.crank, l.coupler, l.rocker};
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+}  // namespace
+
+bool FourBarLinks::grashof() const {
+  const auto v = sorted(*this);
+  return v[0] + v[3] <= v[1] + v[2];
+}
+
+std::string FourBarLinks::grashofClass() const {
+  if (!grashof()) return "non-Grashof triple-rocker";
+  const double s = std::min({ground, crank, coupler, rocker});
+  if (crank == s) return "crank-rocker";
+  if (ground == s) return "double-crank";
+  if (coupler == s) return "double-rocker";
+  return "rocker-crank";
+}
+
+Eigen::Vector2d FourBarLinks::crankRockerExcess() const {
+  const auto v = sorted(*this);
+  return {v[0] + v[3] - v[1] - v[2], crank - std::min({ground, coupler, rocker})};
+}
+
+Eigen::Vector2d FourBarLinks::crankRockerExcess(const Eigen::MatrixXd& dl, Eigen::MatrixXd& de) const {
+  const double v[4] = {ground, crank, coupler, rocker};
+  int order[4] = {0, 1, 2, 3};
+  std::sort(order, order + 4, [&](int a, int b) { return v[a] < v[b]; });
+  de.resize(2, dl.cols());
+  de.row(0) = dl.row(order[0]) + dl.row(order[3]) - dl.row(order[1]) - dl.row(order[2]);
+  int least = 0;  // the shortest of ground, coupler, rocker
+  for (int k : {2, 3})
+    if (v[k] < v[least]) least = k;
+  de.row(1) = dl.row(1) - dl.row(least);
+  return {v[order[0]] + v[order[3]] - v[order[1]] - v[order[2]], crank - v[least]};
+}
+
+std::optional<FourBarShape> fourBarShape(const multibody::Model& m) {
+  if (m.bodies().size() != 4 || m.joints().size() != 4 || !m.prismatics().empty() || m.drivers().size() != 1)
+    return std::nullopt;
+  const auto& d = m.drivers().front();
+  int crank = 0;
+  if (d.kind == multibody::Driver::Kind::BodyAngle) crank = d.body.value;
+  else if (d.kind == multibody::Driver::Kind::JointAngle) {
+    const auto& j = m.joints()[d.joint.u()];
+    if (j.i.value != 0 && j.j.value != 0) return std::nullopt;
+    crank = j.i.value + j.j.value;
+  } else {
+    return std::nullopt;
+  }
+  FourBarShape s;
+  s.crank_body = crank;
+  std::vector<int> grounded;
+  for (size_t k = 0; k < 4; ++k) {
+    const auto& j = m.joints()[k];
+    if (j.i.value == 0 || j.j.value == 0) grounded.push_back(static_cast<int>(k));
+  }
+  if (grounded.size() != 2) return std::nullopt;
+  auto other = [&](int joint) {
+    const auto& j = m.joints()[static_cast<size_t>(joint)];
+    return j.i.value == 0 ? j.j.value : j.i.value;
+  };
+  if (other(grounded[0]) == crank) s.O1 = grounded[0], s.O2 = grounded[1];
+  else if (other(grounded[1]) == crank) s.O1 = grounded[1], s.O2 = grounded[0];
+  else return std::nullopt;
+  s.rocker_body = other(s.O2);
+  if (s.rocker_body == crank) return std::nullopt;
+  s.coupler_body = 6 - crank - s.rocker_body;  // bodies 1, 2, 3
+  for (size_t k = 0; k < 4; ++k) {
+    const auto& j = m.joints()[k];
+    const int a = j.i.value, b = j.j.value;
+    auto joins = [&](int x, int y) { return (a == x && b == y) || (a == y && b == x); };
+    if (joins(crank, s.coupler_body)) s.A = static_cast<int>(k);
+    else if (joins(s.coupler_body, s.rocker_body)) s.B = static_cast<int>(k);
+    else if (static_cast<int>(k) != s.O1 && static_cast<int>(k) != s.O2) return std::nullopt;
+  }
+  if (s.A == s.B) return std::nullopt;
+  return s;
+}
+
+FourBarLinks fourBarLinks(const multibody::Model& m, const FourBarShape& s, std::span<const double> p,
+                          const std::vector<int>& sens, Eigen::MatrixXd* d) {
+  const std::vector<Dual> pd = multibody::seedDuals(p, sens);
+  auto at = [&](int joint) {
+    const auto& e = m.points()[m.joints()[static_cast<size_t>(joint)].at.u()].p0;
+    return multibody::Vec2<Dual>(e.x.eval<Dual>(std::span<const Dual>(pd)), e.y.eval<Dual>(std::span<const Dual>(pd)));
+  };
+  const auto O1 = at(s.O1), O2 = at(s.O2), A = at(s.A), B = at(s.B);
+  auto length = [](const multibody::Vec2<Dual>& a, const multibody::Vec2<Dual>& b) {
+    const multibody::Vec2<Dual> v = b - a;
+    return Dual(sqrt(v.x() * v.x() + v.y() * v.y()));
+  };
+  const Dual L[4] = {length(O1, O2), length(O1, A), length(A, B), length(O2, B)};
+  if (d) {
+    const auto ns = static_cast<Eigen::Index>(sens.size());
+    d->setZero(4, ns);
+    for (int r = 0; r < 4; ++r)
+      if (L[r].derivatives().size() == ns) d->row(r) = L[r].derivatives().transpose();
+  }
+  return {L[0].value(), L[1].value(), L[2].value(), L[3].value()};
+}
+
+std::string PathDefects::text() const {
+  std::ostringstream os;
+  os << "order " << (order_ok ? "kept" : "defect") << ", circuit " << (circuit_ok ? "one" : "defect");
+  if (grashof) os << ", " << *grashof;
+  if (min_transmission_deg) os << ", smallest transmission angle " << *min_transmission_deg << " deg";
+  return os.str();
+}
+
+PathDefects pathDefects(const multibody::Model& m, std::span<const double> p, double order_excess) {
+  PathDefects d;
+  d.order_excess = order_excess;
+  d.order_ok = order_excess <= 1e-12;
+  multibody::SimulatorOptions o;
+  o.record_bodies = true;
+  multibody::Simulator sim(m, o);
+  const multibody::SimulationResult r = sim.run(p);
+  d.circuit_ok = r.summary.ok();
+  const auto shape = fourBarShape(m);
+  if (!shape) return d;
+  const FourBarLinks links = fourBarLinks(m, *shape, p);
+  d.grashof = links.grashofClass();
+  d.grashof_crank = d.grashof == std::string("crank-rocker");
+  // the transmission angle: between the coupler (A -> B) and the rocker (O2 -> B), folded into [0, 90] deg
+  const auto g = multibody::evaluateGeometry<double>(m, p);
+  auto world = [&](Eigen::Index k, int body, int joint) {
+    const auto pt = m.joints()[static_cast<size_t>(joint)].at;
+    const auto& s = g.s[static_cast<size_t>(m.attachment(BodyIndex(body), pt))];
+    const Eigen::Index c = 3 * (body - 1);
+    const double phi = r.q(k, c + 2);
+    return Eigen::Vector2d(r.q(k, c) + std::cos(phi) * s.x() - std::sin(phi) * s.y(),
+                           r.q(k, c + 1) + std::sin(phi) * s.x() + std::cos(phi) * s.y());
+  };
+  double least = 90.0;
+  for (Eigen::Index k = 0; k < r.q.rows(); ++k) {
+    const Eigen::Vector2d A = world(k, shape->coupler_body, shape->A), B = world(k, shape->coupler_body, shape->B);
+    const Eigen::Vector2d O2 = world(k, shape->rocker_body, shape->O2);
+    const Eigen::Vector2d u = B - A, v = B - O2;
+    const double c = std::abs(u.dot(v)) / (u.norm() * v.norm());
+    least = std::min(least, std::acos(std::min(1.0, c)) * 180.0 / M_PI);
+  }
+  d.min_transmission_deg = least;
+  return d;
+}
+
+}  // namespace mechsynth::synth
