@@ -61,7 +61,7 @@ struct AxisRow {
   /// v_j + w_j perp(a_j) - v_i.
   template <class S>
   Vec2<S> relativeVelocity(const Parts<S>& p, const S* v) const {
-    const S wj = bj >= 0 ? v[3 * bj + 2] : S(0.0);
+    const S wj = bj >= 0 ? v[3 * bj + 2] : zeroLike(v[0]);
     Vec2<S> rel = wj * perpOf(p.aj);
     if (bj >= 0) rel += Vec2<S>(v[3 * bj], v[3 * bj + 1]);
     if (bi >= 0) rel -= Vec2<S>(v[3 * bi], v[3 * bi + 1]);
@@ -71,7 +71,7 @@ struct AxisRow {
   /// -(g_q v)_q v: the row's part of gamma without its explicit time terms.
   template <class S>
   S gamma(const Parts<S>& p, const S* v) const {
-    const S wi = bi >= 0 ? v[3 * bi + 2] : S(0.0), wj = bj >= 0 ? v[3 * bj + 2] : S(0.0);
+    const S wi = bi >= 0 ? v[3 * bi + 2] : zeroLike(v[0]), wj = bj >= 0 ? v[3 * bj + 2] : zeroLike(v[0]);
     return -(S(2.0) * wi * perpOf(p.E).dot(relativeVelocity(p, v)) - wj * wj * p.E.dot(p.aj) - wi * wi * p.E.dot(p.c));
   }
 

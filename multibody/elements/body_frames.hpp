@@ -3,6 +3,7 @@
 // (q offset 3 b); -1 is ground, whose frame is the world frame.
 #pragma once
 
+#include <type_traits>
 #include <vector>
 
 #include "multibody/model/geometry.hpp"
@@ -32,6 +33,15 @@ inline Vec2<double> rotatedSp(const Geometry& g, const Frames<double>& fr, int b
 
 /// The vector turned by +90 degrees: dA/dphi s = perp(A s).
 inline Vec2<double> perp(const Vec2<double>& a) { return {-a.y(), a.x()}; }
+
+/// Zero with x's gradient size: a dual's zero among sized ones must not be
+/// empty (Eigen's AutoDiff adds gradients of different sizes unchecked inside
+/// expressions). Plain 0 for double.
+template <class S>
+S zeroLike(const S& x) {
+  if constexpr (std::is_same_v<S, double>) return 0.0;
+  else return S(0.0, S::DerType::Zero(x.derivatives().size()));
+}
 
 /// The moving-body number of a model body (ground: -1).
 inline int movingBody(BodyIndex b) { return b.value - 1; }

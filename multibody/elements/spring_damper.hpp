@@ -60,7 +60,7 @@ struct SpringDamperForce {
   /// Q(q, v), added to out (nq).
   template <class S>
   void addQ(const GeometryT<S>& g, const S* q, const S* v, S* out) const {
-    const S zero3[3] = {S(0.0), S(0.0), S(0.0)};
+    const S zero3[3] = {zeroLike(q[0]), zeroLike(q[0]), zeroLike(q[0])};
     const S* qa = ba >= 0 ? q + 3 * ba : zero3;
     const S* qb = bb >= 0 ? q + 3 * bb : zero3;
     const S* va = ba >= 0 ? v + 3 * ba : zero3;

@@ -1,6 +1,7 @@
 #include "multibody/model/geometry.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 #include "multibody/model/dual_math.hpp"
 
@@ -63,6 +64,14 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   thread_local std::vector<S> work, values;
   values.resize(tape.outputs());
   tape.eval<S>(p, work, values.data());
+  // Every dual carries a gradient of the same size: a constant's is empty,
+  // and Eigen's AutoDiff adds gradients of different sizes only in plain
+  // operations, not inside the expressions the elements build (an
+  // assertion, or reads past the end without one).
+  if constexpr (!std::is_same_v<S, double>) {
+    const S zero0 = constantLike<S>(0.0, p);
+    for (auto& v : values) v = S(v + zero0);
+  }
   std::vector<Vec2<S>> world(model.points().size());
   for (size_t k = 0; k < world.size(); ++k) {
     world[k] = Vec2<S>(values[2 * k], values[2 * k + 1]);

@@ -105,7 +105,7 @@ TEST_CASE("target files: t, x, y columns in any order, errors name file, line an
   CHECK(ok.x == std::vector<double>{1, 3});
   CHECK(ok.y == std::vector<double>{2, 4});
   const std::string noY = write("noy.csv", "t,x\n0,1\n");
-  CHECK_THROWS_WITH_AS(synth::readTarget(noY), (noY + ":1:1: the header must name the columns t, x and y").c_str(),
+  CHECK_THROWS_WITH_AS(synth::readTarget(noY), (noY + ":1:1: the header must name the columns x and y (and t for a timed target)").c_str(),
                        multibody::LinkageError);
   const std::string bad = write("bad.csv", "t,x,y\n0,1,2\n0.5, 1.5x ,3\n");
   CHECK_THROWS_WITH_AS(synth::readTarget(bad), (bad + ":3:5: '1.5x' is not a number").c_str(), multibody::LinkageError);
