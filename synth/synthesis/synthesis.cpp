@@ -68,6 +68,12 @@ TrajectoryObjective::TrajectoryObjective(const multibody::Model& model, DesignSp
   if (o.times.size() < 2) o.times.push_back(sp.t1);
   target_.dense = target_.t.size() == static_cast<size_t>(sp.samples) && std::abs(target_.t.front() - sp.t0) < 1e-9 &&
                   std::abs(target_.t.back() - sp.t1) < 1e-9;
+  makeSimulators(o, tol, coarse_tol);
+}
+
+// The scoring simulators (plain and with the design's sensitivities) and,
+// when coarse_tol is looser, the exploring ones; then the penalty.
+void TrajectoryObjective::makeSimulators(multibody::SimulatorOptions o, double tol, double coarse_tol) {
   plain_ = std::make_unique<multibody::Simulator>(model_, o);
   o.sensitivities = true;
   for (int k : design_.index) o.sens_parameters.push_back(model_.parameters()[static_cast<size_t>(k)].name);
@@ -98,26 +104,17 @@ void TrajectoryObjective::setUpPath(multibody::SimulatorOptions o, double tol, d
   design_.lower.push_back(sp.t0), design_.upper.push_back(sp.t1);
   for (int i = 1; i < n; ++i) design_.lower.push_back(0.0), design_.upper.push_back(sp.t1 - sp.t0);
   const multibody::PointIndex out = model_.outputs().front();
-  for (size_t b = 1; b < model_.bodies().size() && out_att_ == 0; ++b) {
-    const auto& pts = model_.bodies()[b].points;
-    if (std::find(pts.begin(), pts.end(), out) == pts.end()) continue;
+  for (size_t b = 1; b < model_.bodies().size(); ++b) {
+    const int att = model_.attachment(multibody::BodyIndex(static_cast<int>(b)), out);
+    if (att < 0) continue;
     out_body_ = static_cast<int>(b) - 1;
-    out_att_ = model_.attachment(multibody::BodyIndex(static_cast<int>(b)), out);
+    out_att_ = att;
+    break;  // the first moving body that carries it, as the simulator records the outputs
   }
   samples_ = std::make_unique<multibody::Simulator>(model_, o);  // the model's span and samples
   o.record_bodies = true;
   o.times = {sp.t0, sp.t1};
-  plain_ = std::make_unique<multibody::Simulator>(model_, o);
-  o.sensitivities = true;
-  for (int k : design_.index) o.sens_parameters.push_back(model_.parameters()[static_cast<size_t>(k)].name);
-  sens_ = std::make_unique<multibody::Simulator>(model_, o);
-  if (coarse_tol > tol) {
-    o.rtol = coarse_tol;
-    coarseSens_ = std::make_unique<multibody::Simulator>(model_, o);
-    o.sensitivities = false;
-    coarsePlain_ = std::make_unique<multibody::Simulator>(model_, o);
-  }
-  setPenalty();
+  makeSimulators(o, tol, coarse_tol);
 }
 
 bool TrajectoryObjective::evaluatePath(std::span<const double> x, bool derivatives) {

@@ -126,6 +126,7 @@ class TrajectoryObjective {
   void requirements(std::span<const double> x, double* r, Eigen::MatrixXd* J, Eigen::Index row) const;
   void setUpPath(multibody::SimulatorOptions o, double tol, double coarse_tol);
   void setPenalty();
+  void makeSimulators(multibody::SimulatorOptions o, double tol, double coarse_tol);
 };
 
 struct SolverOptions {
