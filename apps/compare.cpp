@@ -33,11 +33,12 @@ std::string fmt(double v, int digits = 3) {
 
 std::string table(const std::vector<synth::MethodStats>& st) {
   std::ostringstream os;
-  os << "| method | RMSE median [mm] | p90 | max | < 0.01 mm | < 1 mm | singular | param. error median [mm] | "
-        "simulator calls (median) | ms per case (median) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  os << "| method | RMSE median [mm] | p90 | max | < 0.01 mm | < 1 mm | <= 1e-6 of size | singular | param. error median [mm] | "
+        "simulator calls (median) | ms per case (median) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : st)
     os << "| " << s.label << " | " << fmt(s.rmse_median) << " | " << fmt(s.rmse_p90) << " | " << fmt(s.rmse_max)
-       << " | " << fmt(100 * s.under_001) << " % | " << fmt(100 * s.under_1) << " % | " << fmt(100 * s.singular)
+       << " | " << fmt(100 * s.under_001) << " % | " << fmt(100 * s.under_1) << " % | " << fmt(100 * s.under_relative)
+       << " % | " << fmt(100 * s.singular)
        << " % | " << fmt(s.param_error_median) << " | " << fmt(s.calls_median) << " | " << fmt(s.ms_median) << " |\n";
   return os.str();
 }
@@ -95,13 +96,16 @@ std::string runCompare(const CompareJob& job) {
     }
     if (m == synth::Method::Surrogate || m == synth::Method::Hybrid) {
       if (nets.empty()) continue;  // nothing to run them with
+      if (job.timing == "free") continue;  // the networks read timed trajectories
       for (size_t k = 0; k < nets.size(); ++k) methods.push_back({name + " " + netLabels[k], m, &nets[k]});
     } else {
       methods.push_back({name, m, nullptr});
     }
   }
   if (methods.empty() && job.sweep.data.empty())
-    throw ExitError(2, "no method to compare (surrogate and hybrid need --network)");
+    throw ExitError(2, job.timing == "free" ? "no method to compare (untimed cases: local, derivative-free or global; "
+                                              "the networks read timed trajectories)"
+                                            : "no method to compare (surrogate and hybrid need --network)");
   // the sweep's networks, scored alone, after the other methods
   const size_t shown = methods.size();  // the methods drawn in the distribution and overlays
   std::vector<SweepPoint> sweep;
@@ -113,7 +117,10 @@ std::string runCompare(const CompareJob& job) {
       methods.push_back({"surrogate sweep " + lambdaLabel(sweep[k].lambda), synth::Method::Surrogate, &sweepNets[k]});
   }
   fs::create_directories(job.out);
-  const auto cases = synth::runComparison(model, methods, job.opt);
+  synth::ComparisonOptions opt = job.opt;
+  if (job.timing == "free" && opt.free_points <= 0) opt.free_points = 10;
+  if (job.timing != "free") opt.free_points = 0;
+  const auto cases = synth::runComparison(model, methods, opt);
 
   std::vector<synth::MethodStats> stats;
   std::vector<std::string> labels;
@@ -124,16 +131,18 @@ std::string runCompare(const CompareJob& job) {
   const std::string tab = table(stats);
 
   nlohmann::json j;
+  j["timing"] = job.timing, j["points"] = opt.free_points;
   j["cases"] = job.opt.cases, j["seed"] = job.opt.seed, j["protocol"] =
       "uniform random parameter sets in the model's ranges that complete the motion; every method on every case; "
       "RMSE = sqrt(mean_k |E_k - Ehat_k|^2) of the estimate's simulated trajectory";
   for (const auto& s : stats)
     j["methods"][s.label] = {{"rmse_median_mm", s.rmse_median}, {"rmse_p90_mm", s.rmse_p90},   {"rmse_max_mm", s.rmse_max},
-                             {"share_under_0.01mm", s.under_001}, {"share_under_1mm", s.under_1}, {"share_singular", s.singular},
+                             {"share_under_0.01mm", s.under_001}, {"share_under_1mm", s.under_1},
+                             {"share_under_1e-6_of_size", s.under_relative}, {"share_singular", s.singular},
                              {"param_error_median_mm", s.param_error_median}, {"simulator_calls_median", s.calls_median},
                              {"ms_median", s.ms_median}, {"ms_mean", s.ms_mean}};
   for (size_t i = 0; i < cases.size(); ++i) {
-    nlohmann::json c{{"truth", cases[i].truth}};
+    nlohmann::json c{{"truth", cases[i].truth}, {"size_mm", cases[i].size}};
     for (size_t m = 0; m < methods.size(); ++m) {
       const auto& r = cases[i].result[m];
       c["results"][methods[m].label] = {{"parameters", r.parameters}, {"rmse_mm", r.rmse}, {"singular", r.singular},
@@ -165,7 +174,8 @@ std::string runCompare(const CompareJob& job) {
     const std::string name = "case_" + std::to_string(i) + ".svg";
     common::writeFileAtomically((fs::path(job.out) / name).string(),
                                trajectoryOverlay("case " + std::to_string(i) + ": true and estimated trajectories",
-                                                 {"true trajectory", cases[static_cast<size_t>(i)].target}, true, curves));
+                                                 {opt.free_points ? "target path" : "true trajectory", cases[static_cast<size_t>(i)].target},
+                                                 opt.free_points == 0, curves));
     overlayFiles.push_back(name);
   }
 
@@ -231,6 +241,11 @@ void addCompareCommand(CLI::App& app) {
                   "descend at IDAS tolerance 1e-6 down to this RMSE [mm] before the scoring 1e-9 (0: never)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", c->out, "report folder");
+  cmd->add_option("--timing", c->timing,
+                  "given (timed trajectories) or free (untimed paths: --points at random instants of a random valid "
+                  "mechanism, fitted with free timing)")
+      ->check(CLI::IsMember({"given", "free"}));
+  cmd->add_option("--points", c->opt.free_points, "points per untimed case (default 10)")->check(CLI::Range(3, 100000));
   cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
   cmd->add_option("--lambda-sweep", c->sweep.data, "dataset folders: train (or take) one network per lambda and "
                                                    "add the curve of RMSE against lambda");

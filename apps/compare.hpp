@@ -17,6 +17,7 @@ struct CompareJob {
   int overlays = 4;  ///< cases drawn as overlays
   LambdaSweep sweep;  ///< with data: one more network per lambda, scored alone, and the RMSE-lambda curve
   synth::ComparisonOptions opt;
+  std::string timing = "given";  ///< "free": untimed cases of opt.free_points points (default 10)
 };
 
 /// Runs the cases, writes report.md, report.json and the SVGs into job.out; returns the table (markdown).

@@ -21,6 +21,26 @@ double quantile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
+/// The design p's output at n sorted random instants of the cycle [t0, t1) (distinct by 1e-6 of it).
+Eigen::MatrixXd pathAt(const multibody::Model& model, const std::vector<double>& p, int n, std::mt19937_64& rng) {
+  const auto& sp = model.span();
+  std::vector<double> at;
+  while (static_cast<int>(at.size()) < n) {
+    at.clear();
+    for (int k = 0; k < n; ++k) at.push_back(std::uniform_real_distribution<double>(sp.t0, sp.t1)(rng));
+    std::sort(at.begin(), at.end());
+    bool distinct = at.front() > sp.t0 + 1e-6 * (sp.t1 - sp.t0);
+    for (size_t k = 1; k < at.size(); ++k) distinct &= at[k] - at[k - 1] > 1e-6 * (sp.t1 - sp.t0);
+    if (!distinct) at.clear();
+  }
+  multibody::SimulatorOptions o;
+  o.times = {sp.t0};
+  o.times.insert(o.times.end(), at.begin(), at.end());
+  multibody::Simulator sim(model, o);
+  const multibody::SimulationResult r = sim.run(p);
+  return r.points.bottomRows(n).leftCols(2);
+}
+
 }  // namespace
 
 std::vector<CaseResult> runComparison(const multibody::Model& model, const std::vector<ComparedMethod>& methods,
@@ -41,6 +61,9 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
       CaseResult c;
       c.truth = p;
       c.target = r.points.leftCols(2);
+      if (o.free_points > 0) c.target = pathAt(model, p, o.free_points, rng);
+      const Eigen::RowVector2d mean = c.target.colwise().mean();
+      c.size = std::sqrt((c.target.rowwise() - mean).rowwise().squaredNorm().mean());
       cases.push_back(std::move(c));
     }
   }
@@ -56,6 +79,7 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
       for (int i = next++; i < o.cases; i = next++) {
         CaseResult& c = cases[static_cast<size_t>(i)];
         TargetPoints t = proto;
+        if (o.free_points > 0) t.t.clear(), t.timed = false;
         for (Eigen::Index k = 0; k < c.target.rows(); ++k) t.x.push_back(c.target(k, 0)), t.y.push_back(c.target(k, 1));
         TrajectoryObjective f(model, design, t);
         for (const auto& meth : methods) {
@@ -94,9 +118,10 @@ MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const
     calls.push_back(static_cast<double>(r.simulator_calls));
     ms.push_back(r.wall_s * 1e3);
     s.under_001 += r.score < 0.01 && !r.singular, s.under_1 += r.score < 1.0 && !r.singular, s.singular += r.singular;
+    s.under_relative += r.score <= 1e-6 * c.size && !r.singular;
   }
   const auto n = static_cast<double>(cases.size());
-  s.under_001 /= n, s.under_1 /= n, s.singular /= n;
+  s.under_001 /= n, s.under_1 /= n, s.singular /= n, s.under_relative /= n;
   s.rmse_median = quantile(rmse, 0.5), s.rmse_p90 = quantile(rmse, 0.9), s.rmse_max = quantile(rmse, 1.0);
   s.param_error_median = quantile(perr, 0.5);
   s.calls_median = quantile(calls, 0.5), s.ms_median = quantile(ms, 0.5);

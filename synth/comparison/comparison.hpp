@@ -21,7 +21,8 @@ struct ComparedMethod {
 
 struct CaseResult {
   std::vector<double> truth;            ///< the case's parameters
-  Eigen::MatrixXd target;               ///< its trajectory (T x 2)
+  Eigen::MatrixXd target;               ///< its trajectory (T x 2), or a path's points
+  double size = 0;                      ///< the RMS distance of the target's points from their centroid
   std::vector<SynthesisResult> result;  ///< per method, in the order given
 };
 
@@ -29,6 +30,7 @@ struct MethodStats {
   std::string label;
   double rmse_median = 0, rmse_p90 = 0, rmse_max = 0;
   double under_001 = 0, under_1 = 0, singular = 0;  ///< shares of the cases
+  double under_relative = 0;                        ///< share with RMSE <= 1e-6 of the target's size
   double param_error_median = 0;                    ///< median over cases of mean |p - p_true|
   double calls_median = 0, ms_median = 0, ms_mean = 0;
 };
@@ -39,6 +41,9 @@ struct ComparisonOptions {
   int threads = 2;
   SolverOptions solver;
   bool progress = true;
+  /// > 0: untimed cases, paths of that many points at random instants of the
+  /// cycle (sorted, seeded), which every method fits with free timing.
+  int free_points = 0;
 };
 
 std::vector<CaseResult> runComparison(const multibody::Model& model, const std::vector<ComparedMethod>& methods,

@@ -101,7 +101,10 @@ void TrajectoryObjective::setUpPath(multibody::SimulatorOptions o, double tol, d
   const auto& sp = model_.span();
   const int n = static_cast<int>(target_.size());
   timing_ = FreeTiming{n, sp.t0, sp.t1 - sp.t0};
-  design_.lower.push_back(sp.t0), design_.upper.push_back(sp.t1);
+  // the first instant is periodic: a box of three cycles keeps a bound from
+  // holding it where the optimum lies just across the cycle's start
+  const double T = sp.t1 - sp.t0;
+  design_.lower.push_back(sp.t0 - T), design_.upper.push_back(sp.t1 + T);
   for (int i = 1; i < n; ++i) design_.lower.push_back(0.0), design_.upper.push_back(sp.t1 - sp.t0);
   const multibody::PointIndex out = model_.outputs().front();
   for (size_t b = 1; b < model_.bodies().size(); ++b) {

@@ -176,3 +176,30 @@ TEST_CASE("compare --model on the offset slider-crank: hybrid exact (<= 1e-6 mm)
   const auto& surrogate = report.at("methods").at("surrogate slider_crank_offset");
   CHECK(surrogate.at("rmse_median_mm").get<double>() < 1.0);  // 0.28 mm when shipped
 }
+
+// compare --timing free: untimed cases (points at random instants of a
+// random valid mechanism) reach every non-network method; the report says
+// the timing, the points per case and each case's size, and the share of
+// cases within 1e-6 of it.
+TEST_CASE("compare --timing free: untimed cases of the nine-variable four-bar, the report's fields") {
+  const std::string model = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/fourbar9.linkage";
+  const fs::path out = dir() / "free_compare";
+  const std::string cmd = kBin + " compare --model " + model + " --timing free --points 6 --methods local " +
+                          "--cases 3 --seed 4 --overlays 1 --no-progress --out " + out.string() + " >" +
+                          (dir() / "free.txt").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  INFO(slurp(dir() / "free.txt"));
+  REQUIRE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  CHECK(report.at("timing") == "free");
+  CHECK(report.at("points") == 6);
+  REQUIRE(report.at("per_case").size() == 3);
+  for (const auto& c : report.at("per_case")) CHECK(c.at("size_mm").get<double>() > 0.1);
+  const double share = report.at("methods").at("local").at("share_under_1e-6_of_size");
+  CHECK((share >= 0.0 && share <= 1.0));
+  CHECK(fs::exists(out / "case_0.svg"));
+  // the networks read timed trajectories: no method is left without one
+  const int none = std::system((kBin + " compare --model " + model + " --timing free --methods surrogate --cases 1 " +
+                                "--no-progress --out " + (dir() / "free_none").string() + " >/dev/null 2>&1").c_str());
+  CHECK((WIFEXITED(none) && WEXITSTATUS(none) == 2));
+}
