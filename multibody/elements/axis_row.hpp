@@ -20,6 +20,11 @@ struct AxisRow {
   int bi = -1, bj = -1;  ///< moving bodies (-1: ground)
   int ai = 0, aj = 0;    ///< attachments of P to body i and body j
 
+  /// The row of prismatic joint j: its guide, its slider and their copies of its point.
+  static AxisRow of(const Model& m, const PrismaticJoint& j) {
+    return {movingBody(j.i), movingBody(j.j), m.attachment(j.i, j.at), m.attachment(j.j, j.at)};
+  }
+
   template <class S>
   static Vec2<S> perpOf(const Vec2<S>& x) { return Vec2<S>(-x.y(), x.x()); }
 

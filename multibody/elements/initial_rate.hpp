@@ -22,9 +22,8 @@ struct InitialRateRow {
       const auto& j = m.joints()[r.joint.u()];
       bi = movingBody(j.i), bj = movingBody(j.j);
     } else {
-      const auto& j = m.prismatics()[r.prismatic.u()];
       slide = r.prismatic.value;
-      along = {movingBody(j.i), movingBody(j.j), m.attachment(j.i, j.at), m.attachment(j.j, j.at)};
+      along = AxisRow::of(m, m.prismatics()[r.prismatic.u()]);
     }
   }
 

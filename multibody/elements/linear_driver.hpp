@@ -20,9 +20,7 @@ struct LinearDriverConstraint {
   int row = 0;
 
   LinearDriverConstraint(const Model& m, const Driver& d, int first_row)
-      : along{movingBody(m.prismatics()[d.prismatic.u()].i), movingBody(m.prismatics()[d.prismatic.u()].j),
-              m.attachment(m.prismatics()[d.prismatic.u()].i, m.prismatics()[d.prismatic.u()].at),
-              m.attachment(m.prismatics()[d.prismatic.u()].j, m.prismatics()[d.prismatic.u()].at)},
+      : along(AxisRow::of(m, m.prismatics()[d.prismatic.u()])),
         prismatic(d.prismatic.value),
         law(d.law),
         f0(d.law.derivative(0, 0.0)),

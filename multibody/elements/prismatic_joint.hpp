@@ -22,7 +22,7 @@ struct PrismaticConstraint {
   int row = 0;     ///< the lock row; the across row follows
 
   PrismaticConstraint(const Model& m, const PrismaticJoint& j, int joint_index, int first_row)
-      : across{movingBody(j.i), movingBody(j.j), m.attachment(j.i, j.at), m.attachment(j.j, j.at)},
+      : across(AxisRow::of(m, j)),
         index(joint_index),
         row(first_row) {}
 

@@ -47,7 +47,6 @@ OutputSampler::OutputSampler(const Model& model, const Equations& eq, EquationsD
   batch_outputs_ = outputs_only_ && !samples_in_full_;
   sens_slot_.assign(static_cast<size_t>(n), -1);
   for (size_t i = 0; i < sens_rows_.size(); ++i) sens_slot_[static_cast<size_t>(sens_rows_[i])] = static_cast<int>(i);
-  for (auto* v : {&b_dt_, &b_u_, &b_c_, &b_s_, &b_ax_, &b_ay_, &b_y_[0], &b_y_[1], &b_y_[2]}) v->assign(times.size(), 0.0);
   s_ptr_.resize(sens.size());
   for (size_t k = 0; k < sens.size(); ++k) s_ptr_[k] = ss_[k].data();
 }
