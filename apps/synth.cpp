@@ -171,7 +171,7 @@ void addSynthCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--tol", c->tol, "IDAS rtol of the objective (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
   cmd->add_option("--starts", c->opt.multistarts,
-                  "random starts of each multistart round of the global method (default 16, 200 for a path without timing)")
+                  "random starts of each multistart round of the global method (default 16); a path without timing: LM descents per round from the best of 40 times as many screened designs (default 24)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--require", c->require,
                   "constraints imposed on the design: grashof-crank (a four-bar whose crank turns fully: "

@@ -9,6 +9,8 @@ add_library(synth
   synthesis/simulator_physics.cpp
   synthesis/synthesis.cpp
   synthesis/path_defects.cpp
+  synthesis/path_alignment.cpp
+  synthesis/placement.cpp
   synthesis/model_identity.cpp
   synthesis/target_csv.cpp
   comparison/comparison.cpp

@@ -500,7 +500,8 @@ struct Simulator::Impl {
       check(IDASensReInit(ida, IDA_STAGGERED, yS, ypS), "IDASensReInit");
       check(IDASetSensErrCon(ida, SUNTRUE), "IDASetSensErrCon");  // IDASensReInit may leave it off
     }
-    check(IDASetStopTime(ida, times.back()), "IDASetStopTime");
+    const bool to_outputs = opt.step_to_outputs && nt > 1;
+    check(IDASetStopTime(ida, to_outputs ? times[1] : times.back()), "IDASetStopTime");
     error = nullptr;
     ida_message.clear();
 
@@ -543,7 +544,10 @@ struct Simulator::Impl {
         break;
       }
       if (monitor.foldAhead(tret, history, sum)) break;
-      if (flag == IDA_TSTOP_RETURN) break;
+      if (flag == IDA_TSTOP_RETURN) {
+        if (!to_outputs || row >= nt) break;
+        check(IDASetStopTime(ida, times[static_cast<size_t>(row)]), "IDASetStopTime");  // the next output
+      }
     }
     fillCounters(sum);
     sum.ida_flag = flagName(flag);

@@ -64,6 +64,14 @@ struct SimulatorOptions {
   /// changes its error test failed on a four-bar swinging under gravity.
   double step_growth_threshold = 1.2;
   double max_step_growth = 4.0;
+  /// End a step at every output instant (IDAS's stop time moved from each
+  /// to the next): the outputs are then the corrector's own solution, not an
+  /// interpolant's, so they and their derivatives are smooth in the
+  /// parameters and the instants at any tolerance (interpolated outputs carry
+  /// an error of the tolerance's size that changes with the step sequence,
+  /// which held a path's descent at RMSE 3e-7 mm at rtol 1e-9). For a few
+  /// outputs at instants that move between runs; costs a step per output.
+  bool step_to_outputs = false;
   long max_steps = 200000;
   double min_step_fraction = 1e-9;  ///< smallest step, as a fraction of the span
   /// Singular when sqrt(det(G G^T)) of the row-normalised Phi_q falls below

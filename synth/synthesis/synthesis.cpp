@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -116,6 +117,7 @@ void TrajectoryObjective::setUpPath(multibody::SimulatorOptions o, double tol, d
   }
   samples_ = std::make_unique<multibody::Simulator>(model_, o);  // the model's span and samples
   o.record_bodies = true;
+  o.step_to_outputs = true;  // the points' errors smooth in the instants and the design, to the end of a descent
   o.times = {sp.t0, sp.t1};
   makeSimulators(o, tol, coarse_tol);
 }
@@ -209,7 +211,7 @@ void TrajectoryObjective::requirements(std::span<const double> x, double* r, Eig
   }
 }
 
-bool TrajectoryObjective::feasible(std::span<const double> x) {
+bool TrajectoryObjective::curve(std::span<const double> x, Eigen::MatrixXd& points) {
   if (crank_rocker_) {
     double r[2];
     requirements(x, r, nullptr, 0);
@@ -217,7 +219,25 @@ bool TrajectoryObjective::feasible(std::span<const double> x) {
   }
   multibody::Simulator& sim = samples_ ? *samples_ : *plain_;
   ++calls_;
-  return sim.run(design_.full(x)).summary.ok();
+  sim.run(design_.full(x), samples_run_);
+  if (!samples_run_.summary.ok()) return false;
+  points = samples_run_.points.leftCols(2);
+  return true;
+}
+
+bool TrajectoryObjective::feasible(std::span<const double> x) {
+  Eigen::MatrixXd c;
+  return curve(x, c);
+}
+
+const Placement& TrajectoryObjective::placement(std::span<const double> x) {
+  if (!placement_) {
+    const size_t np = design_.index.size();
+    const std::vector<double> head(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(np));
+    placement_ = detectPlacement(model_, design_.index, design_.full(head),
+                                 [this](std::span<const double> y, Eigen::MatrixXd& c) { return curve(y, c); }, head);
+  }
+  return *placement_;
 }
 
 std::vector<double> TrajectoryObjective::withInstants(std::span<const double> x) {
@@ -226,41 +246,13 @@ std::vector<double> TrajectoryObjective::withInstants(std::span<const double> x)
   const FreeTiming& ft = *timing_;
   const multibody::SimulationResult run = samples_->run(design_.full(all));
   std::vector<double> tau(static_cast<size_t>(ft.points));
-  const Eigen::Index S = run.points.rows();
-  if (S < 2) {  // a design that does not move: the points spread evenly over the cycle
+  if (run.points.rows() < 2) {  // a design that does not move: the points spread evenly over the cycle
     for (int i = 0; i < ft.points; ++i) tau[static_cast<size_t>(i)] = ft.t0 + ft.period * i / ft.points;
   } else {
-    // The assignment of samples to points, in order along the cycle from the
-    // sample nearest the first point, of least total squared distance
-    // (dynamic programming over the samples, prefix minima).
-    auto d2 = [&](int i, Eigen::Index s) {
-      const double dx = run.points(s, 0) - target_.x[static_cast<size_t>(i)], dy = run.points(s, 1) - target_.y[static_cast<size_t>(i)];
-      return dx * dx + dy * dy;
-    };
-    Eigen::Index first = 0;
-    for (Eigen::Index s = 1; s < S; ++s)
-      if (d2(0, s) < d2(0, first)) first = s;
-    auto at = [&](Eigen::Index j) { return (first + j) % S; };  // the samples from `first` around the cycle
-    std::vector<std::vector<double>> best(static_cast<size_t>(ft.points), std::vector<double>(static_cast<size_t>(S)));
-    std::vector<std::vector<Eigen::Index>> from(best.size(), std::vector<Eigen::Index>(static_cast<size_t>(S)));
-    for (Eigen::Index j = 0; j < S; ++j) best[0][static_cast<size_t>(j)] = j == 0 ? d2(0, at(0)) : 1e300;
-    for (int i = 1; i < ft.points; ++i) {
-      double low = 1e300;
-      Eigen::Index arg = 0;
-      for (Eigen::Index j = 0; j < S; ++j) {
-        if (best[static_cast<size_t>(i - 1)][static_cast<size_t>(j)] < low) low = best[static_cast<size_t>(i - 1)][static_cast<size_t>(j)], arg = j;
-        best[static_cast<size_t>(i)][static_cast<size_t>(j)] = low + d2(i, at(j));
-        from[static_cast<size_t>(i)][static_cast<size_t>(j)] = arg;
-      }
-    }
-    const auto& last = best.back();
-    Eigen::Index j = std::min_element(last.begin(), last.end()) - last.begin();
-    for (int i = ft.points - 1; i >= 0; --i) {
-      const Eigen::Index s = at(j);
-      // unwrapped: a sample before `first` lies one cycle later
-      tau[static_cast<size_t>(i)] = run.t(s) + (s < first ? ft.period : 0.0);
-      j = from[static_cast<size_t>(i)][static_cast<size_t>(j)];
-    }
+    // the samples nearest the points in order along the cycle; one before
+    // the first point's lies one cycle later
+    const PathMatch m = orderedMatch(run.points.leftCols(2), target_.x, target_.y);
+    for (size_t i = 0; i < tau.size(); ++i) tau[i] = run.t(m.sample[i]) + (m.wrapped[i] ? ft.period : 0.0);
   }
   const std::vector<double> z = ft.fromInstants(tau);
   all.insert(all.end(), z.begin(), z.end());
@@ -474,29 +466,39 @@ void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>&
   for (size_t k = 0; k < n; ++k) x[k] = d.lower[k] + z[k] * w[k];
 }
 
+// A least-squares problem on a box: the residuals at x (and their Jacobian
+// when asked), false where x is singular; `accept` is told when the last
+// evaluation (made with the Jacobian) becomes the iterate.
+struct BoxLeastSquares {
+  std::vector<double> lower, upper;
+  std::function<bool(const std::vector<double>& x, Eigen::VectorXd& r, Eigen::MatrixXd* J)> residuals;
+  std::function<void()> accept = [] {};
+  bool geodesic = false;  ///< bend each step along the valley (a path's valleys are curved)
+};
+
 // Levenberg-Marquardt (Marquardt's diagonal scaling) on the unit box, each
 // trial projected onto it: for a least-squares objective with the exact
 // Jacobian it needs a handful of simulations where a general method needs
 // dozens. A singular trial is rejected like a worse one. Returns the final
 // objective, or nothing if the start itself is singular.
-std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int evals, double stopRmse,
+std::optional<double> levenbergMarquardt(const BoxLeastSquares& pr, std::vector<double>& x, int evals, double stopRmse,
                                           Stop& termination) {
-  const DesignSpace& d = f.design();
-  const auto n = static_cast<Eigen::Index>(d.size());
+  const auto n = static_cast<Eigen::Index>(pr.lower.size());
   Eigen::VectorXd w(n), z(n);
   for (Eigen::Index k = 0; k < n; ++k) {
     const auto K = static_cast<size_t>(k);
-    w(k) = d.upper[K] - d.lower[K];
-    z(k) = std::clamp((x[K] - d.lower[K]) / w(k), 0.0, 1.0);
+    w(k) = pr.upper[K] - pr.lower[K];
+    z(k) = std::clamp((x[K] - pr.lower[K]) / w(k), 0.0, 1.0);
   }
   auto toX = [&](const Eigen::VectorXd& zz) {
     std::vector<double> xx(static_cast<size_t>(n));
-    for (Eigen::Index k = 0; k < n; ++k) xx[static_cast<size_t>(k)] = d.lower[static_cast<size_t>(k)] + zz(k) * w(k);
+    for (Eigen::Index k = 0; k < n; ++k) xx[static_cast<size_t>(k)] = pr.lower[static_cast<size_t>(k)] + zz(k) * w(k);
     return xx;
   };
   Eigen::VectorXd r, rt;
   Eigen::MatrixXd J, Jt;
-  if (!f.residuals(toX(z), r, &J)) return std::nullopt;
+  if (!pr.residuals(toX(z), r, &J)) return std::nullopt;
+  pr.accept();
   J = J * w.asDiagonal();
   double cost = r.squaredNorm(), mu = -1;
   int used = 1;
@@ -516,14 +518,35 @@ std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<dou
     const Eigen::MatrixXd A = Ja.transpose() * Ja;
     if (mu < 0) mu = 1e-3 * A.diagonal().maxCoeff();
     const Eigen::VectorXd D = A.diagonal().cwiseMax(1e-12 * A.diagonal().maxCoeff() + 1e-300);
-    const Eigen::VectorXd step = (A + mu * Eigen::MatrixXd(D.asDiagonal())).ldlt().solve(-g);
+    const auto M = (A + mu * Eigen::MatrixXd(D.asDiagonal())).ldlt();
+    Eigen::VectorXd step = M.solve(-g);
+    if (pr.geodesic) {
+      // Geodesic acceleration (Transtrum and Sethna 2012): the residuals'
+      // second derivative along the step, by a finite difference, bends the
+      // step along a curved valley; a step it would bend too much is refused.
+      const double h = 0.1;
+      ++used;
+      if (pr.residuals(toX((z + h * step).cwiseMax(0.0).cwiseMin(1.0)), rt, nullptr)) {
+        const Eigen::VectorXd a = M.solve(-(Ja.transpose() * ((2.0 / h) * ((rt - r) / h - Ja * step))));
+        if (2.0 * a.norm() > 0.75 * step.norm()) {
+          mu *= 8;
+          if (mu > 1e20) {
+            termination = {SynthesisStop::Converged, "no further descent"};
+            break;
+          }
+          continue;
+        }
+        step += 0.5 * a;
+      }
+    }
     const Eigen::VectorXd zt = (z + step).cwiseMax(0.0).cwiseMin(1.0);
     if ((zt - z).norm() < 1e-15) {
       termination = {SynthesisStop::Converged, "design tolerance reached"};
       break;
     }
     ++used;
-    if (f.residuals(toX(zt), rt, &Jt) && rt.squaredNorm() < cost) {
+    if (pr.residuals(toX(zt), rt, &Jt) && rt.squaredNorm() < cost) {
+      pr.accept();
       z = zt, r = rt, J = Jt * w.asDiagonal(), cost = rt.squaredNorm();
       mu = std::max(mu * 0.2, 1e-20);
     } else {
@@ -536,6 +559,15 @@ std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<dou
   }
   x = toX(z);
   return cost;
+}
+
+// LM on the objective's residuals (a path's in its instants too, along its curved valleys).
+std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<double>& x, int evals, double stopRmse,
+                                          Stop& termination) {
+  const BoxLeastSquares pr{f.design().lower, f.design().upper,
+                           [&f](const std::vector<double>& y, Eigen::VectorXd& r, Eigen::MatrixXd* J) { return f.residuals(y, r, J); },
+                           [] {}, f.timing() != nullptr};
+  return levenbergMarquardt(pr, x, evals, stopRmse, termination);
 }
 
 void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<double>& x, int evals, double stopRmse,
@@ -572,6 +604,70 @@ void descend(TrajectoryObjective& f, const std::string& name, std::vector<double
   runLocal(f, name, x, left, o.stop_rmse, termination);
 }
 
+// A path's global search: random designs that meet the requirements and
+// complete the cycle, screened by how well their curve, placed as the model
+// allows, passes through the points in order (one simulation each,
+// path_alignment.hpp); then LM from the best few, each placed first and its
+// instants where its curve passes nearest the points. Further rounds, with
+// other seeds, while none converges.
+std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, Stop& termination) {
+  const DesignSpace& d = f.design();
+  const size_t np = d.index.size();
+  const int descents = o.multistarts > 0 ? o.multistarts : 24;
+  const int screened = 40 * descents;
+  const std::span<const double> lower(d.lower.data(), np), upper(d.upper.data(), np);
+  const CurveOf curveOf = [&f](std::span<const double> y, Eigen::MatrixXd& c) { return f.curve(y, c); };
+  std::vector<double> best;
+  double bestF = 0;
+  struct Candidate {
+    double cost;
+    std::vector<double> x;
+    Eigen::MatrixXd curve;
+    Similarity placement;
+  };
+  termination = {SynthesisStop::Failed, "no design in the box completes the cycle"};
+  for (int k = 0; k <= o.global_restarts; ++k) {
+    std::mt19937_64 rng(o.seed + static_cast<unsigned long>(k) * 7919);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::vector<Candidate> top;  // the best `descents`, by cost
+    int found = 0;
+    Eigen::MatrixXd c;
+    for (long draw = 0; found < screened && draw < 50L * screened; ++draw) {
+      std::vector<double> x(np);
+      for (size_t i = 0; i < np; ++i) x[i] = lower[i] + u(rng) * (upper[i] - lower[i]);
+      if (!f.curve(x, c)) continue;
+      ++found;
+      const PathAlignment a = alignPath(c, f.target().x, f.target().y, f.placement(x).freedomAt(x, lower, upper));
+      if (static_cast<int>(top.size()) == descents && a.match.cost >= top.back().cost) continue;
+      if (static_cast<int>(top.size()) == descents) top.pop_back();
+      const auto at = std::upper_bound(top.begin(), top.end(), a.match.cost,
+                                       [](double v, const Candidate& e) { return v < e.cost; });
+      top.insert(at, Candidate{a.match.cost, x, c, a.placement});
+    }
+    int tried = 0;
+    for (const Candidate& cand : top) {
+      std::vector<double> x = cand.x;
+      const Placement& pl = f.placement(x);
+      if (pl.freedom().any()) {
+        const auto y = place(pl, x, cand.curve, cand.placement, curveOf, lower, upper);
+        if (!y) continue;  // placed outside the box
+        x = *y;
+      }
+      x = f.withInstants(x);
+      Stop how;
+      descend(f, "LM", x, o, how);
+      ++tried;
+      const double v = f(x, {});
+      if (best.empty() || v < bestF) best = x, bestF = v;
+      termination = {how.reason, "round " + std::to_string(k + 1) + ": LM from screened design " + std::to_string(tried) +
+                                     " of " + std::to_string(found) + ", " + how.text};
+      if (std::sqrt(bestF) <= 10 * o.stop_rmse) return best;
+    }
+  }
+  if (best.empty()) best = f.withInstants(d.centre());
+  return best;
+}
+
 // The global method: its search over the whole box, then the local polish;
 // restarted (up to o.global_restarts times) while the result is not
 // converged. Even restarts search again with another seed; odd ones run the
@@ -588,7 +684,8 @@ void descend(TrajectoryObjective& f, const std::string& name, std::vector<double
 // penalty out. Returns the best design found.
 std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
                                  Stop& termination) {
-  const int kMultistarts = o.multistarts > 0 ? o.multistarts : f.timing() ? 200 : 16;
+  if (f.timing()) return pathSearch(f, o, termination);
+  const int kMultistarts = o.multistarts > 0 ? o.multistarts : 16;
   std::vector<double> best;
   double bestF = 0;
   auto keep = [&](const std::vector<double>& x) {
@@ -597,9 +694,6 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
     return std::sqrt(bestF) <= 10 * o.stop_rmse;
   };
   const DesignSpace& d = f.design();
-  // A path's starts are many and each cheap: from a feasible start LM either
-  // converges in a few dozen simulations or is in another basin.
-  SolverOptions perStart = o;
   for (int k = 0; k <= o.global_restarts; ++k) {
     const unsigned long seed = o.seed + static_cast<unsigned long>(k) * 7919;
     Stop first, second;
@@ -609,14 +703,8 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
       bool done = false;
       for (int j = 0; j < kMultistarts && !done; ++j) {
         std::vector<double> x(d.index.size());
-        // A path's start is drawn among the designs that meet the
-        // requirements and complete the cycle (its instants wrap around it).
-        for (int draw = 0; draw < 1000; ++draw) {
-          for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
-          if (!f.timing() || f.feasible(x)) break;
-        }
-        x = f.withInstants(x);  // a path: the instants where this design passes nearest the points
-        descend(f, "LM", x, perStart, second);
+        for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
+        descend(f, "LM", x, o, second);
         done = keep(x);
         termination = {second.reason, "restart " + std::to_string(k) + ": LM from random start " + std::to_string(j + 1) + ", " + second.text};
       }
@@ -624,7 +712,7 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
       continue;
     }
     nlopt::srand(seed);
-    std::vector<double> x = f.withInstants(d.centre());
+    std::vector<double> x = d.centre();
     f.useCoarse(o.coarse_rmse > o.stop_rmse);  // exploring: the coarse tolerance
     runNlopt(f, algorithmByName(alg), x, o.global_evals, o.stop_rmse, first);
     f.useCoarse(false);
@@ -686,7 +774,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       break;
     case Method::Global: {
       const std::string g = o.algorithm.empty() ? "GN_CRS2_LM" : o.algorithm;
-      r.algorithm = g + " + LM";
+      r.algorithm = f.timing() ? "screened multistart + LM" : g + " + LM";
       x = globalSearch(f, g, o, stop);
       break;
     }

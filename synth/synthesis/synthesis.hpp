@@ -27,6 +27,7 @@
 #include "surrogate/model_file.hpp"
 #include "synth/synthesis/free_timing.hpp"
 #include "synth/synthesis/path_defects.hpp"
+#include "synth/synthesis/placement.hpp"
 #include "synth/synthesis/target_csv.hpp"
 
 namespace mechsynth::synth {
@@ -71,6 +72,12 @@ class TrajectoryObjective {
   /// Whether the parameters' part of x meets the requirements and its motion
   /// completes the model's span: what a path's random starts are drawn from.
   bool feasible(std::span<const double> x);
+  /// A path: the output point over the model's samples at the parameters'
+  /// part of x (S x 2), if x meets the requirements and completes the cycle.
+  bool curve(std::span<const double> x, Eigen::MatrixXd& points);
+  /// A path: the placement the design variables allow (placement.hpp),
+  /// detected at the first design asked with (a feasible one).
+  const Placement& placement(std::span<const double> x);
   /// Residuals (Ehat_k - E_k) / sqrt(K), x then y per point, so |r|^2 is the
   /// objective, and their Jacobian if J; false (r, J untouched) if x is singular.
   bool residuals(std::span<const double> x, Eigen::VectorXd& r, Eigen::MatrixXd* J);
@@ -113,6 +120,8 @@ class TrajectoryObjective {
   // free timing
   std::optional<FreeTiming> timing_;
   std::unique_ptr<multibody::Simulator> samples_;  // the model's own instants, for withInstants
+  multibody::SimulationResult samples_run_;
+  std::optional<Placement> placement_;
   int out_body_ = 0, out_att_ = 0;                  // the output point's moving body and attachment
   std::vector<double> wrapped_;
   double order_excess_ = 0;
@@ -135,10 +144,10 @@ struct SolverOptions {
   std::string algorithm;
   int max_evals = 300;         ///< local methods
   int global_evals = 3000;     ///< the global search's budget before the local polish
-  int global_restarts = 3;     ///< further global searches (other seeds) while not converged
+  int global_restarts = 3;     ///< further global searches (other seeds; a path's: rounds) while not converged
   /// Random starts of each multistart round of the global method (its odd
-  /// restarts); 0: 16 for a timed target, 200 for a path without timing,
-  /// whose instants make more basins (the straight-line case B needs about 60).
+  /// restarts); 0: 16. A path without timing: the descents of each round,
+  /// from the best of 40 times as many screened designs; 0: 24.
   int multistarts = 0;
   double stop_rmse = 1e-7;     ///< stop when the RMSE falls below this [length]
   /// local methods and the global search: descend at the objective's coarse

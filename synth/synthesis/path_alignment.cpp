@@ -1,0 +1,159 @@
+#include "synth/synthesis/path_alignment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace mechsynth::synth {
+
+Eigen::Vector2d Similarity::operator()(const Eigen::Vector2d& x) const {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return scale * Eigen::Vector2d(c * x.x() - s * x.y(), s * x.x() + c * x.y()) + shift;
+}
+
+namespace {
+
+// The ordered match with the first point at sample `anchor`: dynamic
+// programming over the samples from there around the cycle (prefix minima).
+PathMatch matchFrom(const Eigen::MatrixXd& curve, std::span<const double> x, std::span<const double> y,
+                    Eigen::Index anchor) {
+  const Eigen::Index S = curve.rows();
+  const size_t K = x.size();
+  auto at = [&](Eigen::Index j) { return (anchor + j) % S; };
+  auto d2 = [&](size_t i, Eigen::Index s) {
+    const double dx = curve(s, 0) - x[i], dy = curve(s, 1) - y[i];
+    return dx * dx + dy * dy;
+  };
+  const auto n = static_cast<size_t>(S);
+  std::vector<double> best(K * n, 1e300);
+  std::vector<Eigen::Index> from(K * n, 0);
+  best[0] = d2(0, at(0));
+  for (size_t i = 1; i < K; ++i) {
+    double low = 1e300;
+    Eigen::Index arg = 0;
+    for (Eigen::Index j = 0; j < S; ++j) {
+      const size_t J = static_cast<size_t>(j);
+      if (best[(i - 1) * n + J] < low) low = best[(i - 1) * n + J], arg = j;
+      best[i * n + J] = low + d2(i, at(j));
+      from[i * n + J] = arg;
+    }
+  }
+  PathMatch m;
+  m.sample.resize(K);
+  m.wrapped.resize(K);
+  const auto last = best.begin() + static_cast<std::ptrdiff_t>((K - 1) * n);
+  Eigen::Index j = std::min_element(last, last + S) - last;
+  m.cost = *(last + j);
+  for (size_t i = K; i-- > 0;) {
+    m.sample[i] = at(j);
+    m.wrapped[i] = at(j) < anchor;
+    j = from[i * n + static_cast<size_t>(j)];
+  }
+  return m;
+}
+
+}  // namespace
+
+PathMatch orderedMatch(const Eigen::MatrixXd& curve, std::span<const double> x, std::span<const double> y) {
+  const Eigen::Index S = curve.rows();
+  // The first point's sample: each of the three nearest local minima of its
+  // distance along the cycle (the nearest alone can belong to another
+  // passage of a crossing curve).
+  std::vector<std::pair<double, Eigen::Index>> minima;
+  auto d2 = [&](Eigen::Index s) {
+    const Eigen::Index w = (s % S + S) % S;
+    const double dx = curve(w, 0) - x[0], dy = curve(w, 1) - y[0];
+    return dx * dx + dy * dy;
+  };
+  for (Eigen::Index s = 0; s < S; ++s)
+    if (d2(s) <= d2(s - 1) && d2(s) <= d2(s + 1)) minima.emplace_back(d2(s), s);
+  if (minima.empty()) minima.emplace_back(d2(0), 0);
+  std::sort(minima.begin(), minima.end());
+  PathMatch best;
+  best.cost = -1.0;
+  for (size_t a = 0; a < std::min<size_t>(3, minima.size()); ++a) {
+    PathMatch m = matchFrom(curve, x, y, minima[a].second);
+    if (best.cost < 0.0 || m.cost < best.cost) best = std::move(m);
+  }
+  return best;
+}
+
+Similarity fitSimilarity(const Eigen::MatrixXd& src, const Eigen::MatrixXd& dst, PlacementFreedom freedom) {
+  Similarity t;
+  if (!freedom.shift || src.rows() == 0) return t;
+  const Eigen::Vector2d ms = src.colwise().mean().transpose(), md = dst.colwise().mean().transpose();
+  double dot = 0.0, cross = 0.0, var = 0.0;
+  for (Eigen::Index i = 0; i < src.rows(); ++i) {
+    const Eigen::Vector2d a = src.row(i).transpose() - ms, b = dst.row(i).transpose() - md;
+    dot += a.dot(b), cross += a.x() * b.y() - a.y() * b.x(), var += a.squaredNorm();
+  }
+  if (freedom.rotate) t.angle = std::atan2(cross, dot);
+  // the scale of least squares for that rotation; none from points that coincide
+  if (freedom.scale && var > 0.0) {
+    const double along = freedom.rotate ? std::hypot(dot, cross) : dot;
+    if (along > 0.0) t.scale = along / var;
+    t.scale = std::clamp(t.scale, freedom.min_scale, std::max(freedom.min_scale, freedom.max_scale));
+  }
+  t.shift = md - Similarity{t.scale, t.angle, Eigen::Vector2d::Zero()}(ms);
+  return t;
+}
+
+PathAlignment alignPath(const Eigen::MatrixXd& curve, std::span<const double> x, std::span<const double> y,
+                        PlacementFreedom freedom) {
+  const size_t K = x.size();
+  const Eigen::Index S = curve.rows();
+  auto placed = [&](const Similarity& t) {
+    Eigen::MatrixXd c(S, 2);
+    for (Eigen::Index s = 0; s < S; ++s) c.row(s) = t(curve.row(s).transpose()).transpose();
+    return c;
+  };
+  if (!freedom.any() || S < 2 || K < 2) return {Similarity{}, orderedMatch(curve, x, y)};
+  Eigen::MatrixXd dst(static_cast<Eigen::Index>(K), 2), src(static_cast<Eigen::Index>(K), 2);
+  for (size_t i = 0; i < K; ++i) dst(static_cast<Eigen::Index>(i), 0) = x[i], dst(static_cast<Eigen::Index>(i), 1) = y[i];
+  // arc length along the curve and the points' shares of the target's polyline
+  std::vector<double> arc(static_cast<size_t>(S), 0.0);
+  for (Eigen::Index s = 1; s < S; ++s)
+    arc[static_cast<size_t>(s)] = arc[static_cast<size_t>(s - 1)] + (curve.row(s) - curve.row(s - 1)).norm();
+  const double length = arc.back();
+  std::vector<double> share(K, 0.0);
+  for (size_t i = 1; i < K; ++i) share[i] = share[i - 1] + (dst.row(static_cast<Eigen::Index>(i)) - dst.row(static_cast<Eigen::Index>(i - 1))).norm();
+  const double closed = share.back() + (dst.row(0) - dst.row(static_cast<Eigen::Index>(K) - 1)).norm();
+  if (length <= 0.0 || closed <= 0.0) return {Similarity{}, orderedMatch(curve, x, y)};
+  auto sampleAt = [&](double a) {
+    a = std::fmod(a, length);
+    return static_cast<Eigen::Index>(std::lower_bound(arc.begin(), arc.end(), a) - arc.begin()) % S;
+  };
+  auto costOf = [&](const Similarity& t) {
+    double c = 0.0;
+    for (size_t i = 0; i < K; ++i) c += (t(src.row(static_cast<Eigen::Index>(i)).transpose()) - dst.row(static_cast<Eigen::Index>(i)).transpose()).squaredNorm();
+    return c;
+  };
+  // start guesses: the points spread over all, or part, of the curve from 24 starting places
+  std::vector<std::pair<double, Similarity>> guesses;
+  for (const double extent : {1.0, 0.6, 0.3}) {
+    for (int o = 0; o < 24; ++o) {
+      for (size_t i = 0; i < K; ++i)
+        src.row(static_cast<Eigen::Index>(i)) = curve.row(sampleAt(length * (o / 24.0 + extent * share[i] / closed)));
+      const Similarity t = fitSimilarity(src, dst, freedom);
+      guesses.emplace_back(costOf(t), t);
+    }
+  }
+  std::sort(guesses.begin(), guesses.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  PathAlignment best;
+  best.match.cost = -1.0;
+  for (size_t g = 0; g < std::min<size_t>(4, guesses.size()); ++g) {
+    Similarity t = guesses[g].second;
+    PathMatch m = orderedMatch(placed(t), x, y);
+    for (int it = 0; it < 30; ++it) {
+      for (size_t i = 0; i < K; ++i) src.row(static_cast<Eigen::Index>(i)) = curve.row(m.sample[i]);
+      const Similarity next = fitSimilarity(src, dst, freedom);
+      PathMatch mn = orderedMatch(placed(next), x, y);
+      if (mn.cost >= m.cost * (1.0 - 1e-9)) break;
+      t = next, m = std::move(mn);
+    }
+    if (best.match.cost < 0.0 || m.cost < best.match.cost) best = {t, std::move(m)};
+  }
+  return best;
+}
+
+}  // namespace mechsynth::synth
