@@ -34,6 +34,7 @@ add_executable(mechsynth_tests
   synth/synthesis/test_synthesis.cpp
   synth/synthesis/test_identification.cpp
   synth/synthesis/test_free_timing.cpp
+  synth/synthesis/test_path_placement.cpp
   synth/synthesis/test_training.cpp
   apps/test_hostile_inputs.cpp
   apps/test_simulate_cli.cpp

@@ -130,7 +130,7 @@ PathAlignment alignPath(const Eigen::MatrixXd& curve, std::span<const double> x,
   };
   // start guesses: the points spread over all, or part, of the curve from 24 starting places
   std::vector<std::pair<double, Similarity>> guesses;
-  for (const double extent : {1.0, 0.6, 0.3}) {
+  for (const double extent : {1.0, 0.7, 0.5, 0.35, 0.25}) {
     for (int o = 0; o < 24; ++o) {
       for (size_t i = 0; i < K; ++i)
         src.row(static_cast<Eigen::Index>(i)) = curve.row(sampleAt(length * (o / 24.0 + extent * share[i] / closed)));
@@ -141,15 +141,32 @@ PathAlignment alignPath(const Eigen::MatrixXd& curve, std::span<const double> x,
   std::sort(guesses.begin(), guesses.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   PathAlignment best;
   best.match.cost = -1.0;
-  for (size_t g = 0; g < std::min<size_t>(4, guesses.size()); ++g) {
+  for (size_t g = 0; g < std::min<size_t>(8, guesses.size()); ++g) {
     Similarity t = guesses[g].second;
-    PathMatch m = orderedMatch(placed(t), x, y);
-    for (int it = 0; it < 30; ++it) {
-      for (size_t i = 0; i < K; ++i) src.row(static_cast<Eigen::Index>(i)) = curve.row(m.sample[i]);
+    Eigen::MatrixXd now = placed(t);
+    PathMatch m = orderedMatch(now, x, y);
+    for (int it = 0; it < 50; ++it) {
+      // each point's nearest place on the placed curve's segments beside its
+      // sample (between samples, so that the fit does not stall at their spacing)
+      for (size_t i = 0; i < K; ++i) {
+        const Eigen::Index s = m.sample[i];
+        const Eigen::Vector2d q = dst.row(static_cast<Eigen::Index>(i)).transpose();
+        Eigen::Vector2d at = curve.row(s).transpose();
+        double nearest = (now.row(s).transpose() - q).squaredNorm();
+        for (const Eigen::Index o : {(s + S - 1) % S, (s + 1) % S}) {
+          const Eigen::Vector2d a = now.row(s).transpose(), e = now.row(o).transpose() - a;
+          const double u = e.squaredNorm() > 0.0 ? std::clamp((q - a).dot(e) / e.squaredNorm(), 0.0, 1.0) : 0.0;
+          if (const double d = (a + u * e - q).squaredNorm(); d < nearest)
+            nearest = d, at = ((1.0 - u) * curve.row(s) + u * curve.row(o)).transpose();
+        }
+        src.row(static_cast<Eigen::Index>(i)) = at.transpose();
+      }
       const Similarity next = fitSimilarity(src, dst, freedom);
-      PathMatch mn = orderedMatch(placed(next), x, y);
-      if (mn.cost >= m.cost * (1.0 - 1e-9)) break;
-      t = next, m = std::move(mn);
+      Eigen::MatrixXd moved = placed(next);
+      PathMatch mn = orderedMatch(moved, x, y);
+      if (costOf(next) >= m.cost * (1.0 - 1e-6) && mn.cost >= m.cost * (1.0 - 1e-6)) break;
+      t = next, m = std::move(mn), now = std::move(moved);
+      m.cost = std::min(m.cost, costOf(t));
     }
     if (best.match.cost < 0.0 || m.cost < best.match.cost) best = {t, std::move(m)};
   }

@@ -574,8 +574,10 @@ void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<doubl
               Stop& termination) {
   if (name == "LM") {
     if (const auto cost = levenbergMarquardt(f, x, evals, stopRmse, termination)) {
-      // stuck (a valley of singular designs, the box): SLSQP from where LM stopped
-      if (std::sqrt(*cost) > 10 * stopRmse) {
+      // stuck (a valley of singular designs, the box): SLSQP from where LM
+      // stopped; not for a path, whose LM runs out of budget in a long valley
+      // (SLSQP's 300 more evaluations took none of 575 descents nearer, on 10 cases)
+      if (std::sqrt(*cost) > 10 * stopRmse && !f.timing()) {
         runNlopt(f, nlopt::LD_SLSQP, x, evals, stopRmse, termination);
         termination.text = "LM stalled, then LD_SLSQP: " + termination.text;
       }
@@ -614,6 +616,10 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
   const int descents = o.multistarts > 0 ? o.multistarts : 24;
+  // A descent's valley can be long (a step's geodesic probe counts too): a
+  // budget of 300 stopped descents that 650 evaluations finish.
+  SolverOptions each = o;
+  each.max_evals = 4 * o.max_evals;
   const int screened = 40 * descents;
   const std::span<const double> lower(d.lower.data(), np), upper(d.upper.data(), np);
   const CurveOf curveOf = [&f](std::span<const double> y, Eigen::MatrixXd& c) { return f.curve(y, c); };
@@ -629,7 +635,9 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
   for (int k = 0; k <= o.global_restarts; ++k) {
     std::mt19937_64 rng(o.seed + static_cast<unsigned long>(k) * 7919);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::vector<Candidate> top;  // the best `descents`, by cost
+    // the best by cost: four for each descent, as a placed design may leave the box
+    const int pool = 4 * descents;
+    std::vector<Candidate> top;
     int found = 0;
     Eigen::MatrixXd c;
     for (long draw = 0; found < screened && draw < 50L * screened; ++draw) {
@@ -638,14 +646,15 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
       if (!f.curve(x, c)) continue;
       ++found;
       const PathAlignment a = alignPath(c, f.target().x, f.target().y, f.placement(x).freedomAt(x, lower, upper));
-      if (static_cast<int>(top.size()) == descents && a.match.cost >= top.back().cost) continue;
-      if (static_cast<int>(top.size()) == descents) top.pop_back();
+      if (static_cast<int>(top.size()) == pool && a.match.cost >= top.back().cost) continue;
+      if (static_cast<int>(top.size()) == pool) top.pop_back();
       const auto at = std::upper_bound(top.begin(), top.end(), a.match.cost,
                                        [](double v, const Candidate& e) { return v < e.cost; });
       top.insert(at, Candidate{a.match.cost, x, c, a.placement});
     }
     int tried = 0;
     for (const Candidate& cand : top) {
+      if (tried == descents) break;
       std::vector<double> x = cand.x;
       const Placement& pl = f.placement(x);
       if (pl.freedom().any()) {
@@ -655,7 +664,7 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
       }
       x = f.withInstants(x);
       Stop how;
-      descend(f, "LM", x, o, how);
+      descend(f, "LM", x, each, how);
       ++tried;
       const double v = f(x, {});
       if (best.empty() || v < bestF) best = x, bestF = v;

@@ -126,3 +126,45 @@ TEST_CASE("reference four-bar: sparse KLU and dense solvers give the same trajec
     CHECK((ra.dpoints[3] - rb.dpoints[3]).cwiseAbs().maxCoeff() < 1e-6);
   }
 }
+
+// Outputs that end a step are the corrector's solution of Phi(q, t) = 0 (one
+// Newton iteration from the predictor: its error is quadratic in the
+// tolerance), not an interpolant's, so a path's errors are smooth in its
+// instants. 37 instants off the paper's grid, 12 random sets; measured,
+// interpolated vs ending a step: rtol 1e-6 5.2e-5 vs 2.0e-8 mm, rtol 1e-9
+// 2.9e-8 vs 1.1e-13 mm (round-off); sensitivities alike.
+TEST_CASE("reference four-bar: outputs that end a step match the closed form to the tolerance squared") {
+  const Model model = synth::paperFourBar();
+  std::mt19937_64 rng(37);
+  const auto sets = synth::sampleValidPaperSets(rng, 12);
+  const synth::FourBarClosedForm cf(37);
+  for (const double tol : {1e-6, 1e-9}) {
+    double worst[2][2] = {{0, 0}, {0, 0}};
+    for (const bool step_to_outputs : {false, true}) {
+      SimulatorOptions opt;
+      opt.rtol = tol;
+      opt.sensitivities = true;
+      opt.times = cf.times();
+      opt.step_to_outputs = step_to_outputs;
+      Simulator sim(model, opt);
+      for (const auto& p : sets) {
+        const SimulationResult r = sim.run(p);
+        REQUIRE_MESSAGE(r.summary.ok(), r.summary.briefReport());
+        Eigen::MatrixXd E, J;
+        REQUIRE(cf.trajectoryJacobian(p, E, J));
+        double errJ = 0;
+        for (int k = 0; k < 6; ++k)
+          for (Eigen::Index s = 0; s < E.rows(); ++s)
+            for (int c = 0; c < 2; ++c) errJ = std::max(errJ, std::abs(r.dpoints[static_cast<size_t>(k)](s, c) - J(2 * s + c, k)));
+        worst[step_to_outputs][0] = std::max(worst[step_to_outputs][0], (r.points - E).cwiseAbs().maxCoeff());
+        worst[step_to_outputs][1] = std::max(worst[step_to_outputs][1], errJ / J.cwiseAbs().maxCoeff());
+      }
+    }
+    MESSAGE("rtol " << tol << ", interpolated: " << worst[0][0] << " mm, " << worst[0][1] << " of max |J|; ending a step: "
+                    << worst[1][0] << " mm, " << worst[1][1]);
+    // about 5x the measured: the tolerance squared times 1e5 mm and 3e4, round-off below
+    CHECK(worst[1][0] < 1e5 * tol * tol + 1e-12);
+    CHECK(worst[1][1] < 3e4 * tol * tol + 1e-12);
+    CHECK(worst[0][0] > 100 * worst[1][0]);  // what the option is for
+  }
+}

@@ -11,6 +11,7 @@
 
 #include "multibody/format/linkage_format.hpp"
 #include "multibody/format/linkage_lexer.hpp"
+#include "synth/comparison/comparison.hpp"
 #include "synth/synthesis/synthesis.hpp"
 
 using namespace mechsynth;
@@ -180,4 +181,52 @@ TEST_CASE("classical case A: SSE <= 1e-6 with the Grashof crank-rocker, a crank-
     CHECK(defects.grashof_crank);
     CHECK(defects.circuit_ok);
   }
+}
+
+// Case B of ../shared/spec/classical-synthesis.md: six points on a straight
+// line without timing, all nine variables, the Grashof crank-rocker and the
+// order imposed; the literature reaches SSE about 1e-10 and below. The
+// default global search (screened multistart), both circuits, two seeds.
+TEST_CASE("classical case B: SSE <= 1e-10 without timing, in order, a Grashof crank-rocker, on either circuit") {
+  const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/";
+  for (const char* file : {"fourbar9.linkage", "fourbar9_circuit2.linkage"}) {
+    const multibody::Model m = multibody::loadLinkage(dir + file);
+    const synth::TargetPoints target = synth::readTarget(dir + "case_b.csv", &m.span());
+    REQUIRE_FALSE(target.timed);
+    for (std::uint64_t seed : {1, 2}) {
+      synth::TrajectoryObjective f(m, synth::DesignSpace::all(m), target);
+      f.requireGrashofCrank();
+      synth::SolverOptions o;
+      o.seed = seed;
+      const auto r = synth::synthesise(f, synth::Method::Global, o);
+      const synth::PathDefects defects = synth::pathDefects(m, r.parameters, r.order_excess);
+      MESSAGE(std::string(file) << " seed " << seed << ": SSE " << r.sse << " in " << r.wall_s << " s, " << r.simulator_calls
+                   << " simulations, " << defects.text());
+      CHECK(r.sse <= 1e-10);
+      CHECK(defects.order_ok);
+      CHECK(defects.grashof_crank);
+      CHECK(defects.circuit_ok);
+    }
+  }
+}
+
+// Random untimed cases (compare --timing free): 10 points at sorted random
+// instants of a random valid nine-variable four-bar. Measured on 100 cases
+// of seed 1: 95 within 1e-6 of the path's size (README); here 6 cases of
+// another seed, at least 5 (a rate, not one lucky case).
+TEST_CASE("global on random untimed cases of the nine-variable four-bar: RMSE <= 1e-6 of the path's size on 5 of 6") {
+  const multibody::Model m = multibody::loadLinkage(kNineBar);
+  synth::ComparisonOptions o;
+  o.cases = 6;
+  o.seed = 21;
+  o.free_points = 10;
+  o.progress = false;
+  const auto cases = synth::runComparison(m, {{"global", synth::Method::Global, nullptr}}, o);
+  int solved = 0;
+  for (const auto& c : cases) {
+    const synth::SynthesisResult& r = c.result.front();
+    MESSAGE("size " << c.size << " mm: RMSE " << r.rmse << " mm in " << r.wall_s << " s");
+    solved += !r.singular && r.score <= 1e-6 * c.size;
+  }
+  CHECK(solved >= 5);
 }
