@@ -25,8 +25,11 @@ PathMatch matchFrom(const Eigen::MatrixXd& curve, std::span<const double> x, std
     return dx * dx + dy * dy;
   };
   const auto n = static_cast<size_t>(S);
-  std::vector<double> best(K * n, 1e300);
-  std::vector<Eigen::Index> from(K * n, 0);
+  // kept between calls: a screen matches thousands of curves
+  thread_local std::vector<double> best;
+  thread_local std::vector<Eigen::Index> from;
+  best.assign(K * n, 1e300);
+  from.assign(K * n, 0);
   best[0] = d2(0, at(0));
   for (size_t i = 1; i < K; ++i) {
     double low = 1e300;

@@ -632,6 +632,13 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
     Similarity placement;
   };
   termination = {SynthesisStop::Failed, "no design in the box completes the cycle"};
+  // the screen ranks shapes: 16 of a dense path's points, evenly by order, tell them apart
+  std::vector<double> sx, sy;
+  const size_t K = f.target().size(), kept = std::min<size_t>(K, 16);
+  for (size_t i = 0; i < kept; ++i) {
+    const size_t at = kept == K ? i : i * (K - 1) / (kept - 1);
+    sx.push_back(f.target().x[at]), sy.push_back(f.target().y[at]);
+  }
   for (int k = 0; k <= o.global_restarts; ++k) {
     std::mt19937_64 rng(o.seed + static_cast<unsigned long>(k) * 7919);
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -645,7 +652,7 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
       for (size_t i = 0; i < np; ++i) x[i] = lower[i] + u(rng) * (upper[i] - lower[i]);
       if (!f.curve(x, c)) continue;
       ++found;
-      const PathAlignment a = alignPath(c, f.target().x, f.target().y, f.placement(x).freedomAt(x, lower, upper));
+      const PathAlignment a = alignPath(c, sx, sy, f.placement(x).freedomAt(x, lower, upper));
       if (static_cast<int>(top.size()) == pool && a.match.cost >= top.back().cost) continue;
       if (static_cast<int>(top.size()) == pool) top.pop_back();
       const auto at = std::upper_bound(top.begin(), top.end(), a.match.cost,

@@ -93,7 +93,7 @@ TEST_CASE("the ordered match finds the samples of points on the curve, from any 
 // spread over the closed curve, all 20 within 6.7e-4 in scale; over a third
 // of it (sliding along the curve and the scale are weakly held) 10 of 20
 // within 5 %, the worst 68 % off. The bounds: 3x the closed worst, 8 of 20.
-TEST_CASE("the alignment comes near a similarity applied to 10 points of a curve; over a third of it, often (40 seeds)") {
+TEST_CASE("the alignment comes near a similarity applied to 10 points of a curve, and often over a third of it (40 seeds)") {
   const Eigen::MatrixXd curve = lopsided(721);
   double worst_closed = 0.0;
   int near_partial = 0;
@@ -128,7 +128,7 @@ TEST_CASE("the alignment comes near a similarity applied to 10 points of a curve
   CHECK(near_partial >= 8);
 }
 
-TEST_CASE("the nine-variable four-bar's placement: x0, y0 shift it, th0 turns it, the six lengths scale it; a placed design's curve is the moved curve") {
+TEST_CASE("the nine-variable four-bar's placement: x0, y0 shift it, th0 turns it, the six lengths scale it, and a placed design's curve is the moved curve") {
   const multibody::Model m = multibody::loadLinkage(kNineBar);
   const synth::DesignSpace d = synth::DesignSpace::all(m);
   synth::TargetPoints path;  // any untimed target: the objective's curves
