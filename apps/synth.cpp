@@ -17,7 +17,7 @@ namespace mechsynth::apps {
 namespace {
 
 struct SynthCommand {
-  std::string model, target, surrogate, method = "hybrid", out, svg, json;
+  std::string model, target, surrogate, method, out, svg, json;  // method: hybrid, global for a path
   std::vector<std::string> vars, bounds, start;
   synth::SolverOptions opt;
   double tol = 1e-9;
@@ -103,7 +103,8 @@ int runSynth(SynthCommand& c) {
   }
   synth::Method method;
   try {
-    method = synth::parseMethod(c.method);
+    // no network reads a path without timing yet: its default is the global search
+    method = synth::parseMethod(!c.method.empty() ? c.method : target.timed ? "hybrid" : "global");
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
@@ -156,7 +157,7 @@ void addSynthCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth", "find the dimensions whose output point follows a target trajectory");
   cmd->add_option("model", c->model, "linkage file (its parameters' ranges bound the design)")->required();
   cmd->add_option("--target", c->target, "CSV with columns t,x,y: a dense trajectory or precision points")->required();
-  cmd->add_option("--method", c->method, "surrogate, local, derivative-free, global or hybrid");
+  cmd->add_option("--method", c->method, "surrogate, local, derivative-free, global or hybrid (default; global for a path without timing)");
   cmd->add_option("--surrogate", c->surrogate, "trained network (mechsynth train) for surrogate and hybrid");
   cmd->add_option("--algorithm", c->opt.algorithm, "NLopt algorithm (LD_SLSQP, LD_LBFGS, LD_MMA, LN_BOBYQA, LN_SBPLX, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS)");
   cmd->add_option("--vars", c->vars, "design variables (default: every parameter)")->delimiter(',');

@@ -1,8 +1,8 @@
 // The placement a model's design variables allow: variables that shift the
 // whole motion of the output point along x or y, one that rotates it about
 // a point, and a set that scales it together (the lengths). The nine-variable
-// four-bar has all four (x0, y0; th0; r1..r4, rcx, rcy); the paper's
-// four-bar, whose pivots are its lengths, has none of them as such. Found
+// four-bar has all four (x0, y0; th0; r1..r4, rcx, rcy); with its six
+// lengths alone as the variables (case A) nothing moves the whole path. Found
 // from the sensitivities of the curve at one design (a shift's are (1, 0) at
 // every instant, a rotation's J (C - c), a scaling's C - c for a fixed
 // centre c), then checked by a finite move of that design; a freedom that

@@ -754,6 +754,9 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   if (method == Method::Surrogate || method == Method::Hybrid) {
     if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate)");
     requireNetworkFor(*net, f.model());
+    if (f.timing())
+      throw std::invalid_argument("the " + r.method + " method needs a timed target: a network that reads a path "
+                                  "without timing is not built yet (use --method global or local for a path)");
     if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)
       throw std::invalid_argument("the network needs the dense trajectory: " + std::to_string(net->arch.steps) +
                                   " points at the model's sample instants");

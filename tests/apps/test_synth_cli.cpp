@@ -203,3 +203,22 @@ TEST_CASE("compare --timing free: untimed cases of the nine-variable four-bar, t
                                 "--no-progress --out " + (dir() / "free_none").string() + " >/dev/null 2>&1").c_str());
   CHECK((WIFEXITED(none) && WEXITSTATUS(none) == 2));
 }
+
+// A path without timing: synth's default method is then the global search
+// (no network reads paths yet); its report gives the SSE, the instants and
+// the defects. Case B of the classical benchmark, one command.
+TEST_CASE("synth on a path without timing: global by default, case B solved, defects printed") {
+  const std::string dir9 = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/";
+  const std::string cmd = kBin + " synth " + dir9 + "fourbar9_circuit2.linkage --target " + dir9 +
+                          "case_b.csv --require grashof-crank >" + (dir() / "path.txt").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  const std::string out = slurp(dir() / "path.txt");
+  INFO(out);
+  REQUIRE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+  CHECK(out.rfind("global (screened multistart + LM): RMSE ", 0) == 0);
+  const auto at = out.find("SSE ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(out.substr(at + 4)) <= 1e-10);
+  CHECK(out.find("instants [s]:") != std::string::npos);
+  CHECK(out.find("defects: order kept, circuit one, crank-rocker") != std::string::npos);
+}
