@@ -186,15 +186,16 @@ TEST_CASE("classical case A: SSE <= 1e-6 with the Grashof crank-rocker, a crank-
 // Case B of ../shared/spec/classical-synthesis.md: six points on a straight
 // line without timing, all nine variables, the Grashof crank-rocker and the
 // order imposed; the literature reaches SSE about 1e-10 and below. The
-// default global search (screened multistart), both circuits, a seed each
-// (the README lists nine runs, all <= 8.4e-15).
-TEST_CASE("classical case B: SSE <= 1e-10 without timing, in order, a Grashof crank-rocker, on either circuit") {
+// default global search (screened multistart) on the first circuit (the
+// second: test_synth_cli.cpp runs the README's command; the README lists
+// nine runs, all <= 8.4e-15).
+TEST_CASE("classical case B: SSE <= 1e-10 without timing, in order, a Grashof crank-rocker, on the first circuit") {
   const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/";
-  for (const char* file : {"fourbar9.linkage", "fourbar9_circuit2.linkage"}) {
+  for (const char* file : {"fourbar9.linkage"}) {
     const multibody::Model m = multibody::loadLinkage(dir + file);
     const synth::TargetPoints target = synth::readTarget(dir + "case_b.csv", &m.span());
     REQUIRE_FALSE(target.timed);
-    for (std::uint64_t seed : {std::string(file) == "fourbar9.linkage" ? 1u : 2u}) {
+    for (std::uint64_t seed : {1u}) {
       synth::TrajectoryObjective f(m, synth::DesignSpace::all(m), target);
       f.requireGrashofCrank();
       synth::SolverOptions o;
