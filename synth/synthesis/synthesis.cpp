@@ -467,12 +467,10 @@ void runNlopt(TrajectoryObjective& f, nlopt::algorithm alg, std::vector<double>&
 }
 
 // A least-squares problem on a box: the residuals at x (and their Jacobian
-// when asked), false where x is singular; `accept` is told when the last
-// evaluation (made with the Jacobian) becomes the iterate.
+// when asked), false where x is singular.
 struct BoxLeastSquares {
   std::vector<double> lower, upper;
   std::function<bool(const std::vector<double>& x, Eigen::VectorXd& r, Eigen::MatrixXd* J)> residuals;
-  std::function<void()> accept = [] {};
   bool geodesic = false;  ///< bend each step along the valley (a path's valleys are curved)
 };
 
@@ -498,7 +496,6 @@ std::optional<double> levenbergMarquardt(const BoxLeastSquares& pr, std::vector<
   Eigen::VectorXd r, rt;
   Eigen::MatrixXd J, Jt;
   if (!pr.residuals(toX(z), r, &J)) return std::nullopt;
-  pr.accept();
   J = J * w.asDiagonal();
   double cost = r.squaredNorm(), mu = -1;
   int used = 1;
@@ -546,7 +543,6 @@ std::optional<double> levenbergMarquardt(const BoxLeastSquares& pr, std::vector<
     }
     ++used;
     if (pr.residuals(toX(zt), rt, &Jt) && rt.squaredNorm() < cost) {
-      pr.accept();
       z = zt, r = rt, J = Jt * w.asDiagonal(), cost = rt.squaredNorm();
       mu = std::max(mu * 0.2, 1e-20);
     } else {
@@ -566,7 +562,7 @@ std::optional<double> levenbergMarquardt(TrajectoryObjective& f, std::vector<dou
                                           Stop& termination) {
   const BoxLeastSquares pr{f.design().lower, f.design().upper,
                            [&f](const std::vector<double>& y, Eigen::VectorXd& r, Eigen::MatrixXd* J) { return f.residuals(y, r, J); },
-                           [] {}, f.timing() != nullptr};
+                           f.timing() != nullptr};
   return levenbergMarquardt(pr, x, evals, stopRmse, termination);
 }
 
