@@ -8,6 +8,7 @@ add_executable(mechsynth
   simulate.cpp
   dataset.cpp
   train.cpp
+  train_paths.cpp
   synth.cpp
   compare.cpp
   lambda_sweep.cpp

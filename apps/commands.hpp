@@ -31,6 +31,8 @@ void addSimulateCommand(CLI::App& app);
 void addDatasetCommand(CLI::App& app);
 /// `mechsynth train DATA_DIR... --out MODEL`: the inverse network.
 void addTrainCommand(CLI::App& app);
+/// `mechsynth train-paths MODEL --out NET`: the timing-free network (train_paths.cpp).
+void addTrainPathsCommand(CLI::App& app);
 /// `mechsynth synth MODEL --target T.csv --method M`: one synthesis.
 void addSynthCommand(CLI::App& app);
 /// `mechsynth compare`: every method on the paper's protocol, with a report.

@@ -96,15 +96,16 @@ std::string runCompare(const CompareJob& job) {
     }
     if (m == synth::Method::Surrogate || m == synth::Method::Hybrid) {
       if (nets.empty()) continue;  // nothing to run them with
-      if (job.timing == "free") continue;  // the networks read timed trajectories
-      for (size_t k = 0; k < nets.size(); ++k) methods.push_back({name + " " + netLabels[k], m, &nets[k]});
+      // a path network for untimed cases, a trajectory network for timed ones
+      for (size_t k = 0; k < nets.size(); ++k)
+        if (nets[k].path.has_value() == (job.timing == "free")) methods.push_back({name + " " + netLabels[k], m, &nets[k]});
     } else {
       methods.push_back({name, m, nullptr});
     }
   }
   if (methods.empty() && job.sweep.data.empty())
-    throw ExitError(2, job.timing == "free" ? "no method to compare (untimed cases: local, derivative-free or global; "
-                                              "the networks read timed trajectories)"
+    throw ExitError(2, job.timing == "free" ? "no method to compare (untimed cases: local, derivative-free, global, or "
+                                              "surrogate and hybrid with a path network of `mechsynth train-paths`)"
                                             : "no method to compare (surrogate and hybrid need --network)");
   // the sweep's networks, scored alone, after the other methods
   const size_t shown = methods.size();  // the methods drawn in the distribution and overlays

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   mechsynth::apps::addSimulateCommand(app);
   mechsynth::apps::addDatasetCommand(app);
   mechsynth::apps::addTrainCommand(app);
+  mechsynth::apps::addTrainPathsCommand(app);
   mechsynth::apps::addSynthCommand(app);
   mechsynth::apps::addCompareCommand(app);
   mechsynth::apps::addDemoCommand(app);

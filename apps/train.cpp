@@ -100,33 +100,9 @@ std::string lambdaLabel(double lambda) {
   return os.str();
 }
 
-std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
+std::vector<surrogate::EpochStats> runEpochs(TrainJob& c, surrogate::Trainer& trainer, surrogate::SurrogateModel& m,
+                                             const std::string& about) {
   namespace fs = std::filesystem;
-  const synth::DatasetReader data = [&] {
-    try {
-      return synth::DatasetReader(c.data, c.check_header_only ? synth::DatasetCheck::Header : synth::DatasetCheck::Full);
-    } catch (const std::exception& e) {
-      throw ExitError(2, e.what());
-    }
-  }();
-  const std::string linkage = c.linkage.empty() ? data.modelFile() : c.linkage;
-  const std::string text = readText(linkage, common::kLinkageFileBudget, "linkage file");
-  if (synth::textHash(text) != data.modelHash())
-    throw ExitError(2, "'" + linkage + "' is not the linkage file the dataset was made from (its text changed); pass "
-                       "the original with --model");
-  const multibody::Model model = multibody::loadLinkage(linkage);
-  surrogate::SurrogateModel m;
-  m.names = data.parameterNames();
-  m.lower = data.lower(), m.upper = data.upper();
-  m.model_identity = synth::modelIdentity(model);
-  m.arch.outputs = static_cast<int>(m.names.size());
-  m.arch.steps = static_cast<int>(data.trajectoryFloats() / 2);
-  m.net = surrogate::paperNetwork<float>(m.arch);
-  multibody::SimulatorOptions so;
-  so.rtol = c.physics_tol;
-  const synth::SimulatorPhysics physics(model, so);
-  surrogate::Trainer trainer(m, data, &physics, c.opt);
-
   const std::string ckpt = c.out + ".checkpoint", csvPath = c.out + ".epochs.csv", svgPath = c.out + ".loss.svg";
   if (!c.init.empty()) {
     if (fs::absolute(c.init).lexically_normal() == fs::absolute(c.out).lexically_normal())
@@ -153,11 +129,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
     if (c.init.empty()) trainer.initialise();
   }
   std::ostream& log = c.quiet ? std::cerr : std::cout;
-  log << "training on " << data.size() << " sets (" << trainer.trainingSize() << " training, "
-            << trainer.validationSize() << " validation) from";
-  for (const auto& d : c.data) log << " '" << d << "'";
-  log << "\n  " << c.opt.describe() << "\n  physics term: IDAS with sensitivities, rtol = "
-            << c.physics_tol << "; network " << m.net.parameterCount() << " weights\n";
+  log << about;
   log << "epoch  data_loss  phys_loss  total  invalid | val_total  val_rmse_mm (median)  val_invalid | s  samples/s\n";
   const std::string what = "lambda " + std::to_string(c.opt.lambda).substr(0, 4);
   while (trainer.epochsDone() < c.opt.epochs) {
@@ -185,6 +157,41 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   }
   if (!c.quiet) std::cout << "model '" << c.out << "', curves '" << svgPath << "', epochs '" << csvPath << "'\n";
   return trainer.history();
+}
+
+std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
+  const synth::DatasetReader data = [&] {
+    try {
+      return synth::DatasetReader(c.data, c.check_header_only ? synth::DatasetCheck::Header : synth::DatasetCheck::Full);
+    } catch (const std::exception& e) {
+      throw ExitError(2, e.what());
+    }
+  }();
+  const std::string linkage = c.linkage.empty() ? data.modelFile() : c.linkage;
+  const std::string text = readText(linkage, common::kLinkageFileBudget, "linkage file");
+  if (synth::textHash(text) != data.modelHash())
+    throw ExitError(2, "'" + linkage + "' is not the linkage file the dataset was made from (its text changed); pass "
+                       "the original with --model");
+  const multibody::Model model = multibody::loadLinkage(linkage);
+  surrogate::SurrogateModel m;
+  m.names = data.parameterNames();
+  m.lower = data.lower(), m.upper = data.upper();
+  m.model_identity = synth::modelIdentity(model);
+  m.arch.outputs = static_cast<int>(m.names.size());
+  m.arch.steps = static_cast<int>(data.trajectoryFloats() / 2);
+  m.net = surrogate::paperNetwork<float>(m.arch);
+  multibody::SimulatorOptions so;
+  so.rtol = c.physics_tol;
+  const synth::SimulatorPhysics physics(model, so);
+  surrogate::Trainer trainer(m, data, &physics, c.opt);
+
+  std::ostringstream about;
+  about << "training on " << data.size() << " sets (" << trainer.trainingSize() << " training, "
+        << trainer.validationSize() << " validation) from";
+  for (const auto& d : c.data) about << " '" << d << "'";
+  about << "\n  " << c.opt.describe() << "\n  physics term: IDAS with sensitivities, rtol = " << c.physics_tol
+        << "; network " << m.net.parameterCount() << " weights\n";
+  return runEpochs(c, trainer, m, about.str());
 }
 
 void addTrainCommand(CLI::App& app) {

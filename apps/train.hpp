@@ -22,6 +22,12 @@ struct TrainJob {
 /// SVG; returns every epoch's statistics.
 std::vector<surrogate::EpochStats> runTrain(TrainJob& job);
 
+/// The epochs up to c.opt.epochs from fresh weights, a warm start (c.init) or
+/// the checkpoint (c.resume), each saved: the model first, then the CSV, the
+/// SVG and the checkpoint. `about` is printed first (what is trained on).
+std::vector<surrogate::EpochStats> runEpochs(TrainJob& c, surrogate::Trainer& trainer, surrogate::SurrogateModel& m,
+                                             const std::string& about);
+
 /// "lambda0.3": how networks are named by their physics weight.
 std::string lambdaLabel(double lambda);
 

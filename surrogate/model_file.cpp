@@ -32,6 +32,11 @@ std::string header(const SurrogateModel& m) {
   os << "\ninput " << m.input_offset.size();
   for (size_t k = 0; k < m.input_offset.size(); ++k) os << ' ' << m.input_offset[k] << ' ' << m.input_scale[k];
   os << '\n';
+  if (m.path) {
+    os << "path " << m.path->shift << ' ' << m.path->rotate << ' ' << m.path->scale;
+    for (bool b : m.path->sized) os << ' ' << b;
+    os << '\n';
+  }
   // Last, so that readers that predate it still read the rest.
   if (!m.model_identity.empty()) os << "model " << m.model_identity.size() << '\n' << m.model_identity;
   return os.str();
@@ -41,7 +46,7 @@ std::string header(const SurrogateModel& m) {
 
 std::string encodeModel(const SurrogateModel& m) {
   if (m.names.size() != m.lower.size() || m.names.size() != m.upper.size() ||
-      m.input_offset.size() != m.input_scale.size())
+      m.input_offset.size() != m.input_scale.size() || (m.path && m.path->sized.size() != m.names.size()))
     throw std::invalid_argument("saveModel: inconsistent normalisation");
   std::string b(kMagic, 8);
   const std::string h = header(m);
@@ -92,7 +97,20 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
   m.input_offset.resize(n), m.input_scale.resize(n);
   for (size_t k = 0; k < n; ++k)
     if (!(hs >> m.input_offset[k] >> m.input_scale[k])) return fail("bad input line");
-  if (hs >> key) {
+  key.clear();  // what follows is optional: a path line, then the model's identity
+  if (hs >> key && key == "path") {
+    PathReading p;
+    bool sized = false;
+    if (!(hs >> p.shift >> p.rotate >> p.scale)) return fail("bad path line");
+    for (size_t k = 0; k < m.names.size(); ++k) {
+      if (!(hs >> sized)) return fail("bad path line");
+      p.sized.push_back(sized);
+    }
+    m.path = p;
+    key.clear();
+    hs >> key;
+  }
+  if (!key.empty()) {
     if (key != "model" || !(hs >> n) || n > hl || hs.get() != '\n') return fail("bad model line");
     m.model_identity.resize(n);
     if (!hs.read(m.model_identity.data(), static_cast<std::streamsize>(n))) return fail("truncated model identity");

@@ -4,12 +4,20 @@
 // clear error, never a crash or a half-loaded network.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "surrogate/sequential.hpp"
 
 namespace mechsynth::surrogate {
+
+/// A network that reads a path without timing (synth/synthesis/path_descriptor.hpp):
+/// the frame its input was put in, and which outputs are in units of the path's size.
+struct PathReading {
+  bool shift = false, rotate = false, scale = false;
+  std::vector<bool> sized;  ///< per output
+};
 
 struct SurrogateModel {
   PaperNetworkOptions arch;
@@ -20,6 +28,8 @@ struct SurrogateModel {
   /// The model it was trained for, as synth::modelIdentity writes it; empty
   /// in files written before it was recorded.
   std::string model_identity;
+  /// Set for a path network; a trajectory network reads timed samples.
+  std::optional<PathReading> path;
 };
 
 /// Written atomically (temporary file, then rename).

@@ -11,6 +11,8 @@ add_library(synth
   synthesis/path_defects.cpp
   synthesis/path_alignment.cpp
   synthesis/placement.cpp
+  synthesis/path_descriptor.cpp
+  synthesis/path_network.cpp
   synthesis/model_identity.cpp
   synthesis/target_csv.cpp
   comparison/comparison.cpp

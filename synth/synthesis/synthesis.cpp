@@ -16,6 +16,7 @@
 
 #include "common/bounded_read.hpp"
 #include "synth/synthesis/model_identity.hpp"
+#include "synth/synthesis/path_network.hpp"
 #include "multibody/format/linkage_lexer.hpp"
 #include "multibody/model/geometry.hpp"
 #include "surrogate/trainer.hpp"
@@ -602,32 +603,33 @@ void descend(TrajectoryObjective& f, const std::string& name, std::vector<double
   runLocal(f, name, x, left, o.stop_rmse, termination);
 }
 
-// A path's global search: random designs that meet the requirements and
-// complete the cycle, screened by how well their curve, placed as the model
-// allows, passes through the points in order (one simulation each,
-// path_alignment.hpp); then LM from the best few, each placed first and its
-// instants where its curve passes nearest the points. Further rounds, with
-// other seeds, while none converges.
-std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, Stop& termination) {
+// Draws a design's parameters (the design variables but the instants) into x.
+using DrawDesign = std::function<void(std::mt19937_64& rng, std::vector<double>& x)>;
+
+// One round of a path's search: designs drawn by `draw` that meet the
+// requirements and complete the cycle (`screened` of them), ranked by how
+// well their curve, placed as the model allows, passes through the points
+// in order (one simulation each, path_alignment.hpp); then LM from the best
+// `descents`, each placed first and its instants where its curve passes
+// nearest the points. Keeps the best design in best/bestF; true once one
+// converges.
+bool screenAndDescend(TrajectoryObjective& f, const SolverOptions& o, const DrawDesign& draw, uint64_t seed,
+                      int screened, int descents, const std::string& round, std::vector<double>& best, double& bestF,
+                      Stop& termination) {
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
-  const int descents = o.multistarts > 0 ? o.multistarts : 24;
   // A descent's valley can be long (a step's geodesic probe counts too): a
   // budget of 300 stopped descents that 650 evaluations finish.
   SolverOptions each = o;
   each.max_evals = 4 * o.max_evals;
-  const int screened = 40 * descents;
   const std::span<const double> lower(d.lower.data(), np), upper(d.upper.data(), np);
   const CurveOf curveOf = [&f](std::span<const double> y, Eigen::MatrixXd& c) { return f.curve(y, c); };
-  std::vector<double> best;
-  double bestF = 0;
   struct Candidate {
     double cost;
     std::vector<double> x;
     Eigen::MatrixXd curve;
     Similarity placement;
   };
-  termination = {SynthesisStop::Failed, "no design in the box completes the cycle"};
   // the screen ranks shapes: 16 of a dense path's points, evenly by order, tell them apart
   std::vector<double> sx, sy;
   const size_t K = f.target().size(), kept = std::min<size_t>(K, 16);
@@ -635,47 +637,65 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
     const size_t at = kept == K ? i : i * (K - 1) / (kept - 1);
     sx.push_back(f.target().x[at]), sy.push_back(f.target().y[at]);
   }
-  for (int k = 0; k <= o.global_restarts; ++k) {
-    std::mt19937_64 rng(o.seed + static_cast<unsigned long>(k) * 7919);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    // the best by cost: four for each descent, as a placed design may leave the box
-    const int pool = 4 * descents;
-    std::vector<Candidate> top;
-    int found = 0;
-    Eigen::MatrixXd c;
-    for (long draw = 0; found < screened && draw < 50L * screened; ++draw) {
-      std::vector<double> x(np);
-      for (size_t i = 0; i < np; ++i) x[i] = lower[i] + u(rng) * (upper[i] - lower[i]);
-      if (!f.curve(x, c)) continue;
-      ++found;
-      const PathAlignment a = alignPath(c, sx, sy, f.placement(x).freedomAt(x, lower, upper));
-      if (static_cast<int>(top.size()) == pool && a.match.cost >= top.back().cost) continue;
-      if (static_cast<int>(top.size()) == pool) top.pop_back();
-      const auto at = std::upper_bound(top.begin(), top.end(), a.match.cost,
-                                       [](double v, const Candidate& e) { return v < e.cost; });
-      top.insert(at, Candidate{a.match.cost, x, c, a.placement});
-    }
-    int tried = 0;
-    for (const Candidate& cand : top) {
-      if (tried == descents) break;
-      std::vector<double> x = cand.x;
-      const Placement& pl = f.placement(x);
-      if (pl.freedom().any()) {
-        const auto y = place(pl, x, cand.curve, cand.placement, curveOf, lower, upper);
-        if (!y) continue;  // placed outside the box
-        x = *y;
-      }
-      x = f.withInstants(x);
-      Stop how;
-      descend(f, "LM", x, each, how);
-      ++tried;
-      const double v = f(x, {});
-      if (best.empty() || v < bestF) best = x, bestF = v;
-      termination = {how.reason, "round " + std::to_string(k + 1) + ": LM from screened design " + std::to_string(tried) +
-                                     " of " + std::to_string(found) + ", " + how.text};
-      if (std::sqrt(bestF) <= 10 * o.stop_rmse) return best;
-    }
+  std::mt19937_64 rng(seed);
+  // the best by cost: four for each descent, as a placed design may leave the box
+  const int pool = 4 * descents;
+  std::vector<Candidate> top;
+  int found = 0;
+  Eigen::MatrixXd c;
+  std::vector<double> x(np);
+  for (long n = 0; found < screened && n < 50L * screened; ++n) {
+    draw(rng, x);
+    if (!f.curve(x, c)) continue;
+    ++found;
+    const PathAlignment a = alignPath(c, sx, sy, f.placement(x).freedomAt(x, lower, upper));
+    if (static_cast<int>(top.size()) == pool && a.match.cost >= top.back().cost) continue;
+    if (static_cast<int>(top.size()) == pool) top.pop_back();
+    const auto at = std::upper_bound(top.begin(), top.end(), a.match.cost,
+                                     [](double v, const Candidate& e) { return v < e.cost; });
+    top.insert(at, Candidate{a.match.cost, x, c, a.placement});
   }
+  int tried = 0;
+  for (const Candidate& cand : top) {
+    if (tried == descents) break;
+    std::vector<double> y = cand.x;
+    const Placement& pl = f.placement(y);
+    if (pl.freedom().any()) {
+      const auto placed = place(pl, y, cand.curve, cand.placement, curveOf, lower, upper);
+      if (!placed) continue;  // placed outside the box
+      y = *placed;
+    }
+    y = f.withInstants(y);
+    Stop how;
+    descend(f, "LM", y, each, how);
+    ++tried;
+    const double v = f(y, {});
+    if (best.empty() || v < bestF) best = y, bestF = v;
+    termination = {how.reason, round + ": LM from screened design " + std::to_string(tried) + " of " +
+                                   std::to_string(found) + ", " + how.text};
+    if (std::sqrt(bestF) <= 10 * o.stop_rmse) return true;
+  }
+  return false;
+}
+
+// A path's global search: rounds (o.global_restarts + 1, other seeds) of
+// screenAndDescend over uniform draws in the box, 40 screened designs per
+// descent, until one converges.
+std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, Stop& termination) {
+  const DesignSpace& d = f.design();
+  const size_t np = d.index.size();
+  const int descents = o.multistarts > 0 ? o.multistarts : 24;
+  const DrawDesign uniform = [&d, np](std::mt19937_64& rng, std::vector<double>& x) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (size_t i = 0; i < np; ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
+  };
+  std::vector<double> best;
+  double bestF = 0;
+  termination = {SynthesisStop::Failed, "no design in the box completes the cycle"};
+  for (int k = 0; k <= o.global_restarts; ++k)
+    if (screenAndDescend(f, o, uniform, o.seed + static_cast<unsigned long>(k) * 7919, 40 * descents, descents,
+                         "round " + std::to_string(k + 1), best, bestF, termination))
+      return best;
   if (best.empty()) best = f.withInstants(d.centre());
   return best;
 }
@@ -735,6 +755,76 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
   return best;
 }
 
+// The timing-free surrogate's starts (path_network.hpp): the network's shape
+// for each frame of the points, placed where they are (alignPath, place),
+// best first by how well the placed curve passes through the points in
+// order; each with its instants. Empty if no estimate completes the cycle.
+std::vector<std::vector<double>> networkPathStarts(TrajectoryObjective& f, const PathEstimates& est) {
+  const DesignSpace& d = f.design();
+  const size_t np = d.index.size();
+  const std::span<const double> lower(d.lower.data(), np), upper(d.upper.data(), np);
+  const CurveOf curveOf = [&f](std::span<const double> y, Eigen::MatrixXd& c) { return f.curve(y, c); };
+  std::vector<std::pair<double, std::vector<double>>> ranked;
+  Eigen::MatrixXd c;
+  for (std::vector<double> x : est.designs) {
+    if (!f.curve(x, c)) continue;
+    const Placement& pl = f.placement(x);
+    const PathAlignment a = alignPath(c, f.target().x, f.target().y, pl.freedomAt(x, lower, upper));
+    if (pl.freedom().any()) {
+      const auto y = place(pl, x, c, a.placement, curveOf, lower, upper);
+      if (!y) continue;  // placed outside the box
+      x = *y;
+    }
+    ranked.emplace_back(a.match.cost, f.withInstants(x));
+  }
+  std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::vector<double>> starts;
+  for (auto& r : ranked) starts.push_back(std::move(r.second));
+  return starts;
+}
+
+// The surrogate and hybrid methods on a path. The surrogate: the network's
+// best placed estimate. The hybrid: LM from each placed estimate; then,
+// while none converges, two rounds of the path search's screen over designs
+// drawn around the estimates (a fifth of the network's output range, as wide
+// as its validation error and more), 8 descents from the best of 80 each.
+std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, const SolverOptions& o,
+                                      const surrogate::SurrogateModel& net, Stop& stop) {
+  const DesignSpace& d = f.design();
+  const size_t np = d.index.size();
+  const PathEstimates est = pathEstimates(net, f.model(), d.index, std::span<const double>(d.lower.data(), np),
+                                          std::span<const double>(d.upper.data(), np), f.target().x, f.target().y);
+  const std::vector<std::vector<double>> starts = networkPathStarts(f, est);
+  stop = {SynthesisStop::NetworkEstimate, starts.empty() ? "network estimate (it does not complete the cycle)" : "network estimate, placed"};
+  if (method == Method::Surrogate) return starts.empty() ? f.withInstants(est.designs.front()) : starts.front();
+  SolverOptions each = o;
+  each.max_evals = 4 * o.max_evals;  // as in a path's global search: its valleys are long
+  std::vector<double> best;
+  double bestF = 0;
+  for (size_t k = 0; k < starts.size(); ++k) {
+    std::vector<double> x = starts[k];
+    Stop how;
+    descend(f, "LM", x, each, how);
+    const double v = f(x, {});
+    if (best.empty() || v < bestF) best = x, bestF = v;
+    stop = {how.reason, "LM from the network's placed estimate " + std::to_string(k + 1) + " of " +
+                            std::to_string(starts.size()) + ", " + how.text};
+    if (std::sqrt(bestF) <= 10 * o.stop_rmse) return best;
+  }
+  long n = 0;
+  const DrawDesign around = [&](std::mt19937_64& rng, std::vector<double>& x) {
+    const std::vector<double>& e = est.designs[static_cast<size_t>(n++) % est.designs.size()];
+    std::normal_distribution<double> g(0.0, 0.2);
+    for (size_t i = 0; i < np; ++i) x[i] = std::clamp(e[i] + est.spread[i] * g(rng), d.lower[i], d.upper[i]);
+  };
+  for (int k = 0; k < 2; ++k)
+    if (screenAndDescend(f, o, around, o.seed + static_cast<unsigned long>(k) * 7919, 80, 8,
+                         "around the network's estimates, round " + std::to_string(k + 1), best, bestF, stop))
+      break;
+  if (best.empty()) best = starts.empty() ? f.withInstants(est.designs.front()) : starts.front();
+  return best;
+}
+
 }  // namespace
 
 SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
@@ -747,12 +837,22 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   const DesignSpace& d = f.design();
   std::vector<double> x = o.start ? *o.start : d.centre();
   if (x.size() != d.index.size()) throw std::invalid_argument("the start has the wrong number of design variables");
-  if (method == Method::Surrogate || method == Method::Hybrid) {
+  const bool networked = method == Method::Surrogate || method == Method::Hybrid;
+  if (networked) {
     if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate)");
     requireNetworkFor(*net, f.model());
-    if (f.timing())
-      throw std::invalid_argument("the " + r.method + " method needs a timed target: a network that reads a path "
-                                  "without timing is not built yet (use --method global or local for a path)");
+    if (f.timing() && !net->path)
+      throw std::invalid_argument("the " + r.method + " method on a path without timing needs a path network "
+                                  "(`mechsynth train-paths`); this one reads timed trajectories");
+    if (!f.timing() && net->path)
+      throw std::invalid_argument("this network reads paths without timing; the target is timed (drop its t column, "
+                                  "or use a trajectory network)");
+  }
+  if (networked && f.timing()) {
+    r.algorithm = method == Method::Hybrid ? "path network + LM" : "path network";
+    x = pathNetworkMethod(f, method, o, *net, stop);
+  } else {
+  if (networked) {
     if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)
       throw std::invalid_argument("the network needs the dense trajectory: " + std::to_string(net->arch.steps) +
                                   " points at the model's sample instants");
@@ -793,6 +893,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       x = globalSearch(f, g, o, stop);
       break;
     }
+  }
   }
   r.objective = f(x, {});
   bool complete = f.lastComplete();

@@ -1,0 +1,200 @@
+#include "synth/synthesis/path_network.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+#include "common/progress.hpp"
+#include "multibody/integrator/simulator.hpp"
+#include "surrogate/trainer.hpp"
+#include "synth/synthesis/model_identity.hpp"
+#include "synth/synthesis/path_descriptor.hpp"
+
+namespace mechsynth::synth {
+
+namespace {
+
+bool isPlacing(const Placement& pl, int variable) {
+  return variable == pl.shift_x || variable == pl.shift_y || variable == pl.angle;
+}
+
+// One design's views: its random draw (redrawn until it completes the cycle)
+// from its own stream, so the set does not depend on the thread count.
+struct DesignViews {
+  std::vector<double> params;
+  std::vector<PathDescriptor> views;
+};
+
+DesignViews drawDesign(multibody::Simulator& sim, const multibody::Model& model, const PathTrainingOptions& o,
+                       const PlacementFreedom& freedom, uint64_t i) {
+  std::mt19937_64 rng(o.seed * 0x9e3779b97f4a7c15ULL + i);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  DesignViews d;
+  multibody::SimulationResult r;
+  const auto& par = model.parameters();
+  for (int tries = 0;; ++tries) {
+    if (tries == 1000) throw std::invalid_argument("no design in 1000 random draws completes the cycle");
+    d.params.resize(par.size());
+    for (size_t k = 0; k < par.size(); ++k) d.params[k] = par[k].lower + u(rng) * (par[k].upper - par[k].lower);
+    sim.run(d.params, r);
+    if (r.summary.ok() && r.points.rows() >= 4) break;
+  }
+  // the cycle's samples but the last (the first again)
+  const auto S = static_cast<int>(r.points.rows()) - 1;
+  std::vector<int> rows(static_cast<size_t>(S));
+  std::iota(rows.begin(), rows.end(), 0);
+  for (int v = 0; v < o.views; ++v) {
+    const int n = std::min(S, std::uniform_int_distribution<int>(o.points_min, o.points_max)(rng));
+    // n distinct samples, in order along the cycle (a partial Fisher-Yates)
+    for (int k = 0; k < n; ++k) std::swap(rows[static_cast<size_t>(k)], rows[static_cast<size_t>(std::uniform_int_distribution<int>(k, S - 1)(rng))]);
+    std::vector<int> at(rows.begin(), rows.begin() + n);
+    std::sort(at.begin(), at.end());
+    std::vector<double> x, y;
+    for (int k : at) x.push_back(r.points(k, 0)), y.push_back(r.points(k, 1));
+    try {
+      for (auto& view : describePath(x, y, freedom, o.samples)) d.views.push_back(std::move(view));
+    } catch (const std::invalid_argument&) {
+      // points that do not span a curve (a design that barely moves): no view
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTrainingOptions& o) {
+  if (o.points_min < 3 || o.points_max < o.points_min) throw std::invalid_argument("points per view: 3 <= min <= max");
+  PathTrainingSet set;
+  std::vector<int> index(static_cast<size_t>(model.np()));
+  std::iota(index.begin(), index.end(), 0);
+  std::vector<double> lower, upper;
+  for (const auto& p : model.parameters()) lower.push_back(p.lower), upper.push_back(p.upper);
+  {
+    // the placement, found at the first design that completes the cycle
+    multibody::Simulator sim(model, {});
+    PathTrainingOptions one = o;
+    one.views = 0;
+    const DesignViews first = drawDesign(sim, model, one, {}, 0);
+    const CurveOf curveOf = [&](std::span<const double> x, Eigen::MatrixXd& c) {
+      const multibody::SimulationResult r = sim.run(x);
+      if (!r.summary.ok()) return false;
+      c = r.points.leftCols(2);
+      return true;
+    };
+    set.placement = detectPlacement(model, index, first.params, curveOf, first.params);
+  }
+  const PlacementFreedom freedom = set.placement.freedom();
+  surrogate::SurrogateModel& net = set.network;
+  net.path = surrogate::PathReading{freedom.shift, freedom.rotate, freedom.scale, {}};
+  std::vector<int> shape;  // the outputs: every variable that does not place the motion
+  for (int k = 0; k < model.np(); ++k) {
+    if (isPlacing(set.placement, k)) continue;
+    shape.push_back(k);
+    net.names.push_back(model.parameters()[static_cast<size_t>(k)].name);
+    const bool sized = freedom.scale && std::count(set.placement.scaled.begin(), set.placement.scaled.end(), k) > 0;
+    net.path->sized.push_back(sized);
+  }
+  if (shape.empty()) throw std::invalid_argument("every design variable places the motion: there is no shape to predict");
+  // the designs, in parallel, each from its own stream
+  std::vector<DesignViews> designs(static_cast<size_t>(o.designs));
+  std::atomic<int> next{0}, done{0};
+  std::mutex m;
+  std::exception_ptr error;
+  common::ProgressBar bar("path training set", o.designs, o.progress);
+  auto worker = [&] {
+    try {
+      multibody::Simulator sim(model, {});
+      for (int i = next++; i < o.designs; i = next++) {
+        designs[static_cast<size_t>(i)] = drawDesign(sim, model, o, freedom, static_cast<uint64_t>(i) + 1);
+        std::lock_guard<std::mutex> l(m);
+        bar.update(++done);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> l(m);
+      if (!error) error = std::current_exception();
+      next = o.designs;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < o.threads; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  bar.finish(o.designs);
+  // every view's outputs: its design's shape, the sized in units of the view's size
+  std::vector<std::vector<double>> outs;
+  std::vector<const PathDescriptor*> views;
+  for (const DesignViews& d : designs)
+    for (const PathDescriptor& v : d.views) {
+      std::vector<double> out(shape.size());
+      for (size_t j = 0; j < shape.size(); ++j)
+        out[j] = d.params[static_cast<size_t>(shape[j])] / (net.path->sized[j] ? v.size : 1.0);
+      outs.push_back(std::move(out)), views.push_back(&v);
+    }
+  // A sized output's range: the central 98 % of its values. A design whose
+  // curve is tiny beside its links (the coupler point near a pin) has huge
+  // ones; they would squeeze every other design into a sliver of the
+  // network's output. Views outside the range are left out.
+  net.lower.resize(shape.size()), net.upper.resize(shape.size());
+  for (size_t j = 0; j < shape.size(); ++j) {
+    if (!net.path->sized[j]) {
+      net.lower[j] = lower[static_cast<size_t>(shape[j])], net.upper[j] = upper[static_cast<size_t>(shape[j])];
+      continue;
+    }
+    std::vector<double> v;
+    for (const auto& out : outs) v.push_back(out[j]);
+    if (v.empty()) break;
+    const size_t lo = v.size() / 100, hi = v.size() - 1 - v.size() / 100;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(lo), v.end());
+    net.lower[j] = v[lo];
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(hi), v.end());
+    net.upper[j] = v[hi];
+    if (!(net.upper[j] > net.lower[j])) net.upper[j] = net.lower[j] + 1e-12 + 1e-9 * std::abs(net.lower[j]);
+  }
+  set.data = surrogate::MemoryTrainingData(2 * o.samples, static_cast<int>(shape.size()));
+  for (size_t i = 0; i < outs.size(); ++i) {
+    bool inside = true;
+    for (size_t j = 0; j < shape.size(); ++j) inside &= outs[i][j] >= net.lower[j] && outs[i][j] <= net.upper[j];
+    if (inside) set.data.add(views[i]->points.data(), outs[i].data());
+  }
+  if (set.data.size() == 0) throw std::invalid_argument("no design's points span a curve");
+  net.model_identity = modelIdentity(model);
+  net.arch.steps = o.samples;
+  net.arch.outputs = static_cast<int>(shape.size());
+  net.net = surrogate::paperNetwork<float>(net.arch);
+  return set;
+}
+
+PathEstimates pathEstimates(const surrogate::SurrogateModel& net, const multibody::Model& model,
+                            const std::vector<int>& index, std::span<const double> lower, std::span<const double> upper,
+                            std::span<const double> x, std::span<const double> y) {
+  if (!net.path) throw std::invalid_argument("the network reads timed trajectories, not paths (train one with `mechsynth train-paths`)");
+  const surrogate::PathReading& pr = *net.path;
+  std::vector<size_t> slot;  // per output, its design variable
+  for (const auto& name : net.names) {
+    size_t k = 0;
+    while (k < index.size() && model.parameters()[static_cast<size_t>(index[k])].name != name) ++k;
+    if (k == index.size()) throw std::invalid_argument("the network predicts '" + name + "', which the design does not vary");
+    slot.push_back(k);
+  }
+  PathEstimates e;
+  e.spread.assign(index.size(), 0.0);
+  for (const PathDescriptor& d : describePath(x, y, {pr.shift, pr.rotate, pr.scale}, net.arch.steps)) {
+    const std::vector<double> p = surrogate::predict(net, d.points.data());
+    std::vector<double> v(index.size());
+    for (size_t k = 0; k < v.size(); ++k) v[k] = 0.5 * (lower[k] + upper[k]);
+    for (size_t j = 0; j < slot.size(); ++j) {
+      const double unit = pr.sized[j] ? d.size : 1.0;
+      v[slot[j]] = std::clamp(p[j] * unit, lower[slot[j]], upper[slot[j]]);
+      e.spread[slot[j]] = (net.upper[j] - net.lower[j]) * unit;
+    }
+    e.designs.push_back(std::move(v));
+  }
+  return e;
+}
+
+}  // namespace mechsynth::synth
