@@ -103,8 +103,8 @@ int runSynth(SynthCommand& c) {
   }
   synth::Method method;
   try {
-    // no network reads a path without timing yet: its default is the global search
-    method = synth::parseMethod(!c.method.empty() ? c.method : target.timed ? "hybrid" : "global");
+    // a path without a network: the global search
+    method = synth::parseMethod(!c.method.empty() ? c.method : target.timed || net ? "hybrid" : "global");
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
@@ -157,8 +157,8 @@ void addSynthCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth", "find the dimensions whose output point follows a target trajectory");
   cmd->add_option("model", c->model, "linkage file (its parameters' ranges bound the design)")->required();
   cmd->add_option("--target", c->target, "CSV with columns t,x,y: a dense trajectory or precision points")->required();
-  cmd->add_option("--method", c->method, "surrogate, local, derivative-free, global or hybrid (default; global for a path without timing)");
-  cmd->add_option("--surrogate", c->surrogate, "trained network (mechsynth train) for surrogate and hybrid");
+  cmd->add_option("--method", c->method, "surrogate, local, derivative-free, global or hybrid (default; global for a path without timing and no --surrogate)");
+  cmd->add_option("--surrogate", c->surrogate, "trained network for surrogate and hybrid: of `mechsynth train` for a timed target, of `mechsynth train-paths` for a path");
   cmd->add_option("--algorithm", c->opt.algorithm, "NLopt algorithm (LD_SLSQP, LD_LBFGS, LD_MMA, LN_BOBYQA, LN_SBPLX, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS)");
   cmd->add_option("--vars", c->vars, "design variables (default: every parameter)")->delimiter(',');
   cmd->add_option("--bound", c->bounds, "NAME=LO:HI, instead of the file's range (repeatable)");

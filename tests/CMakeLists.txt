@@ -35,6 +35,8 @@ add_executable(mechsynth_tests
   synth/synthesis/test_identification.cpp
   synth/synthesis/test_free_timing.cpp
   synth/synthesis/test_path_placement.cpp
+  synth/synthesis/test_path_descriptor.cpp
+  synth/synthesis/test_path_network.cpp
   synth/synthesis/test_training.cpp
   apps/test_hostile_inputs.cpp
   apps/test_simulate_cli.cpp

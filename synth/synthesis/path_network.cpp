@@ -18,8 +18,10 @@ namespace mechsynth::synth {
 
 namespace {
 
+// A variable the placement fits (a rotation or scale counts only with the shift: PlacementFreedom).
 bool isPlacing(const Placement& pl, int variable) {
-  return variable == pl.shift_x || variable == pl.shift_y || variable == pl.angle;
+  const PlacementFreedom f = pl.freedom();
+  return (f.shift && (variable == pl.shift_x || variable == pl.shift_y)) || (f.rotate && variable == pl.angle);
 }
 
 // One design's views: its random draw (redrawn until it completes the cycle)
