@@ -33,7 +33,7 @@ std::string header(const SurrogateModel& m) {
   for (size_t k = 0; k < m.input_offset.size(); ++k) os << ' ' << m.input_offset[k] << ' ' << m.input_scale[k];
   os << '\n';
   if (m.path) {
-    os << "path " << m.path->shift << ' ' << m.path->rotate << ' ' << m.path->scale;
+    os << "path " << m.path->shift << ' ' << m.path->rotate << ' ' << m.path->scale << ' ' << m.path->scale_per_size;
     for (bool b : m.path->sized) os << ' ' << b;
     os << '\n';
   }
@@ -101,7 +101,8 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
   if (hs >> key && key == "path") {
     PathReading p;
     bool sized = false;
-    if (!(hs >> p.shift >> p.rotate >> p.scale)) return fail("bad path line");
+    if (!(hs >> p.shift >> p.rotate >> p.scale >> p.scale_per_size) || !(std::isfinite(p.scale_per_size) && p.scale_per_size > 0))
+      return fail("bad path line");
     for (size_t k = 0; k < m.names.size(); ++k) {
       if (!(hs >> sized)) return fail("bad path line");
       p.sized.push_back(sized);

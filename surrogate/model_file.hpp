@@ -13,9 +13,13 @@
 namespace mechsynth::surrogate {
 
 /// A network that reads a path without timing (synth/synthesis/path_descriptor.hpp):
-/// the frame its input was put in, and which outputs are in units of the path's size.
+/// the frame its input was put in, and which outputs are proportions of the
+/// variables that scale the motion together (the lengths): each such output
+/// is v / sum |v| over them; sum |v| is then scale_per_size times the path's
+/// size (the training set's median; the placement fits the scale exactly).
 struct PathReading {
   bool shift = false, rotate = false, scale = false;
+  double scale_per_size = 1.0;
   std::vector<bool> sized;  ///< per output
 };
 

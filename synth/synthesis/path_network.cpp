@@ -127,43 +127,35 @@ PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTra
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
   bar.finish(o.designs);
-  // every view's outputs: its design's shape, the sized in units of the view's size
-  std::vector<std::vector<double>> outs;
-  std::vector<const PathDescriptor*> views;
-  for (const DesignViews& d : designs)
-    for (const PathDescriptor& v : d.views) {
-      std::vector<double> out(shape.size());
-      for (size_t j = 0; j < shape.size(); ++j)
-        out[j] = d.params[static_cast<size_t>(shape[j])] / (net.path->sized[j] ? v.size : 1.0);
-      outs.push_back(std::move(out)), views.push_back(&v);
+  // every view's outputs: its design's shape, the sized as proportions of their total
+  std::vector<double> perSize;  // that total over the view's size
+  set.data = surrogate::MemoryTrainingData(2 * o.samples, static_cast<int>(shape.size()));
+  net.lower.assign(shape.size(), 1e300), net.upper.assign(shape.size(), -1e300);
+  std::vector<double> out(shape.size());
+  for (const DesignViews& d : designs) {
+    double total = 0;
+    for (size_t j = 0; j < shape.size(); ++j)
+      if (net.path->sized[j]) total += std::abs(d.params[static_cast<size_t>(shape[j])]);
+    if (freedom.scale && !(total > 0)) continue;  // no shape to scale
+    for (size_t j = 0; j < shape.size(); ++j) {
+      out[j] = d.params[static_cast<size_t>(shape[j])] / (net.path->sized[j] ? total : 1.0);
+      net.lower[j] = std::min(net.lower[j], out[j]), net.upper[j] = std::max(net.upper[j], out[j]);
     }
-  // A sized output's range: the central 98 % of its values. A design whose
-  // curve is tiny beside its links (the coupler point near a pin) has huge
-  // ones; they would squeeze every other design into a sliver of the
-  // network's output. Views outside the range are left out.
-  net.lower.resize(shape.size()), net.upper.resize(shape.size());
+    for (const PathDescriptor& v : d.views) set.data.add(v.points.data(), out.data()), perSize.push_back(total / v.size);
+  }
+  if (set.data.size() == 0) throw std::invalid_argument("no design's points span a curve");
   for (size_t j = 0; j < shape.size(); ++j) {
     if (!net.path->sized[j]) {
       net.lower[j] = lower[static_cast<size_t>(shape[j])], net.upper[j] = upper[static_cast<size_t>(shape[j])];
       continue;
     }
-    std::vector<double> v;
-    for (const auto& out : outs) v.push_back(out[j]);
-    if (v.empty()) break;
-    const size_t lo = v.size() / 100, hi = v.size() - 1 - v.size() / 100;
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(lo), v.end());
-    net.lower[j] = v[lo];
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(hi), v.end());
-    net.upper[j] = v[hi];
-    if (!(net.upper[j] > net.lower[j])) net.upper[j] = net.lower[j] + 1e-12 + 1e-9 * std::abs(net.lower[j]);
+    const double pad = 0.01 * std::max(net.upper[j] - net.lower[j], 1e-12);
+    net.lower[j] -= pad, net.upper[j] += pad;
   }
-  set.data = surrogate::MemoryTrainingData(2 * o.samples, static_cast<int>(shape.size()));
-  for (size_t i = 0; i < outs.size(); ++i) {
-    bool inside = true;
-    for (size_t j = 0; j < shape.size(); ++j) inside &= outs[i][j] >= net.lower[j] && outs[i][j] <= net.upper[j];
-    if (inside) set.data.add(views[i]->points.data(), outs[i].data());
+  if (freedom.scale) {
+    std::nth_element(perSize.begin(), perSize.begin() + static_cast<std::ptrdiff_t>(perSize.size() / 2), perSize.end());
+    net.path->scale_per_size = perSize[perSize.size() / 2];
   }
-  if (set.data.size() == 0) throw std::invalid_argument("no design's points span a curve");
   net.model_identity = modelIdentity(model);
   net.arch.steps = o.samples;
   net.arch.outputs = static_cast<int>(shape.size());
@@ -190,7 +182,7 @@ PathEstimates pathEstimates(const surrogate::SurrogateModel& net, const multibod
     std::vector<double> v(index.size());
     for (size_t k = 0; k < v.size(); ++k) v[k] = 0.5 * (lower[k] + upper[k]);
     for (size_t j = 0; j < slot.size(); ++j) {
-      const double unit = pr.sized[j] ? d.size : 1.0;
+      const double unit = pr.sized[j] ? pr.scale_per_size * d.size : 1.0;
       v[slot[j]] = std::clamp(p[j] * unit, lower[slot[j]], upper[slot[j]]);
       e.spread[slot[j]] = (net.upper[j] - net.lower[j]) * unit;
     }

@@ -198,7 +198,7 @@ TEST_CASE("compare --timing free: untimed cases of the nine-variable four-bar, t
   const double share = report.at("methods").at("local").at("share_under_1e-6_of_size");
   CHECK((share >= 0.0 && share <= 1.0));
   CHECK(fs::exists(out / "case_0.svg"));
-  // the networks read timed trajectories: no method is left without one
+  // no network given: surrogate alone is no method
   const int none = std::system((kBin + " compare --model " + model + " --timing free --methods surrogate --cases 1 " +
                                 "--no-progress --out " + (dir() / "free_none").string() + " >/dev/null 2>&1").c_str());
   CHECK((WIFEXITED(none) && WEXITSTATUS(none) == 2));
@@ -221,4 +221,39 @@ TEST_CASE("synth on a path without timing: global by default, case B solved, def
   CHECK(std::stod(out.substr(at + 4)) <= 1e-10);
   CHECK(out.find("instants [s]:") != std::string::npos);
   CHECK(out.find("defects: order kept, circuit one, crank-rocker") != std::string::npos);
+}
+
+// A path network (`mechsynth train-paths`): synth's default on a path given
+// one is the hybrid; a trajectory network on a path, and a path network on a
+// timed target, are exit 2 saying which network the target needs.
+TEST_CASE("synth on a path with the shipped path network: hybrid by default, exact; the wrong kind of network refused") {
+  const std::string ex = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+  const multibody::Model m = multibody::loadLinkage(ex + "classical/fourbar9.linkage");
+  // 12 points of a crank-rocker's coupler curve, every 30 degrees of the crank from 10
+  const std::vector<double> p{38.0, 11.0, 41.0, 33.0, 24.0, -9.0, 1.1, -12.0, 17.0};
+  multibody::SimulatorOptions so;
+  for (int k = 0; k <= 12; ++k) so.times.push_back(k == 0 ? 0.0 : (10.0 + 30.0 * (k - 1)) / 360.0);
+  const auto r = multibody::Simulator(m, so).run(p);
+  REQUIRE(r.summary.ok());
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "x,y\n";
+  for (Eigen::Index k = 1; k < r.points.rows(); ++k) csv << r.points(k, 0) << ',' << r.points(k, 1) << '\n';
+  const fs::path target = file("path12.csv", csv.str());
+  const std::string net = ex + "networks/fourbar9_paths.msnet";
+  auto run = [&](const std::string& model, const std::string& args) {
+    const std::string cmd = kBin + " synth " + model + " " + args + " >" + (dir() / "pn.txt").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    return Run{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir() / "pn.txt"), ""};
+  };
+  const Run ok = run(ex + "classical/fourbar9.linkage", "--target " + target.string() + " --surrogate " + net);
+  INFO(ok.out);
+  REQUIRE(ok.code == 0);
+  CHECK(ok.out.rfind("hybrid (path network + LM): RMSE ", 0) == 0);
+  CHECK(std::stod(ok.out.substr(ok.out.find("RMSE ") + 5)) <= 1e-6);
+  const Run timedNet = run(kModel, "--target " + target.string() + " --surrogate " + kNet);
+  CHECK(timedNet.code == 2);
+  CHECK(timedNet.out.find("needs a path network") != std::string::npos);
+  const Run pathNet = run(ex + "classical/fourbar9.linkage", "--target " + denseTarget().string() + " --surrogate " + net);
+  CHECK(pathNet.code == 2);
 }

@@ -8,9 +8,11 @@
 #include <cmath>
 #include <random>
 
+#include "multibody/format/linkage_format.hpp"
 #include "surrogate/model_file.hpp"
 #include "surrogate/trainer.hpp"
 #include "synth/reference/fourbar_closed_form.hpp"
+#include "synth/comparison/comparison.hpp"
 #include "synth/reference/paper_case.hpp"
 
 using namespace mechsynth;
@@ -45,4 +47,49 @@ TEST_CASE("shipped networks: each loads and predicts 40 random four-bars at a me
     MESSAGE(std::string(name) << ": median trajectory RMSE " << median << " mm over 40 sets, worst " << rmse.back() << " mm");
     CHECK(median < 0.65);  // 0.45, 0.39, 0.33 mm when shipped
   }
+}
+
+// The timing-free network of the nine-variable four-bar (fourbar9_paths.msnet,
+// `mechsynth train-paths`, examples/networks/README.md): it loads as a path
+// network of the six lengths in units of the path's size; its placed
+// estimates of untimed cases (10 points at unknown instants of a random
+// design) lie far nearer than random shapes placed the same way; and its
+// hybrid solves cases from them without the global search.
+TEST_CASE("shipped path network: its placed estimates beat random shapes on 40 untimed cases; hybrid solves from them") {
+  const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+  const surrogate::SurrogateModel net = surrogate::loadModel(dir + "networks/fourbar9_paths.msnet");
+  REQUIRE(net.path.has_value());
+  CHECK((net.path->shift && net.path->rotate && net.path->scale));
+  CHECK(net.names == std::vector<std::string>{"r1", "r2", "r3", "r4", "rcx", "rcy"});
+  const multibody::Model model = multibody::loadLinkage(dir + "classical/fourbar9.linkage");
+  // a network of the same form whose outputs ignore the path: a random shape in the same ranges
+  surrogate::SurrogateModel blind = surrogate::decodeModel(surrogate::encodeModel(net), "blind");
+  for (auto* w : blind.net.weights()) w->setZero();
+  synth::ComparisonOptions o;
+  o.cases = 40, o.seed = 11, o.free_points = 10, o.progress = false;
+  const auto cases = synth::runComparison(model, {{"network", synth::Method::Surrogate, &net},
+                                                  {"blind", synth::Method::Surrogate, &blind}}, o);
+  auto medianOver = [&](size_t method) {  // the placed estimate's RMSE over the path's size
+    std::vector<double> v;
+    for (const auto& c : cases) v.push_back(c.result[method].singular ? 1.0 : c.result[method].rmse / c.size);
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[19] + v[20]);
+  };
+  const double network = medianOver(0), centre = medianOver(1);
+  MESSAGE("placed estimate's RMSE / path size, median of 40: network " << network << ", the ranges' centre " << centre);
+  CHECK(network < 0.3);  // 0.18 over 100 cases of seed 1
+  CHECK(network < 0.5 * centre);
+  // the hybrid, its global fallback small (one round of 8 descents): the cost of a test
+  o.cases = 4, o.seed = 2, o.solver.global_restarts = 0, o.solver.multistarts = 8;
+  const auto solved = synth::runComparison(model, {{"hybrid", synth::Method::Hybrid, &net}}, o);
+  int exact = 0, fromNetwork = 0;
+  for (const auto& c : solved) {
+    const synth::SynthesisResult& h = c.result[0];
+    INFO(h.termination);
+    exact += h.rmse <= 1e-6 * c.size && !h.singular;
+    fromNetwork += h.rmse <= 1e-6 * c.size && h.termination.find("then global") == std::string::npos;
+  }
+  MESSAGE("hybrid: " << exact << " of 4 within 1e-6 of the size, " << fromNetwork << " without the global search");
+  CHECK(exact >= 3);
+  CHECK(fromNetwork >= 2);
 }
