@@ -17,7 +17,7 @@ namespace mechsynth::apps {
 namespace {
 
 struct SynthCommand {
-  std::string model, target, surrogate, method, out, svg, json;  // method: hybrid, global for a path
+  std::string model, target, surrogate, method, out, svg, json;  // method: hybrid, global for a path without a network
   std::vector<std::string> vars, bounds, start;
   synth::SolverOptions opt;
   double tol = 1e-9;

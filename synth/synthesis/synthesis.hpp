@@ -192,7 +192,9 @@ enum class Method { Surrogate, Local, DerivativeFree, Global, Hybrid };
 Method parseMethod(const std::string& name);  ///< throws std::invalid_argument listing the names
 std::string methodName(Method m);
 
-/// Runs `method`; the surrogate and hybrid methods need `network` and a dense target.
+/// Runs `method`; the surrogate and hybrid methods need `network`: a
+/// trajectory network and the dense target, or a path network
+/// (path_network.hpp) and a path without timing.
 SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
                            const surrogate::SurrogateModel* network = nullptr);
 

@@ -226,7 +226,7 @@ TEST_CASE("synth on a path without timing: global by default, case B solved, def
 // A path network (`mechsynth train-paths`): synth's default on a path given
 // one is the hybrid; a trajectory network on a path, and a path network on a
 // timed target, are exit 2 saying which network the target needs.
-TEST_CASE("synth on a path with the shipped path network: hybrid by default, exact; the wrong kind of network refused") {
+TEST_CASE("synth on a path with the shipped path network: hybrid by default and exact, the wrong kind of network refused") {
   const std::string ex = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
   const multibody::Model m = multibody::loadLinkage(ex + "classical/fourbar9.linkage");
   // 12 points of a crank-rocker's coupler curve, every 30 degrees of the crank from 10
@@ -256,4 +256,5 @@ TEST_CASE("synth on a path with the shipped path network: hybrid by default, exa
   CHECK(timedNet.out.find("needs a path network") != std::string::npos);
   const Run pathNet = run(ex + "classical/fourbar9.linkage", "--target " + denseTarget().string() + " --surrogate " + net);
   CHECK(pathNet.code == 2);
+  CHECK(pathNet.out.find("reads paths without timing") != std::string::npos);
 }

@@ -137,19 +137,20 @@ TEST_CASE("model file: save and load give the same network, bad files are clear 
   CHECK_THROWS_WITH(decodeModel(headerReplaced(range.str(), "xA 0 -14"), "range"), doctest::Contains("no finite range"));
   // a path network's reading (its frame, which outputs are sized) survives, before the model's identity
   SurrogateModel pm = decodeModel(good, "copy");
-  pm.path = PathReading{true, true, false, {true, false, true, true, false, false}};
+  pm.path = PathReading{true, true, false, 2.5, {true, false, true, true, false, false}};
   pm.model_identity = "model identity\n";
   const SurrogateModel pback = decodeModel(encodeModel(pm), "path");
   REQUIRE(pback.path.has_value());
   CHECK((pback.path->shift && pback.path->rotate && !pback.path->scale));
   CHECK(pback.path->sized == pm.path->sized);
+  CHECK(pback.path->scale_per_size == 2.5);
   CHECK(pback.model_identity == pm.model_identity);
   CHECK(!decodeModel(good, "plain").path.has_value());
   const std::string pathBytes = encodeModel(pm);
   std::string cut = pathBytes;
-  const auto at = cut.find("path 1 1 0 1 0 1 1 0 0\n");
+  const auto at = cut.find("path 1 1 0 2.5 1 0 1 1 0 0\n");
   REQUIRE(at != std::string::npos);
-  cut.replace(at, 23, "path 1 1 0 1 0 1\n");  // fewer flags than outputs
+  cut.replace(at, 27, "path 1 1 0 2.5 1 0 1\n");  // fewer flags than outputs
   CHECK_THROWS_WITH(decodeModel(resealed(cut), "cut path"), doctest::Contains("bad"));
   fs::remove_all(dir);
 }

@@ -1,6 +1,6 @@
 // The timing-free surrogate's training set (path_network.hpp) for models
 // with different placements: the nine-variable four-bar (moved, turned and
-// scaled: six outputs in units of the path's size), the paper's four-bar
+// scaled: its six lengths as proportions of their total), the paper's four-bar
 // (its pivot fixed: six outputs in their ranges, one frame per view) and the
 // offset slider-crank; the set does not depend on the thread count; a
 // network's estimates come back in the design's order, inside the box.
@@ -29,7 +29,7 @@ bool sameData(const surrogate::TrainingData& a, const surrogate::TrainingData& b
 
 }  // namespace
 
-TEST_CASE("path training set: the nine-variable four-bar's shape in units of the path, the same with 1 or 2 threads") {
+TEST_CASE("path training set: the nine-variable four-bar's proportions, the same with 1 or 2 threads") {
   const multibody::Model m = multibody::loadLinkage(kExamples + "classical/fourbar9.linkage");
   synth::PathTrainingOptions o;
   o.designs = 150, o.views = 2, o.seed = 3, o.progress = false, o.threads = 1;
@@ -43,12 +43,17 @@ TEST_CASE("path training set: the nine-variable four-bar's shape in units of the
   CHECK(net.names == std::vector<std::string>{"r1", "r2", "r3", "r4", "rcx", "rcy"});
   CHECK(net.path->sized == std::vector<bool>(6, true));
   CHECK(net.arch.steps == 64);
-  // two frames per view, the 2 % outside the central 98 % of a size's values left out
-  CHECK(one.data.size() > 150 * 2 * 2 * 85 / 100);
-  CHECK(one.data.size() <= 150 * 2 * 2);
+  CHECK(one.data.size() == 150 * 2 * 2);  // two frames per view
   for (size_t j = 0; j < 6; ++j) CHECK(net.lower[j] < net.upper[j]);
-  // r1 / size: the ground link is some times the curve's RMS size, never negative
-  CHECK(net.lower[0] >= 0.0);
+  CHECK(net.lower[0] > -0.02);  // r1: a share of the total, never negative
+  CHECK(net.upper[0] < 1.02);
+  // the shares' magnitudes add up to one; their total is some times the path's size
+  for (int64_t i = 0; i < one.data.size(); i += 13) {
+    double total = 0;
+    for (int j = 0; j < 6; ++j) total += std::abs(one.data.params(i)[j]);
+    CHECK(total == doctest::Approx(1.0).epsilon(1e-12));
+  }
+  CHECK(net.path->scale_per_size > 0.5);
   // every descriptor is centred and of unit RMS size
   for (int64_t i = 0; i < one.data.size(); i += 37) {
     const float* d = one.data.trajectory(i);
@@ -72,7 +77,7 @@ TEST_CASE("path training set: the paper's four-bar and the offset slider-crank, 
     REQUIRE(net.path.has_value());
     CHECK(!net.path->shift);
     CHECK(static_cast<int>(net.names.size()) == m.np());
-    CHECK(set.data.size() == 60 * 3);  // one frame per view, nothing sized to leave out
+    CHECK(set.data.size() == 60 * 3);  // one frame per view
     for (size_t j = 0; j < net.names.size(); ++j) {
       CHECK(!net.path->sized[j]);
       CHECK(net.lower[j] == m.parameters()[j].lower);

@@ -13,6 +13,7 @@
 #include "surrogate/trainer.hpp"
 #include "synth/reference/fourbar_closed_form.hpp"
 #include "synth/comparison/comparison.hpp"
+#include "synth/synthesis/path_network.hpp"
 #include "synth/reference/paper_case.hpp"
 
 using namespace mechsynth;
@@ -51,18 +52,18 @@ TEST_CASE("shipped networks: each loads and predicts 40 random four-bars at a me
 
 // The timing-free network of the nine-variable four-bar (fourbar9_paths.msnet,
 // `mechsynth train-paths`, examples/networks/README.md): it loads as a path
-// network of the six lengths in units of the path's size; its placed
-// estimates of untimed cases (10 points at unknown instants of a random
-// design) lie far nearer than random shapes placed the same way; and its
-// hybrid solves cases from them without the global search.
-TEST_CASE("shipped path network: its placed estimates beat random shapes on 40 untimed cases; hybrid solves from them") {
+// network of the six lengths' proportions; its placed estimates of untimed
+// cases (10 points at unknown instants of a random design) trace the points
+// where a network blind to them (zero weights: one fixed shape) cannot; and
+// its hybrid solves cases from them without the global search.
+TEST_CASE("shipped path network: its placed estimates beat a blind network's on 40 untimed cases, and hybrid solves from them") {
   const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
   const surrogate::SurrogateModel net = surrogate::loadModel(dir + "networks/fourbar9_paths.msnet");
   REQUIRE(net.path.has_value());
   CHECK((net.path->shift && net.path->rotate && net.path->scale));
   CHECK(net.names == std::vector<std::string>{"r1", "r2", "r3", "r4", "rcx", "rcy"});
   const multibody::Model model = multibody::loadLinkage(dir + "classical/fourbar9.linkage");
-  // a network of the same form whose outputs ignore the path: a random shape in the same ranges
+  // a network of the same form whose outputs ignore the path: one shape for every path
   surrogate::SurrogateModel blind = surrogate::decodeModel(surrogate::encodeModel(net), "blind");
   for (auto* w : blind.net.weights()) w->setZero();
   synth::ComparisonOptions o;
@@ -75,10 +76,11 @@ TEST_CASE("shipped path network: its placed estimates beat random shapes on 40 u
     std::sort(v.begin(), v.end());
     return 0.5 * (v[19] + v[20]);
   };
-  const double network = medianOver(0), centre = medianOver(1);
-  MESSAGE("placed estimate's RMSE / path size, median of 40: network " << network << ", the ranges' centre " << centre);
-  CHECK(network < 0.3);  // 0.18 over 100 cases of seed 1
-  CHECK(network < 0.5 * centre);
+  const double network = medianOver(0), blindMedian = medianOver(1);
+  MESSAGE("placed estimate's RMSE / path size, median of 40 (a singular one counts 1): network " << network
+                                                                                                  << ", blind " << blindMedian);
+  CHECK(network < 0.3);
+  CHECK(network < 0.5 * blindMedian);
   // the hybrid, its global fallback small (one round of 8 descents): the cost of a test
   o.cases = 4, o.seed = 2, o.solver.global_restarts = 0, o.solver.multistarts = 8;
   const auto solved = synth::runComparison(model, {{"hybrid", synth::Method::Hybrid, &net}}, o);
@@ -92,4 +94,39 @@ TEST_CASE("shipped path network: its placed estimates beat random shapes on 40 u
   MESSAGE("hybrid: " << exact << " of 4 within 1e-6 of the size, " << fromNetwork << " without the global search");
   CHECK(exact >= 3);
   CHECK(fromNetwork >= 2);
+}
+
+// How much of each output 10 points determine: R^2 of the shipped path
+// network's predictions on fresh views (another seed than its training set's).
+// The crank and ground link are told well; the coupler and rocker hardly (many
+// four-bars trace nearly the same curve): the README's numbers.
+TEST_CASE("shipped path network: R^2 of its outputs on 1,200 fresh 10-point views") {
+  const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+  const surrogate::SurrogateModel net = surrogate::loadModel(dir + "networks/fourbar9_paths.msnet");
+  const multibody::Model model = multibody::loadLinkage(dir + "classical/fourbar9.linkage");
+  synth::PathTrainingOptions o;
+  o.designs = 600, o.views = 1, o.points_min = o.points_max = 10, o.seed = 999, o.progress = false;
+  const synth::PathTrainingSet fresh = synth::makePathTrainingSet(model, o);
+  REQUIRE(fresh.network.names == net.names);
+  const size_t P = net.names.size();
+  const auto n = fresh.data.size();
+  std::vector<double> mean(P, 0.0), var(P, 0.0), mse(P, 0.0);
+  for (int64_t i = 0; i < n; ++i)
+    for (size_t j = 0; j < P; ++j) mean[j] += fresh.data.params(i)[j] / static_cast<double>(n);
+  for (int64_t i = 0; i < n; ++i) {
+    const std::vector<double> p = surrogate::predict(net, fresh.data.trajectory(i));
+    for (size_t j = 0; j < P; ++j) {
+      const double u = fresh.data.params(i)[j];
+      var[j] += (u - mean[j]) * (u - mean[j]), mse[j] += (u - p[j]) * (u - p[j]);
+    }
+  }
+  std::vector<double> r2(P);
+  for (size_t j = 0; j < P; ++j) r2[j] = 1.0 - mse[j] / var[j];
+  MESSAGE("R^2 r1 " << r2[0] << ", r2 " << r2[1] << ", r3 " << r2[2] << ", r4 " << r2[3] << ", rcx " << r2[4]
+                    << ", rcy " << r2[5]);
+  CHECK(n == 1200);
+  CHECK(r2[0] > 0.6);  // 0.70 on seed 999's 3,000 views
+  CHECK(r2[1] > 0.6);  // 0.71
+  CHECK(r2[4] > 0.1);  // 0.20
+  CHECK(r2[5] > 0.1);  // 0.19
 }
