@@ -63,6 +63,14 @@ find_package(doctest REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Threads REQUIRED)
+# MPI (OpenMPI from Debian) runs the command line's jobs on ranks under
+# mpirun (apps/mpi_ranks.hpp); the libraries need none. On where it is found.
+find_package(MPI COMPONENTS C QUIET)
+option(MECHSYNTH_MPI "Share jobs among MPI ranks under mpirun (needs MPI)" ${MPI_C_FOUND})
+if(MECHSYNTH_MPI)
+  find_package(MPI COMPONENTS C REQUIRED)
+  message(STATUS "MPI ${MPI_C_VERSION}: mpirun jobs on ranks (${MPIEXEC_EXECUTABLE})")
+endif()
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)
 

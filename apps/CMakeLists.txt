@@ -1,5 +1,6 @@
 add_executable(mechsynth
   main.cpp
+  mpi_ranks.cpp
   whole_numbers.cpp
   bench_scaling.cpp
   bench_engine.cpp
@@ -18,5 +19,9 @@ add_executable(mechsynth
   svg.cpp
 )
 target_link_libraries(mechsynth PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(MECHSYNTH_MPI)
+  target_link_libraries(mechsynth PRIVATE MPI::MPI_C)
+  target_compile_definitions(mechsynth PRIVATE MECHSYNTH_WITH_MPI)
+endif()
 target_compile_options(mechsynth PRIVATE ${MECHSYNTH_WARNINGS})
 target_compile_definitions(mechsynth PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

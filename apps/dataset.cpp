@@ -1,5 +1,7 @@
 // `mechsynth dataset MODEL (--grid | --random N) [--seed S] --out DIR
 // [--threads T] [--shard K/M] [--limit N]`: a training set (see synth/dataset/dataset.hpp).
+// `mpirun -np N mechsynth dataset ...`: N ranks share it (the folder must be
+// one they all see), the files the same bytes as one process's.
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -7,6 +9,7 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/mpi_ranks.hpp"
 #include "multibody/format/linkage_format.hpp"
 #include "synth/dataset/dataset.hpp"
 
@@ -50,7 +53,9 @@ int runDataset(DatasetCommand& c) {
   parseShard(c.shard, o);
   // meta.json names the linkage absolutely: `train` finds it from any folder
   const std::string path = std::filesystem::absolute(c.model).lexically_normal().string();
+  o.ranks = &worldRanks();  // under mpirun the ranks share the job's chunks
   const synth::DatasetSummary s = synth::generateDataset(model, text.str(), path, o);
+  if (!worldRanks().root()) return 0;  // rank 0 speaks for the job
   if (s.already_complete) std::cerr << "'" << c.out << "' is already complete; nothing to do\n";
   std::cout << "sets " << s.requested << ", valid " << s.valid << ", singular " << s.singular;
   for (const auto& [cause, n] : s.causes) std::cout << " (" << cause << ": " << n << ")";

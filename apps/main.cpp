@@ -4,9 +4,23 @@
 #include <iostream>
 
 #include "apps/commands.hpp"
+#include "apps/mpi_ranks.hpp"
 #include "multibody/format/linkage_lexer.hpp"
 
+namespace {
+
+// An error's exit: under MPI the other ranks are ended too (one left in a
+// collective would wait for ever).
+int failWith(int code) {
+  mechsynth::apps::abortOtherRanks(code);
+  mechsynth::apps::stopRanks();
+  return code;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  mechsynth::apps::startRanks(argc, argv);
   CLI::App app{"mechsynth: planar mechanism simulation and synthesis"};
   app.require_subcommand(1);
   mechsynth::apps::addSimulateCommand(app);
@@ -21,22 +35,24 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {
-    return e.get_exit_code();
+    return failWith(e.get_exit_code());
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (code == 0) return mechsynth::apps::stopRanks(), 0;
+    return failWith(2);
   } catch (const mechsynth::apps::ExitError& e) {
     std::cerr << e.what() << '\n';
-    return e.code;
+    return failWith(e.code);
   } catch (const mechsynth::multibody::LinkageError& e) {
     std::cerr << e.what() << '\n';
-    return 2;
+    return failWith(2);
   } catch (const std::invalid_argument& e) {  // the input is at fault: the user can fix it
     std::cerr << "mechsynth: " << e.what() << '\n';
-    return 2;
+    return failWith(2);
   } catch (const std::exception& e) {
     std::cerr << "mechsynth: " << e.what() << '\n';
-    return 3;
+    return failWith(3);
   }
+  mechsynth::apps::stopRanks();
   return 0;
 }

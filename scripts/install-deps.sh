@@ -3,7 +3,8 @@
 # Only missing packages are installed; nothing else on the system changes.
 set -euo pipefail
 packages=(cmake g++ make dpkg-dev libsundials-dev libsuitesparse-dev libeigen3-dev libnlopt-cxx-dev
-          doctest-dev libcli11-dev nlohmann-json3-dev libxxhash-dev clang libclang-rt-14-dev)
+          doctest-dev libcli11-dev nlohmann-json3-dev libxxhash-dev clang libclang-rt-14-dev
+          libopenmpi-dev openmpi-bin)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

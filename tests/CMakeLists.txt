@@ -64,3 +64,10 @@ add_test(NAME public_headers_pull_no_sundials_header
 # Includes run downward through the layers (model, elements, dae, builder, format, integrator, analysis; synth's).
 add_test(NAME includes_run_downward_through_the_layers
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering_check.cmake)
+# MPI: two ranks write one process's bytes, and a killed run resumes (tests/mpi/).
+if(MECHSYNTH_MPI)
+  add_test(NAME mpi_dataset_two_ranks_write_one_process_bytes
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/dataset_ranks.sh $<TARGET_FILE:mechsynth> ${MPIEXEC_EXECUTABLE}
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(mpi_dataset_two_ranks_write_one_process_bytes PROPERTIES TIMEOUT 300)
+endif()

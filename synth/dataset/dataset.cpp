@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -163,6 +164,59 @@ std::string singularCategory(const multibody::SimulationSummary& s) {
   }
 }
 
+namespace {
+
+// The folder for the job: created, or checked to hold this job (which a
+// rerun resumes) and nothing else; stale temporaries of killed writers
+// removed; true if the job is complete already (its files verified), else
+// the chunks' folder made and marked unfinished.
+bool claimFolder(const fs::path& dir, const fs::path& chunks, const nlohmann::json& job) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
+  const fs::path jobFile = dir / "job.json";
+  if (fs::exists(jobFile)) {
+    std::ifstream in(jobFile);
+    nlohmann::json old;
+    try {
+      in >> old;
+    } catch (const std::exception&) {
+      old = nullptr;
+    }
+    if (old != job)
+      throw std::invalid_argument("'" + dir.string() + "' holds another dataset job (" +
+                               (old.is_object() ? old.value("job", std::string("?")) : std::string("unreadable")) +
+                               "); choose another --out or remove it");
+  } else {
+    // A folder without a job of ours: never overwrite what someone else put there.
+    for (const char* f : {"params.npy", "trajectories.npy", "index.npy", "meta.json", "chunks"})
+      if (fs::exists(dir / f))
+        throw std::invalid_argument("'" + dir.string() + "' holds a " + f +
+                                    " that no mechsynth dataset job wrote; choose another --out or remove it");
+    writeFileAtomically(jobFile.string(), job.dump(1) + "\n");
+  }
+  // What writers killed in earlier runs left behind (a kill leaves its temporary files).
+  common::removeStaleTemporaries(dir.string());
+  common::removeStaleTemporaries(chunks.string());
+  if (fs::exists(dir / "meta.json") && !fs::exists(chunks / "incomplete")) {
+    // Complete only if its files are what the job wrote, byte for byte.
+    try {
+      const DatasetReader whole({dir.string()}, DatasetCheck::Full);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string(e.what()) + "; the finished dataset is damaged: remove params.npy, "
+                                  "trajectories.npy, index.npy and meta.json from '" + dir.string() +
+                                  "' to make it again");
+    }
+    return true;
+  }
+  fs::create_directories(chunks, ec);
+  if (ec) throw std::runtime_error("cannot create '" + chunks.string() + "': " + ec.message());
+  writeFileAtomically((chunks / "incomplete").string(), "chunks of an unfinished job\n");
+  return false;
+}
+
+}  // namespace
+
 std::string DatasetOptions::describe() const {
   std::ostringstream os;
   os << (mode == Mode::Grid ? "grid" : "random " + std::to_string(random_count) + " seed " + std::to_string(seed))
@@ -196,53 +250,33 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   const int64_t nchunks = (total + o.chunk - 1) / o.chunk;
 
   // The job's identity: a folder holds one job, which a rerun resumes.
+  const common::Ranks& ranks = o.ranks ? *o.ranks : common::loneProcess();
   const fs::path dir(o.out), chunks = dir / "chunks";
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
   const auto tolerances = o.simulator.resolved(model);
-  nlohmann::json job{{"model_hash", textHash(model_text)},
-                     {"job", o.describe()},
-                     {"sets", total},
-                     {"rtol", tolerances.rtol},
-                     {"atol", tolerances.atol}};
-  const fs::path jobFile = dir / "job.json";
-  if (fs::exists(jobFile)) {
-    std::ifstream in(jobFile);
-    nlohmann::json old;
-    try {
-      in >> old;
-    } catch (const std::exception&) {
-      old = nullptr;
-    }
-    if (old != job)
-      throw std::invalid_argument("'" + dir.string() + "' holds another dataset job (" +
-                               (old.is_object() ? old.value("job", std::string("?")) : std::string("unreadable")) +
-                               "); choose another --out or remove it");
-  } else {
-    // A folder without a job of ours: never overwrite what someone else put there.
-    for (const char* f : {"params.npy", "trajectories.npy", "index.npy", "meta.json", "chunks"})
-      if (fs::exists(dir / f))
-        throw std::invalid_argument("'" + dir.string() + "' holds a " + f +
-                                    " that no mechsynth dataset job wrote; choose another --out or remove it");
-    writeFileAtomically(jobFile.string(), job.dump(1) + "\n");
-  }
-  // What writers killed in earlier runs left behind (a kill leaves its temporary files).
-  common::removeStaleTemporaries(dir.string());
-  common::removeStaleTemporaries(chunks.string());
-
+  const nlohmann::json job{{"model_hash", textHash(model_text)},
+                           {"job", o.describe()},
+                           {"sets", total},
+                           {"rtol", tolerances.rtol},
+                           {"atol", tolerances.atol}};
   DatasetSummary sum;
   sum.requested = total;
   sum.chunks = nchunks;
-  if (fs::exists(dir / "meta.json") && !fs::exists(chunks / "incomplete")) {
-    // Complete only if its files are what the job wrote, byte for byte.
+  // Rank 0 claims the folder (the others would race it on the same files);
+  // they wait to hear whether it could, and whether the job is done already.
+  std::exception_ptr setUpError;
+  bool complete = false;
+  if (ranks.root()) {
     try {
-      const DatasetReader whole({dir.string()}, DatasetCheck::Full);
-    } catch (const std::exception& e) {
-      throw std::invalid_argument(std::string(e.what()) + "; the finished dataset is damaged: remove params.npy, "
-                                  "trajectories.npy, index.npy and meta.json from '" + dir.string() +
-                                  "' to make it again");
+      complete = claimFolder(dir, chunks, job);
+    } catch (...) {
+      setUpError = std::current_exception();
     }
+  }
+  if (!ranks.all(!setUpError)) {
+    if (setUpError) std::rethrow_exception(setUpError);
+    throw std::runtime_error("rank 0 could not take '" + dir.string() + "' for the job (its message says why)");
+  }
+  if (!ranks.all(!(ranks.root() && complete))) {  // rank 0 found the job complete
     std::ifstream in(dir / "meta.json");
     nlohmann::json meta;
     in >> meta;
@@ -252,9 +286,6 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
     sum.already_complete = true;
     return sum;
   }
-  fs::create_directories(chunks, ec);
-  if (ec) throw std::runtime_error("cannot create '" + chunks.string() + "': " + ec.message());
-  writeFileAtomically((chunks / "incomplete").string(), "chunks of an unfinished job\n");
 
   // Which chunks are already done (complete and intact)? Each chunk's counts
   // are kept from here or from the worker that writes it, so that joining
@@ -263,17 +294,21 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   std::vector<int64_t> validOf(static_cast<size_t>(nchunks), 0);
   std::vector<std::map<std::string, int64_t>> causesOf(static_cast<size_t>(nchunks));
   int64_t reusedSets = 0;
-  for (int64_t k = 0; k < nchunks; ++k) {
+  // chunk k as the job wrote it (complete and intact): its counts taken
+  auto takeIfDone = [&](int64_t k) {
     ChunkFile c;
-    if (decode(chunkPath(chunks, k), P, T2, c) && c.first == k * o.chunk &&
-        c.count == std::min(o.chunk, total - k * o.chunk)) {
-      done[static_cast<size_t>(k)] = 1;
-      validOf[static_cast<size_t>(k)] = c.valid;
-      causesOf[static_cast<size_t>(k)] = c.causes;
-      ++sum.chunks_reused;
-      reusedSets += c.count;
-    }
-  }
+    if (!decode(chunkPath(chunks, k), P, T2, c) || c.first != k * o.chunk ||
+        c.count != std::min(o.chunk, total - k * o.chunk))
+      return false;
+    done[static_cast<size_t>(k)] = 1;
+    validOf[static_cast<size_t>(k)] = c.valid;
+    causesOf[static_cast<size_t>(k)] = c.causes;
+    reusedSets += c.count;
+    return true;
+  };
+  // this rank's chunks: k = rank, rank + ranks, ...
+  const int64_t R = ranks.size(), mine = nchunks > ranks.rank() ? (nchunks - ranks.rank() - 1) / R + 1 : 0;
+  for (int64_t i = 0; i < mine; ++i) sum.chunks_reused += takeIfDone(ranks.rank() + i * R);
 
   std::atomic<int64_t> nextChunk{0}, setsDone{reusedSets};
   std::exception_ptr failure;
@@ -284,7 +319,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       Simulator sim(model, o.simulator);
       SimulationResult r;
       std::vector<double> p(static_cast<size_t>(P));
-      for (int64_t k; (k = nextChunk++) < nchunks;) {
+      for (int64_t i; (i = nextChunk++) < mine;) {
+        const int64_t k = ranks.rank() + i * R;
         {
           std::lock_guard<std::mutex> lock(mutex);
           if (done[static_cast<size_t>(k)]) continue;
@@ -334,10 +370,16 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   // the largest possible count, take the final one at the end.
   const std::string hp = common::npyHeader(common::NpyType::Float64, {total, P}), ht = common::npyHeader(common::NpyType::Float32, {total, nt, width}),
                     hi = common::npyHeader(common::NpyType::Int64, {total});
-  AtomicFile fp((dir / "params.npy").string()), ft((dir / "trajectories.npy").string()),
-      fi((dir / "index.npy").string());
-  fp.write(hp), ft.write(ht), fi.write(hi);
-  common::ProgressBar bar("simulating", total, o.progress);
+  std::optional<AtomicFile> fp, ft, fi;  // rank 0's
+  if (ranks.root()) {
+    fp.emplace((dir / "params.npy").string()), ft.emplace((dir / "trajectories.npy").string());
+    fi.emplace((dir / "index.npy").string());
+    fp->write(hp), ft->write(ht), fi->write(hi);
+  }
+  // rank 0 shows its share of the job (the others' run alike)
+  const int64_t share = R == 1 ? total : std::min(total, mine * o.chunk);
+  common::ProgressBar bar(R == 1 ? "simulating" : "simulating (rank 0's share of " + std::to_string(R) + ")", share,
+                          o.progress && ranks.root());
   std::vector<std::thread> pool;
   for (int t = 0; t < o.threads; ++t) pool.emplace_back(worker);
   std::atomic<bool> finished{false};
@@ -365,30 +407,64 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       const auto v = static_cast<size_t>(c.valid);
       const char* index = c.bytes.data() + c.payload_at;
       const char* params = index + v * 8;
-      fp.write(params, v * static_cast<size_t>(P) * 8);
-      ft.write(params + v * static_cast<size_t>(P) * 8, v * static_cast<size_t>(T2) * 4);
-      fi.write(index, v * 8);
+      fp->write(params, v * static_cast<size_t>(P) * 8);
+      ft->write(params + v * static_cast<size_t>(P) * 8, v * static_cast<size_t>(T2) * 4);
+      fi->write(index, v * 8);
     }
   };
   std::exception_ptr joinFailure;
-  try {
-    joinChunks();
-  } catch (...) {
-    joinFailure = std::current_exception();
-    nextChunk = nchunks;
+  // alone, the join follows the workers; with other ranks, rank 0 joins once all are done
+  if (R == 1) {
+    try {
+      joinChunks();
+    } catch (...) {
+      joinFailure = std::current_exception();
+      nextChunk = nchunks;
+    }
   }
   for (auto& t : pool) t.join();
   finished = true;
   reporter.join();
+  if (R > 1) {
+    if (!ranks.all(!failure)) {
+      if (failure) std::rethrow_exception(failure);
+      throw std::runtime_error("another rank failed (its message says why); a rerun resumes from the chunks done");
+    }
+    if (ranks.root()) {
+      try {
+        for (int64_t k = 0; k < nchunks; ++k)
+          if (!done[static_cast<size_t>(k)] && !takeIfDone(k))
+            throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " is missing or damaged after every rank finished");
+        joinChunks();
+        if (!failure && !joinFailure) {
+          fp->overwrite(0, common::npyHeader(common::NpyType::Float64, {sum.valid, P}, hp.size()));
+          ft->overwrite(0, common::npyHeader(common::NpyType::Float32, {sum.valid, nt, width}, ht.size()));
+          fi->overwrite(0, common::npyHeader(common::NpyType::Int64, {sum.valid}, hi.size()));
+          fp->commit(), ft->commit(), fi->commit();
+        }
+      } catch (...) {
+        joinFailure = std::current_exception();
+      }
+    }
+    // the others wait for rank 0's files
+    if (!ranks.all(!joinFailure)) {
+      if (joinFailure) std::rethrow_exception(joinFailure);
+      throw std::runtime_error("rank 0 could not join the chunks (its message says why)");
+    }
+    if (!ranks.root()) {
+      sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return sum;
+    }
+  }
   if (failure) std::rethrow_exception(failure);
   if (joinFailure) std::rethrow_exception(joinFailure);
   bar.finish(setsDone.load());
-  fp.overwrite(0, common::npyHeader(common::NpyType::Float64, {sum.valid, P}, hp.size()));
-  ft.overwrite(0, common::npyHeader(common::NpyType::Float32, {sum.valid, nt, width}, ht.size()));
-  fi.overwrite(0, common::npyHeader(common::NpyType::Int64, {sum.valid}, hi.size()));
-  fp.commit();
-  ft.commit();
-  fi.commit();
+  if (R == 1) {
+    fp->overwrite(0, common::npyHeader(common::NpyType::Float64, {sum.valid, P}, hp.size()));
+    ft->overwrite(0, common::npyHeader(common::NpyType::Float32, {sum.valid, nt, width}, ht.size()));
+    fi->overwrite(0, common::npyHeader(common::NpyType::Int64, {sum.valid}, hi.size()));
+    fp->commit(), ft->commit(), fi->commit();
+  }
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   nlohmann::json meta;
@@ -423,12 +499,14 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   }
   meta["tolerances"] = {{"rtol", tolerances.rtol}, {"atol", tolerances.atol}};
   meta["versions"] = {{"mechsynth", "0.1.0"}, {"sundials", multibody::sundialsVersion()}};
-  meta["threads"] = o.threads;
-  meta["wall_s"] = sum.wall_s;
-  meta["chunks_reused"] = sum.chunks_reused;
   writeFileAtomically((dir / "meta.json").string(), meta.dump(1) + "\n");
+  // how this run made it: not the data's description, so apart from meta.json
+  const nlohmann::json run{{"threads", o.threads}, {"ranks", R}, {"wall_s", sum.wall_s},
+                           {"chunks_reused", sum.chunks_reused}};
+  writeFileAtomically((dir / "run.json").string(), run.dump(1) + "\n");
   // The final files are in place: the chunks are no longer needed.
   fs::remove(chunks / "incomplete");
+  std::error_code ec;
   if (!o.keep_chunks) fs::remove_all(chunks, ec);
   return sum;
 }

@@ -7,9 +7,13 @@
 // Simulator, and write each finished chunk atomically with a checksum, so
 // memory stays bounded (threads x chunk) and a killed run resumes from the
 // chunks on disk. The chunks are then joined in order into the final files,
-// so the output does not depend on the thread count. A shard K/M takes the
-// positions K mod M of the sets' order (for a grid, a fixed permutation that
-// spreads every shard over the whole grid): M machines (later M MPI ranks)
+// so the output does not depend on the thread count. Under MPI the ranks
+// share one job: rank r computes the chunks k = r mod the ranks (into the
+// same folder, which must be shared), and rank 0 joins them all once every
+// rank is done; the files are byte for byte those of one process, and a rerun
+// with any number of ranks or threads resumes from the chunks on disk.
+// A shard K/M takes the positions K mod M of the sets' order (for a grid, a
+// fixed permutation that spreads every shard over the whole grid): M jobs
 // each make one, and a reader takes the M folders together.
 #pragma once
 
@@ -20,6 +24,7 @@
 
 #include "multibody/integrator/simulator.hpp"
 #include "common/npy.hpp"
+#include "common/ranks.hpp"
 #include "surrogate/training_data.hpp"
 
 namespace mechsynth::synth {
@@ -41,6 +46,7 @@ struct DatasetOptions {
   int64_t chunk = 4096;       ///< sets per chunk file
   bool progress = true;       ///< progress bar on stderr
   bool keep_chunks = false;   ///< keep the chunk files after joining
+  const common::Ranks* ranks = nullptr;  ///< the processes sharing the job (null: this one alone)
   /// E alone is stored, as float32 (rounding 1e-5 mm at 200 mm): rtol 3e-7
   /// keeps it within 1e-4 mm of the closed form, the dataset test's bound
   /// (docs/engineering-notes.md has the measurements).
@@ -48,6 +54,9 @@ struct DatasetOptions {
   std::string describe() const;
 };
 
+/// What the run did is in DatasetSummary and in the folder's run.json
+/// (threads, ranks, time, chunks reused), not in meta.json: the files that
+/// describe the data are the same however it was made.
 struct DatasetSummary {
   int64_t requested = 0, valid = 0, singular = 0;
   std::map<std::string, int64_t> causes;  ///< singular sets by cause
@@ -58,6 +67,8 @@ struct DatasetSummary {
 
 /// Runs (or resumes) the job; throws std::runtime_error with a clear message
 /// for an unwritable folder, a full disk, or a folder that holds another job.
+/// Under ranks, a collective: every rank calls it with the same options; the
+/// summary's counts are rank 0's (the whole job's).
 DatasetSummary generateDataset(const multibody::Model& model, const std::string& model_text,
                                const std::string& model_path, const DatasetOptions& options);
 

@@ -181,8 +181,8 @@ TEST_CASE("a run killed twice while it runs resumes from its chunks and gives by
   CHECK(killedRunning == 2);  // both kills hit a running job
   for (const char* f : {"params.npy", "trajectories.npy", "index.npy"})
     CHECK_MESSAGE(fileBytes(ref / f) == fileBytes(out / f), f);
-  std::ifstream meta(out / "meta.json");
-  const auto j = nlohmann::json::parse(meta);
+  std::ifstream run(out / "run.json");
+  const auto j = nlohmann::json::parse(run);
   const int reused = j["chunks_reused"].get<int>();
   MESSAGE("chunks reused by the final run: " << reused << " of " << nchunks);
   CHECK(reused >= 20);      // the chunks of the killed runs were taken, not redone

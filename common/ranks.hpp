@@ -1,0 +1,26 @@
+// The processes a job is shared among: MPI ranks when mechsynth runs under
+// mpirun (apps/mpi_ranks.cpp implements this on MPI), a lone process
+// otherwise (rank 0 of 1). The libraries see only this interface, so they
+// and what links them need no MPI.
+#pragma once
+
+namespace mechsynth::common {
+
+class Ranks {
+ public:
+  virtual ~Ranks() = default;
+  virtual int rank() const { return 0; }
+  virtual int size() const { return 1; }
+  bool root() const { return rank() == 0; }
+  /// Whether `mine` holds on every rank; a collective (every rank calls it,
+  /// in the same order), so it is also a barrier.
+  virtual bool all(bool mine) const { return mine; }
+};
+
+/// Rank 0 of 1.
+inline const Ranks& loneProcess() {
+  static const Ranks lone;
+  return lone;
+}
+
+}  // namespace mechsynth::common

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# MPI speed-up of `mechsynth dataset`, timed in one run: the same job as
+# 1 process x 1 thread (the baseline), 2 ranks x 1 thread and 1 process x
+# 2 threads; prints each time and its ratio to the baseline, and checks that
+# the three folders hold the same bytes. Usage: scripts/bench-ranks.sh [SETS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+sets=${1:-200000}
+bin=./build/apps/mechsynth
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+job=(dataset examples/fourbar_paper.linkage --random "$sets" --seed 11 --chunk 1000 --no-progress)
+timed() {  # label, command...
+  local label=$1 t0 t1
+  shift
+  t0=$(date +%s.%N)
+  "$@" >/dev/null
+  t1=$(date +%s.%N)
+  awk -v a="$t0" -v b="$t1" -v l="$label" 'BEGIN { printf "%s %.3f\n", l, b - a }'
+}
+echo "bench ranks: dataset of $sets random sets of the paper's four-bar, chunks of 1000"
+base=$(timed base "$bin" "${job[@]}" --threads 1 --out "$work/a" | cut -d' ' -f2)
+ranks=$(timed ranks mpirun --oversubscribe -np 2 "$bin" "${job[@]}" --threads 1 --out "$work/b" | cut -d' ' -f2)
+threads=$(timed threads "$bin" "${job[@]}" --threads 2 --out "$work/c" | cut -d' ' -f2)
+for f in params.npy trajectories.npy index.npy meta.json; do cmp "$work/a/$f" "$work/b/$f" && cmp "$work/a/$f" "$work/c/$f"; done
+printf '  1 process x 1 thread : %7.2f s (baseline)\n' "$base"
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2f", a / b }'; }
+printf '  2 ranks   x 1 thread : %7.2f s  speed-up %s\n' "$ranks" "$(ratio "$base" "$ranks")"
+printf '  1 process x 2 threads: %7.2f s  speed-up %s\n' "$threads" "$(ratio "$base" "$threads")"
+echo "  the three folders: the same bytes"
