@@ -29,6 +29,9 @@ class MpiRanks final : public common::Ranks {
     MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
     return out != 0;
   }
+  void allGather(const void* mine, size_t bytes, void* all) const override {
+    MPI_Allgather(mine, static_cast<int>(bytes), MPI_BYTE, all, static_cast<int>(bytes), MPI_BYTE, MPI_COMM_WORLD);
+  }
 
  private:
   int rank_ = 0, size_ = 1;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/mpi_ranks.hpp"
 #include "apps/svg.hpp"
 #include "apps/train.hpp"
 #include "multibody/format/linkage_format.hpp"
@@ -103,6 +104,8 @@ std::string lambdaLabel(double lambda) {
 std::vector<surrogate::EpochStats> runEpochs(TrainJob& c, surrogate::Trainer& trainer, surrogate::SurrogateModel& m,
                                              const std::string& about) {
   namespace fs = std::filesystem;
+  // under MPI rank 0 speaks and writes for all (every rank holds the same weights)
+  const bool root = c.opt.ranks == nullptr || c.opt.ranks->root();
   const std::string ckpt = c.out + ".checkpoint", csvPath = c.out + ".epochs.csv", svgPath = c.out + ".loss.svg";
   if (!c.init.empty()) {
     if (fs::absolute(c.init).lexically_normal() == fs::absolute(c.out).lexically_normal())
@@ -122,19 +125,20 @@ std::vector<surrogate::EpochStats> runEpochs(TrainJob& c, surrogate::Trainer& tr
     } catch (const std::runtime_error& e) {
       throw ExitError(2, std::string(e.what()) + "\n(the options that fix the result must be those of the run resumed)");
     }
-    std::cerr << "resuming after epoch " << trainer.epochsDone() << " from '" << ckpt << "'\n";
+    if (root) std::cerr << "resuming after epoch " << trainer.epochsDone() << " from '" << ckpt << "'\n";
   } else {
     if (fs::exists(ckpt))
       throw ExitError(2, "'" + ckpt + "' exists: pass --resume to continue that run, or remove it to start afresh");
     if (c.init.empty()) trainer.initialise();
   }
-  std::ostream& log = c.quiet ? std::cerr : std::cout;
+  std::ostringstream quiet;
+  std::ostream& log = !root ? quiet : c.quiet ? std::cerr : std::cout;
   log << about;
   log << "epoch  data_loss  phys_loss  total  invalid | val_total  val_rmse_mm (median)  val_invalid | s  samples/s\n";
   const std::string what = "lambda " + std::to_string(c.opt.lambda).substr(0, 4);
   while (trainer.epochsDone() < c.opt.epochs) {
     common::ProgressBar bar("epoch " + std::to_string(trainer.epochsDone() + 1) + "/" + std::to_string(c.opt.epochs),
-                           trainer.trainingSize(), c.progress);
+                           trainer.trainingSize(), c.progress && root);
     surrogate::EpochStats s;
     try {
       s = trainer.trainEpoch([&](int64_t done, int64_t) { bar.update(done); });
@@ -145,9 +149,13 @@ std::vector<surrogate::EpochStats> runEpochs(TrainJob& c, surrogate::Trainer& tr
                                                    : std::string("; no epoch completed")));
     }
     bar.finish(trainer.trainingSize());
+    if (!root) continue;
     std::fprintf(c.quiet ? stderr : stdout, "%5d  %9.3e  %9.3e  %9.3e  %5lld | %9.3e  %8.3f (%.3f)  %5lld | %6.1f  %7.0f\n", s.epoch, s.data,
                 s.physics, s.total, static_cast<long long>(s.invalid), s.val_total, s.val_rmse_mm,
                 s.val_rmse_median_mm, static_cast<long long>(s.val_invalid), s.wall_s, s.samples_per_s);
+    if (c.opt.ranks && c.opt.ranks->size() > 1)
+      std::fprintf(c.quiet ? stderr : stdout, "       gathers: %.3f s of %.1f s training (%.1f %%), %.0f kB sent per rank\n",
+                   s.exchange_s, s.train_s, 100.0 * s.exchange_s / s.train_s, s.exchange_bytes / 1e3);
     std::fflush(stdout);
     // the model first, the checkpoint last: a kill in between only repeats an epoch
     surrogate::saveModel(c.out, m);
@@ -155,11 +163,12 @@ std::vector<surrogate::EpochStats> runEpochs(TrainJob& c, surrogate::Trainer& tr
     common::writeFileAtomically(svgPath, lossCurves(trainer.history(), what));
     common::writeFileAtomically(ckpt, trainer.checkpoint());
   }
-  if (!c.quiet) std::cout << "model '" << c.out << "', curves '" << svgPath << "', epochs '" << csvPath << "'\n";
+  if (!c.quiet && root) std::cout << "model '" << c.out << "', curves '" << svgPath << "', epochs '" << csvPath << "'\n";
   return trainer.history();
 }
 
 std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
+  c.opt.ranks = &worldRanks();  // under mpirun every batch is shared among the ranks
   const synth::DatasetReader data = [&] {
     try {
       return synth::DatasetReader(c.data, c.check_header_only ? synth::DatasetCheck::Header : synth::DatasetCheck::Full);
@@ -189,6 +198,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   about << "training on " << data.size() << " sets (" << trainer.trainingSize() << " training, "
         << trainer.validationSize() << " validation) from";
   for (const auto& d : c.data) about << " '" << d << "'";
+  if (c.opt.ranks->size() > 1) about << " on " << c.opt.ranks->size() << " ranks x " << c.opt.threads << " threads";
   about << "\n  " << c.opt.describe() << "\n  physics term: IDAS with sensitivities, rtol = " << c.physics_tol
         << "; network " << m.net.parameterCount() << " weights\n";
   return runEpochs(c, trainer, m, about.str());

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/mpi_ranks.hpp"
 #include "apps/train.hpp"
 #include "multibody/format/linkage_format.hpp"
 #include "synth/synthesis/path_network.hpp"
@@ -24,7 +25,8 @@ struct TrainPathsJob {
 void runTrainPaths(TrainPathsJob& j) {
   const multibody::Model model = multibody::loadLinkage(j.model);
   if (model.outputs().empty()) throw ExitError(2, "'" + j.model + "' has no output point to trace");
-  j.set.seed = j.train.opt.seed, j.set.threads = j.train.opt.threads, j.set.progress = j.train.progress;
+  j.set.seed = j.train.opt.seed, j.set.threads = j.train.opt.threads;
+  j.set.progress = j.train.progress && worldRanks().root();
   synth::PathTrainingSet set = [&] {
     try {
       return synth::makePathTrainingSet(model, j.set);
@@ -32,6 +34,7 @@ void runTrainPaths(TrainPathsJob& j) {
       throw ExitError(2, j.model + ": " + e.what());
     }
   }();
+  j.train.opt.ranks = &worldRanks();  // each rank draws the same set; every batch is shared among them
   j.train.opt.lambda = 0.0, j.train.opt.rmse_samples = 0;  // no physics term: a shape is not a timed trajectory
   surrogate::Trainer trainer(set.network, set.data, nullptr, j.train.opt);
   const synth::Placement& pl = set.placement;

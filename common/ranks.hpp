@@ -4,6 +4,9 @@
 // and what links them need no MPI.
 #pragma once
 
+#include <cstddef>
+#include <cstring>
+
 namespace mechsynth::common {
 
 class Ranks {
@@ -15,6 +18,9 @@ class Ranks {
   /// Whether `mine` holds on every rank; a collective (every rank calls it,
   /// in the same order), so it is also a barrier.
   virtual bool all(bool mine) const { return mine; }
+  /// Every rank's `bytes` bytes at `mine`, in rank order, into `all`
+  /// (size() x bytes); a collective.
+  virtual void allGather(const void* mine, size_t bytes, void* all) const { std::memcpy(all, mine, bytes); }
 };
 
 /// Rank 0 of 1.

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <sstream>
+#include <stdexcept>
 
 #include "surrogate/bytes.hpp"
 #include "surrogate/init.hpp"
@@ -45,7 +47,7 @@ std::string TrainOptions::describe() const {
   os.precision(10);
   os << "lambda=" << lambda << " batch=" << batch << (adam.sgd ? " optimizer=sgd momentum=" : " optimizer=adam")
      << (adam.sgd ? std::to_string(adam.momentum) : "") << " lr=" << adam.learning_rate << " lr_decay=" << lr_decay
-     << " clip_norm=" << adam.clip_norm << " seed=" << seed << " threads=" << threads
+     << " clip_norm=" << adam.clip_norm << " seed=" << seed << " parts=" << parts()
      << " validation=" << validation_fraction << " rmse_samples=" << rmse_samples
      << " length_scale_mm=" << length_scale
      << " | L = (1-lambda) mean_i sum_j (a_ij-u_ij)^2 + lambda mean_i mean_k |E_ik-Ehat_ik|^2/s^2,"
@@ -204,19 +206,23 @@ void Trainer::part(const int64_t* rows, int64_t count, int64_t batch, Workspace&
 }
 
 void Trainer::runBatch(const int64_t* rows, int64_t count, PartResult& total) {
-  const int W = pool_.size();
+  const int W = pool_.size(), P = o_.parts(), first = ranks().rank() * W;
   std::vector<PartResult> parts(static_cast<size_t>(W));
   pool_.run([&](int k) {
-    const int64_t b = count * k / W, e = count * (k + 1) / W;
+    const int64_t b = count * (first + k) / P, e = count * (first + k + 1) / P;
     part(rows + b, e - b, count, *ws_[static_cast<size_t>(k)], parts[static_cast<size_t>(k)], true,
          o_.lambda > 0);
   });
   PartResult sum;
-  for (const auto& p : parts) sum.add(p);
-  auto& g = ws_[0]->grads;  // the sum in worker order
-  for (int k = 1; k < W; ++k)
-    for (size_t l = 0; l < g.size(); ++l)
-      for (size_t j = 0; j < g[l].size(); ++j) g[l][j] += ws_[static_cast<size_t>(k)]->grads[l][j];
+  auto& g = ws_[0]->grads;  // the sum in part order
+  if (ranks().size() == 1) {
+    for (const auto& p : parts) sum.add(p);
+    for (int k = 1; k < W; ++k)
+      for (size_t l = 0; l < g.size(); ++l)
+        for (size_t j = 0; j < g[l].size(); ++j) g[l][j] += ws_[static_cast<size_t>(k)]->grads[l][j];
+  } else {
+    gatherParts(parts, true, sum);
+  }
   bool finite = std::isfinite(sum.total);
   std::vector<const Seq<float>*> gp;
   for (const auto& layer : g)
@@ -224,6 +230,69 @@ void Trainer::runBatch(const int64_t* rows, int64_t count, PartResult& total) {
   if (!finite) throw TrainingDiverged("the loss or its gradient is not finite");
   adam_.step(model_.net.weights(), gp);
   total.add(sum);
+}
+
+// Every rank's parts, in part order: their results summed into `sum` and,
+// when training, their gradients into ws_[0]'s (part 0's, then 1's, ...:
+// the additions one process makes). A part travels as its five counts, its
+// RMSE values (validation; at most kMostRmse) and its gradient's floats.
+void Trainer::gatherParts(const std::vector<PartResult>& parts, bool gradients, PartResult& sum) {
+  constexpr size_t kMostRmse = 256;  // a validation chunk's samples
+  size_t floats = 0;
+  if (gradients)
+    for (const auto& layer : ws_[0]->grads)
+      for (const auto& w : layer) floats += static_cast<size_t>(w.size());
+  const size_t head = 6 + kMostRmse, record = head * sizeof(double) + floats * sizeof(float);
+  const size_t W = parts.size(), R = static_cast<size_t>(ranks().size());
+  std::vector<char> mine(W * record), all(R * W * record);
+  for (size_t k = 0; k < W; ++k) {
+    const PartResult& p = parts[k];
+    if (p.rmse.size() > kMostRmse) throw std::logic_error("a part holds more RMSE values than a record");
+    double h[head] = {p.data, p.physics, p.total, double(p.valid), double(p.invalid), double(p.rmse.size())};
+    std::copy(p.rmse.begin(), p.rmse.end(), h + 6);
+    char* at = mine.data() + k * record;
+    std::memcpy(at, h, sizeof h);
+    at += sizeof h;
+    if (!gradients) continue;
+    for (const auto& layer : ws_[k]->grads)
+      for (const auto& w : layer) {
+        std::memcpy(at, w.data(), static_cast<size_t>(w.size()) * sizeof(float));
+        at += static_cast<size_t>(w.size()) * sizeof(float);
+      }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  ranks().allGather(mine.data(), mine.size(), all.data());
+  if (gradients) {
+    exchange_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    exchange_bytes_ += static_cast<double>(mine.size());
+  }
+  auto& g = ws_[0]->grads;
+  for (size_t q = 0; q < R * W; ++q) {
+    const char* at = all.data() + q * record;
+    double h[head];
+    std::memcpy(h, at, sizeof h);
+    at += sizeof h;
+    PartResult p;
+    p.data = h[0], p.physics = h[1], p.total = h[2];
+    p.valid = static_cast<int64_t>(h[3]), p.invalid = static_cast<int64_t>(h[4]);
+    p.rmse.assign(h + 6, h + 6 + static_cast<size_t>(h[5]));
+    sum.add(p);
+    if (!gradients) continue;
+    for (auto& layer : g)
+      for (auto& w : layer) {
+        const auto n = w.size();
+        if (q == 0) {
+          std::memcpy(w.data(), at, static_cast<size_t>(n) * sizeof(float));
+        } else {
+          for (Eigen::Index j = 0; j < n; ++j) {
+            float v;
+            std::memcpy(&v, at + static_cast<size_t>(j) * sizeof(float), sizeof v);
+            w.data()[j] += v;
+          }
+        }
+        at += static_cast<size_t>(n) * sizeof(float);
+      }
+  }
 }
 
 EpochStats Trainer::trainEpoch(const std::function<void(int64_t, int64_t)>& progress) {
@@ -236,6 +305,7 @@ EpochStats Trainer::trainEpoch(const std::function<void(int64_t, int64_t)>& prog
   shuffle(order, o_.seed, kEpochStream + static_cast<uint64_t>(s.epoch));
   const auto N = static_cast<int64_t>(order.size()), B = static_cast<int64_t>(o_.batch);
   PartResult sum;
+  exchange_s_ = exchange_bytes_ = 0;
   for (int64_t b = 0; b < N; b += B) {
     try {
       runBatch(order.data() + b, std::min(B, N - b), sum);
@@ -252,6 +322,7 @@ EpochStats Trainer::trainEpoch(const std::function<void(int64_t, int64_t)>& prog
   s.invalid = sum.invalid;
   s.train_s = std::chrono::duration<double>(t1 - t0).count();
   s.samples_per_s = static_cast<double>(N) / s.train_s;
+  s.exchange_s = exchange_s_, s.exchange_bytes = exchange_bytes_;
   validate(s);
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   history_.push_back(s);
@@ -259,17 +330,21 @@ EpochStats Trainer::trainEpoch(const std::function<void(int64_t, int64_t)>& prog
 }
 
 void Trainer::validate(EpochStats& s) {
-  const int W = pool_.size();
+  const int W = pool_.size(), P = o_.parts(), first = ranks().rank() * W;
   auto evaluate = [&](const int64_t* rows, int64_t count, bool physics, PartResult& total) {
     constexpr int64_t kChunk = 256;
     for (int64_t c = 0; c < count; c += kChunk) {
       const int64_t m = std::min(kChunk, count - c);
       std::vector<PartResult> parts(static_cast<size_t>(W));
       pool_.run([&](int k) {
-        const int64_t b = m * k / W, e = m * (k + 1) / W;
+        const int64_t b = m * (first + k) / P, e = m * (first + k + 1) / P;
         part(rows + c + b, e - b, m, *ws_[static_cast<size_t>(k)], parts[static_cast<size_t>(k)], false, physics);
       });
-      for (const auto& p : parts) total.add(p);
+      if (ranks().size() == 1) {
+        for (const auto& p : parts) total.add(p);
+      } else {
+        gatherParts(parts, false, total);
+      }
     }
   };
   PartResult all, subset;

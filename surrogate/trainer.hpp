@@ -2,11 +2,13 @@
 //   L = (1 - lambda) L_data + lambda L_physics,
 //   L_data    = mean_i sum_j (a_ij - u_ij)^2            (normalised parameters)
 //   L_physics = mean_i mean_k |E_ik - Ehat_ik|^2 / s^2   (s: length scale, mm)
-// with Adam on mini-batches. Each batch is cut into one part per worker;
-// every part is a batched forward and backward pass (and, for lambda > 0,
-// one simulation per sample through the PhysicsTerm), and the parts'
-// gradients are summed in a fixed order: deterministic for a given seed and
-// thread count, and the sum is what an MPI allreduce will do later.
+// with Adam on mini-batches. Each batch is cut into one part per worker
+// (ranks x threads: under MPI each rank computes its threads' parts); every
+// part is a batched forward and backward pass (and, for lambda > 0, one
+// simulation per sample through the PhysicsTerm), and the parts' gradients
+// are summed in part order on every rank, after an allgather of the parts:
+// the weights are bit for bit those of one process with the same number of
+// parts, whatever the ranks and threads that make them.
 //
 // A predicted set the physics term cannot simulate (singular) falls back to
 // the data term for that sample, L_i = L_data,i, which pulls it toward the
@@ -21,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "common/ranks.hpp"
 #include "surrogate/adam.hpp"
 #include "surrogate/model_file.hpp"
 #include "surrogate/physics_term.hpp"
@@ -38,6 +41,9 @@ struct TrainOptions {
   double validation_fraction = 0.1;
   int rmse_samples = 256;      ///< the fixed validation subset for the trajectory RMSE
   double length_scale = 40.0;  ///< s in L_physics, mm
+  const common::Ranks* ranks = nullptr;  ///< the processes sharing every batch (null: this one alone)
+  /// The batch's parts: ranks x threads.
+  int parts() const { return (ranks ? ranks->size() : 1) * threads; }
   /// The options that fix the result, one line (printed with every run and
   /// kept in checkpoints: a resume must match it).
   std::string describe() const;
@@ -51,6 +57,9 @@ struct EpochStats {
   double val_rmse_mm = 0, val_rmse_median_mm = 0;  ///< on the fixed subset, over valid predictions
   int64_t val_invalid = 0;                         ///< invalid predictions in that subset
   double train_s = 0, wall_s = 0, samples_per_s = 0, learning_rate = 0;
+  /// Under MPI: the time of the training steps' gathers (waiting for the
+  /// slowest rank included) and the bytes each rank sent in them.
+  double exchange_s = 0, exchange_bytes = 0;
 };
 
 /// Thrown when a loss turns NaN or Inf; the last checkpoint stays the good one.
@@ -88,6 +97,9 @@ class Trainer {
   struct Workspace;
   struct PartResult;
   void runBatch(const int64_t* rows, int64_t count, PartResult& total);
+  void gatherParts(const std::vector<PartResult>& parts, bool gradients, PartResult& sum);
+  double exchange_s_ = 0, exchange_bytes_ = 0;  // this epoch's training gathers
+  const common::Ranks& ranks() const { return o_.ranks ? *o_.ranks : common::loneProcess(); }
   void part(const int64_t* rows, int64_t count, int64_t batch, Workspace& ws, PartResult& r, bool train, bool physics);
   std::string identity() const;
 

@@ -71,3 +71,9 @@ if(MECHSYNTH_MPI)
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(mpi_dataset_two_ranks_write_one_process_bytes PROPERTIES TIMEOUT 300)
 endif()
+if(MECHSYNTH_MPI)
+  add_test(NAME mpi_train_two_ranks_give_one_process_weights
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/train_ranks.sh $<TARGET_FILE:mechsynth> ${MPIEXEC_EXECUTABLE}
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(mpi_train_two_ranks_give_one_process_weights PROPERTIES TIMEOUT 300)
+endif()

@@ -91,7 +91,7 @@ PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTra
   }
   const PlacementFreedom freedom = set.placement.freedom();
   surrogate::SurrogateModel& net = set.network;
-  net.path = surrogate::PathReading{freedom.shift, freedom.rotate, freedom.scale, {}};
+  net.path = surrogate::PathReading{freedom.shift, freedom.rotate, freedom.scale, 1.0, {}};
   std::vector<int> shape;  // the outputs: every variable that does not place the motion
   for (int k = 0; k < model.np(); ++k) {
     if (isPlacing(set.placement, k)) continue;
