@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/mpi_ranks.hpp"
 #include "apps/overlay_svg.hpp"
 #include "apps/train.hpp"
 #include "apps/svg.hpp"
@@ -121,7 +122,9 @@ std::string runCompare(const CompareJob& job) {
   synth::ComparisonOptions opt = job.opt;
   if (job.timing == "free" && opt.free_points <= 0) opt.free_points = 10;
   if (job.timing != "free") opt.free_points = 0;
+  opt.ranks = &worldRanks();  // under mpirun the ranks share the cases; rank 0 writes the report
   const auto cases = synth::runComparison(model, methods, opt);
+  if (!worldRanks().root()) return {};
 
   std::vector<synth::MethodStats> stats;
   std::vector<std::string> labels;
@@ -256,7 +259,8 @@ void addCompareCommand(CLI::App& app) {
   cmd->callback([c] {
     if (c->sweep.dir.empty()) c->sweep.dir = (std::filesystem::path(c->out) / "sweep").string();
     c->sweep.threads = c->opt.threads, c->sweep.progress = c->opt.progress;
-    std::cout << runCompare(*c) << "report: " << (std::filesystem::path(c->out) / "report.md").string() << "\n";
+    const std::string table = runCompare(*c);
+    if (worldRanks().root()) std::cout << table << "report: " << (std::filesystem::path(c->out) / "report.md").string() << "\n";
   });
 }
 

@@ -4,8 +4,12 @@
 // and what links them need no MPI.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
+#include <string>
+#include <vector>
 
 namespace mechsynth::common {
 
@@ -21,6 +25,20 @@ class Ranks {
   /// Every rank's `bytes` bytes at `mine`, in rank order, into `all`
   /// (size() x bytes); a collective.
   virtual void allGather(const void* mine, size_t bytes, void* all) const { std::memcpy(all, mine, bytes); }
+  /// Every rank's text, in rank order (texts of any lengths); a collective.
+  std::vector<std::string> allGatherText(const std::string& mine) const {
+    const auto n = static_cast<uint64_t>(mine.size());
+    std::vector<uint64_t> sizes(static_cast<size_t>(size()));
+    allGather(&n, sizeof n, sizes.data());
+    const size_t most = static_cast<size_t>(*std::max_element(sizes.begin(), sizes.end()));
+    std::string padded = mine;
+    padded.resize(most);
+    std::string all(most * sizes.size(), '\0');
+    allGather(padded.data(), most, all.data());
+    std::vector<std::string> texts;
+    for (size_t r = 0; r < sizes.size(); ++r) texts.push_back(all.substr(r * most, static_cast<size_t>(sizes[r])));
+    return texts;
+  }
 };
 
 /// Rank 0 of 1.

@@ -77,3 +77,9 @@ if(MECHSYNTH_MPI)
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(mpi_train_two_ranks_give_one_process_weights PROPERTIES TIMEOUT 300)
 endif()
+if(MECHSYNTH_MPI)
+  add_test(NAME mpi_compare_two_ranks_give_one_report
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/compare_ranks.sh $<TARGET_FILE:mechsynth> ${MPIEXEC_EXECUTABLE}
+                   ${PROJECT_SOURCE_DIR})
+  set_tests_properties(mpi_compare_two_ranks_give_one_report PROPERTIES TIMEOUT 300)
+endif()

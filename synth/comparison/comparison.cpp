@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "common/progress.hpp"
+#include "surrogate/bytes.hpp"
 
 namespace mechsynth::synth {
 
@@ -41,6 +42,55 @@ Eigen::MatrixXd pathAt(const multibody::Model& model, const std::vector<double>&
   return r.points.bottomRows(n).leftCols(2);
 }
 
+
+// A result as bytes (doubles bit for bit, NaN included) and back: what ranks exchange.
+void put(surrogate::ByteWriter& w, const std::vector<double>& v) {
+  w.value<uint64_t>(v.size());
+  for (double x : v) w.value(x);
+}
+std::vector<double> getVector(surrogate::ByteReader& r) {
+  std::vector<double> v(static_cast<size_t>(r.value<uint64_t>()));
+  for (double& x : v) x = r.value<double>();
+  return v;
+}
+void put(surrogate::ByteWriter& w, const SynthesisResult& s) {
+  w.string(s.method), w.string(s.algorithm), w.string(s.termination), w.string(s.singular_cause);
+  w.value(static_cast<int32_t>(s.stop));
+  put(w, s.design), put(w, s.parameters), put(w, s.instants);
+  for (double x : {s.objective, s.score, s.rmse, s.sse, s.order_excess, s.wall_s}) w.value(x);
+  w.value(static_cast<int64_t>(s.reached)), w.value(static_cast<int64_t>(s.simulator_calls));
+  w.value(static_cast<uint8_t>(s.singular));
+}
+SynthesisResult getResult(surrogate::ByteReader& r) {
+  SynthesisResult s;
+  s.method = r.string(), s.algorithm = r.string(), s.termination = r.string(), s.singular_cause = r.string();
+  s.stop = static_cast<SynthesisStop>(r.value<int32_t>());
+  s.design = getVector(r), s.parameters = getVector(r), s.instants = getVector(r);
+  for (double* x : {&s.objective, &s.score, &s.rmse, &s.sse, &s.order_excess, &s.wall_s}) *x = r.value<double>();
+  s.reached = static_cast<long>(r.value<int64_t>()), s.simulator_calls = static_cast<long>(r.value<int64_t>());
+  s.singular = r.value<uint8_t>() != 0;
+  return s;
+}
+
+// Every rank's cases' results to every rank (rank r ran cases r, r + R, ...).
+void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
+  const auto R = static_cast<size_t>(ranks.size()), me = static_cast<size_t>(ranks.rank());
+  surrogate::ByteWriter w;
+  for (size_t i = me; i < cases.size(); i += R) {
+    w.value<uint64_t>(cases[i].result.size());
+    for (const auto& res : cases[i].result) put(w, res);
+  }
+  const std::vector<std::string> all = ranks.allGatherText(w.bytes());
+  for (size_t q = 0; q < R; ++q) {
+    if (q == me) continue;
+    surrogate::ByteReader r(all[q], 0, all[q].size(), "rank " + std::to_string(q) + "'s results");
+    for (size_t i = q; i < cases.size(); i += R) {
+      cases[i].result.resize(static_cast<size_t>(r.value<uint64_t>()));
+      for (auto& res : cases[i].result) res = getResult(r);
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<CaseResult> runComparison(const multibody::Model& model, const std::vector<ComparedMethod>& methods,
@@ -70,13 +120,17 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
   const auto& sp = model.span();
   TargetPoints proto;
   for (int k = 0; k < sp.samples; ++k) proto.t.push_back(sp.t0 + (sp.t1 - sp.t0) * k / (sp.samples - 1));
-  common::ProgressBar bar("comparing", o.cases, o.progress);
+  // this rank's cases: r, r + R, ... (all of them alone)
+  const common::Ranks& ranks = o.ranks ? *o.ranks : common::loneProcess();
+  const int R = ranks.size(), mine = o.cases > ranks.rank() ? (o.cases - ranks.rank() - 1) / R + 1 : 0;
+  common::ProgressBar bar(R == 1 ? "comparing" : "comparing (rank 0's share)", mine, o.progress && ranks.root());
   std::atomic<int> next{0}, done{0};
   std::exception_ptr error;
   std::mutex m;
   auto worker = [&] {
     try {
-      for (int i = next++; i < o.cases; i = next++) {
+      for (int j = next++; j < mine; j = next++) {
+        const int i = ranks.rank() + j * R;
         CaseResult& c = cases[static_cast<size_t>(i)];
         TargetPoints t = proto;
         if (o.free_points > 0) t.t.clear(), t.timed = false;
@@ -93,15 +147,22 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
     } catch (...) {
       std::lock_guard<std::mutex> l(m);
       if (!error) error = std::current_exception();
-      next = o.cases;
+      next = mine;
     }
   };
   std::vector<std::thread> pool;
   for (int k = 1; k < o.threads; ++k) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (R > 1) {
+    if (!ranks.all(!error)) {
+      if (error) std::rethrow_exception(error);
+      throw std::runtime_error("another rank failed (its message says why)");
+    }
+    shareResults(ranks, cases);
+  }
   if (error) std::rethrow_exception(error);
-  bar.finish(o.cases);
+  bar.finish(mine);
   return cases;
 }
 

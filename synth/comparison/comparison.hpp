@@ -3,12 +3,14 @@
 // trajectory of each simulated, every method asked for the parameters, the
 // estimate simulated and compared. Cases run in parallel, each with its
 // own simulators; the results do not depend on the thread count (only the
-// times do).
+// times do). Under MPI the ranks share the cases (rank r takes r, r + N, ...)
+// and every rank ends with all of them: the same results as one process.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "common/ranks.hpp"
 #include "synth/synthesis/synthesis.hpp"
 
 namespace mechsynth::synth {
@@ -44,6 +46,7 @@ struct ComparisonOptions {
   /// > 0: untimed cases, paths of that many points at random instants of the
   /// cycle (sorted, seeded), which every method fits with free timing.
   int free_points = 0;
+  const common::Ranks* ranks = nullptr;  ///< the processes sharing the cases (null: this one alone)
 };
 
 std::vector<CaseResult> runComparison(const multibody::Model& model, const std::vector<ComparedMethod>& methods,
