@@ -162,6 +162,11 @@ std::vector<double> predict(const SurrogateModel& m, const float* trajectory) {
 void Trainer::part(const int64_t* rows, int64_t count, int64_t batch, Workspace& ws, PartResult& r, bool train,
                    bool physics) {
   r = PartResult{};
+  // zeroed first: an empty part (a batch smaller than its parts) adds
+  // nothing, not the gradient it held from the batch before
+  if (train)
+    for (auto& layer : ws.grads)
+      for (auto& w : layer) w.setZero();
   if (count == 0) return;
   const auto n = static_cast<Eigen::Index>(count);
   const Eigen::Index P = model_.arch.outputs, T = model_.arch.steps;
@@ -200,8 +205,6 @@ void Trainer::part(const int64_t* rows, int64_t count, int64_t batch, Workspace&
     ws.dout.row(b) = (g / static_cast<double>(batch)).cast<float>().transpose();
   }
   if (!train) return;
-  for (auto& layer : ws.grads)
-    for (auto& w : layer) w.setZero();
   model_.net.backward(ws.trace, ws.dout, ws.grads, n);
 }
 

@@ -167,3 +167,31 @@ TEST_CASE("a loss turning NaN or Inf stops the run naming the epoch and the batc
                        surrogate::TrainingDiverged);
   CHECK(t.epochsDone() == 0);
 }
+
+// A batch smaller than its parts leaves a part empty; that part must add
+// nothing, not the gradient it held from the batch before. 41 sets in
+// batches of 2 on 2 threads: the last batch's one sample goes to part 1,
+// part 0 is empty. Plain SGD, so the weights follow the gradients linearly:
+// 1 and 2 threads differ only by rounding, a stale gradient by a whole step.
+TEST_CASE("an empty part of a batch adds no gradient: 1 and 2 threads agree when the last batch has one sample") {
+  const auto data = fourBarSets(41, 8);
+  auto run = [&](int threads) {
+    auto m = paperModel();
+    surrogate::TrainOptions o;
+    o.lambda = 0, o.batch = 2, o.threads = threads, o.seed = 5, o.rmse_samples = 0, o.validation_fraction = 0;
+    o.adam.sgd = true, o.adam.momentum = 0, o.adam.learning_rate = 0.05;
+    surrogate::Trainer t(m, data, nullptr, o);
+    t.initialise();
+    t.trainEpoch();
+    std::vector<float> w;
+    for (const auto* a : m.net.weights()) w.insert(w.end(), a->data(), a->data() + a->size());
+    return w;
+  };
+  const std::vector<float> one = run(1), two = run(2);
+  REQUIRE(one.size() == two.size());
+  double most = 0, scale = 0;
+  for (size_t k = 0; k < one.size(); ++k)
+    most = std::max(most, static_cast<double>(std::abs(one[k] - two[k]))), scale = std::max(scale, static_cast<double>(std::abs(one[k])));
+  MESSAGE("largest weight difference, 1 vs 2 threads: " << most << " (largest weight " << scale << ")");
+  CHECK(most < 1e-5);
+}
