@@ -64,22 +64,16 @@ add_test(NAME public_headers_pull_no_sundials_header
 # Includes run downward through the layers (model, elements, dae, builder, format, integrator, analysis; synth's).
 add_test(NAME includes_run_downward_through_the_layers
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering_check.cmake)
-# MPI: two ranks write one process's bytes, and a killed run resumes (tests/mpi/).
+# MPI: two ranks give one process's results (tests/mpi/): the dataset's
+# bytes (and a killed run resumed), the trained weights, the comparison.
 if(MECHSYNTH_MPI)
-  add_test(NAME mpi_dataset_two_ranks_write_one_process_bytes
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/dataset_ranks.sh $<TARGET_FILE:mechsynth> ${MPIEXEC_EXECUTABLE}
-                   ${PROJECT_SOURCE_DIR})
-  set_tests_properties(mpi_dataset_two_ranks_write_one_process_bytes PROPERTIES TIMEOUT 300)
-endif()
-if(MECHSYNTH_MPI)
-  add_test(NAME mpi_train_two_ranks_give_one_process_weights
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/train_ranks.sh $<TARGET_FILE:mechsynth> ${MPIEXEC_EXECUTABLE}
-                   ${PROJECT_SOURCE_DIR})
-  set_tests_properties(mpi_train_two_ranks_give_one_process_weights PROPERTIES TIMEOUT 300)
-endif()
-if(MECHSYNTH_MPI)
-  add_test(NAME mpi_compare_two_ranks_give_one_report
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/compare_ranks.sh $<TARGET_FILE:mechsynth> ${MPIEXEC_EXECUTABLE}
-                   ${PROJECT_SOURCE_DIR})
-  set_tests_properties(mpi_compare_two_ranks_give_one_report PROPERTIES TIMEOUT 300)
+  foreach(pair IN ITEMS "dataset_ranks;mpi_dataset_two_ranks_write_one_process_bytes"
+                        "train_ranks;mpi_train_two_ranks_give_one_process_weights"
+                        "compare_ranks;mpi_compare_two_ranks_give_one_report")
+    list(GET pair 0 script)
+    list(GET pair 1 name)
+    add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/${script}.sh $<TARGET_FILE:mechsynth>
+                                  ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR})
+    set_tests_properties(${name} PROPERTIES TIMEOUT 300)
+  endforeach()
 endif()

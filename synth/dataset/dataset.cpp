@@ -412,6 +412,13 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       fi->write(index, v * 8);
     }
   };
+  // the final counts into the headers, then the files into place
+  auto commitFiles = [&] {
+    fp->overwrite(0, common::npyHeader(common::NpyType::Float64, {sum.valid, P}, hp.size()));
+    ft->overwrite(0, common::npyHeader(common::NpyType::Float32, {sum.valid, nt, width}, ht.size()));
+    fi->overwrite(0, common::npyHeader(common::NpyType::Int64, {sum.valid}, hi.size()));
+    fp->commit(), ft->commit(), fi->commit();
+  };
   std::exception_ptr joinFailure;
   // alone, the join follows the workers; with other ranks, rank 0 joins once all are done
   if (R == 1) {
@@ -436,12 +443,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
           if (!done[static_cast<size_t>(k)] && !takeIfDone(k))
             throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " is missing or damaged after every rank finished");
         joinChunks();
-        if (!failure && !joinFailure) {
-          fp->overwrite(0, common::npyHeader(common::NpyType::Float64, {sum.valid, P}, hp.size()));
-          ft->overwrite(0, common::npyHeader(common::NpyType::Float32, {sum.valid, nt, width}, ht.size()));
-          fi->overwrite(0, common::npyHeader(common::NpyType::Int64, {sum.valid}, hi.size()));
-          fp->commit(), ft->commit(), fi->commit();
-        }
+        if (!failure && !joinFailure) commitFiles();
       } catch (...) {
         joinFailure = std::current_exception();
       }
@@ -459,12 +461,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   if (failure) std::rethrow_exception(failure);
   if (joinFailure) std::rethrow_exception(joinFailure);
   bar.finish(setsDone.load());
-  if (R == 1) {
-    fp->overwrite(0, common::npyHeader(common::NpyType::Float64, {sum.valid, P}, hp.size()));
-    ft->overwrite(0, common::npyHeader(common::NpyType::Float32, {sum.valid, nt, width}, ht.size()));
-    fi->overwrite(0, common::npyHeader(common::NpyType::Int64, {sum.valid}, hi.size()));
-    fp->commit(), ft->commit(), fi->commit();
-  }
+  if (R == 1) commitFiles();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   nlohmann::json meta;

@@ -603,6 +603,33 @@ void descend(TrajectoryObjective& f, const std::string& name, std::vector<double
   runLocal(f, name, x, left, o.stop_rmse, termination);
 }
 
+// A path's descent options: a descent's valley can be long (a step's
+// geodesic probe counts too): a budget of 300 stopped descents that 650
+// evaluations finish.
+SolverOptions pathDescent(const SolverOptions& o) {
+  SolverOptions each = o;
+  each.max_evals = 4 * o.max_evals;
+  return each;
+}
+
+// Design x (the parameters' part) moved by T as the model's placement
+// allows (x itself without one), its curve given, with the instants where
+// the moved curve passes nearest the points; nothing if placed outside the box.
+std::optional<std::vector<double>> placedStart(TrajectoryObjective& f, std::vector<double> x,
+                                               const Eigen::MatrixXd& curve, const Similarity& T) {
+  const DesignSpace& d = f.design();
+  const size_t np = d.index.size();
+  const Placement& pl = f.placement(x);
+  if (pl.freedom().any()) {
+    const CurveOf curveOf = [&f](std::span<const double> y, Eigen::MatrixXd& c) { return f.curve(y, c); };
+    const auto y = place(pl, x, curve, T, curveOf, std::span<const double>(d.lower.data(), np),
+                         std::span<const double>(d.upper.data(), np));
+    if (!y) return std::nullopt;
+    x = *y;
+  }
+  return f.withInstants(x);
+}
+
 // Draws a design's parameters (the design variables but the instants) into x.
 using DrawDesign = std::function<void(std::mt19937_64& rng, std::vector<double>& x)>;
 
@@ -618,12 +645,8 @@ bool screenAndDescend(TrajectoryObjective& f, const SolverOptions& o, const Draw
                       Stop& termination) {
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
-  // A descent's valley can be long (a step's geodesic probe counts too): a
-  // budget of 300 stopped descents that 650 evaluations finish.
-  SolverOptions each = o;
-  each.max_evals = 4 * o.max_evals;
+  const SolverOptions each = pathDescent(o);
   const std::span<const double> lower(d.lower.data(), np), upper(d.upper.data(), np);
-  const CurveOf curveOf = [&f](std::span<const double> y, Eigen::MatrixXd& c) { return f.curve(y, c); };
   struct Candidate {
     double cost;
     std::vector<double> x;
@@ -658,14 +681,9 @@ bool screenAndDescend(TrajectoryObjective& f, const SolverOptions& o, const Draw
   int tried = 0;
   for (const Candidate& cand : top) {
     if (tried == descents) break;
-    std::vector<double> y = cand.x;
-    const Placement& pl = f.placement(y);
-    if (pl.freedom().any()) {
-      const auto placed = place(pl, y, cand.curve, cand.placement, curveOf, lower, upper);
-      if (!placed) continue;  // placed outside the box
-      y = *placed;
-    }
-    y = f.withInstants(y);
+    const auto placed = placedStart(f, cand.x, cand.curve, cand.placement);
+    if (!placed) continue;  // placed outside the box
+    std::vector<double> y = *placed;
     Stop how;
     descend(f, "LM", y, each, how);
     ++tried;
@@ -763,19 +781,12 @@ std::vector<std::vector<double>> networkPathStarts(TrajectoryObjective& f, const
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
   const std::span<const double> lower(d.lower.data(), np), upper(d.upper.data(), np);
-  const CurveOf curveOf = [&f](std::span<const double> y, Eigen::MatrixXd& c) { return f.curve(y, c); };
   std::vector<std::pair<double, std::vector<double>>> ranked;
   Eigen::MatrixXd c;
-  for (std::vector<double> x : est.designs) {
+  for (const std::vector<double>& x : est.designs) {
     if (!f.curve(x, c)) continue;
-    const Placement& pl = f.placement(x);
-    const PathAlignment a = alignPath(c, f.target().x, f.target().y, pl.freedomAt(x, lower, upper));
-    if (pl.freedom().any()) {
-      const auto y = place(pl, x, c, a.placement, curveOf, lower, upper);
-      if (!y) continue;  // placed outside the box
-      x = *y;
-    }
-    ranked.emplace_back(a.match.cost, f.withInstants(x));
+    const PathAlignment a = alignPath(c, f.target().x, f.target().y, f.placement(x).freedomAt(x, lower, upper));
+    if (auto placed = placedStart(f, x, c, a.placement)) ranked.emplace_back(a.match.cost, std::move(*placed));
   }
   std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<std::vector<double>> starts;
@@ -797,8 +808,7 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
   const std::vector<std::vector<double>> starts = networkPathStarts(f, est);
   stop = {SynthesisStop::NetworkEstimate, starts.empty() ? "network estimate (it does not complete the cycle)" : "network estimate, placed"};
   if (method == Method::Surrogate) return starts.empty() ? f.withInstants(est.designs.front()) : starts.front();
-  SolverOptions each = o;
-  each.max_evals = 4 * o.max_evals;  // as in a path's global search: its valleys are long
+  const SolverOptions each = pathDescent(o);
   std::vector<double> best;
   double bestF = 0;
   for (size_t k = 0; k < starts.size(); ++k) {
