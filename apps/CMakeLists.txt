@@ -6,6 +6,7 @@ add_executable(mechsynth
   bench_engine.cpp
   bench_train.cpp
   bench_synth.cpp
+  bench_ranks.cpp
   simulate.cpp
   dataset.cpp
   train.cpp

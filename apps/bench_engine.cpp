@@ -228,6 +228,7 @@ void addBenchCommand(CLI::App& app) {
   addTrainBench(*bench);
   addSynthBench(*bench);
   addScalingBench(*bench);
+  addRanksBench(*bench);
 }
 
 }  // namespace mechsynth::apps

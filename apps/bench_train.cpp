@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/paper_training_data.hpp"
 #include "apps/train.hpp"
 #include "synth/reference/paper_case.hpp"
 #include "synth/synthesis/simulator_physics.hpp"
@@ -65,29 +66,11 @@ double peerSamplesPerSecond(const TrainBenchOptions& o, std::vector<double>& med
 int runTrainBench(const TrainBenchOptions& o) {
   using namespace mechsynth::surrogate;
   const multibody::Model model = synth::paperFourBar();
-  std::mt19937_64 rng(7);
-  const auto sets = synth::sampleValidPaperSets(rng, o.samples);
-  multibody::Simulator sim(model, {});
-  multibody::SimulationResult r;
-  MemoryTrainingData data(2 * synth::kPaperSamples, 6);
-  std::vector<float> traj(2 * synth::kPaperSamples);
-  for (const auto& p : sets) {
-    sim.run(p, r);
-    if (!r.summary.ok()) continue;
-    for (int k = 0; k < synth::kPaperSamples; ++k)
-      traj[2 * k] = static_cast<float>(r.points(k, 0)), traj[2 * k + 1] = static_cast<float>(r.points(k, 1));
-    data.add(traj.data(), p.data());
-  }
+  const MemoryTrainingData data = paperTrainingData(o.samples, 7);
   multibody::SimulatorOptions so;
   so.rtol = o.physics_tol;
   const synth::SimulatorPhysics physics(model, so);
-  auto makeModel = [] {
-    SurrogateModel m;
-    m.names = {"xA", "yA", "xB", "yB", "xO2", "yO2"};
-    m.lower.assign(synth::kPaperLower.begin(), synth::kPaperLower.end());
-    m.upper.assign(synth::kPaperUpper.begin(), synth::kPaperUpper.end());
-    return m;
-  };
+  auto makeModel = paperSurrogate;
   // alternate the two losses so that both see the same machine noise
   auto epoch = [&](double lambda) {
     SurrogateModel m = makeModel();

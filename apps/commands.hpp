@@ -23,6 +23,8 @@ void requireWholeNumbers(CLI::App& app);
 void addTrainBench(CLI::App& bench);
 /// `mechsynth bench synth` (bench_synth.cpp), added by addBenchCommand.
 void addSynthBench(CLI::App& bench);
+/// `mechsynth bench ranks` (bench_ranks.cpp, under mpirun), added by addBenchCommand.
+void addRanksBench(CLI::App& bench);
 /// `mechsynth bench scaling` (bench_scaling.cpp), added by addBenchCommand.
 void addScalingBench(CLI::App& bench);
 /// `mechsynth simulate MODEL ...`: one run with CSV, JSON and SVG output.

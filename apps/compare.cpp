@@ -116,7 +116,7 @@ std::string runCompare(const CompareJob& job) {
     sweep = trainSweep(job.sweep);
     for (const auto& p : sweep) sweepNets.push_back(surrogate::loadModel(p.network));
     for (size_t k = 0; k < sweep.size(); ++k)
-      methods.push_back({"surrogate sweep " + lambdaLabel(sweep[k].lambda), synth::Method::Surrogate, &sweepNets[k]});
+      methods.push_back({"surrogate sweep " + fs::path(sweep[k].network).stem().string(), synth::Method::Surrogate, &sweepNets[k]});
   }
   fs::create_directories(job.out);
   synth::ComparisonOptions opt = job.opt;
@@ -156,9 +156,20 @@ std::string runCompare(const CompareJob& job) {
     j["per_case"].push_back(c);
   }
   for (const auto& p : sweep)
-    j["lambda_sweep"].push_back({{"lambda", p.lambda}, {"network", p.network}, {"val_rmse_mean_mm", p.val_rmse_mean},
-                                 {"val_rmse_median_mm", p.val_rmse_median}, {"cases_rmse_median_mm", p.cases_rmse_median},
-                                 {"cases_rmse_p90_mm", p.cases_rmse_p90}});
+    j["lambda_sweep"].push_back({{"lambda", p.lambda}, {"seed", p.seed}, {"network", p.network},
+                                 {"val_rmse_mean_mm", p.val_rmse_mean}, {"val_rmse_median_mm", p.val_rmse_median},
+                                 {"cases_rmse_median_mm", p.cases_rmse_median}, {"cases_rmse_p90_mm", p.cases_rmse_p90}});
+  const auto sweepSums = summariseSweep(sweep);
+  for (const auto& s : sweepSums) {
+    auto spread = [](const SweepSummary::Spread& v) {
+      return nlohmann::json{{"mean", v.mean}, {"sd", v.sd}, {"min", v.min}, {"max", v.max}};
+    };
+    j["lambda_summary"].push_back({{"lambda", s.lambda}, {"networks", s.networks},
+                                   {"val_rmse_median_mm", spread(s.val_rmse_median)},
+                                   {"val_rmse_mean_mm", spread(s.val_rmse_mean)},
+                                   {"cases_rmse_median_mm", spread(s.cases_rmse_median)},
+                                   {"cases_rmse_p90_mm", spread(s.cases_rmse_p90)}});
+  }
   if (!sweep.empty()) common::writeFileAtomically((fs::path(job.out) / "lambda_sweep.svg").string(), sweepSvg(sweep));
   common::writeFileAtomically((fs::path(job.out) / "report.json").string(), j.dump(1) + "\n");
   common::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels));
@@ -211,18 +222,36 @@ std::string runCompare(const CompareJob& job) {
     md << "\n\n";
   }
   if (!sweep.empty()) {
+    const int seeds = job.sweep.seeds;
     md << "## The network alone against lambda\n\n" << sweep.size() << " networks on the same data, "
-       << job.sweep.epochs << " epochs each, seed " << job.sweep.seed
-       << ". Trajectory RMSE [mm] on the validation subset (last epoch) and on the cases above.\n\n"
-          "| lambda | validation median | validation mean | cases median | cases p90 |\n|---|---|---|---|---|\n";
-    const SweepPoint* best = &sweep.front();
-    for (const auto& p : sweep) {
-      md << "| " << p.lambda << " | " << fmt(p.val_rmse_median) << " | " << fmt(p.val_rmse_mean) << " | "
-         << fmt(p.cases_rmse_median) << " | " << fmt(p.cases_rmse_p90) << " |\n";
-      if (p.cases_rmse_median < best->cases_rmse_median) best = &p;
+       << job.sweep.epochs << " epochs each, "
+       << (seeds > 1 ? std::to_string(seeds) + " seeds per lambda (" + std::to_string(job.sweep.seed) + " to " +
+                           std::to_string(job.sweep.seed + static_cast<uint64_t>(seeds) - 1) + ": first weights and batches)"
+                     : "seed " + std::to_string(job.sweep.seed))
+       << ". Trajectory RMSE [mm] on the validation subset (last epoch) and on the cases above"
+       << (seeds > 1 ? ": mean ± standard deviation over the seeds, and the range" : "") << ".\n\n"
+       << "| lambda | validation median | validation mean | cases median | cases median range | cases p90 |\n"
+          "|---|---|---|---|---|---|\n";
+    auto pm = [&](const SweepSummary::Spread& v) { return fmt(v.mean) + (seeds > 1 ? " ± " + fmt(v.sd, 2) : std::string()); };
+    const SweepSummary* best = &sweepSums.front();
+    for (const auto& s : sweepSums) {
+      md << "| " << s.lambda << " | " << pm(s.val_rmse_median) << " | " << pm(s.val_rmse_mean) << " | "
+         << pm(s.cases_rmse_median) << " | " << fmt(s.cases_rmse_median.min) << " – " << fmt(s.cases_rmse_median.max)
+         << " | " << pm(s.cases_rmse_p90) << " |\n";
+      if (s.cases_rmse_median.mean < best->cases_rmse_median.mean) best = &s;
     }
-    md << "\nLowest median on the cases: **lambda = " << best->lambda << "** (" << fmt(best->cases_rmse_median)
-       << " mm).\n\n![RMSE against lambda](lambda_sweep.svg)\n\n";
+    md << "\nLowest median on the cases" << (seeds > 1 ? " (mean over the seeds)" : "") << ": **lambda = " << best->lambda
+       << "** (" << pm(best->cases_rmse_median) << " mm).";
+    if (seeds > 1) {
+      // is the best lambda set apart from the others by more than the seeds' spread?
+      int within = 0;
+      for (const auto& s : sweepSums)
+        if (&s != best && s.cases_rmse_median.mean - s.cases_rmse_median.sd <= best->cases_rmse_median.mean + best->cases_rmse_median.sd)
+          ++within;
+      md << " " << within << " of the other " << sweepSums.size() - 1
+         << " lambdas lie within one standard deviation of it (their bars overlap).";
+    }
+    md << "\n\n![RMSE against lambda](lambda_sweep.svg)\n\n";
   }
   md << "![RMSE distribution](rmse_distribution.svg)\n\n";
   for (const auto& f : overlayFiles) md << "![" << f << "](" << f << ")\n";
@@ -255,6 +284,8 @@ void addCompareCommand(CLI::App& app) {
                                                    "add the curve of RMSE against lambda");
   cmd->add_option("--sweep-lambdas", c->sweep.lambdas, "the sweep's lambdas")->delimiter(',')->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--sweep-epochs", c->sweep.epochs, "epochs per sweep network")->check(CLI::Range(1, 100000));
+  cmd->add_option("--sweep-seeds", c->sweep.seeds, "networks per lambda, of seeds 1, 2, ... (mean and spread reported)")
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--sweep-dir", c->sweep.dir, "folder of the sweep's networks (default: OUT/sweep)");
   cmd->callback([c] {
     if (c->sweep.dir.empty()) c->sweep.dir = (std::filesystem::path(c->out) / "sweep").string();

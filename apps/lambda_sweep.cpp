@@ -1,59 +1,136 @@
 #include "apps/lambda_sweep.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
+#include "apps/mpi_ranks.hpp"
 #include "apps/svg.hpp"
 #include "apps/train.hpp"
+#include "common/ranks.hpp"
 
 namespace mechsynth::apps {
 
+namespace {
+
+std::string networkName(const LambdaSweep& s, double lambda, uint64_t seed) {
+  return lambdaLabel(lambda) + (s.seeds > 1 ? "_seed" + std::to_string(seed) : std::string()) + ".msnet";
+}
+
+SweepSummary::Spread spread(const std::vector<double>& v) {
+  SweepSummary::Spread s;
+  const double n = static_cast<double>(v.size());
+  for (double x : v) s.mean += x / n;
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.sd = v.size() > 1 ? std::sqrt(ss / (n - 1)) : 0.0;
+  s.min = *std::min_element(v.begin(), v.end()), s.max = *std::max_element(v.begin(), v.end());
+  return s;
+}
+
+}  // namespace
+
 std::vector<SweepPoint> trainSweep(const LambdaSweep& s) {
   namespace fs = std::filesystem;
-  fs::create_directories(s.dir);
-  std::vector<SweepPoint> points;
-  for (size_t k = 0; k < s.lambdas.size(); ++k) {
+  if (s.seeds < 1) throw std::invalid_argument("the sweep needs at least one seed per lambda");
+  const common::Ranks& ranks = worldRanks();
+  if (ranks.root()) fs::create_directories(s.dir);
+  ranks.all(true);  // the folder is there for every rank
+  const size_t count = s.lambdas.size() * static_cast<size_t>(s.seeds);
+  // rank r trains networks r, r + N, ...: whole networks, so no batch is cut
+  // across ranks and each network is the one a lone process trains
+  nlohmann::json mine = nlohmann::json::array();
+  for (size_t k = static_cast<size_t>(ranks.rank()); k < count; k += static_cast<size_t>(ranks.size())) {
+    const double lambda = s.lambdas[k / static_cast<size_t>(s.seeds)];
+    const uint64_t seed = s.seed + k % static_cast<size_t>(s.seeds);
     TrainJob t;
     t.data = s.data;
-    t.out = (fs::path(s.dir) / (lambdaLabel(s.lambdas[k]) + ".msnet")).string();
-    t.opt.lambda = s.lambdas[k], t.opt.epochs = s.epochs, t.opt.threads = s.threads, t.opt.seed = s.seed;
+    t.out = (fs::path(s.dir) / networkName(s, lambda, seed)).string();
+    t.opt.lambda = lambda, t.opt.epochs = s.epochs, t.opt.threads = s.threads, t.opt.seed = seed;
     t.opt.lr_decay = s.lr_decay;
+    t.opt.ranks = &common::loneProcess();
     t.resume = fs::exists(t.out + ".checkpoint");
-    t.progress = s.progress, t.quiet = true;
-    std::cerr << "network " << k + 1 << "/" << s.lambdas.size() << ": lambda = " << s.lambdas[k] << ", "
-              << s.epochs << " epochs -> " << t.out << "\n";
+    t.progress = s.progress && ranks.root(), t.quiet = true;
+    std::cerr << (ranks.size() > 1 ? "rank " + std::to_string(ranks.rank()) + ": " : std::string()) << "network "
+              << k + 1 << "/" << count << ": lambda = " << lambda << ", seed " << seed << ", " << s.epochs
+              << " epochs -> " << t.out << "\n";
     const auto history = runTrain(t);
-    SweepPoint p;
-    p.lambda = s.lambdas[k], p.network = t.out;
-    p.val_rmse_mean = history.back().val_rmse_mm, p.val_rmse_median = history.back().val_rmse_median_mm;
-    points.push_back(p);
+    mine.push_back({{"k", k}, {"network", t.out}, {"val_mean", history.back().val_rmse_mm},
+                    {"val_median", history.back().val_rmse_median_mm}});
   }
+  // every rank learns every network's last epoch (doubles as text: exact)
+  std::vector<SweepPoint> points(count);
+  for (const auto& text : ranks.allGatherText(mine.dump(-1, ' ', false, nlohmann::json::error_handler_t::strict)))
+    for (const auto& p : nlohmann::json::parse(text)) {
+      const size_t k = p["k"];
+      SweepPoint& q = points[k];
+      q.lambda = s.lambdas[k / static_cast<size_t>(s.seeds)], q.seed = s.seed + k % static_cast<size_t>(s.seeds);
+      q.network = p["network"], q.val_rmse_mean = p["val_mean"], q.val_rmse_median = p["val_median"];
+    }
   return points;
 }
 
-std::string sweepSvg(const std::vector<SweepPoint>& points) {
-  std::vector<double> l, vmean, vmed, cmed, cp90, all;
-  for (const auto& p : points) {
-    l.push_back(p.lambda), vmean.push_back(p.val_rmse_mean), vmed.push_back(p.val_rmse_median);
-    cmed.push_back(p.cases_rmse_median), cp90.push_back(p.cases_rmse_p90);
+std::vector<SweepSummary> summariseSweep(const std::vector<SweepPoint>& points) {
+  std::vector<double> order;
+  for (const auto& p : points)
+    if (std::find(order.begin(), order.end(), p.lambda) == order.end()) order.push_back(p.lambda);
+  std::vector<SweepSummary> out;
+  for (double l : order) {
+    std::vector<double> vmed, vmean, cmed, cp90;
+    for (const auto& p : points)
+      if (p.lambda == l)
+        vmed.push_back(p.val_rmse_median), vmean.push_back(p.val_rmse_mean), cmed.push_back(p.cases_rmse_median),
+            cp90.push_back(p.cases_rmse_p90);
+    SweepSummary s;
+    s.lambda = l, s.networks = static_cast<int>(vmed.size());
+    s.val_rmse_median = spread(vmed), s.val_rmse_mean = spread(vmean);
+    s.cases_rmse_median = spread(cmed), s.cases_rmse_p90 = spread(cp90);
+    out.push_back(s);
   }
-  for (const auto* v : {&vmean, &vmed, &cmed, &cp90}) all.insert(all.end(), v->begin(), v->end());
+  return out;
+}
+
+std::string sweepSvg(const std::vector<SweepPoint>& points) {
+  const auto sums = summariseSweep(points);
+  using Measure = SweepSummary::Spread SweepSummary::*;
+  const std::vector<std::pair<Measure, double SweepPoint::*>> measures{
+      {&SweepSummary::val_rmse_median, &SweepPoint::val_rmse_median},
+      {&SweepSummary::val_rmse_mean, &SweepPoint::val_rmse_mean},
+      {&SweepSummary::cases_rmse_median, &SweepPoint::cases_rmse_median},
+      {&SweepSummary::cases_rmse_p90, &SweepPoint::cases_rmse_p90}};
+  std::vector<double> l, all;
+  for (const auto& s : sums) l.push_back(s.lambda);
+  for (const auto& p : points)
+    for (const auto& [m, f] : measures) all.push_back(p.*f);
+  for (const auto& s : sums)
+    for (const auto& [m, f] : measures) all.push_back((s.*m).mean + (s.*m).sd), all.push_back((s.*m).mean - (s.*m).sd);
   auto [y0, y1] = paddedRange(all);
   const auto [x0, x1] = paddedRange(l, 0.04);
   SvgCanvas svg(x0, x1, std::max(0.0, y0), y1 * 1.25, 720, 460, false);  // headroom for the legend
-  const Style vm{"#1f77b4", 2.0, "none", 1.0, "5 3"}, vd{"#1f77b4", 2.0, "none", 1.0, ""},
-      cm{"#d62728", 2.0, "none", 1.0, ""}, c9{"#d62728", 1.5, "none", 1.0, "2 2"};
-  const std::vector<std::pair<const std::vector<double>*, Style>> curves{{&vmed, vd}, {&vmean, vm}, {&cmed, cm}, {&cp90, c9}};
-  for (const auto& [y, st] : curves) {
-    svg.polyline(l, *y, st);
-    Style dot = st;
-    dot.fill = st.stroke, dot.dash = "";
-    for (size_t k = 0; k < l.size(); ++k) svg.circle(l[k], (*y)[k], 3, dot);
+  const std::vector<Style> styles{{"#1f77b4", 2.0, "none", 1.0, ""}, {"#1f77b4", 2.0, "none", 1.0, "5 3"},
+                                  {"#d62728", 2.0, "none", 1.0, ""}, {"#d62728", 1.5, "none", 1.0, "2 2"}};
+  const double nudge = 0.006 * (x1 - x0);  // the four bars at one lambda side by side
+  for (size_t c = 0; c < measures.size(); ++c) {
+    const auto& [m, f] = measures[c];
+    const double dx = (static_cast<double>(c) - 1.5) * nudge;
+    std::vector<double> xs, ys;
+    for (const auto& s : sums) xs.push_back(s.lambda + dx), ys.push_back((s.*m).mean);
+    svg.polyline(xs, ys, styles[c]);
+    Style bar = styles[c], dot = styles[c];
+    bar.dash = "", bar.width = 1.2, dot.fill = styles[c].stroke, dot.dash = "";
+    for (const auto& s : sums)
+      if ((s.*m).sd > 0) svg.polyline({s.lambda + dx, s.lambda + dx}, {(s.*m).mean - (s.*m).sd, (s.*m).mean + (s.*m).sd}, bar);
+    for (const auto& p : points) svg.circle(p.lambda + dx, p.*f, 2, dot);
   }
-  svg.legend({{"validation subset, median", vd},
-              {"validation subset, mean", vm},
-              {"comparison cases, median", cm},
-              {"comparison cases, 90th percentile", c9}});
+  const int seeds = sums.empty() ? 1 : sums.front().networks;
+  const std::string over = seeds > 1 ? " (mean of " + std::to_string(seeds) + " seeds, bar: 1 sd)" : std::string();
+  svg.legend({{"validation subset, median" + over, styles[0]},
+              {"validation subset, mean", styles[1]},
+              {"comparison cases, median", styles[2]},
+              {"comparison cases, 90th percentile", styles[3]}});
   svg.title("the network alone: trajectory RMSE against the physics weight lambda");
   svg.axisLabels("lambda", "trajectory RMSE [mm]");
   return svg.str();

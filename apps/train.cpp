@@ -154,8 +154,11 @@ std::vector<surrogate::EpochStats> runEpochs(TrainJob& c, surrogate::Trainer& tr
                 s.physics, s.total, static_cast<long long>(s.invalid), s.val_total, s.val_rmse_mm,
                 s.val_rmse_median_mm, static_cast<long long>(s.val_invalid), s.wall_s, s.samples_per_s);
     if (c.opt.ranks && c.opt.ranks->size() > 1)
-      std::fprintf(c.quiet ? stderr : stdout, "       gathers: %.3f s of %.1f s training (%.1f %%), %.0f kB sent per rank\n",
-                   s.exchange_s, s.train_s, 100.0 * s.exchange_s / s.train_s, s.exchange_bytes / 1e3);
+      std::fprintf(c.quiet ? stderr : stdout,
+                   "       gathers: %.3f s of %.1f s training (%.1f %%), %.0f kB sent per rank; waiting for the slowest "
+                   "rank before them %.3f s (%.1f %%)\n",
+                   s.exchange_s, s.train_s, 100.0 * s.exchange_s / s.train_s, s.exchange_bytes / 1e3, s.exchange_wait_s,
+                   100.0 * s.exchange_wait_s / s.train_s);
     std::fflush(stdout);
     // the model first, the checkpoint last: a kill in between only repeats an epoch
     surrogate::saveModel(c.out, m);
@@ -168,7 +171,9 @@ std::vector<surrogate::EpochStats> runEpochs(TrainJob& c, surrogate::Trainer& tr
 }
 
 std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
-  c.opt.ranks = &worldRanks();  // under mpirun every batch is shared among the ranks
+  // under mpirun every batch is shared among the ranks (unless the caller
+  // gives the job to one process: the lambda sweep's networks)
+  if (!c.opt.ranks) c.opt.ranks = &worldRanks();
   const synth::DatasetReader data = [&] {
     try {
       return synth::DatasetReader(c.data, c.check_header_only ? synth::DatasetCheck::Header : synth::DatasetCheck::Full);

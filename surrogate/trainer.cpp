@@ -263,10 +263,16 @@ void Trainer::gatherParts(const std::vector<PartResult>& parts, bool gradients, 
         at += static_cast<size_t>(w.size()) * sizeof(float);
       }
   }
+  // Training: the ranks line up first, so that the gather's own time (the
+  // transfer) is told apart from the wait for the slowest rank's parts.
   const auto t0 = std::chrono::steady_clock::now();
+  if (gradients) ranks().all(true);
+  const auto t1 = std::chrono::steady_clock::now();
   ranks().allGather(mine.data(), mine.size(), all.data());
   if (gradients) {
-    exchange_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    using seconds = std::chrono::duration<double>;
+    exchange_wait_s_ += seconds(t1 - t0).count();
+    exchange_s_ += seconds(std::chrono::steady_clock::now() - t1).count();
     exchange_bytes_ += static_cast<double>(mine.size());
   }
   auto& g = ws_[0]->grads;
@@ -308,7 +314,7 @@ EpochStats Trainer::trainEpoch(const std::function<void(int64_t, int64_t)>& prog
   shuffle(order, o_.seed, kEpochStream + static_cast<uint64_t>(s.epoch));
   const auto N = static_cast<int64_t>(order.size()), B = static_cast<int64_t>(o_.batch);
   PartResult sum;
-  exchange_s_ = exchange_bytes_ = 0;
+  exchange_s_ = exchange_wait_s_ = exchange_bytes_ = 0;
   for (int64_t b = 0; b < N; b += B) {
     try {
       runBatch(order.data() + b, std::min(B, N - b), sum);
@@ -325,7 +331,7 @@ EpochStats Trainer::trainEpoch(const std::function<void(int64_t, int64_t)>& prog
   s.invalid = sum.invalid;
   s.train_s = std::chrono::duration<double>(t1 - t0).count();
   s.samples_per_s = static_cast<double>(N) / s.train_s;
-  s.exchange_s = exchange_s_, s.exchange_bytes = exchange_bytes_;
+  s.exchange_s = exchange_s_, s.exchange_wait_s = exchange_wait_s_, s.exchange_bytes = exchange_bytes_;
   validate(s);
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   history_.push_back(s);

@@ -57,9 +57,10 @@ struct EpochStats {
   double val_rmse_mm = 0, val_rmse_median_mm = 0;  ///< on the fixed subset, over valid predictions
   int64_t val_invalid = 0;                         ///< invalid predictions in that subset
   double train_s = 0, wall_s = 0, samples_per_s = 0, learning_rate = 0;
-  /// Under MPI: the time of the training steps' gathers (waiting for the
-  /// slowest rank included) and the bytes each rank sent in them.
-  double exchange_s = 0, exchange_bytes = 0;
+  /// Under MPI: the time of the training steps' gathers (the transfer), the
+  /// time the ranks waited before them for the slowest rank's parts, and the
+  /// bytes each rank sent.
+  double exchange_s = 0, exchange_wait_s = 0, exchange_bytes = 0;
 };
 
 /// Thrown when a loss turns NaN or Inf; the last checkpoint stays the good one.
@@ -98,7 +99,7 @@ class Trainer {
   struct PartResult;
   void runBatch(const int64_t* rows, int64_t count, PartResult& total);
   void gatherParts(const std::vector<PartResult>& parts, bool gradients, PartResult& sum);
-  double exchange_s_ = 0, exchange_bytes_ = 0;  // this epoch's training gathers
+  double exchange_s_ = 0, exchange_wait_s_ = 0, exchange_bytes_ = 0;  // this epoch's training gathers
   const common::Ranks& ranks() const { return o_.ranks ? *o_.ranks : common::loneProcess(); }
   void part(const int64_t* rows, int64_t count, int64_t batch, Workspace& ws, PartResult& r, bool train, bool physics);
   std::string identity() const;

@@ -390,20 +390,43 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
     }
   });
 
+  // Rank 0 joins chunk after chunk as it is done: its own workers say so; the
+  // other ranks' chunks are taken once their files are there (written
+  // atomically, so a file there is whole), until every rank has finished.
+  bool othersFinished = R == 1, stopJoining = false;  // guarded by mutex
+  auto awaitChunk = [&](int64_t k, ChunkFile& c) {  // false: stop (a failure)
+    std::unique_lock<std::mutex> lock(mutex);
+    if (k % R == ranks.rank() || done[static_cast<size_t>(k)]) {
+      chunkDone.wait(lock, [&] { return done[static_cast<size_t>(k)] || failure || stopJoining; });
+      if (failure || stopJoining) return false;
+      lock.unlock();
+      if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid != validOf[static_cast<size_t>(k)])
+        throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
+      return true;
+    }
+    for (;;) {
+      if (failure || stopJoining) return false;
+      const bool last = othersFinished;
+      lock.unlock();
+      const bool whole = fs::exists(chunkPath(chunks, k)) && decode(chunkPath(chunks, k), P, T2, c) &&
+                         c.first == k * o.chunk && c.count == std::min(o.chunk, total - k * o.chunk);
+      lock.lock();
+      if (whole) {
+        done[static_cast<size_t>(k)] = 1, validOf[static_cast<size_t>(k)] = c.valid;
+        causesOf[static_cast<size_t>(k)] = c.causes;
+        return true;
+      }
+      if (last)
+        throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " is missing or damaged after every rank finished");
+      chunkDone.wait_for(lock, std::chrono::milliseconds(20));
+    }
+  };
   auto joinChunks = [&] {
     for (int64_t k = 0; k < nchunks; ++k) {
-      int64_t valid = 0;
-      {
-        std::unique_lock<std::mutex> lock(mutex);
-        chunkDone.wait(lock, [&] { return done[static_cast<size_t>(k)] || failure; });
-        if (failure) return;
-        valid = validOf[static_cast<size_t>(k)];
-        sum.valid += valid;
-        for (const auto& [name, n] : causesOf[static_cast<size_t>(k)]) sum.causes[name] += n, sum.singular += n;
-      }
       ChunkFile c;
-      if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid != valid)
-        throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
+      if (!awaitChunk(k, c)) return;
+      sum.valid += c.valid;
+      for (const auto& [name, n] : c.causes) sum.causes[name] += n, sum.singular += n;
       const auto v = static_cast<size_t>(c.valid);
       const char* index = c.bytes.data() + c.payload_at;
       const char* params = index + v * 8;
@@ -420,30 +443,36 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
     fp->commit(), ft->commit(), fi->commit();
   };
   std::exception_ptr joinFailure;
-  // alone, the join follows the workers; with other ranks, rank 0 joins once all are done
-  if (R == 1) {
-    try {
-      joinChunks();
-    } catch (...) {
-      joinFailure = std::current_exception();
-      nextChunk = nchunks;
-    }
-  }
+  std::thread joiner;
+  if (ranks.root())
+    joiner = std::thread([&] {
+      try {
+        joinChunks();
+      } catch (...) {
+        joinFailure = std::current_exception();
+        nextChunk = nchunks;
+      }
+    });
   for (auto& t : pool) t.join();
+  // with other ranks: whether every rank finished its chunks (a collective,
+  // on this thread only; the joiner meanwhile takes their files)
+  const bool allFinished = R == 1 || ranks.all(!failure);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    othersFinished = true, stopJoining = !allFinished;
+  }
+  chunkDone.notify_all();
+  if (joiner.joinable()) joiner.join();
   finished = true;
   reporter.join();
   if (R > 1) {
-    if (!ranks.all(!failure)) {
+    if (!allFinished) {
       if (failure) std::rethrow_exception(failure);
       throw std::runtime_error("another rank failed (its message says why); a rerun resumes from the chunks done");
     }
-    if (ranks.root()) {
+    if (ranks.root() && !joinFailure) {
       try {
-        for (int64_t k = 0; k < nchunks; ++k)
-          if (!done[static_cast<size_t>(k)] && !takeIfDone(k))
-            throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " is missing or damaged after every rank finished");
-        joinChunks();
-        if (!failure && !joinFailure) commitFiles();
+        commitFiles();
       } catch (...) {
         joinFailure = std::current_exception();
       }

@@ -16,6 +16,7 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
 
@@ -31,13 +32,7 @@ const std::string kBin = MECHSYNTH_BINARY;
 const std::string kExamples = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
 
 fs::path scratch() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("mechsynth_hostile_" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  return mechsynth::testing::scratchFolder("mechsynth_hostile");
 }
 
 struct Run {

@@ -25,6 +25,7 @@
 #include "synth/reference/fourbar_closed_form.hpp"
 #include "synth/reference/paper_case.hpp"
 #include "../multibody/format/malformed_linkages.hpp"
+#include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
 using namespace mechsynth;
@@ -40,12 +41,7 @@ struct Run {
 };
 
 fs::path scratch() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("mechsynth_cli_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  return mechsynth::testing::scratchFolder("mechsynth_cli");
 }
 
 Run runCli(const std::string& args) {
@@ -394,6 +390,45 @@ TEST_CASE("mechsynth compare --lambda-sweep: one network per lambda, the curve i
   CHECK(again.err.find("resuming after epoch 1") != std::string::npos);
   CHECK(readCsv(d / "rep" / "sweep" / "lambda1.msnet.epochs.csv")["epoch"].size() == 1);
   CHECK(readJson(d / "rep" / "report.json")["lambda_sweep"] == j["lambda_sweep"]);
+}
+
+TEST_CASE("mechsynth compare --lambda-sweep --sweep-seeds: each lambda's networks summarised by mean and spread") {
+  const fs::path d = scratch() / "sweep_seeds";
+  fs::remove_all(d);
+  REQUIRE(runCli("dataset " + kExamples + "fourbar_paper.linkage --random 160 --seed 9 --out " + (d / "ds").string() +
+                 " --no-progress")
+              .code == 0);
+  REQUIRE(runCli("compare --methods surrogate --cases 4 --overlays 0 --no-progress --threads 1 --out " +
+                 (d / "rep").string() + " --lambda-sweep " + (d / "ds").string() +
+                 " --sweep-lambdas 0,0.5 --sweep-seeds 3 --sweep-epochs 1")
+              .code == 0);
+  const nlohmann::json j = readJson(d / "rep" / "report.json");
+  REQUIRE(j["lambda_sweep"].size() == 6);
+  REQUIRE(j["lambda_summary"].size() == 2);
+  for (size_t l = 0; l < 2; ++l) {
+    // the summary recomputed from the networks' own entries: mean, sample sd, range
+    std::vector<double> v;
+    for (const auto& p : j["lambda_sweep"])
+      if (p["lambda"].get<double>() == 0.5 * static_cast<double>(l)) v.push_back(p["cases_rmse_median_mm"]);
+    REQUIRE(v.size() == 3);
+    const double mean = (v[0] + v[1] + v[2]) / 3;
+    const double sd = std::sqrt(((v[0] - mean) * (v[0] - mean) + (v[1] - mean) * (v[1] - mean) + (v[2] - mean) * (v[2] - mean)) / 2);
+    const auto& s = j["lambda_summary"][l]["cases_rmse_median_mm"];
+    CHECK(j["lambda_summary"][l]["networks"] == 3);
+    CHECK(s["mean"].get<double>() == doctest::Approx(mean).epsilon(1e-12));
+    CHECK(s["sd"].get<double>() == doctest::Approx(sd).epsilon(1e-9));
+    CHECK(s["min"].get<double>() == *std::min_element(v.begin(), v.end()));
+    CHECK(s["max"].get<double>() == *std::max_element(v.begin(), v.end()));
+    CHECK(sd > 0);  // the seeds give different networks
+  }
+  // one file per lambda and seed, seeds 1, 2, 3
+  for (const char* name : {"lambda0_seed1", "lambda0_seed3", "lambda0.5_seed2"})
+    CHECK(fs::exists(d / "rep" / "sweep" / (std::string(name) + ".msnet")));
+  std::ifstream in(d / "rep" / "report.md");
+  std::stringstream md;
+  md << in.rdbuf();
+  CHECK(md.str().find("3 seeds per lambda") != std::string::npos);
+  CHECK(md.str().find(" ± ") != std::string::npos);
 }
 
 TEST_CASE("simulate: --rtol alone, --rtol with --atol and the help text agree") {

@@ -16,6 +16,7 @@
 
 #include "multibody/format/linkage_format.hpp"
 #include "multibody/integrator/simulator.hpp"
+#include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
 using namespace mechsynth;
@@ -27,12 +28,7 @@ const std::string kModel = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/fourba
 const std::string kNet = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/networks/lambda0.3.msnet";
 
 fs::path dir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() / ("mechsynth_synth_cli_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
+  return mechsynth::testing::scratchFolder("mechsynth_synth_cli");
 }
 
 struct Run {

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "common/atomic_file.hpp"
+#include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
 using mechsynth::common::AtomicFile;
@@ -25,7 +26,7 @@ using mechsynth::common::writeFileAtomically;
 namespace {
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("mechsynth_atomic_" + std::to_string(::getpid())) / name;
+  const fs::path d = mechsynth::testing::scratchFolder("mechsynth_atomic") / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

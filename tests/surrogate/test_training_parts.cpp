@@ -18,6 +18,7 @@
 #include "surrogate/adam.hpp"
 #include "surrogate/init.hpp"
 #include "surrogate/model_file.hpp"
+#include "scratch_folder.hpp"
 
 using namespace mechsynth::surrogate;
 
@@ -75,8 +76,7 @@ TEST_CASE("SGD: w -= lr (momentum m + g), clipping scales the whole gradient to 
 
 TEST_CASE("model file: save and load give the same network, bad files are clear errors") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("mechsynth_net_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = mechsynth::testing::scratchFolder("mechsynth_net");
   SurrogateModel m;
   initialisePaperNetwork(m.net, m.arch, 7);
   m.names = {"xA", "yA", "xB", "yB", "xO2", "yO2"};
@@ -111,17 +111,17 @@ TEST_CASE("model file: save and load give the same network, bad files are clear 
     std::ifstream in(path, std::ios::binary);
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   }();
-  auto resealed = [&](std::string b) {
-    const uint64_t sum = fnv1a(b.data(), b.size() - 8);
-    std::memcpy(b.data() + b.size() - 8, &sum, 8);
-    return b;
+  auto resealed = [&](std::string bytes) {
+    const uint64_t sum = fnv1a(bytes.data(), bytes.size() - 8);
+    std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
+    return bytes;
   };
   auto headerReplaced = [&](const std::string& from, const std::string& to) {
-    std::string b = good;
-    const auto at = b.find(from);
+    std::string bytes = good;
+    const auto at = bytes.find(from);
     REQUIRE(at != std::string::npos);
-    b.replace(at, from.size(), to);
-    return resealed(b);
+    bytes.replace(at, from.size(), to);
+    return resealed(bytes);
   };
   std::string v2 = good;
   v2[7] = 2;  // version 2
@@ -217,8 +217,7 @@ TEST_CASE("the paper network's forward pass matches the live PyTorch peer within
     MESSAGE("python3-torch or the peer is not here: the golden outputs stand in");
     return;
   }
-  const fs::path dir = fs::temp_directory_path() / ("mechsynth_torch_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = mechsynth::testing::scratchFolder("mechsynth_torch");
   const SurrogateModel m = torchComparisonNetwork();
   saveModel((dir / "net.msnet").string(), m);
   const Seq<float> x = torchComparisonInput();

@@ -24,6 +24,7 @@
 #include "synth/dataset/parameter_space.hpp"
 #include "synth/reference/fourbar_closed_form.hpp"
 #include "synth/reference/paper_case.hpp"
+#include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
 using namespace mechsynth;
@@ -33,9 +34,8 @@ extern char** environ;
 namespace {
 
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("mechsynth_ds_" + std::to_string(::getpid())) / name;
+  const fs::path d = mechsynth::testing::scratchFolder("mechsynth_ds") / name;
   fs::remove_all(d);
-  fs::create_directories(d.parent_path());
   return d;
 }
 

@@ -14,6 +14,7 @@
 #include "multibody/format/linkage_lexer.hpp"
 #include "synth/reference/paper_case.hpp"
 #include "synth/synthesis/synthesis.hpp"
+#include "scratch_folder.hpp"
 
 using namespace mechsynth;
 
@@ -94,8 +95,7 @@ TEST_CASE("local methods from a start 5 mm off recover the true set: dense traje
 
 TEST_CASE("target files: t, x, y columns in any order, errors name file, line and column") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("mechsynth_target_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = mechsynth::testing::scratchFolder("mechsynth_target");
   auto write = [&](const std::string& name, const std::string& text) {
     std::ofstream(dir / name) << text;
     return (dir / name).string();
