@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "apps/commands.hpp"
@@ -98,34 +99,43 @@ int runRanksBench(const RanksBenchOptions& o) {
   std::printf("  allgather here    8 B: %.1f us (latency alpha); one part: %.1f us; 8 parts: %.1f us -> bandwidth %.2f GB/s\n",
               1e6 * alpha, 1e6 * tRecord, 1e6 * tBig, beta / 1e9);
   const double clusterAlpha = o.cluster_latency_us * 1e-6, clusterBeta = o.cluster_gbps * 1e9;
-  auto efficiency = [&](double ranksN, double batch, double a, double b, bool tree) {
+  auto comm = [&](double ranksN, double a, double b, bool tree) {
     const double lg = std::ceil(std::log2(ranksN));
-    const double comm = tree ? 2 * a * lg + 2 * record / b : a * lg + (ranksN - 1) * record / b;
-    const double stepN = std::ceil(batch / ranksN) * perSample + comm;
+    return tree ? 2 * a * lg + 2 * record / b : a * lg + (ranksN - 1) * record / b;
+  };
+  // in training the gather takes longer than lined up alone (cold buffers,
+  // skew after the line-up): a row scaled by the measured ratio at N ranks
+  const double inTraining = gather / comm(N, alpha, beta, false);
+  auto efficiency = [&](double ranksN, double batch, double a, double b, bool tree, double scale) {
+    const double stepN = std::ceil(batch / ranksN) * perSample + scale * comm(ranksN, a, b, tree);
     return batch * perSample / (ranksN * stepN);
   };
   std::printf("  estimated efficiency, step(N) = ceil(B/N) t_sample + comm(N); (compute alone at N ranks) / step(N):\n");
-  std::printf("    %-52s %8s %8s %8s\n", "", "N = 8", "64", "512");
+  std::printf("    %-60s %8s %8s %8s\n", "", "N = 8", "64", "512");
   struct Row {
-    const char* what;
+    std::string what;
     bool weak, tree, cluster;
+    double scale;
   };
-  const Row rows[] = {{"batch 64, allgather, this machine's alpha and beta", false, false, false},
-                      {"batch 64, allgather, cluster network", false, false, true},
-                      {"batch 64 per rank, allgather, cluster network", true, false, true},
-                      {"batch 64 per rank, fixed-order tree sum, cluster", true, true, true}};
+  const Row rows[] = {
+      {"batch 64, allgather, this machine's alpha and beta", false, false, false, 1.0},
+      {"batch 64, the same x " + std::to_string(inTraining).substr(0, 4) + " (gather as measured in training)", false, false, false, inTraining},
+      {"batch 64, allgather, cluster network", false, false, true, 1.0},
+      {"batch 64 per rank, allgather, cluster network", true, false, true, 1.0},
+      {"batch 64 per rank, allgather, cluster, x the training ratio", true, false, true, inTraining},
+      {"batch 64 per rank, fixed-order tree sum, cluster", true, true, true, 1.0}};
   for (const auto& r : rows) {
-    std::printf("    %-52s", r.what);
+    std::printf("    %-60s", r.what.c_str());
     for (double rn : {8.0, 64.0, 512.0})
       std::printf(" %7.1f%%", 100 * efficiency(rn, r.weak ? o.batch * rn : o.batch, r.cluster ? clusterAlpha : alpha,
-                                              r.cluster ? clusterBeta : beta, r.tree));
+                                              r.cluster ? clusterBeta : beta, r.tree, r.scale));
     std::printf("\n");
   }
   std::printf("    (cluster: alpha %.1f us, beta %.0f GB/s assumed; batch 64 at 512 ranks leaves 448 ranks without a "
               "sample)\n", o.cluster_latency_us, o.cluster_gbps);
   std::printf("bench ranks: step_ms=%.3f gather_ms=%.4f gather_share=%.5f wait_share=%.4f part_bytes=%.0f alpha_us=%.2f "
-              "beta_gbps=%.3f\n",
-              1e3 * step, 1e3 * gather, gather / step, wait / step, record, 1e6 * alpha, beta / 1e9);
+              "beta_gbps=%.3f in_training_ratio=%.2f\n",
+              1e3 * step, 1e3 * gather, gather / step, wait / step, record, 1e6 * alpha, beta / 1e9, inTraining);
   return 0;
 }
 

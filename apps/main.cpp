@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
     std::cerr << "mechsynth: " << e.what() << '\n';
     return failWith(3);
   }
+  // the ranks line up without spinning (MPI_Finalize's wait polls a core,
+  // which rank 0 still writing its files would miss)
+  mechsynth::apps::worldRanks().all(true);
   mechsynth::apps::stopRanks();
   return 0;
 }

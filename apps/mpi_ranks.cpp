@@ -1,6 +1,9 @@
 #include "apps/mpi_ranks.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 
 #ifdef MECHSYNTH_WITH_MPI
 // the C API only: OpenMPI's (deprecated) C++ bindings need a library we do not link
@@ -16,6 +19,25 @@ namespace {
 #ifdef MECHSYNTH_WITH_MPI
 bool started = false;
 
+// Waits for a collective without spinning a core: MPI's blocking calls poll
+// at 100 % CPU, so a rank that waits (for rank 0's join of a dataset, for
+// the slowest rank in training) took the core the others' work and the
+// kernel's writeback needed (2 ranks lost 10 s of 42 on a 4 GB dataset).
+// It polls for 20 ms (a training step's waits are shorter, and sleeping in
+// them cost 4 % of the step), then sleeps an eighth of the time waited so far
+// (at most 1 ms): in long waits 1 ms more latency at most, next to no CPU.
+void await(MPI_Request& request) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  for (int done = 0;;) {
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    const auto waited = clock::now() - start;
+    if (waited > std::chrono::milliseconds(20))
+      std::this_thread::sleep_for(std::min<clock::duration>(waited / 8, std::chrono::milliseconds(1)));
+  }
+}
+
 class MpiRanks final : public common::Ranks {
  public:
   MpiRanks() {
@@ -26,11 +48,16 @@ class MpiRanks final : public common::Ranks {
   int size() const override { return size_; }
   bool all(bool mine) const override {
     int in = mine ? 1 : 0, out = 0;
-    MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+    MPI_Request request;
+    MPI_Iallreduce(&in, &out, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD, &request);
+    await(request);
     return out != 0;
   }
   void allGather(const void* mine, size_t bytes, void* all) const override {
-    MPI_Allgather(mine, static_cast<int>(bytes), MPI_BYTE, all, static_cast<int>(bytes), MPI_BYTE, MPI_COMM_WORLD);
+    MPI_Request request;
+    MPI_Iallgather(mine, static_cast<int>(bytes), MPI_BYTE, all, static_cast<int>(bytes), MPI_BYTE, MPI_COMM_WORLD,
+                   &request);
+    await(request);
   }
 
  private:
