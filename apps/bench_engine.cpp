@@ -12,6 +12,7 @@
 #include <sched.h>
 #include <unistd.h>
 
+#include "apps/bench_median.hpp"
 #include "apps/commands.hpp"
 #include "multibody/integrator/simulator.hpp"
 #include "multibody/format/linkage_format.hpp"
@@ -43,11 +44,6 @@ int pinToCore(int cpu) {
   return sched_setaffinity(0, sizeof set, &set) == 0 ? cpu : -1;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 // Median over cases of the best of `repeats` timings of f(case) [us].
 template <class F>
 double medianMicros(int cases, int repeats, F&& f) {
@@ -61,7 +57,7 @@ double medianMicros(int cases, int repeats, F&& f) {
     }
     per.push_back(best);
   }
-  return median(per);
+  return benchMedian(per);
 }
 
 int runEngineBench(const EngineBenchOptions& o) {
@@ -144,7 +140,7 @@ int runEngineBench(const EngineBenchOptions& o) {
   std::printf("  closed form + Jacobian       %9.2f us  (ratio %.0f)\n", cfJac, sens / cfJac);
   std::printf("  runs that did not complete   %ld\n", failures);
   std::printf("  worst |E - closed form|      %9.2e mm (target 1e-6; median over the sets %.2e)\n", errE,
-              perSet.empty() ? 0.0 : median(perSet));
+              perSet.empty() ? 0.0 : benchMedian(perSet));
   std::printf("  worst sensitivity error      %9.2e of rms |J| (target 1e-6)\n", errJ);
   std::printf("bench engine: nosens_us=%.1f sens_us=%.1f closed_form_us=%.2f closed_form_jac_us=%.2f err_mm=%.2e "
               "sens_rel_err=%.2e\n",

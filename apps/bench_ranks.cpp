@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/bench_median.hpp"
 #include "apps/commands.hpp"
 #include "apps/mpi_ranks.hpp"
 #include "apps/paper_training_data.hpp"
@@ -33,11 +34,6 @@ struct RanksBenchOptions {
   double cluster_latency_us = 2.0, cluster_gbps = 10.0;  // an InfiniBand EDR class network (assumed, not measured)
 };
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 // the median time of one allgather of `bytes` per rank [s], the ranks lined up before each
 double gatherSeconds(const common::Ranks& ranks, size_t bytes, int repeats) {
   std::vector<char> mine(bytes, 1), all(bytes * static_cast<size_t>(ranks.size()));
@@ -49,7 +45,7 @@ double gatherSeconds(const common::Ranks& ranks, size_t bytes, int repeats) {
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
   }
   // every rank reports the slowest rank's median: the collective ends with it
-  const double m = median(t);
+  const double m = benchMedian(t);
   std::vector<double> each(static_cast<size_t>(ranks.size()));
   ranks.allGather(&m, sizeof m, each.data());
   return *std::max_element(each.begin(), each.end());

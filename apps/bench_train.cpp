@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/bench_median.hpp"
 #include "apps/commands.hpp"
 #include "apps/paper_training_data.hpp"
 #include "apps/train.hpp"
@@ -31,11 +32,6 @@ struct TrainBenchOptions {
   bool peer = true;
   std::string peer_script = MECHSYNTH_SOURCE_DIR "/../shared/peers/torch_paper_net.py";
 };
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 // The peer's best median training samples/s at batch o.batch over three
 // runs, or 0 where it cannot run: on this shared host the same peer run
@@ -92,7 +88,7 @@ int runTrainBench(const TrainBenchOptions& o) {
   std::vector<double> ratio;
   for (size_t k = 0; k < t0.size(); ++k) ratio.push_back(t3[k] / t0[k]);
   const double n = static_cast<double>(data.size());
-  const double rate = n / median(t0), overhead = median(ratio);
+  const double rate = n / benchMedian(t0), overhead = benchMedian(ratio);
   // one trajectory, as a user's query
   SurrogateModel m = makeModel();
   {
@@ -108,14 +104,14 @@ int runTrainBench(const TrainBenchOptions& o) {
     sink = sink + predict(m, data.trajectory(k % data.size()))[0];
     infer.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
   }
-  const double inferMs = median(infer);
+  const double inferMs = benchMedian(infer);
   std::vector<double> peerRuns;
   const double peer = peerSamplesPerSecond(o, peerRuns);
   std::printf("paper network (%ld weights), batch %d, %d threads, %lld valid four-bar sets, median of %d epochs\n",
               m.net.parameterCount(), o.batch, o.threads, static_cast<long long>(data.size()), o.repeats);
-  std::printf("  training, lambda = 0      %8.1f samples/s  (epoch %.3f s)\n", rate, median(t0));
+  std::printf("  training, lambda = 0      %8.1f samples/s  (epoch %.3f s)\n", rate, benchMedian(t0));
   std::printf("  training, lambda = 0.3    %8.1f samples/s  (epoch %.3f s; %lld invalid predictions in the last)\n",
-              n / median(t3), median(t3), static_cast<long long>(invalid));
+              n / benchMedian(t3), benchMedian(t3), static_cast<long long>(invalid));
   std::printf("  physics overhead          %8.3f x  (median of %zu adjacent pairs, %.3f to %.3f; paper: about 5 x)\n",
               overhead, ratio.size(), *std::min_element(ratio.begin(), ratio.end()),
               *std::max_element(ratio.begin(), ratio.end()));

@@ -294,15 +294,20 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   std::vector<int64_t> validOf(static_cast<size_t>(nchunks), 0);
   std::vector<std::map<std::string, int64_t>> causesOf(static_cast<size_t>(nchunks));
   int64_t reusedSets = 0;
-  // chunk k as the job wrote it (complete and intact): its counts taken
-  auto takeIfDone = [&](int64_t k) {
-    ChunkFile c;
-    if (!decode(chunkPath(chunks, k), P, T2, c) || c.first != k * o.chunk ||
-        c.count != std::min(o.chunk, total - k * o.chunk))
-      return false;
+  // chunk k as the job wrote it (complete and intact), read into c
+  auto readWhole = [&](int64_t k, ChunkFile& c) {
+    return fs::exists(chunkPath(chunks, k)) && decode(chunkPath(chunks, k), P, T2, c) && c.first == k * o.chunk &&
+           c.count == std::min(o.chunk, total - k * o.chunk);
+  };
+  auto record = [&](int64_t k, const ChunkFile& c) {  // chunk k done, its counts kept
     done[static_cast<size_t>(k)] = 1;
     validOf[static_cast<size_t>(k)] = c.valid;
     causesOf[static_cast<size_t>(k)] = c.causes;
+  };
+  auto takeIfDone = [&](int64_t k) {
+    ChunkFile c;
+    if (!readWhole(k, c)) return false;
+    record(k, c);
     reusedSets += c.count;
     return true;
   };
@@ -408,12 +413,10 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       if (failure || stopJoining) return false;
       const bool last = othersFinished;
       lock.unlock();
-      const bool whole = fs::exists(chunkPath(chunks, k)) && decode(chunkPath(chunks, k), P, T2, c) &&
-                         c.first == k * o.chunk && c.count == std::min(o.chunk, total - k * o.chunk);
+      const bool whole = readWhole(k, c);  // read unlocked, recorded under the lock
       lock.lock();
       if (whole) {
-        done[static_cast<size_t>(k)] = 1, validOf[static_cast<size_t>(k)] = c.valid;
-        causesOf[static_cast<size_t>(k)] = c.causes;
+        record(k, c);
         return true;
       }
       if (last)
