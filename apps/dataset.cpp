@@ -59,8 +59,12 @@ int runDataset(DatasetCommand& c) {
   if (s.already_complete) std::cerr << "'" << c.out << "' is already complete; nothing to do\n";
   std::cout << "sets " << s.requested << ", valid " << s.valid << ", singular " << s.singular;
   for (const auto& [cause, n] : s.causes) std::cout << " (" << cause << ": " << n << ")";
-  std::cout << "; " << s.chunks << " chunks, " << s.chunks_reused << " reused; " << s.wall_s << " s -> " << c.out
-            << "\n";
+  std::cout << "; " << s.chunks << " chunks, " << s.chunks_reused << " reused";
+  if (s.chunks_made.size() > 1) {  // how the ranks shared them (they help each other at the end)
+    std::cout << ", made by the ranks";
+    for (size_t r = 0; r < s.chunks_made.size(); ++r) std::cout << (r ? " + " : " ") << s.chunks_made[r];
+  }
+  std::cout << "; " << s.wall_s << " s -> " << c.out << "\n";
   return 0;
 }
 

@@ -1,5 +1,6 @@
 #include "common/atomic_file.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -76,6 +77,14 @@ void AtomicFile::overwrite(long offset, std::string_view s) {
   if (std::fflush(f_) != 0 || std::fseek(f_, offset, SEEK_SET) != 0) fail("write");
   write(s);
   if (std::fseek(f_, 0, SEEK_END) != 0) fail("write");
+}
+
+void AtomicFile::startWriteback() {
+  if (std::fflush(f_) != 0) fail("write");
+#ifdef __linux__
+  // a hint: where the system cannot, commit's fsync writes it all as before
+  if (!through_) ::sync_file_range(::fileno(f_), 0, 0, SYNC_FILE_RANGE_WRITE);
+#endif
 }
 
 void AtomicFile::commit(bool sync) {

@@ -30,6 +30,10 @@ class AtomicFile {
   /// Replaces bytes already written at `offset` (a header once a count is
   /// known); refused when writing through to a pipe or device.
   void overwrite(long offset, std::string_view s);
+  /// Flushes what is written so far and asks the system to start writing it
+  /// to disk, without waiting (Linux; elsewhere only the flush): a large
+  /// file's commit then finds little left to sync.
+  void startWriteback();
   /// Flushes, syncs (unless `sync` is false) and renames onto the target.
   /// Without the sync the file is whole after a kill of the process but may
   /// be torn after a crash of the machine: for files that carry a checksum.

@@ -33,8 +33,11 @@ class NpyArray {
   const std::vector<int64_t>& shape() const { return shape_; }
   int64_t rows() const { return shape_.empty() ? 0 : shape_[0]; }
   int64_t rowSize() const;  ///< elements per row
-  /// The whole file, header included (what its checksum covers).
+  /// The whole file, header included.
   std::string_view file() const { return {static_cast<const char*>(map_), length_}; }
+  /// The array's bytes: the file after its header (what a dataset's checksum covers).
+  std::string_view payload() const { return file().substr(offset_); }
+  size_t headerBytes() const { return offset_; }
   template <class T>
   const T* data() const {
     return reinterpret_cast<const T*>(static_cast<const char*>(map_) + offset_);

@@ -23,6 +23,7 @@ add_executable(mechsynth_tests
   multibody/model/test_model.cpp
   multibody/random_linkages.cpp
   common/test_atomic_file.cpp
+  common/test_checksum.cpp
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
   synth/dataset/test_dataset.cpp

@@ -145,6 +145,41 @@ bool decode(const fs::path& path, int64_t P, int64_t T2, ChunkFile& c) {
   return true;
 }
 
+// One of the final .npy files as the join writes it: a header sized for the
+// largest count (the final one replaces it at the end), then the rows, hashed
+// as they go (meta.json's checksum of the data: reading 4 GB back afterwards
+// took a second) and sent to disk every 64 MB (the commit's sync, which took
+// 1.4 s more, then finds them there). Both were the job's serial tail.
+class JoinedFile {
+ public:
+  JoinedFile(const fs::path& path, common::NpyType type, const std::vector<int64_t>& largest)
+      : file_(path.string()), type_(type), header_(common::npyHeader(type, largest)) {
+    file_.write(header_);
+  }
+  void append(const char* data, size_t bytes) {
+    file_.write(data, bytes);
+    hash_.update(data, bytes);
+    data_ += bytes, unsent_ += bytes;
+    if (unsent_ >= (size_t{64} << 20)) file_.startWriteback(), unsent_ = 0;
+  }
+  /// The header of the final shape (no longer than the first), then the file into place.
+  void commit(const std::vector<int64_t>& shape) {
+    file_.overwrite(0, common::npyHeader(type_, shape, header_.size()));
+    file_.commit();
+  }
+  /// How meta.json describes it: `tail -c +(header_bytes + 1) FILE | xxhsum -H3` prints data_xxh3.
+  nlohmann::json checksum() const {
+    return {{"bytes", header_.size() + data_}, {"header_bytes", header_.size()}, {"data_xxh3", hash_.hex()}};
+  }
+
+ private:
+  AtomicFile file_;
+  common::NpyType type_;
+  std::string header_;
+  common::Xxh3Stream hash_;
+  size_t data_ = 0, unsent_ = 0;
+};
+
 fs::path chunkPath(const fs::path& dir, int64_t k) {
   char name[32];
   std::snprintf(name, sizeof name, "chunk_%08lld.bin", static_cast<long long>(k));
@@ -290,7 +325,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   // Which chunks are already done (complete and intact)? Each chunk's counts
   // are kept from here or from the worker that writes it, so that joining
   // reads every chunk only once.
-  std::vector<char> done(static_cast<size_t>(nchunks), 0);
+  enum : char { kMissing, kMaking, kDone };  // a chunk's state, as this rank knows it
+  std::vector<char> stateOf(static_cast<size_t>(nchunks), kMissing);
   std::vector<int64_t> validOf(static_cast<size_t>(nchunks), 0);
   std::vector<std::map<std::string, int64_t>> causesOf(static_cast<size_t>(nchunks));
   int64_t reusedSets = 0;
@@ -300,7 +336,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
            c.count == std::min(o.chunk, total - k * o.chunk);
   };
   auto record = [&](int64_t k, const ChunkFile& c) {  // chunk k done, its counts kept
-    done[static_cast<size_t>(k)] = 1;
+    stateOf[static_cast<size_t>(k)] = kDone;
     validOf[static_cast<size_t>(k)] = c.valid;
     causesOf[static_cast<size_t>(k)] = c.causes;
   };
@@ -311,25 +347,47 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
     reusedSets += c.count;
     return true;
   };
-  // this rank's chunks: k = rank, rank + ranks, ...
-  const int64_t R = ranks.size(), mine = nchunks > ranks.rank() ? (nchunks - ranks.rank() - 1) / R + 1 : 0;
-  for (int64_t i = 0; i < mine; ++i) sum.chunks_reused += takeIfDone(ranks.rank() + i * R);
+  // This rank's chunks are k = rank, rank + ranks, ... (its list). A chunk
+  // whose file is there but not whole is removed, so that once every rank has
+  // looked at its list a chunk's file there is whole: a rank that has finished
+  // its list helps the others from the ends of theirs, and each rank skips a
+  // chunk another has written (a rank's share of the join, or slower chunks,
+  // left one rank idle for a tenth of the job).
+  const int64_t R = ranks.size();
+  auto listSize = [&](int64_t r) { return nchunks > r ? (nchunks - r - 1) / R + 1 : int64_t{0}; };
+  const int64_t mine = listSize(ranks.rank());
+  for (int64_t i = 0; i < mine; ++i) {
+    const int64_t k = ranks.rank() + i * R;
+    const bool reused = takeIfDone(k);
+    sum.chunks_reused += reused;
+    std::error_code gone;
+    if (!reused && R > 1) fs::remove(chunkPath(chunks, k), gone);
+  }
+  if (R > 1) ranks.all(true);  // every rank has looked at its list
 
-  std::atomic<int64_t> nextChunk{0}, setsDone{reusedSets};
+  std::atomic<int64_t> nextChunk{0}, setsDone{reusedSets}, setsOfOthers{0}, chunksMade{0};
+  // helpStep[d]: how far this rank has gone down the list of rank + d; rank
+  // + d's helpers take every (R - 1)-th chunk of it, each from its own offset
+  // d, so that two helpers never make the same chunk
+  std::vector<std::atomic<int64_t>> helpStep(static_cast<size_t>(R));
+  std::atomic<bool> stopping{false};
   std::exception_ptr failure;
-  std::mutex mutex;  // guards done, validOf, causesOf and failure while the workers run
+  std::mutex mutex;  // guards stateOf, validOf, causesOf and failure while the workers run
   std::condition_variable chunkDone;
   auto worker = [&] {
     try {
       Simulator sim(model, o.simulator);
       SimulationResult r;
       std::vector<double> p(static_cast<size_t>(P));
-      for (int64_t i; (i = nextChunk++) < mine;) {
-        const int64_t k = ranks.rank() + i * R;
-        {
+      auto make = [&](int64_t k) {
+        auto take = [&] {  // k is this worker's to make
           std::lock_guard<std::mutex> lock(mutex);
-          if (done[static_cast<size_t>(k)]) continue;
-        }
+          if (stateOf[static_cast<size_t>(k)] != kMissing) return false;
+          stateOf[static_cast<size_t>(k)] = kMaking;
+          return true;
+        };
+        if (R > 1 && fs::exists(chunkPath(chunks, k))) return;  // another rank's (rank 0 joins it from the file)
+        if (!take()) return;
         Chunk c;
         c.first = k * o.chunk;
         c.count = std::min(o.chunk, total - c.first);
@@ -352,70 +410,74 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
         // Not synced: a chunk torn by a crash fails its checksum and is
         // computed again (a sync per chunk cost the job some 10 %).
         writeFileAtomically(chunkPath(chunks, k).string(), encode(c, P, T2), false);
+        ++chunksMade;
         {
           std::lock_guard<std::mutex> lock(mutex);
           validOf[static_cast<size_t>(k)] = c.valid();
           causesOf[static_cast<size_t>(k)] = c.causes;
-          done[static_cast<size_t>(k)] = 1;
-          if (failure) return;
+          stateOf[static_cast<size_t>(k)] = kDone;
         }
         chunkDone.notify_all();
+      };
+      for (int64_t i; !stopping && (i = nextChunk++) < mine;) make(ranks.rank() + i * R);
+      for (int64_t d = 1; d < R; ++d) {
+        const int64_t v = (ranks.rank() + d) % R, size = listSize(v);
+        for (int64_t j; !stopping && (j = size - d - helpStep[static_cast<size_t>(d)]++ * (R - 1)) >= 0;) make(v + j * R);
       }
     } catch (...) {
       {
         std::lock_guard<std::mutex> lock(mutex);
         if (!failure) failure = std::current_exception();
       }
-      nextChunk = nchunks;  // the others stop after their chunk
+      stopping = true;  // the others stop after their chunk
       chunkDone.notify_all();
     }
   };
   // Join the chunks, in order, into the final files while the workers run
-  // (joining afterwards took a seventh of the job). The headers, written with
-  // the largest possible count, take the final one at the end.
-  const std::string hp = common::npyHeader(common::NpyType::Float64, {total, P}), ht = common::npyHeader(common::NpyType::Float32, {total, nt, width}),
-                    hi = common::npyHeader(common::NpyType::Int64, {total});
-  std::optional<AtomicFile> fp, ft, fi;  // rank 0's
+  // (joining afterwards took a seventh of the job).
+  std::optional<JoinedFile> fp, ft, fi;  // rank 0's
   if (ranks.root()) {
-    fp.emplace((dir / "params.npy").string()), ft.emplace((dir / "trajectories.npy").string());
-    fi.emplace((dir / "index.npy").string());
-    fp->write(hp), ft->write(ht), fi->write(hi);
+    fp.emplace(dir / "params.npy", common::NpyType::Float64, std::vector<int64_t>{total, P});
+    ft.emplace(dir / "trajectories.npy", common::NpyType::Float32, std::vector<int64_t>{total, nt, width});
+    fi.emplace(dir / "index.npy", common::NpyType::Int64, std::vector<int64_t>{total});
   }
-  // rank 0 shows its share of the job (the others' run alike)
-  const int64_t share = R == 1 ? total : std::min(total, mine * o.chunk);
-  common::ProgressBar bar(R == 1 ? "simulating" : "simulating (rank 0's share of " + std::to_string(R) + ")", share,
+  // rank 0 shows the job: its own sets as they are made, the others' as it joins them
+  common::ProgressBar bar(R == 1 ? "simulating" : "simulating (" + std::to_string(R) + " ranks)", total,
                           o.progress && ranks.root());
   std::vector<std::thread> pool;
   for (int t = 0; t < o.threads; ++t) pool.emplace_back(worker);
   std::atomic<bool> finished{false};
   std::thread reporter([&] {
     while (!finished) {
-      bar.update(setsDone.load());
+      bar.update(setsDone + setsOfOthers);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   });
 
-  // Rank 0 joins chunk after chunk as it is done: its own workers say so; the
-  // other ranks' chunks are taken once their files are there (written
+  // Rank 0 joins chunk after chunk as it is done: the ones its workers make
+  // once they say so, the others once their files are there (written
   // atomically, so a file there is whole), until every rank has finished.
-  bool othersFinished = R == 1, stopJoining = false;  // guarded by mutex
+  bool ranksFinished = false, stopJoining = false;  // guarded by mutex
   auto awaitChunk = [&](int64_t k, ChunkFile& c) {  // false: stop (a failure)
     std::unique_lock<std::mutex> lock(mutex);
-    if (k % R == ranks.rank() || done[static_cast<size_t>(k)]) {
-      chunkDone.wait(lock, [&] { return done[static_cast<size_t>(k)] || failure || stopJoining; });
-      if (failure || stopJoining) return false;
-      lock.unlock();
-      if (!decode(chunkPath(chunks, k), P, T2, c) || c.valid != validOf[static_cast<size_t>(k)])
-        throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
-      return true;
-    }
     for (;;) {
       if (failure || stopJoining) return false;
-      const bool last = othersFinished;
+      const char state = stateOf[static_cast<size_t>(k)];
+      if (state == kMaking || (R == 1 && state == kMissing && !ranksFinished)) {  // this rank's workers say when
+        chunkDone.wait(lock);
+        continue;
+      }
+      const bool last = ranksFinished;
       lock.unlock();
       const bool whole = readWhole(k, c);  // read unlocked, recorded under the lock
       lock.lock();
+      if (state == kDone) {
+        if (!whole || c.valid != validOf[static_cast<size_t>(k)])
+          throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
+        return true;
+      }
       if (whole) {
+        if (stateOf[static_cast<size_t>(k)] == kMissing) setsOfOthers += c.count;
         record(k, c);
         return true;
       }
@@ -433,17 +495,14 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       const auto v = static_cast<size_t>(c.valid);
       const char* index = c.bytes.data() + c.payload_at;
       const char* params = index + v * 8;
-      fp->write(params, v * static_cast<size_t>(P) * 8);
-      ft->write(params + v * static_cast<size_t>(P) * 8, v * static_cast<size_t>(T2) * 4);
-      fi->write(index, v * 8);
+      fp->append(params, v * static_cast<size_t>(P) * 8);
+      ft->append(params + v * static_cast<size_t>(P) * 8, v * static_cast<size_t>(T2) * 4);
+      fi->append(index, v * 8);
     }
   };
   // the final counts into the headers, then the files into place
   auto commitFiles = [&] {
-    fp->overwrite(0, common::npyHeader(common::NpyType::Float64, {sum.valid, P}, hp.size()));
-    ft->overwrite(0, common::npyHeader(common::NpyType::Float32, {sum.valid, nt, width}, ht.size()));
-    fi->overwrite(0, common::npyHeader(common::NpyType::Int64, {sum.valid}, hi.size()));
-    fp->commit(), ft->commit(), fi->commit();
+    fp->commit({sum.valid, P}), ft->commit({sum.valid, nt, width}), fi->commit({sum.valid});
   };
   std::exception_ptr joinFailure;
   std::thread joiner;
@@ -453,7 +512,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
         joinChunks();
       } catch (...) {
         joinFailure = std::current_exception();
-        nextChunk = nchunks;
+        stopping = true;
       }
     });
   for (auto& t : pool) t.join();
@@ -462,7 +521,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   const bool allFinished = R == 1 || ranks.all(!failure);
   {
     std::lock_guard<std::mutex> lock(mutex);
-    othersFinished = true, stopJoining = !allFinished;
+    ranksFinished = true, stopJoining = !allFinished;
   }
   chunkDone.notify_all();
   if (joiner.joinable()) joiner.join();
@@ -480,8 +539,16 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
         joinFailure = std::current_exception();
       }
     }
-    // the others wait for rank 0's files
-    if (!ranks.all(!joinFailure)) {
+    // the others wait for rank 0's files; each rank's counts of chunks made and reused go along
+    const int64_t mineToAll[3] = {joinFailure ? 0 : 1, chunksMade, sum.chunks_reused};
+    std::vector<int64_t> fromAll(static_cast<size_t>(3 * R));
+    ranks.allGather(mineToAll, sizeof mineToAll, fromAll.data());
+    sum.chunks_reused = 0;
+    for (int64_t r = 0; r < R; ++r) {
+      sum.chunks_made.push_back(fromAll[static_cast<size_t>(3 * r + 1)]);
+      sum.chunks_reused += fromAll[static_cast<size_t>(3 * r + 2)];
+    }
+    if (fromAll[0] == 0) {
       if (joinFailure) std::rethrow_exception(joinFailure);
       throw std::runtime_error("rank 0 could not join the chunks (its message says why)");
     }
@@ -492,8 +559,8 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   }
   if (failure) std::rethrow_exception(failure);
   if (joinFailure) std::rethrow_exception(joinFailure);
-  bar.finish(setsDone.load());
-  if (R == 1) commitFiles();
+  bar.finish(setsDone + setsOfOthers);
+  if (R == 1) commitFiles(), sum.chunks_made = {chunksMade};
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   nlohmann::json meta;
@@ -521,17 +588,13 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   meta["files"] = {{"params.npy", "valid x parameters, float64"},
                    {"trajectories.npy", "valid x samples x (2 outputs), float32, x then y"},
                    {"index.npy", "valid, int64: each row's set number"}};
-  // Checksums of the files as written (read back: the headers were completed last).
-  for (const char* f : {"params.npy", "trajectories.npy", "index.npy"}) {
-    const common::NpyArray a((dir / f).string());
-    meta["checksums"][f] = {{"bytes", a.file().size()}, {"xxh3", common::xxh3Hex(a.file())}};
-  }
+  meta["checksums"] = {{"params.npy", fp->checksum()}, {"trajectories.npy", ft->checksum()}, {"index.npy", fi->checksum()}};
   meta["tolerances"] = {{"rtol", tolerances.rtol}, {"atol", tolerances.atol}};
   meta["versions"] = {{"mechsynth", "0.1.0"}, {"sundials", multibody::sundialsVersion()}};
   writeFileAtomically((dir / "meta.json").string(), meta.dump(1) + "\n");
   // how this run made it: not the data's description, so apart from meta.json
   const nlohmann::json run{{"threads", o.threads}, {"ranks", R}, {"wall_s", sum.wall_s},
-                           {"chunks_reused", sum.chunks_reused}};
+                           {"chunks_reused", sum.chunks_reused}, {"chunks_made_by_rank", sum.chunks_made}};
   writeFileAtomically((dir / "run.json").string(), run.dump(1) + "\n");
   // The final files are in place: the chunks are no longer needed.
   fs::remove(chunks / "incomplete");
@@ -630,18 +693,27 @@ DatasetReader::DatasetReader(const std::vector<std::string>& folders, DatasetChe
       const std::pair<const char*, const common::NpyArray*> files[] = {
           {"params.npy", &part.params}, {"trajectories.npy", &part.trajectories}, {"index.npy", &part.index}};
       for (const auto& [name, array] : files) {
+        // data_xxh3: of the bytes after the header, whose fields are checked
+        // above (written so since the join hashes as it writes); xxh3: of the
+        // whole file (folders written before)
         std::string sum;
         uint64_t bytes = 0;
+        bool wholeFile = false;
         try {
-          bytes = meta["checksums"].at(name).at("bytes");
-          sum = meta["checksums"].at(name).at("xxh3");
+          const auto& entry = meta["checksums"].at(name);
+          bytes = entry.at("bytes");
+          wholeFile = !entry.contains("data_xxh3");
+          sum = entry.at(wholeFile ? "xxh3" : "data_xxh3");
+          if (!wholeFile && entry.at("header_bytes").get<uint64_t>() != array->headerBytes())
+            fail("/" + std::string(name) + " has a header of " + std::to_string(array->headerBytes()) +
+                 " bytes, meta.json says " + std::to_string(entry.at("header_bytes").get<uint64_t>()));
         } catch (const nlohmann::json::exception& e) {
           fail("/meta.json: no checksum of " + std::string(name));
         }
         if (array->file().size() != bytes)
           fail("/" + std::string(name) + " holds " + std::to_string(array->file().size()) + " bytes, meta.json says " +
                std::to_string(bytes));
-        if (check == DatasetCheck::Full && common::xxh3Hex(array->file()) != sum)
+        if (check == DatasetCheck::Full && common::xxh3Hex(wholeFile ? array->file() : array->payload()) != sum)
           fail("/" + std::string(name) + " does not match its checksum in meta.json (damaged or changed since written)");
       }
     }

@@ -8,10 +8,12 @@
 // memory stays bounded (threads x chunk) and a killed run resumes from the
 // chunks on disk. The chunks are then joined in order into the final files,
 // so the output does not depend on the thread count. Under MPI the ranks
-// share one job: rank r computes the chunks k = r mod the ranks (into the
-// same folder, which must be shared), and rank 0 joins them all once every
-// rank is done; the files are byte for byte those of one process, and a rerun
-// with any number of ranks or threads resumes from the chunks on disk.
+// share one job: rank r's list is the chunks k = r mod the ranks (into the
+// same folder, which must be shared); a rank done with its list makes the
+// others' from their ends (skipping those whose files are there), and rank 0
+// joins them all in order as their files appear; the files are byte for byte
+// those of one process, and a rerun with any number of ranks or threads
+// resumes from the chunks on disk.
 // A shard K/M takes the positions K mod M of the sets' order (for a grid, a
 // fixed permutation that spreads every shard over the whole grid): M jobs
 // each make one, and a reader takes the M folders together.
@@ -61,6 +63,10 @@ struct DatasetSummary {
   int64_t requested = 0, valid = 0, singular = 0;
   std::map<std::string, int64_t> causes;  ///< singular sets by cause
   int64_t chunks = 0, chunks_reused = 0;
+  /// Chunks each rank simulated, by rank: their sum exceeds the chunks not
+  /// reused by the few that two ranks made alike where a rank helping
+  /// another met it in its list.
+  std::vector<int64_t> chunks_made;
   double wall_s = 0.0;
   bool already_complete = false;
 };
@@ -79,8 +85,10 @@ std::string singularCategory(const multibody::SimulationSummary& s);
 /// whole); the folders must come from the same linkage file.
 /// How much of a dataset folder is checked when it is opened. Header: the
 /// files' sizes against meta.json, the arrays' shapes and counts, every value
-/// finite. Full: also each file's XXH3 checksum (meta.json "checksums"; what
-/// `xxhsum -H3` prints), which catches a flipped byte anywhere.
+/// finite. Full: also the XXH3 checksum of each file's data, the bytes after
+/// its header (meta.json "checksums"; what `xxhsum -H3` prints of them), which
+/// catches a flipped byte anywhere in the data (the header's fields are
+/// checked one by one; folders of earlier versions: the whole file's).
 enum class DatasetCheck { Header, Full };
 
 class DatasetReader final : public surrogate::TrainingData {

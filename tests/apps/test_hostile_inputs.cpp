@@ -16,6 +16,7 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include "common/checksum.hpp"
 #include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
@@ -208,6 +209,22 @@ TEST_CASE("hostile: damaged dataset files are refused by train and by a rerun of
   m["counts"]["singular_by_cause"].begin().value() = m["counts"]["singular_by_cause"].begin().value().get<int64_t>() + 1;
   write(counts / "meta.json", m.dump(1));
   CHECK_SAYS(run(train + counts.string()), 2, "meta.json counts");
+  // A header of another length than meta.json says (the data's checksum does not cover it).
+  const fs::path header = copy("header");
+  m = meta;
+  m["checksums"]["params.npy"]["header_bytes"] = m["checksums"]["params.npy"]["header_bytes"].get<int64_t>() + 64;
+  write(header / "meta.json", m.dump(1));
+  CHECK_SAYS(run(train + header.string()), 2, "params.npy has a header of");
+  // A folder of an earlier version, whose checksums are of the whole files:
+  // read, and a flipped byte still caught.
+  const fs::path earlier = copy("earlier");
+  m = meta;
+  for (const char* f : {"params.npy", "trajectories.npy", "index.npy"})
+    m["checksums"][f] = {{"bytes", fs::file_size(earlier / f)}, {"xxh3", mechsynth::common::xxh3Hex(slurp(earlier / f))}};
+  write(earlier / "meta.json", m.dump(1));
+  CHECK(run(train + earlier.string()).code == 0);
+  flip(earlier / "params.npy", fs::file_size(earlier / "params.npy") - 3);
+  CHECK_SAYS(run(train + earlier.string()), 2, "params.npy does not match its checksum");
   // The same folder twice would put the validation sets among the training sets.
   CHECK_SAYS(run(train + good.string() + " " + good.string()), 2, "is given twice");
   CHECK_SAYS(run(train + good.string() + " " + copy("again").string()), 2, "is in more than one of the folders");
