@@ -42,11 +42,10 @@ round() {
   pair=$(timed pair bash -c "\"\$0\" \"\$@\" --out '$work/d$ext' & \"\$0\" \"\$@\" --out '$work/e$ext'; wait" "$bin" "${cmd[@]}" --threads 1)
   rm -rf "$work"/d$ext* "$work"/e$ext*
 }
-report() {  # what, then the rounds' "base ranks threads pair" lines on stdin
-  awk -v what="$1" '
-    { b[NR] = $1; r[NR] = $2; t[NR] = $3; p[NR] = $4
-      printf "  round %d: 1x1 %6.2f s | 2 ranks %6.2f s (%.2fx) | 2 threads %6.2f s (%.2fx) | 2 lone at once %6.2f s (ceiling %.2f)\n",
-             NR, $1, $2, $1 / $2, $3, $1 / $3, $4, 2 * $1 / $4 }'
+report() {  # round number; prints that round's times and ratios
+  awk -v i="$1" -v b="$base" -v r="$ranks" -v t="$threads" -v p="$pair" 'BEGIN {
+    printf "  round %d: 1x1 %6.2f s | 2 ranks %6.2f s (%.2fx) | 2 threads %6.2f s (%.2fx) | 2 lone at once %6.2f s (ceiling %.2f)\n",
+           i, b, r, b / r, t, b / t, p, 2 * b / p }'
 }
 summary() {  # the rounds' lines on stdin: medians of the per-round ratios
   local lines
@@ -65,7 +64,7 @@ for i in $(seq 1 "$rounds"); do
   round job ""
   for f in params.npy trajectories.npy index.npy meta.json; do cmp "$work/a/$f" "$work/b/$f" && cmp "$work/a/$f" "$work/c/$f"; done
   lines+="$base $ranks $threads $pair"$'\n'
-  tail -n 1 <<< "${lines%$'\n'}" | report dataset | sed "s/round 1/round $i/"
+  report "$i"
 done
 summary <<< "${lines%$'\n'}"
 echo "  every round's three folders: the same bytes"
@@ -79,7 +78,7 @@ for i in $(seq 1 "$rounds"); do
   round train ".msnet"
   cmp "$work/b.msnet" "$work/c.msnet"
   lines+="$base $ranks $threads $pair"$'\n'
-  tail -n 1 <<< "${lines%$'\n'}" | report train | sed "s/round 1/round $i/"
+  report "$i"
   echo "    2 ranks' $(grep gathers "$work/ranks.log" | sed 's/^ *//')"
 done
 summary <<< "${lines%$'\n'}"

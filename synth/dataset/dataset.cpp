@@ -332,7 +332,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   int64_t reusedSets = 0;
   // chunk k as the job wrote it (complete and intact), read into c
   auto readWhole = [&](int64_t k, ChunkFile& c) {
-    return fs::exists(chunkPath(chunks, k)) && decode(chunkPath(chunks, k), P, T2, c) && c.first == k * o.chunk &&
+    return decode(chunkPath(chunks, k), P, T2, c) && c.first == k * o.chunk &&  // (false for a missing file)
            c.count == std::min(o.chunk, total - k * o.chunk);
   };
   auto record = [&](int64_t k, const ChunkFile& c) {  // chunk k done, its counts kept
@@ -380,14 +380,12 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       SimulationResult r;
       std::vector<double> p(static_cast<size_t>(P));
       auto make = [&](int64_t k) {
-        auto take = [&] {  // k is this worker's to make
-          std::lock_guard<std::mutex> lock(mutex);
-          if (stateOf[static_cast<size_t>(k)] != kMissing) return false;
-          stateOf[static_cast<size_t>(k)] = kMaking;
-          return true;
-        };
         if (R > 1 && fs::exists(chunkPath(chunks, k))) return;  // another rank's (rank 0 joins it from the file)
-        if (!take()) return;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (stateOf[static_cast<size_t>(k)] != kMissing) return;
+          stateOf[static_cast<size_t>(k)] = kMaking;  // this worker's to make
+        }
         Chunk c;
         c.first = k * o.chunk;
         c.count = std::min(o.chunk, total - c.first);
@@ -704,9 +702,10 @@ DatasetReader::DatasetReader(const std::vector<std::string>& folders, DatasetChe
           bytes = entry.at("bytes");
           wholeFile = !entry.contains("data_xxh3");
           sum = entry.at(wholeFile ? "xxh3" : "data_xxh3");
-          if (!wholeFile && entry.at("header_bytes").get<uint64_t>() != array->headerBytes())
+          const uint64_t header = wholeFile ? array->headerBytes() : entry.at("header_bytes").get<uint64_t>();
+          if (header != array->headerBytes())
             fail("/" + std::string(name) + " has a header of " + std::to_string(array->headerBytes()) +
-                 " bytes, meta.json says " + std::to_string(entry.at("header_bytes").get<uint64_t>()));
+                 " bytes, meta.json says " + std::to_string(header));
         } catch (const nlohmann::json::exception& e) {
           fail("/meta.json: no checksum of " + std::string(name));
         }
