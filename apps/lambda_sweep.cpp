@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -54,9 +55,12 @@ std::vector<SweepPoint> trainSweep(const LambdaSweep& s) {
     t.opt.ranks = &common::loneProcess();
     t.resume = fs::exists(t.out + ".checkpoint");
     t.progress = s.progress && ranks.root(), t.quiet = true;
-    std::cerr << (ranks.size() > 1 ? "rank " + std::to_string(ranks.rank()) + ": " : std::string()) << "network "
-              << k + 1 << "/" << count << ": lambda = " << lambda << ", seed " << seed << ", " << s.epochs
-              << " epochs -> " << t.out << "\n";
+    // one write per line: the ranks' lines reach mpirun's stderr whole, not cut into one another
+    std::ostringstream line;
+    line << (ranks.size() > 1 ? "rank " + std::to_string(ranks.rank()) + ": " : std::string()) << "network " << k + 1
+         << "/" << count << ": lambda = " << lambda << ", seed " << seed << ", " << s.epochs << " epochs -> " << t.out
+         << "\n";
+    std::cerr << line.str() << std::flush;
     const auto history = runTrain(t);
     mine.push_back({{"k", k}, {"network", t.out}, {"val_mean", history.back().val_rmse_mm},
                     {"val_median", history.back().val_rmse_median_mm}});
