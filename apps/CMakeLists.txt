@@ -8,6 +8,8 @@ add_executable(mechsynth
   bench_synth.cpp
   bench_ranks.cpp
   simulate.cpp
+  parameter_values.cpp
+  cognates.cpp
   dataset.cpp
   train.cpp
   train_paths.cpp

@@ -37,6 +37,8 @@ void addTrainCommand(CLI::App& app);
 void addTrainPathsCommand(CLI::App& app);
 /// `mechsynth synth MODEL --target T.csv --method M`: one synthesis.
 void addSynthCommand(CLI::App& app);
+/// `mechsynth cognates MODEL --out DIR`: a four-bar's cognates (cognates.cpp).
+void addCognatesCommand(CLI::App& app);
 /// `mechsynth compare`: every method on the paper's protocol, with a report.
 void addCompareCommand(CLI::App& app);
 /// `mechsynth demo`: dataset, three networks, comparison, in minutes.

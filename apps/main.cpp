@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   mechsynth::apps::addTrainPathsCommand(app);
   mechsynth::apps::addSynthCommand(app);
   mechsynth::apps::addCompareCommand(app);
+  mechsynth::apps::addCognatesCommand(app);
   mechsynth::apps::addDemoCommand(app);
   mechsynth::apps::addBenchCommand(app);
   mechsynth::apps::requireWholeNumbers(app);

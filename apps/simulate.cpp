@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "apps/commands.hpp"
+#include "apps/parameter_values.hpp"
 #include "common/atomic_file.hpp"
 #include "apps/simulation_report.hpp"
 #include "multibody/analysis/derivative_check.hpp"
@@ -26,37 +27,6 @@ struct SimulateOptions {
   int ghosts = 6;
   double rtol = 0, atol = 0;  // 0: the analysis's default
 };
-
-// Applies NAME=VALUE overrides to the nominal parameters; bad input exits 2.
-std::vector<double> parameterValues(const multibody::Model& m, const std::vector<std::string>& sets) {
-  std::vector<double> p = m.nominal();
-  for (const auto& s : sets) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos) throw ExitError(2, "--set " + s + ": expected NAME=VALUE");
-    const std::string name = s.substr(0, eq), text = s.substr(eq + 1);
-    const auto k = m.findParameter(name);
-    if (!k) {
-      const std::string near = multibody::nearestName(name, m.parameterNames());
-      throw ExitError(2, "--set " + s + ": the model has no parameter '" + name + "'" +
-                             (near.empty() ? "" : "; did you mean '" + near + "'?"));
-    }
-    double v = 0.0;
-    size_t used = 0;
-    try {
-      v = std::stod(text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != text.size() || text.empty() || !std::isfinite(v))
-      throw ExitError(2, "--set " + s + ": '" + text + "' is not a number");
-    const auto& q = m.parameters()[k->u()];
-    if (v < q.lower || v > q.upper)
-      throw ExitError(2, "--set " + s + ": outside the range [" + std::to_string(q.lower) + ", " +
-                             std::to_string(q.upper) + "] of '" + name + "'");
-    p[k->u()] = v;
-  }
-  return p;
-}
 
 int runSimulate(const SimulateOptions& o) {
   using namespace mechsynth::multibody;

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/cognate_files.hpp"
 #include "apps/commands.hpp"
 #include "apps/overlay_svg.hpp"
 #include "multibody/format/linkage_format.hpp"
@@ -17,7 +18,7 @@ namespace mechsynth::apps {
 namespace {
 
 struct SynthCommand {
-  std::string model, target, surrogate, method, out, svg, json;  // method: hybrid, global for a path without a network
+  std::string model, target, surrogate, method, out, svg, json, cognates;  // method: hybrid, global for a path without a network
   std::vector<std::string> vars, bounds, start;
   synth::SolverOptions opt;
   double tol = 1e-9;
@@ -136,6 +137,7 @@ int runSynth(SynthCommand& c) {
   const synth::PathDefects defects = synth::pathDefects(model, r.parameters, r.order_excess);
   std::cout << "  defects: " << defects.text() << "\n";
   if (!c.out.empty()) common::writeFileAtomically(c.out, multibody::writeLinkage(model, r.parameters));
+  if (!c.cognates.empty()) writeCognateFiles(model, r.parameters, c.cognates, std::cout);
   if (!c.json.empty()) common::writeFileAtomically(c.json, summaryJson(r, model).dump(1) + "\n");
   if (!c.svg.empty()) {
     Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.size()), 2)};
@@ -183,6 +185,8 @@ void addSynthCommand(CLI::App& app) {
                   "one cycle of the model's span); default: free exactly when the target has no t column")
       ->check(CLI::IsMember({"given", "free"}));
   cmd->add_option("--out", c->out, "write the found mechanism as a linkage file");
+  cmd->add_option("--cognates", c->cognates, "a four-bar: write the result's two cognates (cognate_left.linkage, "
+                  "cognate_right.linkage, the one that keeps the timing) into this folder");
   cmd->add_option("--svg", c->svg, "overlay of target and achieved trajectories");
   cmd->add_option("--json", c->json, "summary (method, parameters, rmse_mm, objective, simulator_calls, wall_s, termination)");
   cmd->callback([c] {

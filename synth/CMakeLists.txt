@@ -9,6 +9,7 @@ add_library(synth
   synthesis/simulator_physics.cpp
   synthesis/synthesis.cpp
   synthesis/path_defects.cpp
+  synthesis/cognates.cpp
   synthesis/path_alignment.cpp
   synthesis/placement.cpp
   synthesis/path_descriptor.cpp

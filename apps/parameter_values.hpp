@@ -1,0 +1,15 @@
+// The model's parameters with a command's --set NAME=VALUE overrides.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "multibody/model/model.hpp"
+
+namespace mechsynth::apps {
+
+/// The nominal parameters with each NAME=VALUE applied; bad input exits 2
+/// (ExitError) naming the option, with the nearest parameter's name.
+std::vector<double> parameterValues(const multibody::Model& m, const std::vector<std::string>& sets);
+
+}  // namespace mechsynth::apps

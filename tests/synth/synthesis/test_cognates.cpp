@@ -1,0 +1,156 @@
+// The Roberts-Chebyshev cognates (cognates.hpp): on 200 random four-bars of
+// each circuit of the nine-variable four-bar that complete the cycle, and on
+// random sets of the paper's four-bar, both cognates, simulated from their
+// linkage text, trace the original's timed trajectory within 1e-9 of its
+// size; their pivots form the triangle similar to the coupler's (closed
+// form); the right one is a four-bar driven from a fixed pivot; a model
+// without cognates is refused saying why.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <complex>
+#include <random>
+
+#include "multibody/format/linkage_format.hpp"
+#include "multibody/integrator/simulator.hpp"
+#include "multibody/model/geometry.hpp"
+#include "synth/synthesis/cognates.hpp"
+#include "synth/synthesis/path_defects.hpp"
+
+using namespace mechsynth;
+
+namespace {
+
+const std::string kDir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+
+// Random parameter sets of m in its box whose motion completes the span.
+std::vector<std::vector<double>> completing(const multibody::Model& m, int n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  multibody::Simulator sim(m, multibody::SimulatorOptions::outputsOnly());
+  std::vector<std::vector<double>> sets;
+  while (static_cast<int>(sets.size()) < n) {
+    std::vector<double> p;
+    for (const auto& q : m.parameters()) p.push_back(std::uniform_real_distribution<double>(q.lower, q.upper)(rng));
+    if (sim.run(p).summary.ok()) sets.push_back(p);
+  }
+  return sets;
+}
+
+// The point's world position at t0.
+std::complex<double> at(const multibody::Model& m, const std::string& point, std::span<const double> p) {
+  const auto& e = m.points()[m.findPoint(point)->u()].p0;
+  return {e.x.eval<double>(p), e.y.eval<double>(p)};
+}
+
+// The largest distance between the two runs' output points, over all samples (both must complete).
+double deviation(const multibody::Model& a, const multibody::Model& b, std::span<const double> p) {
+  multibody::SimulatorOptions o = multibody::SimulatorOptions::outputsOnly();
+  o.rtol = 1e-12;
+  const auto ra = multibody::Simulator(a, o).run(p), rb = multibody::Simulator(b, o).run(p);
+  REQUIRE(ra.summary.ok());
+  REQUIRE(rb.summary.ok());
+  return (ra.points.leftCols(2) - rb.points.leftCols(2)).rowwise().norm().maxCoeff();
+}
+
+double size(const multibody::Model& m, std::span<const double> p) {
+  const Eigen::MatrixXd c = multibody::Simulator(m, {}).run(p).points.leftCols(2);
+  return std::sqrt((c.rowwise() - c.colwise().mean()).rowwise().squaredNorm().mean());
+}
+
+void checkCognates(const multibody::Model& m, std::span<const double> p, const char* O1, const char* O2,
+                   const char* A, const char* B, const char* D) {
+  const auto cognates = synth::fourBarCognates(m, p);
+  REQUIRE(cognates.size() == 2);
+  CHECK(cognates[0].name == "left");
+  CHECK(cognates[1].name == "right");
+  CHECK(cognates[1].timed);
+  const double L = size(m, p);
+  const std::complex<double> z = (at(m, D, p) - at(m, A, p)) / (at(m, B, p) - at(m, A, p));
+  const std::complex<double> o3 = at(m, O1, p) + z * (at(m, O2, p) - at(m, O1, p));
+  for (const auto& c : cognates) {
+    // the file is the cognate: read back, it traces the original's trajectory
+    const multibody::Model read = multibody::parseLinkage(c.text, "cognate_" + c.name + ".linkage");
+    CHECK(deviation(m, read, p) <= 1e-9 * L);
+    // its pivots: one of the original's and the third, O3
+    const auto& joints = read.joints();
+    std::vector<std::complex<double>> pivots;
+    for (const auto& j : joints)
+      if (j.i.value == 0 || j.j.value == 0) pivots.push_back(at(read, read.points()[j.at.u()].name, p));
+    REQUIRE(pivots.size() == 2);
+    const std::complex<double> kept = at(m, c.name == "left" ? O1 : O2, p);
+    CHECK(std::min(std::abs(pivots[0] - kept), std::abs(pivots[1] - kept)) <= 1e-9 * L);
+    CHECK(std::min(std::abs(pivots[0] - o3), std::abs(pivots[1] - o3)) <= 1e-9 * L);
+  }
+  // the right cognate is a four-bar driven at a fixed pivot, its crank (1 - z) times the original's
+  const auto shape = synth::fourBarShape(cognates[1].model);
+  REQUIRE(shape);
+  const auto links = synth::fourBarLinks(cognates[1].model, *shape, p);
+  const auto original = synth::fourBarLinks(m, *synth::fourBarShape(m), p);
+  CHECK(links.crank == doctest::Approx(std::abs(1.0 - z) * original.crank).epsilon(1e-12));
+  CHECK(links.rocker == doctest::Approx(std::abs(z - 1.0) * original.coupler).epsilon(1e-12));
+}
+
+}  // namespace
+
+TEST_CASE("cognates of 200 random nine-variable four-bars of each circuit trace the original's trajectory") {
+  for (const char* file : {"classical/fourbar9.linkage", "classical/fourbar9_circuit2.linkage"}) {
+    CAPTURE(file);
+    const multibody::Model m = multibody::loadLinkage(kDir + file);
+    const auto sets = completing(m, 200, 31);
+    for (size_t k = 0; k < sets.size(); ++k) {
+      CAPTURE(k);
+      checkCognates(m, sets[k], "O1", "O2", "A", "B", "C");
+    }
+  }
+}
+
+TEST_CASE("cognates of the paper's four-bar trace its trajectory, at other parameters from the same files") {
+  const multibody::Model m = multibody::loadLinkage(kDir + "fourbar_paper.linkage");
+  const auto sets = completing(m, 40, 32);
+  for (size_t k = 0; k < sets.size(); ++k) {
+    CAPTURE(k);
+    checkCognates(m, sets[k], "O1", "O2", "A", "B", "E");
+  }
+  // a cognate's file holds the original's parameters: at another set it is that set's cognate
+  const auto cognates = synth::fourBarCognates(m, sets[0]);
+  for (const auto& c : cognates) CHECK(deviation(m, c.model, sets[1]) <= 1e-9 * size(m, sets[1]));
+}
+
+TEST_CASE("a model without cognates is refused saying why") {
+  const std::string fourbar = R"(units length mm  angle deg  time s
+point O1 = (0, 0)
+point O2 = (200, 40)
+point A  = (70, 120)
+point B  = (280, 120)
+point E  = (A + B) / 2
+body crank   O1 A
+body coupler A B E
+body rocker  O2 B
+revolute O1 ground crank
+revolute A  crank coupler
+revolute B  coupler rocker
+revolute O2 rocker ground
+drive crank angle = 30 * t
+simulate t = 0 .. 1  samples 50
+)";
+  const auto refused = [](const std::string& text, const std::string& why) {
+    const multibody::Model m = multibody::parseLinkage(text);
+    try {
+      synth::fourBarCognates(m, m.nominal());
+      FAIL("no error");
+    } catch (const std::invalid_argument& e) {
+      CHECK(std::string(e.what()).find(why) != std::string::npos);
+    }
+  };
+  refused(fourbar + "output A\n", "is a joint of the coupler");
+  const multibody::Model sixbar = multibody::loadLinkage(kDir + "watt_sixbar.linkage");
+  CHECK_THROWS_WITH_AS(synth::fourBarCognates(sixbar, sixbar.nominal()), doctest::Contains("four-bar"),
+                       std::invalid_argument);
+  // a crank's point: the model is a four-bar, the point is not on its coupler
+  std::string crankPoint = fourbar;
+  crankPoint.replace(crankPoint.find("body crank   O1 A"), 17, "point K = (30, 60)\nbody crank   O1 A K");
+  refused(crankPoint + "output K\n", "on the coupler");
+  // the coupler point's cognates exist: this one is accepted
+  const multibody::Model ok = multibody::parseLinkage(fourbar + "output E\n");
+  CHECK(synth::fourBarCognates(ok, ok.nominal()).size() == 2);
+}
