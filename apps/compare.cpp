@@ -136,6 +136,7 @@ std::string runCompare(const CompareJob& job) {
 
   nlohmann::json j;
   j["timing"] = job.timing, j["points"] = opt.free_points;
+  j["noise"] = opt.noise, j["noise_relative"] = opt.noise_relative;
   j["cases"] = job.opt.cases, j["seed"] = job.opt.seed, j["protocol"] =
       "uniform random parameter sets in the model's ranges that complete the motion; every method on every case; "
       "RMSE = sqrt(mean_k |E_k - Ehat_k|^2) of the estimate's simulated trajectory";
@@ -279,6 +280,25 @@ void addCompareCommand(CLI::App& app) {
                   "mechanism, fitted with free timing)")
       ->check(CLI::IsMember({"given", "free"}));
   cmd->add_option("--points", c->opt.free_points, "points per untimed case (default 10)")->check(CLI::Range(3, 100000));
+  cmd->add_option_function<std::string>(
+         "--noise",
+         [c](const std::string& v) {
+           std::string n = v;
+           c->opt.noise_relative = !n.empty() && n.back() == '%';
+           if (c->opt.noise_relative) n.pop_back();
+           size_t used = 0;
+           double x = -1;
+           try {
+             x = std::stod(n, &used);
+           } catch (const std::exception&) {
+             used = 0;
+           }
+           if (used == 0 || used != n.size() || !(x >= 0) || !std::isfinite(x))
+             throw CLI::ValidationError("--noise", "'" + v + "' is not a length or a percentage (0.05, 0.5%)");
+           c->opt.noise = c->opt.noise_relative ? x / 100 : x;
+         },
+         "Gaussian noise on every target point's x and y: a standard deviation in the model's length unit, or "
+         "with % in percent of the target's size (its RMS radius)");
   cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
   cmd->add_option("--lambda-sweep", c->sweep.data, "dataset folders: train (or take) one network per lambda and "
                                                    "add the curve of RMSE against lambda");

@@ -99,7 +99,7 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
   // the cases: uniform draws in the ranges (off any grid), kept if they complete the motion
   std::vector<CaseResult> cases;
   {
-    std::mt19937_64 rng(o.seed);
+    std::mt19937_64 rng(o.seed), noise(o.seed ^ 0x6e6f697365ULL);
     multibody::Simulator sim(model, {});
     multibody::SimulationResult r;
     while (static_cast<int>(cases.size()) < o.cases) {
@@ -114,6 +114,10 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
       if (o.free_points > 0) c.target = pathAt(model, p, o.free_points, rng);
       const Eigen::RowVector2d mean = c.target.colwise().mean();
       c.size = std::sqrt((c.target.rowwise() - mean).rowwise().squaredNorm().mean());
+      if (o.noise > 0) {
+        std::normal_distribution<double> g(0.0, o.noise_relative ? o.noise * c.size : o.noise);
+        for (Eigen::Index k = 0; k < c.target.size(); ++k) c.target.data()[k] += g(noise);
+      }
       cases.push_back(std::move(c));
     }
   }

@@ -24,7 +24,7 @@ struct ComparedMethod {
 struct CaseResult {
   std::vector<double> truth;            ///< the case's parameters
   Eigen::MatrixXd target;               ///< its trajectory (T x 2), or a path's points
-  double size = 0;                      ///< the RMS distance of the target's points from their centroid
+  double size = 0;                      ///< the RMS distance of the target's points from their centroid (before noise)
   std::vector<SynthesisResult> result;  ///< per method, in the order given
 };
 
@@ -46,6 +46,12 @@ struct ComparisonOptions {
   /// > 0: untimed cases, paths of that many points at random instants of the
   /// cycle (sorted, seeded), which every method fits with free timing.
   int free_points = 0;
+  /// > 0: each target point moved by Gaussian noise of this standard deviation
+  /// on x and y [length], or of this share of the target's size when
+  /// noise_relative (a measurement: no design reaches it exactly). Seeded
+  /// apart from the cases, which stay those without noise.
+  double noise = 0;
+  bool noise_relative = false;
   const common::Ranks* ranks = nullptr;  ///< the processes sharing the cases (null: this one alone)
 };
 

@@ -355,6 +355,8 @@ const char* synthesisStopName(SynthesisStop s) {
   switch (s) {
     case SynthesisStop::TargetReached: return "target reached";
     case SynthesisStop::Converged: return "converged";
+    case SynthesisStop::NoiseLevel: return "noise level";
+    case SynthesisStop::Agreed: return "agreed";
     case SynthesisStop::BudgetUsed: return "budget used";
     case SynthesisStop::NetworkEstimate: return "network estimate";
     case SynthesisStop::Singular: return "singular";
@@ -392,6 +394,7 @@ nlopt::algorithm algorithmByName(const std::string& name) {
 struct Stop {
   SynthesisStop reason = SynthesisStop::Failed;
   std::string text;
+  bool stationary = false;  ///< ended at a first-order minimum (LM's gradient test)
 };
 
 Stop resultOf(nlopt::result r) {
@@ -475,6 +478,28 @@ struct BoxLeastSquares {
   bool geodesic = false;  ///< bend each step along the valley (a path's valleys are curved)
 };
 
+std::string shortNumber(double v) {
+  std::ostringstream os;
+  os.precision(2);
+  os << v;
+  return os.str();
+}
+
+// First-order optimality on the unit box, scale-free: the largest cosine
+// between the residuals and a column of J that is free to move (a variable
+// on a bound pushed outward is held there); 0 where r vanishes.
+double gradientCosine(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, const Eigen::VectorXd& z) {
+  const double rn = r.norm();
+  if (rn == 0.0) return 0.0;
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k < J.cols(); ++k) {
+    const double g = J.col(k).dot(r), cn = J.col(k).norm();
+    if ((z(k) <= 0.0 && g > 0.0) || (z(k) >= 1.0 && g < 0.0) || cn == 0.0) continue;
+    worst = std::max(worst, std::abs(g) / (cn * rn));
+  }
+  return worst;
+}
+
 // Levenberg-Marquardt (Marquardt's diagonal scaling) on the unit box, each
 // trial projected onto it: for a least-squares objective with the exact
 // Jacobian it needs a handful of simulations where a general method needs
@@ -544,8 +569,19 @@ std::optional<double> levenbergMarquardt(const BoxLeastSquares& pr, std::vector<
     }
     ++used;
     if (pr.residuals(toX(zt), rt, &Jt) && rt.squaredNorm() < cost) {
+      const double drop = cost - rt.squaredNorm();
       z = zt, r = rt, J = Jt * w.asDiagonal(), cost = rt.squaredNorm();
       mu = std::max(mu * 0.2, 1e-20);
+      // An inexact target's minimum: the objective stops falling (what is
+      // left is the integration's noise) at a point where the residuals are
+      // orthogonal to every free column of J. Waiting there for the target
+      // RMSE spent 300 more evaluations and then the global search.
+      if (drop <= 1e-10 * (cost + drop)) {
+        const double cosine = gradientCosine(J, r, z);
+        termination = {SynthesisStop::Converged, "objective stopped falling at a minimum (gradient cosine " +
+                                                     shortNumber(cosine) + ")", cosine <= 1e-5};
+        break;
+      }
     } else {
       mu *= 8;
       if (mu > 1e20) {
@@ -554,6 +590,8 @@ std::optional<double> levenbergMarquardt(const BoxLeastSquares& pr, std::vector<
       }
     }
   }
+  if (termination.reason == SynthesisStop::Converged && !termination.stationary)
+    termination.stationary = gradientCosine(J, r, z) <= 1e-5;
   x = toX(z);
   return cost;
 }
@@ -574,7 +612,7 @@ void runLocal(TrajectoryObjective& f, const std::string& name, std::vector<doubl
       // stuck (a valley of singular designs, the box): SLSQP from where LM
       // stopped; not for a path, whose LM runs out of budget in a long valley
       // (SLSQP's 300 more evaluations took none of 575 descents nearer, on 10 cases)
-      if (std::sqrt(*cost) > 10 * stopRmse && !f.timing()) {
+      if (std::sqrt(*cost) > 10 * stopRmse && !f.timing() && !termination.stationary) {
         runNlopt(f, nlopt::LD_SLSQP, x, evals, stopRmse, termination);
         termination.text = "LM stalled, then LD_SLSQP: " + termination.text;
       }
@@ -835,6 +873,27 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
   return best;
 }
 
+// A timed target's residuals against white noise: their mean square over
+// half the mean square of successive differences, about 1 for independent
+// noise (the ratio's spread over 500 points: about 0.05) and 1 + m^2 / (2
+// sigma^2) for a smooth misfit m under noise sigma, so a ratio up to
+// kNoiseRatio leaves a misfit below 0.8 sigma. Nothing for targets too sparse
+// to tell (a smooth misfit at a few points looks like noise).
+constexpr double kNoiseRatio = 1.3;
+std::optional<double> noiseRatio(TrajectoryObjective& f, const std::vector<double>& x) {
+  const auto K = static_cast<Eigen::Index>(f.target().size());
+  if (K < 50) return std::nullopt;
+  Eigen::VectorXd r;
+  if (!f.residuals(x, r, nullptr) || r.size() < 2 * K) return std::nullopt;
+  double sq = 0, diff = 0;
+  for (Eigen::Index k = 0; k < K; ++k) {
+    sq += r.segment<2>(2 * k).squaredNorm();
+    if (k > 0) diff += (r.segment<2>(2 * k) - r.segment<2>(2 * k - 2)).squaredNorm();
+  }
+  sq /= static_cast<double>(K), diff /= static_cast<double>(K - 1);
+  return diff > 0 ? std::optional<double>(sq / (0.5 * diff)) : std::nullopt;
+}
+
 }  // namespace
 
 SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
@@ -907,7 +966,14 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   }
   r.objective = f(x, {});
   bool complete = f.lastComplete();
-  if (method == Method::Hybrid && std::sqrt(r.objective) > 10 * o.stop_rmse) {
+  if (method == Method::Hybrid && !f.timing() && std::sqrt(r.objective) > 10 * o.stop_rmse && stop.stationary) {
+    // an inexact target: a minimum that explains all but the noise is the optimum
+    if (const auto ratio = noiseRatio(f, x); ratio && *ratio <= kNoiseRatio)
+      stop = {SynthesisStop::NoiseLevel, stop.text + "; its residuals are noise (mean square " + shortNumber(*ratio) +
+                                             " x half that of their successive differences)", true};
+  }
+  if (method == Method::Hybrid && std::sqrt(r.objective) > 10 * o.stop_rmse && stop.reason != SynthesisStop::NoiseLevel &&
+      stop.reason != SynthesisStop::Agreed) {
     // the network's estimate lay in another basin (the inverse is not unique): search globally
     Stop how;
     const std::vector<double> g = globalSearch(f, "GN_CRS2_LM", o, how);

@@ -163,6 +163,8 @@ struct SolverOptions {
 enum class SynthesisStop {
   TargetReached,    ///< the RMSE fell to SolverOptions::stop_rmse
   Converged,        ///< the design or the objective stopped changing (a local minimum, or round-off)
+  NoiseLevel,       ///< an inexact dense target: a minimum whose residuals are indistinguishable from noise
+  Agreed,           ///< an inexact target: two descents from different starts ended at the same best minimum
   BudgetUsed,       ///< the evaluation budget (or an inner iteration limit) ran out first
   NetworkEstimate,  ///< the surrogate's prediction, not refined
   Singular,         ///< the design stops at a dead centre before the target's end
