@@ -56,6 +56,30 @@ nlohmann::json summaryJson(const synth::SynthesisResult& r, const multibody::Mod
   return j;
 }
 
+// --require's words: grashof-crank, grashof-margin=F, min-transmission=DEG.
+synth::DesignRequirements requirements(const std::vector<std::string>& words) {
+  synth::DesignRequirements q;
+  for (const auto& w : words) {
+    const auto eq = w.find('=');
+    const std::string key = w.substr(0, eq), value = eq == std::string::npos ? "" : w.substr(eq + 1);
+    if (key == "grashof-crank" && eq == std::string::npos) q.grashof_crank = true;
+    else if (key == "grashof-margin" && !value.empty()) q.grashof_margin = number(value, "--require " + w);
+    else if (key == "min-transmission" && !value.empty()) q.min_transmission_deg = number(value, "--require " + w);
+    else
+      throw ExitError(2, "--require " + w + ": expected grashof-crank, grashof-margin=SHARE or min-transmission=DEG");
+  }
+  return q;
+}
+
+nlohmann::json defectsJson(const synth::PathDefects& d) {
+  nlohmann::json j{{"order_ok", d.order_ok}, {"order_excess_s", d.order_excess}, {"circuit_ok", d.circuit_ok},
+                   {"warnings", d.warnings()}};
+  if (d.grashof) j["grashof_class"] = *d.grashof, j["grashof_crank_rocker"] = d.grashof_crank;
+  if (d.grashof_margin) j["grashof_margin"] = *d.grashof_margin;
+  if (d.min_transmission_deg) j["min_transmission_deg"] = *d.min_transmission_deg;
+  return j;
+}
+
 int runSynth(SynthCommand& c) {
   const multibody::Model model = multibody::loadLinkage(c.model);
   synth::DesignSpace d = synth::DesignSpace::all(model);
@@ -113,13 +137,12 @@ int runSynth(SynthCommand& c) {
   synth::SynthesisResult r;
   try {
     f = std::make_unique<synth::TrajectoryObjective>(model, d, target, c.tol);
-    for (const auto& q : c.require)
-      if (q == "grashof-crank") f->requireGrashofCrank();
+    f->require(requirements(c.require));
     r = synth::synthesise(*f, method, c.opt, net ? &*net : nullptr);
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
-  std::cout << r.method << " (" << r.algorithm << "): RMSE " << r.rmse << " mm over ";
+  std::cout << r.method << " (" << r.algorithm << "): RMSE " << r.rmse << " " << model.lengthUnit() << " over ";
   if (r.singular)
     std::cout << "the " << r.reached << " of " << target.size() << " target points it reaches: the design is singular ("
               << r.singular_cause << ")";
@@ -136,18 +159,48 @@ int runSynth(SynthCommand& c) {
   }
   const synth::PathDefects defects = synth::pathDefects(model, r.parameters, r.order_excess);
   std::cout << "  defects: " << defects.text() << "\n";
+  for (const auto& w : defects.warnings()) std::cout << "  warning: " << w << "\n";
+  nlohmann::json solutions = nlohmann::json::array();
+  if (c.opt.solutions > 1) {
+    std::cout << "  the " << r.solutions.size() << " best distinct designs found (of " << c.opt.solutions << " asked):\n";
+    for (size_t k = 0; k < r.solutions.size(); ++k) {
+      const synth::Solution& s = r.solutions[k];
+      const synth::PathDefects sd = synth::pathDefects(model, s.parameters, 0.0);
+      std::cout << "  " << k + 1 << ". RMSE " << s.rmse << " " << model.lengthUnit() << " (" << s.descents
+                << (s.descents == 1 ? " descent" : " descents") << " ended there); " << sd.text() << "\n     ";
+      nlohmann::json js{{"rmse", s.rmse}, {"descents", s.descents}, {"defects", defectsJson(sd)}};
+      for (size_t i = 0; i < d.index.size(); ++i) {
+        const std::string& name = model.parameters()[static_cast<size_t>(d.index[i])].name;
+        std::cout << ' ' << name << " = " << s.design[i];
+        js["parameters"][name] = s.design[i];
+      }
+      if (!s.instants.empty()) js["instants_s"] = s.instants;
+      std::cout << "\n";
+      solutions.push_back(js);
+    }
+  }
   if (!c.out.empty()) common::writeFileAtomically(c.out, multibody::writeLinkage(model, r.parameters));
   if (!c.cognates.empty()) writeCognateFiles(model, r.parameters, c.cognates, std::cout);
-  if (!c.json.empty()) common::writeFileAtomically(c.json, summaryJson(r, model).dump(1) + "\n");
+  if (!c.json.empty()) {
+    nlohmann::json j = summaryJson(r, model);
+    j["defects"] = defectsJson(defects);
+    if (!solutions.empty()) j["solutions"] = solutions;
+    common::writeFileAtomically(c.json, j.dump(1) + "\n");
+  }
   if (!c.svg.empty()) {
     Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.size()), 2)};
     for (size_t k = 0; k < target.size(); ++k) t.points(static_cast<Eigen::Index>(k), 0) = target.x[k], t.points(static_cast<Eigen::Index>(k), 1) = target.y[k];
     // the achieved path densely, not only at the target's instants
     multibody::Simulator sim(model, {});
-    const auto run = sim.run(r.parameters);
+    std::vector<Curve> curves{{"synthesised", sim.run(r.parameters).points.leftCols(2)}};
+    for (size_t k = 1; c.opt.solutions > 1 && k < r.solutions.size(); ++k) {
+      std::ostringstream label;
+      label << "design " << k + 1 << ", RMSE " << r.solutions[k].rmse;
+      curves.push_back({label.str(), sim.run(r.solutions[k].parameters).points.leftCols(2)});
+    }
     std::ostringstream title;
-    title << r.method << ": RMSE " << r.rmse << " mm";
-    common::writeFileAtomically(c.svg, trajectoryOverlay(title.str(), t, target.dense, {{"synthesised", run.points.leftCols(2)}}));
+    title << r.method << ": RMSE " << r.rmse << " " << model.lengthUnit();
+    common::writeFileAtomically(c.svg, trajectoryOverlay(title.str(), t, target.dense, curves));
   }
   return r.singular ? 3 : 0;
 }
@@ -169,6 +222,12 @@ void addSynthCommand(CLI::App& app) {
   cmd->add_option("--budget", c->opt.global_evals, "global evaluation budget")->check(CLI::Range(1, 100000000));
   cmd->add_option("--stop-rmse", c->opt.stop_rmse, "stop below this RMSE [mm]")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", c->opt.seed, "seed of the stochastic global methods");
+  cmd->add_option("--solutions", c->opt.solutions,
+                  "list the N best distinct designs the descents found (text, --json, --svg); a path's search runs "
+                  "until it has N")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_flag("--exhaustive", c->opt.exhaustive,
+                "a path on an inexact target: run every round of the search, not only until two descents agree");
   cmd->add_option("--coarse-rmse", c->opt.coarse_rmse,
                   "descend at IDAS tolerance 1e-6 down to this RMSE [mm] before the scoring --tol (0: never)")
       ->check(CLI::NonNegativeNumber);
@@ -177,9 +236,10 @@ void addSynthCommand(CLI::App& app) {
                   "random starts of each multistart round of the global method (default 16); a path without timing: LM descents per round from the best of 40 times as many screened designs (default 24)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--require", c->require,
-                  "constraints imposed on the design: grashof-crank (a four-bar whose crank turns fully: "
-                  "s + l <= p + q, the crank the shortest link)")
-      ->check(CLI::IsMember({"grashof-crank"}));
+                  "what a four-bar must meet, imposed in the search (repeatable): grashof-crank (its crank turns "
+                  "fully: s + l <= p + q, the crank the shortest link), grashof-margin=F (p + q - s - l >= F times "
+                  "the longest link: away from the change point), min-transmission=DEG (the transmission angle over "
+                  "the crank's travel)");
   cmd->add_option("--timing", c->timing,
                   "given (the target's t column) or free (each point's instant found with the design, in order within "
                   "one cycle of the model's span); default: free exactly when the target has no t column")

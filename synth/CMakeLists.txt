@@ -10,6 +10,7 @@ add_library(synth
   synthesis/synthesis.cpp
   synthesis/path_defects.cpp
   synthesis/cognates.cpp
+  synthesis/minima.cpp
   synthesis/path_alignment.cpp
   synthesis/placement.cpp
   synthesis/path_descriptor.cpp

@@ -119,6 +119,73 @@ FourBarLinks fourBarLinks(const multibody::Model& m, const FourBarShape& s, std:
   return {L[0].value(), L[1].value(), L[2].value(), L[3].value()};
 }
 
+std::array<double, 2> crankTravel(const multibody::Model& m, const FourBarShape& s) {
+  const auto& driver = m.drivers().front();
+  const bool reversed = driver.kind == multibody::Driver::Kind::JointAngle &&
+                        m.joints()[driver.joint.u()].i.value == s.crank_body;
+  const auto& sp = m.span();
+  const double f0 = driver.law.derivative(0, sp.t0);
+  std::array<double, 2> travel{0.0, 0.0};
+  const int n = 4096;
+  for (int k = 0; k <= n; ++k) {
+    const double turn = (reversed ? -1.0 : 1.0) * (driver.law.derivative(0, sp.t0 + (sp.t1 - sp.t0) * k / n) - f0);
+    travel[0] = std::min(travel[0], turn), travel[1] = std::max(travel[1], turn);
+  }
+  return travel;
+}
+
+Eigen::Vector2d transmissionCosines(const multibody::Model& m, const FourBarShape& s, std::span<const double> p,
+                                    const std::array<double, 2>& travel, const std::vector<int>& sens,
+                                    Eigen::MatrixXd* d) {
+  const std::vector<Dual> pd = multibody::seedDuals(p, sens);
+  auto at = [&](int joint) {
+    const auto& e = m.points()[m.joints()[static_cast<size_t>(joint)].at.u()].p0;
+    return multibody::Vec2<Dual>(e.x.eval<Dual>(std::span<const Dual>(pd)), e.y.eval<Dual>(std::span<const Dual>(pd)));
+  };
+  const auto O1 = at(s.O1), O2 = at(s.O2), A = at(s.A), B = at(s.B);
+  auto length = [](const multibody::Vec2<Dual>& v) { return Dual(sqrt(v.x() * v.x() + v.y() * v.y())); };
+  const multibody::Vec2<Dual> crank = A - O1, ground = O2 - O1;
+  const Dual a = length(crank), b = length(B - A), c = length(B - O2), g = length(ground);
+  // the crank's angle from the ground line at t0, then the travel's extremes of cos theta
+  const Dual theta0 = atan2(ground.x() * crank.y() - ground.y() * crank.x(), ground.x() * crank.x() + ground.y() * crank.y());
+  const double t0 = theta0.value(), lo = t0 + travel[0], hi = t0 + travel[1];
+  auto contains = [&](double angle) {  // angle + 2 pi k within [lo, hi] for some k
+    return std::floor((hi - angle) / (2 * M_PI)) >= std::ceil((lo - angle) / (2 * M_PI));
+  };
+  const Dual cLo = cos(theta0 + travel[0]), cHi = cos(theta0 + travel[1]);
+  const Eigen::VectorXd none = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(sens.size()));
+  const Dual cosMax = contains(0.0) ? Dual(1.0, none) : (cLo.value() > cHi.value() ? cLo : cHi);
+  const Dual cosMin = contains(M_PI) ? Dual(-1.0, none) : (cLo.value() < cHi.value() ? cLo : cHi);
+  auto mu = [&](const Dual& ct) { return Dual((b * b + c * c - a * a - g * g + 2.0 * a * g * ct) / (2.0 * b * c)); };
+  const Dual least = mu(cosMin), greatest = mu(cosMax);
+  if (d) {
+    const auto ns = static_cast<Eigen::Index>(sens.size());
+    d->setZero(2, ns);
+    if (least.derivatives().size() == ns) d->row(0) = least.derivatives().transpose();
+    if (greatest.derivatives().size() == ns) d->row(1) = greatest.derivatives().transpose();
+  }
+  return {least.value(), greatest.value()};
+}
+
+std::vector<std::string> PathDefects::warnings() const {
+  std::vector<std::string> w;
+  if (!order_ok) w.push_back("the points are not visited in their order within one cycle");
+  if (!circuit_ok) w.push_back("the motion does not complete the cycle on one circuit");
+  if (min_transmission_deg && *min_transmission_deg < 10.0) {
+    std::ostringstream os;
+    os << "near a dead centre: the smallest transmission angle is " << *min_transmission_deg
+       << " deg (forces through the coupler barely turn the rocker there; --require min-transmission=DEG)";
+    w.push_back(os.str());
+  }
+  if (grashof_margin && std::abs(*grashof_margin) < 0.02) {
+    std::ostringstream os;
+    os << "on the Grashof borderline: s + l and p + q differ by " << std::abs(*grashof_margin) * 100
+       << " % of the longest link (a change point, where the linkage can switch branch; --require grashof-margin=F)";
+    w.push_back(os.str());
+  }
+  return w;
+}
+
 std::string PathDefects::text() const {
   std::ostringstream os;
   os << "order " << (order_ok ? "kept" : "defect") << ", circuit " << (circuit_ok ? "one" : "defect");
@@ -140,6 +207,10 @@ PathDefects pathDefects(const multibody::Model& m, std::span<const double> p, do
   if (!shape) return d;
   const FourBarLinks links = fourBarLinks(m, *shape, p);
   d.grashof = links.grashofClass();
+  {
+    const auto v = sorted(links);
+    d.grashof_margin = (v[1] + v[2] - v[0] - v[3]) / v[3];
+  }
   d.grashof_crank = d.grashof == std::string("crank-rocker");
   // the transmission angle: between the coupler (A -> B) and the rocker (O2 -> B), folded into [0, 90] deg
   const auto g = multibody::evaluateGeometry<double>(m, p);

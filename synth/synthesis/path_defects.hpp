@@ -8,9 +8,11 @@
 // its Grashof class and its smallest transmission angle over the span.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -45,6 +47,23 @@ std::optional<FourBarShape> fourBarShape(const multibody::Model& m);
 FourBarLinks fourBarLinks(const multibody::Model& m, const FourBarShape& s, std::span<const double> p,
                           const std::vector<int>& sens = {}, Eigen::MatrixXd* d = nullptr);
 
+/// The crank's travel over the model's span from its driver's law: the
+/// least and greatest turn from its angle at t0 [rad] (sampled finely; the
+/// law does not depend on the parameters).
+std::array<double, 2> crankTravel(const multibody::Model& m, const FourBarShape& s);
+
+/// The extremes over the crank's travel of the cosine of the transmission
+/// angle (coupler A -> B against rocker O2 -> B), in closed form:
+/// cos mu = (b^2 + c^2 - a^2 - d^2 + 2 a d cos theta) / (2 b c) with a the
+/// crank, b the coupler, c the rocker, d the ground and theta the crank's
+/// angle from O1 -> O2, affine in cos theta, so its extremes lie where
+/// cos theta has its extremes over the travel. {least, greatest}, with
+/// their derivatives (2 x ns) in the `sens` parameters when d; beyond
+/// [-1, 1] the four-bar cannot assemble there.
+Eigen::Vector2d transmissionCosines(const multibody::Model& m, const FourBarShape& s, std::span<const double> p,
+                                    const std::array<double, 2>& travel, const std::vector<int>& sens = {},
+                                    Eigen::MatrixXd* d = nullptr);
+
 struct PathDefects {
   bool order_ok = true;        ///< the points in their order within one cycle
   double order_excess = 0;     ///< how far beyond one cycle they spread [s]
@@ -52,7 +71,13 @@ struct PathDefects {
   std::optional<std::string> grashof;  ///< a four-bar's class
   bool grashof_crank = false;  ///< a Grashof crank-rocker
   std::optional<double> min_transmission_deg;  ///< a four-bar's smallest transmission angle over the span
+  std::optional<double> grashof_margin;  ///< (p + q - s - l) / l: below 0 non-Grashof, near 0 the change-point borderline
   std::string text() const;    ///< one line for people
+  /// What a designer should know before building it: a transmission angle
+  /// within 10 deg of a dead centre, a Grashof margin within 2 % of the
+  /// borderline (the linkage nears a change point, where it can switch
+  /// branch), a defect of order or circuit.
+  std::vector<std::string> warnings() const;
 };
 
 /// The defects of the mechanism at parameters p (simulated over the model's span).

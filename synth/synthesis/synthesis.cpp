@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "common/bounded_read.hpp"
+#include "synth/synthesis/minima.hpp"
 #include "synth/synthesis/model_identity.hpp"
 #include "synth/synthesis/path_network.hpp"
 #include "multibody/format/linkage_lexer.hpp"
@@ -193,30 +194,77 @@ bool TrajectoryObjective::evaluatePath(std::span<const double> x, bool derivativ
 }
 
 void TrajectoryObjective::requireGrashofCrank() {
-  crank_rocker_ = fourBarShape(model_);
-  if (!crank_rocker_)
-    throw std::invalid_argument("the Grashof crank-rocker requirement needs a four-bar (three moving bodies, four "
-                                "revolutes, a driven crank pinned to ground)");
+  DesignRequirements q = asked_;
+  q.grashof_crank = true;
+  require(q);
+}
+
+void TrajectoryObjective::require(const DesignRequirements& q) {
+  if (q.any() && !four_bar_) {
+    four_bar_ = fourBarShape(model_);
+    if (!four_bar_)
+      throw std::invalid_argument("these requirements need a four-bar (three moving bodies, four revolutes, a driven "
+                                  "crank pinned to ground)");
+    travel_ = crankTravel(model_, *four_bar_);
+  }
+  if (q.min_transmission_deg && !(*q.min_transmission_deg >= 0.0 && *q.min_transmission_deg < 90.0))
+    throw std::invalid_argument("min-transmission: an angle in [0, 90) deg");
+  if (q.grashof_margin && !(*q.grashof_margin >= 0.0 && *q.grashof_margin < 2.0))
+    throw std::invalid_argument("grashof-margin: a share of the longest link in [0, 2)");
+  asked_ = q;
 }
 
 void TrajectoryObjective::requirements(std::span<const double> x, double* r, Eigen::MatrixXd* J, Eigen::Index row) const {
   const std::vector<double> p = design_.full(x);
+  const std::vector<int> sens = J ? design_.index : std::vector<int>{};
+  // each requirement as quantities e_k <= 0 where it holds, their derivatives de, and a weight
+  std::vector<std::pair<double, Eigen::RowVectorXd>> excess;
+  std::vector<double> weight;
   Eigen::MatrixXd dl, de;
-  const FourBarLinks l = fourBarLinks(model_, *crank_rocker_, p, J ? design_.index : std::vector<int>{}, J ? &dl : nullptr);
-  const Eigen::Vector2d e = J ? l.crankRockerExcess(dl, de) : l.crankRockerExcess();
-  for (int k = 0; k < 2; ++k) {
-    r[k] = std::max(0.0, e(k));
+  const FourBarLinks l = fourBarLinks(model_, *four_bar_, p, sens, J ? &dl : nullptr);
+  const auto ns = static_cast<Eigen::Index>(sens.size());
+  auto row_of = [&](const Eigen::MatrixXd& d, Eigen::Index k) {
+    return J ? Eigen::RowVectorXd(d.row(k)) : Eigen::RowVectorXd(Eigen::RowVectorXd::Zero(ns));
+  };
+  if (asked_.grashof_crank) {
+    const Eigen::Vector2d e = J ? l.crankRockerExcess(dl, de) : l.crankRockerExcess();
+    for (int k = 0; k < 2; ++k) excess.emplace_back(e(k), row_of(de, k)), weight.push_back(1.0);
+  }
+  if (asked_.grashof_margin) {
+    // s + l - p - q + margin * l <= 0
+    const Eigen::Vector2d e = J ? l.crankRockerExcess(dl, de) : l.crankRockerExcess();
+    const double v[4] = {l.ground, l.crank, l.coupler, l.rocker};
+    const int longest = static_cast<int>(std::max_element(v, v + 4) - v);
+    excess.emplace_back(e(0) + *asked_.grashof_margin * v[longest],
+                        J ? Eigen::RowVectorXd(de.row(0) + *asked_.grashof_margin * dl.row(longest))
+                          : Eigen::RowVectorXd::Zero(ns));
+    weight.push_back(1.0);
+  }
+  if (asked_.min_transmission_deg) {
+    // |cos mu| <= cos(least) at both extremes of the travel
+    Eigen::MatrixXd dc;
+    const Eigen::Vector2d c = transmissionCosines(model_, *four_bar_, p, travel_, sens, J ? &dc : nullptr);
+    // the penalty's slack at a fit's optimum is about 1e-4 deg: 0.01 deg more keeps the result at the angle asked
+    const double bound = std::cos((*asked_.min_transmission_deg + 0.01) * M_PI / 180.0);
+    excess.emplace_back(-bound - c(0), J ? Eigen::RowVectorXd(-dc.row(0)) : Eigen::RowVectorXd::Zero(ns));
+    excess.emplace_back(c(1) - bound, row_of(dc, 1));
+    weight.push_back(100.0 * model_.lengthScale()), weight.push_back(100.0 * model_.lengthScale());
+  }
+  for (size_t k = 0; k < excess.size(); ++k) {
+    const auto at = static_cast<Eigen::Index>(k);
+    r[k] = weight[k] * std::max(0.0, excess[k].first);
     if (!J) continue;
-    J->row(row + k).setZero();
-    if (e(k) > 0.0) J->row(row + k).head(de.cols()) = de.row(k);
+    J->row(row + at).setZero();
+    if (excess[k].first > 0.0) J->row(row + at).head(ns) = weight[k] * excess[k].second;
   }
 }
 
 bool TrajectoryObjective::curve(std::span<const double> x, Eigen::MatrixXd& points) {
-  if (crank_rocker_) {
-    double r[2];
+  if (const int rows = requirementRows()) {
+    double r[8];
     requirements(x, r, nullptr, 0);
-    if (r[0] > 0.0 || r[1] > 0.0) return false;
+    for (int k = 0; k < rows; ++k)
+      if (r[k] > 0.0) return false;
   }
   multibody::Simulator& sim = samples_ ? *samples_ : *plain_;
   ++calls_;
@@ -668,6 +716,15 @@ std::optional<std::vector<double>> placedStart(TrajectoryObjective& f, std::vect
   return f.withInstants(x);
 }
 
+// The agreement rule on an inexact target (minima.hpp): the search may stop
+// once two descents from different starts end at its best objective and it
+// has as many distinct designs as asked for.
+bool agreed(const SolverOptions& o, const Minima& seen, Stop& termination) {
+  if (o.exhaustive || !seen.bestAgreed() || static_cast<int>(seen.size()) < o.solutions) return false;
+  termination = {SynthesisStop::Agreed, termination.text + "; two descents from different starts agree on the best minimum", true};
+  return true;
+}
+
 // Draws a design's parameters (the design variables but the instants) into x.
 using DrawDesign = std::function<void(std::mt19937_64& rng, std::vector<double>& x)>;
 
@@ -680,7 +737,7 @@ using DrawDesign = std::function<void(std::mt19937_64& rng, std::vector<double>&
 // converges.
 bool screenAndDescend(TrajectoryObjective& f, const SolverOptions& o, const DrawDesign& draw, uint64_t seed,
                       int screened, int descents, const std::string& round, std::vector<double>& best, double& bestF,
-                      Stop& termination) {
+                      Stop& termination, Minima& seen) {
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
   const SolverOptions each = pathDescent(o);
@@ -727,9 +784,11 @@ bool screenAndDescend(TrajectoryObjective& f, const SolverOptions& o, const Draw
     ++tried;
     const double v = f(y, {});
     if (best.empty() || v < bestF) best = y, bestF = v;
+    seen.add(y, v, how.stationary);
     termination = {how.reason, round + ": LM from screened design " + std::to_string(tried) + " of " +
-                                   std::to_string(found) + ", " + how.text};
+                                   std::to_string(found) + ", " + how.text, how.stationary};
     if (std::sqrt(bestF) <= 10 * o.stop_rmse) return true;
+    if (agreed(o, seen, termination)) return true;
   }
   return false;
 }
@@ -737,7 +796,7 @@ bool screenAndDescend(TrajectoryObjective& f, const SolverOptions& o, const Draw
 // A path's global search: rounds (o.global_restarts + 1, other seeds) of
 // screenAndDescend over uniform draws in the box, 40 screened designs per
 // descent, until one converges.
-std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, Stop& termination) {
+std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, Stop& termination, Minima& seen) {
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
   const int descents = o.multistarts > 0 ? o.multistarts : 24;
@@ -750,7 +809,7 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
   termination = {SynthesisStop::Failed, "no design in the box completes the cycle"};
   for (int k = 0; k <= o.global_restarts; ++k)
     if (screenAndDescend(f, o, uniform, o.seed + static_cast<unsigned long>(k) * 7919, 40 * descents, descents,
-                         "round " + std::to_string(k + 1), best, bestF, termination))
+                         "round " + std::to_string(k + 1), best, bestF, termination, seen))
       return best;
   if (best.empty()) best = f.withInstants(d.centre());
   return best;
@@ -771,13 +830,14 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
 // 100 % on two of three 100-case seeds): LM from a singular start follows the
 // penalty out. Returns the best design found.
 std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
-                                 Stop& termination) {
-  if (f.timing()) return pathSearch(f, o, termination);
+                                 Stop& termination, Minima& seen) {
+  if (f.timing()) return pathSearch(f, o, termination, seen);
   const int kMultistarts = o.multistarts > 0 ? o.multistarts : 16;
   std::vector<double> best;
   double bestF = 0;
-  auto keep = [&](const std::vector<double>& x) {
+  auto keep = [&](const std::vector<double>& x, bool stationary) {
     const double v = f(x, {});
+    seen.add(x, v, stationary);
     if (best.empty() || v < bestF) best = x, bestF = v;
     return std::sqrt(bestF) <= 10 * o.stop_rmse;
   };
@@ -793,7 +853,7 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
         std::vector<double> x(d.index.size());
         for (size_t i = 0; i < x.size(); ++i) x[i] = d.lower[i] + u(rng) * (d.upper[i] - d.lower[i]);
         descend(f, "LM", x, o, second);
-        done = keep(x);
+        done = keep(x, second.stationary);
         termination = {second.reason, "restart " + std::to_string(k) + ": LM from random start " + std::to_string(j + 1) + ", " + second.text};
       }
       if (done) break;
@@ -806,7 +866,7 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
     f.useCoarse(false);
     descend(f, "LM", x, o, second);
     termination = {second.reason, (k ? "restart " + std::to_string(k) + ": " : std::string()) + first.text + ", then " + second.text};
-    if (keep(x)) break;
+    if (keep(x, second.stationary)) break;
   }
   return best;
 }
@@ -838,7 +898,7 @@ std::vector<std::vector<double>> networkPathStarts(TrajectoryObjective& f, const
 // drawn around the estimates (a fifth of the network's output range, as wide
 // as its validation error and more), 8 descents from the best of 80 each.
 std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, const SolverOptions& o,
-                                      const surrogate::SurrogateModel& net, Stop& stop) {
+                                      const surrogate::SurrogateModel& net, Stop& stop, Minima& seen) {
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
   const PathEstimates est = pathEstimates(net, f.model(), d.index, std::span<const double>(d.lower.data(), np),
@@ -855,9 +915,10 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
     descend(f, "LM", x, each, how);
     const double v = f(x, {});
     if (best.empty() || v < bestF) best = x, bestF = v;
+    seen.add(x, v, how.stationary);
     stop = {how.reason, "LM from the network's placed estimate " + std::to_string(k + 1) + " of " +
-                            std::to_string(starts.size()) + ", " + how.text};
-    if (std::sqrt(bestF) <= 10 * o.stop_rmse) return best;
+                            std::to_string(starts.size()) + ", " + how.text, how.stationary};
+    if (std::sqrt(bestF) <= 10 * o.stop_rmse || agreed(o, seen, stop)) return best;
   }
   long n = 0;
   const DrawDesign around = [&](std::mt19937_64& rng, std::vector<double>& x) {
@@ -867,7 +928,7 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
   };
   for (int k = 0; k < 2; ++k)
     if (screenAndDescend(f, o, around, o.seed + static_cast<unsigned long>(k) * 7919, 80, 8,
-                         "around the network's estimates, round " + std::to_string(k + 1), best, bestF, stop))
+                         "around the network's estimates, round " + std::to_string(k + 1), best, bestF, stop, seen))
       break;
   if (best.empty()) best = starts.empty() ? f.withInstants(est.designs.front()) : starts.front();
   return best;
@@ -907,6 +968,8 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   std::vector<double> x = o.start ? *o.start : d.centre();
   if (x.size() != d.index.size()) throw std::invalid_argument("the start has the wrong number of design variables");
   const bool networked = method == Method::Surrogate || method == Method::Hybrid;
+  // the parameters' part of the design tells minima apart (a path's instants follow from it)
+  Minima seen(d.lower, d.upper, d.index.size());
   if (networked) {
     if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate)");
     requireNetworkFor(*net, f.model());
@@ -919,7 +982,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   }
   if (networked && f.timing()) {
     r.algorithm = method == Method::Hybrid ? "path network + LM" : "path network";
-    x = pathNetworkMethod(f, method, o, *net, stop);
+    x = pathNetworkMethod(f, method, o, *net, stop, seen);
   } else {
   if (networked) {
     if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)
@@ -950,6 +1013,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       // the network's estimate is close already: no coarse descent (it only adds calls)
       if (method == Method::Hybrid) runLocal(f, alg, x, o.max_evals, o.stop_rmse, stop);
       else descend(f, alg, x, o, stop);
+      seen.add(x, f(x, {}), stop.stationary);
       break;
     }
     case Method::DerivativeFree:
@@ -959,7 +1023,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     case Method::Global: {
       const std::string g = o.algorithm.empty() ? "GN_CRS2_LM" : o.algorithm;
       r.algorithm = f.timing() ? "screened multistart + LM" : g + " + LM";
-      x = globalSearch(f, g, o, stop);
+      x = globalSearch(f, g, o, stop, seen);
       break;
     }
   }
@@ -976,7 +1040,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       stop.reason != SynthesisStop::Agreed) {
     // the network's estimate lay in another basin (the inverse is not unique): search globally
     Stop how;
-    const std::vector<double> g = globalSearch(f, "GN_CRS2_LM", o, how);
+    const std::vector<double> g = globalSearch(f, "GN_CRS2_LM", o, how, seen);
     if (const double fg = f(g, {}); fg < r.objective) x = g, r.objective = fg, complete = f.lastComplete();
     stop = {how.reason, stop.text + "; not converged, then global: " + how.text};
   }
@@ -1001,6 +1065,18 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     if (f.lastSummary().cause.find("t = ") == std::string::npos) why << " at t = " << f.lastSummary().t_end << " s";
     r.singular_cause = why.str();
     r.stop = SynthesisStop::Singular;
+  }
+  if (o.solutions > 1) {
+    seen.add(x, r.objective, stop.stationary);
+    for (const Minima::Entry& e : seen.best(static_cast<size_t>(o.solutions))) {
+      Solution s{e.x, d.full(e.x), 0.0, {}, e.descents};
+      f(e.x, {});
+      s.rmse = f.lastReached() > 0 ? std::sqrt(f.lastSse() / static_cast<double>(f.lastReached())) : std::nan("");
+      if (f.timing()) s.instants = f.lastInstants();
+      r.solutions.push_back(std::move(s));
+    }
+  } else {
+    r.solutions.push_back({r.design, r.parameters, r.rmse, r.instants, 1});
   }
   r.simulator_calls = f.calls() - calls0;
   r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();

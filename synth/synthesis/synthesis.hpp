@@ -17,6 +17,7 @@
 // NLopt's SLSQP needs forty). NLopt sees the design scaled to the unit box.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <span>
@@ -46,6 +47,15 @@ struct DesignSpace {
   std::vector<double> centre() const;
 };
 
+/// What a designer asks of a four-bar beside the fit, imposed in the search
+/// as residuals that vanish where they hold (synth --require).
+struct DesignRequirements {
+  bool grashof_crank = false;           ///< s + l <= p + q with the crank the shortest link
+  std::optional<double> grashof_margin; ///< p + q - s - l >= this share of the longest link l
+  std::optional<double> min_transmission_deg;  ///< the transmission angle over the crank's travel, folded into [0, 90]
+  bool any() const { return grashof_crank || grashof_margin || min_transmission_deg; }
+};
+
 class TrajectoryObjective {
  public:
   /// tol: IDAS rtol (atol: rtol times the model's size) of the scoring simulations; coarse_tol: of the
@@ -69,6 +79,11 @@ class TrajectoryObjective {
   /// the shortest link) as residuals [length] that are zero where they hold;
   /// a four-bar model only (std::invalid_argument otherwise).
   void requireGrashofCrank();
+  /// Impose these requirements (a four-bar model only; std::invalid_argument
+  /// otherwise). A transmission angle's shortfall counts as a length: its
+  /// cosine's excess times 10 times the model's size.
+  void require(const DesignRequirements& q);
+  const DesignRequirements& requirementsAsked() const { return asked_; }
   /// Whether the parameters' part of x meets the requirements and its motion
   /// completes the model's span: what a path's random starts are drawn from.
   bool feasible(std::span<const double> x);
@@ -128,8 +143,12 @@ class TrajectoryObjective {
   Eigen::VectorXd err_;  // (2 K + 1) errors x, y per point, then the order residual
   Eigen::MatrixXd jac_;  // their Jacobian in every variable
   bool evaluatePath(std::span<const double> x, bool derivatives);
-  std::optional<FourBarShape> crank_rocker_;  // requireGrashofCrank
-  int requirementRows() const { return crank_rocker_ ? 2 : 0; }
+  std::optional<FourBarShape> four_bar_;  // the model's, when a requirement is imposed
+  DesignRequirements asked_;
+  std::array<double, 2> travel_{};  // the crank's, for the transmission angle
+  int requirementRows() const {
+    return (asked_.grashof_crank ? 2 : 0) + (asked_.grashof_margin ? 1 : 0) + (asked_.min_transmission_deg ? 2 : 0);
+  }
   /// The requirements' residuals at x -> r (requirementRows()), their
   /// Jacobian in every variable -> J's rows from `row` (when J).
   void requirements(std::span<const double> x, double* r, Eigen::MatrixXd* J, Eigen::Index row) const;
@@ -154,6 +173,13 @@ struct SolverOptions {
   /// tolerance down to this RMSE [length] first (0: never coarse)
   double coarse_rmse = 1e-3;
   uint64_t seed = 1;           ///< stochastic global methods
+  /// The distinct designs the descents found to return, best first
+  /// (SynthesisResult::solutions); a path's search runs until it has as many.
+  int solutions = 1;
+  /// A path's search on an inexact target stops once two descents from
+  /// different starts end at its best objective (SynthesisStop::Agreed); true
+  /// runs every round instead (a reference to measure that rule against).
+  bool exhaustive = false;
   std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
 };
 
@@ -172,6 +198,14 @@ enum class SynthesisStop {
 };
 const char* synthesisStopName(SynthesisStop s);
 
+/// One of the distinct designs a search found (SolverOptions::solutions).
+struct Solution {
+  std::vector<double> design, parameters;
+  double rmse = 0;               ///< over the target points [length]
+  std::vector<double> instants;  ///< a path's
+  int descents = 1;              ///< descents that ended at it
+};
+
 struct SynthesisResult {
   std::string method, algorithm, termination;
   SynthesisStop stop = SynthesisStop::Failed;
@@ -188,6 +222,7 @@ struct SynthesisResult {
   std::string singular_cause;  ///< the run's cause and time, when singular
   long simulator_calls = 0;
   double wall_s = 0;
+  std::vector<Solution> solutions;  ///< the best distinct designs found, best first (the result among them)
 };
 
 enum class Method { Surrogate, Local, DerivativeFree, Global, Hybrid };
