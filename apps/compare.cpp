@@ -299,6 +299,9 @@ void addCompareCommand(CLI::App& app) {
          },
          "Gaussian noise on every target point's x and y: a standard deviation in the model's length unit, or "
          "with % in percent of the target's size (its RMS radius)");
+  cmd->add_flag("--exhaustive", c->opt.solver.exhaustive,
+                "untimed cases: every method's path search runs every round, not only until two descents agree "
+                "(the reference the agreement rule is measured against)");
   cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
   cmd->add_option("--lambda-sweep", c->sweep.data, "dataset folders: train (or take) one network per lambda and "
                                                    "add the curve of RMSE against lambda");

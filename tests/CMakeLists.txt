@@ -38,6 +38,7 @@ add_executable(mechsynth_tests
   synth/synthesis/test_path_placement.cpp
   synth/synthesis/test_cognates.cpp
   synth/synthesis/test_inexact_targets.cpp
+  synth/synthesis/test_requirements.cpp
   synth/synthesis/test_path_descriptor.cpp
   synth/synthesis/test_path_network.cpp
   synth/synthesis/test_training.cpp
