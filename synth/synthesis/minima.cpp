@@ -10,8 +10,8 @@ Minima::Minima(std::span<const double> lower, std::span<const double> upper, siz
   for (size_t k = 0; k < compared; ++k) lower_.push_back(lower[k]), width_.push_back(upper[k] - lower[k]);
 }
 
-void Minima::add(const std::vector<double>& x, double objective, bool stationary) {
-  if (stationary) stationary_.push_back(objective);
+void Minima::add(const std::vector<double>& x, double objective, bool stationary, bool blind) {
+  if (stationary) stationary_.emplace_back(objective, blind);
   for (Entry& e : kept_) {
     double far = 0;
     for (size_t k = 0; k < width_.size(); ++k) far = std::max(far, std::abs(e.x[k] - x[k]) / width_[k]);
@@ -28,9 +28,10 @@ bool Minima::bestAgreed(double agree) const {
   if (kept_.empty()) return false;
   double best = kept_.front().objective;
   for (const Entry& e : kept_) best = std::min(best, e.objective);
-  int near = 0;
-  for (double v : stationary_) near += v <= best + agree * best;
-  return near >= 2;
+  int near = 0, blind = 0;
+  for (const auto& [v, b] : stationary_)
+    if (v <= best + agree * best) ++near, blind += b;
+  return near >= 2 && blind >= 1;
 }
 
 std::vector<Minima::Entry> Minima::best(size_t n) const {

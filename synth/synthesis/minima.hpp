@@ -20,10 +20,16 @@ class Minima {
   /// ends closer than `distinct` (a share of each range, largest over the
   /// variables) are one design.
   Minima(std::span<const double> lower, std::span<const double> upper, size_t compared, double distinct = 0.02);
-  /// A descent's end; where it is one already kept, that one counts it and keeps the better.
-  void add(const std::vector<double>& x, double objective, bool stationary);
-  /// True when two stationary descents have ended within `agree` (relative)
-  /// of the best objective: the same design, or one of equal fit (a cognate).
+  /// A descent's end; where it is one already kept, that one counts it and
+  /// keeps the better. `blind`: the descent started from a design drawn
+  /// without regard to the target (a uniform draw in the box), not from a
+  /// network's estimate or around one.
+  void add(const std::vector<double>& x, double objective, bool stationary, bool blind = true);
+  /// True when two stationary descents, at least one of them blind, have
+  /// ended within `agree` (relative) of the best objective: the same design,
+  /// or one of equal fit (a cognate). Descents from around one estimate
+  /// share its basin, so they agree on a local minimum as readily as on the
+  /// global one (4 of 10 noisy paths stopped 7-66 % above the optimum so).
   bool bestAgreed(double agree = 1e-6) const;
   /// The n best, best first.
   std::vector<Entry> best(size_t n) const;
@@ -33,7 +39,7 @@ class Minima {
   std::vector<double> lower_, width_;
   double distinct_;
   std::vector<Entry> kept_;
-  std::vector<double> stationary_;  // every stationary end's objective
+  std::vector<std::pair<double, bool>> stationary_;  // every stationary end's objective, and whether it was blind
 };
 
 }  // namespace mechsynth::synth

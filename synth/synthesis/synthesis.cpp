@@ -737,7 +737,7 @@ using DrawDesign = std::function<void(std::mt19937_64& rng, std::vector<double>&
 // converges.
 bool screenAndDescend(TrajectoryObjective& f, const SolverOptions& o, const DrawDesign& draw, uint64_t seed,
                       int screened, int descents, const std::string& round, std::vector<double>& best, double& bestF,
-                      Stop& termination, Minima& seen) {
+                      Stop& termination, Minima& seen, bool blind) {
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
   const SolverOptions each = pathDescent(o);
@@ -784,7 +784,7 @@ bool screenAndDescend(TrajectoryObjective& f, const SolverOptions& o, const Draw
     ++tried;
     const double v = f(y, {});
     if (best.empty() || v < bestF) best = y, bestF = v;
-    seen.add(y, v, how.stationary);
+    seen.add(y, v, how.stationary, blind);
     termination = {how.reason, round + ": LM from screened design " + std::to_string(tried) + " of " +
                                    std::to_string(found) + ", " + how.text, how.stationary};
     if (std::sqrt(bestF) <= 10 * o.stop_rmse) return true;
@@ -809,7 +809,7 @@ std::vector<double> pathSearch(TrajectoryObjective& f, const SolverOptions& o, S
   termination = {SynthesisStop::Failed, "no design in the box completes the cycle"};
   for (int k = 0; k <= o.global_restarts; ++k)
     if (screenAndDescend(f, o, uniform, o.seed + static_cast<unsigned long>(k) * 7919, 40 * descents, descents,
-                         "round " + std::to_string(k + 1), best, bestF, termination, seen))
+                         "round " + std::to_string(k + 1), best, bestF, termination, seen, true))
       return best;
   if (best.empty()) best = f.withInstants(d.centre());
   return best;
@@ -915,10 +915,10 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
     descend(f, "LM", x, each, how);
     const double v = f(x, {});
     if (best.empty() || v < bestF) best = x, bestF = v;
-    seen.add(x, v, how.stationary);
+    seen.add(x, v, how.stationary, false);
     stop = {how.reason, "LM from the network's placed estimate " + std::to_string(k + 1) + " of " +
                             std::to_string(starts.size()) + ", " + how.text, how.stationary};
-    if (std::sqrt(bestF) <= 10 * o.stop_rmse || agreed(o, seen, stop)) return best;
+    if (std::sqrt(bestF) <= 10 * o.stop_rmse) return best;
   }
   long n = 0;
   const DrawDesign around = [&](std::mt19937_64& rng, std::vector<double>& x) {
@@ -928,7 +928,7 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
   };
   for (int k = 0; k < 2; ++k)
     if (screenAndDescend(f, o, around, o.seed + static_cast<unsigned long>(k) * 7919, 80, 8,
-                         "around the network's estimates, round " + std::to_string(k + 1), best, bestF, stop, seen))
+                         "around the network's estimates, round " + std::to_string(k + 1), best, bestF, stop, seen, false))
       break;
   if (best.empty()) best = starts.empty() ? f.withInstants(est.designs.front()) : starts.front();
   return best;
@@ -1013,7 +1013,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       // the network's estimate is close already: no coarse descent (it only adds calls)
       if (method == Method::Hybrid) runLocal(f, alg, x, o.max_evals, o.stop_rmse, stop);
       else descend(f, alg, x, o, stop);
-      seen.add(x, f(x, {}), stop.stationary);
+      seen.add(x, f(x, {}), stop.stationary, method != Method::Hybrid);
       break;
     }
     case Method::DerivativeFree:

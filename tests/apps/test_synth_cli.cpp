@@ -254,3 +254,45 @@ TEST_CASE("synth on a path with the shipped path network: hybrid by default and 
   CHECK(pathNet.code == 2);
   CHECK(pathNet.out.find("reads paths without timing") != std::string::npos);
 }
+
+TEST_CASE("cognates and synth --cognates write two checked linkage files; --require and the JSON's defects") {
+  const fs::path out = dir() / "cognates";
+  const std::string cmd = kBin + " cognates " + kModel + " --set xA=40 --out " + out.string() + " >" +
+                          (dir() / "cog.txt").string() + " 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const std::string said = slurp(dir() / "cog.txt");
+  CHECK(said.find("keeps the timing") != std::string::npos);
+  for (const char* name : {"cognate_left.linkage", "cognate_right.linkage"}) {
+    CAPTURE(name);
+    const multibody::Model c = multibody::loadLinkage((out / name).string());
+    const multibody::Model m = multibody::loadLinkage(kModel);
+    std::vector<double> p = m.nominal();
+    p[0] = 40;  // xA
+    CHECK(c.nominal() == p);  // the original's parameters, at the values set
+    const auto a = multibody::Simulator(m, {}).run(p), b = multibody::Simulator(c, {}).run(p);
+    REQUIRE(b.summary.ok());
+    CHECK((a.points.leftCols(2) - b.points.leftCols(2)).rowwise().norm().maxCoeff() <= 1e-6);
+  }
+  // a model without cognates: exit 2 saying why
+  const std::string bad = kBin + " cognates " + std::string(MECHSYNTH_SOURCE_DIR) + "/examples/watt_sixbar.linkage --out " +
+                          (dir() / "none").string() + " >" + (dir() / "bad.txt").string() + " 2>&1";
+  const int status = std::system(bad.c_str());
+  CHECK(WEXITSTATUS(status) == 2);
+  CHECK(slurp(dir() / "bad.txt").find("four-bar") != std::string::npos);
+  // synth: the result's cognates, the requirements, the defects in the JSON
+  const Run r = synth("--target " + denseTarget().string() + " --method hybrid --surrogate " + kNet +
+                      " --require min-transmission=5 --cognates " + (dir() / "fit-cognates").string() + " --json " +
+                      (dir() / "fit.json").string());
+  CHECK(r.code == 0);
+  CHECK(fs::exists(dir() / "fit-cognates" / "cognate_right.linkage"));
+  const auto j = nlohmann::json::parse(slurp(dir() / "fit.json"));
+  CHECK(j["defects"]["min_transmission_deg"].get<double>() >= 5.0);
+  CHECK(j["defects"].contains("grashof_margin"));
+  CHECK(j["stop"].get<std::string>() == "target reached");
+  for (const char* wrong : {"min-transmission", "min-transmission=x", "grashof-margin=", "stiff"}) {
+    CAPTURE(wrong);
+    const Run w = synth("--target " + denseTarget().string() + " --method local --require " + wrong);
+    CHECK(w.code == 2);
+    CHECK(w.err.find("--require") != std::string::npos);
+  }
+}

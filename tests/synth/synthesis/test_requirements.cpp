@@ -69,7 +69,7 @@ TEST_CASE("the transmission angle's closed-form extremes match the simulated one
   }
 }
 
-TEST_CASE("minima: distinct designs kept apart, the best agreed by two stationary descents") {
+TEST_CASE("minima: distinct designs kept apart, the best agreed by two stationary descents, one of them blind") {
   const std::vector<double> lo{0, 0}, hi{10, 10};
   synth::Minima seen(lo, hi, 2);
   seen.add({1, 1}, 2.0, true);
@@ -82,6 +82,13 @@ TEST_CASE("minima: distinct designs kept apart, the best agreed by two stationar
   CHECK_FALSE(seen.bestAgreed());
   seen.add({9, 1}, 1.0 + 1e-8, true);  // another design of the same fit (a cognate): agreement
   CHECK(seen.bestAgreed());
+  // descents from around one estimate share its basin: two of them alone do not agree
+  synth::Minima local(lo, hi, 2);
+  local.add({1, 1}, 1.0, true, false);
+  local.add({1.05, 1}, 1.0, true, false);
+  CHECK_FALSE(local.bestAgreed());
+  local.add({1.02, 1}, 1.0, true, true);
+  CHECK(local.bestAgreed());
   const auto best = seen.best(2);
   REQUIRE(best.size() == 2);
   CHECK(best[0].objective == 1.0);
