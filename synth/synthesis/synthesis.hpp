@@ -176,9 +176,10 @@ struct SolverOptions {
   /// The distinct designs the descents found to return, best first
   /// (SynthesisResult::solutions); a path's search runs until it has as many.
   int solutions = 1;
-  /// A path's search on an inexact target stops once two descents from
-  /// different starts end at its best objective (SynthesisStop::Agreed); true
-  /// runs every round instead (a reference to measure that rule against).
+  /// A path's search on an inexact target stops at the end of a round once
+  /// two descents from different starts (one from a uniform draw) end at its
+  /// best objective (SynthesisStop::Agreed); true runs every round instead
+  /// (a reference to measure that rule against).
   bool exhaustive = false;
   std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
 };
