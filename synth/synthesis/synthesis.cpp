@@ -1016,7 +1016,6 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       // the network's estimate is close already: no coarse descent (it only adds calls)
       if (method == Method::Hybrid) runLocal(f, alg, x, o.max_evals, o.stop_rmse, stop);
       else descend(f, alg, x, o, stop);
-      seen.add(x, f(x, {}), stop.stationary, method != Method::Hybrid);
       break;
     }
     case Method::DerivativeFree:
