@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/parameter_values.hpp"
 #include "apps/mpi_ranks.hpp"
 #include "apps/overlay_svg.hpp"
 #include "apps/train.hpp"
@@ -286,15 +287,8 @@ void addCompareCommand(CLI::App& app) {
            std::string n = v;
            c->opt.noise_relative = !n.empty() && n.back() == '%';
            if (c->opt.noise_relative) n.pop_back();
-           size_t used = 0;
-           double x = -1;
-           try {
-             x = std::stod(n, &used);
-           } catch (const std::exception&) {
-             used = 0;
-           }
-           if (used == 0 || used != n.size() || !(x >= 0) || !std::isfinite(x))
-             throw CLI::ValidationError("--noise", "'" + v + "' is not a length or a percentage (0.05, 0.5%)");
+           const double x = parseNumber(n, "--noise (a length or a percentage: 0.05, 0.5%)");
+           if (x < 0) throw ExitError(2, "--noise " + v + ": a standard deviation is not negative");
            c->opt.noise = c->opt.noise_relative ? x / 100 : x;
          },
          "Gaussian noise on every target point's x and y: a standard deviation in the model's length unit, or "

@@ -7,6 +7,19 @@
 
 namespace mechsynth::apps {
 
+double parseNumber(const std::string& text, const std::string& what) {
+  double v = 0.0;
+  size_t used = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty() || !std::isfinite(v))
+    throw ExitError(2, what + ": '" + text + "' is not a number");
+  return v;
+}
+
 // Applies NAME=VALUE overrides to the nominal parameters; bad input exits 2.
 std::vector<double> parameterValues(const multibody::Model& m, const std::vector<std::string>& sets) {
   std::vector<double> p = m.nominal();
@@ -20,15 +33,7 @@ std::vector<double> parameterValues(const multibody::Model& m, const std::vector
       throw ExitError(2, "--set " + s + ": the model has no parameter '" + name + "'" +
                              (near.empty() ? "" : "; did you mean '" + near + "'?"));
     }
-    double v = 0.0;
-    size_t used = 0;
-    try {
-      v = std::stod(text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != text.size() || text.empty() || !std::isfinite(v))
-      throw ExitError(2, "--set " + s + ": '" + text + "' is not a number");
+    const double v = parseNumber(text, "--set " + s);
     const auto& q = m.parameters()[k->u()];
     if (v < q.lower || v > q.upper)
       throw ExitError(2, "--set " + s + ": outside the range [" + std::to_string(q.lower) + ", " +

@@ -8,6 +8,7 @@
 
 #include "apps/cognate_files.hpp"
 #include "apps/commands.hpp"
+#include "apps/parameter_values.hpp"
 #include "apps/overlay_svg.hpp"
 #include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
@@ -25,18 +26,6 @@ struct SynthCommand {
   std::string timing;  ///< "free", "given" or empty: free exactly when the target has no column t
   std::vector<std::string> require;  ///< "grashof-crank"
 };
-
-double number(const std::string& s, const std::string& what) {
-  size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size()) throw ExitError(2, what + ": '" + s + "' is not a number");
-  return v;
-}
 
 int parameterIndex(const multibody::Model& m, const std::string& name, const std::string& what) {
   const auto p = m.findParameter(name);
@@ -63,8 +52,8 @@ synth::DesignRequirements requirements(const std::vector<std::string>& words) {
     const auto eq = w.find('=');
     const std::string key = w.substr(0, eq), value = eq == std::string::npos ? "" : w.substr(eq + 1);
     if (key == "grashof-crank" && eq == std::string::npos) q.grashof_crank = true;
-    else if (key == "grashof-margin" && !value.empty()) q.grashof_margin = number(value, "--require " + w);
-    else if (key == "min-transmission" && !value.empty()) q.min_transmission_deg = number(value, "--require " + w);
+    else if (key == "grashof-margin" && !value.empty()) q.grashof_margin = parseNumber(value, "--require " + w);
+    else if (key == "min-transmission" && !value.empty()) q.min_transmission_deg = parseNumber(value, "--require " + w);
     else
       throw ExitError(2, "--require " + w + ": expected grashof-crank, grashof-margin=SHARE or min-transmission=DEG");
   }
@@ -99,7 +88,7 @@ int runSynth(SynthCommand& c) {
     const auto it = std::find(d.index.begin(), d.index.end(), k);
     if (it == d.index.end()) throw ExitError(2, "--bound " + b + ": not a design variable");
     const auto i = static_cast<size_t>(it - d.index.begin());
-    d.lower[i] = number(b.substr(eq + 1, colon - eq - 1), "--bound"), d.upper[i] = number(b.substr(colon + 1), "--bound");
+    d.lower[i] = parseNumber(b.substr(eq + 1, colon - eq - 1), "--bound"), d.upper[i] = parseNumber(b.substr(colon + 1), "--bound");
     if (!(d.lower[i] < d.upper[i])) throw ExitError(2, "--bound " + b + ": the lower bound must be below the upper");
   }
   if (!c.start.empty()) {
@@ -110,7 +99,7 @@ int runSynth(SynthCommand& c) {
       const int k = parameterIndex(model, s.substr(0, eq), "--start");
       const auto it = std::find(d.index.begin(), d.index.end(), k);
       if (it == d.index.end()) throw ExitError(2, "--start " + s + ": not a design variable");
-      x[static_cast<size_t>(it - d.index.begin())] = number(s.substr(eq + 1), "--start");
+      x[static_cast<size_t>(it - d.index.begin())] = parseNumber(s.substr(eq + 1), "--start");
     }
     c.opt.start = x;
   }

@@ -12,6 +12,7 @@
 #include <random>
 
 #include "multibody/format/linkage_format.hpp"
+#include "../../multibody/format/malformed_linkages.hpp"
 #include "multibody/integrator/simulator.hpp"
 #include "multibody/model/geometry.hpp"
 #include "synth/synthesis/cognates.hpp"
@@ -117,22 +118,10 @@ TEST_CASE("cognates of the paper's four-bar trace its trajectory, at other param
 }
 
 TEST_CASE("a model without cognates is refused saying why") {
-  const std::string fourbar = R"(units length mm  angle deg  time s
-point O1 = (0, 0)
-point O2 = (200, 40)
-point A  = (70, 120)
-point B  = (280, 120)
-point E  = (A + B) / 2
-body crank   O1 A
-body coupler A B E
-body rocker  O2 B
-revolute O1 ground crank
-revolute A  crank coupler
-revolute B  coupler rocker
-revolute O2 rocker ground
-drive crank angle = 30 * t
-simulate t = 0 .. 1  samples 50
-)";
+  // the parser tests' four-bar with a coupler point and no output yet
+  std::string fourbar = testing::kFourBar;
+  fourbar.replace(fourbar.find("body coupler A B\n"), 17, "point E = (A + B) / 2\nbody coupler A B E\n");
+  fourbar.erase(fourbar.find("output B\n"));
   const auto refused = [](const std::string& text, const std::string& why) {
     const multibody::Model m = multibody::parseLinkage(text);
     try {
@@ -148,7 +137,7 @@ simulate t = 0 .. 1  samples 50
                        std::invalid_argument);
   // a crank's point: the model is a four-bar, the point is not on its coupler
   std::string crankPoint = fourbar;
-  crankPoint.replace(crankPoint.find("body crank   O1 A"), 17, "point K = (30, 60)\nbody crank   O1 A K");
+  crankPoint.replace(crankPoint.find("body crank O1 A"), 15, "point K = (30, 60)\nbody crank O1 A K");
   refused(crankPoint + "output K\n", "on the coupler");
   // the coupler point's cognates exist: this one is accepted
   const multibody::Model ok = multibody::parseLinkage(fourbar + "output E\n");
