@@ -149,6 +149,7 @@ std::string runCompare(const CompareJob& job) {
                              {"ms_median", s.ms_median}, {"ms_mean", s.ms_mean}};
   for (size_t i = 0; i < cases.size(); ++i) {
     nlohmann::json c{{"truth", cases[i].truth}, {"size_mm", cases[i].size}};
+    if (cases[i].twin) c["timed_cognate"] = *cases[i].twin;
     for (size_t m = 0; m < methods.size(); ++m) {
       const auto& r = cases[i].result[m];
       c["results"][methods[m].label] = {{"parameters", r.parameters}, {"rmse_mm", r.rmse}, {"singular", r.singular},

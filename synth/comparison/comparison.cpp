@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "common/progress.hpp"
+#include "synth/synthesis/cognates.hpp"
 #include "surrogate/bytes.hpp"
 
 namespace mechsynth::synth {
@@ -112,6 +113,7 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
       c.truth = p;
       c.target = r.points.leftCols(2);
       if (o.free_points > 0) c.target = pathAt(model, p, o.free_points, rng);
+      else c.twin = timedCognateInFamily(model, p);
       const Eigen::RowVector2d mean = c.target.colwise().mean();
       c.size = std::sqrt((c.target.rowwise() - mean).rowwise().squaredNorm().mean());
       if (o.noise > 0) {
@@ -177,9 +179,12 @@ MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const
   for (const auto& c : cases) {
     const SynthesisResult& r = c.result[method];
     rmse.push_back(r.score);  // a singular design ranks by its penalty
-    double e = 0;
-    for (size_t k = 0; k < c.truth.size(); ++k) e += std::abs(r.parameters[k] - c.truth[k]);
-    perr.push_back(e / static_cast<double>(c.truth.size()));
+    auto error = [&](const std::vector<double>& truth) {
+      double e = 0;
+      for (size_t k = 0; k < truth.size(); ++k) e += std::abs(r.parameters[k] - truth[k]);
+      return e / static_cast<double>(truth.size());
+    };
+    perr.push_back(c.twin ? std::min(error(c.truth), error(*c.twin)) : error(c.truth));
     calls.push_back(static_cast<double>(r.simulator_calls));
     ms.push_back(r.wall_s * 1e3);
     s.under_001 += r.score < 0.01 && !r.singular, s.under_1 += r.score < 1.0 && !r.singular, s.singular += r.singular;

@@ -7,6 +7,7 @@
 // and every rank ends with all of them: the same results as one process.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,10 @@ struct CaseResult {
   Eigen::MatrixXd target;               ///< its trajectory (T x 2), or a path's points
   double size = 0;                      ///< the RMS distance of the target's points from their centroid (before noise)
   std::vector<SynthesisResult> result;  ///< per method, in the order given
+  /// A timed case's cognate that keeps the timing, where the model's family
+  /// holds it (cognates.hpp): the same trajectory, so a method's parameter
+  /// error is the smaller of the two.
+  std::optional<std::vector<double>> twin;
 };
 
 struct MethodStats {
@@ -33,7 +38,7 @@ struct MethodStats {
   double rmse_median = 0, rmse_p90 = 0, rmse_max = 0;
   double under_001 = 0, under_1 = 0, singular = 0;  ///< shares of the cases
   double under_relative = 0;                        ///< share with RMSE <= 1e-6 of the target's size
-  double param_error_median = 0;                    ///< median over cases of mean |p - p_true|
+  double param_error_median = 0;                    ///< median over cases of mean |p - p_true|, the smaller over a timed pair
   double calls_median = 0, ms_median = 0, ms_mean = 0;
 };
 

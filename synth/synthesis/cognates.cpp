@@ -1,5 +1,8 @@
 #include "synth/synthesis/cognates.hpp"
 
+#include <Eigen/Cholesky>
+
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -7,6 +10,7 @@
 #include "multibody/builder/model_builder.hpp"
 #include "multibody/format/linkage_format.hpp"
 #include "multibody/integrator/simulator.hpp"
+#include "multibody/model/geometry.hpp"
 #include "synth/synthesis/path_defects.hpp"
 
 namespace mechsynth::synth {
@@ -159,6 +163,76 @@ double traceDeviation(const multibody::Model& a, std::span<const double> pa, con
   if (reached) *reached = static_cast<long>(n);
   if (n == 0) return 0.0;
   return (ra.points.topLeftCorner(n, 2) - rb.points.topLeftCorner(n, 2)).rowwise().norm().maxCoeff();
+}
+
+}  // namespace mechsynth::synth
+
+namespace mechsynth::synth {
+
+std::optional<std::vector<double>> timedCognateInFamily(const multibody::Model& m, std::span<const double> p) {
+  std::vector<Cognate> cognates;
+  try {
+    cognates = fourBarCognates(m, p);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+  const multibody::Model& twin = cognates[1].model;
+  const auto shape = *fourBarShape(m);
+  auto jointPoint = [](const multibody::Model& model, int joint) { return model.joints()[static_cast<size_t>(joint)].at; };
+  // the family's crank pivot, crank pin, rocker pin, rocker pivot and output against the cognate's (joints in its order)
+  const std::vector<PointIndex> mine{jointPoint(m, shape.O1), jointPoint(m, shape.A), jointPoint(m, shape.B),
+                                     jointPoint(m, shape.O2), m.outputs().front()};
+  const std::vector<PointIndex> theirs{jointPoint(twin, 0), jointPoint(twin, 1), jointPoint(twin, 2), jointPoint(twin, 3),
+                                       twin.outputs().front()};
+  Eigen::VectorXd goal(10);
+  for (size_t k = 0; k < theirs.size(); ++k) {
+    const auto& e = twin.points()[theirs[k].u()].p0;
+    goal(2 * static_cast<Eigen::Index>(k)) = e.x.eval<double>(p), goal(2 * static_cast<Eigen::Index>(k) + 1) = e.y.eval<double>(p);
+  }
+  std::vector<int> all;
+  for (int k = 0; k < m.np(); ++k) all.push_back(k);
+  const auto n = static_cast<Eigen::Index>(m.np());
+  auto residual = [&](const std::vector<double>& x, Eigen::VectorXd& r, Eigen::MatrixXd* J) {
+    const std::vector<multibody::Dual> xd = multibody::seedDuals(x, all);
+    r.resize(10);
+    if (J) J->setZero(10, n);
+    for (size_t k = 0; k < mine.size(); ++k) {
+      const auto& e = m.points()[mine[k].u()].p0;
+      const multibody::Dual c[2] = {e.x.eval<multibody::Dual>(std::span<const multibody::Dual>(xd)),
+                                    e.y.eval<multibody::Dual>(std::span<const multibody::Dual>(xd))};
+      for (int a = 0; a < 2; ++a) {
+        const Eigen::Index row = 2 * static_cast<Eigen::Index>(k) + a;
+        r(row) = c[a].value() - goal(row);
+        if (J && c[a].derivatives().size() == n) J->row(row) = c[a].derivatives().transpose();
+      }
+    }
+  };
+  // Levenberg-Marquardt on the box from p itself
+  std::vector<double> x(p.begin(), p.end()), trial;
+  Eigen::VectorXd r, rt;
+  Eigen::MatrixXd J;
+  residual(x, r, &J);
+  double mu = 1e-3;
+  for (int it = 0; it < 200 && r.norm() > 1e-13 * m.lengthScale(); ++it) {
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::VectorXd D = A.diagonal().cwiseMax(1e-12 * (A.diagonal().maxCoeff() + 1e-300));
+    const Eigen::VectorXd step = (A + mu * Eigen::MatrixXd(D.asDiagonal())).ldlt().solve(-J.transpose() * r);
+    trial = x;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const auto& q = m.parameters()[static_cast<size_t>(k)];
+      trial[static_cast<size_t>(k)] = std::clamp(x[static_cast<size_t>(k)] + step(k), q.lower, q.upper);
+    }
+    residual(trial, rt, nullptr);
+    if (std::isfinite(rt.norm()) && rt.norm() < r.norm()) {
+      x = trial;
+      residual(x, r, &J);
+      mu = std::max(mu * 0.2, 1e-15);
+    } else if ((mu *= 8) > 1e15) {
+      break;
+    }
+  }
+  if (!(r.cwiseAbs().maxCoeff() <= 1e-9 * m.lengthScale())) return std::nullopt;
+  return x;
 }
 
 }  // namespace mechsynth::synth

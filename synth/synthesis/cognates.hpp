@@ -21,6 +21,7 @@
 // file is the cognate of every parameter set of the original.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -53,5 +54,18 @@ namespace mechsynth::synth {
 /// samples compared, when given.
 double traceDeviation(const multibody::Model& a, std::span<const double> pa, const multibody::Model& b,
                       std::span<const double> pb, double rtol, long* reached = nullptr);
+
+}  // namespace mechsynth::synth
+
+namespace mechsynth::synth {
+
+/// The parameters at which the model itself is the timed (right) cognate of
+/// its design p, when its family holds that cognate: its joints and output
+/// point at t0 placed where the cognate's are (its drive law then gives the
+/// same motion), found by Levenberg-Marquardt on those positions within the
+/// box. Nothing where the model has no cognates or the closest design inside
+/// the box misses them by more than 1e-9 of the model's size (the paper's
+/// four-bar: its crank's pivot is fixed at the origin, the cognate's is O3).
+std::optional<std::vector<double>> timedCognateInFamily(const multibody::Model& m, std::span<const double> p);
 
 }  // namespace mechsynth::synth

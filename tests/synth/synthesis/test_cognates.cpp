@@ -15,6 +15,7 @@
 #include "../../multibody/format/malformed_linkages.hpp"
 #include "multibody/integrator/simulator.hpp"
 #include "multibody/model/geometry.hpp"
+#include "synth/comparison/comparison.hpp"
 #include "synth/synthesis/cognates.hpp"
 #include "synth/synthesis/path_defects.hpp"
 
@@ -142,4 +143,65 @@ TEST_CASE("a model without cognates is refused saying why") {
   // the coupler point's cognates exist: this one is accepted
   const multibody::Model ok = multibody::parseLinkage(fourbar + "output E\n");
   CHECK(synth::fourBarCognates(ok, ok.nominal()).size() == 2);
+}
+
+TEST_CASE("the timed cognate within the model's family: found where the family holds it, and compare's parameter error is the smaller") {
+  // every joint and the coupler point's offsets free: the family holds its timed cognates
+  const multibody::Model general = multibody::parseLinkage(R"(units length mm  angle deg  time s
+param xO1 = 0 in [-400, 400]
+param yO1 = 0 in [-400, 400]
+param xA = 30 in [-400, 400]
+param yA = 60 in [-400, 400]
+param xB = 200 in [-400, 400]
+param yB = 120 in [-400, 400]
+param xO2 = 160 in [-400, 400]
+param yO2 = 10 in [-400, 400]
+param u = 0.4 in [-3, 3]
+param v = 0.3 in [-3, 3]
+point O1 = (xO1, yO1)
+point O2 = (xO2, yO2)
+point A = (xA, yA)
+point B = (xB, yB)
+point D = A + u * (B - A) + v * (A.y - B.y, B.x - A.x)
+body crank O1 A
+body coupler A B D
+body rocker O2 B
+revolute O1 ground crank
+revolute A crank coupler
+revolute B coupler rocker
+revolute O2 rocker ground
+drive crank angle = 120 * t
+simulate t = 0 .. 1  samples 200
+output D
+)", "general.linkage");
+  std::mt19937_64 rng(33);
+  multibody::Simulator sim(general, multibody::SimulatorOptions::outputsOnly());
+  int found = 0, tried = 0;
+  while (tried < 30) {
+    std::vector<double> p{0, 0};
+    for (int k = 2; k < 8; ++k) p.push_back(std::uniform_real_distribution<double>(-150, 150)(rng));
+    p.push_back(std::uniform_real_distribution<double>(-1, 1)(rng)), p.push_back(std::uniform_real_distribution<double>(-1, 1)(rng));
+    if (!sim.run(p).summary.ok()) continue;
+    ++tried;
+    const auto twin = synth::timedCognateInFamily(general, p);
+    if (!twin) continue;
+    ++found;
+    // the family at the twin's parameters traces the same timed trajectory
+    multibody::SimulatorOptions o = multibody::SimulatorOptions::outputsOnly();
+    o.rtol = 1e-12;
+    const auto a = multibody::Simulator(general, o).run(p), b = multibody::Simulator(general, o).run(*twin);
+    REQUIRE(b.summary.ok());
+    CHECK((a.points.leftCols(2) - b.points.leftCols(2)).rowwise().norm().maxCoeff() <= 1e-9 * size(general, p));
+    // compare's parameter error: an estimate at the twin is no error
+    synth::CaseResult c;
+    c.truth = p, c.twin = twin;
+    synth::SynthesisResult r;
+    r.parameters = *twin;
+    c.result.push_back(r);
+    CHECK(synth::summarise({c}, 0, "twin").param_error_median == 0.0);
+  }
+  CHECK(found >= 20);  // the twin's offsets z / (z - 1) leave [-3, 3] now and then
+  // the paper's four-bar holds none: its crank's pivot is fixed at the origin
+  const multibody::Model paper = multibody::loadLinkage(kDir + "fourbar_paper.linkage");
+  CHECK_FALSE(synth::timedCognateInFamily(paper, paper.nominal()));
 }
