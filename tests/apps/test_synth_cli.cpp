@@ -255,7 +255,7 @@ TEST_CASE("synth on a path with the shipped path network: hybrid by default and 
   CHECK(pathNet.out.find("reads paths without timing") != std::string::npos);
 }
 
-TEST_CASE("cognates and synth --cognates write two checked linkage files; --require and the JSON's defects") {
+TEST_CASE("cognates and synth --cognates write two checked linkage files, --require and the JSON's defects") {
   const fs::path out = dir() / "cognates";
   const std::string cmd = kBin + " cognates " + kModel + " --set xA=40 --out " + out.string() + " >" +
                           (dir() / "cog.txt").string() + " 2>&1";
