@@ -184,7 +184,8 @@ int runSynth(SynthCommand& c) {
     std::vector<Curve> curves{{"synthesised", sim.run(r.parameters).points.leftCols(2)}};
     for (size_t k = 1; c.opt.solutions > 1 && k < r.solutions.size(); ++k) {
       std::ostringstream label;
-      label << "design " << k + 1 << ", RMSE " << r.solutions[k].rmse;
+      label.precision(3);
+      label << "design " << k + 1 << ": RMSE " << r.solutions[k].rmse << " " << model.lengthUnit();
       curves.push_back({label.str(), sim.run(r.solutions[k].parameters).points.leftCols(2)});
     }
     std::ostringstream title;

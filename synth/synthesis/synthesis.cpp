@@ -626,8 +626,11 @@ std::optional<double> levenbergMarquardt(const BoxLeastSquares& pr, std::vector<
       // RMSE spent 300 more evaluations and then the global search.
       if (drop <= 1e-10 * (cost + drop)) {
         const double cosine = gradientCosine(J, r, z);
-        termination = {SynthesisStop::Converged, "objective stopped falling at a minimum (gradient cosine " +
-                                                     shortNumber(cosine) + ")", cosine <= 1e-5};
+        termination = {SynthesisStop::Converged,
+                       (cosine <= 1e-5 ? "objective stopped falling at a minimum (gradient cosine "
+                                       : "objective stopped falling short of a minimum (gradient cosine ") +
+                           shortNumber(cosine) + ")",
+                       cosine <= 1e-5};
         break;
       }
     } else {
