@@ -76,9 +76,7 @@ std::vector<Cognate> fourBarCognates(const multibody::Model& m, std::span<const 
                                   "the crank or the rocker alone");
   }
   const auto& driver = m.drivers().front();
-  const bool reversed = driver.kind == multibody::Driver::Kind::JointAngle &&
-                        m.joints()[driver.joint.u()].i.value == shape->crank_body;
-  const MotionLaw law = reversed ? negated(driver.law) : driver.law;  // the crank's absolute angle
+  const MotionLaw law = crankDriveReversed(m, *shape) ? negated(driver.law) : driver.law;  // the crank's absolute angle
 
   std::set<std::string> taken;
   for (const auto& q : m.parameters()) taken.insert(q.name);

@@ -20,7 +20,23 @@ std::array<double, 4> sorted(const FourBarLinks& l) {
   return v;
 }
 
+// The four joints at t0 (O1, O2, A, B) with their derivatives in the `sens` parameters.
+std::array<multibody::Vec2<Dual>, 4> jointsAt(const multibody::Model& m, const FourBarShape& s,
+                                               std::span<const double> p, const std::vector<int>& sens) {
+  const std::vector<Dual> pd = multibody::seedDuals(p, sens);
+  auto at = [&](int joint) {
+    const auto& e = m.points()[m.joints()[static_cast<size_t>(joint)].at.u()].p0;
+    return multibody::Vec2<Dual>(e.x.eval<Dual>(std::span<const Dual>(pd)), e.y.eval<Dual>(std::span<const Dual>(pd)));
+  };
+  return {at(s.O1), at(s.O2), at(s.A), at(s.B)};
+}
+
 }  // namespace
+
+bool crankDriveReversed(const multibody::Model& m, const FourBarShape& s) {
+  const auto& driver = m.drivers().front();
+  return driver.kind == multibody::Driver::Kind::JointAngle && m.joints()[driver.joint.u()].i.value == s.crank_body;
+}
 
 bool FourBarLinks::grashof() const {
   const auto v = sorted(*this);
@@ -99,12 +115,7 @@ std::optional<FourBarShape> fourBarShape(const multibody::Model& m) {
 
 FourBarLinks fourBarLinks(const multibody::Model& m, const FourBarShape& s, std::span<const double> p,
                           const std::vector<int>& sens, Eigen::MatrixXd* d) {
-  const std::vector<Dual> pd = multibody::seedDuals(p, sens);
-  auto at = [&](int joint) {
-    const auto& e = m.points()[m.joints()[static_cast<size_t>(joint)].at.u()].p0;
-    return multibody::Vec2<Dual>(e.x.eval<Dual>(std::span<const Dual>(pd)), e.y.eval<Dual>(std::span<const Dual>(pd)));
-  };
-  const auto O1 = at(s.O1), O2 = at(s.O2), A = at(s.A), B = at(s.B);
+  const auto [O1, O2, A, B] = jointsAt(m, s, p, sens);
   auto length = [](const multibody::Vec2<Dual>& a, const multibody::Vec2<Dual>& b) {
     const multibody::Vec2<Dual> v = b - a;
     return Dual(sqrt(v.x() * v.x() + v.y() * v.y()));
@@ -121,8 +132,7 @@ FourBarLinks fourBarLinks(const multibody::Model& m, const FourBarShape& s, std:
 
 std::array<double, 2> crankTravel(const multibody::Model& m, const FourBarShape& s) {
   const auto& driver = m.drivers().front();
-  const bool reversed = driver.kind == multibody::Driver::Kind::JointAngle &&
-                        m.joints()[driver.joint.u()].i.value == s.crank_body;
+  const bool reversed = crankDriveReversed(m, s);
   const auto& sp = m.span();
   const double f0 = driver.law.derivative(0, sp.t0);
   std::array<double, 2> travel{0.0, 0.0};
@@ -137,12 +147,7 @@ std::array<double, 2> crankTravel(const multibody::Model& m, const FourBarShape&
 Eigen::Vector2d transmissionCosines(const multibody::Model& m, const FourBarShape& s, std::span<const double> p,
                                     const std::array<double, 2>& travel, const std::vector<int>& sens,
                                     Eigen::MatrixXd* d) {
-  const std::vector<Dual> pd = multibody::seedDuals(p, sens);
-  auto at = [&](int joint) {
-    const auto& e = m.points()[m.joints()[static_cast<size_t>(joint)].at.u()].p0;
-    return multibody::Vec2<Dual>(e.x.eval<Dual>(std::span<const Dual>(pd)), e.y.eval<Dual>(std::span<const Dual>(pd)));
-  };
-  const auto O1 = at(s.O1), O2 = at(s.O2), A = at(s.A), B = at(s.B);
+  const auto [O1, O2, A, B] = jointsAt(m, s, p, sens);
   auto length = [](const multibody::Vec2<Dual>& v) { return Dual(sqrt(v.x() * v.x() + v.y() * v.y())); };
   const multibody::Vec2<Dual> crank = A - O1, ground = O2 - O1;
   const Dual a = length(crank), b = length(B - A), c = length(B - O2), g = length(ground);

@@ -47,6 +47,10 @@ std::optional<FourBarShape> fourBarShape(const multibody::Model& m);
 FourBarLinks fourBarLinks(const multibody::Model& m, const FourBarShape& s, std::span<const double> p,
                           const std::vector<int>& sens = {}, Eigen::MatrixXd* d = nullptr);
 
+/// Whether the driver turns the crank backwards: a revolute's relative
+/// angle with the crank as its first body (ground relative to the crank).
+bool crankDriveReversed(const multibody::Model& m, const FourBarShape& s);
+
 /// The crank's travel over the model's span from its driver's law: the
 /// least and greatest turn from its angle at t0 [rad] (sampled finely; the
 /// law does not depend on the parameters).
