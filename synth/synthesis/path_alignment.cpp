@@ -14,43 +14,47 @@ Eigen::Vector2d Similarity::operator()(const Eigen::Vector2d& x) const {
 namespace {
 
 // The ordered match with the first point at sample `anchor`: dynamic
-// programming over the samples from there around the cycle (prefix minima).
-PathMatch matchFrom(const Eigen::MatrixXd& curve, std::span<const double> x, std::span<const double> y,
-                    Eigen::Index anchor) {
-  const Eigen::Index S = curve.rows();
-  const size_t K = x.size();
-  auto at = [&](Eigen::Index j) { return (anchor + j) % S; };
-  auto d2 = [&](size_t i, Eigen::Index s) {
-    const double dx = curve(s, 0) - x[i], dy = curve(s, 1) - y[i];
-    return dx * dx + dy * dy;
-  };
-  const auto n = static_cast<size_t>(S);
+// programming over the samples from there around the cycle (prefix
+// minima); d2 holds each point's squared distance to each sample (K x S,
+// a point's row after row), shared by the anchors.
+PathMatch matchFrom(const std::vector<double>& d2, size_t K, Eigen::Index S, Eigen::Index anchor) {
+  const auto n = static_cast<size_t>(S), a = static_cast<size_t>(anchor);
   // kept between calls: a screen matches thousands of curves
-  thread_local std::vector<double> best;
-  thread_local std::vector<Eigen::Index> from;
-  best.assign(K * n, 1e300);
+  thread_local std::vector<double> best, row;
+  thread_local std::vector<int32_t> from;
+  best.assign(n, 0.0);
   from.assign(K * n, 0);
-  best[0] = d2(0, at(0));
+  // row i of the table from the anchor on: sample (anchor + j) mod S at j
+  auto rotated = [&](size_t i) {
+    row.resize(n);
+    const double* d = d2.data() + i * n;
+    std::copy(d + a, d + n, row.begin());
+    std::copy(d, d + a, row.begin() + static_cast<std::ptrdiff_t>(n - a));
+  };
+  rotated(0);
+  best[0] = row[0];
+  std::fill(best.begin() + 1, best.end(), 1e300);
   for (size_t i = 1; i < K; ++i) {
+    rotated(i);
     double low = 1e300;
-    Eigen::Index arg = 0;
-    for (Eigen::Index j = 0; j < S; ++j) {
-      const size_t J = static_cast<size_t>(j);
-      if (best[(i - 1) * n + J] < low) low = best[(i - 1) * n + J], arg = j;
-      best[i * n + J] = low + d2(i, at(j));
-      from[i * n + J] = arg;
+    int32_t arg = 0;
+    int32_t* f = from.data() + i * n;
+    for (size_t j = 0; j < n; ++j) {
+      if (best[j] < low) low = best[j], arg = static_cast<int32_t>(j);
+      best[j] = low + row[j];
+      f[j] = arg;
     }
   }
   PathMatch m;
   m.sample.resize(K);
   m.wrapped.resize(K);
-  const auto last = best.begin() + static_cast<std::ptrdiff_t>((K - 1) * n);
-  Eigen::Index j = std::min_element(last, last + S) - last;
-  m.cost = *(last + j);
+  auto j = static_cast<size_t>(std::min_element(best.begin(), best.end()) - best.begin());
+  m.cost = best[j];
   for (size_t i = K; i-- > 0;) {
-    m.sample[i] = at(j);
-    m.wrapped[i] = at(j) < anchor;
-    j = from[i * n + static_cast<size_t>(j)];
+    const auto at = static_cast<Eigen::Index>((a + j) % n);
+    m.sample[i] = at;
+    m.wrapped[i] = at < anchor;
+    j = static_cast<size_t>(from[i * n + j]);
   }
   return m;
 }
@@ -59,23 +63,27 @@ PathMatch matchFrom(const Eigen::MatrixXd& curve, std::span<const double> x, std
 
 PathMatch orderedMatch(const Eigen::MatrixXd& curve, std::span<const double> x, std::span<const double> y) {
   const Eigen::Index S = curve.rows();
+  const size_t K = x.size(), n = static_cast<size_t>(S);
+  thread_local std::vector<double> d2;
+  d2.resize(K * n);
+  for (size_t i = 0; i < K; ++i)
+    for (Eigen::Index s = 0; s < S; ++s) {
+      const double dx = curve(s, 0) - x[i], dy = curve(s, 1) - y[i];
+      d2[i * n + static_cast<size_t>(s)] = dx * dx + dy * dy;
+    }
   // The first point's sample: each of the three nearest local minima of its
   // distance along the cycle (the nearest alone can belong to another
   // passage of a crossing curve).
   std::vector<std::pair<double, Eigen::Index>> minima;
-  auto d2 = [&](Eigen::Index s) {
-    const Eigen::Index w = (s % S + S) % S;
-    const double dx = curve(w, 0) - x[0], dy = curve(w, 1) - y[0];
-    return dx * dx + dy * dy;
-  };
+  auto first = [&](Eigen::Index s) { return d2[static_cast<size_t>((s % S + S) % S)]; };
   for (Eigen::Index s = 0; s < S; ++s)
-    if (d2(s) <= d2(s - 1) && d2(s) <= d2(s + 1)) minima.emplace_back(d2(s), s);
-  if (minima.empty()) minima.emplace_back(d2(0), 0);
+    if (first(s) <= first(s - 1) && first(s) <= first(s + 1)) minima.emplace_back(first(s), s);
+  if (minima.empty()) minima.emplace_back(first(0), 0);
   std::sort(minima.begin(), minima.end());
   PathMatch best;
   best.cost = -1.0;
   for (size_t a = 0; a < std::min<size_t>(3, minima.size()); ++a) {
-    PathMatch m = matchFrom(curve, x, y, minima[a].second);
+    PathMatch m = matchFrom(d2, K, S, minima[a].second);
     if (best.cost < 0.0 || m.cost < best.cost) best = std::move(m);
   }
   return best;
