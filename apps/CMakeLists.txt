@@ -13,6 +13,7 @@ add_executable(mechsynth
   dataset.cpp
   train.cpp
   train_paths.cpp
+  index_paths.cpp
   synth.cpp
   compare.cpp
   lambda_sweep.cpp

@@ -35,6 +35,8 @@ void addDatasetCommand(CLI::App& app);
 void addTrainCommand(CLI::App& app);
 /// `mechsynth train-paths MODEL --out NET`: the timing-free network (train_paths.cpp).
 void addTrainPathsCommand(CLI::App& app);
+/// `mechsynth index-paths MODEL --out FILE`: the nearest-neighbour inverse of a path (index_paths.cpp).
+void addIndexPathsCommand(CLI::App& app);
 /// `mechsynth synth MODEL --target T.csv --method M`: one synthesis.
 void addSynthCommand(CLI::App& app);
 /// `mechsynth cognates MODEL --out DIR`: a four-bar's cognates (cognates.cpp).

@@ -20,6 +20,7 @@
 #include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
 #include "synth/synthesis/model_identity.hpp"
+#include "synth/synthesis/path_index.hpp"
 #include "synth/reference/paper_case.hpp"
 
 namespace mechsynth::apps {
@@ -88,6 +89,18 @@ std::string runCompare(const CompareJob& job) {
     }
     netLabels.push_back(fs::path(n).stem().string());
   }
+  std::vector<synth::PathIndex> indexes;
+  std::vector<std::string> indexLabels;
+  for (const auto& n : job.indexes) {
+    try {
+      indexes.push_back(synth::loadPathIndex(n));
+      synth::requireIndexFor(indexes.back(), model);
+    } catch (const std::exception& e) {
+      throw ExitError(2, e.what());
+    }
+    if (job.timing != "free") throw ExitError(2, n + ": a path index serves paths without timing (--timing free)");
+    indexLabels.push_back(fs::path(n).stem().string());
+  }
   std::vector<synth::ComparedMethod> methods;
   for (const auto& name : job.methods) {
     synth::Method m;
@@ -97,10 +110,10 @@ std::string runCompare(const CompareJob& job) {
       throw ExitError(2, e.what());
     }
     if (m == synth::Method::Surrogate || m == synth::Method::Hybrid) {
-      if (nets.empty()) continue;  // nothing to run them with
-      // a path network for untimed cases, a trajectory network for timed ones
+      // a path network for untimed cases, a trajectory network for timed ones; a path index beside them
       for (size_t k = 0; k < nets.size(); ++k)
         if (nets[k].path.has_value() == (job.timing == "free")) methods.push_back({name + " " + netLabels[k], m, &nets[k]});
+      for (size_t k = 0; k < indexes.size(); ++k) methods.push_back({name + " " + indexLabels[k], m, nullptr, &indexes[k]});
     } else {
       methods.push_back({name, m, nullptr});
     }
@@ -267,6 +280,9 @@ void addCompareCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("compare", "every synthesis method on random cases: the paper's evaluation protocol");
   cmd->add_option("--model", c->model, "linkage file (default: the built-in reference four-bar)");
   cmd->add_option("--network", c->networks, "trained network (repeatable; labelled by its file name)");
+  cmd->add_option("--index", c->indexes, "path index of `mechsynth index-paths` (repeatable; labelled by its file name): "
+                                         "surrogate and hybrid from its nearest designs");
+  cmd->add_option("--candidates", c->opt.solver.candidates, "nearest designs of each --index to start from")->check(CLI::Range(1, 100000));
   cmd->add_option("--methods", c->methods, "methods to run")->delimiter(',');
   cmd->add_option("--cases", c->opt.cases, "random cases")->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", c->opt.seed, "seed of the cases");

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   mechsynth::apps::addDatasetCommand(app);
   mechsynth::apps::addTrainCommand(app);
   mechsynth::apps::addTrainPathsCommand(app);
+  mechsynth::apps::addIndexPathsCommand(app);
   mechsynth::apps::addSynthCommand(app);
   mechsynth::apps::addCompareCommand(app);
   mechsynth::apps::addCognatesCommand(app);

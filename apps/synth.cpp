@@ -12,6 +12,7 @@
 #include "apps/overlay_svg.hpp"
 #include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
+#include "synth/synthesis/path_index.hpp"
 #include "synth/synthesis/synthesis.hpp"
 
 namespace mechsynth::apps {
@@ -19,7 +20,7 @@ namespace mechsynth::apps {
 namespace {
 
 struct SynthCommand {
-  std::string model, target, surrogate, method, out, svg, json, cognates;  // method: hybrid, global for a path without a network
+  std::string model, target, surrogate, index, method, out, svg, json, cognates;  // method: hybrid, global for a path without a network
   std::vector<std::string> vars, bounds, start;
   synth::SolverOptions opt;
   double tol = 1e-9;
@@ -115,10 +116,18 @@ int runSynth(SynthCommand& c) {
       throw ExitError(2, e.what());
     }
   }
+  std::optional<synth::PathIndex> index;
+  if (!c.index.empty()) {
+    try {
+      index = synth::loadPathIndex(c.index);
+    } catch (const std::exception& e) {
+      throw ExitError(2, e.what());
+    }
+  }
   synth::Method method;
   try {
-    // a path without a network: the global search
-    method = synth::parseMethod(!c.method.empty() ? c.method : target.timed || net ? "hybrid" : "global");
+    // a path without a network or an index: the global search
+    method = synth::parseMethod(!c.method.empty() ? c.method : target.timed || net || index ? "hybrid" : "global");
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
@@ -127,7 +136,7 @@ int runSynth(SynthCommand& c) {
   try {
     f = std::make_unique<synth::TrajectoryObjective>(model, d, target, c.tol);
     f->require(requirements(c.require));
-    r = synth::synthesise(*f, method, c.opt, net ? &*net : nullptr);
+    r = synth::synthesise(*f, method, c.opt, net ? &*net : nullptr, index ? &*index : nullptr);
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
@@ -204,6 +213,8 @@ void addSynthCommand(CLI::App& app) {
   cmd->add_option("--target", c->target, "CSV with columns t,x,y: a dense trajectory or precision points")->required();
   cmd->add_option("--method", c->method, "surrogate, local, derivative-free, global or hybrid (default; global for a path without timing and no --surrogate)");
   cmd->add_option("--surrogate", c->surrogate, "trained network for surrogate and hybrid: of `mechsynth train` for a timed target, of `mechsynth train-paths` for a path");
+  cmd->add_option("--index", c->index, "path index of `mechsynth index-paths` for surrogate and hybrid on a path: its nearest designs as starts");
+  cmd->add_option("--candidates", c->opt.candidates, "nearest designs of --index to start from")->check(CLI::Range(1, 100000));
   cmd->add_option("--algorithm", c->opt.algorithm, "NLopt algorithm (LD_SLSQP, LD_LBFGS, LD_MMA, LN_BOBYQA, LN_SBPLX, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS)");
   cmd->add_option("--vars", c->vars, "design variables (default: every parameter)")->delimiter(',');
   cmd->add_option("--bound", c->bounds, "NAME=LO:HI, instead of the file's range (repeatable)");

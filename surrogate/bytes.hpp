@@ -67,6 +67,7 @@ class ByteReader {
     return a;
   }
   bool atEnd() const { return pos_ == end_; }
+  size_t position() const { return pos_; }
 
  private:
   void need(size_t n) const {

@@ -15,6 +15,7 @@ add_library(synth
   synthesis/placement.cpp
   synthesis/path_descriptor.cpp
   synthesis/path_network.cpp
+  synthesis/path_index.cpp
   synthesis/model_identity.cpp
   synthesis/target_csv.cpp
   comparison/comparison.cpp

@@ -145,7 +145,7 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
         for (const auto& meth : methods) {
           SolverOptions so = o.solver;
           so.seed = o.seed + static_cast<uint64_t>(i);
-          c.result.push_back(synthesise(f, meth.method, so, meth.network));
+          c.result.push_back(synthesise(f, meth.method, so, meth.network, meth.index));
         }
         std::lock_guard<std::mutex> l(m);
         bar.update(++done);

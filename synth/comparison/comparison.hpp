@@ -20,6 +20,7 @@ struct ComparedMethod {
   std::string label;  ///< e.g. "surrogate lambda0.3", "local"
   Method method;
   const surrogate::SurrogateModel* network = nullptr;
+  const PathIndex* index = nullptr;  ///< a path's nearest-neighbour inverse (path_index.hpp)
 };
 
 struct CaseResult {

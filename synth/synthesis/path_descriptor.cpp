@@ -54,6 +54,18 @@ Complex harmonic(const std::vector<Complex>& z, int k) {
 
 }  // namespace
 
+std::vector<float> PathDescriptor::inFrame(std::span<const double> x, std::span<const double> y) const {
+  const Complex centre(centre_x, centre_y), turn = std::polar(1.0, angle);
+  const double scale = freedom.scale ? 1.0 / size : 1.0;
+  std::vector<float> out;
+  for (size_t i = 0; i < x.size(); ++i) {
+    const Complex v(x[i], y[i]);
+    const Complex w = (freedom.shift ? turn * (v - centre) : v) * scale;
+    out.push_back(static_cast<float>(w.real())), out.push_back(static_cast<float>(w.imag()));
+  }
+  return out;
+}
+
 std::vector<PathDescriptor> describePath(std::span<const double> x, std::span<const double> y,
                                          const PlacementFreedom& freedom, int samples) {
   if (x.size() != y.size() || x.size() < 3) throw std::invalid_argument("a path needs at least 3 points");
@@ -93,6 +105,7 @@ std::vector<PathDescriptor> describePath(std::span<const double> x, std::span<co
     d.size = std::sqrt(d.size);
     const Complex turn = std::polar(1.0, fr.a);
     const double scale = freedom.scale ? 1.0 / d.size : 1.0;
+    d.centre_x = centre.real(), d.centre_y = centre.imag(), d.angle = fr.a, d.freedom = freedom;
     for (const Complex& v : r) {
       const Complex w = (freedom.shift ? turn * (v - centre) : v) * scale;
       d.points.push_back(static_cast<float>(w.real())), d.points.push_back(static_cast<float>(w.imag()));

@@ -19,6 +19,12 @@ namespace mechsynth::synth {
 struct PathDescriptor {
   std::vector<float> points;  ///< samples x 2, x then y per sample, in the canonical frame
   double size = 0;            ///< RMS distance of the resampled polygon's samples from their centroid [length]
+  /// The frame: a point (x, y) is at ((x, y) - centre) turned by angle, over
+  /// size where the model scales (as far as the freedom allows).
+  double centre_x = 0, centre_y = 0, angle = 0;
+  PlacementFreedom freedom;
+  /// Points (x_i, y_i) in this frame, x then y per point.
+  std::vector<float> inFrame(std::span<const double> x, std::span<const double> y) const;
 };
 
 /// The canonical frames of the points (x_i, y_i) in order: one, or two with

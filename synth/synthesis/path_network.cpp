@@ -25,17 +25,14 @@ bool isPlacing(const Placement& pl, int variable) {
 }
 
 // One design's views: its random draw (redrawn until it completes the cycle)
-// from its own stream, so the set does not depend on the thread count.
-struct DesignViews {
-  std::vector<double> params;
-  std::vector<PathDescriptor> views;
-};
-
-DesignViews drawDesign(multibody::Simulator& sim, const multibody::Model& model, const PathTrainingOptions& o,
-                       const PlacementFreedom& freedom, uint64_t i) {
+// from its own stream, so the set does not depend on the thread count; with
+// `whole`, the frames of its whole cycle too (the views are drawn after, so
+// the design is the same either way).
+PathDesign drawDesign(multibody::Simulator& sim, const multibody::Model& model, const PathTrainingOptions& o,
+                      const PlacementFreedom& freedom, uint64_t i, bool whole) {
   std::mt19937_64 rng(o.seed * 0x9e3779b97f4a7c15ULL + i);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  DesignViews d;
+  PathDesign d;
   multibody::SimulationResult r;
   const auto& par = model.parameters();
   for (int tries = 0;; ++tries) {
@@ -47,6 +44,14 @@ DesignViews drawDesign(multibody::Simulator& sim, const multibody::Model& model,
   }
   // the cycle's samples but the last (the first again)
   const auto S = static_cast<int>(r.points.rows()) - 1;
+  if (whole) {
+    try {
+      d.whole = describePath(std::span<const double>(r.points.col(0).data(), static_cast<size_t>(S)),
+                             std::span<const double>(r.points.col(1).data(), static_cast<size_t>(S)), freedom, o.samples);
+    } catch (const std::invalid_argument&) {
+      // a design that barely moves: nothing to retrieve it by
+    }
+  }
   std::vector<int> rows(static_cast<size_t>(S));
   std::iota(rows.begin(), rows.end(), 0);
   for (int v = 0; v < o.views; ++v) {
@@ -68,19 +73,17 @@ DesignViews drawDesign(multibody::Simulator& sim, const multibody::Model& model,
 
 }  // namespace
 
-PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTrainingOptions& o) {
+PathDesigns drawPathDesigns(const multibody::Model& model, const PathTrainingOptions& o, bool whole) {
   if (o.points_min < 3 || o.points_max < o.points_min) throw std::invalid_argument("points per view: 3 <= min <= max");
-  PathTrainingSet set;
+  PathDesigns set;
   std::vector<int> index(static_cast<size_t>(model.np()));
   std::iota(index.begin(), index.end(), 0);
-  std::vector<double> lower, upper;
-  for (const auto& p : model.parameters()) lower.push_back(p.lower), upper.push_back(p.upper);
   {
     // the placement, found at the first design that completes the cycle
     multibody::Simulator sim(model, {});
     PathTrainingOptions one = o;
     one.views = 0;
-    const DesignViews first = drawDesign(sim, model, one, {}, 0);
+    const PathDesign first = drawDesign(sim, model, one, {}, 0, false);
     const CurveOf curveOf = [&](std::span<const double> x, Eigen::MatrixXd& c) {
       const multibody::SimulationResult r = sim.run(x);
       if (!r.summary.ok()) return false;
@@ -90,28 +93,23 @@ PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTra
     set.placement = detectPlacement(model, index, first.params, curveOf, first.params);
   }
   const PlacementFreedom freedom = set.placement.freedom();
-  surrogate::SurrogateModel& net = set.network;
-  net.path = surrogate::PathReading{freedom.shift, freedom.rotate, freedom.scale, 1.0, {}};
-  std::vector<int> shape;  // the outputs: every variable that does not place the motion
   for (int k = 0; k < model.np(); ++k) {
     if (isPlacing(set.placement, k)) continue;
-    shape.push_back(k);
-    net.names.push_back(model.parameters()[static_cast<size_t>(k)].name);
-    const bool sized = freedom.scale && std::count(set.placement.scaled.begin(), set.placement.scaled.end(), k) > 0;
-    net.path->sized.push_back(sized);
+    set.shape.push_back(k);
+    set.sized.push_back(freedom.scale && std::count(set.placement.scaled.begin(), set.placement.scaled.end(), k) > 0);
   }
-  if (shape.empty()) throw std::invalid_argument("every design variable places the motion: there is no shape to predict");
+  if (set.shape.empty()) throw std::invalid_argument("every design variable places the motion: there is no shape to predict");
   // the designs, in parallel, each from its own stream
-  std::vector<DesignViews> designs(static_cast<size_t>(o.designs));
+  set.designs.resize(static_cast<size_t>(o.designs));
   std::atomic<int> next{0}, done{0};
   std::mutex m;
   std::exception_ptr error;
-  common::ProgressBar bar("path training set", o.designs, o.progress);
+  common::ProgressBar bar(whole && o.views == 0 ? "path index" : "path training set", o.designs, o.progress);
   auto worker = [&] {
     try {
       multibody::Simulator sim(model, {});
       for (int i = next++; i < o.designs; i = next++) {
-        designs[static_cast<size_t>(i)] = drawDesign(sim, model, o, freedom, static_cast<uint64_t>(i) + 1);
+        set.designs[static_cast<size_t>(i)] = drawDesign(sim, model, o, freedom, static_cast<uint64_t>(i) + 1, whole);
         std::lock_guard<std::mutex> l(m);
         bar.update(++done);
       }
@@ -127,12 +125,24 @@ PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTra
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
   bar.finish(o.designs);
+  return set;
+}
+
+PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTrainingOptions& o) {
+  const PathDesigns drawn = drawPathDesigns(model, o, false);
+  const std::vector<int>& shape = drawn.shape;
+  PathTrainingSet set;
+  set.placement = drawn.placement;
+  const PlacementFreedom freedom = set.placement.freedom();
+  surrogate::SurrogateModel& net = set.network;
+  net.path = surrogate::PathReading{freedom.shift, freedom.rotate, freedom.scale, 1.0, drawn.sized};
+  for (int k : shape) net.names.push_back(model.parameters()[static_cast<size_t>(k)].name);
   // every view's outputs: its design's shape, the sized as proportions of their total
   std::vector<double> perSize;  // that total over the view's size
   set.data = surrogate::MemoryTrainingData(2 * o.samples, static_cast<int>(shape.size()));
   net.lower.assign(shape.size(), 1e300), net.upper.assign(shape.size(), -1e300);
   std::vector<double> out(shape.size());
-  for (const DesignViews& d : designs) {
+  for (const PathDesign& d : drawn.designs) {
     double total = 0;
     for (size_t j = 0; j < shape.size(); ++j)
       if (net.path->sized[j]) total += std::abs(d.params[static_cast<size_t>(shape[j])]);
@@ -146,7 +156,8 @@ PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTra
   if (set.data.size() == 0) throw std::invalid_argument("no design's points span a curve");
   for (size_t j = 0; j < shape.size(); ++j) {
     if (!net.path->sized[j]) {
-      net.lower[j] = lower[static_cast<size_t>(shape[j])], net.upper[j] = upper[static_cast<size_t>(shape[j])];
+      const auto& par = model.parameters()[static_cast<size_t>(shape[j])];
+      net.lower[j] = par.lower, net.upper[j] = par.upper;
       continue;
     }
     const double pad = 0.01 * std::max(net.upper[j] - net.lower[j], 1e-12);

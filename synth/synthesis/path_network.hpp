@@ -14,6 +14,7 @@
 #include "multibody/model/model.hpp"
 #include "surrogate/model_file.hpp"
 #include "surrogate/training_data.hpp"
+#include "synth/synthesis/path_descriptor.hpp"
 #include "synth/synthesis/placement.hpp"
 
 namespace mechsynth::synth {
@@ -34,6 +35,26 @@ struct PathTrainingSet {
   surrogate::SurrogateModel network;
   Placement placement;
 };
+
+/// One random design of the model that completes the cycle, and what a
+/// network or an index reads of it.
+struct PathDesign {
+  std::vector<double> params;        ///< every parameter
+  std::vector<PathDescriptor> views;  ///< of random point sets (PathTrainingOptions::views)
+  std::vector<PathDescriptor> whole;  ///< of the whole cycle's samples (when asked)
+};
+
+struct PathDesigns {
+  Placement placement;
+  std::vector<int> shape;   ///< the parameters that do not place the motion: what is predicted
+  std::vector<bool> sized;  ///< per shape parameter: scaled with the motion
+  std::vector<PathDesign> designs;
+};
+
+/// The designs of a training set (o.designs of them, o.seed, in parallel):
+/// the same for the network and the nearest-neighbour index (path_index.hpp).
+/// Throws std::invalid_argument as makePathTrainingSet.
+PathDesigns drawPathDesigns(const multibody::Model& model, const PathTrainingOptions& o, bool whole);
 
 /// Every design variable of the model (its parameters with their ranges).
 /// Throws std::invalid_argument if no design in 1000 completes the cycle.

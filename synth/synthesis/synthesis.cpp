@@ -17,6 +17,7 @@
 #include "common/bounded_read.hpp"
 #include "synth/synthesis/minima.hpp"
 #include "synth/synthesis/model_identity.hpp"
+#include "synth/synthesis/path_index.hpp"
 #include "synth/synthesis/path_network.hpp"
 #include "multibody/format/linkage_lexer.hpp"
 #include "multibody/model/geometry.hpp"
@@ -898,19 +899,31 @@ std::vector<std::vector<double>> networkPathStarts(TrajectoryObjective& f, const
   return starts;
 }
 
-// The surrogate and hybrid methods on a path. The surrogate: the network's
-// best placed estimate. The hybrid: LM from each placed estimate; then,
-// while none converges, two rounds of the path search's screen over designs
-// drawn around the estimates (a fifth of the network's output range, as wide
-// as its validation error and more), 8 descents from the best of 80 each.
+// The surrogate and hybrid methods on a path, from the estimates of a path
+// network, the nearest designs of an index (o.candidates of them), or both.
+// The surrogate: the best placed estimate. The hybrid: LM from each placed
+// estimate, best placed first; then, while none converges, two rounds of the
+// path search's screen over designs drawn around the estimates (a fifth of
+// the network's output range, as wide as its validation error and more), 8
+// descents from the best of 80 each.
 std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, const SolverOptions& o,
-                                      const surrogate::SurrogateModel& net, Stop& stop, Minima& seen) {
+                                      const surrogate::SurrogateModel* net, const PathIndex* index, Stop& stop,
+                                      Minima& seen) {
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
-  const PathEstimates est = pathEstimates(net, f.model(), d.index, std::span<const double>(d.lower.data(), np),
-                                          std::span<const double>(d.upper.data(), np), f.target().x, f.target().y);
+  const std::span<const double> lower(d.lower.data(), np), upper(d.upper.data(), np);
+  PathEstimates est;
+  if (net) est = pathEstimates(*net, f.model(), d.index, lower, upper, f.target().x, f.target().y);
+  if (index) {
+    PathEstimates near = nearestPathDesigns(*index, f.model(), d.index, lower, upper, f.target().x, f.target().y,
+                                            o.candidates);
+    for (auto& v : near.designs) est.designs.push_back(std::move(v));
+    if (est.spread.empty()) est.spread = near.spread;
+  }
   const std::vector<std::vector<double>> starts = networkPathStarts(f, est);
-  stop = {SynthesisStop::NetworkEstimate, starts.empty() ? "network estimate (it does not complete the cycle)" : "network estimate, placed"};
+  const std::string source = net && index ? "the network's and the index's" : net ? "the network's" : "the index's";
+  stop = {SynthesisStop::NetworkEstimate, starts.empty() ? source + " estimates (none completes the cycle)"
+                                                         : source + " best placed estimate"};
   if (method == Method::Surrogate) return starts.empty() ? f.withInstants(est.designs.front()) : starts.front();
   const SolverOptions each = pathDescent(o);
   std::vector<double> best;
@@ -922,7 +935,7 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
     const double v = f(x, {});
     if (best.empty() || v < bestF) best = x, bestF = v;
     seen.add(x, v, how.stationary, false);
-    stop = {how.reason, "LM from the network's placed estimate " + std::to_string(k + 1) + " of " +
+    stop = {how.reason, "LM from " + source + " placed estimate " + std::to_string(k + 1) + " of " +
                             std::to_string(starts.size()) + ", " + how.text, how.stationary};
     if (std::sqrt(bestF) <= 10 * o.stop_rmse) return best;
   }
@@ -934,7 +947,7 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
   };
   for (int k = 0; k < 2; ++k)
     if (screenAndDescend(f, o, around, o.seed + static_cast<unsigned long>(k) * 7919, 80, 8,
-                         "around the network's estimates, round " + std::to_string(k + 1), best, bestF, stop, seen, false))
+                         "around " + source + " estimates, round " + std::to_string(k + 1), best, bestF, stop, seen, false))
       break;
   if (best.empty()) best = starts.empty() ? f.withInstants(est.designs.front()) : starts.front();
   return best;
@@ -964,7 +977,7 @@ std::optional<double> noiseRatio(TrajectoryObjective& f, const std::vector<doubl
 }  // namespace
 
 SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
-                           const surrogate::SurrogateModel* net) {
+                           const surrogate::SurrogateModel* net, const PathIndex* index) {
   const auto t0 = Clock::now();
   const long calls0 = f.calls();
   SynthesisResult r;
@@ -976,8 +989,12 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   const bool networked = method == Method::Surrogate || method == Method::Hybrid;
   // the parameters' part of the design tells minima apart (a path's instants follow from it)
   Minima seen(d.lower, d.upper, d.index.size());
-  if (networked) {
-    if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate)");
+  if (index) {
+    if (!f.timing()) throw std::invalid_argument("a path index serves paths without timing; the target is timed");
+    requireIndexFor(*index, f.model());
+  }
+  if (networked && !(index && !net)) {
+    if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate) or a path index");
     requireNetworkFor(*net, f.model());
     if (f.timing() && !net->path)
       throw std::invalid_argument("the " + r.method + " method on a path without timing needs a path network "
@@ -987,8 +1004,9 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
                                   "or use a trajectory network)");
   }
   if (networked && f.timing()) {
-    r.algorithm = method == Method::Hybrid ? "path network + LM" : "path network";
-    x = pathNetworkMethod(f, method, o, *net, stop, seen);
+    const std::string source = net && index ? "path network + index" : net ? "path network" : "path index";
+    r.algorithm = method == Method::Hybrid ? source + " + LM" : source;
+    x = pathNetworkMethod(f, method, o, net, index, stop, seen);
   } else {
   if (networked) {
     if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)

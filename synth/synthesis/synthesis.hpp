@@ -181,6 +181,7 @@ struct SolverOptions {
   /// best objective (SynthesisStop::Agreed); true runs every round instead
   /// (a reference to measure that rule against).
   bool exhaustive = false;
+  int candidates = 16;  ///< a path index's nearest designs the surrogate and hybrid methods start from
   std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
 };
 
@@ -230,10 +231,12 @@ enum class Method { Surrogate, Local, DerivativeFree, Global, Hybrid };
 Method parseMethod(const std::string& name);  ///< throws std::invalid_argument listing the names
 std::string methodName(Method m);
 
+struct PathIndex;
+
 /// Runs `method`; the surrogate and hybrid methods need `network`: a
-/// trajectory network and the dense target, or a path network
-/// (path_network.hpp) and a path without timing.
+/// trajectory network and the dense target, or for a path without timing a
+/// path network (path_network.hpp), a path index (path_index.hpp) or both.
 SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
-                           const surrogate::SurrogateModel* network = nullptr);
+                           const surrogate::SurrogateModel* network = nullptr, const PathIndex* index = nullptr);
 
 }  // namespace mechsynth::synth
