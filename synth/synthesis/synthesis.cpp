@@ -588,7 +588,11 @@ std::optional<double> levenbergMarquardt(const BoxLeastSquares& pr, std::vector<
     for (Eigen::Index k = 0; k < n; ++k)
       if ((z(k) <= 0.0 && g(k) > 0.0) || (z(k) >= 1.0 && g(k) < 0.0)) Ja.col(k).setZero(), g(k) = 0.0;
     const Eigen::MatrixXd A = Ja.transpose() * Ja;
-    if (mu < 0) mu = 1e-3 * A.diagonal().maxCoeff();
+    // The damping mu D is relative to A's own diagonal already: Marquardt's
+    // 1e-3 of it (a timed hybrid: 8 calls median, 14 at 1e-3 of A's largest
+    // entry). A path's curved valleys keep the heavier start, which acts as
+    // a trust region there (its hybrid: 2,450 calls median, 2,860 at 1e-3).
+    if (mu < 0) mu = pr.geodesic ? 1e-3 * A.diagonal().maxCoeff() : 1e-3;
     const Eigen::VectorXd D = A.diagonal().cwiseMax(1e-12 * A.diagonal().maxCoeff() + 1e-300);
     const auto M = (A + mu * Eigen::MatrixXd(D.asDiagonal())).ldlt();
     Eigen::VectorXd step = M.solve(-g);
