@@ -28,6 +28,7 @@ add_executable(mechsynth_tests
   surrogate/test_training_parts.cpp
   synth/dataset/test_dataset.cpp
   synth/reference/test_fourbar_kinematics.cpp
+  synth/reference/test_fourbar_general.cpp
   synth/reference/test_fourbar_singular.cpp
   synth/reference/test_paper_case.cpp
   synth/synthesis/test_physics_term.cpp
