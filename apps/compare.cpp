@@ -36,13 +36,18 @@ std::string fmt(double v, int digits = 3) {
 
 std::string table(const std::vector<synth::MethodStats>& st) {
   std::ostringstream os;
+  // paths: the shapes' Chamfer distance too
+  const bool chamfer = !st.empty() && !std::isnan(st.front().chamfer_median);
   os << "| method | RMSE median [mm] | p90 | max | < 0.01 mm | < 1 mm | <= 1e-6 of size | singular | param. error median [mm] | "
-        "simulator calls (median) | ms per case (median) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& s : st)
+     << (chamfer ? "Chamfer median | Chamfer p90 | " : "") << "simulator calls (median) | ms per case (median) |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|" << (chamfer ? "---|---|" : "") << "\n";
+  for (const auto& s : st) {
     os << "| " << s.label << " | " << fmt(s.rmse_median) << " | " << fmt(s.rmse_p90) << " | " << fmt(s.rmse_max)
        << " | " << fmt(100 * s.under_001) << " % | " << fmt(100 * s.under_1) << " % | " << fmt(100 * s.under_relative)
-       << " % | " << fmt(100 * s.singular)
-       << " % | " << fmt(s.param_error_median) << " | " << fmt(s.calls_median) << " | " << fmt(s.ms_median) << " |\n";
+       << " % | " << fmt(100 * s.singular) << " % | " << fmt(s.param_error_median) << " | ";
+    if (chamfer) os << fmt(s.chamfer_median) << " | " << fmt(s.chamfer_p90) << " | ";
+    os << fmt(s.calls_median) << " | " << fmt(s.ms_median) << " |\n";
+  }
   return os.str();
 }
 
@@ -160,6 +165,9 @@ std::string runCompare(const CompareJob& job) {
                              {"share_under_1e-6_of_size", s.under_relative}, {"share_singular", s.singular},
                              {"param_error_median_mm", s.param_error_median}, {"simulator_calls_median", s.calls_median},
                              {"ms_median", s.ms_median}, {"ms_mean", s.ms_mean}};
+  for (const auto& s : stats)
+    if (!std::isnan(s.chamfer_median))
+      j["methods"][s.label]["chamfer_median"] = s.chamfer_median, j["methods"][s.label]["chamfer_p90"] = s.chamfer_p90;
   for (size_t i = 0; i < cases.size(); ++i) {
     nlohmann::json c{{"truth", cases[i].truth}, {"size_mm", cases[i].size}};
     if (cases[i].twin) c["timed_cognate"] = *cases[i].twin;
@@ -168,6 +176,9 @@ std::string runCompare(const CompareJob& job) {
       c["results"][methods[m].label] = {{"parameters", r.parameters}, {"rmse_mm", r.rmse}, {"singular", r.singular},
                                         {"simulator_calls", r.simulator_calls}, {"wall_s", r.wall_s},
                                         {"termination", r.termination}, {"stop", synth::synthesisStopName(r.stop)}};
+      // JSON has no infinity: a design that does not complete the cycle has no Chamfer distance
+      if (m < cases[i].chamfer.size() && std::isfinite(cases[i].chamfer[m]))
+        c["results"][methods[m].label]["chamfer"] = cases[i].chamfer[m];
     }
     j["per_case"].push_back(c);
   }

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <thread>
 
 #include "common/progress.hpp"
 #include "synth/synthesis/cognates.hpp"
+#include "synth/synthesis/path_alignment.hpp"
 #include "surrogate/bytes.hpp"
 
 namespace mechsynth::synth {
@@ -20,7 +22,7 @@ double quantile(std::vector<double> v, double q) {
   const double pos = q * static_cast<double>(v.size() - 1);
   const auto i = static_cast<size_t>(pos);
   const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+  return i + 1 < v.size() && f > 0 ? v[i] * (1 - f) + v[i + 1] * f : v[i];  // f > 0: an infinite neighbour stays out
 }
 
 /// The design p's output at n sorted random instants of the cycle [t0, t1) (distinct by 1e-6 of it).
@@ -73,6 +75,18 @@ SynthesisResult getResult(surrogate::ByteReader& r) {
   return s;
 }
 
+// Per result, the Chamfer distance of its design's whole cycle to the truth's.
+std::vector<double> cycleChamfers(const multibody::Model& model, const CaseResult& c) {
+  multibody::Simulator sim(model, {});
+  const Eigen::MatrixXd truth = sim.run(c.truth).points.leftCols(2);
+  std::vector<double> d;
+  for (const SynthesisResult& r : c.result) {
+    const multibody::SimulationResult run = sim.run(r.parameters);
+    d.push_back(run.summary.ok() ? chamferDistance(run.points.leftCols(2), truth) : std::numeric_limits<double>::infinity());
+  }
+  return d;
+}
+
 // Every rank's cases' results to every rank (rank r ran cases r, r + R, ...).
 void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
   const auto R = static_cast<size_t>(ranks.size()), me = static_cast<size_t>(ranks.rank());
@@ -80,6 +94,7 @@ void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
   for (size_t i = me; i < cases.size(); i += R) {
     w.value<uint64_t>(cases[i].result.size());
     for (const auto& res : cases[i].result) put(w, res);
+    put(w, cases[i].chamfer);
   }
   const std::vector<std::string> all = ranks.allGatherText(w.bytes());
   for (size_t q = 0; q < R; ++q) {
@@ -88,6 +103,7 @@ void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
     for (size_t i = q; i < cases.size(); i += R) {
       cases[i].result.resize(static_cast<size_t>(r.value<uint64_t>()));
       for (auto& res : cases[i].result) res = getResult(r);
+      cases[i].chamfer = getVector(r);
     }
   }
 }
@@ -147,6 +163,7 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
           so.seed = o.seed + static_cast<uint64_t>(i);
           c.result.push_back(synthesise(f, meth.method, so, meth.network, meth.index));
         }
+        if (o.free_points > 0) c.chamfer = cycleChamfers(model, c);
         std::lock_guard<std::mutex> l(m);
         bar.update(++done);
       }
@@ -175,8 +192,9 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
 MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const std::string& label) {
   MethodStats s;
   s.label = label;
-  std::vector<double> rmse, perr, calls, ms;
+  std::vector<double> rmse, perr, calls, ms, chamfer;
   for (const auto& c : cases) {
+    if (method < c.chamfer.size()) chamfer.push_back(c.chamfer[method]);
     const SynthesisResult& r = c.result[method];
     rmse.push_back(r.score);  // a singular design ranks by its penalty
     auto error = [&](const std::vector<double>& truth) {
@@ -195,6 +213,7 @@ MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const
   s.rmse_median = quantile(rmse, 0.5), s.rmse_p90 = quantile(rmse, 0.9), s.rmse_max = quantile(rmse, 1.0);
   s.param_error_median = quantile(perr, 0.5);
   s.calls_median = quantile(calls, 0.5), s.ms_median = quantile(ms, 0.5);
+  if (!chamfer.empty()) s.chamfer_median = quantile(chamfer, 0.5), s.chamfer_p90 = quantile(chamfer, 0.9);
   for (double v : ms) s.ms_mean += v / n;
   return s;
 }

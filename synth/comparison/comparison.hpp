@@ -7,6 +7,7 @@
 // and every rank ends with all of them: the same results as one process.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +33,10 @@ struct CaseResult {
   /// holds it (cognates.hpp): the same trajectory, so a method's parameter
   /// error is the smaller of the two.
   std::optional<std::vector<double>> twin;
+  /// An untimed case: per method, the Chamfer distance between the whole
+  /// cycles of its design and of the truth (chamferDistance); infinite
+  /// where the design does not complete the cycle.
+  std::vector<double> chamfer;
 };
 
 struct MethodStats {
@@ -41,6 +46,7 @@ struct MethodStats {
   double under_relative = 0;                        ///< share with RMSE <= 1e-6 of the target's size
   double param_error_median = 0;                    ///< median over cases of mean |p - p_true|, the smaller over a timed pair
   double calls_median = 0, ms_median = 0, ms_mean = 0;
+  double chamfer_median = std::nan(""), chamfer_p90 = std::nan("");  ///< untimed cases
 };
 
 struct ComparisonOptions {

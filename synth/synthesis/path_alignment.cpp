@@ -184,4 +184,48 @@ PathAlignment alignPath(const Eigen::MatrixXd& curve, std::span<const double> x,
   return best;
 }
 
+namespace {
+
+// Centred on the mean, at unit RMS radius (nothing to scale for a point).
+Eigen::MatrixXd normalisedShape(const Eigen::MatrixXd& c) {
+  Eigen::MatrixXd z = c.rowwise() - c.colwise().mean();
+  const double r = std::sqrt(z.rowwise().squaredNorm().mean());
+  if (r > 0.0) z /= r;
+  return z;
+}
+
+// One way: the mean over a's rows of the distance to the nearest of b's.
+double meanNearest(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < a.rows(); ++i) sum += std::sqrt((b.rowwise() - a.row(i)).rowwise().squaredNorm().minCoeff());
+  return sum / static_cast<double>(a.rows());
+}
+
+}  // namespace
+
+double chamferDistance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  if (a.rows() == 0 || b.rows() == 0) return std::nan("");
+  const Eigen::MatrixXd za = normalisedShape(a), zb = normalisedShape(b);
+  auto at = [&](double angle) {
+    const double c = std::cos(angle), s = std::sin(angle);
+    Eigen::Matrix2d R;
+    R << c, s, -s, c;  // rows times R^T: each row turned by angle
+    const Eigen::MatrixXd turned = zb * R;
+    return meanNearest(za, turned) + meanNearest(turned, za);
+  };
+  // every 5 degrees, then a golden-section search around the best
+  const double pi = std::acos(-1.0), step = pi / 36.0;
+  double best = at(0.0), where = 0.0;
+  for (int k = 1; k < 72; ++k)
+    if (const double v = at(k * step); v < best) best = v, where = k * step;
+  double lo = where - step, hi = where + step;
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo), f1 = at(x1), f2 = at(x2);
+  for (int it = 0; it < 40; ++it) {
+    if (f1 < f2) hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = at(x1);
+    else lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = at(x2);
+  }
+  return std::min({best, f1, f2});
+}
+
 }  // namespace mechsynth::synth

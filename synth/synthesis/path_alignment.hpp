@@ -53,4 +53,12 @@ struct PathAlignment {
 PathAlignment alignPath(const Eigen::MatrixXd& curve, std::span<const double> x, std::span<const double> y,
                         PlacementFreedom freedom);
 
+/// How far apart two closed curves' shapes are (rows x, y: samples of each),
+/// the Chamfer distance of the field's benchmarks (LInK): each curve
+/// centred on its samples' mean and scaled to unit RMS radius, the second
+/// turned by the angle that brings it nearest, then the mean distance from
+/// each sample to the other curve's nearest sample, both ways, added. 0 for
+/// one shape moved, turned or scaled; no reflection.
+double chamferDistance(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
+
 }  // namespace mechsynth::synth

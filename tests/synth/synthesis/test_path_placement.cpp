@@ -175,3 +175,31 @@ TEST_CASE("the nine-variable four-bar's placement: x0, y0 shift it, th0 turns it
   const synth::Placement none = g.placement(nominal);
   CHECK_FALSE(none.freedom().any());
 }
+
+TEST_CASE("Chamfer distance: 0 for a shape moved, turned and scaled, symmetric, and no reflection (10 seeds)") {
+  const Eigen::MatrixXd c = lopsided(361);
+  std::mt19937_64 rng(17);
+  for (int seed = 0; seed < 10; ++seed) {
+    const synth::Similarity T = randomSimilarity(rng);
+    Eigen::MatrixXd moved(c.rows(), 2), mirrored = c;
+    for (Eigen::Index s = 0; s < c.rows(); ++s) moved.row(s) = T(c.row(s).transpose()).transpose();
+    mirrored.col(0) *= -1.0;
+    CHECK(synth::chamferDistance(c, moved) < 1e-6);
+    CHECK(synth::chamferDistance(moved, c) < 1e-6);
+    // the mirror image is another shape: as far from c whichever is turned
+    const double m = synth::chamferDistance(c, mirrored);
+    CHECK(m > 0.05);
+    CHECK(synth::chamferDistance(mirrored, c) == doctest::Approx(m).epsilon(1e-6));
+  }
+  // a circle against an ellipse of the same RMS radius: every point moves, but not far
+  Eigen::MatrixXd circle(360, 2), ellipse(360, 2);
+  for (int s = 0; s < 360; ++s) {
+    const double a = 2.0 * std::numbers::pi * s / 360.0;
+    circle.row(s) << std::cos(a), std::sin(a);
+    ellipse.row(s) << 1.2 * std::cos(a), 0.8 * std::sin(a);
+  }
+  const double e = synth::chamferDistance(circle, ellipse);
+  // each way the mean distance lies between 0 and the largest gap between the curves (0.2 after scaling)
+  CHECK(e > 0.05);
+  CHECK(e < 2 * 0.25);
+}
