@@ -994,8 +994,8 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   // the parameters' part of the design tells minima apart (a path's instants follow from it)
   Minima seen(d.lower, d.upper, d.index.size());
   if (index) {
-    if (!f.timing()) throw std::invalid_argument("a path index serves paths without timing; the target is timed");
     requireIndexFor(*index, f.model());
+    if (!f.timing()) throw std::invalid_argument("a path index serves paths without timing; the target is timed");
   }
   if (networked && !(index && !net)) {
     if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate) or a path index");

@@ -296,3 +296,32 @@ TEST_CASE("cognates and synth --cognates write two checked linkage files, --requ
     CHECK(w.err.find("--require") != std::string::npos);
   }
 }
+
+// The path index through the command line: index-paths writes it, compare
+// reports it beside a method and the shapes' Chamfer distances, synth
+// refuses a foreign or timed use with exit 2 naming the problem.
+TEST_CASE("index-paths, compare --index and synth --index: the report's fields and the refusals") {
+  const std::string model = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/fourbar9.linkage";
+  const fs::path idx = dir() / "fb9.msidx";
+  auto run = [&](const std::string& args) {
+    const int status = std::system((kBin + " " + args + " >" + (dir() / "idx.txt").string() + " 2>&1").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  REQUIRE(run("index-paths " + model + " --designs 200 --seed 2 --no-progress --out " + idx.string()) == 0);
+  CHECK(slurp(dir() / "idx.txt").find("200 designs (seed 2)") != std::string::npos);
+  const fs::path out = dir() / "idx_compare";
+  REQUIRE(run("compare --model " + model + " --timing free --index " + idx.string() +
+              " --methods surrogate --cases 3 --seed 4 --overlays 0 --no-progress --out " + out.string()) == 0);
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  const auto& m = report.at("methods").at("surrogate fb9");
+  CHECK(m.at("chamfer_median").get<double>() > 0.0);
+  CHECK(m.at("chamfer_median").get<double>() < 2.0);
+  for (const auto& c : report.at("per_case")) CHECK(c.at("results").at("surrogate fb9").contains("chamfer"));
+  // an index of the path model read for a timed target, for another model, and a file that is none
+  CHECK(run("synth " + kModel + " --target " + denseTarget().string() + " --index " + idx.string()) == 2);
+  CHECK(slurp(dir() / "idx.txt").find("another model") != std::string::npos);
+  const fs::path bad = file("bad.msidx", "not an index\n");
+  CHECK(run("synth " + model + " --target " + file("p.csv", "x,y\n0,0\n1,0\n1,1\n0,1\n").string() + " --index " +
+            bad.string()) == 2);
+  CHECK(slurp(dir() / "idx.txt").find("not a mechsynth path index") != std::string::npos);
+}
