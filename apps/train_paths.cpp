@@ -48,6 +48,7 @@ void runTrainPaths(TrainPathsJob& j) {
         << (pl.scaled.empty() ? "none" : std::to_string(pl.scaled.size()) + " variables") << "\n  predicts";
   for (size_t k = 0; k < set.network.names.size(); ++k)
     about << ' ' << set.network.names[k] << (set.network.path->sized[k] ? "/size" : "");
+  if (set.network.mixture > 0) about << " as a mixture of " << set.network.mixture << " Gaussians (-log p)";
   about << "\n  " << j.train.opt.describe() << "; network " << set.network.net.parameterCount() << " weights\n";
   runEpochs(j.train, trainer, set.network, about.str());
 }
@@ -68,6 +69,8 @@ void addTrainPathsCommand(CLI::App& app) {
   cmd->add_option("--points-max", j->set.points_max, "most points of a view")->check(CLI::Range(3, 100000));
   cmd->add_option("--samples", j->set.samples, "samples of the arc-length descriptor (the network's steps)")
       ->check(CLI::Range(8, 4096));
+  cmd->add_option("--mixture", j->set.mixture, "a mixture density network of K components: K candidates per frame (0: a regression)")
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--epochs", j->train.opt.epochs, "total epochs (a resume runs up to this)")->check(CLI::Range(1, 100000));
   cmd->add_option("--batch", j->train.opt.batch, "batch size")->check(CLI::Range(1, 65536));
   cmd->add_option("--lr", j->train.opt.adam.learning_rate, "Adam learning rate")->check(CLI::PositiveNumber);

@@ -37,6 +37,7 @@ std::string header(const SurrogateModel& m) {
     for (bool b : m.path->sized) os << ' ' << b;
     os << '\n';
   }
+  if (m.mixture > 0) os << "mixture " << m.mixture << '\n';
   // Last, so that readers that predate it still read the rest.
   if (!m.model_identity.empty()) os << "model " << m.model_identity.size() << '\n' << m.model_identity;
   return os.str();
@@ -111,6 +112,11 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
     key.clear();
     hs >> key;
   }
+  if (key == "mixture") {
+    if (!(hs >> m.mixture) || m.mixture < 1 || m.mixture > 1000) return fail("bad mixture line");
+    key.clear();
+    hs >> key;
+  }
   if (!key.empty()) {
     if (key != "model" || !(hs >> n) || n > hl || hs.get() != '\n') return fail("bad model line");
     m.model_identity.resize(n);
@@ -130,7 +136,8 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
                          3.0 * a.gru1 * (double(a.filters) + a.gru1) + 3.0 * a.gru2 * (double(a.gru1) + a.gru2) +
                          double(a.gru2) * a.outputs;
   if (4.0 * weights > static_cast<double>(b.size())) return fail("truncated weights (the file is smaller than its architecture)");
-  if (static_cast<size_t>(a.outputs) != m.names.size()) return fail("the architecture's outputs are not the named parameters");
+  const auto expected = m.mixture > 0 ? static_cast<size_t>(m.mixtureHead().outputs()) : m.names.size();
+  if (static_cast<size_t>(a.outputs) != expected) return fail("the architecture's outputs are not the named parameters");
   m.net = paperNetwork<float>(a);
   size_t pos = 12 + hl;
   for (auto* w : m.net.weights()) {

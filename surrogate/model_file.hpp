@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "surrogate/mixture.hpp"
 #include "surrogate/sequential.hpp"
 
 namespace mechsynth::surrogate {
@@ -34,6 +35,10 @@ struct SurrogateModel {
   std::string model_identity;
   /// Set for a path network; a trajectory network reads timed samples.
   std::optional<PathReading> path;
+  /// > 0: a mixture density network of that many components (mixture.hpp):
+  /// arch.outputs = K (1 + 2 D) for the D named parameters.
+  int mixture = 0;
+  Mixture mixtureHead() const { return {mixture, static_cast<int>(names.size())}; }
 };
 
 /// Written atomically (temporary file, then rename).

@@ -79,8 +79,11 @@ Trainer::Trainer(SurrogateModel& model, const TrainingData& data, const PhysicsT
   if (o_.lambda < 0 || o_.lambda > 1) throw std::invalid_argument("lambda must be in [0, 1]");
   if (o_.batch < 1) throw std::invalid_argument("the batch size must be at least 1");
   const int64_t P = static_cast<int64_t>(model_.names.size());
-  if (data_.trajectoryFloats() != 2 * model_.arch.steps || P != model_.arch.outputs || P < 1)
+  const int64_t outputs = model_.mixture > 0 ? model_.mixtureHead().outputs() : P;
+  if (data_.trajectoryFloats() != 2 * model_.arch.steps || outputs != model_.arch.outputs || P < 1)
     throw std::invalid_argument("the network's shape does not match the data");
+  if (model_.mixture > 0 && (o_.lambda > 0 || o_.rmse_samples > 0))
+    throw std::invalid_argument("a mixture network trains on its likelihood alone (lambda 0, no validation RMSE)");
   for (int k = 0; k < pool_.size(); ++k) {
     ws_.push_back(std::make_unique<Workspace>());
     ws_.back()->grads = model_.net.zeroGradients();
@@ -145,15 +148,26 @@ void batchInput(const SurrogateModel& m, const float* const* traj, Eigen::Index 
     }
 }
 
-std::vector<double> predict(const SurrogateModel& m, const float* trajectory) {
+std::vector<std::vector<double>> predictCandidates(const SurrogateModel& m, const float* trajectory) {
   Trace<float> tr;
   Seq<float> in;
   batchInput(m, &trajectory, 1, m.arch.steps, in);
   m.net.forward(in, tr, 1);
-  std::vector<double> p(m.names.size());
-  for (size_t j = 0; j < p.size(); ++j)
-    p[j] = m.lower[j] + static_cast<double>(tr.output(0, static_cast<Eigen::Index>(j))) * (m.upper[j] - m.lower[j]);
-  return p;
+  const Seq<float> out = tr.output.row(0);
+  auto physical = [&m](auto u) {
+    std::vector<double> p(m.names.size());
+    for (size_t j = 0; j < p.size(); ++j) p[j] = m.lower[j] + static_cast<double>(u(j)) * (m.upper[j] - m.lower[j]);
+    return p;
+  };
+  if (m.mixture == 0) return {physical([&out](size_t j) { return out(0, static_cast<Eigen::Index>(j)); })};
+  std::vector<std::vector<double>> c;
+  for (const MixtureComponent& k : mixtureComponents(m.mixtureHead(), out.data()))
+    c.push_back(physical([&k](size_t j) { return k.mean[j]; }));
+  return c;
+}
+
+std::vector<double> predict(const SurrogateModel& m, const float* trajectory) {
+  return predictCandidates(m, trajectory).front();
 }
 
 // One worker's part of a batch: forward, per-sample losses and dL/du, and
@@ -178,6 +192,22 @@ void Trainer::part(const int64_t* rows, int64_t count, int64_t batch, Workspace&
   const double lambda = o_.lambda;
   std::vector<double> u(static_cast<size_t>(P));
   Eigen::VectorXd gdata(P), gphys;
+  if (model_.mixture > 0) {
+    // the mixture's negative log-likelihood of the true parameters (no physics term: see the header)
+    const Mixture head = model_.mixtureHead();
+    const auto D = static_cast<size_t>(head.parameters);
+    std::vector<double> target(D), g(static_cast<size_t>(P));
+    for (Eigen::Index b = 0; b < n; ++b) {
+      const double* a = data_.params(rows[b]);
+      for (size_t j = 0; j < D; ++j) target[j] = (a[j] - model_.lower[j]) / (model_.upper[j] - model_.lower[j]);
+      const Seq<float> out = ws.trace.output.row(b);
+      const double loss = mixtureLoss(head, out.data(), target.data(), g.data());
+      r.data += loss, r.total += loss;
+      for (Eigen::Index j = 0; j < P; ++j) ws.dout(b, j) = static_cast<float>(g[static_cast<size_t>(j)] / static_cast<double>(batch));
+    }
+    if (train) model_.net.backward(ws.trace, ws.dout, ws.grads, n);
+    return;
+  }
   for (Eigen::Index b = 0; b < n; ++b) {
     const double* a = data_.params(rows[b]);
     double d = 0;
@@ -375,6 +405,7 @@ void Trainer::validate(EpochStats& s) {
 std::string Trainer::identity() const {
   std::ostringstream os;
   os << o_.describe() << " | data " << data_.size() << " sets, hash " << std::hex << data_hash_;
+  if (model_.mixture > 0) os << " | mixture " << std::dec << model_.mixture << " components, -log p data term";
   if (!start_tag_.empty()) os << " | start " << start_tag_;
   return os.str();
 }

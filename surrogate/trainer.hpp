@@ -121,7 +121,9 @@ class Trainer {
 /// units): normalised and interleaved as a batch (layer.hpp).
 void batchInput(const SurrogateModel& m, const float* const* trajectories, Eigen::Index n, Eigen::Index steps,
                 Seq<float>& input);
-/// Predicted parameters (physical units) of one trajectory.
+/// Predicted parameters (physical units) of one trajectory: a mixture's most probable component.
 std::vector<double> predict(const SurrogateModel& m, const float* trajectory);
+/// Every candidate, most probable first: a regression's one, a mixture's K means.
+std::vector<std::vector<double>> predictCandidates(const SurrogateModel& m, const float* trajectory);
 
 }  // namespace mechsynth::surrogate

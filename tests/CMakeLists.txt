@@ -26,6 +26,7 @@ add_executable(mechsynth_tests
   common/test_checksum.cpp
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
+  surrogate/test_mixture.cpp
   synth/dataset/test_dataset.cpp
   synth/reference/test_fourbar_kinematics.cpp
   synth/reference/test_fourbar_general.cpp

@@ -169,7 +169,8 @@ PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTra
   }
   net.model_identity = modelIdentity(model);
   net.arch.steps = o.samples;
-  net.arch.outputs = static_cast<int>(shape.size());
+  net.mixture = o.mixture;
+  net.arch.outputs = o.mixture > 0 ? net.mixtureHead().outputs() : static_cast<int>(shape.size());
   net.net = surrogate::paperNetwork<float>(net.arch);
   return set;
 }
@@ -189,15 +190,16 @@ PathEstimates pathEstimates(const surrogate::SurrogateModel& net, const multibod
   PathEstimates e;
   e.spread.assign(index.size(), 0.0);
   for (const PathDescriptor& d : describePath(x, y, {pr.shift, pr.rotate, pr.scale}, net.arch.steps)) {
-    const std::vector<double> p = surrogate::predict(net, d.points.data());
-    std::vector<double> v(index.size());
-    for (size_t k = 0; k < v.size(); ++k) v[k] = 0.5 * (lower[k] + upper[k]);
-    for (size_t j = 0; j < slot.size(); ++j) {
-      const double unit = pr.sized[j] ? pr.scale_per_size * d.size : 1.0;
-      v[slot[j]] = std::clamp(p[j] * unit, lower[slot[j]], upper[slot[j]]);
-      e.spread[slot[j]] = (net.upper[j] - net.lower[j]) * unit;
+    for (const std::vector<double>& p : surrogate::predictCandidates(net, d.points.data())) {
+      std::vector<double> v(index.size());
+      for (size_t k = 0; k < v.size(); ++k) v[k] = 0.5 * (lower[k] + upper[k]);
+      for (size_t j = 0; j < slot.size(); ++j) {
+        const double unit = pr.sized[j] ? pr.scale_per_size * d.size : 1.0;
+        v[slot[j]] = std::clamp(p[j] * unit, lower[slot[j]], upper[slot[j]]);
+        e.spread[slot[j]] = (net.upper[j] - net.lower[j]) * unit;
+      }
+      e.designs.push_back(std::move(v));
     }
-    e.designs.push_back(std::move(v));
   }
   return e;
 }

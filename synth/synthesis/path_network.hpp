@@ -24,6 +24,7 @@ struct PathTrainingOptions {
   int views = 2;                      ///< point sets drawn of each
   int points_min = 8, points_max = 32;  ///< points per set, drawn uniformly
   int samples = 64;                   ///< the descriptor's samples (the network's steps)
+  int mixture = 0;                    ///< > 0: a mixture density network of that many components
   uint64_t seed = 1;
   int threads = 2;
   bool progress = true;
@@ -60,7 +61,8 @@ PathDesigns drawPathDesigns(const multibody::Model& model, const PathTrainingOpt
 /// Throws std::invalid_argument if no design in 1000 completes the cycle.
 PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTrainingOptions& o);
 
-/// The network's designs for the points (x_i, y_i): one per frame, every
+/// The network's designs for the points (x_i, y_i): one per frame (a
+/// mixture's K per frame, most probable first), every
 /// parameter in the design's order (`index`: model parameter indices), the
 /// placement's variables at the centre of [lower, upper], the sized outputs
 /// times the path's size, clipped into the bounds; and per variable the
