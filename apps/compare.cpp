@@ -39,13 +39,16 @@ std::string table(const std::vector<synth::MethodStats>& st) {
   // paths: the shapes' Chamfer distance too
   const bool chamfer = !st.empty() && !std::isnan(st.front().chamfer_median);
   os << "| method | RMSE median [mm] | p90 | max | < 0.01 mm | < 1 mm | <= 1e-6 of size | singular | param. error median [mm] | "
-     << (chamfer ? "Chamfer median | Chamfer p90 | " : "") << "simulator calls (median) | ms per case (median) |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|" << (chamfer ? "---|---|" : "") << "\n";
+     << (chamfer ? "Chamfer median | Chamfer p90 | candidates complete | " : "")
+     << "simulator calls (median) | ms per case (median) |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|" << (chamfer ? "---|---|---|" : "") << "\n";
   for (const auto& s : st) {
     os << "| " << s.label << " | " << fmt(s.rmse_median) << " | " << fmt(s.rmse_p90) << " | " << fmt(s.rmse_max)
        << " | " << fmt(100 * s.under_001) << " % | " << fmt(100 * s.under_1) << " % | " << fmt(100 * s.under_relative)
        << " % | " << fmt(100 * s.singular) << " % | " << fmt(s.param_error_median) << " | ";
-    if (chamfer) os << fmt(s.chamfer_median) << " | " << fmt(s.chamfer_p90) << " | ";
+    if (chamfer)
+      os << fmt(s.chamfer_median) << " | " << fmt(s.chamfer_p90) << " | "
+         << (std::isnan(s.candidates_complete) ? std::string("-") : fmt(100 * s.candidates_complete) + " %") << " | ";
     os << fmt(s.calls_median) << " | " << fmt(s.ms_median) << " |\n";
   }
   return os.str();
@@ -168,6 +171,8 @@ std::string runCompare(const CompareJob& job) {
   for (const auto& s : stats)
     if (!std::isnan(s.chamfer_median))
       j["methods"][s.label]["chamfer_median"] = s.chamfer_median, j["methods"][s.label]["chamfer_p90"] = s.chamfer_p90;
+  for (const auto& s : stats)
+    if (!std::isnan(s.candidates_complete)) j["methods"][s.label]["share_of_candidates_complete"] = s.candidates_complete;
   for (size_t i = 0; i < cases.size(); ++i) {
     nlohmann::json c{{"truth", cases[i].truth}, {"size_mm", cases[i].size}};
     if (cases[i].twin) c["timed_cognate"] = *cases[i].twin;
@@ -177,6 +182,7 @@ std::string runCompare(const CompareJob& job) {
                                         {"simulator_calls", r.simulator_calls}, {"wall_s", r.wall_s},
                                         {"termination", r.termination}, {"stop", synth::synthesisStopName(r.stop)}};
       // JSON has no infinity: a design that does not complete the cycle has no Chamfer distance
+      if (r.candidates > 0) c["results"][methods[m].label]["candidates"] = {r.candidates, r.candidates_complete};
       if (m < cases[i].chamfer.size() && std::isfinite(cases[i].chamfer[m]))
         c["results"][methods[m].label]["chamfer"] = cases[i].chamfer[m];
     }

@@ -63,6 +63,7 @@ void put(surrogate::ByteWriter& w, const SynthesisResult& s) {
   for (double x : {s.objective, s.score, s.rmse, s.sse, s.order_excess, s.wall_s}) w.value(x);
   w.value(static_cast<int64_t>(s.reached)), w.value(static_cast<int64_t>(s.simulator_calls));
   w.value(static_cast<uint8_t>(s.singular));
+  w.value(static_cast<int32_t>(s.candidates)), w.value(static_cast<int32_t>(s.candidates_complete));
 }
 SynthesisResult getResult(surrogate::ByteReader& r) {
   SynthesisResult s;
@@ -72,6 +73,7 @@ SynthesisResult getResult(surrogate::ByteReader& r) {
   for (double* x : {&s.objective, &s.score, &s.rmse, &s.sse, &s.order_excess, &s.wall_s}) *x = r.value<double>();
   s.reached = static_cast<long>(r.value<int64_t>()), s.simulator_calls = static_cast<long>(r.value<int64_t>());
   s.singular = r.value<uint8_t>() != 0;
+  s.candidates = r.value<int32_t>(), s.candidates_complete = r.value<int32_t>();
   return s;
 }
 
@@ -193,7 +195,9 @@ MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const
   MethodStats s;
   s.label = label;
   std::vector<double> rmse, perr, calls, ms, chamfer;
+  double candidates = 0, complete = 0;
   for (const auto& c : cases) {
+    candidates += c.result[method].candidates, complete += c.result[method].candidates_complete;
     if (method < c.chamfer.size()) chamfer.push_back(c.chamfer[method]);
     const SynthesisResult& r = c.result[method];
     rmse.push_back(r.score);  // a singular design ranks by its penalty
@@ -213,6 +217,7 @@ MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const
   s.rmse_median = quantile(rmse, 0.5), s.rmse_p90 = quantile(rmse, 0.9), s.rmse_max = quantile(rmse, 1.0);
   s.param_error_median = quantile(perr, 0.5);
   s.calls_median = quantile(calls, 0.5), s.ms_median = quantile(ms, 0.5);
+  if (candidates > 0) s.candidates_complete = complete / candidates;
   if (!chamfer.empty()) s.chamfer_median = quantile(chamfer, 0.5), s.chamfer_p90 = quantile(chamfer, 0.9);
   for (double v : ms) s.ms_mean += v / n;
   return s;

@@ -47,6 +47,7 @@ struct MethodStats {
   double param_error_median = 0;                    ///< median over cases of mean |p - p_true|, the smaller over a timed pair
   double calls_median = 0, ms_median = 0, ms_mean = 0;
   double chamfer_median = std::nan(""), chamfer_p90 = std::nan("");  ///< untimed cases
+  double candidates_complete = std::nan("");  ///< a path's network or index: the share of its candidates that complete the cycle
 };
 
 struct ComparisonOptions {

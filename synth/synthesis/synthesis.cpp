@@ -885,15 +885,18 @@ std::vector<double> globalSearch(TrajectoryObjective& f, const std::string& alg,
 // The timing-free surrogate's starts (path_network.hpp): the network's shape
 // for each frame of the points, placed where they are (alignPath, place),
 // best first by how well the placed curve passes through the points in
-// order; each with its instants. Empty if no estimate completes the cycle.
-std::vector<std::vector<double>> networkPathStarts(TrajectoryObjective& f, const PathEstimates& est) {
+// order; each with its instants. Empty if no estimate completes the cycle;
+// `complete` counts those that do.
+std::vector<std::vector<double>> networkPathStarts(TrajectoryObjective& f, const PathEstimates& est, int& complete) {
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
   const std::span<const double> lower(d.lower.data(), np), upper(d.upper.data(), np);
   std::vector<std::pair<double, std::vector<double>>> ranked;
   Eigen::MatrixXd c;
+  complete = 0;
   for (const std::vector<double>& x : est.designs) {
     if (!f.curve(x, c)) continue;
+    ++complete;
     const PathAlignment a = alignPath(c, f.target().x, f.target().y, f.placement(x).freedomAt(x, lower, upper));
     if (auto placed = placedStart(f, x, c, a.placement)) ranked.emplace_back(a.match.cost, std::move(*placed));
   }
@@ -912,7 +915,7 @@ std::vector<std::vector<double>> networkPathStarts(TrajectoryObjective& f, const
 // descents from the best of 80 each.
 std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, const SolverOptions& o,
                                       const surrogate::SurrogateModel* net, const PathIndex* index, Stop& stop,
-                                      Minima& seen) {
+                                      Minima& seen, SynthesisResult& r) {
   const DesignSpace& d = f.design();
   const size_t np = d.index.size();
   const std::span<const double> lower(d.lower.data(), np), upper(d.upper.data(), np);
@@ -924,7 +927,8 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
     for (auto& v : near.designs) est.designs.push_back(std::move(v));
     if (est.spread.empty()) est.spread = near.spread;
   }
-  const std::vector<std::vector<double>> starts = networkPathStarts(f, est);
+  const std::vector<std::vector<double>> starts = networkPathStarts(f, est, r.candidates_complete);
+  r.candidates = static_cast<int>(est.designs.size());
   const std::string source = net && index ? "the network's and the index's" : net ? "the network's" : "the index's";
   stop = {SynthesisStop::NetworkEstimate, starts.empty() ? source + " estimates (none completes the cycle)"
                                                          : source + " best placed estimate"};
@@ -1010,7 +1014,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   if (networked && f.timing()) {
     const std::string source = net && index ? "path network + index" : net ? "path network" : "path index";
     r.algorithm = method == Method::Hybrid ? source + " + LM" : source;
-    x = pathNetworkMethod(f, method, o, net, index, stop, seen);
+    x = pathNetworkMethod(f, method, o, net, index, stop, seen, r);
   } else {
   if (networked) {
     if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)

@@ -224,6 +224,9 @@ struct SynthesisResult {
   std::string singular_cause;  ///< the run's cause and time, when singular
   long simulator_calls = 0;
   double wall_s = 0;
+  /// A path's surrogate and hybrid: the candidate designs of the network or
+  /// index, and how many of them complete the cycle (the others are dropped).
+  int candidates = 0, candidates_complete = 0;
   std::vector<Solution> solutions;  ///< the best distinct designs found, best first (the result among them)
 };
 

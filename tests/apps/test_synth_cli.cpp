@@ -316,7 +316,12 @@ TEST_CASE("index-paths, compare --index and synth --index: the report's fields a
   const auto& m = report.at("methods").at("surrogate fb9");
   CHECK(m.at("chamfer_median").get<double>() > 0.0);
   CHECK(m.at("chamfer_median").get<double>() < 2.0);
-  for (const auto& c : report.at("per_case")) CHECK(c.at("results").at("surrogate fb9").contains("chamfer"));
+  const double complete = m.at("share_of_candidates_complete");
+  CHECK((complete > 0.0 && complete <= 1.0));
+  for (const auto& c : report.at("per_case")) {
+    CHECK(c.at("results").at("surrogate fb9").contains("chamfer"));
+    CHECK(c.at("results").at("surrogate fb9").at("candidates").at(0) == 16);  // --candidates' default
+  }
   // an index of the path model read for a timed target, for another model, and a file that is none
   CHECK(run("synth " + kModel + " --target " + denseTarget().string() + " --index " + idx.string()) == 2);
   CHECK(slurp(dir() / "idx.txt").find("another model") != std::string::npos);
