@@ -191,7 +191,8 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   m.names = data.parameterNames();
   m.lower = data.lower(), m.upper = data.upper();
   m.model_identity = synth::modelIdentity(model);
-  m.arch.outputs = static_cast<int>(m.names.size());
+  m.mixture = c.mixture;
+  m.arch.outputs = c.mixture > 0 ? m.mixtureHead().outputs() : static_cast<int>(m.names.size());
   m.arch.steps = static_cast<int>(data.trajectoryFloats() / 2);
   m.net = surrogate::paperNetwork<float>(m.arch);
   multibody::SimulatorOptions so;
@@ -215,6 +216,9 @@ void addTrainCommand(CLI::App& app) {
   cmd->add_option("data", c->data, "dataset folders of `mechsynth dataset`, read as one")->required();
   cmd->add_option("--out", c->out, "the model file (checkpoint, CSV and SVG beside it)")->required();
   cmd->add_option("--lambda", c->opt.lambda, "weight of the physics term, in [0, 1]")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--mixture", c->mixture, "a mixture density network of K components: K candidates per target "
+                                           "(0: a regression; needs --lambda 0 --rmse-samples 0)")
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--epochs", c->opt.epochs, "total epochs (a resume runs up to this)")->check(CLI::Range(1, 100000));
   cmd->add_option("--batch", c->opt.batch, "batch size")->check(CLI::Range(1, 65536));
   cmd->add_option("--lr", c->opt.adam.learning_rate, "Adam learning rate")->check(CLI::PositiveNumber);

@@ -16,6 +16,7 @@ struct TrainJob {
   double physics_tol = 1e-6;
   bool resume = false, progress = true, quiet = false;
   bool check_header_only = false;  ///< the dataset's sizes and shapes, not its checksums
+  int mixture = 0;                 ///< > 0: a mixture density network of that many components
 };
 
 /// Trains (or resumes) up to opt.epochs; writes the model, checkpoint, CSV and

@@ -993,6 +993,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   r.method = methodName(method);
   const DesignSpace& d = f.design();
   std::vector<double> x = o.start ? *o.start : d.centre();
+  std::vector<std::vector<double>> candidates;  // a trajectory network's, best simulated fit first
   if (x.size() != d.index.size()) throw std::invalid_argument("the start has the wrong number of design variables");
   const bool networked = method == Method::Surrogate || method == Method::Hybrid;
   // the parameters' part of the design tells minima apart (a path's instants follow from it)
@@ -1029,8 +1030,22 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     std::vector<float> traj;
     for (size_t k = 0; k < f.target().t.size(); ++k)
       traj.push_back(static_cast<float>(f.target().x[k])), traj.push_back(static_cast<float>(f.target().y[k]));
-    x = surrogate::predict(*net, traj.data());
-    stop = {SynthesisStop::NetworkEstimate, "network estimate"};
+    candidates = surrogate::predictCandidates(*net, traj.data());
+    if (candidates.size() > 1) {
+      // a mixture's candidates, best simulated fit first (one simulation each)
+      std::vector<std::pair<double, size_t>> fit;
+      for (size_t k = 0; k < candidates.size(); ++k) {
+        fit.emplace_back(f(candidates[k], {}), k);
+        r.candidates_complete += f.lastComplete();
+      }
+      std::stable_sort(fit.begin(), fit.end());
+      std::vector<std::vector<double>> ranked;
+      for (const auto& [v, k] : fit) ranked.push_back(candidates[k]);
+      candidates = std::move(ranked);
+      r.candidates = static_cast<int>(candidates.size());
+    }
+    x = candidates.front();
+    stop = {SynthesisStop::NetworkEstimate, candidates.size() > 1 ? "the network's best candidate" : "network estimate"};
     r.algorithm = "network";
   }
   x = f.withInstants(x);  // a path: the start's instants where it passes nearest the points
@@ -1043,8 +1058,23 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       const std::string alg = !o.algorithm.empty() ? o.algorithm : method == Method::Hybrid ? "LM" : "LD_SLSQP";
       r.algorithm = (method == Method::Hybrid ? "network + " : "") + alg;
       // the network's estimate is close already: no coarse descent (it only adds calls)
-      if (method == Method::Hybrid) runLocal(f, alg, x, o.max_evals, o.stop_rmse, stop);
-      else descend(f, alg, x, o, stop);
+      if (method != Method::Hybrid) {
+        descend(f, alg, x, o, stop);
+        break;
+      }
+      runLocal(f, alg, x, o.max_evals, o.stop_rmse, stop);
+      // a mixture's next candidates while the best so far is neither exact nor at the noise
+      double best = f(x, {});
+      for (size_t k = 1; k < candidates.size() && std::sqrt(best) > 10 * o.stop_rmse; ++k) {
+        if (stop.stationary)
+          if (const auto ratio = noiseRatio(f, x); ratio && *ratio <= kNoiseRatio) break;
+        std::vector<double> y = candidates[k];
+        Stop how;
+        runLocal(f, alg, y, o.max_evals, o.stop_rmse, how);
+        if (const double v = f(y, {}); v < best)
+          best = v, x = y, stop = {how.reason, "LM from the network's candidate " + std::to_string(k + 1) + ", " + how.text,
+                                   how.stationary};
+      }
       break;
     }
     case Method::DerivativeFree:

@@ -13,6 +13,10 @@
 
 #include "multibody/format/linkage_lexer.hpp"
 #include "synth/reference/paper_case.hpp"
+#include "multibody/integrator/simulator.hpp"
+#include "surrogate/init.hpp"
+#include "surrogate/trainer.hpp"
+#include "synth/synthesis/model_identity.hpp"
 #include "synth/synthesis/synthesis.hpp"
 #include "scratch_folder.hpp"
 
@@ -162,4 +166,41 @@ TEST_CASE("global: the success rate over random cases, the documented hard case 
   }
   MESSAGE(solved << " of " << cases.size() << " solved");
   CHECK(solved >= 22);
+}
+
+// A mixture network's candidates in the timed hybrid: every component is
+// tried in order of its simulated fit until one converges, and counted.
+TEST_CASE("hybrid with a mixture network: its candidates ranked by fit, counted, the best refined to the truth") {
+  using namespace mechsynth;
+  const multibody::Model model = synth::paperFourBar();
+  surrogate::SurrogateModel net;
+  for (const auto& p : model.parameters()) net.names.push_back(p.name), net.lower.push_back(p.lower), net.upper.push_back(p.upper);
+  net.mixture = 4;
+  net.arch.steps = synth::kPaperSamples, net.arch.gru1 = 8, net.arch.gru2 = 8, net.arch.filters = 4;
+  net.arch.outputs = net.mixtureHead().outputs();
+  net.net = surrogate::paperNetwork<float>(net.arch);
+  surrogate::initialisePaperNetwork(net.net, net.arch, 9);
+  net.input_offset = {150.0, 120.0}, net.input_scale = {100.0, 50.0};
+  net.model_identity = synth::modelIdentity(model);
+  std::mt19937_64 rng(12);
+  for (const auto& truth : synth::sampleValidPaperSets(rng, 3)) {
+    const auto run = multibody::Simulator(model, {}).run(std::vector<double>(truth.begin(), truth.end()));
+    synth::TargetPoints t;
+    for (Eigen::Index k = 0; k < run.points.rows(); ++k)
+      t.t.push_back(run.t(k)), t.x.push_back(run.points(k, 0)), t.y.push_back(run.points(k, 1));
+    synth::TrajectoryObjective f(model, synth::DesignSpace::all(model), t);
+    const synth::SynthesisResult s = synth::synthesise(f, synth::Method::Surrogate, synth::SolverOptions{}, &net);
+    CHECK(s.candidates == 4);
+    CHECK(s.candidates_complete <= 4);
+    // the surrogate's answer is the best-fitting candidate: no other fits better
+    std::vector<float> traj;
+    for (size_t k = 0; k < t.t.size(); ++k) traj.push_back(static_cast<float>(t.x[k])), traj.push_back(static_cast<float>(t.y[k]));
+    const auto cands = surrogate::predictCandidates(net, traj.data());
+    REQUIRE(cands.size() == 4);
+    for (const auto& c : cands) CHECK(f(c, {}) >= s.objective * (1 - 1e-12));
+    CHECK(s.termination == "the network's best candidate");
+    const synth::SynthesisResult h = synth::synthesise(f, synth::Method::Hybrid, synth::SolverOptions{}, &net);
+    CHECK(h.candidates == 4);
+    CHECK(h.rmse < 1e-6);
+  }
 }
