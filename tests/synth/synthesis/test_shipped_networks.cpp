@@ -130,3 +130,29 @@ TEST_CASE("shipped path network: R^2 of its outputs on 1,200 fresh 10-point view
   CHECK(r2[4] > 0.1);  // 0.20
   CHECK(r2[5] > 0.1);  // 0.19
 }
+
+// The mixture network of the nine-variable four-bar
+// (fourbar9_paths_mixture8.msnet, train-paths --mixture 8 on 20,000 designs):
+// its best placed candidate of 16 passes 40 untimed cases' points nearer than
+// the shipped regression network's, trained on three times as many designs
+// (measured 0.58 mm against 1.58), and traces the whole cycle about as alike
+// (Chamfer 0.156 against 0.150; on the same 20,000 designs the mixture wins
+// both: docs/benchmarks.md).
+TEST_CASE("shipped mixture path network: its best of 16 candidates against the regression on 40 untimed cases") {
+  const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+  const surrogate::SurrogateModel mixture = surrogate::loadModel(dir + "networks/fourbar9_paths_mixture8.msnet");
+  const surrogate::SurrogateModel regression = surrogate::loadModel(dir + "networks/fourbar9_paths.msnet");
+  CHECK(mixture.mixture == 8);
+  const multibody::Model model = multibody::loadLinkage(dir + "classical/fourbar9.linkage");
+  synth::ComparisonOptions o;
+  o.cases = 40, o.seed = 11, o.free_points = 10, o.progress = false;
+  const auto cases = synth::runComparison(model, {{"mixture", synth::Method::Surrogate, &mixture},
+                                                  {"regression", synth::Method::Surrogate, &regression}}, o);
+  const synth::MethodStats m = synth::summarise(cases, 0, "mixture"), r = synth::summarise(cases, 1, "regression");
+  MESSAGE("one-shot RMSE median: mixture " << m.rmse_median << " mm, regression " << r.rmse_median << " mm; Chamfer median "
+                                           << m.chamfer_median << " against " << r.chamfer_median);
+  for (const auto& c : cases) CHECK(c.result[0].candidates == 16);
+  CHECK(m.rmse_median < 0.8 * r.rmse_median);
+  CHECK(m.chamfer_median < 1.1 * r.chamfer_median);
+  CHECK(m.candidates_complete > 0.8);
+}
