@@ -1002,7 +1002,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     requireIndexFor(*index, f.model());
     if (!f.timing()) throw std::invalid_argument("a path index serves paths without timing; the target is timed");
   }
-  if (networked && !(index && !net)) {
+  if (networked && (net || !index)) {  // a path index alone serves a path
     if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate) or a path index");
     requireNetworkFor(*net, f.model());
     if (f.timing() && !net->path)
@@ -1064,16 +1064,22 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       }
       runLocal(f, alg, x, o.max_evals, o.stop_rmse, stop);
       // a mixture's next candidates while the best so far is neither exact nor at the noise
+      // (judged again only when the best changes: a simulation each time)
+      auto atNoise = [&] {
+        const auto ratio = stop.stationary ? noiseRatio(f, x) : std::nullopt;
+        return ratio && *ratio <= kNoiseRatio;
+      };
       double best = f(x, {});
-      for (size_t k = 1; k < candidates.size() && std::sqrt(best) > 10 * o.stop_rmse; ++k) {
-        if (stop.stationary)
-          if (const auto ratio = noiseRatio(f, x); ratio && *ratio <= kNoiseRatio) break;
+      bool noise = candidates.size() > 1 && std::sqrt(best) > 10 * o.stop_rmse && atNoise();
+      for (size_t k = 1; k < candidates.size() && std::sqrt(best) > 10 * o.stop_rmse && !noise; ++k) {
         std::vector<double> y = candidates[k];
         Stop how;
         runLocal(f, alg, y, o.max_evals, o.stop_rmse, how);
-        if (const double v = f(y, {}); v < best)
+        if (const double v = f(y, {}); v < best) {
           best = v, x = y, stop = {how.reason, "LM from the network's candidate " + std::to_string(k + 1) + ", " + how.text,
                                    how.stationary};
+          noise = atNoise();
+        }
       }
       break;
     }
