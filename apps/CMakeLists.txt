@@ -19,6 +19,7 @@ add_executable(mechsynth
   lambda_sweep.cpp
   demo.cpp
   overlay_svg.cpp
+  solutions_svg.cpp
   simulation_report.cpp
   svg.cpp
 )

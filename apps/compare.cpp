@@ -15,10 +15,13 @@
 #include "apps/parameter_values.hpp"
 #include "apps/mpi_ranks.hpp"
 #include "apps/overlay_svg.hpp"
+#include "apps/solutions_svg.hpp"
 #include "apps/train.hpp"
 #include "apps/svg.hpp"
 #include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
+#include "synth/synthesis/cognates.hpp"
+#include "synth/synthesis/distinct_mechanisms.hpp"
 #include "synth/synthesis/model_identity.hpp"
 #include "synth/synthesis/path_index.hpp"
 #include "synth/reference/paper_case.hpp"
@@ -38,10 +41,13 @@ std::string table(const std::vector<synth::MethodStats>& st) {
   std::ostringstream os;
   // paths: the shapes' Chamfer distance too
   const bool chamfer = !st.empty() && !std::isnan(st.front().chamfer_median);
+  // --solutions N: the distinct exact mechanisms per case
+  const bool several = chamfer && std::any_of(st.begin(), st.end(), [](const auto& s) { return s.exact_found_median > 1 || s.two_or_more > 0; });
   os << "| method | RMSE median [mm] | p90 | max | < 0.01 mm | < 1 mm | <= 1e-6 of size | singular | param. error median [mm] | "
      << (chamfer ? "Chamfer median | Chamfer p90 | candidates complete | " : "")
+     << (several ? "exact mechanisms (median) | cases with >= 2 | with cognates (median) | " : "")
      << "simulator calls (median) | ms per case (median) |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|" << (chamfer ? "---|---|---|" : "") << "\n";
+     << "|---|---|---|---|---|---|---|---|---|---|---|" << (chamfer ? "---|---|---|" : "") << (several ? "---|---|---|" : "") << "\n";
   for (const auto& s : st) {
     os << "| " << s.label << " | " << fmt(s.rmse_median) << " | " << fmt(s.rmse_p90) << " | " << fmt(s.rmse_max)
        << " | " << fmt(100 * s.under_001) << " % | " << fmt(100 * s.under_1) << " % | " << fmt(100 * s.under_relative)
@@ -49,6 +55,8 @@ std::string table(const std::vector<synth::MethodStats>& st) {
     if (chamfer)
       os << fmt(s.chamfer_median) << " | " << fmt(s.chamfer_p90) << " | "
          << (std::isnan(s.candidates_complete) ? std::string("-") : fmt(100 * s.candidates_complete) + " %") << " | ";
+    if (several)
+      os << fmt(s.exact_found_median) << " | " << fmt(100 * s.two_or_more) << " % | " << fmt(s.with_cognates_median) << " | ";
     os << fmt(s.calls_median) << " | " << fmt(s.ms_median) << " |\n";
   }
   return os.str();
@@ -79,6 +87,41 @@ std::string distribution(const std::vector<synth::CaseResult>& cases, const std:
   svg.title("trajectory RMSE per method, cases sorted");
   svg.axisLabels("share of cases [%]", "log10 RMSE [mm]");
   return svg.str();
+}
+
+// The first case where a method's search found two or more distinct exact
+// mechanisms: each drawn moving through the points, its cognates dashed
+// (solutions_case_N.svg). Empty when none did.
+std::string drawSolutions(const multibody::Model& model, const std::vector<synth::ComparedMethod>& methods,
+                          const std::vector<synth::CaseResult>& cases, const std::string& out) {
+  for (size_t i = 0; i < cases.size(); ++i)
+    for (size_t m = 0; m < cases[i].exact_found.size(); ++m) {
+      if (cases[i].exact_found[m] < 2) continue;
+      const synth::CaseResult& c = cases[i];
+      std::vector<std::vector<double>> exact;
+      for (const auto& s : c.result[m].solutions)
+        if (!s.singular && s.rmse <= 1e-6 * c.size) exact.push_back(s.parameters);
+      const auto designs = synth::distinctDesigns(model, exact, 0.01 * c.size);
+      std::vector<std::vector<synth::Cognate>> cognates(designs.size());
+      std::vector<DrawnMechanism> drawn;
+      for (size_t k = 0; k < designs.size(); ++k) {
+        drawn.push_back({"solution " + std::to_string(k + 1), &model, designs[k], static_cast<int>(k), false});
+        try {
+          cognates[k] = synth::fourBarCognates(model, designs[k]);
+        } catch (const std::invalid_argument&) {
+          // no cognates to draw
+        }
+        for (const auto& g : cognates[k])
+          drawn.push_back({"its " + g.name + " cognate", &g.model, designs[k], static_cast<int>(k), true});
+      }
+      const std::string name = "solutions_case_" + std::to_string(i) + ".svg";
+      common::writeFileAtomically((std::filesystem::path(out) / name).string(),
+                                  solutionsSvg("case " + std::to_string(i) + ", " + methods[m].label + ": " +
+                                                   std::to_string(designs.size()) + " exact mechanisms",
+                                               c.target, drawn));
+      return name;
+    }
+  return {};
 }
 
 }  // namespace
@@ -173,6 +216,11 @@ std::string runCompare(const CompareJob& job) {
       j["methods"][s.label]["chamfer_median"] = s.chamfer_median, j["methods"][s.label]["chamfer_p90"] = s.chamfer_p90;
   for (const auto& s : stats)
     if (!std::isnan(s.candidates_complete)) j["methods"][s.label]["share_of_candidates_complete"] = s.candidates_complete;
+  for (const auto& s : stats)
+    if (!std::isnan(s.exact_found_median))
+      j["methods"][s.label]["exact_mechanisms_median"] = s.exact_found_median,
+      j["methods"][s.label]["share_with_two_or_more_exact"] = s.two_or_more,
+      j["methods"][s.label]["exact_with_cognates_median"] = s.with_cognates_median;
   for (size_t i = 0; i < cases.size(); ++i) {
     nlohmann::json c{{"truth", cases[i].truth}, {"size_mm", cases[i].size}};
     if (cases[i].twin) c["timed_cognate"] = *cases[i].twin;
@@ -185,6 +233,13 @@ std::string runCompare(const CompareJob& job) {
       if (r.candidates > 0) c["results"][methods[m].label]["candidates"] = {r.candidates, r.candidates_complete};
       if (m < cases[i].chamfer.size() && std::isfinite(cases[i].chamfer[m]))
         c["results"][methods[m].label]["chamfer"] = cases[i].chamfer[m];
+      if (m < cases[i].exact_found.size())
+        c["results"][methods[m].label]["exact_mechanisms"] = {cases[i].exact_found[m], cases[i].exact_with_cognates[m]};
+      if (r.solutions.size() > 1) {
+        nlohmann::json sol = nlohmann::json::array();
+        for (const auto& e : r.solutions) sol.push_back({{"parameters", e.parameters}, {"rmse_mm", e.rmse}, {"singular", e.singular}});
+        c["results"][methods[m].label]["solutions"] = sol;
+      }
     }
     j["per_case"].push_back(c);
   }
@@ -226,6 +281,8 @@ std::string runCompare(const CompareJob& job) {
                                                  opt.free_points == 0, curves));
     overlayFiles.push_back(name);
   }
+
+  const std::string solutionsFile = drawSolutions(model, methods, cases, job.out);
 
   // which lambda is best, from the networks' labels (the paper: 0.3, then 0.9; 0 fails)
   std::ostringstream md;
@@ -288,6 +345,9 @@ std::string runCompare(const CompareJob& job) {
   }
   md << "![RMSE distribution](rmse_distribution.svg)\n\n";
   for (const auto& f : overlayFiles) md << "![" << f << "](" << f << ")\n";
+  if (!solutionsFile.empty())
+    md << "\nOne case's distinct exact mechanisms, each with its cognates (dashed): the inverse problem's several "
+          "answers.\n\n![" << solutionsFile << "](" << solutionsFile << ")\n";
   common::writeFileAtomically((fs::path(job.out) / "report.md").string(), md.str());
   return tab;
 }
@@ -301,6 +361,10 @@ void addCompareCommand(CLI::App& app) {
                                          "surrogate and hybrid from its nearest designs");
   cmd->add_option("--candidates", c->opt.solver.candidates, "nearest designs of each --index to start from")->check(CLI::Range(1, 100000));
   cmd->add_option("--methods", c->methods, "methods to run")->delimiter(',');
+  cmd->add_option("--solutions", c->opt.solver.solutions,
+                  "untimed cases: each method's search goes on until it holds N distinct designs at the target (or "
+                  "its starts end); the report counts the distinct exact mechanisms per case, and with their cognates")
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--cases", c->opt.cases, "random cases")->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", c->opt.seed, "seed of the cases");
   cmd->add_option("--threads", c->opt.threads, "cases run at a time")->check(CLI::Range(1, 256));

@@ -157,6 +157,26 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
   return j;
 }
 
+void drawPose(SvgCanvas& c, const Model& m, const Geometry& g, const SimulationResult& r, Eigen::Index k,
+              const std::string& stroke, const std::string& fill, const std::string& dash) {
+  std::vector<double> bx, by;
+  for (size_t b = 1; b < m.bodies().size(); ++b) {
+    bx.clear(), by.clear();
+    for (auto pt : m.bodies()[b].points) {
+      const Vec2<double> w = world(m, g, r, k, static_cast<int>(b), pt);
+      bx.push_back(w.x()), by.push_back(w.y());
+    }
+    const Style s{stroke, 2.5, bx.size() > 2 ? fill : "none", 0.9, dash};
+    if (bx.size() > 2) c.polygon(bx, by, s); else c.polyline(bx, by, s);
+  }
+  for (const auto& j : m.joints()) {
+    const int b = j.i.value != 0 ? j.i.value : j.j.value;
+    const Vec2<double> w = world(m, g, r, k, b, j.at);
+    if (j.i.value == 0 || j.j.value == 0) c.triangle(w.x(), w.y(), 7, Style{stroke, 1.2, "#bbb", 1.0, ""});
+    c.circle(w.x(), w.y(), 3.5, Style{stroke, 1.2, "white", 1.0, ""});
+  }
+}
+
 std::string mechanismSvg(const Model& m, std::span<const double> p, const SimulationResult& r, int ghosts) {
   const Geometry g = computeGeometry(m, p, {});
   std::vector<double> xs, ys;
@@ -208,17 +228,7 @@ std::string mechanismSvg(const Model& m, std::span<const double> p, const Simula
     legend.emplace_back("trace of " + m.points()[m.outputs()[o].u()].name, s);
   }
   if (nt > 0) {
-    for (size_t b = 1; b < m.bodies().size(); ++b) {
-      bodyPolygon(b, 0, bx, by);
-      Style s{"#222", 2.5, bx.size() > 2 ? "#dde6f0" : "none", 0.9, ""};
-      if (bx.size() > 2) c.polygon(bx, by, s); else c.polyline(bx, by, s);
-    }
-    for (const auto& j : m.joints()) {
-      const int b = j.i.value != 0 ? j.i.value : j.j.value;
-      const Vec2<double> w = world(m, g, r, 0, b, j.at);
-      if (j.i.value == 0 || j.j.value == 0) c.triangle(w.x(), w.y(), 7, Style{"#222", 1.2, "#bbb", 1.0, ""});
-      c.circle(w.x(), w.y(), 3.5, Style{"#222", 1.2, "white", 1.0, ""});
-    }
+    drawPose(c, m, g, r, 0, "#222", "#dde6f0");
     // a prismatic joint: its guide line through the slider's point, and the slider as a square
     for (size_t k = 0; k < m.prismatics().size(); ++k) {
       const auto& j = m.prismatics()[k];

@@ -7,7 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/svg.hpp"
 #include "multibody/integrator/simulator.hpp"
+#include "multibody/model/geometry.hpp"
 
 namespace mechsynth::apps {
 
@@ -20,6 +22,11 @@ void writeSimulationCsv(const std::string& path, const multibody::Model& m, cons
 /// (from the multipliers, or by inverse dynamics for a kinematic model with masses).
 nlohmann::json simulationJson(const multibody::Model& m, std::span<const double> p,
                               const multibody::SimulationResult& r);
+
+/// The mechanism's bodies and revolute joints at output row k of r (ground
+/// pivots as triangles), in `stroke`, its plates filled with `fill`.
+void drawPose(SvgCanvas& c, const multibody::Model& m, const multibody::Geometry& g, const multibody::SimulationResult& r,
+              Eigen::Index k, const std::string& stroke, const std::string& fill, const std::string& dash = "");
 
 /// The mechanism at t0 with the traced outputs and `ghosts` lighter intermediate poses.
 std::string mechanismSvg(const multibody::Model& m, std::span<const double> p, const multibody::SimulationResult& r,

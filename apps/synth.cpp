@@ -1,6 +1,7 @@
 // `mechsynth synth MODEL --target T.csv --method M [--surrogate NET] [--out FIT.linkage]
 // [--svg FIT.svg] [--json FIT.json]`: the mechanism whose first output point
 // follows the target (synth/synthesis/synthesis.hpp).
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -12,6 +13,8 @@
 #include "apps/overlay_svg.hpp"
 #include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
+#include "synth/synthesis/cognates.hpp"
+#include "synth/synthesis/distinct_mechanisms.hpp"
 #include "synth/synthesis/path_index.hpp"
 #include "synth/synthesis/synthesis.hpp"
 
@@ -68,6 +71,21 @@ nlohmann::json defectsJson(const synth::PathDefects& d) {
   if (d.grashof_margin) j["grashof_margin"] = *d.grashof_margin;
   if (d.min_transmission_deg) j["min_transmission_deg"] = *d.min_transmission_deg;
   return j;
+}
+
+// A four-bar design's two cognates: name, whether it keeps the timing, its fixed pivots. Empty without cognates.
+nlohmann::json cognatesJson(const multibody::Model& m, const std::vector<double>& p) {
+  nlohmann::json out = nlohmann::json::array();
+  try {
+    for (const synth::Cognate& g : synth::fourBarCognates(m, p)) {
+      nlohmann::json pivots = nlohmann::json::array();
+      for (const auto& v : synth::fixedPivots(g.model, p)) pivots.push_back({v.x(), v.y()});
+      out.push_back({{"name", g.name}, {"timed", g.timed}, {"fixed_pivots", pivots}});
+    }
+  } catch (const std::invalid_argument&) {
+    // not a four-bar, or a degenerate cognate at p
+  }
+  return out;
 }
 
 int runSynth(SynthCommand& c) {
@@ -174,11 +192,27 @@ int runSynth(SynthCommand& c) {
       }
       if (!s.instants.empty()) js["instants_s"] = s.instants;
       std::cout << "\n";
+      if (const auto cognates = cognatesJson(model, s.parameters); !cognates.empty()) {
+        std::cout << "     its cognates:";
+        for (const auto& g : cognates) {
+          std::cout << " " << g["name"].get<std::string>() << " (fixed pivots";
+          for (const auto& v : g["fixed_pivots"]) std::cout << " (" << v[0].get<double>() << ", " << v[1].get<double>() << ")";
+          std::cout << (g["timed"].get<bool>() ? "; keeps the timing)" : "; driven by its coupler)");
+        }
+        std::cout << "\n";
+        js["cognates"] = cognates;
+      }
       solutions.push_back(js);
     }
   }
   if (!c.out.empty()) common::writeFileAtomically(c.out, multibody::writeLinkage(model, r.parameters));
-  if (!c.cognates.empty()) writeCognateFiles(model, r.parameters, c.cognates, std::cout);
+  if (!c.cognates.empty()) {
+    writeCognateFiles(model, r.parameters, c.cognates, std::cout);
+    // the other solutions' beside them, one folder each
+    for (size_t k = 1; c.opt.solutions > 1 && k < r.solutions.size(); ++k)
+      writeCognateFiles(model, r.solutions[k].parameters,
+                        (std::filesystem::path(c.cognates) / ("solution_" + std::to_string(k + 1))).string(), std::cout);
+  }
   if (!c.json.empty()) {
     nlohmann::json j = summaryJson(r, model);
     j["defects"] = defectsJson(defects);
@@ -247,7 +281,8 @@ void addSynthCommand(CLI::App& app) {
       ->check(CLI::IsMember({"given", "free"}));
   cmd->add_option("--out", c->out, "write the found mechanism as a linkage file");
   cmd->add_option("--cognates", c->cognates, "a four-bar: write the result's two cognates (cognate_left.linkage, "
-                  "cognate_right.linkage, the one that keeps the timing) into this folder");
+                  "cognate_right.linkage, the one that keeps the timing) into this folder; with --solutions, each "
+                  "further solution's into DIR/solution_K");
   cmd->add_option("--svg", c->svg, "overlay of target and achieved trajectories");
   cmd->add_option("--json", c->json, "summary (method, parameters, rmse_mm, objective, simulator_calls, wall_s, termination)");
   cmd->callback([c] {

@@ -11,6 +11,7 @@ add_library(synth
   synthesis/path_defects.cpp
   synthesis/cognates.cpp
   synthesis/minima.cpp
+  synthesis/distinct_mechanisms.cpp
   synthesis/path_alignment.cpp
   synthesis/placement.cpp
   synthesis/path_descriptor.cpp

@@ -44,6 +44,7 @@ add_executable(mechsynth_tests
   synth/synthesis/test_path_descriptor.cpp
   synth/synthesis/test_path_network.cpp
   synth/synthesis/test_path_index.cpp
+  synth/synthesis/test_distinct_mechanisms.cpp
   synth/synthesis/test_training.cpp
   apps/test_hostile_inputs.cpp
   apps/test_simulate_cli.cpp

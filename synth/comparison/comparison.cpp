@@ -9,6 +9,7 @@
 
 #include "common/progress.hpp"
 #include "synth/synthesis/cognates.hpp"
+#include "synth/synthesis/distinct_mechanisms.hpp"
 #include "synth/synthesis/path_alignment.hpp"
 #include "surrogate/bytes.hpp"
 
@@ -64,6 +65,10 @@ void put(surrogate::ByteWriter& w, const SynthesisResult& s) {
   w.value(static_cast<int64_t>(s.reached)), w.value(static_cast<int64_t>(s.simulator_calls));
   w.value(static_cast<uint8_t>(s.singular));
   w.value(static_cast<int32_t>(s.candidates)), w.value(static_cast<int32_t>(s.candidates_complete));
+  w.value<uint64_t>(s.solutions.size());
+  for (const Solution& e : s.solutions)
+    put(w, e.design), put(w, e.parameters), put(w, e.instants), w.value(e.rmse), w.value(static_cast<int32_t>(e.descents)),
+        w.value(static_cast<uint8_t>(e.singular));
 }
 SynthesisResult getResult(surrogate::ByteReader& r) {
   SynthesisResult s;
@@ -74,6 +79,11 @@ SynthesisResult getResult(surrogate::ByteReader& r) {
   s.reached = static_cast<long>(r.value<int64_t>()), s.simulator_calls = static_cast<long>(r.value<int64_t>());
   s.singular = r.value<uint8_t>() != 0;
   s.candidates = r.value<int32_t>(), s.candidates_complete = r.value<int32_t>();
+  s.solutions.resize(static_cast<size_t>(r.value<uint64_t>()));
+  for (Solution& e : s.solutions) {
+    e.design = getVector(r), e.parameters = getVector(r), e.instants = getVector(r);
+    e.rmse = r.value<double>(), e.descents = r.value<int32_t>(), e.singular = r.value<uint8_t>() != 0;
+  }
   return s;
 }
 
@@ -89,6 +99,17 @@ std::vector<double> cycleChamfers(const multibody::Model& model, const CaseResul
   return d;
 }
 
+// Per result, its distinct mechanisms at the target (CaseResult::exact_found).
+void countExact(const multibody::Model& model, CaseResult& c) {
+  for (const SynthesisResult& r : c.result) {
+    std::vector<std::vector<double>> exact;
+    for (const Solution& s : r.solutions)
+      if (!s.singular && s.rmse <= 1e-6 * c.size) exact.push_back(s.parameters);
+    const ExactSolutions n = countExactSolutions(model, exact, 0.01 * c.size);
+    c.exact_found.push_back(n.found), c.exact_with_cognates.push_back(n.with_cognates);
+  }
+}
+
 // Every rank's cases' results to every rank (rank r ran cases r, r + R, ...).
 void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
   const auto R = static_cast<size_t>(ranks.size()), me = static_cast<size_t>(ranks.rank());
@@ -96,7 +117,7 @@ void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
   for (size_t i = me; i < cases.size(); i += R) {
     w.value<uint64_t>(cases[i].result.size());
     for (const auto& res : cases[i].result) put(w, res);
-    put(w, cases[i].chamfer);
+    put(w, cases[i].chamfer), put(w, cases[i].exact_found), put(w, cases[i].exact_with_cognates);
   }
   const std::vector<std::string> all = ranks.allGatherText(w.bytes());
   for (size_t q = 0; q < R; ++q) {
@@ -106,6 +127,7 @@ void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
       cases[i].result.resize(static_cast<size_t>(r.value<uint64_t>()));
       for (auto& res : cases[i].result) res = getResult(r);
       cases[i].chamfer = getVector(r);
+      cases[i].exact_found = getVector(r), cases[i].exact_with_cognates = getVector(r);
     }
   }
 }
@@ -165,7 +187,7 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
           so.seed = o.seed + static_cast<uint64_t>(i);
           c.result.push_back(synthesise(f, meth.method, so, meth.network, meth.index));
         }
-        if (o.free_points > 0) c.chamfer = cycleChamfers(model, c);
+        if (o.free_points > 0) c.chamfer = cycleChamfers(model, c), countExact(model, c);
         std::lock_guard<std::mutex> l(m);
         bar.update(++done);
       }
@@ -194,11 +216,15 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
 MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const std::string& label) {
   MethodStats s;
   s.label = label;
-  std::vector<double> rmse, perr, calls, ms, chamfer;
+  std::vector<double> rmse, perr, calls, ms, chamfer, found, cognates;
+  double several = 0;
   double candidates = 0, complete = 0;
   for (const auto& c : cases) {
     candidates += c.result[method].candidates, complete += c.result[method].candidates_complete;
     if (method < c.chamfer.size()) chamfer.push_back(c.chamfer[method]);
+    if (method < c.exact_found.size())
+      found.push_back(c.exact_found[method]), cognates.push_back(c.exact_with_cognates[method]),
+          several += c.exact_found[method] >= 2;
     const SynthesisResult& r = c.result[method];
     rmse.push_back(r.score);  // a singular design ranks by its penalty
     auto error = [&](const std::vector<double>& truth) {
@@ -218,6 +244,9 @@ MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const
   s.param_error_median = quantile(perr, 0.5);
   s.calls_median = quantile(calls, 0.5), s.ms_median = quantile(ms, 0.5);
   if (candidates > 0) s.candidates_complete = complete / candidates;
+  if (!found.empty())
+    s.exact_found_median = quantile(found, 0.5), s.with_cognates_median = quantile(cognates, 0.5),
+    s.two_or_more = several / static_cast<double>(found.size());
   if (!chamfer.empty()) s.chamfer_median = quantile(chamfer, 0.5), s.chamfer_p90 = quantile(chamfer, 0.9);
   for (double v : ms) s.ms_mean += v / n;
   return s;

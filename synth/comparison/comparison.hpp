@@ -37,6 +37,11 @@ struct CaseResult {
   /// cycles of its design and of the truth (chamferDistance); infinite
   /// where the design does not complete the cycle.
   std::vector<double> chamfer;
+  /// An untimed case: per method, the distinct mechanisms among its
+  /// solutions at the target (RMSE within 1e-6 of the size, fixed pivots
+  /// further apart than 1 % of it; distinct_mechanisms.hpp): found by the
+  /// search itself, and with every such solution's cognates added.
+  std::vector<double> exact_found, exact_with_cognates;
 };
 
 struct MethodStats {
@@ -48,6 +53,9 @@ struct MethodStats {
   double calls_median = 0, ms_median = 0, ms_mean = 0;
   double chamfer_median = std::nan(""), chamfer_p90 = std::nan("");  ///< untimed cases
   double candidates_complete = std::nan("");  ///< a path's network or index: the share of its candidates that complete the cycle
+  /// untimed cases: distinct exact mechanisms per case (CaseResult::exact_found), their median and the share
+  /// of cases with two or more; the median with cognates
+  double exact_found_median = std::nan(""), two_or_more = std::nan(""), with_cognates_median = std::nan("");
 };
 
 struct ComparisonOptions {

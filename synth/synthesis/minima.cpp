@@ -34,6 +34,10 @@ bool Minima::bestAgreed(double agree) const {
   return near >= 2 && blind >= 1;
 }
 
+size_t Minima::countAtMost(double v) const {
+  return static_cast<size_t>(std::count_if(kept_.begin(), kept_.end(), [v](const Entry& e) { return e.objective <= v; }));
+}
+
 std::vector<Minima::Entry> Minima::best(size_t n) const {
   std::vector<Entry> v = kept_;
   std::stable_sort(v.begin(), v.end(), [](const Entry& a, const Entry& b) { return a.objective < b.objective; });

@@ -31,6 +31,8 @@ class Minima {
   /// share its basin, so they agree on a local minimum as readily as on the
   /// global one (4 of 10 noisy paths stopped 7-66 % above the optimum so).
   bool bestAgreed(double agree = 1e-6) const;
+  /// How many kept designs have an objective of at most v.
+  size_t countAtMost(double v) const;
   /// The n best, best first.
   std::vector<Entry> best(size_t n) const;
   size_t size() const { return kept_.size(); }

@@ -735,6 +735,13 @@ bool agreed(const SolverOptions& o, const Minima& seen, Stop& termination) {
   return true;
 }
 
+// Whether a path's search holds what it was asked for: as many distinct
+// designs at the target (within 10x the stopping RMSE) as o.solutions.
+bool enoughExact(const SolverOptions& o, const Minima& seen) {
+  const double exact = 10 * o.stop_rmse;
+  return static_cast<int>(seen.countAtMost(exact * exact)) >= std::max(1, o.solutions);
+}
+
 // Draws a design's parameters (the design variables but the instants) into x.
 using DrawDesign = std::function<void(std::mt19937_64& rng, std::vector<double>& x)>;
 
@@ -797,7 +804,7 @@ bool screenAndDescend(TrajectoryObjective& f, const SolverOptions& o, const Draw
     seen.add(y, v, how.stationary, blind);
     termination = {how.reason, round + ": LM from screened design " + std::to_string(tried) + " of " +
                                    std::to_string(found) + ", " + how.text, how.stationary};
-    if (std::sqrt(bestF) <= 10 * o.stop_rmse) return true;
+    if (enoughExact(o, seen)) return true;
   }
   // at the round's end, not at its first agreement: two descents agreeing
   // mid-round had settled in a popular local minimum on 2 of 20 noisy paths
@@ -945,7 +952,7 @@ std::vector<double> pathNetworkMethod(TrajectoryObjective& f, Method method, con
     seen.add(x, v, how.stationary, false);
     stop = {how.reason, "LM from " + source + " placed estimate " + std::to_string(k + 1) + " of " +
                             std::to_string(starts.size()) + ", " + how.text, how.stationary};
-    if (std::sqrt(bestF) <= 10 * o.stop_rmse) return best;
+    if (enoughExact(o, seen)) return best;
   }
   long n = 0;
   const DrawDesign around = [&](std::mt19937_64& rng, std::vector<double>& x) {
@@ -1139,11 +1146,12 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       Solution s{e.x, d.full(e.x), 0.0, {}, e.descents};
       f(e.x, {});
       s.rmse = f.lastReached() > 0 ? std::sqrt(f.lastSse() / static_cast<double>(f.lastReached())) : std::nan("");
+      s.singular = !f.lastComplete();
       if (f.timing()) s.instants = f.lastInstants();
       r.solutions.push_back(std::move(s));
     }
   } else {
-    r.solutions.push_back({r.design, r.parameters, r.rmse, r.instants, 1});
+    r.solutions.push_back({r.design, r.parameters, r.rmse, r.instants, 1, r.singular});
   }
   r.simulator_calls = f.calls() - calls0;
   r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -174,7 +174,8 @@ struct SolverOptions {
   double coarse_rmse = 1e-3;
   uint64_t seed = 1;           ///< stochastic global methods
   /// The distinct designs the descents found to return, best first
-  /// (SynthesisResult::solutions); a path's search runs until it has as many.
+  /// (SynthesisResult::solutions); a path's search runs until it has as many
+  /// (on an exact target, as many at the target), or its rounds end.
   int solutions = 1;
   /// A path's search on an inexact target stops at the end of a round once
   /// two descents from different starts (one from a uniform draw) end at its
@@ -206,6 +207,7 @@ struct Solution {
   double rmse = 0;               ///< over the target points [length]
   std::vector<double> instants;  ///< a path's
   int descents = 1;              ///< descents that ended at it
+  bool singular = false;         ///< its motion stops before the last point (rmse: over the points it reaches)
 };
 
 struct SynthesisResult {

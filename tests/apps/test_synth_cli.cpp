@@ -330,3 +330,56 @@ TEST_CASE("index-paths, compare --index and synth --index: the report's fields a
             bad.string()) == 2);
   CHECK(slurp(dir() / "idx.txt").find("not a mechsynth path index") != std::string::npos);
 }
+
+// Several answers from the command line: synth --solutions lists each
+// solution's cognates (text and JSON) and --cognates writes every
+// solution's; compare --solutions counts the distinct exact mechanisms per
+// case and draws one case's. The path: ten points of a double-crank, whose
+// three cognates are all crank-driven in the model's family.
+TEST_CASE("synth and compare --solutions: each solution's cognates, the exact mechanisms counted and drawn") {
+  const std::string ex = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+  const std::string model = ex + "classical/fourbar9.linkage", net = ex + "networks/fourbar9_paths_mixture8.msnet";
+  const multibody::Model m = multibody::loadLinkage(model);
+  multibody::SimulatorOptions so;
+  for (const int k : {0, 3, 40, 75, 110, 150, 190, 230, 270, 300, 340}) so.times.push_back(k / 360.0);
+  const auto r = multibody::Simulator(m, so).run(std::vector<double>{27.57, 38.16, 46.48, 53.81, 20.77, -16.65, 0.07, -42.84, -0.67});
+  REQUIRE(r.summary.ok());
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "x,y\n";
+  for (Eigen::Index k = 1; k < r.points.rows(); ++k) csv << r.points(k, 0) << ',' << r.points(k, 1) << '\n';
+  const fs::path target = file("double_crank.csv", csv.str()), cognates = dir() / "solution_cognates";
+  fs::remove_all(cognates);
+  const std::string cmd = kBin + " synth " + model + " --target " + target.string() + " --surrogate " + net +
+                          " --solutions 3 --cognates " + cognates.string() + " --json " + (dir() / "sol.json").string() +
+                          " >" + (dir() / "sol.txt").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  const std::string out = slurp(dir() / "sol.txt");
+  INFO(out);
+  REQUIRE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
+  CHECK(out.find("its cognates: left (fixed pivots") != std::string::npos);
+  const auto j = nlohmann::json::parse(slurp(dir() / "sol.json"));
+  REQUIRE(j.at("solutions").size() == 3);
+  for (const auto& s : j.at("solutions")) {
+    REQUIRE(s.at("cognates").size() == 2);
+    CHECK(s.at("cognates")[1].at("timed") == true);
+    CHECK(s.at("cognates")[0].at("fixed_pivots").size() == 2);
+  }
+  for (const char* f : {"cognate_left.linkage", "solution_2/cognate_left.linkage", "solution_3/cognate_right.linkage"})
+    CHECK(fs::exists(cognates / f));
+
+  const fs::path report = dir() / "solutions_compare";
+  const std::string cmp = kBin + " compare --model " + model + " --timing free --network " + net +
+                          " --methods hybrid --solutions 3 --cases 2 --seed 1 --overlays 0 --no-progress --out " +
+                          report.string() + " >" + (dir() / "cmp.txt").string() + " 2>&1";
+  const int cs = std::system(cmp.c_str());
+  INFO(slurp(dir() / "cmp.txt"));
+  REQUIRE((WIFEXITED(cs) && WEXITSTATUS(cs) == 0));
+  const auto rep = nlohmann::json::parse(slurp(report / "report.json"));
+  const auto& h = rep.at("methods").at("hybrid fourbar9_paths_mixture8");
+  CHECK(h.at("share_with_two_or_more_exact").get<double>() == doctest::Approx(0.5));  // case 1: two of a cognate triple
+  CHECK(h.at("exact_with_cognates_median").get<double>() == doctest::Approx(3));
+  CHECK(rep.at("per_case")[1].at("results").at("hybrid fourbar9_paths_mixture8").at("exact_mechanisms")[0] == 2);
+  CHECK(fs::exists(report / "solutions_case_1.svg"));
+  CHECK(slurp(report / "report.md").find("solutions_case_1.svg") != std::string::npos);
+}
