@@ -191,10 +191,14 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   m.names = data.parameterNames();
   m.lower = data.lower(), m.upper = data.upper();
   m.model_identity = synth::modelIdentity(model);
+  if (c.mixture > 0 && c.cvae > 0) throw ExitError(2, "--mixture and --cvae: a network is one or the other");
   m.mixture = c.mixture;
-  m.arch.outputs = c.mixture > 0 ? m.mixtureHead().outputs() : static_cast<int>(m.names.size());
+  m.arch.outputs = c.mixture > 0 ? m.mixtureHead().outputs()
+                   : c.cvae > 0  ? surrogate::kCvaeFeatures
+                                 : static_cast<int>(m.names.size());
   m.arch.steps = static_cast<int>(data.trajectoryFloats() / 2);
   m.net = surrogate::paperNetwork<float>(m.arch);
+  if (c.cvae > 0) m.makeCvae({c.cvae, 64, 8});
   multibody::SimulatorOptions so;
   so.rtol = c.physics_tol;
   const synth::SimulatorPhysics physics(model, so);
@@ -206,7 +210,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   for (const auto& d : c.data) about << " '" << d << "'";
   if (c.opt.ranks->size() > 1) about << " on " << c.opt.ranks->size() << " ranks x " << c.opt.threads << " threads";
   about << "\n  " << c.opt.describe() << "\n  physics term: IDAS with sensitivities, rtol = " << c.physics_tol
-        << "; network " << m.net.parameterCount() << " weights\n";
+        << "; network " << m.parameterCount() << " weights\n";
   return runEpochs(c, trainer, m, about.str());
 }
 
@@ -219,6 +223,9 @@ void addTrainCommand(CLI::App& app) {
   cmd->add_option("--mixture", c->mixture, "a mixture density network of K components: K candidates per target "
                                            "(0: a regression; needs --lambda 0 --rmse-samples 0)")
       ->check(CLI::Range(0, 64));
+  cmd->add_option("--cvae", c->cvae, "a conditional VAE of Z latent dimensions: 8 candidates per target "
+                                     "(needs --lambda 0 --rmse-samples 0)")
+      ->check(CLI::Range(0, 16));
   cmd->add_option("--epochs", c->opt.epochs, "total epochs (a resume runs up to this)")->check(CLI::Range(1, 100000));
   cmd->add_option("--batch", c->opt.batch, "batch size")->check(CLI::Range(1, 65536));
   cmd->add_option("--lr", c->opt.adam.learning_rate, "Adam learning rate")->check(CLI::PositiveNumber);

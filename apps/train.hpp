@@ -17,6 +17,7 @@ struct TrainJob {
   bool resume = false, progress = true, quiet = false;
   bool check_header_only = false;  ///< the dataset's sizes and shapes, not its checksums
   int mixture = 0;                 ///< > 0: a mixture density network of that many components
+  int cvae = 0;                    ///< > 0: a conditional VAE of that many latent dimensions
 };
 
 /// Trains (or resumes) up to opt.epochs; writes the model, checkpoint, CSV and

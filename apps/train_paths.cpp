@@ -49,7 +49,10 @@ void runTrainPaths(TrainPathsJob& j) {
   for (size_t k = 0; k < set.network.names.size(); ++k)
     about << ' ' << set.network.names[k] << (set.network.path->sized[k] ? "/size" : "");
   if (set.network.mixture > 0) about << " as a mixture of " << set.network.mixture << " Gaussians (-log p)";
-  about << "\n  " << j.train.opt.describe() << "; network " << set.network.net.parameterCount() << " weights\n";
+  if (set.network.cvae.latent > 0)
+    about << " by a conditional VAE of " << set.network.cvae.latent << " latent dimensions (-ELBO), "
+          << set.network.cvae.candidates << " candidates per frame";
+  about << "\n  " << j.train.opt.describe() << "; network " << set.network.parameterCount() << " weights\n";
   runEpochs(j.train, trainer, set.network, about.str());
 }
 
@@ -71,6 +74,8 @@ void addTrainPathsCommand(CLI::App& app) {
       ->check(CLI::Range(8, 4096));
   cmd->add_option("--mixture", j->set.mixture, "a mixture density network of K components: K candidates per frame (0: a regression)")
       ->check(CLI::Range(0, 64));
+  cmd->add_option("--cvae", j->set.cvae, "a conditional VAE of Z latent dimensions: 8 candidates per frame (0: none)")
+      ->check(CLI::Range(0, 16));
   cmd->add_option("--epochs", j->train.opt.epochs, "total epochs (a resume runs up to this)")->check(CLI::Range(1, 100000));
   cmd->add_option("--batch", j->train.opt.batch, "batch size")->check(CLI::Range(1, 65536));
   cmd->add_option("--lr", j->train.opt.adam.learning_rate, "Adam learning rate")->check(CLI::PositiveNumber);

@@ -38,6 +38,7 @@ std::string header(const SurrogateModel& m) {
     os << '\n';
   }
   if (m.mixture > 0) os << "mixture " << m.mixture << '\n';
+  if (m.cvae.latent > 0) os << "cvae " << m.cvae.latent << ' ' << m.cvae.hidden << ' ' << m.cvae.candidates << '\n';
   // Last, so that readers that predate it still read the rest.
   if (!m.model_identity.empty()) os << "model " << m.model_identity.size() << '\n' << m.model_identity;
   return os.str();
@@ -54,7 +55,7 @@ std::string encodeModel(const SurrogateModel& m) {
   const auto hl = static_cast<uint32_t>(h.size());
   b.append(reinterpret_cast<const char*>(&hl), 4);
   b += h;
-  for (const auto* w : const_cast<Sequential<float>&>(m.net).weights()) {
+  for (const auto* w : const_cast<SurrogateModel&>(m).allWeights()) {
     const auto r = static_cast<uint32_t>(w->rows()), c = static_cast<uint32_t>(w->cols());
     b.append(reinterpret_cast<const char*>(&r), 4);
     b.append(reinterpret_cast<const char*>(&c), 4);
@@ -117,6 +118,14 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
     key.clear();
     hs >> key;
   }
+  Cvae cvae;
+  if (key == "cvae") {
+    if (!(hs >> cvae.latent >> cvae.hidden >> cvae.candidates) || cvae.latent < 1 || cvae.latent > 64 ||
+        cvae.hidden < 1 || cvae.hidden > 100000 || cvae.candidates < 1 || cvae.candidates > 10000 || m.mixture > 0)
+      return fail("bad cvae line");
+    key.clear();
+    hs >> key;
+  }
   if (!key.empty()) {
     if (key != "model" || !(hs >> n) || n > hl || hs.get() != '\n') return fail("bad model line");
     m.model_identity.resize(n);
@@ -137,10 +146,16 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
                          double(a.gru2) * a.outputs;
   if (4.0 * weights > static_cast<double>(b.size())) return fail("truncated weights (the file is smaller than its architecture)");
   const auto expected = m.mixture > 0 ? static_cast<size_t>(m.mixtureHead().outputs()) : m.names.size();
-  if (static_cast<size_t>(a.outputs) != expected) return fail("the architecture's outputs are not the named parameters");
+  if (cvae.latent == 0 && static_cast<size_t>(a.outputs) != expected)
+    return fail("the architecture's outputs are not the named parameters");
   m.net = paperNetwork<float>(a);
+  if (cvae.latent > 0) {
+    const double extra = (double(a.outputs) + double(m.names.size()) + cvae.latent + 2.0) * cvae.hidden * 2;
+    if (4.0 * extra > static_cast<double>(b.size())) return fail("truncated weights (the file is smaller than its CVAE)");
+    m.makeCvae(cvae);
+  }
   size_t pos = 12 + hl;
-  for (auto* w : m.net.weights()) {
+  for (auto* w : m.allWeights()) {
     uint32_t r = 0, c = 0;
     if (pos + 8 > b.size() - 8) return fail("truncated weights");
     std::memcpy(&r, b.data() + pos, 4);

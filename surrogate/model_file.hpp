@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "surrogate/cvae.hpp"
 #include "surrogate/mixture.hpp"
 #include "surrogate/sequential.hpp"
 
@@ -39,6 +40,31 @@ struct SurrogateModel {
   /// arch.outputs = K (1 + 2 D) for the D named parameters.
   int mixture = 0;
   Mixture mixtureHead() const { return {mixture, static_cast<int>(names.size())}; }
+  /// cvae.latent > 0: a conditional VAE (cvae.hpp) on the network's
+  /// arch.outputs features, with its encoder and decoder.
+  Cvae cvae;
+  Sequential<float> encoder, decoder;
+  /// Makes the encoder and decoder for cvae (zero weights).
+  void makeCvae(const Cvae& c) {
+    cvae = c;
+    encoder = cvaeEncoder(arch.outputs, static_cast<int>(names.size()), c);
+    decoder = cvaeDecoder(arch.outputs, static_cast<int>(names.size()), c);
+  }
+  /// Every trainable array: the network's, then the encoder's and the decoder's.
+  std::vector<Seq<float>*> allWeights() {
+    std::vector<Seq<float>*> w = net.weights();
+    for (Sequential<float>* s : {&encoder, &decoder})
+      for (Seq<float>* v : s->weights()) w.push_back(v);
+    return w;
+  }
+  /// Zeroed gradients, one vector per layer: the network's, the encoder's, the decoder's.
+  std::vector<std::vector<Seq<float>>> zeroGradients() const {
+    auto g = net.zeroGradients();
+    for (const Sequential<float>* s : {&encoder, &decoder})
+      for (auto& layer : s->zeroGradients()) g.push_back(std::move(layer));
+    return g;
+  }
+  long parameterCount() const { return net.parameterCount() + encoder.parameterCount() + decoder.parameterCount(); }
 };
 
 /// Written atomically (temporary file, then rename).

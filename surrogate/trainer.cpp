@@ -57,6 +57,11 @@ std::string TrainOptions::describe() const {
 
 struct Trainer::Workspace {
   Trace<float> trace;
+  // a CVAE's halves: their inputs, traces, output gradients, own gradients and the samples' noise
+  Seq<float> encIn, decIn, dEnc, dDec, dFeatures;
+  Trace<float> encTrace, decTrace;
+  std::vector<std::vector<Seq<float>>> encGrads, decGrads;
+  std::vector<double> noise;
   Seq<float> input, dout;
   std::vector<std::vector<Seq<float>>> grads;
   std::vector<const float*> inputs;
@@ -79,14 +84,15 @@ Trainer::Trainer(SurrogateModel& model, const TrainingData& data, const PhysicsT
   if (o_.lambda < 0 || o_.lambda > 1) throw std::invalid_argument("lambda must be in [0, 1]");
   if (o_.batch < 1) throw std::invalid_argument("the batch size must be at least 1");
   const int64_t P = static_cast<int64_t>(model_.names.size());
-  const int64_t outputs = model_.mixture > 0 ? model_.mixtureHead().outputs() : P;
+  const int64_t outputs = model_.mixture > 0 ? model_.mixtureHead().outputs() : model_.cvae.latent > 0 ? model_.arch.outputs : P;
   if (data_.trajectoryFloats() != 2 * model_.arch.steps || outputs != model_.arch.outputs || P < 1)
     throw std::invalid_argument("the network's shape does not match the data");
-  if (model_.mixture > 0 && (o_.lambda > 0 || o_.rmse_samples > 0))
-    throw std::invalid_argument("a mixture network trains on its likelihood alone (lambda 0, no validation RMSE)");
+  if ((model_.mixture > 0 || model_.cvae.latent > 0) && (o_.lambda > 0 || o_.rmse_samples > 0))
+    throw std::invalid_argument("a mixture or CVAE network trains on its likelihood alone (lambda 0, no validation RMSE)");
   for (int k = 0; k < pool_.size(); ++k) {
     ws_.push_back(std::make_unique<Workspace>());
-    ws_.back()->grads = model_.net.zeroGradients();
+    ws_.back()->grads = model_.zeroGradients();
+    ws_.back()->encGrads = model_.encoder.zeroGradients(), ws_.back()->decGrads = model_.decoder.zeroGradients();
   }
   std::vector<int64_t> all(static_cast<size_t>(data_.size()));
   for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int64_t>(i);
@@ -105,6 +111,7 @@ Trainer::~Trainer() = default;
 
 void Trainer::initialise() {
   initialisePaperNetwork(model_.net, model_.arch, o_.seed);
+  if (model_.cvae.latent > 0) initialiseCvae(model_.encoder, model_.decoder, o_.seed);
   // per channel mean and standard deviation over the training split
   double s[2] = {0, 0}, q[2] = {0, 0};
   const int64_t F = data_.trajectoryFloats();
@@ -126,7 +133,8 @@ void Trainer::initialise() {
 
 void Trainer::initialiseFrom(SurrogateModel start, const std::string& tag) {
   if (start.names != model_.names || start.arch.steps != model_.arch.steps ||
-      start.net.parameterCount() != model_.net.parameterCount() || start.input_offset.size() != 2 ||
+      start.parameterCount() != model_.parameterCount() || start.cvae.latent != model_.cvae.latent ||
+      start.input_offset.size() != 2 ||
       start.input_scale.size() != 2)
     throw std::invalid_argument("the starting network does not fit this run (other parameters, samples or shape)");
   if (start.lower != model_.lower || start.upper != model_.upper)
@@ -159,6 +167,21 @@ std::vector<std::vector<double>> predictCandidates(const SurrogateModel& m, cons
     for (size_t j = 0; j < p.size(); ++j) p[j] = m.lower[j] + static_cast<double>(u(j)) * (m.upper[j] - m.lower[j]);
     return p;
   };
+  if (m.cvae.latent > 0) {
+    // the prior's K points decoded in one batch
+    const std::vector<std::vector<double>> z = cvaeLatents(m.cvae.latent, m.cvae.candidates);
+    const auto K = static_cast<Eigen::Index>(z.size()), H = out.cols();
+    Seq<float> dec(K, H + m.cvae.latent);
+    for (Eigen::Index k = 0; k < K; ++k) {
+      dec.row(k).head(H) = out.row(0);
+      for (int j = 0; j < m.cvae.latent; ++j) dec(k, H + j) = static_cast<float>(z[static_cast<size_t>(k)][static_cast<size_t>(j)]);
+    }
+    Trace<float> dt;
+    m.decoder.forward(dec, dt, K);
+    std::vector<std::vector<double>> c;
+    for (Eigen::Index k = 0; k < K; ++k) c.push_back(physical([&dt, k](size_t j) { return dt.output(k, static_cast<Eigen::Index>(j)); }));
+    return c;
+  }
   if (m.mixture == 0) return {physical([&out](size_t j) { return out(0, static_cast<Eigen::Index>(j)); })};
   std::vector<std::vector<double>> c;
   for (const MixtureComponent& k : mixtureComponents(m.mixtureHead(), out.data()))
@@ -192,6 +215,10 @@ void Trainer::part(const int64_t* rows, int64_t count, int64_t batch, Workspace&
   const double lambda = o_.lambda;
   std::vector<double> u(static_cast<size_t>(P));
   Eigen::VectorXd gdata(P), gphys;
+  if (model_.cvae.latent > 0) {
+    cvaePart(rows, n, batch, ws, r, train);
+    return;
+  }
   if (model_.mixture > 0) {
     // the mixture's negative log-likelihood of the true parameters (no physics term: see the header)
     const Mixture head = model_.mixtureHead();
@@ -238,6 +265,59 @@ void Trainer::part(const int64_t* rows, int64_t count, int64_t batch, Workspace&
   model_.net.backward(ws.trace, ws.dout, ws.grads, n);
 }
 
+// A CVAE's part (cvae.hpp): the network's features h condition the encoder
+// (with the true u) and the decoder (with z = mu + exp(lv / 2) e); the
+// negative ELBO's gradient flows back through both into the network.
+void Trainer::cvaePart(const int64_t* rows, Eigen::Index n, int64_t batch, Workspace& ws, PartResult& r, bool train) {
+  const int Z = model_.cvae.latent, D = static_cast<int>(model_.names.size());
+  const Eigen::Index H = model_.arch.outputs;
+  const Seq<float>& h = ws.trace.output;
+  ws.encIn.resize(n, H + D), ws.decIn.resize(n, H + Z);
+  ws.encIn.leftCols(H) = h, ws.decIn.leftCols(H) = h;
+  std::vector<double> u(static_cast<size_t>(D)), g(static_cast<size_t>(D));
+  for (Eigen::Index b = 0; b < n; ++b) {
+    const double* a = data_.params(rows[b]);
+    for (int j = 0; j < D; ++j)
+      ws.encIn(b, H + j) = static_cast<float>((a[j] - model_.lower[static_cast<size_t>(j)]) /
+                                              (model_.upper[static_cast<size_t>(j)] - model_.lower[static_cast<size_t>(j)]));
+  }
+  model_.encoder.forward(ws.encIn, ws.encTrace, n);
+  const Seq<float>& enc = ws.encTrace.output;
+  ws.noise.resize(static_cast<size_t>(n * Z));
+  for (Eigen::Index b = 0; b < n; ++b) {
+    double* e = ws.noise.data() + b * Z;
+    for (int j = 0; j < Z; ++j) e[j] = cvaeNoise(o_.seed, train ? epoch_ : 0, rows[b], j);
+    cvaeLatent(Z, enc.row(b).data(), e, ws.decIn.row(b).data() + H);
+  }
+  model_.decoder.forward(ws.decIn, ws.decTrace, n);
+  ws.dDec.resize(n, D);
+  for (Eigen::Index b = 0; b < n; ++b) {
+    for (int j = 0; j < D; ++j) u[static_cast<size_t>(j)] = ws.encIn(b, H + j);
+    const CvaeLoss l = cvaeLoss(Z, enc.row(b).data(), D, ws.decTrace.output.row(b).data(), u.data(), g.data());
+    r.data += l.reconstruction + l.kl, r.total += l.reconstruction + l.kl;
+    for (int j = 0; j < D; ++j) ws.dDec(b, j) = static_cast<float>(g[static_cast<size_t>(j)] / static_cast<double>(batch));
+  }
+  if (!train) return;
+  for (auto* gs : {&ws.encGrads, &ws.decGrads})
+    for (auto& layer : *gs)
+      for (auto& w : layer) w.setZero();
+  model_.decoder.backward(ws.decTrace, ws.dDec, ws.decGrads, n);
+  ws.dEnc.resize(n, 2 * Z);
+  for (Eigen::Index b = 0; b < n; ++b)
+    cvaeEncoderGradient(Z, enc.row(b).data(), ws.noise.data() + b * Z, ws.decTrace.d.row(b).data() + H,
+                        1.0 / static_cast<double>(batch), ws.dEnc.row(b).data());
+  model_.encoder.backward(ws.encTrace, ws.dEnc, ws.encGrads, n);
+  ws.dFeatures = ws.decTrace.d.leftCols(H) + ws.encTrace.d.leftCols(H);
+  model_.net.backward(ws.trace, ws.dFeatures, ws.grads, n);
+  // the halves' gradients after the network's, as SurrogateModel::zeroGradients lays them out
+  size_t at = model_.net.size();
+  for (auto* gs : {&ws.encGrads, &ws.decGrads})
+    for (auto& layer : *gs) {
+      for (size_t j = 0; j < layer.size(); ++j) ws.grads[at][j] = layer[j];
+      ++at;
+    }
+}
+
 void Trainer::runBatch(const int64_t* rows, int64_t count, PartResult& total) {
   const int W = pool_.size(), P = o_.parts(), first = ranks().rank() * W;
   std::vector<PartResult> parts(static_cast<size_t>(W));
@@ -261,7 +341,7 @@ void Trainer::runBatch(const int64_t* rows, int64_t count, PartResult& total) {
   for (const auto& layer : g)
     for (const auto& w : layer) finite = finite && w.allFinite(), gp.push_back(&w);
   if (!finite) throw TrainingDiverged("the loss or its gradient is not finite");
-  adam_.step(model_.net.weights(), gp);
+  adam_.step(model_.allWeights(), gp);
   total.add(sum);
 }
 
@@ -338,6 +418,7 @@ EpochStats Trainer::trainEpoch(const std::function<void(int64_t, int64_t)>& prog
   const auto t0 = std::chrono::steady_clock::now();
   EpochStats s;
   s.epoch = epochsDone() + 1;
+  epoch_ = s.epoch;
   s.learning_rate = o_.adam.learning_rate * std::pow(o_.lr_decay, s.epoch - 1);
   adam_.setLearningRate(s.learning_rate);
   std::vector<int64_t> order = train_;
@@ -458,7 +539,7 @@ void Trainer::restore(const std::string& b, const std::string& name) {
     throw std::runtime_error(name + ": made with other options or data\n  checkpoint: " + id + "\n  this run:   " +
                              identity());
   SurrogateModel m = decodeModel(r.string(), name);
-  if (m.net.parameterCount() != model_.net.parameterCount() || m.names != model_.names)
+  if (m.parameterCount() != model_.parameterCount() || m.names != model_.names)
     throw std::runtime_error(name + ": the checkpoint's network differs from this run's");
   const auto steps = r.value<int64_t>();
   const auto arrays = r.value<uint64_t>();

@@ -102,6 +102,8 @@ class Trainer {
   double exchange_s_ = 0, exchange_wait_s_ = 0, exchange_bytes_ = 0;  // this epoch's training gathers
   const common::Ranks& ranks() const { return o_.ranks ? *o_.ranks : common::loneProcess(); }
   void part(const int64_t* rows, int64_t count, int64_t batch, Workspace& ws, PartResult& r, bool train, bool physics);
+  void cvaePart(const int64_t* rows, Eigen::Index n, int64_t batch, Workspace& ws, PartResult& r, bool train);
+  int epoch_ = 0;  ///< the epoch being trained (0: validation), which fixes a CVAE's noise
   std::string identity() const;
 
   SurrogateModel& model_;
@@ -121,9 +123,11 @@ class Trainer {
 /// units): normalised and interleaved as a batch (layer.hpp).
 void batchInput(const SurrogateModel& m, const float* const* trajectories, Eigen::Index n, Eigen::Index steps,
                 Seq<float>& input);
-/// Predicted parameters (physical units) of one trajectory: a mixture's most probable component.
+/// Predicted parameters (physical units) of one trajectory: a mixture's most
+/// probable component, a CVAE's decoding of the prior's mode.
 std::vector<double> predict(const SurrogateModel& m, const float* trajectory);
-/// Every candidate, most probable first: a regression's one, a mixture's K means.
+/// Every candidate, most probable first: a regression's one, a mixture's K
+/// means, a CVAE's K decoded latent points (the prior's mode first).
 std::vector<std::vector<double>> predictCandidates(const SurrogateModel& m, const float* trajectory);
 
 }  // namespace mechsynth::surrogate

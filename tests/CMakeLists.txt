@@ -27,6 +27,7 @@ add_executable(mechsynth_tests
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
   surrogate/test_mixture.cpp
+  surrogate/test_cvae.cpp
   synth/dataset/test_dataset.cpp
   synth/reference/test_fourbar_kinematics.cpp
   synth/reference/test_fourbar_general.cpp

@@ -169,9 +169,13 @@ PathTrainingSet makePathTrainingSet(const multibody::Model& model, const PathTra
   }
   net.model_identity = modelIdentity(model);
   net.arch.steps = o.samples;
+  if (o.mixture > 0 && o.cvae > 0) throw std::invalid_argument("a network is a mixture or a CVAE, not both");
   net.mixture = o.mixture;
-  net.arch.outputs = o.mixture > 0 ? net.mixtureHead().outputs() : static_cast<int>(shape.size());
+  net.arch.outputs = o.mixture > 0 ? net.mixtureHead().outputs()
+                     : o.cvae > 0  ? surrogate::kCvaeFeatures
+                                   : static_cast<int>(shape.size());
   net.net = surrogate::paperNetwork<float>(net.arch);
+  if (o.cvae > 0) net.makeCvae({o.cvae, 64, 8});
   return set;
 }
 

@@ -25,6 +25,7 @@ struct PathTrainingOptions {
   int points_min = 8, points_max = 32;  ///< points per set, drawn uniformly
   int samples = 64;                   ///< the descriptor's samples (the network's steps)
   int mixture = 0;                    ///< > 0: a mixture density network of that many components
+  int cvae = 0;                       ///< > 0: a conditional VAE of that many latent dimensions (8 candidates per frame)
   uint64_t seed = 1;
   int threads = 2;
   bool progress = true;

@@ -156,3 +156,32 @@ TEST_CASE("shipped mixture path network: its best of 16 candidates against the r
   CHECK(m.chamfer_median < 1.1 * r.chamfer_median);
   CHECK(m.candidates_complete > 0.8);
 }
+
+// The conditional VAE of the nine-variable four-bar
+// (fourbar9_paths_cvae4.msnet, train-paths --cvae 4 on the mixture's 20,000
+// designs in half its training time): its best placed candidate of 16
+// traces the whole cycle closer than the mixture's and passes the points
+// nearer than the regression's (measured on these 40: Chamfer median 0.110
+// against 0.156, RMSE 0.49 mm against 1.58).
+TEST_CASE("shipped CVAE path network: its best of 16 candidates against the mixture and the regression on 40 untimed cases") {
+  const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+  const surrogate::SurrogateModel cvae = surrogate::loadModel(dir + "networks/fourbar9_paths_cvae4.msnet");
+  const surrogate::SurrogateModel mixture = surrogate::loadModel(dir + "networks/fourbar9_paths_mixture8.msnet");
+  const surrogate::SurrogateModel regression = surrogate::loadModel(dir + "networks/fourbar9_paths.msnet");
+  CHECK(cvae.cvae.latent == 4);
+  const multibody::Model model = multibody::loadLinkage(dir + "classical/fourbar9.linkage");
+  synth::ComparisonOptions o;
+  o.cases = 40, o.seed = 11, o.free_points = 10, o.progress = false;
+  const auto cases = synth::runComparison(model, {{"cvae", synth::Method::Surrogate, &cvae},
+                                                  {"mixture", synth::Method::Surrogate, &mixture},
+                                                  {"regression", synth::Method::Surrogate, &regression}}, o);
+  const synth::MethodStats c = synth::summarise(cases, 0, "cvae"), m = synth::summarise(cases, 1, "mixture"),
+                           r = synth::summarise(cases, 2, "regression");
+  MESSAGE("one-shot RMSE median: cvae " << c.rmse_median << " mm, mixture " << m.rmse_median << " mm, regression "
+                                        << r.rmse_median << " mm; Chamfer median " << c.chamfer_median << ", "
+                                        << m.chamfer_median << ", " << r.chamfer_median);
+  for (const auto& k : cases) CHECK(k.result[0].candidates == 16);
+  CHECK(c.rmse_median < 0.8 * r.rmse_median);
+  CHECK(c.chamfer_median < m.chamfer_median);
+  CHECK(c.candidates_complete > 0.8);
+}
