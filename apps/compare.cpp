@@ -20,10 +20,13 @@
 #include "apps/svg.hpp"
 #include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
+#include "common/bounded_read.hpp"
 #include "synth/synthesis/cognates.hpp"
 #include "synth/synthesis/distinct_mechanisms.hpp"
 #include "synth/synthesis/model_identity.hpp"
 #include "synth/synthesis/path_index.hpp"
+#include "synth/synthesis/trajectory_index.hpp"
+#include "synth/dataset/dataset.hpp"
 #include "synth/reference/paper_case.hpp"
 
 namespace mechsynth::apps {
@@ -152,6 +155,21 @@ std::string runCompare(const CompareJob& job) {
     if (job.timing != "free") throw ExitError(2, n + ": a path index serves paths without timing (--timing free)");
     indexLabels.push_back(fs::path(n).stem().string());
   }
+  // a timed target's nearest-neighbour inverse: a dataset folder of the same linkage file
+  std::optional<synth::DatasetReader> nearestData;
+  std::optional<synth::TrajectoryIndex> nearest;
+  if (!job.nearest.empty()) {
+    if (job.timing == "free") throw ExitError(2, "--nearest serves timed cases; a path's index is --index");
+    try {
+      nearestData.emplace(std::vector<std::string>{job.nearest});
+    } catch (const std::exception& e) {
+      throw ExitError(2, e.what());
+    }
+    if (!job.model.empty() &&
+        synth::textHash(common::readFileBounded(job.model, common::kLinkageFileBudget, "linkage file")) != nearestData->modelHash())
+      throw ExitError(2, job.nearest + ": made from another linkage file than " + job.model);
+    nearest.emplace(*nearestData, nearestData->parameterNames());
+  }
   std::vector<synth::ComparedMethod> methods;
   for (const auto& name : job.methods) {
     synth::Method m;
@@ -165,6 +183,8 @@ std::string runCompare(const CompareJob& job) {
       for (size_t k = 0; k < nets.size(); ++k)
         if (nets[k].path.has_value() == (job.timing == "free")) methods.push_back({name + " " + netLabels[k], m, &nets[k]});
       for (size_t k = 0; k < indexes.size(); ++k) methods.push_back({name + " " + indexLabels[k], m, nullptr, &indexes[k]});
+      if (nearest)
+        methods.push_back({name + " nearest " + fs::path(job.nearest).filename().string(), m, nullptr, nullptr, &*nearest});
     } else {
       methods.push_back({name, m, nullptr});
     }
@@ -359,6 +379,8 @@ void addCompareCommand(CLI::App& app) {
   cmd->add_option("--network", c->networks, "trained network (repeatable; labelled by its file name)");
   cmd->add_option("--index", c->indexes, "path index of `mechsynth index-paths` (repeatable; labelled by its file name): "
                                          "surrogate and hybrid from its nearest designs");
+  cmd->add_option("--nearest", c->nearest, "dataset folder of `mechsynth dataset` from the same linkage file: timed "
+                                         "cases' surrogate and hybrid from its nearest sets (--candidates of them)");
   cmd->add_option("--candidates", c->opt.solver.candidates, "nearest designs of each --index to start from")->check(CLI::Range(1, 100000));
   cmd->add_option("--methods", c->methods, "methods to run")->delimiter(',');
   cmd->add_option("--solutions", c->opt.solver.solutions,

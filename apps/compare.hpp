@@ -13,6 +13,7 @@ struct CompareJob {
   std::string model;                  ///< linkage file; empty: the built-in reference four-bar
   std::vector<std::string> networks;  ///< model files, labelled by their file names
   std::vector<std::string> indexes;   ///< path index files (index-paths), labelled by their file names
+  std::string nearest;                ///< a dataset folder: the timed cases' nearest-neighbour inverse
   std::string out = "report";
   std::vector<std::string> methods{"surrogate", "hybrid", "local", "derivative-free", "global"};
   int overlays = 4;  ///< cases drawn as overlays

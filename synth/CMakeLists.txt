@@ -17,6 +17,7 @@ add_library(synth
   synthesis/path_descriptor.cpp
   synthesis/path_network.cpp
   synthesis/path_index.cpp
+  synthesis/trajectory_index.cpp
   synthesis/model_identity.cpp
   synthesis/target_csv.cpp
   comparison/comparison.cpp

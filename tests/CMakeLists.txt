@@ -45,6 +45,7 @@ add_executable(mechsynth_tests
   synth/synthesis/test_path_descriptor.cpp
   synth/synthesis/test_path_network.cpp
   synth/synthesis/test_path_index.cpp
+  synth/synthesis/test_trajectory_index.cpp
   synth/synthesis/test_distinct_mechanisms.cpp
   synth/synthesis/test_training.cpp
   apps/test_hostile_inputs.cpp

@@ -185,7 +185,7 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
         for (const auto& meth : methods) {
           SolverOptions so = o.solver;
           so.seed = o.seed + static_cast<uint64_t>(i);
-          c.result.push_back(synthesise(f, meth.method, so, meth.network, meth.index));
+          c.result.push_back(synthesise(f, meth.method, so, meth.network, meth.index, meth.nearest));
         }
         if (o.free_points > 0) c.chamfer = cycleChamfers(model, c), countExact(model, c);
         std::lock_guard<std::mutex> l(m);

@@ -22,6 +22,7 @@ struct ComparedMethod {
   Method method;
   const surrogate::SurrogateModel* network = nullptr;
   const PathIndex* index = nullptr;  ///< a path's nearest-neighbour inverse (path_index.hpp)
+  const TrajectoryIndex* nearest = nullptr;  ///< a timed target's (trajectory_index.hpp)
 };
 
 struct CaseResult {

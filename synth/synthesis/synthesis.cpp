@@ -18,6 +18,7 @@
 #include "synth/synthesis/minima.hpp"
 #include "synth/synthesis/model_identity.hpp"
 #include "synth/synthesis/path_index.hpp"
+#include "synth/synthesis/trajectory_index.hpp"
 #include "synth/synthesis/path_network.hpp"
 #include "multibody/format/linkage_lexer.hpp"
 #include "multibody/model/geometry.hpp"
@@ -992,7 +993,7 @@ std::optional<double> noiseRatio(TrajectoryObjective& f, const std::vector<doubl
 }  // namespace
 
 SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
-                           const surrogate::SurrogateModel* net, const PathIndex* index) {
+                           const surrogate::SurrogateModel* net, const PathIndex* index, const TrajectoryIndex* nearest) {
   const auto t0 = Clock::now();
   const long calls0 = f.calls();
   SynthesisResult r;
@@ -1009,7 +1010,8 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     requireIndexFor(*index, f.model());
     if (!f.timing()) throw std::invalid_argument("a path index serves paths without timing; the target is timed");
   }
-  if (networked && (net || !index)) {  // a path index alone serves a path
+  if (nearest && f.timing()) throw std::invalid_argument("a trajectory index serves timed targets; this one is a path");
+  if (networked && (net || (!index && !nearest))) {  // an index alone serves its kind of target
     if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate) or a path index");
     requireNetworkFor(*net, f.model());
     if (f.timing() && !net->path)
@@ -1025,21 +1027,24 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     x = pathNetworkMethod(f, method, o, net, index, stop, seen, r);
   } else {
   if (networked) {
-    if (!f.target().dense || static_cast<int>(f.target().t.size()) != net->arch.steps)
-      throw std::invalid_argument("the network needs the dense trajectory: " + std::to_string(net->arch.steps) +
+    const std::string what = nearest ? "the trajectory index" : "the network";
+    const int64_t steps = nearest ? nearest->samples() : net->arch.steps;
+    const std::vector<std::string>& names = nearest ? nearest->names() : net->names;
+    if (!f.target().dense || static_cast<int64_t>(f.target().t.size()) != steps)
+      throw std::invalid_argument(what + " needs the dense trajectory: " + std::to_string(steps) +
                                   " points at the model's sample instants");
-    if (net->names.size() != d.index.size())
-      throw std::invalid_argument("the network predicts other parameters than the design variables");
+    if (names.size() != d.index.size())
+      throw std::invalid_argument(what + " holds other parameters than the design variables");
     for (size_t k = 0; k < d.index.size(); ++k)
-      if (net->names[k] != f.model().parameters()[static_cast<size_t>(d.index[k])].name)
-        throw std::invalid_argument("the network predicts '" + net->names[k] + "' where the design has '" +
+      if (names[k] != f.model().parameters()[static_cast<size_t>(d.index[k])].name)
+        throw std::invalid_argument(what + " holds '" + names[k] + "' where the design has '" +
                                     f.model().parameters()[static_cast<size_t>(d.index[k])].name + "'");
     std::vector<float> traj;
     for (size_t k = 0; k < f.target().t.size(); ++k)
       traj.push_back(static_cast<float>(f.target().x[k])), traj.push_back(static_cast<float>(f.target().y[k]));
-    candidates = surrogate::predictCandidates(*net, traj.data());
+    candidates = nearest ? nearest->nearest(traj.data(), o.candidates) : surrogate::predictCandidates(*net, traj.data());
     if (candidates.size() > 1) {
-      // a mixture's candidates, best simulated fit first (one simulation each)
+      // several candidates (a mixture's, a CVAE's, the nearest sets'), best simulated fit first (one simulation each)
       std::vector<std::pair<double, size_t>> fit;
       for (size_t k = 0; k < candidates.size(); ++k) {
         fit.emplace_back(f(candidates[k], {}), k);
@@ -1052,8 +1057,9 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
       r.candidates = static_cast<int>(candidates.size());
     }
     x = candidates.front();
-    stop = {SynthesisStop::NetworkEstimate, candidates.size() > 1 ? "the network's best candidate" : "network estimate"};
-    r.algorithm = "network";
+    stop = {SynthesisStop::NetworkEstimate, nearest ? "the nearest set of best fit"
+                                            : candidates.size() > 1 ? "the network's best candidate" : "network estimate"};
+    r.algorithm = nearest ? "trajectory index" : "network";
   }
   x = f.withInstants(x);  // a path: the start's instants where it passes nearest the points
   switch (method) {
@@ -1063,7 +1069,7 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
     {
       // the hybrid starts close: Levenberg-Marquardt on the residuals converges in a few simulations
       const std::string alg = !o.algorithm.empty() ? o.algorithm : method == Method::Hybrid ? "LM" : "LD_SLSQP";
-      r.algorithm = (method == Method::Hybrid ? "network + " : "") + alg;
+      r.algorithm = (method == Method::Hybrid ? (nearest ? "trajectory index + " : "network + ") : "") + alg;
       // the network's estimate is close already: no coarse descent (it only adds calls)
       if (method != Method::Hybrid) {
         descend(f, alg, x, o, stop);
@@ -1083,7 +1089,8 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
         Stop how;
         runLocal(f, alg, y, o.max_evals, o.stop_rmse, how);
         if (const double v = f(y, {}); v < best) {
-          best = v, x = y, stop = {how.reason, "LM from the network's candidate " + std::to_string(k + 1) + ", " + how.text,
+          best = v, x = y, stop = {how.reason, std::string(nearest ? "LM from the nearest set " : "LM from the network's candidate ") +
+                                                   std::to_string(k + 1) + ", " + how.text,
                                    how.stationary};
           noise = atNoise();
         }

@@ -237,11 +237,15 @@ Method parseMethod(const std::string& name);  ///< throws std::invalid_argument 
 std::string methodName(Method m);
 
 struct PathIndex;
+class TrajectoryIndex;
 
-/// Runs `method`; the surrogate and hybrid methods need `network`: a
-/// trajectory network and the dense target, or for a path without timing a
-/// path network (path_network.hpp), a path index (path_index.hpp) or both.
+/// Runs `method`; the surrogate and hybrid methods need an inverse: for a
+/// dense timed target a trajectory network or a trajectory index
+/// (trajectory_index.hpp, its o.candidates nearest sets), for a path without
+/// timing a path network (path_network.hpp), a path index (path_index.hpp)
+/// or both.
 SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOptions& o,
-                           const surrogate::SurrogateModel* network = nullptr, const PathIndex* index = nullptr);
+                           const surrogate::SurrogateModel* network = nullptr, const PathIndex* index = nullptr,
+                           const TrajectoryIndex* nearest = nullptr);
 
 }  // namespace mechsynth::synth

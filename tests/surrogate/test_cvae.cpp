@@ -10,6 +10,7 @@
 #include <random>
 
 #include "scratch_folder.hpp"
+#include "two_answers.hpp"
 #include "surrogate/cvae.hpp"
 #include "surrogate/model_file.hpp"
 #include "surrogate/trainer.hpp"
@@ -83,30 +84,10 @@ TEST_CASE("CVAE latents and noise: the prior's mode first, normal quantiles, fix
 }
 
 TEST_CASE("CVAE network: two answers to one input are both decoded, where a regression averages them") {
-  // every sample reads the same input; its parameter is 0.2 or 0.8, half each
-  PaperNetworkOptions arch;
-  arch.steps = 16, arch.gru1 = 8, arch.gru2 = 8, arch.filters = 4;
-  MemoryTrainingData data(2 * arch.steps, 1);
-  std::vector<float> input(static_cast<size_t>(2 * arch.steps));
-  for (size_t k = 0; k < input.size(); ++k) input[k] = static_cast<float>(std::sin(0.3 * static_cast<double>(k)));
-  for (int i = 0; i < 400; ++i) {
-    const double p = i % 2 ? 0.8 : 0.2;
-    data.add(input.data(), &p);
-  }
+  const mechsynth::testing::TwoAnswers problem;
+  const std::vector<float>& input = problem.input;
   auto trained = [&](uint64_t seed) {
-    SurrogateModel m;
-    m.names = {"p"}, m.lower = {0.0}, m.upper = {1.0};
-    m.arch = arch;
-    m.arch.outputs = kCvaeFeatures;
-    m.net = paperNetwork<float>(m.arch);
-    m.makeCvae({1, 16, 9});
-    TrainOptions o;
-    o.lambda = 0, o.rmse_samples = 0, o.epochs = 60, o.batch = 40, o.seed = seed, o.validation_fraction = 0.1;
-    o.adam.learning_rate = 1e-2;
-    Trainer t(m, data, nullptr, o);
-    t.initialise();
-    for (int e = 0; e < o.epochs; ++e) t.trainEpoch();
-    return m;
+    return problem.trained(kCvaeFeatures, [](SurrogateModel& m) { m.makeCvae({1, 16, 9}); }, seed);
   };
   for (uint64_t seed : {3, 4, 5}) {
     INFO("seed " << seed);
