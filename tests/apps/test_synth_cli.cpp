@@ -383,3 +383,32 @@ TEST_CASE("synth and compare --solutions: each solution's cognates, the exact me
   CHECK(fs::exists(report / "solutions_case_1.svg"));
   CHECK(slurp(report / "report.md").find("solutions_case_1.svg") != std::string::npos);
 }
+
+// A dataset folder as the timed cases' nearest-neighbour inverse: compare
+// --nearest reports its surrogate and hybrid beside the other methods, and
+// refuses it for untimed cases and for another linkage file's folder.
+TEST_CASE("compare --nearest: a dataset's nearest sets as a timed inverse, and the refusals") {
+  const fs::path data = dir() / "nearest_sets", out = dir() / "nearest_compare";
+  fs::remove_all(data);
+  auto run = [&](const std::string& args) {
+    const int status = std::system((kBin + " " + args + " >" + (dir() / "nearest.txt").string() + " 2>&1").c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  REQUIRE(run("dataset " + kModel + " --random 600 --seed 3 --no-progress --out " + data.string()) == 0);
+  const int code = run("compare --model " + kModel + " --nearest " + data.string() +
+                       " --methods surrogate,hybrid --cases 3 --seed 2 --overlays 0 --no-progress --out " + out.string());
+  INFO(slurp(dir() / "nearest.txt"));
+  REQUIRE(code == 0);
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  const auto& s = rep.at("methods").at("surrogate nearest nearest_sets");
+  const auto& h = rep.at("methods").at("hybrid nearest nearest_sets");
+  CHECK(s.at("rmse_median_mm").get<double>() > 1e-3);  // a set of the index, not the truth
+  CHECK(h.at("share_under_1e-6_of_size").get<double>() == doctest::Approx(1.0));
+  CHECK(run("compare --model " + kModel + " --nearest " + data.string() + " --timing free --methods surrogate --cases 1 "
+            "--no-progress --out " + out.string()) == 2);
+  CHECK(slurp(dir() / "nearest.txt").find("--nearest serves timed cases") != std::string::npos);
+  const std::string other = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/fourbar9.linkage";
+  CHECK(run("compare --model " + other + " --nearest " + data.string() + " --methods surrogate --cases 1 --no-progress "
+            "--out " + out.string()) == 2);
+  CHECK(slurp(dir() / "nearest.txt").find("made from another linkage file") != std::string::npos);
+}
