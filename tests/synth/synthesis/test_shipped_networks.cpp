@@ -185,3 +185,28 @@ TEST_CASE("shipped CVAE path network: its best of 16 candidates against the mixt
   CHECK(c.chamfer_median < m.chamfer_median);
   CHECK(c.candidates_complete > 0.8);
 }
+
+// The general four-bar's generative networks (train --mixture 8 / --cvae 4
+// on 98,507 sets, 12 epochs): on 20 random timed cases their best-fitting
+// candidate of 8 lies within a few millimetres (on 100 cases: median 2.57
+// and 2.70 mm), well inside the 7.5 mm of a regression on the same data.
+TEST_CASE("shipped general four-bar networks: the mixture and the CVAE, 8 candidates, one shot on 20 timed cases") {
+  const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+  const surrogate::SurrogateModel mixture = surrogate::loadModel(dir + "networks/fourbar_general_mixture8.msnet");
+  const surrogate::SurrogateModel cvae = surrogate::loadModel(dir + "networks/fourbar_general_cvae4.msnet");
+  CHECK(mixture.mixture == 8);
+  CHECK(cvae.cvae.latent == 4);
+  const multibody::Model model = multibody::loadLinkage(dir + "fourbar_general.linkage");
+  synth::ComparisonOptions o;
+  o.cases = 20, o.seed = 5, o.progress = false;
+  const auto cases = synth::runComparison(model, {{"mixture", synth::Method::Surrogate, &mixture},
+                                                  {"cvae", synth::Method::Surrogate, &cvae}}, o);
+  const synth::MethodStats m = synth::summarise(cases, 0, "mixture"), c = synth::summarise(cases, 1, "cvae");
+  MESSAGE("one-shot RMSE median: mixture " << m.rmse_median << " mm, cvae " << c.rmse_median << " mm");
+  for (const auto& k : cases) {
+    CHECK(k.result[0].candidates == 8);
+    CHECK(k.result[1].candidates == 8);
+  }
+  CHECK(m.rmse_median < 4.0);
+  CHECK(c.rmse_median < 4.0);
+}
