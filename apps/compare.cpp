@@ -22,7 +22,6 @@
 #include "common/atomic_file.hpp"
 #include "common/bounded_read.hpp"
 #include "synth/synthesis/cognates.hpp"
-#include "synth/synthesis/distinct_mechanisms.hpp"
 #include "synth/synthesis/model_identity.hpp"
 #include "synth/synthesis/path_index.hpp"
 #include "synth/synthesis/trajectory_index.hpp"
@@ -101,10 +100,7 @@ std::string drawSolutions(const multibody::Model& model, const std::vector<synth
     for (size_t m = 0; m < cases[i].exact_found.size(); ++m) {
       if (cases[i].exact_found[m] < 2) continue;
       const synth::CaseResult& c = cases[i];
-      std::vector<std::vector<double>> exact;
-      for (const auto& s : c.result[m].solutions)
-        if (!s.singular && s.rmse <= 1e-6 * c.size) exact.push_back(s.parameters);
-      const auto designs = synth::distinctDesigns(model, exact, 0.01 * c.size);
+      const auto designs = synth::exactDesigns(model, c, m);
       std::vector<std::vector<synth::Cognate>> cognates(designs.size());
       std::vector<DrawnMechanism> drawn;
       for (size_t k = 0; k < designs.size(); ++k) {

@@ -99,13 +99,21 @@ std::vector<double> cycleChamfers(const multibody::Model& model, const CaseResul
   return d;
 }
 
+}  // namespace
+
+std::vector<std::vector<double>> exactDesigns(const multibody::Model& model, const CaseResult& c, size_t method) {
+  std::vector<std::vector<double>> exact;
+  for (const Solution& s : c.result[method].solutions)
+    if (!s.singular && s.rmse <= 1e-6 * c.size) exact.push_back(s.parameters);
+  return distinctDesigns(model, exact, 0.01 * c.size);
+}
+
+namespace {
+
 // Per result, its distinct mechanisms at the target (CaseResult::exact_found).
 void countExact(const multibody::Model& model, CaseResult& c) {
-  for (const SynthesisResult& r : c.result) {
-    std::vector<std::vector<double>> exact;
-    for (const Solution& s : r.solutions)
-      if (!s.singular && s.rmse <= 1e-6 * c.size) exact.push_back(s.parameters);
-    const ExactSolutions n = countExactSolutions(model, exact, 0.01 * c.size);
+  for (size_t m = 0; m < c.result.size(); ++m) {
+    const ExactSolutions n = countExactSolutions(model, exactDesigns(model, c, m), 0.01 * c.size);
     c.exact_found.push_back(n.found), c.exact_with_cognates.push_back(n.with_cognates);
   }
 }

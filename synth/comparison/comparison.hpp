@@ -81,4 +81,9 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
                                       const ComparisonOptions& o);
 MethodStats summarise(const std::vector<CaseResult>& cases, size_t method, const std::string& label);
 
+/// A case's distinct exact designs by one method (CaseResult::exact_found's):
+/// its solutions within 1e-6 of the size, one per set of fixed pivots 1 % of
+/// the size apart.
+std::vector<std::vector<double>> exactDesigns(const multibody::Model& model, const CaseResult& c, size_t method);
+
 }  // namespace mechsynth::synth

@@ -60,7 +60,7 @@ ExactSolutions countExactSolutions(const multibody::Model& m, const std::vector<
   std::vector<std::vector<Eigen::Vector2d>> sets;
   for (const auto& p : parameters) sets.push_back(fixedPivots(m, p));
   ExactSolutions n;
-  n.found = static_cast<int>(distinctPivotSets(sets, tol).size());
+  n.found = static_cast<int>(distinctPivotSets(sets, tol).size());  // the designs' own sets first, then their cognates'
   for (const auto& p : parameters) {
     try {
       for (const Cognate& c : fourBarCognates(m, p)) sets.push_back(fixedPivots(c.model, p));
