@@ -63,6 +63,11 @@ target_compile_options(mechsynth_tests PRIVATE ${MECHSYNTH_WARNINGS})
 # a hang names its case, and one case cannot hide another's.
 include(doctest)
 doctest_discover_tests(mechsynth_tests PROPERTIES TIMEOUT 900)
+# The cases of the suite "slow" (whole syntheses and trainings, run by the
+# release stage) carry the label "slow": the sanitizer stage leaves them out.
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/slow_labels.cmake
+     CONTENT "set(TESTS_EXECUTABLE [==[$<TARGET_FILE:mechsynth_tests>]==])\ninclude([==[${CMAKE_CURRENT_SOURCE_DIR}/label_slow_tests.cmake]==])\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/slow_labels.cmake)
 # CMake splits a discovered name at ';', so such a case would silently run nothing.
 add_test(NAME test_case_names_hold_no_semicolon
          COMMAND sh -c "! '$<TARGET_FILE:mechsynth_tests>' --list-test-cases --no-version | grep -q ';'")

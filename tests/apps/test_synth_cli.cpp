@@ -203,7 +203,7 @@ TEST_CASE("compare --timing free: untimed cases of the nine-variable four-bar, t
 // A path without timing: synth's default method is then the global search
 // (no network reads paths yet); its report gives the SSE, the instants and
 // the defects. Case B of the classical benchmark, one command.
-TEST_CASE("synth on a path without timing: global by default, case B solved, defects printed") {
+TEST_CASE("synth on a path without timing: global by default, case B solved, defects printed" * doctest::test_suite("slow")) {
   const std::string dir9 = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/";
   const std::string cmd = kBin + " synth " + dir9 + "fourbar9_circuit2.linkage --target " + dir9 +
                           "case_b.csv --require grashof-crank >" + (dir() / "path.txt").string() + " 2>&1";
@@ -336,7 +336,7 @@ TEST_CASE("index-paths, compare --index and synth --index: the report's fields a
 // solution's; compare --solutions counts the distinct exact mechanisms per
 // case and draws one case's. The path: ten points of a double-crank, whose
 // three cognates are all crank-driven in the model's family.
-TEST_CASE("synth and compare --solutions: each solution's cognates, the exact mechanisms counted and drawn") {
+TEST_CASE("synth and compare --solutions: each solution's cognates, the exact mechanisms counted and drawn" * doctest::test_suite("slow")) {
   const std::string ex = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
   const std::string model = ex + "classical/fourbar9.linkage", net = ex + "networks/fourbar9_paths_mixture8.msnet";
   const multibody::Model m = multibody::loadLinkage(model);

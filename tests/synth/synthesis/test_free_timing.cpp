@@ -157,7 +157,7 @@ TEST_CASE("untimed targets: too few points, a repeated point and a NaN are error
 // Case A of ../shared/spec/classical-synthesis.md: five timed points, six
 // variables, the Grashof crank-rocker imposed; the best SSE known is about
 // 7.4e-7 (the targets are rounded to three decimals). Two seeds.
-TEST_CASE("classical case A: SSE <= 1e-6 with the Grashof crank-rocker, a crank-rocker found") {
+TEST_CASE("classical case A: SSE <= 1e-6 with the Grashof crank-rocker, a crank-rocker found" * doctest::test_suite("slow")) {
   const multibody::Model m = multibody::loadLinkage(kNineBar);
   const synth::TargetPoints target =
       synth::readTarget(std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/case_a.csv", &m.span());
@@ -189,7 +189,7 @@ TEST_CASE("classical case A: SSE <= 1e-6 with the Grashof crank-rocker, a crank-
 // default global search (screened multistart) on the first circuit (the
 // second: test_synth_cli.cpp runs the README's command; the README lists
 // nine runs, all <= 8.4e-15).
-TEST_CASE("classical case B: SSE <= 1e-10 without timing, in order, a Grashof crank-rocker, on the first circuit") {
+TEST_CASE("classical case B: SSE <= 1e-10 without timing, in order, a Grashof crank-rocker, on the first circuit" * doctest::test_suite("slow")) {
   const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/";
   for (const char* file : {"fourbar9.linkage"}) {
     const multibody::Model m = multibody::loadLinkage(dir + file);
@@ -216,7 +216,7 @@ TEST_CASE("classical case B: SSE <= 1e-10 without timing, in order, a Grashof cr
 // instants of a random valid nine-variable four-bar. Measured on 100 cases
 // of seed 1: 98 within 1e-6 of the path's size (README); here 5 cases of
 // another seed, at least 4 (a rate, not one lucky case).
-TEST_CASE("global on random untimed cases of the nine-variable four-bar: RMSE <= 1e-6 of the path's size on 4 of 5") {
+TEST_CASE("global on random untimed cases of the nine-variable four-bar: RMSE <= 1e-6 of the path's size on 4 of 5" * doctest::test_suite("slow")) {
   const multibody::Model m = multibody::loadLinkage(kNineBar);
   synth::ComparisonOptions o;
   o.cases = 5;

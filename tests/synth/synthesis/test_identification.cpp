@@ -74,7 +74,7 @@ void identify(const multibody::Model& m, std::uint64_t seed) {
 
 }  // namespace
 
-TEST_CASE("synth identifies stiffness and damping from a free motion: the dynamic slider-crank") {
+TEST_CASE("synth identifies stiffness and damping from a free motion: the dynamic slider-crank" * doctest::test_suite("slow")) {
   identify(multibody::loadLinkage(MECHSYNTH_SOURCE_DIR "/examples/slider_crank_dynamic.linkage"), 41);
 }
 

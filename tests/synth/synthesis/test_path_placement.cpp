@@ -176,7 +176,7 @@ TEST_CASE("the nine-variable four-bar's placement: x0, y0 shift it, th0 turns it
   CHECK_FALSE(none.freedom().any());
 }
 
-TEST_CASE("Chamfer distance: 0 for a shape moved, turned and scaled, symmetric, and no reflection (10 seeds)") {
+TEST_CASE("Chamfer distance: 0 for a shape moved, turned and scaled, symmetric, and no reflection (10 seeds)" * doctest::test_suite("slow")) {
   const Eigen::MatrixXd c = lopsided(361);
   std::mt19937_64 rng(17);
   for (int seed = 0; seed < 10; ++seed) {

@@ -96,7 +96,7 @@ TEST_CASE("minima: distinct designs kept apart, the best agreed by two stationar
   CHECK(best[1].objective == 1.0 + 1e-8);
 }
 
-TEST_CASE("a D-shaped foot path with min-transmission=20: at least 3 distinct designs at 20 deg or more, in one round") {
+TEST_CASE("a D-shaped foot path with min-transmission=20: at least 3 distinct designs at 20 deg or more, in one round" * doctest::test_suite("slow")) {
   const multibody::Model m = multibody::loadLinkage(kDir + "classical/fourbar9.linkage");
   synth::TargetPoints t = synth::readTarget(kDir + "classical/d_foot_path.csv", &m.span());
   REQUIRE_FALSE(t.timed);

@@ -56,7 +56,7 @@ TEST_CASE("shipped networks: each loads and predicts 40 random four-bars at a me
 // cases (10 points at unknown instants of a random design) trace the points
 // where a network blind to them (zero weights: one fixed shape) cannot; and
 // its hybrid solves cases from them without the global search.
-TEST_CASE("shipped path network: its placed estimates beat a blind network's on 40 untimed cases, and hybrid solves from them") {
+TEST_CASE("shipped path network: its placed estimates beat a blind network's on 40 untimed cases, and hybrid solves from them" * doctest::test_suite("slow")) {
   const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
   const surrogate::SurrogateModel net = surrogate::loadModel(dir + "networks/fourbar9_paths.msnet");
   REQUIRE(net.path.has_value());
@@ -138,7 +138,7 @@ TEST_CASE("shipped path network: R^2 of its outputs on 1,200 fresh 10-point view
 // (measured 0.58 mm against 1.58), and traces the whole cycle about as alike
 // (Chamfer 0.156 against 0.150; on the same 20,000 designs the mixture wins
 // both: docs/benchmarks.md).
-TEST_CASE("shipped mixture path network: its best of 16 candidates against the regression on 40 untimed cases") {
+TEST_CASE("shipped mixture path network: its best of 16 candidates against the regression on 40 untimed cases" * doctest::test_suite("slow")) {
   const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
   const surrogate::SurrogateModel mixture = surrogate::loadModel(dir + "networks/fourbar9_paths_mixture8.msnet");
   const surrogate::SurrogateModel regression = surrogate::loadModel(dir + "networks/fourbar9_paths.msnet");
@@ -163,7 +163,7 @@ TEST_CASE("shipped mixture path network: its best of 16 candidates against the r
 // traces the whole cycle closer than the mixture's and passes the points
 // nearer than the regression's (measured on these 40: Chamfer median 0.110
 // against 0.156, RMSE 0.49 mm against 1.58).
-TEST_CASE("shipped CVAE path network: its best of 16 candidates against the mixture and the regression on 40 untimed cases") {
+TEST_CASE("shipped CVAE path network: its best of 16 candidates against the mixture and the regression on 40 untimed cases" * doctest::test_suite("slow")) {
   const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
   const surrogate::SurrogateModel cvae = surrogate::loadModel(dir + "networks/fourbar9_paths_cvae4.msnet");
   const surrogate::SurrogateModel mixture = surrogate::loadModel(dir + "networks/fourbar9_paths_mixture8.msnet");
