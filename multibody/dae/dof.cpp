@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
 
 namespace mechsynth::multibody {
 
@@ -119,15 +120,35 @@ DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double to
   return rep;
 }
 
-double singularityMeasure(const Constraints& c, const GeometryT<double>& g, const double* q) {
-  Eigen::MatrixXd J = constraintJacobian(c, g, q);
-  if (J.rows() == J.cols()) return std::abs(normalisedDeterminant(std::move(J)));
-  for (Eigen::Index r = 0; r < J.rows(); ++r) {
-    const double n = J.row(r).norm();
-    if (n > 0.0) J.row(r) /= n;
+ConstraintConditioning constraintConditioning(const Constraints& c, const GeometryT<double>& g, const double* q) {
+  Frames<double> f;
+  c.frames(q, f);
+  std::vector<Eigen::Triplet<double>> entries;
+  std::vector<double> norm(static_cast<size_t>(c.nc()), 0.0);
+  c.forEachPhiq(g, q, f, [&](int r, int k, double v) {
+    entries.emplace_back(r, k, v);
+    norm[static_cast<size_t>(r)] += v * v;
+  });
+  for (auto& e : entries) {
+    const double n = norm[static_cast<size_t>(e.row())];
+    e = Eigen::Triplet<double>(e.row(), e.col(), n > 0.0 ? e.value() / std::sqrt(n) : 0.0);
   }
-  const Eigen::MatrixXd G = J * J.transpose();
-  return std::sqrt(std::max(0.0, G.ldlt().vectorD().prod()));
+  Eigen::SparseMatrix<double> J(c.nc(), c.nq());
+  J.setFromTriplets(entries.begin(), entries.end());
+  const Eigen::SparseMatrix<double> G = J * J.transpose();
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(G);
+  ConstraintConditioning out;
+  if (ldlt.info() != Eigen::Success) return {0.0, 0.0};
+  const Eigen::VectorXd d = ldlt.vectorD();
+  double log_det = 0.0, smallest = d.size() ? d.maxCoeff() : 1.0;
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    if (!(d(i) > 0.0)) return {0.0, 0.0};
+    log_det += std::log(d(i));
+    smallest = std::min(smallest, d(i));
+  }
+  out.measure = std::exp(0.5 * log_det);
+  out.smallest = std::sqrt(smallest);
+  return out;
 }
 
 }  // namespace mechsynth::multibody

@@ -19,8 +19,15 @@ struct DofReport {
 /// Rank analysis of Phi_q(q0) for the geometry g; `tolerance` relative to the largest pivot.
 DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double tolerance = 1e-9);
 
-/// sqrt(det(G G^T)) of the row-normalised Phi_q: 1 for orthogonal rows, 0 at a singular configuration.
-double singularityMeasure(const Constraints& c, const GeometryT<double>& g, const double* q);
+/// How far Phi_q(q) is from losing rank, from a sparse LDL^T of G G^T (G the
+/// row-normalised Phi_q, so the pivots are at most about 1), linear in the
+/// size of a chain.
+struct ConstraintConditioning {
+  double measure = 1.0;   ///< sqrt(det(G G^T)): 1 for orthogonal rows, 0 at a singular configuration
+  double smallest = 1.0;  ///< sqrt of the smallest pivot: about the smallest singular value of G,
+                          ///< where the measure is their product (40 parallelograms: 40 small ones)
+};
+ConstraintConditioning constraintConditioning(const Constraints& c, const GeometryT<double>& g, const double* q);
 
 /// Phi_q(q), dense (nc x nq).
 Eigen::MatrixXd constraintJacobian(const Constraints& c, const GeometryT<double>& g, const double* q);

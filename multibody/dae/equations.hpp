@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cmath>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/SparseCore>
@@ -18,6 +20,17 @@
 #include "multibody/elements/initial_rate.hpp"
 
 namespace mechsynth::multibody {
+
+/// The dynamic equations' form (simulator.hpp). Ggl holds the constraints
+/// exactly; its Jacobian is singular where Phi_q loses rank. Damped replaces
+/// the two constraint rows by the accelerations' damped least-squares
+///   Phi_q v' - gamma + 2 w (Phi_q v + Phi_t) + w^2 Phi - delta lambda = 0,  mu = 0,
+/// whose Jacobian stays regular at any rank of Phi_q: at a singular instant
+/// the accelerations are the least-squares ones (Gauss's principle) and the
+/// multipliers the minimum-norm split, damped by delta; Baumgarte's w pulls
+/// the drift back. Away from singularities it differs from Ggl by
+/// delta / sigma_min(G)^2, G = Phi_q M^-1 Phi_q^T.
+enum class DynamicForm { Ggl, Damped };
 
 /// The per-run state of the equations (Pinocchio's Data, MuJoCo's mjData):
 /// the run's geometry, the last full coordinates and the body rotations they
@@ -33,6 +46,7 @@ struct EquationsData {
   void setGeometry(const Geometry* g) {
     geo = g;
     q_full_t = std::nan("");
+    dual_geometry.reset();
   }
   const Geometry& geometry() const { return *geo; }
 
@@ -54,6 +68,10 @@ struct EquationsData {
   Frames<double> frames;              // body rotations of the current evaluation
   std::vector<double> frame_angles;   // the angles frames holds
   std::vector<double> sens_out;       // (nc x ns) row by row, for the sensitivity residual
+  DynamicForm form = DynamicForm::Ggl;  // the form of the run's current part
+  double damping = 0.0;    // the damped form's delta [acceleration / force]
+  double baumgarte = 0.0;  // its w [1/s]
+  std::optional<GeometryT<Dual>> dual_geometry;  // the damped form's sensitivities: gamma's derivatives
 };
 
 class Equations {
@@ -79,9 +97,11 @@ class Equations {
   Eigen::VectorXd absoluteTolerances(double atol_length, double length_scale, double atol_multipliers) const;
 
   void residual(EquationsData& d, double t, const double* y, const double* yp, double* F) const;
-  /// f(row, col, value) for each structural non-zero of dF/dy + cj dF/dy', in a fixed order.
+  /// f(row, col, value) for each structural non-zero of dF/dy + cj dF/dy', in a
+  /// fixed order for each form (the damped form's needs y' and leaves out the
+  /// second derivatives of gamma: a modified Newton iteration).
   template <class Fn>
-  void forEachJacobian(EquationsData& d, double t, const double* y, double cj, Fn&& f) const;
+  void forEachJacobian(EquationsData& d, double t, const double* y, const double* yp, double cj, Fn&& f) const;
   /// out_k = F_y s_k + F_y' s'_k + F_p_k for k = 0 .. ns-1.
   void sensitivityResidual(EquationsData& d, double t, const double* y, const double* yp, int ns, const double* const* s,
                            const double* const* sp, double* const* out) const;
@@ -96,6 +116,24 @@ class Equations {
   /// Kinematic analysis: |det Phi_q| / prod_i |row_i| of the integrated
   /// system's Phi_q at (t, y), the measure the dense solver also yields.
   double singularityMeasure(EquationsData& d, double t, const double* y) const;
+
+  /// Dynamic analysis: y's q onto Phi = 0 and v onto Phi_q v + Phi_t = 0 by
+  /// the corrections of least kinetic energy (M^-1 Phi_q^T G^-1 r, G = Phi_q
+  /// M^-1 Phi_q^T, damped by `damping`), and the ns sensitivities s onto
+  /// those equations' derivatives: the GGL form restarts from a state that
+  /// holds its constraints, the drift of the damped form removed.
+  void projectDynamicState(EquationsData& d, double t, double damping, double* y, int ns, double* const* s) const;
+
+  /// Dynamic analysis: the row of Phi(q, t) that the motion violates most,
+  /// relative to the tolerance of its unit (atol_length for a row that
+  /// moves a body's origin, atol_length / length_scale for one of angles
+  /// alone), and that ratio.
+  std::pair<int, double> worstConstraintViolation(EquationsData& d, double t, const double* y, double atol_length,
+                                                  double length_scale) const;
+
+  /// Dynamic analysis: max_r (Phi_q M^-1 Phi_q^T)_rr at y, the scale of the
+  /// damped form's delta [acceleration / force].
+  double constraintCompliance(EquationsData& d, const double* y) const;
 
   /// Consistent y(t0), y'(t0) and, for the geometry's sensitivity parameters,
   /// s(t0), s'(t0); for kinematic analysis also y''(t0) (Phi_q q'' = gamma),
@@ -116,13 +154,20 @@ class Equations {
   /// d.frames at q: IDAS evaluates the Jacobian at the point of the residual
   /// before it, so the rotations are often those already there.
   void updateFrames(EquationsData& d, const double* q) const;
+  void dampedResidual(EquationsData& d, double t, const double* y, const double* yp, double* F) const;
+  template <class Fn>
+  void forEachDampedJacobian(EquationsData& d, const double* y, const double* yp, double cj, Fn&& f) const;
+  void dampedSensitivityResidual(EquationsData& d, double t, const double* y, const double* yp, int ns,
+                                 const double* const* s, const double* const* sp, double* const* out) const;
   void kinematicInitialValues(EquationsData& d, double t0, Eigen::VectorXd& y, Eigen::VectorXd& yp, std::vector<Eigen::VectorXd>& s,
                               std::vector<Eigen::VectorXd>& sp, Eigen::VectorXd& ypp) const;
 };
 
 template <class Fn>
-void Equations::forEachJacobian(EquationsData& d, double t, const double* y, double cj, Fn&& f) const {
+void Equations::forEachJacobian(EquationsData& d, double t, const double* y, const double* yp, double cj,
+                                Fn&& f) const {
   const auto& g = d.geo->value;
+  if (analysis_ == Analysis::Dynamic && d.form == DynamicForm::Damped) return forEachDampedJacobian(d, y, yp, cj, f);
   if (analysis_ == Analysis::Kinematic) {
     const double* qf = fullQ(d, t, y);
     updateFrames(d, qf);
@@ -155,6 +200,37 @@ void Equations::forEachJacobian(EquationsData& d, double t, const double* y, dou
   con_.forEachPhiqTL_q(g, q, d.frames, mu, [&](int r, int c, double val) { f(r, c, -val); });
   con_.forEachPhiqTL_q(g, q, d.frames, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
   con_.forEachPhiqV_q(g, q, d.frames, v, [&](int r, int c, double val) { f(il + r, c, val); });
+  forces_.forEachJacobian(g, q, v, [&](int r, int c, double val) { f(iv + r, c, -val); });
+}
+
+template <class Fn>
+void Equations::forEachDampedJacobian(EquationsData& d, const double* y, const double* yp, double cj, Fn&& f) const {
+  const auto& g = d.geo->value;
+  updateFrames(d, y);
+  const double* q = y;
+  const double* v = y + nq_;
+  const double* lambda = y + 2 * nq_;
+  const double* vp = yp + nq_;
+  const int iv = nq_, il = 2 * nq_, im = 2 * nq_ + nc_;
+  const double w = d.baumgarte;
+  const Eigen::VectorXd& M = g.mass;
+  for (int k = 0; k < nq_; ++k) {
+    f(k, k, cj);
+    f(k, iv + k, -1.0);
+    f(iv + k, iv + k, cj * M(k));
+  }
+  con_.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) {
+    f(iv + c, il + r, val);                  // Phi_q^T lambda
+    f(il + r, iv + c, (cj + 2 * w) * val);   // Phi_q v' + 2 w Phi_q v
+    f(il + r, c, w * w * val);               // w^2 Phi
+  });
+  for (int r = 0; r < nc_; ++r) {
+    f(il + r, il + r, -d.damping);
+    f(im + r, im + r, 1.0);
+  }
+  con_.forEachPhiqTL_q(g, q, d.frames, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
+  con_.forEachPhiqV_q(g, q, d.frames, vp, [&](int r, int c, double val) { f(il + r, c, val); });
+  con_.forEachPhiqV_q(g, q, d.frames, v, [&](int r, int c, double val) { f(il + r, c, 2 * w * val); });
   forces_.forEachJacobian(g, q, v, [&](int r, int c, double val) { f(iv + r, c, -val); });
 }
 

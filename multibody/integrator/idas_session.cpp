@@ -10,6 +10,8 @@ IdasSession::~IdasSession() {
   if (ida) IDAFree(&ida);
   if (NLSsens) SUNNonlinSolFree(NLSsens);
   if (NLS) SUNNonlinSolFree(NLS);
+  if (LS_damped) SUNLinSolFree(LS_damped);
+  if (A_damped) SUNMatDestroy(A_damped);
   if (LS) SUNLinSolFree(LS);
   if (A) SUNMatDestroy(A);
   if (yS) N_VDestroyVectorArray(yS, ns);

@@ -20,6 +20,8 @@ struct IdasSession {
   N_Vector* atolS = nullptr;  ///< (ns) absolute tolerances of the sensitivities
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
+  SUNMatrix A_damped = nullptr;          ///< KLU: the damped form's pattern (dynamic analysis)
+  SUNLinearSolver LS_damped = nullptr;
   SUNNonlinearSolver NLS = nullptr, NLSsens = nullptr;  ///< kinematic analysis only
 
   IdasSession() = default;

@@ -86,6 +86,7 @@ std::string SimulationSummary::briefReport() const {
      << " Jacobians, " << newton_iterations << " Newton iterations, " << newton_failures << " Newton failures, "
      << error_test_failures << " error-test failures, order " << last_order;
   if (sens_newton_iterations) os << ", " << sens_newton_iterations << " sensitivity Newton iterations";
+  if (singular_passages) os << ", " << singular_passages << " singular configurations passed in the damped form";
   os << ", " << wall_s * 1e6 << " us";
   return os.str();
 }
@@ -146,9 +147,15 @@ struct Simulator::Impl {
   std::exception_ptr error;
   std::vector<const double*> sens_in, sens_rate_in;
   std::vector<double*> sens_out;
-  // Sparse pattern: slot of each Jacobian entry in emission order, and the CSC arrays.
-  std::vector<int> slot;
-  std::vector<sunindextype> colptr, rowval;
+  // Sparse pattern of each dynamic form (equations.hpp): slot of each
+  // Jacobian entry in emission order, and the CSC arrays.
+  struct Pattern {
+    std::vector<int> slot;
+    std::vector<sunindextype> colptr, rowval;
+  };
+  Pattern patterns[2];
+  SUNMatrix& A_damped = session.A_damped;
+  SUNLinearSolver& LS_damped = session.LS_damped;
 
   Impl(const Model& m, const SimulatorOptions& o)
       : model(m),
@@ -211,13 +218,13 @@ struct Simulator::Impl {
     }
   }
 
-  static int jacDense(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J, void* user, N_Vector,
+  static int jacDense(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix J, void* user, N_Vector,
                       N_Vector, N_Vector) {
     auto& s = self(user);
     try {
       double* data = SM_DATA_D(J);
       const sunindextype ld = SM_ROWS_D(J);
-      s.eq.forEachJacobian(s.data, t, serialData(y), cj, [&](int r, int c, double v) { data[c * ld + r] += v; });
+      s.eq.forEachJacobian(s.data, t, serialData(y), serialData(yp), cj, [&](int r, int c, double v) { data[c * ld + r] += v; });
       return 0;
     } catch (...) {
       s.error = std::current_exception();
@@ -225,16 +232,17 @@ struct Simulator::Impl {
     }
   }
 
-  static int jacSparse(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J, void* user, N_Vector,
+  static int jacSparse(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix J, void* user, N_Vector,
                        N_Vector, N_Vector) {
     auto& s = self(user);
     try {
       // IDAS zeroes the whole matrix, index arrays included: rewrite the pattern.
-      std::copy(s.colptr.begin(), s.colptr.end(), SM_INDEXPTRS_S(J));
-      std::copy(s.rowval.begin(), s.rowval.end(), SM_INDEXVALS_S(J));
+      const Pattern& pt = s.patterns[static_cast<int>(s.data.form)];
+      std::copy(pt.colptr.begin(), pt.colptr.end(), SM_INDEXPTRS_S(J));
+      std::copy(pt.rowval.begin(), pt.rowval.end(), SM_INDEXVALS_S(J));
       double* data = SM_DATA_S(J);
       size_t k = 0;
-      s.eq.forEachJacobian(s.data, t, serialData(y), cj, [&](int, int, double v) { data[s.slot[k++]] += v; });
+      s.eq.forEachJacobian(s.data, t, serialData(y), serialData(yp), cj, [&](int, int, double v) { data[pt.slot[k++]] += v; });
       return 0;
     } catch (...) {
       s.error = std::current_exception();
@@ -266,15 +274,20 @@ struct Simulator::Impl {
     }
   }
 
-  void buildSparsePattern() {
+  Pattern buildSparsePattern(DynamicForm form) {
     // The structure does not depend on values: emit once at the nominal geometry.
     std::vector<std::pair<int, int>> entries;
     Eigen::VectorXd y0 = Eigen::VectorXd::Zero(eq.size());
     const std::vector<double> p0 = model.nominal();
     Geometry g = computeGeometry(model, p0, {});
+    const DynamicForm was = data.form;
     data.setGeometry(&g);
-    eq.forEachJacobian(data, 0.0, y0.data(), 1.0, [&](int r, int c, double) { entries.emplace_back(c, r); });
+    data.form = form;
+    eq.forEachJacobian(data, 0.0, y0.data(), y0.data(), 1.0, [&](int r, int c, double) { entries.emplace_back(c, r); });
     data.setGeometry(nullptr);
+    data.form = was;
+    Pattern pt;
+    auto& [slot, colptr, rowval] = pt;
     std::vector<std::pair<int, int>> unique = entries;
     std::sort(unique.begin(), unique.end());
     unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
@@ -288,6 +301,17 @@ struct Simulator::Impl {
     slot.clear();
     for (const auto& e : entries)
       slot.push_back(static_cast<int>(std::lower_bound(unique.begin(), unique.end(), e) - unique.begin()));
+    return pt;
+  }
+
+  /// The linear solver of the form (KLU: each form has its pattern).
+  void useForm(DynamicForm form) {
+    data.form = form;
+    if (!sparse) return;
+    const bool damped = form == DynamicForm::Damped;
+    check(IDASetLinearSolver(ida, damped ? LS_damped : LS, damped ? A_damped : A), "IDASetLinearSolver");
+    check(IDASetJacFn(ida, jacSparse), "IDASetJacFn");
+    check(IDASetDeltaCjLSetup(ida, 1e-6), "IDASetDeltaCjLSetup");
   }
 
   void create() {
@@ -313,9 +337,14 @@ struct Simulator::Impl {
     }
     check(IDASVtolerances(ida, opt.rtol, atol), "IDASVtolerances");
     if (sparse) {
-      buildSparsePattern();
-      A = SUNSparseMatrix(n, n, static_cast<sunindextype>(rowval.size()), CSC_MAT, ctx);
+      patterns[0] = buildSparsePattern(DynamicForm::Ggl);
+      A = SUNSparseMatrix(n, n, static_cast<sunindextype>(patterns[0].rowval.size()), CSC_MAT, ctx);
       LS = SUNLinSol_KLU(y, A, ctx);
+      if (eq.analysis() == Analysis::Dynamic) {
+        patterns[1] = buildSparsePattern(DynamicForm::Damped);
+        A_damped = SUNSparseMatrix(n, n, static_cast<sunindextype>(patterns[1].rowval.size()), CSC_MAT, ctx);
+        LS_damped = SUNLinSol_KLU(y, A_damped, ctx);
+      }
       check(IDASetLinearSolver(ida, LS, A), "IDASetLinearSolver");
       check(IDASetJacFn(ida, jacSparse), "IDASetJacFn");
     } else {
@@ -392,25 +421,81 @@ struct Simulator::Impl {
     sampler.sensitivityEnd(tn, s_n.data(), s_pred.data(), sp_pred.data(), cj);
   }
 
+  /// The counters since IDAS's last (re)initialisation added to s's.
   void fillCounters(SimulationSummary& s) {
     s.rtol = opt.rtol;
     s.atol_length = opt.atol;
     s.atol_angle = opt.atol / model.lengthScale();
     long v = 0;
-    IDAGetNumSteps(ida, &v), s.steps = v;
-    IDAGetNumResEvals(ida, &v), s.residual_evals = v;
-    IDAGetNumJacEvals(ida, &v), s.jacobian_evals = v;
-    IDAGetNumLinSolvSetups(ida, &v), s.linear_setups = v;
-    IDAGetNumNonlinSolvIters(ida, &v), s.newton_iterations = v;
-    IDAGetNumNonlinSolvConvFails(ida, &v), s.newton_failures = v;
-    IDAGetNumErrTestFails(ida, &v), s.error_test_failures = v;
+    IDAGetNumSteps(ida, &v), s.steps += v;
+    IDAGetNumResEvals(ida, &v), s.residual_evals += v;
+    IDAGetNumJacEvals(ida, &v), s.jacobian_evals += v;
+    IDAGetNumLinSolvSetups(ida, &v), s.linear_setups += v;
+    IDAGetNumNonlinSolvIters(ida, &v), s.newton_iterations += v;
+    IDAGetNumNonlinSolvConvFails(ida, &v), s.newton_failures += v;
+    IDAGetNumErrTestFails(ida, &v), s.error_test_failures += v;
     int k = 0;
     IDAGetLastOrder(ida, &k), s.last_order = k;
     if (!sens.empty()) {
-      IDAGetSensNumNonlinSolvIters(ida, &v), s.sens_newton_iterations = v;
-      IDAGetSensNumResEvals(ida, &v), s.sens_residual_evals = v;
+      IDAGetSensNumNonlinSolvIters(ida, &v), s.sens_newton_iterations += v;
+      IDAGetSensNumResEvals(ida, &v), s.sens_residual_evals += v;
     }
   }
+
+  /// Dynamic analysis: goes on from the step's end t in the other form
+  /// (equations.hpp), from IDAS's state there; mu and the algebraic rates
+  /// restart at 0, the damped form's delta and w are set from the state.
+  void switchForm(DynamicForm form, double t, SimulationSummary& sum, bool floored, double next_stop) {
+    fillCounters(sum);
+    double h = 0.0;
+    check(IDAGetLastStep(ida, &h), "IDAGetLastStep");
+    int used = 0;  // 0: no step since the last (re)initialisation, whose values y and yp still hold
+    check(IDAGetLastOrder(ida, &used), "IDAGetLastOrder");
+    if (used > 0) {
+      check(IDAGetDky(ida, t, 0, y), "IDAGetDky");
+      check(IDAGetDky(ida, t, 1, yp), "IDAGetDky");
+    }
+    const int nq = eq.nq(), nc = eq.nc();
+    auto algebraicRestart = [&](N_Vector u, N_Vector up) {
+      std::fill_n(serialData(u) + 2 * nq + nc, nc, 0.0);   // mu
+      std::fill_n(serialData(up) + 2 * nq, 2 * nc, 0.0);   // lambda', mu'
+    };
+    algebraicRestart(y, yp);
+    if (!sens.empty() && used > 0) {
+      check(IDAGetSensDky(ida, t, 0, yS), "IDAGetSensDky");
+      check(IDAGetSensDky(ida, t, 1, ypS), "IDAGetSensDky");
+      for (size_t k = 0; k < sens.size(); ++k) algebraicRestart(yS[k], ypS[k]);
+    }
+    if (form == DynamicForm::Ggl) {
+      std::vector<double*> sv(sens.size());
+      for (size_t k = 0; k < sens.size(); ++k) sv[k] = serialData(yS[k]);
+      eq.projectDynamicState(data, t, data.damping, serialData(y), static_cast<int>(sv.size()), sv.data());
+      std::copy_n(serialData(y) + eq.nq(), eq.nq(), serialData(yp));  // q' = v
+      for (size_t k = 0; k < sens.size(); ++k) std::copy_n(sv[k] + eq.nq(), eq.nq(), serialData(ypS[k]));
+    }
+    if (form == DynamicForm::Damped) {
+      // delta: 1e-10 of the largest diagonal of Phi_q M^-1 Phi_q^T, so that
+      // the multipliers change by 1e-10 of themselves where Phi_q is regular;
+      // w: the drift's time constant a tenth of the span.
+      data.damping = kDampingFraction * eq.constraintCompliance(data, serialData(y));
+      data.baumgarte = 10.0 / (times.back() - times.front());
+    }
+    useForm(form);
+    check(IDAReInit(ida, t, y, yp), "IDAReInit");
+    check(IDASetInitStep(ida, std::abs(h)), "IDASetInitStep");
+    check(IDASetMinStep(ida, floored ? min_step : 1e-6 * min_step), "IDASetMinStep");
+    check(IDASetStopTime(ida, next_stop), "IDASetStopTime");
+    if (!sens.empty()) {
+      check(IDASensReInit(ida, IDA_STAGGERED, yS, ypS), "IDASensReInit");
+      check(IDASetSensErrCon(ida, SUNTRUE), "IDASetSensErrCon");
+    }
+  }
+  static constexpr double kDampingFraction = 1e-10;
+  // The smallest singular value of the row-normalised Phi_q (dof.hpp) at
+  // which the damped form takes over, and at which GGL resumes.
+  static constexpr double kEnterDamped = 1e-3, kLeaveDamped = 1e-2;
+  // Constraint violation, in tolerances, at which the damped form gives up.
+  static constexpr double kLostConstraint = 1e4;
 
   void run(std::span<const double> p, SimulationResult& r) {
     const auto start = std::chrono::steady_clock::now();
@@ -479,6 +564,7 @@ struct Simulator::Impl {
       finish(0);
       return;
     }
+    if (data.form != DynamicForm::Ggl) useForm(DynamicForm::Ggl);  // the last run ended damped
     eq.initialValues(data, model, p, times.front(), start_y, start_yp, start_s, start_sp, start_ypp);
     monitor.start(geo, times.front(), times.back(), start_y.data());
     sum.singularity_measure = 1.0;
@@ -516,10 +602,24 @@ struct Simulator::Impl {
 
     double tret = times.front();
     int flag = IDA_SUCCESS;
+    const bool dynamic = eq.analysis() == Analysis::Dynamic;
+    double damped_since = 0.0;
+    auto nextStop = [&] { return to_outputs ? times[static_cast<size_t>(row)] : times.back(); };
     while (row < nt) {
       flag = IDASolve(ida, times.back(), &tret, ytmp, yp, IDA_ONE_STEP);
       if (error) std::rethrow_exception(error);
-      if (flag < 0) break;
+      if (flag < 0) {
+          // Dynamic analysis, close to a singular configuration: the GGL form's
+        // corrector failed there; go on from the last step in the damped form.
+        if (dynamic && data.form == DynamicForm::Ggl && history.newestTime() > times.front() &&
+            monitor.afresh(history.newestTime(), history.newest(), LS, A) < 0.1) {
+          switchForm(DynamicForm::Damped, history.newestTime(), sum, floored, nextStop());
+          ++sum.singular_passages;
+          damped_since = history.newestTime();
+          continue;
+        }
+        break;
+      }
       history.push(tret, serialData(ytmp));  // y(tret): the last successful step
       if (!floored) {
         double h = 0;
@@ -536,7 +636,33 @@ struct Simulator::Impl {
       }
       sum.t_end = tret;
       sum.singularity_measure = monitor.afterStep(history.newestTime(), history.newest(), LS, A);
-      if (sum.singularity_measure < opt.singular_threshold) {
+      if (dynamic) {
+        // A free motion carries itself through an isolated singular
+        // configuration: there the damped form, back to GGL once past it.
+        const double sigma = monitor.smallest();
+        if (data.form == DynamicForm::Ggl && sigma < kEnterDamped) {
+          switchForm(DynamicForm::Damped, tret, sum, floored, nextStop());
+          ++sum.singular_passages;
+          damped_since = tret;
+        } else if (data.form == DynamicForm::Damped) {
+          // A motion that cannot go on (a driver pushing into a dead centre,
+          // an assembly lost) leaves its constraints: a true stop.
+          const auto [row_violated, ratio] =
+              eq.worstConstraintViolation(data, tret, history.newest(), opt.atol, model.lengthScale());
+          if (ratio > kLostConstraint) {
+            std::ostringstream os;
+            os << "singular configuration the motion cannot pass: in the damped form from t = " << damped_since
+               << " s, constraint " << model.constraintName(row_violated) << " is violated by " << ratio
+               << " times its tolerance";
+            sum.termination = Termination::Singular;
+            sum.reason = StopReason::SingularConfiguration;
+            sum.cause = os.str();
+            break;
+          }
+          if (sigma > kLeaveDamped)
+            switchForm(DynamicForm::Ggl, tret, sum, floored, nextStop());
+        }
+      } else if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
         sum.termination = Termination::Singular;
         sum.reason = StopReason::SingularConfiguration;

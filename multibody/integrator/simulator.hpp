@@ -8,7 +8,15 @@
 // Dynamic analysis (DOF > 0), stabilised index-2 GGL form, y = [q, v, lambda, mu]:
 //   q' - v - Phi_q^T mu = 0,  M v' + Phi_q^T lambda - Q = 0,
 //   Phi_q v + Phi_t = 0,      Phi = 0,
-//   with lambda, mu algebraic and excluded from the error test.
+//   with lambda, mu algebraic and excluded from the error test. Its Jacobian
+//   is singular where Phi_q loses rank; a free motion that its inertia
+//   carries through such an instant (the bars of a parallelogram lying flat)
+//   passes it in the damped form (equations.hpp): when the smallest singular
+//   value of the row-normalised Phi_q falls below 1e-3 (or the GGL corrector
+//   fails near one) IDAS restarts from the last step in that form, and again
+//   in GGL once it is back above 1e-2, from the state projected onto the
+//   constraints. A motion that cannot pass (a driver pushing into a dead
+//   centre) leaves its constraints, or fails, and stops as singular there.
 // Initial values come from the geometry at t0 (every parameter set is
 // assembled there by construction); initial velocities are the consistent
 // ones of least kinetic energy, and all initial sensitivities are exact
@@ -135,6 +143,8 @@ struct SimulationSummary {
   long steps = 0, residual_evals = 0, jacobian_evals = 0, linear_setups = 0;
   long newton_iterations = 0, newton_failures = 0, error_test_failures = 0;
   int last_order = 0;  ///< BDF order of the last step
+  /// Dynamic analysis: singular configurations passed in the damped form (equations.hpp).
+  int singular_passages = 0;
   double rtol = 0.0;         ///< the run's relative tolerance
   double atol_length = 0.0;  ///< its absolute tolerance on lengths [length]
   double atol_angle = 0.0;   ///< and on angles [rad]

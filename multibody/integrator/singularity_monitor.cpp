@@ -102,9 +102,11 @@ double SingularityMonitor::stepMeasure(double t, SUNLinearSolver LS, SUNMatrix A
   return r / rcond0_;
 }
 
-double SingularityMonitor::rawMeasure(double t, const double* y) const {
-  return eq_.analysis() == Analysis::Kinematic ? eq_.singularityMeasure(data_, t, y)
-                                               : singularityMeasure(eq_.constraints(), geo_->value, y);
+double SingularityMonitor::rawMeasure(double t, const double* y) {
+  if (eq_.analysis() == Analysis::Kinematic) return eq_.singularityMeasure(data_, t, y);
+  const ConstraintConditioning c = constraintConditioning(eq_.constraints(), geo_->value, y);
+  smallest_ = c.smallest;
+  return c.measure;
 }
 
 // The fold must lie about where the measure's square, which falls linearly

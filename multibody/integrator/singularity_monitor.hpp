@@ -46,11 +46,14 @@ class SingularityMonitor {
   /// Why a run whose measure fell to `measure` stopped.
   std::string stopCause(double measure) const { return crossing_.empty() ? singularCause(measure) : crossing_; }
   static std::string singularCause(double measure);
+  /// Dynamic analysis: about the smallest singular value of the row-normalised
+  /// Phi_q at the last measure (dof.hpp), 1 at a regular start.
+  double smallest() const { return smallest_; }
 
  private:
   bool sparseKinematic() const { return sparse_ && eq_.analysis() == Analysis::Kinematic; }
   double stepMeasure(double t, SUNLinearSolver LS, SUNMatrix A);
-  double rawMeasure(double t, const double* y) const;
+  double rawMeasure(double t, const double* y);
 
   static constexpr double kWellConditionedStart = 1e-11;
   const Equations& eq_;
@@ -60,6 +63,7 @@ class SingularityMonitor {
   const Geometry* geo_ = nullptr;
   double t0_ = 0.0, t1_ = 0.0;
   double measure0_ = 1.0;  // the dense measure at the start
+  double smallest_ = 1.0;  // dynamic analysis: the last measure's smallest singular value
   double rcond0_ = 0.0;    // KLU: the first step's reciprocal condition number
   int det_sign_ = 0;       // KLU: sign det Phi_q at the last step, and when
   double det_sign_t_ = 0.0;

@@ -222,6 +222,32 @@ void fillGeometry(const Model& model, std::span<const double> p, Geometry& out) 
 }
 }  // namespace
 
+GeometryT<Dual> dualGeometry(const Geometry& g) {
+  const auto& v = g.value;
+  auto row = [](const Eigen::MatrixXd& m, Eigen::Index r) { return Eigen::VectorXd(m.row(r).transpose()); };
+  GeometryT<Dual> d;
+  for (size_t k = 0; k < v.s.size(); ++k) {
+    const auto r = 2 * static_cast<Eigen::Index>(k);
+    d.s.emplace_back(Dual(v.s[k].x(), row(g.s_p, r)), Dual(v.s[k].y(), row(g.s_p, r + 1)));
+  }
+  for (size_t k = 0; k < v.driver_offset.size(); ++k)
+    d.driver_offset.emplace_back(v.driver_offset[k], row(g.offset_p, static_cast<Eigen::Index>(k)));
+  for (size_t k = 0; k < v.free_length.size(); ++k)
+    d.free_length.emplace_back(v.free_length[k], row(g.length_p, static_cast<Eigen::Index>(k)));
+  for (size_t k = 0; k < v.axis.size(); ++k) {
+    const auto r = static_cast<Eigen::Index>(k);
+    d.axis.emplace_back(Dual(v.axis[k].x(), row(g.axis_p, 2 * r)), Dual(v.axis[k].y(), row(g.axis_p, 2 * r + 1)));
+    d.slide_angle.emplace_back(v.slide_angle[k], row(g.slide_angle_p, r));
+  }
+  d.q0.resize(v.q0.size());
+  for (Eigen::Index k = 0; k < v.q0.size(); ++k) d.q0(k) = Dual(v.q0(k), row(g.q0_p, k));
+  d.mass.resize(v.mass.size());
+  for (Eigen::Index k = 0; k < v.mass.size(); ++k) d.mass(k) = Dual(v.mass(k), row(g.mass_p, k));
+  for (size_t k = 0; k < v.physical.size(); ++k)
+    d.physical.emplace_back(v.physical[k], row(g.physical_p, static_cast<Eigen::Index>(k)));
+  return d;
+}
+
 std::vector<Dual> seedDuals(std::span<const double> p, const std::vector<int>& sens) { return seed<Dual>(p, sens); }
 
 Geometry computeGeometry(const Model& model, std::span<const double> p, const std::vector<int>& sens) {

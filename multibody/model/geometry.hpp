@@ -51,6 +51,11 @@ struct Geometry {
 /// Geometry at p; derivatives only when `sens` is not empty.
 Geometry computeGeometry(const Model& model, std::span<const double> p, const std::vector<int>& sens);
 
+/// The geometry as dual numbers whose gradients are g's derivatives (ns
+/// each): what a directional derivative through an element's templated
+/// functions needs when no closed form is written.
+GeometryT<Dual> dualGeometry(const Geometry& g);
+
 /// p as dual numbers seeded for the `sens` parameters.
 std::vector<Dual> seedDuals(std::span<const double> p, const std::vector<int>& sens);
 

@@ -165,6 +165,17 @@ TEST_CASE("examples: energy conserved (double pendulum, four-bar under gravity, 
   }
 }
 
+TEST_CASE("example: the A02 N-four-bar (N = 2) runs its 10 s through 8 singular configurations, energy kept") {
+  const Run r = simulateExample("nfourbar_2");
+  CHECK(r.code == 0);
+  CHECK(r.err.find("8 singular configurations passed in the damped form") != std::string::npos);
+  const auto j = readJson(scratch() / "nfourbar_2.json");
+  CHECK(j["run"]["termination"] == "success");
+  CHECK(j["run"]["singular_passages"] == 8);
+  CHECK(j["run"]["t_end"].get<double>() == doctest::Approx(10.0));
+  CHECK(j["energy"]["relative_drift"].get<double>() < 1e-6);
+}
+
 TEST_CASE("example: the Peaucellier-Lipkin point stays on its line within 1e-9") {
   simulateExample("peaucellier", "--rtol 1e-12");
   const Csv c = readCsv(scratch() / "peaucellier.csv");
