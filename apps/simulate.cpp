@@ -37,6 +37,11 @@ int runSimulate(const SimulateOptions& o) {
   so.atol = o.atol;
   so.sensitivities = o.sensitivities && model.np() > 0;
   if (o.sensitivities && model.np() == 0) std::cerr << "note: the model has no parameters; no sensitivities\n";
+  if (!model.redundantRows().empty()) {
+    std::cerr << "note: redundant constraints left out of the solve (they hold along the motion):";
+    for (int row : model.redundantRows()) std::cerr << ' ' << model.constraintName(row);
+    std::cerr << "; the reactions of such a set are its split of least norm\n";
+  }
   Simulator sim(model, so);
   const SimulationResult r = sim.run(p);
   // Whatever was computed is written, even when the run ended early.

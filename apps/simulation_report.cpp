@@ -81,6 +81,8 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
   json model;
   model["analysis"] = m.analysis() == Analysis::Kinematic ? "kinematic" : "dynamic";
   model["dof"] = m.dof();
+  model["redundant_constraints"] = json::array();
+  for (int row : m.redundantRows()) model["redundant_constraints"].push_back(m.constraintName(row));
   model["length_unit"] = m.lengthUnit();
   model["angle_unit"] = m.angleUnit();
   for (size_t b = 1; b < m.bodies().size(); ++b) {
@@ -128,7 +130,9 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
   // a kinematic run when the bodies have masses.
   const bool masses = std::any_of(m.bodies().begin() + 1, m.bodies().end(), [](const Body& b) { return b.mass.has_value(); });
   if (r.t.size() > 0 && (m.analysis() == Analysis::Dynamic || masses)) {
-    const Eigen::MatrixXd lambda = m.analysis() == Analysis::Dynamic ? r.lambda : kinematicMultipliers(m, p, r);
+    const Eigen::MatrixXd lambda = modelMultipliers(m, p, r);
+    if (!m.redundantRows().empty())
+      j["joint_forces_note"] = "the model has redundant constraints: their reactions are not unique; these are the split of least norm";
     // A revolute's rows carry +I for body i and -I for body j: it pushes body j with +lambda.
     for (size_t k = 0; k < m.joints().size(); ++k) {
       const auto& jt = m.joints()[k];

@@ -10,7 +10,9 @@ namespace mechsynth::multibody {
 Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double> p, const SimulationResult& r) {
   const Geometry geo = computeGeometry(model, p, {});
   const auto& g = geo.value;
-  const Constraints con(model);
+  const Constraints con(model);  // the independent rows: the accelerations
+  const Constraints all = Constraints::allRows(model);  // every row: the multipliers
+  const bool redundant = !model.redundantRows().empty();
   const Forces forces(model);
   const int nq = model.nq(), nc = model.nc();
   const auto& bodies = model.bodies();
@@ -33,8 +35,8 @@ Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double>
   const auto& lg = model.physicalLayout();
   const Vec2<double> gravity(g.physical[static_cast<size_t>(lg.gravity)], g.physical[static_cast<size_t>(lg.gravity + 1)]);
   Eigen::MatrixXd lambda(r.t.size(), nc);
-  Eigen::MatrixXd Phi_q(nc, nq);
-  Eigen::VectorXd gam(nc), Q(nq);
+  Eigen::MatrixXd Phi_q(con.nc(), nq), Phi_all(redundant ? nc : 0, nq);
+  Eigen::VectorXd gam(con.nc()), Q(nq);
   Frames<double> fr;
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
     const Eigen::VectorXd q = r.q.row(k).transpose(), v = r.v.row(k).transpose();
@@ -60,7 +62,34 @@ Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double>
       Q(o + 1) += F.y();
       Q(o + 2) += prc.dot(F) - J * alpha;
     }
-    lambda.row(k) = Phi_q.transpose().partialPivLu().solve(Q).transpose();
+    if (!redundant) {
+      lambda.row(k) = Phi_q.transpose().partialPivLu().solve(Q).transpose();
+      continue;
+    }
+    // A redundant set's reactions are not unique: the split of least norm.
+    Phi_all.setZero();
+    all.forEachPhiq(g, q.data(), fr, [&](int i, int j, double x) { Phi_all(i, j) += x; });
+    lambda.row(k) = Phi_all.transpose().completeOrthogonalDecomposition().solve(Q).transpose();
+  }
+  return lambda;
+}
+
+Eigen::MatrixXd modelMultipliers(const Model& model, std::span<const double> p, const SimulationResult& r) {
+  if (model.analysis() == Analysis::Kinematic) return kinematicMultipliers(model, p, r);
+  if (model.redundantRows().empty()) return r.lambda;
+  const Geometry geo = computeGeometry(model, p, {});
+  const Constraints con(model), all = Constraints::allRows(model);
+  const int nq = model.nq();
+  Eigen::MatrixXd lambda(r.t.size(), model.nc()), Phi_q(con.nc(), nq), Phi_all(model.nc(), nq);
+  Frames<double> fr;
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    const Eigen::VectorXd q = r.q.row(k).transpose();
+    con.frames(q.data(), fr);
+    Phi_q.setZero(), Phi_all.setZero();
+    con.forEachPhiq(geo.value, q.data(), fr, [&](int i, int j, double x) { Phi_q(i, j) += x; });
+    all.forEachPhiq(geo.value, q.data(), fr, [&](int i, int j, double x) { Phi_all(i, j) += x; });
+    const Eigen::VectorXd force = Phi_q.transpose() * r.lambda.row(k).transpose();
+    lambda.row(k) = Phi_all.transpose().completeOrthogonalDecomposition().solve(force).transpose();
   }
   return lambda;
 }

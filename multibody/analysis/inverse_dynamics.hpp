@@ -17,6 +17,12 @@ namespace mechsynth::multibody {
 /// (rows of r x nc) multipliers; bodies without mass properties count as massless.
 Eigen::MatrixXd kinematicMultipliers(const Model& model, std::span<const double> p, const SimulationResult& r);
 
+/// (rows of r x nc) the multipliers of every model row: a kinematic run's
+/// from kinematicMultipliers, a dynamic run's its own; where the model has
+/// redundant rows, the split of least norm of the same constraint forces
+/// (a redundant set's reactions are not unique).
+Eigen::MatrixXd modelMultipliers(const Model& model, std::span<const double> p, const SimulationResult& r);
+
 /// What each driver applies to its driven body (rows of r x drivers, in the
 /// model's driver order): a torque [force * length] for an angle driver, the
 /// force along the joint's axis [force] for a linear one.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include "multibody/dae/constraints.hpp"
@@ -208,6 +209,72 @@ void ModelBuilder::assignRows(Model& m) {
 
 namespace {
 
+// Redundant rows may stay only if they hold along every motion the others
+// allow: from q0, each direction those others leave free (and, for drivers,
+// a step in time) is followed back onto them by Newton's method, and the
+// redundant rows must hold there too. A conflicting row (a third crank 61 mm
+// where the others are 60) is off by the step's first order; one that holds
+// to its rounding, by 1e-15 of the model's size.
+void checkRedundantRowsHold(const Model& m, const Constraints& all, const GeometryT<double>& g,
+                            const std::vector<int>& redundant) {
+  const int nq = m.nq(), nc = m.nc();
+  std::vector<char> dropped(static_cast<size_t>(nc), 0);
+  for (int r : redundant) dropped[static_cast<size_t>(r)] = 1;
+  std::vector<int> kept;
+  for (int r = 0; r < nc; ++r)
+    if (!dropped[static_cast<size_t>(r)]) kept.push_back(r);
+  const double L = m.lengthScale();
+  // coordinates scaled to lengths (angles times L), so that steps and kernels mix no units
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(nq);
+  for (int k = 2; k < nq; k += 3) scale(k) = 1.0 / L;
+  auto jacobian = [&](const Eigen::VectorXd& q) {
+    Eigen::MatrixXd J = constraintJacobian(all, g, q.data());
+    Eigen::MatrixXd K(kept.size(), nq);
+    for (size_t i = 0; i < kept.size(); ++i) K.row(static_cast<Eigen::Index>(i)) = J.row(kept[i]);
+    return Eigen::MatrixXd(K * scale.asDiagonal());
+  };
+  auto residual = [&](const Eigen::VectorXd& q, double t) {
+    Frames<double> f;
+    all.frames(q.data(), f);
+    Eigen::VectorXd phi(nc);
+    all.phi(g, q.data(), f, t, phi.data());
+    return phi;
+  };
+  const double t0 = m.span().t0, span = m.span().t1 - m.span().t0;
+  const Eigen::MatrixXd K0 = jacobian(g.q0);
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(K0);
+  std::vector<std::pair<Eigen::VectorXd, double>> trials;  // start and time
+  const Eigen::MatrixXd free = lu.kernel();
+  if (lu.rank() < nq)
+    for (Eigen::Index c = 0; c < free.cols(); ++c)
+      trials.emplace_back(g.q0 + 1e-3 * L * scale.asDiagonal() * free.col(c).normalized(), t0);
+  if (!m.drivers().empty()) trials.emplace_back(g.q0, t0 + 1e-3 * span);
+  for (const auto& [start, t] : trials) {
+    Eigen::VectorXd q = start;
+    for (int it = 0; it < 20; ++it) {  // Gauss-Newton, least change: onto the kept rows
+      const Eigen::VectorXd phi = residual(q, t);
+      Eigen::VectorXd phi_kept(kept.size());
+      for (size_t i = 0; i < kept.size(); ++i) phi_kept(static_cast<Eigen::Index>(i)) = phi(kept[i]);
+      if (phi_kept.cwiseAbs().maxCoeff() < 1e-14 * L) break;
+      const Eigen::MatrixXd K = jacobian(q);
+      q -= scale.asDiagonal() * (K.transpose() * (K * K.transpose()).ldlt().solve(phi_kept));
+    }
+    const Eigen::VectorXd phi = residual(q, t);
+    const Eigen::MatrixXd J = constraintJacobian(all, g, q.data());
+    std::string names;
+    for (int r : redundant) {
+      bool moves_an_origin = false;  // a row of lengths; else one of angles, measured at the model's size
+      for (int c = 0; c < nq; ++c) moves_an_origin = moves_an_origin || (c % 3 != 2 && J(r, c) != 0.0);
+      if (std::abs(phi(r)) * (moves_an_origin ? 1.0 : L) > 1e-9 * L)
+        names += (names.empty() ? "" : ", ") + m.constraintName(r);
+    }
+    if (!names.empty())
+      throw ModelError("redundant or conflicting constraints: " + names +
+                           " (they depend on the others and do not hold once the mechanism moves)",
+                       m.constraintSubject(redundant.front()));
+  }
+}
+
 // Initial rates belong to a dynamic analysis, and with the constraints'
 // velocity rows they must be independent (no more rates than degrees of
 // freedom, none the constraints fix already): [Phi_q; R] of full row rank.
@@ -218,7 +285,7 @@ void checkInitialRates(const Model& m) {
   const std::vector<double> p0 = m.nominal();
   const auto g = evaluateGeometry<double>(m, std::span<const double>(p0));
   const Constraints c(m);
-  const int nc = m.nc(), nr = static_cast<int>(m.initialRates().size());
+  const int nc = c.nc(), nr = static_cast<int>(m.initialRates().size());
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(nc + nr, m.nq());
   C.topRows(nc) = constraintJacobian(c, g, g.q0.data());
   Frames<double> fr;
@@ -305,12 +372,11 @@ Model ModelBuilder::build() const {
   if (!g.degenerate.empty()) throw ModelError(g.degenerate + " at the nominal parameters", g.degenerate_subject);
   m.length_scale_ = lengthScaleOf(m, p0);
   assignRows(m);
-  const Constraints c(m);
-  const DofReport dof = analyseDof(c, g);
+  const Constraints all = Constraints::allRows(m);
+  const DofReport dof = analyseDof(all, g);
   if (!dof.redundant.empty()) {
-    std::string names;
-    for (int r : dof.redundant) names += (names.empty() ? "" : ", ") + m.constraintName(r);
-    throw ModelError("redundant or conflicting constraints: " + names, m.constraintSubject(dof.redundant.front()));
+    checkRedundantRowsHold(m, all, g, dof.redundant);
+    m.redundant_rows_ = dof.redundant;
   }
   m.dof_ = dof.dof;
   m.analysis_ = dof.dof == 0 ? Analysis::Kinematic : Analysis::Dynamic;

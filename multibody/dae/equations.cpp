@@ -12,13 +12,14 @@ namespace mechsynth::multibody {
 Equations::Equations(const Model& model, bool eliminate_prescribed)
     : analysis_(model.analysis()),
       nq_(model.nq()),
-      nc_(model.nc()),
-      n_(model.analysis() == Analysis::Kinematic ? model.nq() : 2 * model.nq() + 2 * model.nc()),
+      nc_(model.nc() - static_cast<int>(model.redundantRows().size())),  // Constraints' rows
+      n_(model.analysis() == Analysis::Kinematic ? model.nq() : 2 * model.nq() + 2 * nc_),
       con_(model),
       forces_(model),
       prescribed_(model.analysis() == Analysis::Kinematic && eliminate_prescribed ? PrescribedMotion(con_)
                                                                                   : PrescribedMotion()) {
   if (!prescribed_.empty()) n_ = prescribed_.nfree();
+  if (analysis_ == Analysis::Dynamic && !model.redundantRows().empty()) con_all_.emplace(Constraints::allRows(model));
   for (size_t k = 0; k < model.initialRates().size(); ++k)
     rates_.emplace_back(model, model.initialRates()[k], static_cast<int>(k));
 }
@@ -255,42 +256,59 @@ void Equations::projectDynamicState(EquationsData& d, double t, double damping, 
 
 std::pair<int, double> Equations::worstConstraintViolation(EquationsData& d, double t, const double* y,
                                                            double atol_length, double length_scale) const {
+  const Constraints& dc = dampedConstraints();  // every row: the redundant ones must hold too
+  const int ncd = dc.nc();
   updateFrames(d, y);
-  std::vector<double> phi(static_cast<size_t>(nc_));
-  std::vector<char> length_row(static_cast<size_t>(nc_), 0);
-  con_.phi(d.geo->value, y, d.frames, t, phi.data());
-  con_.forEachPhiq(d.geo->value, y, d.frames, [&](int r, int c, double v) {
+  std::vector<double> phi(static_cast<size_t>(ncd));
+  std::vector<char> length_row(static_cast<size_t>(ncd), 0);
+  dc.phi(d.geo->value, y, d.frames, t, phi.data());
+  dc.forEachPhiq(d.geo->value, y, d.frames, [&](int r, int c, double v) {
     if (c % 3 != 2 && v != 0.0) length_row[static_cast<size_t>(r)] = 1;
   });
   std::pair<int, double> worst{-1, 0.0};
-  for (int r = 0; r < nc_; ++r) {
+  for (int r = 0; r < ncd; ++r) {
     const double tol = length_row[static_cast<size_t>(r)] ? atol_length : atol_length / length_scale;
     const double ratio = std::abs(phi[static_cast<size_t>(r)]) / tol;
-    if (ratio > worst.second) worst = {r, ratio};
+    if (ratio > worst.second) worst = {dc.modelRow(r), ratio};
   }
   return worst;
 }
 
+void Equations::changeLayout(DynamicForm to, double* y, double* yp) const {
+  const int il = 2 * nq_;
+  if (con_all_) {
+    std::vector<double> kept(y + il, y + il + nc_), all(y + il, y + il + con_all_->nc());
+    std::fill(y + il, y + n_, 0.0);
+    for (int k = 0; k < nc_; ++k)
+      if (to == DynamicForm::Damped) y[il + con_.modelRow(k)] = kept[static_cast<size_t>(k)];
+      else y[il + k] = all[static_cast<size_t>(con_.modelRow(k))];
+  }
+  std::fill(y + il + (to == DynamicForm::Damped ? dampedConstraints().nc() : nc_), y + n_, 0.0);  // mu
+  if (yp) std::fill(yp + il, yp + n_, 0.0);
+}
+
 double Equations::constraintCompliance(EquationsData& d, const double* y) const {
+  const Constraints& dc = dampedConstraints();
+  const int ncd = dc.nc();
   updateFrames(d, y);
-  std::vector<double> row(static_cast<size_t>(nc_), 0.0);
+  std::vector<double> row(static_cast<size_t>(ncd), 0.0);
   const Eigen::VectorXd& M = d.geo->value.mass;
-  con_.forEachPhiq(d.geo->value, y, d.frames, [&](int r, int c, double v) { row[static_cast<size_t>(r)] += v * v / M(c); });
+  dc.forEachPhiq(d.geo->value, y, d.frames, [&](int r, int c, double v) { row[static_cast<size_t>(r)] += v * v / M(c); });
   return row.empty() ? 0.0 : *std::max_element(row.begin(), row.end());
 }
 
 void Equations::dampedResidual(EquationsData& d, double t, const double* y, const double* yp, double* F) const {
   const auto& g = d.geo->value;
+  const Constraints& dc = dampedConstraints();
+  const int ncd = dc.nc();
   updateFrames(d, y);
   const double* q = y;
   const double* v = y + nq_;
   const double* lambda = y + 2 * nq_;
-  const double* mu = y + 2 * nq_ + nc_;
   const double* vp = yp + nq_;
   double* Fq = F;
   double* Fv = F + nq_;
   double* Fl = F + 2 * nq_;
-  double* Fm = F + 2 * nq_ + nc_;
   const double w = d.baumgarte;
   const Eigen::VectorXd& M = g.mass;
   forces_.generalized(g, q, v, Fv);  // Fv = Q for now
@@ -300,20 +318,18 @@ void Equations::dampedResidual(EquationsData& d, double t, const double* y, cons
   }
   // Fl = 2 w (Phi_q v + Phi_t) + w^2 Phi + Phi_q v' - gamma - delta lambda
   auto& rate = d.scratch;
-  rate.resize(static_cast<size_t>(std::max(nq_, nc_)));
-  con_.phiT(t, rate.data());
-  con_.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) {
+  rate.resize(static_cast<size_t>(std::max(nq_, ncd)));
+  dc.phiT(t, rate.data());
+  dc.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) {
     Fv[c] += val * lambda[r];
     rate[static_cast<size_t>(r)] += val * v[c];
   });
-  con_.phi(g, q, d.frames, t, Fl);
-  for (int r = 0; r < nc_; ++r) Fl[r] = 2 * w * rate[static_cast<size_t>(r)] + w * w * Fl[r];
-  con_.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) { Fl[r] += val * vp[c]; });
-  con_.gamma(g, q, d.frames, v, t, rate.data());
-  for (int r = 0; r < nc_; ++r) {
-    Fl[r] -= rate[static_cast<size_t>(r)] + d.damping * lambda[r];
-    Fm[r] = mu[r];
-  }
+  dc.phi(g, q, d.frames, t, Fl);
+  for (int r = 0; r < ncd; ++r) Fl[r] = 2 * w * rate[static_cast<size_t>(r)] + w * w * Fl[r];
+  dc.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) { Fl[r] += val * vp[c]; });
+  dc.gamma(g, q, d.frames, v, t, rate.data());
+  for (int r = 0; r < ncd; ++r) Fl[r] -= rate[static_cast<size_t>(r)] + d.damping * lambda[r];
+  for (int i = 2 * nq_ + ncd; i < n_; ++i) F[i] = y[i];  // mu (and its slots that hold no multiplier) at 0
 }
 
 // The q and v rows as in the GGL form (through the damped Jacobian, whose
@@ -323,11 +339,13 @@ void Equations::dampedSensitivityResidual(EquationsData& d, double t, const doub
                                           const double* const* s, const double* const* sp, double* const* out) const {
   const Geometry& geo = *d.geo;
   const auto& g = geo.value;
+  const Constraints& dc = dampedConstraints();
+  const int ncd = dc.nc();
   const double* q = y;
   const double* v = y + nq_;
   const double* lambda = y + 2 * nq_;
   const double* vp = yp + nq_;
-  const int il = 2 * nq_, im = 2 * nq_ + nc_;
+  const int il = 2 * nq_;
   const double w = d.baumgarte;
   for (int k = 0; k < ns; ++k) std::fill_n(out[k], n_, 0.0);
   forEachDampedJacobian(d, y, yp, 0.0, [&](int r, int c, double val) {
@@ -343,30 +361,30 @@ void Equations::dampedSensitivityResidual(EquationsData& d, double t, const doub
       o[nq_ + i] += M(i) * sp[k][nq_ + i] + geo.mass_p(i, k) * yp[nq_ + i];
     }
     tmp.assign(static_cast<size_t>(nq_), 0.0);
-    con_.addPhiqTL_p(geo, q, d.frames, lambda, k, tmp.data());
+    dc.addPhiqTL_p(geo, q, d.frames, lambda, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[nq_ + i] += tmp[static_cast<size_t>(i)];
     std::fill(tmp.begin(), tmp.end(), 0.0);
     forces_.addQ_p(geo, q, v, k, tmp.data());
     for (int i = 0; i < nq_; ++i) o[nq_ + i] -= tmp[static_cast<size_t>(i)];
     // damped rows: d(Phi_q v')  + 2 w d(Phi_q v) + w^2 dPhi - delta s_lambda, less dgamma below
     double* ol = o + il;
-    con_.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) {
+    dc.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) {
       ol[r] += val * (sp[k][nq_ + c] + 2 * w * s[k][nq_ + c] + w * w * s[k][c]);
     });
-    con_.forEachPhiqV_q(g, q, d.frames, vp, [&](int r, int c, double val) { ol[r] += val * s[k][c]; });
-    con_.forEachPhiqV_q(g, q, d.frames, v, [&](int r, int c, double val) { ol[r] += 2 * w * val * s[k][c]; });
-    con_.addPhiqV_p(geo, q, d.frames, vp, k, ol);
-    tmp.assign(static_cast<size_t>(nc_), 0.0);
-    con_.addPhiqV_p(geo, q, d.frames, v, k, tmp.data());
-    for (int r = 0; r < nc_; ++r) ol[r] += 2 * w * tmp[static_cast<size_t>(r)];
+    dc.forEachPhiqV_q(g, q, d.frames, vp, [&](int r, int c, double val) { ol[r] += val * s[k][c]; });
+    dc.forEachPhiqV_q(g, q, d.frames, v, [&](int r, int c, double val) { ol[r] += 2 * w * val * s[k][c]; });
+    dc.addPhiqV_p(geo, q, d.frames, vp, k, ol);
+    tmp.assign(static_cast<size_t>(ncd), 0.0);
+    dc.addPhiqV_p(geo, q, d.frames, v, k, tmp.data());
+    for (int r = 0; r < ncd; ++r) ol[r] += 2 * w * tmp[static_cast<size_t>(r)];
     std::fill(tmp.begin(), tmp.end(), 0.0);
-    con_.addPhi_p(geo, q, d.frames, k, tmp.data());
-    for (int r = 0; r < nc_; ++r) ol[r] += w * w * tmp[static_cast<size_t>(r)] - d.damping * s[k][il + r];
-    for (int r = 0; r < nc_; ++r) o[im + r] = s[k][im + r];
+    dc.addPhi_p(geo, q, d.frames, k, tmp.data());
+    for (int r = 0; r < ncd; ++r) ol[r] += w * w * tmp[static_cast<size_t>(r)] - d.damping * s[k][il + r];
+    for (int i = il + ncd; i < n_; ++i) o[i] = s[k][i];
   }
   // gamma(q + e s_q, v + e s_v; p + e e_k) in dual numbers, every k at once
   if (!d.dual_geometry) d.dual_geometry = dualGeometry(geo);
-  std::vector<Dual> qd(static_cast<size_t>(nq_)), vd(static_cast<size_t>(nq_)), gam(static_cast<size_t>(nc_));
+  std::vector<Dual> qd(static_cast<size_t>(nq_)), vd(static_cast<size_t>(nq_)), gam(static_cast<size_t>(ncd));
   for (int i = 0; i < nq_; ++i) {
     Eigen::VectorXd dq(ns), dv(ns);
     for (int k = 0; k < ns; ++k) dq(k) = s[k][i], dv(k) = s[k][nq_ + i];
@@ -374,9 +392,9 @@ void Equations::dampedSensitivityResidual(EquationsData& d, double t, const doub
     vd[static_cast<size_t>(i)] = Dual(v[i], dv);
   }
   Frames<Dual> fd;
-  con_.frames(qd.data(), fd);
-  con_.gamma(*d.dual_geometry, qd.data(), fd, vd.data(), t, gam.data());
-  for (int r = 0; r < nc_; ++r) {
+  dc.frames(qd.data(), fd);
+  dc.gamma(*d.dual_geometry, qd.data(), fd, vd.data(), t, gam.data());
+  for (int r = 0; r < ncd; ++r) {
     const Eigen::VectorXd& dg = gam[static_cast<size_t>(r)].derivatives();  // empty for a constant
     for (int k = 0; k < static_cast<int>(dg.size()); ++k) out[k][il + r] -= dg(k);
   }

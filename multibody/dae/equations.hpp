@@ -131,6 +131,11 @@ class Equations {
   std::pair<int, double> worstConstraintViolation(EquationsData& d, double t, const double* y, double atol_length,
                                                   double length_scale) const;
 
+  /// Dynamic analysis: y's (and each s_k's) multipliers moved into the
+  /// layout of `to` from the other form's (a model without redundant rows:
+  /// the same layout), and mu with every algebraic rate in yp set to 0.
+  void changeLayout(DynamicForm to, double* y, double* yp) const;
+
   /// Dynamic analysis: max_r (Phi_q M^-1 Phi_q^T)_rr at y, the scale of the
   /// damped form's delta [acceleration / force].
   double constraintCompliance(EquationsData& d, const double* y) const;
@@ -146,6 +151,11 @@ class Equations {
   Analysis analysis_;
   int nq_, nc_, n_;
   Constraints con_;
+  // Dynamic analysis of a model with redundant rows: the damped form keeps
+  // them all (it needs no independent rows), its multipliers in the slots of
+  // lambda and mu (2 nc >= every row), the rest held at 0.
+  std::optional<Constraints> con_all_;
+  const Constraints& dampedConstraints() const { return con_all_ ? *con_all_ : con_; }
   Forces forces_;
   PrescribedMotion prescribed_;
   std::vector<InitialRateRow> rates_;
@@ -206,12 +216,14 @@ void Equations::forEachJacobian(EquationsData& d, double t, const double* y, con
 template <class Fn>
 void Equations::forEachDampedJacobian(EquationsData& d, const double* y, const double* yp, double cj, Fn&& f) const {
   const auto& g = d.geo->value;
+  const Constraints& dc = dampedConstraints();
+  const int ncd = dc.nc();
   updateFrames(d, y);
   const double* q = y;
   const double* v = y + nq_;
   const double* lambda = y + 2 * nq_;
   const double* vp = yp + nq_;
-  const int iv = nq_, il = 2 * nq_, im = 2 * nq_ + nc_;
+  const int iv = nq_, il = 2 * nq_;
   const double w = d.baumgarte;
   const Eigen::VectorXd& M = g.mass;
   for (int k = 0; k < nq_; ++k) {
@@ -219,18 +231,16 @@ void Equations::forEachDampedJacobian(EquationsData& d, const double* y, const d
     f(k, iv + k, -1.0);
     f(iv + k, iv + k, cj * M(k));
   }
-  con_.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) {
+  dc.forEachPhiq(g, q, d.frames, [&](int r, int c, double val) {
     f(iv + c, il + r, val);                  // Phi_q^T lambda
     f(il + r, iv + c, (cj + 2 * w) * val);   // Phi_q v' + 2 w Phi_q v
     f(il + r, c, w * w * val);               // w^2 Phi
   });
-  for (int r = 0; r < nc_; ++r) {
-    f(il + r, il + r, -d.damping);
-    f(im + r, im + r, 1.0);
-  }
-  con_.forEachPhiqTL_q(g, q, d.frames, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
-  con_.forEachPhiqV_q(g, q, d.frames, vp, [&](int r, int c, double val) { f(il + r, c, val); });
-  con_.forEachPhiqV_q(g, q, d.frames, v, [&](int r, int c, double val) { f(il + r, c, 2 * w * val); });
+  for (int r = 0; r < ncd; ++r) f(il + r, il + r, -d.damping);
+  for (int i = il + ncd; i < n_; ++i) f(i, i, 1.0);
+  dc.forEachPhiqTL_q(g, q, d.frames, lambda, [&](int r, int c, double val) { f(iv + r, c, val); });
+  dc.forEachPhiqV_q(g, q, d.frames, vp, [&](int r, int c, double val) { f(il + r, c, val); });
+  dc.forEachPhiqV_q(g, q, d.frames, v, [&](int r, int c, double val) { f(il + r, c, 2 * w * val); });
   forces_.forEachJacobian(g, q, v, [&](int r, int c, double val) { f(iv + r, c, -val); });
 }
 

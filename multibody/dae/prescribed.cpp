@@ -40,13 +40,13 @@ PrescribedMotion::PrescribedMotion(const Constraints& c) : c_(&c) {
         free_coordinates_.push_back(3 * b + k);
       }
   // the rows the explicit motion satisfies by construction
-  std::vector<bool> held(static_cast<size_t>(c.nc()), false);
+  std::vector<bool> held(static_cast<size_t>(c.modelRows()), false);  // the elements' rows are the model's
   for (size_t r = 0; r < revs.size(); ++r)
     for (int k = 0; k < RevoluteConstraint::kRows; ++k) held[static_cast<size_t>(revs[r].row + k)] = rev_used[r];
   for (size_t d = 0; d < drvs.size(); ++d) held[static_cast<size_t>(drvs[d].row)] = drv_used[d];
   reduced_row_.assign(static_cast<size_t>(c.nc()), -1);
   for (int r = 0; r < c.nc(); ++r) {
-    if (held[static_cast<size_t>(r)]) continue;
+    if (held[static_cast<size_t>(c.modelRow(r))]) continue;
     reduced_row_[static_cast<size_t>(r)] = static_cast<int>(kept_rows_.size());
     kept_rows_.push_back(r);
   }

@@ -455,17 +455,12 @@ struct Simulator::Impl {
       check(IDAGetDky(ida, t, 0, y), "IDAGetDky");
       check(IDAGetDky(ida, t, 1, yp), "IDAGetDky");
     }
-    const int nq = eq.nq(), nc = eq.nc();
-    auto algebraicRestart = [&](N_Vector u, N_Vector up) {
-      std::fill_n(serialData(u) + 2 * nq + nc, nc, 0.0);   // mu
-      std::fill_n(serialData(up) + 2 * nq, 2 * nc, 0.0);   // lambda', mu'
-    };
-    algebraicRestart(y, yp);
+    eq.changeLayout(form, serialData(y), serialData(yp));
     if (!sens.empty() && used > 0) {
       check(IDAGetSensDky(ida, t, 0, yS), "IDAGetSensDky");
       check(IDAGetSensDky(ida, t, 1, ypS), "IDAGetSensDky");
-      for (size_t k = 0; k < sens.size(); ++k) algebraicRestart(yS[k], ypS[k]);
     }
+    for (size_t k = 0; k < sens.size(); ++k) eq.changeLayout(form, serialData(yS[k]), serialData(ypS[k]));
     if (form == DynamicForm::Ggl) {
       std::vector<double*> sv(sens.size());
       for (size_t k = 0; k < sens.size(); ++k) sv[k] = serialData(yS[k]);
@@ -494,6 +489,8 @@ struct Simulator::Impl {
   // The smallest singular value of the row-normalised Phi_q (dof.hpp) at
   // which the damped form takes over, and at which GGL resumes.
   static constexpr double kEnterDamped = 1e-3, kLeaveDamped = 1e-2;
+  // and below which a failure of the GGL corrector is taken for its singularity
+  static constexpr double kFailedNear = 0.1;
   // Constraint violation, in tolerances, at which the damped form gives up.
   static constexpr double kLostConstraint = 1e4;
 
@@ -559,7 +556,7 @@ struct Simulator::Impl {
     if (!rank0.redundant.empty()) {
       sum.termination = Termination::Singular;
       sum.reason = StopReason::SingularAtStart;
-      sum.cause = "singular configuration at the start: Phi_q loses rank (" + model.constraintName(rank0.redundant[0]) + ")";
+      sum.cause = "singular configuration at the start: Phi_q loses rank (" + model.constraintName(eq.constraints().modelRow(rank0.redundant[0])) + ")";
       sum.ida_flag = "none";
       finish(0);
       return;
@@ -612,7 +609,7 @@ struct Simulator::Impl {
           // Dynamic analysis, close to a singular configuration: the GGL form's
         // corrector failed there; go on from the last step in the damped form.
         if (dynamic && data.form == DynamicForm::Ggl && history.newestTime() > times.front() &&
-            monitor.afresh(history.newestTime(), history.newest(), LS, A) < 0.1) {
+            (monitor.afresh(history.newestTime(), history.newest(), LS, A), monitor.smallest() < kFailedNear)) {
           switchForm(DynamicForm::Damped, history.newestTime(), sum, floored, nextStop());
           ++sum.singular_passages;
           damped_since = history.newestTime();

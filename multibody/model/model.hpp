@@ -263,6 +263,10 @@ class Model {
     int component = 0;  ///< which of its rows (a revolute's x = 0, y = 1; a prismatic's lock = 0, across = 1)
   };
   const RowOwner& rowOwner(int row) const { return row_owner_.at(static_cast<size_t>(row)); }
+  /// Rows that depend on the others and hold along every motion (a
+  /// parallelogram's third crank): found at build time, left out of every
+  /// solve (Constraints numbers the others), ascending.
+  const std::vector<int>& redundantRows() const { return redundant_rows_; }
   /// The name of constraint row r (e.g. "revolute A (x)", "driver crank").
   std::string constraintName(int row) const;
   /// "joint:name" or "driver:name" of the element owning row r (ModelError's subject).
@@ -296,6 +300,7 @@ class Model {
   double length_scale_ = 1.0;
   std::vector<int> joint_row_, prismatic_row_, driver_row_;
   std::vector<RowOwner> row_owner_;
+  std::vector<int> redundant_rows_;
   std::vector<Attachment> attachments_;
   std::vector<std::vector<int>> attachment_of_;  // [body][point] -> attachment or -1
   std::vector<PointExpr> frame_origin_;

@@ -176,6 +176,24 @@ TEST_CASE("example: the A02 N-four-bar (N = 2) runs its 10 s through 8 singular 
   CHECK(j["energy"]["relative_drift"].get<double>() < 1e-6);
 }
 
+TEST_CASE("example: the coupling rod's redundant row is named, and its cranks share the load by least norm") {
+  const Run r = simulateExample("coupling_rod");
+  CHECK(r.code == 0);
+  CHECK(r.err.find("note: redundant constraints left out of the solve (they hold along the motion): revolute 'A3' (y)") !=
+        std::string::npos);
+  const auto j = readJson(scratch() / "coupling_rod.json");
+  CHECK(j["model"]["redundant_constraints"] == nlohmann::json::array({"revolute 'A3' (y)"}));
+  CHECK(j["joint_forces_note"].get<std::string>().find("least norm") != std::string::npos);
+  // the three identical wheels: the split of least norm loads their pivots alike
+  const auto& f = j["joint_forces"];
+  for (size_t k = 0; k < f["O1"]["fx"].size(); k += 40)
+    for (const char* c : {"fx", "fy"}) {
+      const double a = f["O1"][c][k].get<double>(), b = f["O2"][c][k].get<double>(), d = f["O3"][c][k].get<double>();
+      CHECK(std::abs(a - b) <= 1e-9 * (std::abs(a) + 1.0));
+      CHECK(std::abs(a - d) <= 1e-9 * (std::abs(a) + 1.0));
+    }
+}
+
 TEST_CASE("example: the Peaucellier-Lipkin point stays on its line within 1e-9") {
   simulateExample("peaucellier", "--rtol 1e-12");
   const Csv c = readCsv(scratch() / "peaucellier.csv");

@@ -6,6 +6,8 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -161,4 +163,53 @@ output D
   CHECK(r.summary.termination == Termination::Singular);
   CHECK(r.summary.t_end == doctest::Approx(t_dead).epsilon(0.02));
   CHECK(!r.summary.cause.empty());
+}
+
+namespace {
+// The largest distance of the third crank's pin from its 60 mm circle.
+double pinOffCircle(const SimulationResult& r) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < r.t.size(); ++i)
+    worst = std::max(worst, std::abs(std::hypot(r.points(i, 0) - 600.0, r.points(i, 1)) - 60.0));
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("the coupling rod on three wheels: one redundant row left out, the third pin on its circle") {
+  // Measured: 5.7e-14 mm driven over a turn; 7.2e-8 mm coasting 2 s under
+  // gravity through 5 flat instants, where the damped form keeps every row.
+  const std::string dir = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+  for (const char* name : {"coupling_rod", "coupling_rod_dynamic"}) {
+    CAPTURE(name);
+    const Model m = loadLinkage(dir + name + ".linkage");
+    REQUIRE(m.redundantRows().size() == 1);
+    CHECK(m.constraintName(m.redundantRows()[0]) == "revolute 'A3' (y)");
+    Simulator sim(m);
+    const SimulationResult r = sim.run(m.nominal());
+    REQUIRE(r.summary.ok());
+    CHECK(pinOffCircle(r) < 1e-6);
+    if (m.analysis() == Analysis::Dynamic) {
+      CHECK(r.summary.singular_passages >= 4);
+      CHECK(energyBalance(m, m.nominal(), r).relative() < 1e-6);
+    }
+  }
+}
+
+TEST_CASE("a third crank of 61 mm where the others are 60 cannot move: the build names its joint") {
+  const std::string path = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/coupling_rod.linkage";
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  const std::string from = "point A3 = O3 + A1";
+  REQUIRE(s.find(from) != std::string::npos);
+  s.replace(s.find(from), from.size(), "point A3 = O3 + A1 * 61 / 60");
+  try {
+    parseLinkage(s, "rod61.linkage");
+    FAIL("built");
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    CHECK(what.find("rod61.linkage:") == 0);
+    CHECK(what.find("redundant or conflicting constraints: revolute 'A3'") != std::string::npos);
+  }
 }

@@ -81,7 +81,7 @@ TEST_CASE("redundant and conflicting constraints are reported by name") {
     b.addBodyAngleDriver("motor", crank, MotionLaw::constantSpeed(1.0));
     b.addBodyAngleDriver("second motor", crank, MotionLaw::constantSpeed(2.0));
   });
-  CHECK(buildError(twice) == "redundant or conflicting constraints: driver 'second motor'");
+  CHECK(buildError(twice).find("redundant or conflicting constraints: driver 'second motor'") == 0);
   auto relative = fourBar([](ModelBuilder& b, BodyIndex crank, BodyIndex, JointIndex jA) {
     b.addBodyAngleDriver("motor", crank, MotionLaw::constantSpeed(1.0));
     b.addJointAngleDriver("elbow", jA, MotionLaw::constantSpeed(1.0));
