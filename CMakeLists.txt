@@ -28,6 +28,12 @@ set(MECHSYNTH_SUNDIALS_PREFIX "${PROJECT_SOURCE_DIR}/.deps/sundials" CACHE PATH 
 # libFuzzer builds of the three readers of user files: linkage, target CSV
 # and network (clang; see .ci/run). Each links only what its reader needs.
 find_package(Threads REQUIRED)
+# SuiteSparse: KLU for the integrator's sparse solves, SuiteSparseQR (on
+# CHOLMOD's matrices) for the rank analysis of large models.
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(KLU_LIBRARY klu REQUIRED)
+find_library(SPQR_LIBRARY spqr REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 option(MECHSYNTH_FUZZ "Build only the fuzz targets (needs clang)" OFF)
 if(MECHSYNTH_FUZZ)
   find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -71,8 +77,6 @@ if(MECHSYNTH_MPI)
   find_package(MPI COMPONENTS C REQUIRED)
   message(STATUS "MPI ${MPI_C_VERSION}: mpirun jobs on ranks (${MPIEXEC_EXECUTABLE})")
 endif()
-find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
-find_library(KLU_LIBRARY klu REQUIRED)
 
 set(MECHSYNTH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(MECHSYNTH_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

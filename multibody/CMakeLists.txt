@@ -27,7 +27,8 @@ add_library(multibody_core
   format/linkage_writer.cpp
 )
 target_include_directories(multibody_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
-target_link_libraries(multibody_core PUBLIC common Eigen3::Eigen)
+target_include_directories(multibody_core PRIVATE ${KLU_INCLUDE_DIR})
+target_link_libraries(multibody_core PUBLIC common Eigen3::Eigen PRIVATE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY})
 target_compile_options(multibody_core PRIVATE ${MECHSYNTH_WARNINGS})
 if(MECHSYNTH_FUZZ)
   return()

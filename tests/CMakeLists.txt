@@ -9,6 +9,7 @@ add_executable(mechsynth_tests
   multibody/elements/test_prismatic_joint.cpp
   multibody/elements/test_point_force.cpp
   multibody/dae/test_prescribed.cpp
+  multibody/dae/test_rank.cpp
   multibody/format/test_linkage_format.cpp
   multibody/integrator/test_dense_linear_solver.cpp
   multibody/integrator/test_dynamics.cpp

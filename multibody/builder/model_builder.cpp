@@ -308,16 +308,16 @@ Model ModelBuilder::build() const {
   Model m = m_;
   const size_t nb = m.bodies_.size();
   if (nb < 2) throw ModelError("the model has no moving body");
-  // The singularity measure factors a dense Phi_q at every step (cubic in the
-  // bodies): beyond this a run takes minutes, so say so instead.
   if (nb - 1 > kMaxBodies)
     throw ModelError("the model has " + std::to_string(nb - 1) + " moving bodies; mechsynth analyses at most " +
                      std::to_string(kMaxBodies));
 
   // Ground carries every point that a ground joint or spring uses.
   auto& ground = m.bodies_[0].points;
+  std::set<int> on_ground;  // ground's points, for a linear count of ground joints
+  for (auto p : ground) on_ground.insert(p.value);
   auto addGround = [&](PointIndex p) {
-    if (std::find(ground.begin(), ground.end(), p) == ground.end()) ground.push_back(p);
+    if (on_ground.insert(p.value).second) ground.push_back(p);
   };
   for (const auto& j : m.joints_)
     if (j.i.value == 0 || j.j.value == 0) addGround(j.at);
@@ -329,15 +329,12 @@ Model ModelBuilder::build() const {
   }
 
   // Every moving body must be connected to something.
-  for (size_t b = 1; b < nb; ++b) {
-    const bool joined = std::any_of(m.joints_.begin(), m.joints_.end(), [&](const RevoluteJoint& j) {
-      return j.i.u() == b || j.j.u() == b;
-    }) || std::any_of(m.prismatics_.begin(), m.prismatics_.end(), [&](const PrismaticJoint& j) {
-      return j.i.u() == b || j.j.u() == b;
-    });
-    if (!joined)
+  std::vector<char> joined(nb, 0);
+  for (const auto& j : m.joints_) joined[j.i.u()] = joined[j.j.u()] = 1;
+  for (const auto& j : m.prismatics_) joined[j.i.u()] = joined[j.j.u()] = 1;
+  for (size_t b = 1; b < nb; ++b)
+    if (!joined[b])
       throw ModelError("body '" + m.bodies_[b].name + "' is not connected by any joint", "body:" + m.bodies_[b].name);
-  }
   for (auto p : m.outputs_) {
     const bool carried = std::any_of(m.bodies_.begin() + 1, m.bodies_.end(), [&](const Body& b) {
       return std::find(b.points.begin(), b.points.end(), p) != b.points.end();
@@ -347,20 +344,18 @@ Model ModelBuilder::build() const {
                        "point:" + m.points_[p.u()].name);
   }
 
-  // Attachments: every point of every body.
-  m.attachment_of_.assign(nb, std::vector<int>(m.points_.size(), -1));
+  // Attachments: every point of every body, found by (body, point).
+  m.attachment_of_.clear();
+  auto attach = [&](BodyIndex b, PointIndex p) {
+    if (m.attachment_of_.emplace(static_cast<std::uint64_t>(b.u()) << 32 | p.u(), static_cast<int>(m.attachments_.size()))
+            .second)
+      m.attachments_.push_back({b, p});
+  };
   for (size_t b = 0; b < nb; ++b)
-    for (auto p : m.bodies_[b].points) {
-      m.attachment_of_[b][p.u()] = static_cast<int>(m.attachments_.size());
-      m.attachments_.push_back({BodyIndex(static_cast<int>(b)), p});
-    }
+    for (auto p : m.bodies_[b].points) attach(BodyIndex(static_cast<int>(b)), p);
   // A prismatic joint's point rides on its guide too, which need not list it
   // (listing it would move the guide's default centre of mass).
-  for (const auto& j : m.prismatics_)
-    if (m.attachment_of_[j.i.u()][j.at.u()] < 0) {
-      m.attachment_of_[j.i.u()][j.at.u()] = static_cast<int>(m.attachments_.size());
-      m.attachments_.push_back({j.i, j.at});
-    }
+  for (const auto& j : m.prismatics_) attach(j.i, j.at);
 
   // Rank analysis at the nominal parameters with kinematic frames (the rank
   // does not depend on where the frames sit).

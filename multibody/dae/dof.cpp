@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
+#include <SuiteSparseQR.hpp>
 
 namespace mechsynth::multibody {
 
@@ -43,7 +44,67 @@ double normalisedDeterminant(Eigen::MatrixXd a) {
   return det / rows;
 }
 
-DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double tolerance) {
+namespace {
+
+struct Entry {
+  int row, col;
+  double value;
+};
+
+// The rows of one group (entries in local columns 0 .. n-1) that depend on
+// the others, by a rank-revealing sparse QR of the group's Phi_q^T (n x m).
+// SuiteSparseQR squeezes R to its rank's rows: a column of A E holds a row's
+// leading entry exactly when it brings a new direction.
+std::vector<int> sparseDependentRows(const std::vector<int>& rows, const std::vector<std::vector<const Entry*>>& of_row,
+                                     const std::vector<int>& local, int n, double tol, int* rank) {
+  cholmod_common cc;
+  cholmod_l_start(&cc);
+  const auto m = static_cast<SuiteSparse_long>(rows.size());
+  size_t nnz = 0;
+  for (int r : rows) nnz += of_row[static_cast<size_t>(r)].size();
+  cholmod_triplet* T = cholmod_l_allocate_triplet(n, m, nnz, 0, CHOLMOD_REAL, &cc);
+  auto* ti = static_cast<SuiteSparse_long*>(T->i);
+  auto* tj = static_cast<SuiteSparse_long*>(T->j);
+  auto* tx = static_cast<double*>(T->x);
+  size_t k = 0;
+  for (SuiteSparse_long j = 0; j < m; ++j)
+    for (const Entry* e : of_row[static_cast<size_t>(rows[static_cast<size_t>(j)])]) {
+      ti[k] = local[static_cast<size_t>(e->col)], tj[k] = j, tx[k] = e->value;
+      ++k;
+    }
+  T->nnz = nnz;
+  cholmod_sparse* A = cholmod_l_triplet_to_sparse(T, nnz, &cc);
+  cholmod_sparse* R = nullptr;
+  SuiteSparse_long* E = nullptr;
+  const SuiteSparse_long r = SuiteSparseQR<double>(SPQR_ORDERING_DEFAULT, tol, 0, A, &R, &E, &cc);
+  std::vector<char> live(static_cast<size_t>(m), 0);
+  std::vector<char> led(R ? static_cast<size_t>(R->nrow) : 0, 0);
+  if (R) {
+    const auto* p = static_cast<const SuiteSparse_long*>(R->p);
+    const auto* i = static_cast<const SuiteSparse_long*>(R->i);
+    const auto* x = static_cast<const double*>(R->x);
+    for (SuiteSparse_long j = 0; j < static_cast<SuiteSparse_long>(R->ncol); ++j)
+      for (SuiteSparse_long q = p[j]; q < p[j + 1]; ++q)
+        if (x[q] != 0.0 && !led[static_cast<size_t>(i[q])]) {
+          led[static_cast<size_t>(i[q])] = 1;
+          live[static_cast<size_t>(E ? E[j] : j)] = 1;
+        }
+  }
+  std::vector<int> dependent;
+  for (SuiteSparse_long j = 0; j < m; ++j)
+    if (!live[static_cast<size_t>(j)]) dependent.push_back(rows[static_cast<size_t>(j)]);
+  *rank = static_cast<int>(r);
+  cholmod_l_free_sparse(&R, &cc);
+  if (E) cholmod_l_free(static_cast<size_t>(m), sizeof(SuiteSparse_long), E, &cc);
+  cholmod_l_free_sparse(&A, &cc);
+  cholmod_l_free_triplet(&T, &cc);
+  cholmod_l_finish(&cc);
+  return dependent;
+}
+
+}  // namespace
+
+DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double tolerance, int dense_limit) {
   DofReport rep;
   rep.nq = c.nq();
   rep.nc = c.nc();
@@ -53,10 +114,6 @@ DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double to
   // one of 3,000 x 3,000).
   Frames<double> f;
   c.frames(g.q0.data(), f);
-  struct Entry {
-    int row, col;
-    double value;
-  };
   std::vector<Entry> entries;
   c.forEachPhiq(g, g.q0.data(), f, [&](int r, int k, double v) { entries.push_back({r, k, v}); });
   std::vector<int> parent(static_cast<size_t>(rep.nq));
@@ -99,6 +156,13 @@ DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double to
   // `kept` columns of one matrix.
   for (size_t gr = 0; gr < groupSize.size(); ++gr) {
     const Eigen::Index n = groupSize[gr];
+    if (n > dense_limit) {
+      int rank = 0;
+      for (int r : sparseDependentRows(rowsOf[gr], entriesOfRow, local, static_cast<int>(n), tolerance * scale, &rank))
+        rep.redundant.push_back(r);
+      rep.rank += rank;
+      continue;
+    }
     Eigen::MatrixXd basis(n, std::min<Eigen::Index>(static_cast<Eigen::Index>(rowsOf[gr].size()), n));
     Eigen::VectorXd v(n);
     Eigen::Index kept = 0;

@@ -16,8 +16,18 @@ struct DofReport {
   std::vector<int> redundant;      ///< constraint rows dependent on earlier ones
 };
 
-/// Rank analysis of Phi_q(q0) for the geometry g; `tolerance` relative to the largest pivot.
-DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double tolerance = 1e-9);
+/// Groups of more coordinates than this are analysed by a sparse QR.
+inline constexpr int kDenseRankLimit = 300;
+
+/// Rank analysis of Phi_q(q0) for the geometry g; `tolerance` relative to
+/// the largest entry. Each group of coordinates that rows couple is analysed
+/// on its own: up to dense_limit coordinates row by row in the model's order
+/// (a row is redundant if it lies in the span of the rows before it), beyond
+/// it by SuiteSparseQR's rank-revealing QR of the group's Phi_q^T (time close
+/// to linear for a chain), whose redundant rows are those that pivot on no
+/// new direction in its fill-reducing order.
+DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double tolerance = 1e-9,
+                     int dense_limit = kDenseRankLimit);
 
 /// How far Phi_q(q) is from losing rank, from a sparse LDL^T of G G^T (G the
 /// row-normalised Phi_q, so the pivots are at most about 1), linear in the

@@ -71,7 +71,10 @@ std::optional<BodyIndex> Model::findBody(const std::string& name) const {
   return std::nullopt;
 }
 
-int Model::attachment(BodyIndex b, PointIndex p) const { return attachment_of_.at(b.u()).at(p.u()); }
+int Model::attachment(BodyIndex b, PointIndex p) const {
+  const auto it = attachment_of_.find(static_cast<std::uint64_t>(b.u()) << 32 | p.u());
+  return it == attachment_of_.end() ? -1 : it->second;
+}
 
 void Model::compileGeometry() {
   std::vector<Expr> roots;

@@ -10,11 +10,13 @@
 // (so that the mass matrix is constant and diagonal).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "multibody/model/expression.hpp"
@@ -199,9 +201,10 @@ struct Attachment {
   PointIndex point;
 };
 
-/// The most moving bodies a model may have (1,000 driven bodies build and
-/// simulate in about 3 s).
-inline constexpr size_t kMaxBodies = 1000;
+/// The most moving bodies a model may have: its analysis is sparse (a chain
+/// of 4,097 bodies builds and simulates in about a second, bench scaling),
+/// and what a run records is bounded by kRecordingBudget.
+inline constexpr size_t kMaxBodies = 100000;
 
 class ModelBuilder;
 
@@ -302,7 +305,7 @@ class Model {
   std::vector<RowOwner> row_owner_;
   std::vector<int> redundant_rows_;
   std::vector<Attachment> attachments_;
-  std::vector<std::vector<int>> attachment_of_;  // [body][point] -> attachment or -1
+  std::unordered_map<std::uint64_t, int> attachment_of_;  // (body << 32 | point) -> attachment
   std::vector<PointExpr> frame_origin_;
   ExprTape geometry_tape_;
   PhysicalLayout physical_layout_;

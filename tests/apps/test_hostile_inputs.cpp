@@ -129,15 +129,22 @@ TEST_CASE("hostile: large linkage files parse in linear time, deep ones without 
   }
   write(many, bodies);
   CHECK_SAYS(run("simulate " + many.string()), 0, "completed at t = 1 s");
-  // 2,000 bodies: beyond what a run handles in reasonable time, said up front.
+  // 2,000 independently driven cranks (the issue asks 10 s at most).
   std::string more = bodies;
   for (int i = 1000; i < 2000; ++i) {
     const std::string k = std::to_string(i);
     more += "point O" + k + " = (" + std::to_string(10 * i) + ", 0)\npoint A" + k + " = (" + std::to_string(10 * i) +
-            ", 5)\nbody b" + k + " O" + k + " A" + k + "\nrevolute O" + k + " ground b" + k + "\n";
+            ", 5)\nbody b" + k + " O" + k + " A" + k + "\nrevolute O" + k + " ground b" + k + "\ndrive b" + k +
+            " angle = t\n";
   }
   write(many, more);
-  CHECK_SAYS(run("simulate " + many.string()), 2, "the model has 2000 moving bodies; mechsynth analyses at most 1000");
+  CHECK_SAYS(run("simulate " + many.string()), 0, "completed at t = 1 s");
+  // More bodies than kMaxBodies: said up front, before any analysis.
+  std::string most = "units length mm angle deg time s\nsimulate t = 0 .. 1 samples 10\noutput A0\npoint O = (0, 0)\n"
+                     "point A0 = (0, 5)\n";
+  for (int i = 0; i <= 100000; ++i) most += "body b" + std::to_string(i) + " O A0\n";
+  write(many, most);
+  CHECK_SAYS(run("simulate " + many.string()), 2, "the model has 100001 moving bodies; mechsynth analyses at most 100000");
   // 200 parameters with 10,000-character names and a misspelt use: the hint is skipped, the error immediate.
   std::string params;
   const std::string longName = "p" + std::string(10000, 'x');
