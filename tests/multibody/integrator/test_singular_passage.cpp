@@ -213,3 +213,22 @@ TEST_CASE("a third crank of 61 mm where the others are 60 cannot move: the build
     CHECK(what.find("redundant or conflicting constraints: revolute 'A3'") != std::string::npos);
   }
 }
+
+TEST_CASE("a double parallelogram's second coupler is a redundant bar: left out, and it stays level") {
+  // Measured: C2 within 4.3e-14 mm of its 120 mm circle, the upper coupler
+  // turned by 7.2e-13 deg over the swing.
+  const Model m = loadLinkage(std::string(MECHSYNTH_SOURCE_DIR) + "/examples/double_parallelogram.linkage");
+  REQUIRE(m.redundantRows().size() == 1);
+  CHECK(m.constraintName(m.redundantRows()[0]) == "revolute 'C2' (x)");
+  Simulator sim(m);
+  const SimulationResult r = sim.run(m.nominal());
+  REQUIRE(r.summary.ok());
+  const int upper = 3;  // rocker1, rocker2, lower, upper
+  double off = 0.0, turned = 0.0;
+  for (Eigen::Index i = 0; i < r.t.size(); ++i) {
+    off = std::max(off, std::abs(std::hypot(r.points(i, 0) - 200.0, r.points(i, 1)) - 120.0));
+    turned = std::max(turned, std::abs(r.q(i, 3 * upper + 2) - r.q(0, 3 * upper + 2)));
+  }
+  CHECK(off < 1e-9);
+  CHECK(turned < 1e-9);
+}
