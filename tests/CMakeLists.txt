@@ -20,6 +20,7 @@ add_executable(mechsynth_tests
   multibody/integrator/test_slider_crank.cpp
   multibody/integrator/test_slider_crank_dynamic.cpp
   multibody/integrator/test_singular_passage.cpp
+  multibody/integrator/test_andrews_squeezer.cpp
   multibody/integrator/test_step_history.cpp
   multibody/integrator/test_tolerances.cpp
   multibody/model/test_model.cpp
