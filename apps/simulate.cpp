@@ -48,6 +48,13 @@ int runSimulate(const SimulateOptions& o) {
   if (!o.csv.empty()) writeSimulationCsv(o.csv, model, r);
   if (!o.json.empty()) common::writeFileAtomically(o.json, simulationJson(model, p, r).dump(1) + "\n");
   if (!o.svg.empty()) common::writeFileAtomically(o.svg, mechanismSvg(model, p, r, o.ghosts));
+  for (const auto& ps : r.summary.passages) {
+    std::cerr << "note: a singular configuration passed in the damped form from t = " << ps.t_enter << " to "
+              << ps.t_leave << " s (smallest singular value " << ps.smallest << "); nearly dependent there:";
+    for (size_t k = 0; k < ps.rows.size() && k < 3; ++k) std::cerr << (k ? ", " : " ") << ps.rows[k];
+    if (ps.rows.size() > 3) std::cerr << " and " << ps.rows.size() - 3 << " more";
+    std::cerr << '\n';
+  }
   std::cerr << r.summary.briefReport() << '\n';
   if (o.check_derivatives) {
     if (model.np() == 0) throw ExitError(2, "--check-derivatives: the model has no parameters");

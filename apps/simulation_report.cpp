@@ -124,6 +124,9 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
     if (m.drivers()[d].kind == Driver::Kind::Slide) run["driver_slides"][m.drivers()[d].name] = s.driver_positions[d];
     else run["driver_angles_deg"][m.drivers()[d].name] = s.driver_positions[d] * 180.0 / M_PI;
   }
+  for (const auto& ps : s.passages)
+    run["passages"].push_back({{"t_enter", ps.t_enter}, {"t_leave", ps.t_leave},
+                               {"smallest_singular_value", ps.smallest}, {"nearly_dependent_rows", ps.rows}});
   j["run"] = run;
 
   // Driver torques: the multipliers of dynamic analysis, or inverse dynamics of

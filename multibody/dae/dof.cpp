@@ -184,7 +184,8 @@ DofReport analyseDof(const Constraints& c, const GeometryT<double>& g, double to
   return rep;
 }
 
-ConstraintConditioning constraintConditioning(const Constraints& c, const GeometryT<double>& g, const double* q) {
+ConstraintConditioning constraintConditioning(const Constraints& c, const GeometryT<double>& g, const double* q,
+                                              double weak_below) {
   Frames<double> f;
   c.frames(q, f);
   std::vector<Eigen::Triplet<double>> entries;
@@ -212,6 +213,12 @@ ConstraintConditioning constraintConditioning(const Constraints& c, const Geomet
   }
   out.measure = std::exp(0.5 * log_det);
   out.smallest = std::sqrt(smallest);
+  if (weak_below > 0.0) {  // pivot i belongs to row P^-1(i) (the fill-reducing ordering)
+    const auto perm = ldlt.permutationPinv();
+    for (Eigen::Index i = 0; i < d.size(); ++i)
+      if (std::sqrt(d(i)) < weak_below) out.weak.push_back(perm.indices()(i));
+    std::sort(out.weak.begin(), out.weak.end());
+  }
   return out;
 }
 

@@ -36,8 +36,10 @@ struct ConstraintConditioning {
   double measure = 1.0;   ///< sqrt(det(G G^T)): 1 for orthogonal rows, 0 at a singular configuration
   double smallest = 1.0;  ///< sqrt of the smallest pivot: about the smallest singular value of G,
                           ///< where the measure is their product (40 parallelograms: 40 small ones)
+  std::vector<int> weak;  ///< rows whose pivot's sqrt is below `weak_below`: those nearly dependent
 };
-ConstraintConditioning constraintConditioning(const Constraints& c, const GeometryT<double>& g, const double* q);
+ConstraintConditioning constraintConditioning(const Constraints& c, const GeometryT<double>& g, const double* q,
+                                              double weak_below = 0.0);
 
 /// Phi_q(q), dense (nc x nq).
 Eigen::MatrixXd constraintJacobian(const Constraints& c, const GeometryT<double>& g, const double* q);

@@ -485,6 +485,15 @@ struct Simulator::Impl {
       check(IDASetSensErrCon(ida, SUNTRUE), "IDASetSensErrCon");
     }
   }
+  /// A passage begins at t: its record, the rows nearly dependent named.
+  void beginPassage(SimulationSummary& sum, double t) {
+    ++sum.singular_passages;
+    SimulationSummary::SingularPassage p;
+    p.t_enter = p.t_leave = t;
+    p.smallest = monitor.smallest();
+    for (int r : monitor.nearlyDependentRows()) p.rows.push_back(model.constraintName(eq.constraints().modelRow(r)));
+    sum.passages.push_back(std::move(p));
+  }
   static constexpr double kDampingFraction = 1e-10;
   // The smallest singular value of the row-normalised Phi_q (dof.hpp) at
   // which the damped form takes over, and at which GGL resumes.
@@ -611,7 +620,7 @@ struct Simulator::Impl {
         if (dynamic && data.form == DynamicForm::Ggl && history.newestTime() > times.front() &&
             (monitor.afresh(history.newestTime(), history.newest(), LS, A), monitor.smallest() < kFailedNear)) {
           switchForm(DynamicForm::Damped, history.newestTime(), sum, floored, nextStop());
-          ++sum.singular_passages;
+          beginPassage(sum, history.newestTime());
           damped_since = history.newestTime();
           continue;
         }
@@ -639,7 +648,7 @@ struct Simulator::Impl {
         const double sigma = monitor.smallest();
         if (data.form == DynamicForm::Ggl && sigma < kEnterDamped) {
           switchForm(DynamicForm::Damped, tret, sum, floored, nextStop());
-          ++sum.singular_passages;
+          beginPassage(sum, tret);
           damped_since = tret;
         } else if (data.form == DynamicForm::Damped) {
           // A motion that cannot go on (a driver pushing into a dead centre,
@@ -656,8 +665,10 @@ struct Simulator::Impl {
             sum.cause = os.str();
             break;
           }
-          if (sigma > kLeaveDamped)
+          if (sigma > kLeaveDamped) {
             switchForm(DynamicForm::Ggl, tret, sum, floored, nextStop());
+            sum.passages.back().t_leave = tret;
+          }
         }
       } else if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
@@ -673,6 +684,7 @@ struct Simulator::Impl {
       }
     }
     fillCounters(sum);
+    if (data.form == DynamicForm::Damped && !sum.passages.empty()) sum.passages.back().t_leave = sum.t_end;
     sum.ida_flag = flagName(flag);
     if (flag < 0) {
       sum.singularity_measure = monitor.afresh(history.newestTime(), history.newest(), LS, A);

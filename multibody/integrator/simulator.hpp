@@ -145,6 +145,13 @@ struct SimulationSummary {
   int last_order = 0;  ///< BDF order of the last step
   /// Dynamic analysis: singular configurations passed in the damped form (equations.hpp).
   int singular_passages = 0;
+  /// Each of them: from when to when [s], the smallest singular value of the
+  /// row-normalised Phi_q where it began, and the rows nearly dependent there.
+  struct SingularPassage {
+    double t_enter = 0.0, t_leave = 0.0, smallest = 0.0;
+    std::vector<std::string> rows;
+  };
+  std::vector<SingularPassage> passages;
   double rtol = 0.0;         ///< the run's relative tolerance
   double atol_length = 0.0;  ///< its absolute tolerance on lengths [length]
   double atol_angle = 0.0;   ///< and on angles [rad]

@@ -104,8 +104,9 @@ double SingularityMonitor::stepMeasure(double t, SUNLinearSolver LS, SUNMatrix A
 
 double SingularityMonitor::rawMeasure(double t, const double* y) {
   if (eq_.analysis() == Analysis::Kinematic) return eq_.singularityMeasure(data_, t, y);
-  const ConstraintConditioning c = constraintConditioning(eq_.constraints(), geo_->value, y);
+  ConstraintConditioning c = constraintConditioning(eq_.constraints(), geo_->value, y, kNearlyDependent);
   smallest_ = c.smallest;
+  weak_ = std::move(c.weak);
   return c.measure;
 }
 

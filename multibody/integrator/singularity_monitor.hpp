@@ -12,6 +12,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
@@ -49,6 +50,10 @@ class SingularityMonitor {
   /// Dynamic analysis: about the smallest singular value of the row-normalised
   /// Phi_q at the last measure (dof.hpp), 1 at a regular start.
   double smallest() const { return smallest_; }
+  /// Dynamic analysis: the rows (Constraints' numbering) whose pivot was below
+  /// kNearlyDependent at the last measure.
+  const std::vector<int>& nearlyDependentRows() const { return weak_; }
+  static constexpr double kNearlyDependent = 1e-2;
 
  private:
   bool sparseKinematic() const { return sparse_ && eq_.analysis() == Analysis::Kinematic; }
@@ -64,6 +69,7 @@ class SingularityMonitor {
   double t0_ = 0.0, t1_ = 0.0;
   double measure0_ = 1.0;  // the dense measure at the start
   double smallest_ = 1.0;  // dynamic analysis: the last measure's smallest singular value
+  std::vector<int> weak_;  // and its nearly dependent rows
   double rcond0_ = 0.0;    // KLU: the first step's reciprocal condition number
   int det_sign_ = 0;       // KLU: sign det Phi_q at the last step, and when
   double det_sign_t_ = 0.0;

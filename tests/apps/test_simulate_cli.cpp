@@ -172,6 +172,9 @@ TEST_CASE("example: the A02 N-four-bar (N = 2) runs its 10 s through 8 singular 
   const auto j = readJson(scratch() / "nfourbar_2.json");
   CHECK(j["run"]["termination"] == "success");
   CHECK(j["run"]["singular_passages"] == 8);
+  CHECK(j["run"]["passages"].size() == 8);
+  CHECK(j["run"]["passages"][0]["nearly_dependent_rows"] == nlohmann::json::array({"revolute 'B0' (x)", "revolute 'B1_2' (x)"}));
+  CHECK(r.err.find("note: a singular configuration passed in the damped form from t = ") != std::string::npos);
   CHECK(j["run"]["t_end"].get<double>() == doctest::Approx(10.0));
   CHECK(j["energy"]["relative_drift"].get<double>() < 1e-6);
 }

@@ -83,6 +83,13 @@ TEST_CASE("A02 N-four-bar, N = 2 and 40, over 10 s: B0 within 2e-4 m of the one-
     REQUIRE(r.summary.ok());
     CHECK(r.t(r.t.size() - 1) == doctest::Approx(10.0));
     CHECK(r.summary.singular_passages >= 8);  // the bars lie flat twice a turn
+    // each passage names the N rows that become dependent there (N ranks lost)
+    REQUIRE(r.summary.passages.size() == static_cast<size_t>(r.summary.singular_passages));
+    for (const auto& p : r.summary.passages) {
+      CHECK(p.rows.size() == static_cast<size_t>(n));
+      CHECK(p.t_leave > p.t_enter);
+      CHECK(p.smallest < 0.1);  // below 1e-3, or below 0.1 where the GGL corrector failed first
+    }
     CHECK(worstDifference(referenceX(n, 1.0, 1.0, r.t), r.points.col(0)) < 2e-4);
     const EnergyBalance e = energyBalance(m, m.nominal(), r);
     CHECK(e.relative() < 1e-6);
