@@ -117,7 +117,7 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
            {"newton_failures", s.newton_failures},
            {"error_test_failures", s.error_test_failures},
            {"singularity_measure", s.singularity_measure},
-           {"singular_passages", s.singular_passages},
+           {"singular_passages", s.singularPassages()},
            {"wall_s", s.wall_s},
            {"sensitivities", r.sens.size()}};
   for (size_t d = 0; d < m.drivers().size() && d < s.driver_positions.size(); ++d) {

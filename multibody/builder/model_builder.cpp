@@ -260,12 +260,10 @@ void checkRedundantRowsHold(const Model& m, const Constraints& all, const Geomet
       q -= scale.asDiagonal() * (K.transpose() * (K * K.transpose()).ldlt().solve(phi_kept));
     }
     const Eigen::VectorXd phi = residual(q, t);
-    const Eigen::MatrixXd J = constraintJacobian(all, g, q.data());
+    const std::vector<char> length_row = lengthRows(all, g, q.data());  // angle rows measured at the model's size
     std::string names;
     for (int r : redundant) {
-      bool moves_an_origin = false;  // a row of lengths; else one of angles, measured at the model's size
-      for (int c = 0; c < nq; ++c) moves_an_origin = moves_an_origin || (c % 3 != 2 && J(r, c) != 0.0);
-      if (std::abs(phi(r)) * (moves_an_origin ? 1.0 : L) > 1e-9 * L)
+      if (std::abs(phi(r)) * (length_row[static_cast<size_t>(r)] ? 1.0 : L) > 1e-9 * L)
         names += (names.empty() ? "" : ", ") + m.constraintName(r);
     }
     if (!names.empty())

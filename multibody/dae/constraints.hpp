@@ -61,9 +61,7 @@ class Constraints {
       else forEachPhiqOf(g, q, fr, f);
       return;
     }
-    forEachPhiqOf(g, q, fr, [&](int r, int c, const S& v) {
-      if (const int k = row_[static_cast<size_t>(r)]; k >= 0) f(k, c, v);
-    });
+    forEachPhiqOf(g, q, fr, compacted(f));
   }
   /// gamma = Phi_q qdd (acceleration right-hand side) -> out (nc).
   template <class S>
@@ -97,10 +95,11 @@ class Constraints {
     for (int k = 0; k < nc_; ++k) all[static_cast<size_t>(model_row_[static_cast<size_t>(k)])] = x[k];
     return all.data();
   }
+  // f on the rows, called with the model's (redundant ones skipped).
   template <class F>
   auto compacted(F& f) const {
-    return [this, &f](int r, int c, double v) {
-      if (const int k = row_.empty() ? r : row_[static_cast<size_t>(r)]; k >= 0) f(k, c, v);
+    return [this, &f](int r, int c, const auto& v) {
+      if (const int k = row_[static_cast<size_t>(r)]; k >= 0) f(k, c, v);
     };
   }
 

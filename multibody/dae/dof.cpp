@@ -19,6 +19,16 @@ Eigen::MatrixXd constraintJacobian(const Constraints& c, const GeometryT<double>
   return J;
 }
 
+std::vector<char> lengthRows(const Constraints& c, const GeometryT<double>& g, const double* q) {
+  std::vector<char> length(static_cast<size_t>(c.nc()), 0);
+  Frames<double> f;
+  c.frames(q, f);
+  c.forEachPhiq(g, q, f, [&](int r, int k, double v) {
+    if (k % 3 != 2 && v != 0.0) length[static_cast<size_t>(r)] = 1;
+  });
+  return length;
+}
+
 double normalisedDeterminant(Eigen::MatrixXd a) {
   const Eigen::Index n = a.rows();
   double rows = 1.0;

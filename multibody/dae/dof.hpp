@@ -41,6 +41,10 @@ struct ConstraintConditioning {
 ConstraintConditioning constraintConditioning(const Constraints& c, const GeometryT<double>& g, const double* q,
                                               double weak_below = 0.0);
 
+/// Per row of c: 1 where it moves a body's origin (a row of lengths), 0 for
+/// one of angles alone: the unit its residual is measured in.
+std::vector<char> lengthRows(const Constraints& c, const GeometryT<double>& g, const double* q);
+
 /// Phi_q(q), dense (nc x nq).
 Eigen::MatrixXd constraintJacobian(const Constraints& c, const GeometryT<double>& g, const double* q);
 

@@ -260,11 +260,8 @@ std::pair<int, double> Equations::worstConstraintViolation(EquationsData& d, dou
   const int ncd = dc.nc();
   updateFrames(d, y);
   std::vector<double> phi(static_cast<size_t>(ncd));
-  std::vector<char> length_row(static_cast<size_t>(ncd), 0);
   dc.phi(d.geo->value, y, d.frames, t, phi.data());
-  dc.forEachPhiq(d.geo->value, y, d.frames, [&](int r, int c, double v) {
-    if (c % 3 != 2 && v != 0.0) length_row[static_cast<size_t>(r)] = 1;
-  });
+  const std::vector<char> length_row = lengthRows(dc, d.geo->value, y);
   std::pair<int, double> worst{-1, 0.0};
   for (int r = 0; r < ncd; ++r) {
     const double tol = length_row[static_cast<size_t>(r)] ? atol_length : atol_length / length_scale;

@@ -86,7 +86,7 @@ std::string SimulationSummary::briefReport() const {
      << " Jacobians, " << newton_iterations << " Newton iterations, " << newton_failures << " Newton failures, "
      << error_test_failures << " error-test failures, order " << last_order;
   if (sens_newton_iterations) os << ", " << sens_newton_iterations << " sensitivity Newton iterations";
-  if (singular_passages) os << ", " << singular_passages << " singular configurations passed in the damped form";
+  if (!passages.empty()) os << ", " << passages.size() << " singular configurations passed in the damped form";
   os << ", " << wall_s * 1e6 << " us";
   return os.str();
 }
@@ -487,7 +487,6 @@ struct Simulator::Impl {
   }
   /// A passage begins at t: its record, the rows nearly dependent named.
   void beginPassage(SimulationSummary& sum, double t) {
-    ++sum.singular_passages;
     SimulationSummary::SingularPassage p;
     p.t_enter = p.t_leave = t;
     p.smallest = monitor.smallest();

@@ -143,15 +143,15 @@ struct SimulationSummary {
   long steps = 0, residual_evals = 0, jacobian_evals = 0, linear_setups = 0;
   long newton_iterations = 0, newton_failures = 0, error_test_failures = 0;
   int last_order = 0;  ///< BDF order of the last step
-  /// Dynamic analysis: singular configurations passed in the damped form (equations.hpp).
-  int singular_passages = 0;
-  /// Each of them: from when to when [s], the smallest singular value of the
+  /// Dynamic analysis: each singular configuration passed in the damped form
+  /// (equations.hpp): from when to when [s], the smallest singular value of the
   /// row-normalised Phi_q where it began, and the rows nearly dependent there.
   struct SingularPassage {
     double t_enter = 0.0, t_leave = 0.0, smallest = 0.0;
     std::vector<std::string> rows;
   };
   std::vector<SingularPassage> passages;
+  int singularPassages() const { return static_cast<int>(passages.size()); }
   double rtol = 0.0;         ///< the run's relative tolerance
   double atol_length = 0.0;  ///< its absolute tolerance on lengths [length]
   double atol_angle = 0.0;   ///< and on angles [rad]

@@ -82,9 +82,8 @@ TEST_CASE("A02 N-four-bar, N = 2 and 40, over 10 s: B0 within 2e-4 m of the one-
     const SimulationResult r = sim.run(m.nominal());
     REQUIRE(r.summary.ok());
     CHECK(r.t(r.t.size() - 1) == doctest::Approx(10.0));
-    CHECK(r.summary.singular_passages >= 8);  // the bars lie flat twice a turn
+    CHECK(r.summary.singularPassages() >= 8);  // the bars lie flat twice a turn
     // each passage names the N rows that become dependent there (N ranks lost)
-    REQUIRE(r.summary.passages.size() == static_cast<size_t>(r.summary.singular_passages));
     for (const auto& p : r.summary.passages) {
       CHECK(p.rows.size() == static_cast<size_t>(n));
       CHECK(p.t_leave > p.t_enter);
@@ -101,7 +100,7 @@ TEST_CASE("the file's A02 examples run through: N = 2 passes 8 singular configur
   Simulator sim(m);
   const SimulationResult r = sim.run(m.nominal());
   REQUIRE(r.summary.ok());
-  CHECK(r.summary.singular_passages == 8);
+  CHECK(r.summary.singularPassages() == 8);
   CHECK(worstDifference(referenceX(2, 1.0, 1.0, r.t), r.points.col(0)) < 2e-4);
 }
 
@@ -116,7 +115,7 @@ TEST_CASE("through singular passages the sensitivities follow the one-coordinate
   const std::vector<double> p = m.nominal();
   const SimulationResult r = sim.run(p);
   REQUIRE(r.summary.ok());
-  REQUIRE(r.summary.singular_passages >= 1);
+  REQUIRE(r.summary.singularPassages() >= 1);
   for (int k = 0; k < 2; ++k) {
     CAPTURE(k);
     const double h = 1e-6;
@@ -196,7 +195,7 @@ TEST_CASE("the coupling rod on three wheels: one redundant row left out, the thi
     REQUIRE(r.summary.ok());
     CHECK(pinOffCircle(r) < 1e-6);
     if (m.analysis() == Analysis::Dynamic) {
-      CHECK(r.summary.singular_passages >= 4);
+      CHECK(r.summary.singularPassages() >= 4);
       CHECK(energyBalance(m, m.nominal(), r).relative() < 1e-6);
     }
   }
