@@ -213,11 +213,11 @@ ConstraintConditioning constraintConditioning(const Constraints& c, const Geomet
   const Eigen::SparseMatrix<double> G = J * J.transpose();
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(G);
   ConstraintConditioning out;
-  if (ldlt.info() != Eigen::Success) return {0.0, 0.0};
+  if (ldlt.info() != Eigen::Success) return {0.0, 0.0, {}};
   const Eigen::VectorXd d = ldlt.vectorD();
   double log_det = 0.0, smallest = d.size() ? d.maxCoeff() : 1.0;
   for (Eigen::Index i = 0; i < d.size(); ++i) {
-    if (!(d(i) > 0.0)) return {0.0, 0.0};
+    if (!(d(i) > 0.0)) return {0.0, 0.0, {}};
     log_det += std::log(d(i));
     smallest = std::min(smallest, d(i));
   }

@@ -418,7 +418,8 @@ DualVector solveDual(const DualMatrix& K, const DualVector& b, int ns) {
     dx.col(k) = lu.solve(db - dK * x);
   }
   DualVector out(x.size());
-  for (Eigen::Index i = 0; i < x.size(); ++i) out(i) = Dual(x(i), dx.row(i).transpose());
+  for (Eigen::Index i = 0; i < x.size(); ++i)  // no row of an empty dx: Eigen offsets its null data
+    out(i) = ns > 0 ? Dual(x(i), dx.row(i).transpose()) : Dual(x(i), Eigen::VectorXd());
   return out;
 }
 

@@ -20,7 +20,10 @@ ParameterSpace ParameterSpace::grid(const multibody::Model& model) {
     s.lower_.push_back(q.step > 0 ? q.lower : q.nominal);
     s.upper_.push_back(q.upper);
     s.step_.push_back(q.step);
-    const int64_t n = q.step > 0 ? static_cast<int64_t>(std::floor((q.upper - q.lower) / q.step + 1e-9)) + 1 : 1;
+    const double levels = q.step > 0 ? std::floor((q.upper - q.lower) / q.step + 1e-9) + 1 : 1;
+    // Compared as a double first: a cast of a count beyond int64 is undefined.
+    if (!(levels < 0x1p62)) throw std::invalid_argument("the grid has more than 2^63 sets");
+    const auto n = static_cast<int64_t>(levels);
     s.counts_.push_back(n);
     if (s.size_ > std::numeric_limits<int64_t>::max() / n) throw std::invalid_argument("the grid has more than 2^63 sets");
     s.size_ *= n;

@@ -46,38 +46,56 @@ std::optional<Drawn> nextModel(LinkageFamily f, std::uint64_t& seed, int& reject
   return std::nullopt;
 }
 
-}  // namespace
-
-TEST_CASE("random linkages of six families: every sensitivity against central differences (1e-6 of its largest)") {
-  // Each family draws from its own seed range; 10 models per family and
-  // 2.5 to 4 parameters per model give well over 200 (model, parameter) pairs.
-  int pairs = 0, models = 0;
+// `perFamily` models of each family, every parameter of each: the check's
+// own bound, and a fixed share of the largest derivative.
+int checkRandomLinkages(int perFamily) {
+  int pairs = 0;
   std::map<std::string, int> pairsPerFamily;
   for (const LinkageFamily f : kLinkageFamilies) {
     std::uint64_t seed = 1000 * (static_cast<std::uint64_t>(f) + 1);
     int rejected = 0;
-    for (int k = 0; k < 10; ++k) {
+    for (int k = 0; k < perFamily; ++k) {
       const auto d = nextModel(f, seed, rejected);
       REQUIRE_MESSAGE(d, std::string(familyName(f)) << ": no simulable model in 200 draws");
-      // Dynamic runs at 1e-12: where the differences are accurate to 1e-6.
+      // Dynamic runs at 1e-12. Their differences resolve 2e-6 to 2e-5 of the
+      // largest derivative (the checker's bound: integration noise over h),
+      // so a fixed 1e-6 there holds by luck of the compiler's rounding; the
+      // errors seen are up to 1.6e-6, and 5e-6 is what the reference supports.
       DerivativeCheckOptions dc;
-      if (d->model.analysis() == Analysis::Dynamic) dc.rtol = 1e-12;
+      const bool dynamic = d->model.analysis() == Analysis::Dynamic;
+      if (dynamic) dc.rtol = 1e-12;
+      const double relative = dynamic ? 5e-6 : 1e-6;
       const DerivativeCheck c = checkDerivatives(d->model, d->model.nominal(), {}, dc);
       INFO(std::string(familyName(f)) << ", seed " << seed - 1 << ":\n" << d->text << c.report());
       CHECK(c.ok());
       for (const auto& q : c.parameters) {
         INFO("parameter " << q.name);
         CHECK(q.completed);
-        CHECK(q.max_error <= 1e-6 * q.max_derivative);
+        CHECK(q.max_error <= relative * q.max_derivative);
         ++pairs;
         ++pairsPerFamily[familyName(f)];
       }
-      ++models;
     }
     MESSAGE(std::string(familyName(f)) << ": " << pairsPerFamily[familyName(f)] << " pairs, " << rejected << " draws rejected");
   }
+  return pairs;
+}
+
+}  // namespace
+
+// Ten models a family: 200 s under the sanitizers, so the sanitizer stage
+// runs the two-model case below, whose models are these' first two.
+TEST_CASE("random linkages of six families: every sensitivity against central differences (1e-6, 5e-6 dynamic)" *
+          doctest::test_suite("slow")) {
+  // 10 models per family and 2.5 to 4 parameters per model give well over
+  // 200 (model, parameter) pairs.
+  const int pairs = checkRandomLinkages(10);
   CHECK(pairs >= 200);
-  MESSAGE(models << " models, " << pairs << " (model, parameter) pairs");
+  MESSAGE(pairs << " (model, parameter) pairs of 60 models");
+}
+
+TEST_CASE("random linkages, two of each family: every sensitivity against central differences") {
+  CHECK(checkRandomLinkages(2) >= 50);  // 65 pairs
 }
 
 TEST_CASE("the issue's four-bar: a parameter-free crank and a ground pivot as parameter") {
@@ -144,7 +162,8 @@ TEST_CASE("every expression function: dual derivatives against central differenc
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> U(-2.0, 2.0);
   int checked = 0;
-  for (const auto& [name, f] : fns) {
+  for (const auto& [name_, f] : fns) {
+    const char* const name = name_;  // clang 14 lambdas capture no structured binding
     for (int trial = 0; trial < 20; ++trial) {
       const double xv = U(rng), yv = U(rng);
       for (int mask = 1; mask < 4; ++mask) {  // x a parameter, y a parameter, or both
