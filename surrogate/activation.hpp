@@ -36,4 +36,8 @@ class Activation final : public Layer<S> {
   ActivationKind k_;
 };
 
+// Compiled once, in instantiations.cpp, for the two scalars in use.
+extern template class Activation<float>;
+extern template class Activation<double>;
+
 }  // namespace mechsynth::surrogate

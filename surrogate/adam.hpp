@@ -64,4 +64,8 @@ class Adam {
   long t_ = 0;
 };
 
+// Compiled once, in instantiations.cpp, for the two scalars in use.
+extern template class Adam<float>;
+extern template class Adam<double>;
+
 }  // namespace mechsynth::surrogate

@@ -27,4 +27,8 @@ class Dense final : public Layer<S> {
   Seq<S> W_, b_;
 };
 
+// Compiled once, in instantiations.cpp, for the two scalars in use.
+extern template class Dense<float>;
+extern template class Dense<double>;
+
 }  // namespace mechsynth::surrogate

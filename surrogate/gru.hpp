@@ -96,4 +96,8 @@ class GRU final : public Layer<S> {
   Seq<S> W_, U_, b_;
 };
 
+// Compiled once, in instantiations.cpp, for the two scalars in use.
+extern template class GRU<float>;
+extern template class GRU<double>;
+
 }  // namespace mechsynth::surrogate

@@ -43,4 +43,8 @@ class MaxPool1D final : public Layer<S> {
   int pool_;
 };
 
+// Compiled once, in instantiations.cpp, for the two scalars in use.
+extern template class MaxPool1D<float>;
+extern template class MaxPool1D<double>;
+
 }  // namespace mechsynth::surrogate

@@ -51,4 +51,8 @@ class SeparableConv1D final : public Layer<S> {
   Seq<S> D_, P_, b_;
 };
 
+// Compiled once, in instantiations.cpp, for the two scalars in use.
+extern template class SeparableConv1D<float>;
+extern template class SeparableConv1D<double>;
+
 }  // namespace mechsynth::surrogate

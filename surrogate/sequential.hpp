@@ -88,4 +88,8 @@ Sequential<S> paperNetwork(const PaperNetworkOptions& o = {}) {
   return net;
 }
 
+// Compiled once, in instantiations.cpp, for the two scalars in use.
+extern template class Sequential<float>;
+extern template class Sequential<double>;
+
 }  // namespace mechsynth::surrogate
