@@ -25,33 +25,20 @@ endif()
 # Prefer the optimised SUNDIALS that scripts/build-sundials.sh makes from
 # Debian's source package; Debian's binary package (unoptimised) also works.
 set(MECHSYNTH_SUNDIALS_PREFIX "${PROJECT_SOURCE_DIR}/.deps/sundials" CACHE PATH "optimised SUNDIALS prefix")
-# libFuzzer builds of the three readers of user files: linkage, target CSV
-# and network (clang; see .ci/run). Each links only what its reader needs.
-find_package(Threads REQUIRED)
+# The command line's files share the header-only CLI11 and nlohmann-json,
+# whose code each file compiles again (CLI11 alone is 7 s a file at -O3):
+# compiled in batches, it is compiled once a batch.
+option(MECHSYNTH_UNITY "Compile the command line's files in batches (unity build)" ON)
 # SuiteSparse: KLU for the integrator's sparse solves, SuiteSparseQR (on
 # CHOLMOD's matrices) for the rank analysis of large models.
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)
 find_library(SPQR_LIBRARY spqr REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
-option(MECHSYNTH_FUZZ "Build only the fuzz targets (needs clang)" OFF)
-if(MECHSYNTH_FUZZ)
-  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-  include(GNUInstallDirs)
-  # the libraries instrumented too, so that the fuzzer sees their branches
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -g)
-  add_link_options(-fsanitize=fuzzer,address,undefined)
-  add_subdirectory(common)
-  add_subdirectory(multibody)  # only multibody_core: the model, its format and its equations, no SUNDIALS
-  add_subdirectory(surrogate)
-  add_executable(fuzz_linkage tests/fuzz/fuzz_linkage.cpp)
-  target_link_libraries(fuzz_linkage PRIVATE multibody_core)
-  add_executable(fuzz_target_csv tests/fuzz/fuzz_target_csv.cpp synth/synthesis/target_csv.cpp)
-  target_link_libraries(fuzz_target_csv PRIVATE multibody_core)
-  add_executable(fuzz_model_file tests/fuzz/fuzz_model_file.cpp)
-  target_link_libraries(fuzz_model_file PRIVATE surrogate)
-  return()
-endif()
+# libFuzzer targets for the three readers of user files (linkage, target CSV,
+# network), beside the rest of the build (clang; .ci/run builds them with the
+# sanitizers). Their libraries are instrumented for the fuzzer's coverage.
+option(MECHSYNTH_FUZZ "Add libFuzzer targets for the readers of user files (needs clang)" OFF)
 
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS idas nvecserial sunmatrixdense sunmatrixsparse sunlinsolklu
              HINTS "${MECHSYNTH_SUNDIALS_PREFIX}")
@@ -94,3 +81,6 @@ include(cmake/install.cmake)
 
 enable_testing()
 add_subdirectory(tests)
+if(MECHSYNTH_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

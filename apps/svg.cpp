@@ -19,7 +19,7 @@ std::string esc(const std::string& s) {
   }
   return o;
 }
-std::string fmt(double v) {
+std::string number(double v) {
   std::ostringstream os;
   os.precision(6);
   os << v;
@@ -83,7 +83,7 @@ void SvgCanvas::polyline(const std::vector<double>& x, const std::vector<double>
   std::ostringstream os;
   os << "<polyline " << style(s) << " stroke-linejoin=\"round\" points=\"";
   for (size_t k = 0; k < std::min(x.size(), y.size()); ++k)
-    if (std::isfinite(x[k]) && std::isfinite(y[k])) os << fmt(px(x[k])) << ',' << fmt(py(y[k])) << ' ';
+    if (std::isfinite(x[k]) && std::isfinite(y[k])) os << number(px(x[k])) << ',' << number(py(y[k])) << ' ';
   os << "\"/>\n";
   body_ += os.str();
 }
@@ -91,23 +91,23 @@ void SvgCanvas::polyline(const std::vector<double>& x, const std::vector<double>
 void SvgCanvas::polygon(const std::vector<double>& x, const std::vector<double>& y, const Style& s) {
   std::ostringstream os;
   os << "<polygon " << style(s) << " stroke-linejoin=\"round\" points=\"";
-  for (size_t k = 0; k < std::min(x.size(), y.size()); ++k) os << fmt(px(x[k])) << ',' << fmt(py(y[k])) << ' ';
+  for (size_t k = 0; k < std::min(x.size(), y.size()); ++k) os << number(px(x[k])) << ',' << number(py(y[k])) << ' ';
   os << "\"/>\n";
   body_ += os.str();
 }
 
 void SvgCanvas::circle(double x, double y, double r, const Style& s) {
-  body_ += "<circle cx=\"" + fmt(px(x)) + "\" cy=\"" + fmt(py(y)) + "\" r=\"" + fmt(r) + "\" " + style(s) + "/>\n";
+  body_ += "<circle cx=\"" + number(px(x)) + "\" cy=\"" + number(py(y)) + "\" r=\"" + number(r) + "\" " + style(s) + "/>\n";
 }
 
 void SvgCanvas::triangle(double x, double y, double size, const Style& s) {
   const double X = px(x), Y = py(y);
-  body_ += "<polygon points=\"" + fmt(X) + "," + fmt(Y) + " " + fmt(X - size) + "," + fmt(Y + 1.6 * size) + " " +
-           fmt(X + size) + "," + fmt(Y + 1.6 * size) + "\" " + style(s) + "/>\n";
+  body_ += "<polygon points=\"" + number(X) + "," + number(Y) + " " + number(X - size) + "," + number(Y + 1.6 * size) + " " +
+           number(X + size) + "," + number(Y + 1.6 * size) + "\" " + style(s) + "/>\n";
 }
 
 void SvgCanvas::text(double x, double y, const std::string& label, int size, const std::string& anchor) {
-  body_ += "<text x=\"" + fmt(px(x) + 4) + "\" y=\"" + fmt(py(y) - 4) + "\" font-size=\"" + std::to_string(size) +
+  body_ += "<text x=\"" + number(px(x) + 4) + "\" y=\"" + number(py(y) - 4) + "\" font-size=\"" + std::to_string(size) +
            "\" text-anchor=\"" + anchor + "\" font-family=\"sans-serif\">" + esc(label) + "</text>\n";
 }
 
@@ -120,13 +120,13 @@ void SvgCanvas::legend(const std::vector<std::pair<std::string, Style>>& entries
   for (const auto& e : entries) chars = std::max(chars, e.first.size());
   const double width = 40 + 6.6 * static_cast<double>(chars);
   const double x = std::max<double>(kLeft + 4, w_ - kRight - 6 - width);
-  body_ += "<rect x=\"" + fmt(x - 6) + "\" y=\"" + fmt(kTop + 2) + "\" width=\"" + fmt(width + 6) + "\" height=\"" +
-           fmt(16.0 * static_cast<double>(entries.size()) + 6) + "\" fill=\"white\" opacity=\"0.85\"/>\n";
+  body_ += "<rect x=\"" + number(x - 6) + "\" y=\"" + number(kTop + 2) + "\" width=\"" + number(width + 6) + "\" height=\"" +
+           number(16.0 * static_cast<double>(entries.size()) + 6) + "\" fill=\"white\" opacity=\"0.85\"/>\n";
   double y = kTop + 14;
   for (const auto& [label, s] : entries) {
-    body_ += "<line x1=\"" + fmt(x) + "\" y1=\"" + fmt(y - 4) + "\" x2=\"" + fmt(x + 24) + "\" y2=\"" + fmt(y - 4) +
+    body_ += "<line x1=\"" + number(x) + "\" y1=\"" + number(y - 4) + "\" x2=\"" + number(x + 24) + "\" y2=\"" + number(y - 4) +
              "\" " + style(s) + "/>\n";
-    body_ += "<text x=\"" + fmt(x + 30) + "\" y=\"" + fmt(y) + "\" font-size=\"12\" font-family=\"sans-serif\">" +
+    body_ += "<text x=\"" + number(x + 30) + "\" y=\"" + number(y) + "\" font-size=\"12\" font-family=\"sans-serif\">" +
              esc(label) + "</text>\n";
     y += 16;
   }
@@ -148,12 +148,12 @@ std::string SvgCanvas::str() const {
         const double X = px(vv);
         os << "<line x1=\"" << X << "\" y1=\"" << t << "\" x2=\"" << X << "\" y2=\"" << b
            << "\" stroke=\"#eee\"/>\n<text x=\"" << X << "\" y=\"" << b + 16
-           << "\" font-size=\"11\" text-anchor=\"middle\" font-family=\"sans-serif\">" << fmt(vv) << "</text>\n";
+           << "\" font-size=\"11\" text-anchor=\"middle\" font-family=\"sans-serif\">" << number(vv) << "</text>\n";
       } else {
         const double Y = py(vv);
         os << "<line x1=\"" << l << "\" y1=\"" << Y << "\" x2=\"" << r << "\" y2=\"" << Y
            << "\" stroke=\"#eee\"/>\n<text x=\"" << l - 6 << "\" y=\"" << Y + 4
-           << "\" font-size=\"11\" text-anchor=\"end\" font-family=\"sans-serif\">" << fmt(vv) << "</text>\n";
+           << "\" font-size=\"11\" text-anchor=\"end\" font-family=\"sans-serif\">" << number(vv) << "</text>\n";
       }
     }
   };
