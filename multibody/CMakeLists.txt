@@ -30,9 +30,6 @@ target_include_directories(multibody_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOU
 target_include_directories(multibody_core PRIVATE ${KLU_INCLUDE_DIR})
 target_link_libraries(multibody_core PUBLIC common Eigen3::Eigen PRIVATE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY})
 target_compile_options(multibody_core PRIVATE ${MECHSYNTH_WARNINGS})
-if(MECHSYNTH_FUZZ)
-  return()
-endif()
 
 # multibody: the IDAS session and the Simulator, and the analyses of runs.
 add_library(multibody

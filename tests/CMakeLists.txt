@@ -92,6 +92,6 @@ if(MECHSYNTH_MPI)
     list(GET pair 1 name)
     add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/${script}.sh $<TARGET_FILE:mechsynth>
                                   ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR})
-    set_tests_properties(${name} PROPERTIES TIMEOUT 300)
+    set_tests_properties(${name} PROPERTIES TIMEOUT 300 PROCESSORS 2)  # two ranks: the two cores
   endforeach()
 endif()
