@@ -27,6 +27,7 @@ add_executable(mechsynth_tests
   multibody/random_linkages.cpp
   common/test_atomic_file.cpp
   common/test_checksum.cpp
+  common/test_folder_lock.cpp
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
   surrogate/test_mixture.cpp

@@ -20,6 +20,7 @@
 
 #include "common/atomic_file.hpp"
 #include "common/checksum.hpp"
+#include "common/folder_lock.hpp"
 #include "synth/dataset/parameter_space.hpp"
 #include "common/progress.hpp"
 
@@ -296,12 +297,15 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   DatasetSummary sum;
   sum.requested = total;
   sum.chunks = nchunks;
-  // Rank 0 claims the folder (the others would race it on the same files);
-  // they wait to hear whether it could, and whether the job is done already.
+  // Rank 0 claims the folder (the others would race it on the same files)
+  // and holds its lock to the end; they wait to hear whether it could, and
+  // whether the job is done already.
   std::exception_ptr setUpError;
+  std::optional<common::FolderLock> folderLock;
   bool complete = false;
   if (ranks.root()) {
     try {
+      folderLock.emplace(dir.string(), "dataset run");
       complete = claimFolder(dir, chunks, job);
     } catch (...) {
       setUpError = std::current_exception();

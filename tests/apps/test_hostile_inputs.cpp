@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 #include "common/checksum.hpp"
+#include "common/folder_lock.hpp"
 #include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
@@ -242,6 +243,21 @@ TEST_CASE("hostile: damaged dataset files are refused by train and by a rerun of
   // The same folder twice would put the validation sets among the training sets.
   CHECK_SAYS(run(train + good.string() + " " + good.string()), 2, "is given twice");
   CHECK_SAYS(run(train + good.string() + " " + copy("again").string()), 2, "is in more than one of the folders");
+}
+
+TEST_CASE("hostile: a dataset run into a folder another run writes is refused at its start, exit 2") {
+  const std::string model = kExamples + "fourbar_paper.linkage";
+  const fs::path busy = scratch() / "busy";
+  const std::string job = "dataset " + model + " --random 20 --seed 3 --no-progress --out " + busy.string();
+  {
+    const mechsynth::common::FolderLock other(busy.string(), "test");  // as a run started before
+    const Run refused = run(job);
+    CHECK(refused.code == 2);
+    CHECK(refused.err.find("'" + busy.string() + "' is being written by another dataset run (process " +
+                           std::to_string(::getpid()) + ")") != std::string::npos);
+    CHECK_FALSE(fs::exists(busy / "job.json"));  // nothing of the refused run is left
+  }
+  CHECK(run(job).code == 0);  // the folder free again
 }
 
 TEST_CASE("hostile: a network trained for another model is refused where it is used, naming the difference") {
