@@ -25,6 +25,7 @@ add_library(multibody_core
   format/linkage_lexer.cpp
   format/linkage_parser.cpp
   format/linkage_writer.cpp
+  format/linkage_rewrite.cpp
 )
 target_include_directories(multibody_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
 target_include_directories(multibody_core PRIVATE ${KLU_INCLUDE_DIR})

@@ -20,8 +20,11 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "no output recorded: %s\n", r.summary.cause.c_str());
       return 3;
     }
+    // the first output point's columns, found by its name
+    const std::string first = model.points()[model.outputs().front().u()].name;
+    const int x = *model.outputColumn(first);
     const auto last = r.points.rows() - 1;
-    std::printf("%.17g %.17g\n", r.points(last, 0), r.points(last, 1));
+    std::printf("%.17g %.17g\n", r.points(last, x), r.points(last, x + 1));
     std::fprintf(stderr, "%s\n", r.summary.briefReport().c_str());
     return r.summary.ok() ? 0 : 3;
   } catch (const std::exception& e) {

@@ -10,6 +10,7 @@
 
 #include <cmath>
 
+#include <Eigen/Core>  // before AutoDiff, which does not include it
 #include <unsupported/Eigen/AutoDiff>
 
 #include "multibody/elements/body_frames.hpp"

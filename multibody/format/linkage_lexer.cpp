@@ -11,6 +11,7 @@ std::vector<Token> tokenize(std::string_view s, const std::string& file) {
   int line = 1, col = 1;
   size_t i = 0;
   auto at = [&] { return SourceLocation{line, col}; };
+  auto push = [&](Token::Kind kind, std::string text, double number) { out.push_back({kind, std::move(text), number, at(), i}); };
   auto advance = [&](size_t n) {
     i += n;
     col += static_cast<int>(n);
@@ -22,7 +23,7 @@ std::vector<Token> tokenize(std::string_view s, const std::string& file) {
     const char c = s[i];
     if (lineEnd(i)) {
       // Consecutive ends of lines are one token: blank lines cost no memory.
-      if (out.empty() || out.back().kind != Token::Kind::EndOfLine) out.push_back({Token::Kind::EndOfLine, "", 0.0, at()});
+      if (out.empty() || out.back().kind != Token::Kind::EndOfLine) push(Token::Kind::EndOfLine, "", 0.0);
       ++i;
       ++line;
       col = 1;
@@ -33,7 +34,7 @@ std::vector<Token> tokenize(std::string_view s, const std::string& file) {
     } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
       size_t j = i;
       while (j < s.size() && (std::isalnum(static_cast<unsigned char>(s[j])) || s[j] == '_')) ++j;
-      out.push_back({Token::Kind::Name, std::string(s.substr(i, j - i)), 0.0, at()});
+      push(Token::Kind::Name, std::string(s.substr(i, j - i)), 0.0);
       advance(j - i);
     } else if (std::isdigit(static_cast<unsigned char>(c)) ||
                (c == '.' && i + 1 < s.size() && std::isdigit(static_cast<unsigned char>(s[i + 1])))) {
@@ -55,13 +56,13 @@ std::vector<Token> tokenize(std::string_view s, const std::string& file) {
       const auto r = std::from_chars(s.data() + i, s.data() + j, v);
       if (r.ec != std::errc() || !std::isfinite(v))
         throw LinkageError(file, at(), "number '" + std::string(s.substr(i, j - i)) + "' is out of range");
-      out.push_back({Token::Kind::Number, std::string(s.substr(i, j - i)), v, at()});
+      push(Token::Kind::Number, std::string(s.substr(i, j - i)), v);
       advance(j - i);
     } else if (c == '.' && i + 1 < s.size() && s[i + 1] == '.') {
-      out.push_back({Token::Kind::Punct, "..", 0.0, at()});
+      push(Token::Kind::Punct, "..", 0.0);
       advance(2);
     } else if (std::string_view("()[],=+-*/.@").find(c) != std::string_view::npos) {
-      out.push_back({Token::Kind::Punct, std::string(1, c), 0.0, at()});
+      push(Token::Kind::Punct, std::string(1, c), 0.0);
       advance(1);
     } else {
       const bool printable = std::isprint(static_cast<unsigned char>(c));
@@ -70,8 +71,8 @@ std::vector<Token> tokenize(std::string_view s, const std::string& file) {
                                    : "unexpected byte " + std::to_string(static_cast<unsigned char>(c)));
     }
   }
-  out.push_back({Token::Kind::EndOfLine, "", 0.0, at()});
-  out.push_back({Token::Kind::EndOfFile, "", 0.0, at()});
+  push(Token::Kind::EndOfLine, "", 0.0);
+  push(Token::Kind::EndOfFile, "", 0.0);
   return out;
 }
 

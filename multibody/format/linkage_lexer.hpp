@@ -26,6 +26,7 @@ struct Token {
   std::string text;     ///< the name or punctuation ("..", "(", "@", ...)
   double number = 0.0;  ///< Number
   SourceLocation at;
+  size_t offset = 0;    ///< where the token starts in the text [bytes]
   bool is(const char* p) const { return kind == Kind::Punct && text == p; }
   bool isName(const char* n) const { return kind == Kind::Name && text == n; }
 };

@@ -138,7 +138,7 @@ class Cursor {
  private:
   const Token& endToken() const {
     static thread_local Token end;
-    end = {Token::Kind::EndOfLine, "", 0.0, t_.empty() ? SourceLocation{} : t_.back().at};
+    end = {Token::Kind::EndOfLine, "", 0.0, t_.empty() ? SourceLocation{} : t_.back().at, t_.empty() ? 0 : t_.back().offset};
     if (!t_.empty()) end.at.col += static_cast<int>(t_.back().text.size());
     return end;
   }

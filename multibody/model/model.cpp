@@ -66,6 +66,13 @@ std::optional<PointIndex> Model::findPoint(const std::string& name) const {
   if (auto k = findByName(points_, name)) return PointIndex(*k);
   return std::nullopt;
 }
+std::optional<int> Model::outputColumn(const std::string& point) const {
+  const auto p = findPoint(point);
+  if (!p) return std::nullopt;
+  const auto it = std::find(outputs_.begin(), outputs_.end(), *p);
+  if (it == outputs_.end()) return std::nullopt;
+  return 2 * static_cast<int>(it - outputs_.begin());
+}
 std::optional<BodyIndex> Model::findBody(const std::string& name) const {
   if (auto k = findByName(bodies_, name)) return BodyIndex(*k);
   return std::nullopt;

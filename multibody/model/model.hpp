@@ -228,6 +228,10 @@ class Model {
     return {gravity_.x.eval<double>(p), gravity_.y.eval<double>(p)};
   }
   const std::vector<PointIndex>& outputs() const { return outputs_; }
+  /// The column of SimulationResult::points (and dpoints) holding the x of
+  /// the output point named `point` (its y is the next); nullopt if the
+  /// model outputs no point of that name.
+  std::optional<int> outputColumn(const std::string& point) const;
   const TimeSpan& span() const { return span_; }
   const std::string& lengthUnit() const { return length_unit_; }
   /// The unit angles are shown in ("deg" or "rad"); internally always radians.

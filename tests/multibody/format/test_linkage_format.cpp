@@ -4,6 +4,9 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include <random>
 
@@ -124,6 +127,40 @@ TEST_CASE("every example: write -> read is a fixed point and simulates the same"
     CHECK_MESSAGE((ra.q - rb.q).cwiseAbs().maxCoeff() < 1e-9, name);
   }
   CHECK(examples >= 15);
+}
+
+TEST_CASE("every example: a design written as the user wrote it, only the parameters' values changed") {
+  int rewritten = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(MECHSYNTH_SOURCE_DIR) + "/examples")) {
+    if (entry.path().extension() != ".linkage") continue;
+    const std::string name = entry.path().stem().string();
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const Model m = parseLinkage(text, name);
+    if (m.np() == 0) continue;
+    std::vector<double> p;  // every value moved, to a number without a short decimal
+    for (const auto& q : m.parameters()) p.push_back(q.lower + (q.upper - q.lower) * (q.nominal > q.lower ? 0.371 : 0.629));
+    const auto out = rewriteParameterValues(text, name, m, p);
+    REQUIRE_MESSAGE(out, name);
+    // the same model as the one written whole at p, and the same text on every line but the params'
+    const Model back = parseLinkage(*out, name);
+    CHECK_MESSAGE(writeLinkage(back) == writeLinkage(m, p), name);
+    std::istringstream a(text), b(*out);
+    int changed = 0;
+    for (std::string la, lb; std::getline(a, la) && std::getline(b, lb);) {
+      if (la == lb) continue;
+      CHECK_MESSAGE(la.find("param") != std::string::npos, name << ": " << la << " became " << lb);
+      ++changed;
+    }
+    CHECK_MESSAGE(changed <= m.np(), name);
+    ++rewritten;
+  }
+  CHECK(rewritten >= 10);
+  // a value the range refuses is not written (the caller writes the model whole)
+  const Model m = parseLinkage(kFourBar, "four-bar");
+  std::vector<double> p = m.nominal();
+  p[0] = m.parameters()[0].upper + 1.0;
+  CHECK_FALSE(rewriteParameterValues(kFourBar, "four-bar", m, p));
 }
 
 TEST_CASE("deep input: long chains of points in reverse order, huge sums and deep expression trees never overflow the stack") {

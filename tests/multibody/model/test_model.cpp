@@ -7,6 +7,7 @@
 
 #include "multibody/model/geometry.hpp"
 #include "multibody/builder/model_builder.hpp"
+#include "multibody/format/linkage_format.hpp"
 #include "multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;
@@ -141,4 +142,28 @@ TEST_CASE("simulator options are validated") {
   o.times = {0.0, 1.0, 0.5};
   CHECK(!o.isValid(&why));
   CHECK(why == "output times must increase strictly");
+}
+
+TEST_CASE("an output's columns by its name: x at 2k, y beside it, as the run records them") {
+  const Model m = mechsynth::multibody::parseLinkage(R"(
+units length mm angle deg time s
+point O = (0, 0)
+point A = (0, -100)
+point B = (50, -100)
+body arm O A B
+revolute O ground arm
+drive arm angle = 30 * t
+simulate t = 0 .. 1 samples 5
+output B A
+)", "<two outputs>");
+  REQUIRE(m.outputColumn("B"));
+  CHECK(*m.outputColumn("B") == 0);
+  CHECK(*m.outputColumn("A") == 2);
+  CHECK_FALSE(m.outputColumn("O"));     // a point, not an output
+  CHECK_FALSE(m.outputColumn("nope"));  // no such point
+  const SimulationResult r = Simulator(m, {}).run(m.nominal());
+  const int a = *m.outputColumn("A");
+  const double turn = 30.0 * std::acos(-1.0) / 180.0;  // the arm turns 30 deg in 1 s
+  CHECK(r.points(4, a) == doctest::Approx(100 * std::sin(turn)).epsilon(1e-6));
+  CHECK(r.points(4, a + 1) == doctest::Approx(-100 * std::cos(turn)).epsilon(1e-6));
 }
