@@ -8,6 +8,7 @@ add_library(synth
   dataset/dataset.cpp
   synthesis/simulator_physics.cpp
   synthesis/synthesis.cpp
+  synthesis/standard_errors.cpp
   synthesis/path_defects.cpp
   synthesis/cognates.cpp
   synthesis/minima.cpp

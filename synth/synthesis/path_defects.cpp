@@ -175,7 +175,8 @@ Eigen::Vector2d transmissionCosines(const multibody::Model& m, const FourBarShap
 std::vector<std::string> PathDefects::warnings() const {
   std::vector<std::string> w;
   if (!order_ok) w.push_back("the points are not visited in their order within one cycle");
-  if (!circuit_ok) w.push_back("the motion does not complete the cycle on one circuit");
+  if (!circuit_ok)
+    w.push_back(closed_loop ? "the motion does not complete the cycle on one circuit" : "the motion does not complete its span");
   if (min_transmission_deg && *min_transmission_deg < 10.0) {
     std::ostringstream os;
     os << "near a dead centre: the smallest transmission angle is " << *min_transmission_deg
@@ -193,7 +194,9 @@ std::vector<std::string> PathDefects::warnings() const {
 
 std::string PathDefects::text() const {
   std::ostringstream os;
-  os << "order " << (order_ok ? "kept" : "defect") << ", circuit " << (circuit_ok ? "one" : "defect");
+  os << "order " << (order_ok ? "kept" : "defect");
+  if (closed_loop) os << (circuit_ok ? ", one circuit" : ", circuit defect");
+  else if (!circuit_ok) os << ", the motion stops short";
   if (grashof) os << ", " << *grashof;
   if (min_transmission_deg) os << ", smallest transmission angle " << *min_transmission_deg << " deg";
   return os.str();
@@ -208,6 +211,8 @@ PathDefects pathDefects(const multibody::Model& m, std::span<const double> p, do
   multibody::Simulator sim(m, o);
   const multibody::SimulationResult r = sim.run(p);
   d.circuit_ok = r.summary.ok();
+  // independent loops of the joint graph: its edges less its nodes (ground among them) plus one
+  d.closed_loop = m.joints().size() + m.prismatics().size() >= m.bodies().size();
   const auto shape = fourBarShape(m);
   if (!shape) return d;
   const FourBarLinks links = fourBarLinks(m, *shape, p);

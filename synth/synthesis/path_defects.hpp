@@ -72,6 +72,7 @@ struct PathDefects {
   bool order_ok = true;        ///< the points in their order within one cycle
   double order_excess = 0;     ///< how far beyond one cycle they spread [s]
   bool circuit_ok = true;      ///< one assembly branch throughout (false: the run ended singular)
+  bool closed_loop = true;     ///< the joints close a loop (an open chain has no circuits to keep)
   std::optional<std::string> grashof;  ///< a four-bar's class
   bool grashof_crank = false;  ///< a Grashof crank-rocker
   std::optional<double> min_transmission_deg;  ///< a four-bar's smallest transmission angle over the span

@@ -1012,7 +1012,9 @@ SynthesisResult synthesise(TrajectoryObjective& f, Method method, const SolverOp
   }
   if (nearest && f.timing()) throw std::invalid_argument("a trajectory index serves timed targets; this one is a path");
   if (networked && (net || (!index && !nearest))) {  // an index alone serves its kind of target
-    if (!net) throw std::invalid_argument("the " + r.method + " method needs a trained network (--surrogate) or a path index");
+    if (!net)
+      throw std::invalid_argument("the " + r.method + " method needs a trained network (--network) or a path index; " +
+                                  "the global and local methods need neither");
     requireNetworkFor(*net, f.model());
     if (f.timing() && !net->path)
       throw std::invalid_argument("the " + r.method + " method on a path without timing needs a path network "

@@ -1,6 +1,7 @@
 #include "synth/synthesis/target_csv.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <sstream>
 #include <utility>
@@ -30,10 +31,28 @@ std::vector<std::pair<std::string, int>> splitCsv(const std::string& line, size_
   return cells;
 }
 
+enum class Column { Time, X, Y, Other };
+
+// A header cell's role: case aside, "t" or "time" the instant, "x" and "y" the point.
+Column columnOf(std::string name) {
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (name == "t" || name == "time") return Column::Time;
+  if (name == "x") return Column::X;
+  if (name == "y") return Column::Y;
+  return Column::Other;
+}
+
+std::string joined(const std::vector<std::pair<std::string, int>>& cells) {
+  std::string out;
+  for (const auto& c : cells) out += (out.empty() ? "'" : ", '") + c.first + "'";
+  return out;
+}
+
 }  // namespace
 
 TargetPoints parseTarget(const std::string& text, const std::string& path, const multibody::TimeSpan* span) {
-  std::istringstream in(text);
+  const bool bom = text.rfind("\xEF\xBB\xBF", 0) == 0;  // a UTF-8 byte-order mark, as spreadsheets write
+  std::istringstream in(bom ? text.substr(3) : text);
   auto fail = [&](int line, int col, const std::string& msg) -> TargetPoints {
     throw multibody::LinkageError(path, {line, col}, msg);
   };
@@ -48,13 +67,21 @@ TargetPoints parseTarget(const std::string& text, const std::string& path, const
   if (!any) return fail(std::max(lineNo, 1), 1, "the target file is empty (expected a header t,x,y and rows)");
   const auto head = splitCsv(line, kMostColumns + 1);
   if (head.size() > kMostColumns) return fail(lineNo, 1, "the header has more than 10000 columns");
-  for (size_t k = 0; k < head.size(); ++k) {
-    if (head[k].first == "t") ct = static_cast<int>(k);
-    if (head[k].first == "x") cx = static_cast<int>(k);
-    if (head[k].first == "y") cy = static_cast<int>(k);
-  }
-  if (cx < 0 || cy < 0) return fail(lineNo, 1, "the header must name the columns x and y (and t for a timed target)");
   TargetPoints tp;
+  for (size_t k = 0; k < head.size(); ++k) {
+    const Column role = columnOf(head[k].first);
+    int* slot = role == Column::Time ? &ct : role == Column::X ? &cx : role == Column::Y ? &cy : nullptr;
+    if (!slot) {
+      tp.ignored.push_back(head[k].first);
+      continue;
+    }
+    if (*slot >= 0)
+      return fail(lineNo, head[k].second,
+                  "a second column '" + head[k].first + "' (the first is '" + head[static_cast<size_t>(*slot)].first + "')");
+    *slot = static_cast<int>(k);
+  }
+  if (cx < 0 || cy < 0)
+    return fail(lineNo, 1, "the header must name the columns x and y (and t for a timed target); it names " + joined(head));
   tp.timed = ct >= 0;
   std::vector<int> rows;  // each point's line
   while (std::getline(in, line)) {

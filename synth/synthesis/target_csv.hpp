@@ -1,5 +1,5 @@
-// Target trajectories as CSV: a header naming the columns t, x and y (any
-// order, other columns ignored), then one point per row. Without a t column
+// Target trajectories as CSV: a header naming the columns t (or time), x and
+// y (any order and case, other columns ignored), then one point per row. Without a t column
 // the target is a path: points in the order the mechanism must pass them,
 // at instants the synthesis finds (free timing).
 #pragma once
@@ -15,6 +15,7 @@ struct TargetPoints {
   std::vector<double> t, x, y;  ///< t empty for a path without timing
   bool timed = true;   ///< false: a path, its instants free
   bool dense = false;  ///< the model's own sample instants (what a surrogate needs)
+  std::vector<std::string> ignored;  ///< the header's other columns, in order
   size_t size() const { return x.size(); }
 };
 

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "multibody/format/linkage_format.hpp"
+#include "synth/synthesis/standard_errors.hpp"
 #include "synth/synthesis/synthesis.hpp"
 
 using namespace mechsynth;
@@ -80,4 +81,83 @@ TEST_CASE("synth identifies stiffness and damping from a free motion: the dynami
 
 TEST_CASE("synth identifies stiffness and damping from a free motion: a damped pendulum on a spring") {
   identify(multibody::parseLinkage(kDampedPendulum, "damped_pendulum.linkage"), 42);
+}
+
+// The standard errors' meaning, checked by what they predict: the spread of
+// the estimates over many noisy measurements of one motion. 24 noise draws
+// (sigma 0.5 mm on each coordinate) on each of three seeds: the sample
+// standard deviation of k and of c against the mean reported error, within
+// a factor [0.6, 1.6] (that of 24 draws lies within about 0.7 to 1.3 of the
+// true one at two sigma).
+TEST_CASE("identification: the standard errors predict the spread of the estimates over noisy motions" *
+          doctest::test_suite("slow")) {
+  const multibody::Model m = multibody::parseLinkage(kDampedPendulum, "damped_pendulum.linkage");
+  const int ik = m.findParameter("k")->value, ic = m.findParameter("c")->value;
+  std::vector<double> truth = m.nominal();
+  truth[static_cast<size_t>(ik)] = 42.0, truth[static_cast<size_t>(ic)] = 0.8;
+  multibody::Simulator sim(m, {});
+  const auto run = sim.run(truth);
+  REQUIRE(run.summary.ok());
+  synth::DesignSpace design = synth::DesignSpace::all(m);
+  design.index = {ik, ic};
+  design.lower = {5, 0.05};
+  design.upper = {80, 2};
+  for (const std::uint64_t seed : {7u, 8u, 9u}) {  // three noise streams: no one seed's luck
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 0.5);
+    const int draws = 24;
+    std::vector<double> ks, cs;
+    double errK = 0, errC = 0;
+    for (int d = 0; d < draws; ++d) {
+      synth::TargetPoints target;
+      for (Eigen::Index k = 0; k < run.points.rows(); ++k)
+        target.t.push_back(run.t(k)), target.x.push_back(run.points(k, 0) + noise(rng)),
+            target.y.push_back(run.points(k, 1) + noise(rng));
+      synth::TrajectoryObjective f(m, design, target);
+      const auto r = synth::synthesise(f, synth::Method::Local, synth::SolverOptions{});
+      const auto se = synth::standardErrors(f, r.design);
+      REQUIRE(se);
+      ks.push_back(r.design[0]), cs.push_back(r.design[1]);
+      errK += (*se)[0] / draws, errC += (*se)[1] / draws;
+    }
+    auto deviation = [](const std::vector<double>& v) {
+      double mean = 0, s = 0;
+      for (double x : v) mean += x / static_cast<double>(v.size());
+      for (double x : v) s += (x - mean) * (x - mean) / static_cast<double>(v.size() - 1);
+      return std::sqrt(s);
+    };
+    const double spreadK = deviation(ks), spreadC = deviation(cs);
+    MESSAGE("seed " << seed << ": k spread " << spreadK << ", mean standard error " << errK << "; c spread " << spreadC
+                    << ", " << errC);
+    CHECK(spreadK / errK > 0.6);
+    CHECK(spreadK / errK < 1.6);
+    CHECK(spreadC / errC > 0.6);
+    CHECK(spreadC / errC < 1.6);
+  }
+}
+
+TEST_CASE("identification: no standard errors for a path, and none where the Jacobian loses rank") {
+  const multibody::Model m = multibody::parseLinkage(kDampedPendulum, "damped_pendulum.linkage");
+  const auto run = multibody::Simulator(m, {}).run(m.nominal());
+  REQUIRE(run.summary.ok());
+  synth::TargetPoints path;
+  path.timed = false;
+  for (Eigen::Index k = 0; k < run.points.rows(); k += 60) path.x.push_back(run.points(k, 0)), path.y.push_back(run.points(k, 1));
+  synth::DesignSpace design = synth::DesignSpace::all(m);
+  synth::TrajectoryObjective untimed(m, design, path);
+  CHECK_FALSE(synth::standardErrors(untimed, untimed.withInstants(m.nominal())));
+  // a variable the motion does not depend on: J^T J singular
+  const multibody::Model idle = multibody::parseLinkage(std::string(kDampedPendulum) + "param unused = 1 in [0, 2]\n", "idle");
+  synth::TargetPoints timed;
+  for (Eigen::Index k = 0; k < run.points.rows(); ++k)
+    timed.t.push_back(run.t(k)), timed.x.push_back(run.points(k, 0)), timed.y.push_back(run.points(k, 1));
+  synth::DesignSpace both = synth::DesignSpace::all(idle);
+  both.index = {idle.findParameter("k")->value, idle.findParameter("unused")->value};
+  both.lower = {5, 0};
+  both.upper = {80, 2};
+  synth::TrajectoryObjective flat(idle, both, timed);
+  CHECK_FALSE(synth::standardErrors(flat, std::vector<double>{30, 1}));
+  both.index.pop_back(), both.lower.pop_back(), both.upper.pop_back();
+  synth::TrajectoryObjective alone(idle, both, timed);
+  CHECK(synth::standardErrors(alone, std::vector<double>{30}));
 }

@@ -118,3 +118,14 @@ TEST_CASE("a D-shaped foot path with min-transmission=20: at least 3 distinct de
   CHECK(r.solutions.front().rmse == doctest::Approx(r.rmse).epsilon(1e-3));  // r.rmse holds the penalty rows too
   CHECK(r.termination.find("round 1") != std::string::npos);
 }
+
+TEST_CASE("defects speak of circuits only where the joints close a loop") {
+  const multibody::Model pendulum = multibody::loadLinkage(kDir + "pendulum.linkage");
+  const synth::PathDefects open = synth::pathDefects(pendulum, pendulum.nominal(), 0.0);
+  CHECK_FALSE(open.closed_loop);
+  CHECK(open.text() == "order kept");
+  const multibody::Model fourbar = multibody::loadLinkage(kDir + "fourbar_paper.linkage");
+  const synth::PathDefects closed = synth::pathDefects(fourbar, fourbar.nominal(), 0.0);
+  CHECK(closed.closed_loop);
+  CHECK(closed.text().rfind("order kept, one circuit, ", 0) == 0);
+}

@@ -109,7 +109,20 @@ TEST_CASE("target files: t, x, y columns in any order, errors name file, line an
   CHECK(ok.x == std::vector<double>{1, 3});
   CHECK(ok.y == std::vector<double>{2, 4});
   const std::string noY = write("noy.csv", "t,x\n0,1\n");
-  CHECK_THROWS_WITH_AS(synth::readTarget(noY), (noY + ":1:1: the header must name the columns x and y (and t for a timed target)").c_str(),
+  CHECK_THROWS_WITH_AS(synth::readTarget(noY),
+                       (noY + ":1:1: the header must name the columns x and y (and t for a timed target); it names 't', 'x'").c_str(),
+                       multibody::LinkageError);
+  // the names in any case, "time" for t, a spreadsheet's byte-order mark; other columns listed
+  const auto spelled = synth::readTarget(write("spelled.csv", "\xEF\xBB\xBFTime, X ,Y,note\n0,1,2,a\n0.5,3,4,b\n"));
+  CHECK(spelled.timed);
+  CHECK(spelled.t == std::vector<double>{0, 0.5});
+  CHECK(spelled.x == std::vector<double>{1, 3});
+  CHECK(spelled.ignored == std::vector<std::string>{"note"});
+  const auto path = synth::readTarget(write("path.csv", "time_s,x,y\n0,1,2\n1,3,4\n2,5,7\n"));
+  CHECK_FALSE(path.timed);
+  CHECK(path.ignored == std::vector<std::string>{"time_s"});
+  const std::string twice = write("twice.csv", "t,x,X,y\n0,1,1,2\n");
+  CHECK_THROWS_WITH_AS(synth::readTarget(twice), (twice + ":1:5: a second column 'X' (the first is 'x')").c_str(),
                        multibody::LinkageError);
   const std::string bad = write("bad.csv", "t,x,y\n0,1,2\n0.5, 1.5x ,3\n");
   CHECK_THROWS_WITH_AS(synth::readTarget(bad), (bad + ":3:5: '1.5x' is not a number").c_str(), multibody::LinkageError);
