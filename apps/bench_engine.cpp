@@ -209,8 +209,9 @@ void addBenchCommand(CLI::App& app) {
   engine->add_option("--cases", opt->cases, "random non-singular parameter sets")->check(CLI::Range(1, 100000));
   engine->add_option("--repeats", opt->repeats, "timings per set (the best is kept)")->check(CLI::Range(1, 100));
   engine->add_option("--seed", opt->seed, "random seed");
-  engine->add_option("--tol", opt->tol, "IDAS rtol, atol rtol times the model's size (the training physics term uses 1e-6)")
+  engine->add_option("--rtol", opt->tol, "IDAS rtol, atol rtol times the model's size (the training physics term uses 1e-6)")
       ->check(CLI::PositiveNumber);
+  addOldSpelling(engine, "--tol", "--rtol", opt->tol)->check(CLI::PositiveNumber);
   engine->add_option("--cpu", opt->cpu, "the core to run on (default: the one it starts on)")->check(CLI::NonNegativeNumber);
   engine->callback([opt] {
     const int rc = runEngineBench(*opt);

@@ -1,6 +1,7 @@
 // Subcommands of the mechsynth command line, one file each.
 #pragma once
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -13,6 +14,16 @@ struct ExitError : std::runtime_error {
   ExitError(int code_, const std::string& message) : std::runtime_error(message), code(code_) {}
   int code;
 };
+
+/// An option's old spelling, kept for a release: hidden from the help, it
+/// sets the same value as `new_name` and says so on stderr.
+template <class T>
+CLI::Option* addOldSpelling(CLI::App* cmd, const std::string& old_name, const std::string& new_name, T& value) {
+  return cmd->add_option(old_name, value)->group("")->each([old_name, new_name](const std::string&) {
+    std::fprintf(stderr, "note: %s is now %s; the old spelling goes in the next release\n", old_name.c_str(),
+                 new_name.c_str());
+  });
+}
 
 /// `mechsynth bench engine`: engine speed against the closed form.
 void addBenchCommand(CLI::App& app);

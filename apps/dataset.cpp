@@ -82,8 +82,9 @@ void addDatasetCommand(CLI::App& app) {
   cmd->add_option("--shard", c->shard, "K/M: only the sets whose number is K mod M");
   cmd->add_option("--limit", c->opt.limit, "at most N sets of the shard")->check(CLI::NonNegativeNumber);
   cmd->add_option("--chunk", c->opt.chunk, "sets per resumable chunk")->check(CLI::Range(1, 10000000));
-  cmd->add_option("--tol", c->tol, "IDAS rtol, atol rtol times the model's size (default 3e-7: within 3e-5 mm of the closed form)")
+  cmd->add_option("--rtol", c->tol, "IDAS rtol, atol rtol times the model's size (default 3e-7: within 3e-5 mm of the closed form)")
       ->check(CLI::PositiveNumber);
+  addOldSpelling(cmd, "--tol", "--rtol", c->tol)->check(CLI::PositiveNumber);
   cmd->add_flag("--keep-chunks", c->opt.keep_chunks, "keep the chunk files after joining them");
   cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
   cmd->callback([c] { runDataset(*c); });

@@ -1,6 +1,8 @@
-// `mechsynth synth MODEL --target T.csv --method M [--surrogate NET] [--out FIT.linkage]
+// `mechsynth synth MODEL --target T.csv --method M [--network NET] [--out FIT.linkage]
 // [--svg FIT.svg] [--json FIT.json]`: the mechanism whose first output point
 // follows the target (synth/synthesis/synthesis.hpp).
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -13,9 +15,11 @@
 #include "apps/overlay_svg.hpp"
 #include "multibody/format/linkage_format.hpp"
 #include "common/atomic_file.hpp"
+#include "common/bounded_read.hpp"
 #include "synth/synthesis/cognates.hpp"
 #include "synth/synthesis/distinct_mechanisms.hpp"
 #include "synth/synthesis/path_index.hpp"
+#include "synth/synthesis/standard_errors.hpp"
 #include "synth/synthesis/synthesis.hpp"
 
 namespace mechsynth::apps {
@@ -30,12 +34,6 @@ struct SynthCommand {
   std::string timing;  ///< "free", "given" or empty: free exactly when the target has no column t
   std::vector<std::string> require;  ///< "grashof-crank"
 };
-
-int parameterIndex(const multibody::Model& m, const std::string& name, const std::string& what) {
-  const auto p = m.findParameter(name);
-  if (!p) throw ExitError(2, what + ": the model has no parameter '" + name + "'");
-  return static_cast<int>(p->u());
-}
 
 nlohmann::json summaryJson(const synth::SynthesisResult& r, const multibody::Model& m) {
   nlohmann::json j{{"method", r.method},          {"algorithm", r.algorithm}, {"objective", r.objective},
@@ -88,6 +86,35 @@ nlohmann::json cognatesJson(const multibody::Model& m, const std::vector<double>
   return out;
 }
 
+// What is legal but suspect in a result: a variable on its bound (the best
+// design may lie beyond it) and a fit far from the target (a misfit of more
+// than 5 % of the target's size is no design a user asked for).
+std::vector<std::string> resultWarnings(const multibody::Model& m, const synth::DesignSpace& d,
+                                        const synth::TargetPoints& target, const synth::SynthesisResult& r) {
+  std::vector<std::string> w;
+  for (size_t k = 0; k < d.index.size(); ++k) {
+    const std::string& name = m.parameters()[static_cast<size_t>(d.index[k])].name;
+    const double width = d.upper[k] - d.lower[k], v = r.design[k];
+    const bool low = v <= d.lower[k] + 1e-6 * width, high = v >= d.upper[k] - 1e-6 * width;
+    if (!low && !high) continue;
+    std::ostringstream os;
+    os << name << " = " << v << " ends on its " << (low ? "lower" : "upper") << " bound of [" << d.lower[k] << ", "
+       << d.upper[k] << "]: the best design may lie beyond it (--bound " << name << "=LO:HI)";
+    w.push_back(os.str());
+  }
+  const auto [xlo, xhi] = std::minmax_element(target.x.begin(), target.x.end());
+  const auto [ylo, yhi] = std::minmax_element(target.y.begin(), target.y.end());
+  const double size = std::hypot(*xhi - *xlo, *yhi - *ylo);
+  if (!r.singular && size > 0 && r.rmse > 0.05 * size) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "the fit is far from the target: RMSE " << r.rmse << " " << m.lengthUnit() << ", " << 100 * r.rmse / size
+       << " % of the target's size";
+    w.push_back(os.str());
+  }
+  return w;
+}
+
 int runSynth(SynthCommand& c) {
   const multibody::Model model = multibody::loadLinkage(c.model);
   synth::DesignSpace d = synth::DesignSpace::all(model);
@@ -118,11 +145,24 @@ int runSynth(SynthCommand& c) {
       const int k = parameterIndex(model, s.substr(0, eq), "--start");
       const auto it = std::find(d.index.begin(), d.index.end(), k);
       if (it == d.index.end()) throw ExitError(2, "--start " + s + ": not a design variable");
-      x[static_cast<size_t>(it - d.index.begin())] = parseNumber(s.substr(eq + 1), "--start");
+      const auto i = static_cast<size_t>(it - d.index.begin());
+      x[i] = parseNumber(s.substr(eq + 1), "--start");
+      if (x[i] < d.lower[i] || x[i] > d.upper[i]) {
+        std::ostringstream msg;
+        msg << "--start " << s << ": outside the bounds [" << d.lower[i] << ", " << d.upper[i] << "] of '"
+            << s.substr(0, eq) << "' (--bound NAME=LO:HI moves them)";
+        throw ExitError(2, msg.str());
+      }
     }
     c.opt.start = x;
   }
   synth::TargetPoints target = synth::readTarget(c.target, &model.span());
+  if (!target.timed && !target.ignored.empty()) {  // a time column under another name would make it a path
+    std::cerr << "note: " << c.target << " has no column t (or time), so its points are a path whose timing is free;"
+              << " its other columns are ignored:";
+    for (const auto& name : target.ignored) std::cerr << " '" << name << "'";
+    std::cerr << "\n";
+  }
   if (c.timing == "free" && target.timed) target.t.clear(), target.timed = false;  // the path alone
   if (c.timing == "given" && !target.timed)
     throw ExitError(2, c.target + ": --timing given needs a column t (the target has x and y only)");
@@ -144,11 +184,13 @@ int runSynth(SynthCommand& c) {
   }
   synth::Method method;
   try {
-    // a path without a network or an index: the global search
-    method = synth::parseMethod(!c.method.empty() ? c.method : target.timed || net || index ? "hybrid" : "global");
+    // The hybrid with a network or an index to start from, the global search without.
+    method = synth::parseMethod(!c.method.empty() ? c.method : net || index ? "hybrid" : "global");
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
+  if (c.method.empty() && !net && !index)
+    std::cerr << "note: no network (--network) or path index (--index): the global search (--method global)\n";
   std::unique_ptr<synth::TrajectoryObjective> f;
   synth::SynthesisResult r;
   try {
@@ -166,8 +208,13 @@ int runSynth(SynthCommand& c) {
     std::cout << target.size() << " target points";
   std::cout << ", " << r.simulator_calls << " simulator calls, " << r.wall_s * 1e3 << " ms; " << r.termination << "\n";
   std::cout << "  SSE " << r.sse << " mm^2\n";
-  for (size_t k = 0; k < d.index.size(); ++k)
-    std::cout << "  " << model.parameters()[static_cast<size_t>(d.index[k])].name << " = " << r.design[k] << "\n";
+  // a timed fit: each variable with its standard error from the exact Jacobian
+  const auto errors = r.singular ? std::nullopt : synth::standardErrors(*f, r.design);
+  for (size_t k = 0; k < d.index.size(); ++k) {
+    std::cout << "  " << model.parameters()[static_cast<size_t>(d.index[k])].name << " = " << r.design[k];
+    if (errors) std::cout << " +- " << (*errors)[k] << " (standard error)";
+    std::cout << "\n";
+  }
   if (!r.instants.empty()) {
     std::cout << "  instants [s]:";
     for (double t : r.instants) std::cout << ' ' << t;
@@ -176,6 +223,8 @@ int runSynth(SynthCommand& c) {
   const synth::PathDefects defects = synth::pathDefects(model, r.parameters, r.order_excess);
   std::cout << "  defects: " << defects.text() << "\n";
   for (const auto& w : defects.warnings()) std::cout << "  warning: " << w << "\n";
+  const std::vector<std::string> suspect = resultWarnings(model, d, target, r);
+  for (const auto& w : suspect) std::cout << "  warning: " << w << "\n";
   nlohmann::json solutions = nlohmann::json::array();
   if (c.opt.solutions > 1) {
     std::cout << "  the " << r.solutions.size() << " best distinct designs found (of " << c.opt.solutions << " asked):\n";
@@ -205,7 +254,12 @@ int runSynth(SynthCommand& c) {
       solutions.push_back(js);
     }
   }
-  if (!c.out.empty()) common::writeFileAtomically(c.out, multibody::writeLinkage(model, r.parameters));
+  if (!c.out.empty()) {
+    // The user's file with the parameters' new values; whole from the model where that cannot read back.
+    const std::string source = common::readFileBounded(c.model, common::kLinkageFileBudget, "linkage file");
+    const auto kept = multibody::rewriteParameterValues(source, c.model, model, r.parameters);
+    common::writeFileAtomically(c.out, kept ? *kept : multibody::writeLinkage(model, r.parameters));
+  }
   if (!c.cognates.empty()) {
     writeCognateFiles(model, r.parameters, c.cognates, std::cout);
     // the other solutions' beside them, one folder each
@@ -216,6 +270,10 @@ int runSynth(SynthCommand& c) {
   if (!c.json.empty()) {
     nlohmann::json j = summaryJson(r, model);
     j["defects"] = defectsJson(defects);
+    j["warnings"] = suspect;
+    if (errors)
+      for (size_t k = 0; k < d.index.size(); ++k)
+        j["standard_errors"][model.parameters()[static_cast<size_t>(d.index[k])].name] = (*errors)[k];
     if (!solutions.empty()) j["solutions"] = solutions;
     common::writeFileAtomically(c.json, j.dump(1) + "\n");
   }
@@ -245,8 +303,9 @@ void addSynthCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth", "find the dimensions whose output point follows a target trajectory");
   cmd->add_option("model", c->model, "linkage file (its parameters' ranges bound the design)")->required();
   cmd->add_option("--target", c->target, "CSV with columns t,x,y: a dense trajectory or precision points")->required();
-  cmd->add_option("--method", c->method, "surrogate, local, derivative-free, global or hybrid (default; global for a path without timing and no --surrogate)");
-  cmd->add_option("--surrogate", c->surrogate, "trained network for surrogate and hybrid: of `mechsynth train` for a timed target, of `mechsynth train-paths` for a path");
+  cmd->add_option("--method", c->method, "surrogate, local, derivative-free, global or hybrid (default: hybrid with --network or --index, global without)");
+  cmd->add_option("--network", c->surrogate, "trained network for surrogate and hybrid: of `mechsynth train` for a timed target, of `mechsynth train-paths` for a path");
+  addOldSpelling(cmd, "--surrogate", "--network", c->surrogate);
   cmd->add_option("--index", c->index, "path index of `mechsynth index-paths` for surrogate and hybrid on a path: its nearest designs as starts");
   cmd->add_option("--candidates", c->opt.candidates, "nearest designs of --index to start from")->check(CLI::Range(1, 100000));
   cmd->add_option("--algorithm", c->opt.algorithm, "NLopt algorithm (LD_SLSQP, LD_LBFGS, LD_MMA, LN_BOBYQA, LN_SBPLX, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS)");
@@ -266,7 +325,8 @@ void addSynthCommand(CLI::App& app) {
   cmd->add_option("--coarse-rmse", c->opt.coarse_rmse,
                   "descend at IDAS tolerance 1e-6 down to this RMSE [mm] before the scoring --tol (0: never)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--tol", c->tol, "IDAS rtol of the objective (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
+  cmd->add_option("--rtol", c->tol, "IDAS rtol of the objective (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
+  addOldSpelling(cmd, "--tol", "--rtol", c->tol)->check(CLI::PositiveNumber);
   cmd->add_option("--starts", c->opt.multistarts,
                   "random starts of each multistart round of the global method (default 16); a path without timing: LM descents per round from the best of 40 times as many screened designs (default 24)")
       ->check(CLI::Range(1, 1000000));

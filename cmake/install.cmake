@@ -6,6 +6,11 @@
 # them, but a static library still needs them at link time, so the package
 # finds them again (SUNDIALS where this build found it).
 include(CMakePackageConfigHelpers)
+# The files are libmechsynth_common.a and so on: a plain libcommon.a would
+# collide with another project's in a shared prefix.
+foreach(lib common multibody_core multibody surrogate synth)
+  set_target_properties(${lib} PROPERTIES OUTPUT_NAME mechsynth_${lib})
+endforeach()
 install(TARGETS common multibody_core multibody surrogate synth EXPORT mechsynthTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mechsynth)
 install(TARGETS mechsynth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

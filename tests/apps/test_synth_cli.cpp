@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -147,6 +148,53 @@ TEST_CASE("synth: malformed targets and options are exit 2 with the problem name
             .code == 2);
 }
 
+TEST_CASE("synth: what a user meets is answered, each with its exit code and message") {
+  const fs::path good = denseTarget();
+  const std::string t = "--target " + good.string();
+  const Run typo = synth(t + " --method local --vars xa");
+  CHECK(typo.code == 2);
+  CHECK(typo.err.find("--vars: the model has no parameter 'xa'; did you mean 'xA'?") != std::string::npos);
+  const Run start = synth(t + " --method local --vars xA --start xA=500");
+  CHECK(start.code == 2);
+  CHECK(start.err.find("--start xA=500: outside the bounds [0, 140] of 'xA'") != std::string::npos);
+  const Run hybrid = synth(t + " --method hybrid");
+  CHECK(hybrid.code == 2);
+  CHECK(hybrid.err.find("the global and local methods need neither") != std::string::npos);
+  // the truth's xA is 62.5: bounded to [70, 80], the fit ends on 70, legal and warned
+  const fs::path fitted = dir() / "on_bound.linkage";
+  const Run onBound = synth(t + " --method local --vars xA --bound xA=70:80 --out " + fitted.string());
+  INFO(onBound.out << onBound.err);
+  CHECK(onBound.code == 0);
+  CHECK(onBound.out.find("warning: xA = 70 ends on its lower bound of [70, 80]") != std::string::npos);
+  // the written design is the user's file: its comments and expressions kept, the value moved
+  const std::string written = slurp(fitted);
+  CHECK(written.find("point E  = (A + B) / 2          # coupler midpoint") != std::string::npos);
+  CHECK(written.find("param xA  = 70") != std::string::npos);
+  CHECK(written.find("in [0, 140]   step 10") != std::string::npos);
+  // a timed target, no network, no method: the global search, said; "time" names the time column
+  std::ifstream in(good);
+  std::string header, rows, sparse;  // all 500 rows, and every 50th
+  std::getline(in, header);
+  for (std::string line; std::getline(in, line);) {
+    if (std::count(rows.begin(), rows.end(), '\n') % 50 == 0) sparse += line + "\n";
+    rows += line + "\n";
+  }
+  const fs::path spelled = file("spelled.csv", "time,X,Y\n" + rows);
+  const Run chosen = synth("--target " + spelled.string() + " --vars xA --json " + (dir() / "chosen.json").string());
+  INFO(chosen.out << chosen.err);
+  CHECK(chosen.code == 0);
+  CHECK(chosen.err.find("note: no network (--network) or path index (--index): the global search") != std::string::npos);
+  const auto j = nlohmann::json::parse(slurp(dir() / "chosen.json"));
+  CHECK(j["method"] == "global");
+  CHECK_FALSE(j.contains("instants_s"));  // timed: no instants to find
+  CHECK(j["rmse_mm"].get<double>() > 1.0);  // only xA moves; the rest stays at the nominal
+  // a time column under another name: a path, and the note says why
+  const fs::path renamed = file("renamed.csv", "seconds,x,y\n" + sparse);
+  const Run path = synth("--target " + renamed.string() + " --vars xA --method local");
+  CHECK(path.err.find("has no column t (or time), so its points are a path whose timing is free; its other columns "
+                      "are ignored: 'seconds'") != std::string::npos);
+}
+
 // The whole pipeline on a slider-crank: the shipped network of the offset
 // slider-crank (examples/networks/README.md says how `dataset` and `train`
 // made it; its output is the slider's pin B) and `compare --model`: the
@@ -211,12 +259,13 @@ TEST_CASE("synth on a path without timing: global by default, case B solved, def
   const std::string out = slurp(dir() / "path.txt");
   INFO(out);
   REQUIRE((WIFEXITED(status) && WEXITSTATUS(status) == 0));
-  CHECK(out.rfind("global (screened multistart + LM): RMSE ", 0) == 0);
+  CHECK(out.rfind("note: no network (--network) or path index (--index): the global search (--method global)\n"
+                  "global (screened multistart + LM): RMSE ", 0) == 0);
   const auto at = out.find("SSE ");
   REQUIRE(at != std::string::npos);
   CHECK(std::stod(out.substr(at + 4)) <= 1e-10);
   CHECK(out.find("instants [s]:") != std::string::npos);
-  CHECK(out.find("defects: order kept, circuit one, crank-rocker") != std::string::npos);
+  CHECK(out.find("defects: order kept, one circuit, crank-rocker") != std::string::npos);
 }
 
 // A path network (`mechsynth train-paths`): synth's default on a path given
@@ -242,13 +291,14 @@ TEST_CASE("synth on a path with the shipped path network: hybrid by default and 
     const int status = std::system(cmd.c_str());
     return Run{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir() / "pn.txt"), ""};
   };
-  const Run ok = run(ex + "classical/fourbar9.linkage", "--target " + target.string() + " --surrogate " + net);
+  const Run ok = run(ex + "classical/fourbar9.linkage", "--target " + target.string() + " --network " + net);
   INFO(ok.out);
   REQUIRE(ok.code == 0);
   CHECK(ok.out.rfind("hybrid (path network + LM): RMSE ", 0) == 0);
   CHECK(std::stod(ok.out.substr(ok.out.find("RMSE ") + 5)) <= 1e-6);
-  const Run timedNet = run(kModel, "--target " + target.string() + " --surrogate " + kNet);
+  const Run timedNet = run(kModel, "--target " + target.string() + " --surrogate " + kNet);  // the old spelling
   CHECK(timedNet.code == 2);
+  CHECK(timedNet.out.rfind("note: --surrogate is now --network; the old spelling goes in the next release\n", 0) == 0);
   CHECK(timedNet.out.find("needs a path network") != std::string::npos);
   const Run pathNet = run(ex + "classical/fourbar9.linkage", "--target " + denseTarget().string() + " --surrogate " + net);
   CHECK(pathNet.code == 2);
