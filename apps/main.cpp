@@ -1,10 +1,13 @@
 // mechsynth: synthesis of planar mechanisms. Results go to stdout or files,
-// diagnostics to stderr; exit 0 success, 2 bad input, 3 numerical failure.
+// diagnostics to stderr; exit 0 success, 2 bad input or a file fault, 3 a
+// numerical failure, 4 a defect of mechsynth (common/errors.hpp).
 #include <exception>
 #include <iostream>
+#include <new>
 
 #include "apps/commands.hpp"
 #include "apps/mpi_ranks.hpp"
+#include "common/errors.hpp"
 #include "multibody/format/linkage_lexer.hpp"
 
 namespace {
@@ -51,9 +54,22 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {  // the input is at fault: the user can fix it
     std::cerr << "mechsynth: " << e.what() << '\n';
     return failWith(2);
-  } catch (const std::exception& e) {
+  } catch (const mechsynth::common::FileError& e) {  // a file or folder: the user's to fix too
+    std::cerr << "mechsynth: " << e.what() << '\n';
+    return failWith(2);
+  } catch (const mechsynth::common::NumericalFailure& e) {
+    std::cerr << "mechsynth: numerical failure: " << e.what() << '\n';
+    return failWith(3);
+  } catch (const mechsynth::common::RankFailure& e) {
     std::cerr << "mechsynth: " << e.what() << '\n';
     return failWith(3);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "mechsynth: out of memory\n";
+    return failWith(3);
+  } catch (const std::exception& e) {  // none of the above: a defect, not the user's input
+    std::cerr << "mechsynth: internal error (a defect of mechsynth; please report it with the command): "
+              << e.what() << '\n';
+    return failWith(4);
   }
   // the ranks line up without spinning (MPI_Finalize's wait polls a core,
   // which rank 0 still writing its files would miss)

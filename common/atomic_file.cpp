@@ -1,4 +1,5 @@
 #include "common/atomic_file.hpp"
+#include "common/errors.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -62,7 +63,7 @@ void AtomicFile::fail(const char* what) {
   const std::string reason = std::strerror(errno);
   if (f_) std::fclose(f_), f_ = nullptr;
   if (!through_ && !tmp_.empty()) std::remove(tmp_.c_str());
-  throw std::runtime_error("cannot " + std::string(what) + " '" + path_ + "': " + reason);
+  throw FileError("cannot " + std::string(what) + " '" + path_ + "': " + reason);
 }
 
 void AtomicFile::write(const void* data, size_t bytes) {

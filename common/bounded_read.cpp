@@ -1,4 +1,5 @@
 #include "common/bounded_read.hpp"
+#include "common/errors.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -27,7 +28,7 @@ std::string readFileBounded(const std::string& path, std::size_t budget, const s
     const std::size_t n = std::fread(buf, 1, sizeof buf, f.get());
     bytes.append(buf, n);
     if (n < sizeof buf) {
-      if (std::ferror(f.get())) throw std::runtime_error(path + ": cannot read the " + what + " (" + std::strerror(errno) + ")");
+      if (std::ferror(f.get())) throw FileError(path + ": cannot read the " + what + " (" + std::strerror(errno) + ")");
       break;
     }
   }

@@ -1,4 +1,5 @@
 #include "common/folder_lock.hpp"
+#include "common/errors.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -14,17 +15,17 @@ namespace mechsynth::common {
 FolderLock::FolderLock(const std::string& dir, const std::string& what) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create '" + dir + "': " + ec.message());
+  if (ec) throw FileError("cannot create '" + dir + "': " + ec.message());
   const std::string path = (std::filesystem::path(dir) / ".lock").string();
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
+  if (fd_ < 0) throw FileError("cannot open '" + path + "': " + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     char holder[32] = {};
     const ssize_t n = ::pread(fd_, holder, sizeof holder - 1, 0);
     ::close(fd_);
     fd_ = -1;
-    if (err != EWOULDBLOCK) throw std::runtime_error("cannot lock '" + path + "': " + std::strerror(err));
+    if (err != EWOULDBLOCK) throw FileError("cannot lock '" + path + "': " + std::strerror(err));
     std::string pid(holder, n > 0 ? static_cast<size_t>(n) : 0);
     while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
     throw std::invalid_argument("'" + dir + "' is being written by another " + what +

@@ -1,4 +1,5 @@
 #include "common/npy.hpp"
+#include "common/errors.hpp"
 
 #include <algorithm>
 
@@ -53,7 +54,7 @@ int64_t NpyArray::rowSize() const {
 }
 
 NpyArray::NpyArray(const std::string& path) : path_(path) {
-  auto fail = [&](const std::string& why) { throw std::runtime_error(path + ": " + why); };
+  auto fail = [&](const std::string& why) { throw FileError(path + ": " + why); };
   const int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) fail(std::string("cannot open: ") + std::strerror(errno));
   struct stat st {};

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "surrogate/layer.hpp"
+#include "common/errors.hpp"
 
 namespace mechsynth::surrogate {
 
@@ -59,7 +60,7 @@ class ByteReader {
   }
   Seq<float> array() {
     const auto r = value<int64_t>(), c = value<int64_t>();
-    if (r < 0 || c < 0 || r > (1 << 24) || c > (1 << 24)) throw std::runtime_error(name_ + ": corrupt array shape");
+    if (r < 0 || c < 0 || r > (1 << 24) || c > (1 << 24)) throw common::FileError(name_ + ": corrupt array shape");
     Seq<float> a(r, c);
     need(static_cast<size_t>(r * c) * sizeof(float));
     std::memcpy(a.data(), b_.data() + pos_, static_cast<size_t>(r * c) * sizeof(float));
@@ -71,7 +72,7 @@ class ByteReader {
 
  private:
   void need(size_t n) const {
-    if (n > end_ - pos_) throw std::runtime_error(name_ + ": truncated");
+    if (n > end_ - pos_) throw common::FileError(name_ + ": truncated");
   }
   const std::string& b_;
   size_t pos_, end_;

@@ -4,6 +4,7 @@
 #include "common/bounded_read.hpp"
 
 #include "surrogate/bytes.hpp"
+#include "common/errors.hpp"
 
 #include <unistd.h>
 
@@ -73,7 +74,7 @@ SurrogateModel loadModel(const std::string& path) {
 }
 
 SurrogateModel decodeModel(const std::string& b, const std::string& path) {
-  auto fail = [&](const std::string& why) -> SurrogateModel { throw std::runtime_error(path + ": " + why); };
+  auto fail = [&](const std::string& why) -> SurrogateModel { throw common::FileError(path + ": " + why); };
   if (b.size() < 8 || std::memcmp(b.data(), kMagic, 5) != 0) return fail("not a mechsynth network file");
   if (std::memcmp(b.data(), kMagic, 8) != 0) return fail("unsupported network file version");
   if (b.size() < 8 + 4 + 8) return fail("truncated");

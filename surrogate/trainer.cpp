@@ -9,6 +9,7 @@
 
 #include "surrogate/bytes.hpp"
 #include "surrogate/init.hpp"
+#include "common/errors.hpp"
 
 namespace mechsynth::surrogate {
 
@@ -528,19 +529,19 @@ std::string Trainer::checkpoint() const {
 }
 
 void Trainer::restore(const std::string& b, const std::string& name) {
-  if (b.size() < 16) throw std::runtime_error(name + ": not a mechsynth checkpoint (too short)");
+  if (b.size() < 16) throw common::FileError(name + ": not a mechsynth checkpoint (too short)");
   uint64_t sum = 0;
   std::memcpy(&sum, b.data() + b.size() - 8, 8);
   ByteReader r(b, 0, b.size() - 8, name);
-  if (r.string() != std::string(kMagic, 8)) throw std::runtime_error(name + ": not a mechsynth checkpoint");
-  if (fnv1a(b.data(), b.size() - 8) != sum) throw std::runtime_error(name + ": truncated or corrupt (checksum mismatch)");
+  if (r.string() != std::string(kMagic, 8)) throw common::FileError(name + ": not a mechsynth checkpoint");
+  if (fnv1a(b.data(), b.size() - 8) != sum) throw common::FileError(name + ": truncated or corrupt (checksum mismatch)");
   const std::string id = r.string();
   if (id != identity())
-    throw std::runtime_error(name + ": made with other options or data\n  checkpoint: " + id + "\n  this run:   " +
+    throw common::FileError(name + ": made with other options or data\n  checkpoint: " + id + "\n  this run:   " +
                              identity());
   SurrogateModel m = decodeModel(r.string(), name);
   if (m.parameterCount() != model_.parameterCount() || m.names != model_.names)
-    throw std::runtime_error(name + ": the checkpoint's network differs from this run's");
+    throw common::FileError(name + ": the checkpoint's network differs from this run's");
   const auto steps = r.value<int64_t>();
   const auto arrays = r.value<uint64_t>();
   Adam<float> adam(o_.adam);
@@ -549,7 +550,7 @@ void Trainer::restore(const std::string& b, const std::string& name) {
   const auto epochs = r.value<uint64_t>();
   std::vector<EpochStats> history;
   for (uint64_t k = 0; k < epochs; ++k) history.push_back(getStats(r));
-  if (!r.atEnd()) throw std::runtime_error(name + ": trailing bytes");
+  if (!r.atEnd()) throw common::FileError(name + ": trailing bytes");
   model_ = std::move(m);
   adam_ = std::move(adam);
   history_ = std::move(history);

@@ -8,7 +8,7 @@ set(mb_all multibody/builder multibody/format multibody/integrator multibody/ana
 set(allowed_common "")
 set(allowed_multibody/model common)
 set(allowed_multibody/elements ${mb_model})
-set(allowed_multibody/dae ${mb_elements})
+set(allowed_multibody/dae ${mb_elements} common)
 set(allowed_multibody/builder ${mb_dae} common)
 set(allowed_multibody/format multibody/builder ${mb_model} common)
 set(allowed_multibody/integrator ${mb_dae} common)

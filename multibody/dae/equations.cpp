@@ -6,6 +6,7 @@
 #include <Eigen/SparseCholesky>
 
 #include "multibody/dae/dof.hpp"
+#include "common/errors.hpp"
 
 namespace mechsynth::multibody {
 
@@ -224,7 +225,7 @@ void Equations::projectDynamicState(EquationsData& d, double t, double damping, 
     Eigen::SparseMatrix<double> G = J * M.cwiseInverse().asDiagonal() * J.transpose();
     for (int r = 0; r < nc_; ++r) G.coeffRef(r, r) += damping;
     ldlt.compute(G);
-    if (ldlt.info() != Eigen::Success) throw std::runtime_error("projecting onto the constraints: G is not positive");
+    if (ldlt.info() != Eigen::Success) throw common::NumericalFailure("projecting onto the constraints: G is not positive");
   };
   // x -= M^-1 J^T G^-1 r
   auto correct = [&](double* x, const Eigen::VectorXd& r) {

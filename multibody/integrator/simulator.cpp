@@ -31,6 +31,7 @@
 #include "multibody/integrator/output_sampler.hpp"
 #include "multibody/integrator/singularity_monitor.hpp"
 #include "multibody/integrator/step_history.hpp"
+#include "common/errors.hpp"
 
 namespace mechsynth::multibody {
 
@@ -194,7 +195,7 @@ struct Simulator::Impl {
   }
 
   void check(int flag, const char* what) {
-    if (flag < 0) throw std::runtime_error(std::string("IDAS: ") + what + " failed: " + flagName(flag));
+    if (flag < 0) throw common::NumericalFailure(std::string("IDAS: ") + what + " failed: " + flagName(flag));
   }
 
   static Impl& self(void* user) { return *static_cast<Impl*>(user); }

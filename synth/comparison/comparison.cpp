@@ -12,6 +12,7 @@
 #include "synth/synthesis/distinct_mechanisms.hpp"
 #include "synth/synthesis/path_alignment.hpp"
 #include "surrogate/bytes.hpp"
+#include "common/errors.hpp"
 
 namespace mechsynth::synth {
 
@@ -212,7 +213,7 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
   if (R > 1) {
     if (!ranks.all(!error)) {
       if (error) std::rethrow_exception(error);
-      throw std::runtime_error("another rank failed (its message says why)");
+      throw common::RankFailure("another rank failed (its message says why)");
     }
     shareResults(ranks, cases);
   }

@@ -23,6 +23,7 @@
 #include "common/folder_lock.hpp"
 #include "synth/dataset/parameter_space.hpp"
 #include "common/progress.hpp"
+#include "common/errors.hpp"
 
 namespace fs = std::filesystem;
 
@@ -209,7 +210,7 @@ namespace {
 bool claimFolder(const fs::path& dir, const fs::path& chunks, const nlohmann::json& job) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
+  if (ec) throw common::FileError("cannot create '" + dir.string() + "': " + ec.message());
   const fs::path jobFile = dir / "job.json";
   if (fs::exists(jobFile)) {
     std::ifstream in(jobFile);
@@ -246,7 +247,7 @@ bool claimFolder(const fs::path& dir, const fs::path& chunks, const nlohmann::js
     return true;
   }
   fs::create_directories(chunks, ec);
-  if (ec) throw std::runtime_error("cannot create '" + chunks.string() + "': " + ec.message());
+  if (ec) throw common::FileError("cannot create '" + chunks.string() + "': " + ec.message());
   writeFileAtomically((chunks / "incomplete").string(), "chunks of an unfinished job\n");
   return false;
 }
@@ -313,7 +314,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   }
   if (!ranks.all(!setUpError)) {
     if (setUpError) std::rethrow_exception(setUpError);
-    throw std::runtime_error("rank 0 could not take '" + dir.string() + "' for the job (its message says why)");
+    throw common::RankFailure("rank 0 could not take '" + dir.string() + "' for the job (its message says why)");
   }
   if (!ranks.all(!(ranks.root() && complete))) {  // rank 0 found the job complete
     std::ifstream in(dir / "meta.json");
@@ -475,7 +476,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
       lock.lock();
       if (state == kDone) {
         if (!whole || c.valid != validOf[static_cast<size_t>(k)])
-          throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
+          throw common::FileError("chunk " + chunkPath(chunks, k).string() + " was damaged while the job ran");
         return true;
       }
       if (whole) {
@@ -484,7 +485,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
         return true;
       }
       if (last)
-        throw std::runtime_error("chunk " + chunkPath(chunks, k).string() + " is missing or damaged after every rank finished");
+        throw common::FileError("chunk " + chunkPath(chunks, k).string() + " is missing or damaged after every rank finished");
       chunkDone.wait_for(lock, std::chrono::milliseconds(20));
     }
   };
@@ -532,7 +533,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
   if (R > 1) {
     if (!allFinished) {
       if (failure) std::rethrow_exception(failure);
-      throw std::runtime_error("another rank failed (its message says why); a rerun resumes from the chunks done");
+      throw common::RankFailure("another rank failed (its message says why); a rerun resumes from the chunks done");
     }
     if (ranks.root() && !joinFailure) {
       try {
@@ -552,7 +553,7 @@ DatasetSummary generateDataset(const Model& model, const std::string& model_text
     }
     if (fromAll[0] == 0) {
       if (joinFailure) std::rethrow_exception(joinFailure);
-      throw std::runtime_error("rank 0 could not join the chunks (its message says why)");
+      throw common::RankFailure("rank 0 could not join the chunks (its message says why)");
     }
     if (!ranks.root()) {
       sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

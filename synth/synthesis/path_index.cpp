@@ -11,6 +11,7 @@
 #include "common/bounded_read.hpp"
 #include "surrogate/bytes.hpp"
 #include "synth/synthesis/model_identity.hpp"
+#include "common/errors.hpp"
 
 namespace mechsynth::synth {
 
@@ -86,7 +87,7 @@ void savePathIndex(const std::string& path, const PathIndex& idx) {
 
 PathIndex loadPathIndex(const std::string& path) {
   const std::string b = common::readFileBounded(path, kIndexFileBudget, "path index");
-  auto fail = [&](const std::string& why) { throw std::runtime_error(path + ": " + why); };
+  auto fail = [&](const std::string& why) { throw common::FileError(path + ": " + why); };
   if (b.size() < 8 || std::memcmp(b.data(), kMagic, 6) != 0) fail("not a mechsynth path index (mechsynth index-paths)");
   if (std::memcmp(b.data(), kMagic, 8) != 0) fail("unsupported path index version");
   if (b.size() < 16) fail("truncated");

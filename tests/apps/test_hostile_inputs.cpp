@@ -245,6 +245,16 @@ TEST_CASE("hostile: damaged dataset files are refused by train and by a rerun of
   CHECK_SAYS(run(train + good.string() + " " + copy("again").string()), 2, "is in more than one of the folders");
 }
 
+TEST_CASE("hostile: an output that cannot be written is a file fault, exit 2, not a numerical failure") {
+  const Run csv = run("simulate " + kExamples + "pendulum.linkage --csv /proc/mechsynth/no.csv");
+  CHECK(csv.code == 2);
+  CHECK(csv.err.find("cannot ") != std::string::npos);
+  CHECK(csv.err.find("/proc/mechsynth/no.csv") != std::string::npos);
+  const Run data = run("dataset " + kExamples + "fourbar_paper.linkage --random 5 --no-progress --out /proc/mechsynth_data");
+  CHECK(data.code == 2);
+  CHECK(data.err.find("cannot create '/proc/mechsynth_data'") != std::string::npos);
+}
+
 TEST_CASE("hostile: a dataset run into a folder another run writes is refused at its start, exit 2") {
   const std::string model = kExamples + "fourbar_paper.linkage";
   const fs::path busy = scratch() / "busy";
