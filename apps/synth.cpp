@@ -116,7 +116,9 @@ std::vector<std::string> resultWarnings(const multibody::Model& m, const synth::
 }
 
 int runSynth(SynthCommand& c) {
-  const multibody::Model model = multibody::loadLinkage(c.model);
+  // the text kept: --out writes it back with the fitted values
+  const std::string source = common::readFileBounded(c.model, common::kLinkageFileBudget, "linkage file");
+  const multibody::Model model = multibody::parseLinkage(source, c.model);
   synth::DesignSpace d = synth::DesignSpace::all(model);
   if (!c.vars.empty()) {
     synth::DesignSpace sub;
@@ -256,7 +258,6 @@ int runSynth(SynthCommand& c) {
   }
   if (!c.out.empty()) {
     // The user's file with the parameters' new values; whole from the model where that cannot read back.
-    const std::string source = common::readFileBounded(c.model, common::kLinkageFileBudget, "linkage file");
     const auto kept = multibody::rewriteParameterValues(source, c.model, model, r.parameters);
     common::writeFileAtomically(c.out, kept ? *kept : multibody::writeLinkage(model, r.parameters));
   }
