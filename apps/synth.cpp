@@ -202,14 +202,8 @@ int runSynth(SynthCommand& c) {
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
-  std::cout << r.method << " (" << r.algorithm << "): RMSE " << r.rmse << " " << model.lengthUnit() << " over ";
-  if (r.singular)
-    std::cout << "the " << r.reached << " of " << target.size() << " target points it reaches: the design is singular ("
-              << r.singular_cause << ")";
-  else
-    std::cout << target.size() << " target points";
-  std::cout << ", " << r.simulator_calls << " simulator calls, " << r.wall_s * 1e3 << " ms; " << r.termination << "\n";
-  std::cout << "  SSE " << r.sse << " mm^2\n";
+  std::cout << r.briefReport() << "\n";
+  std::cout << "  SSE " << r.sse << " " << model.lengthUnit() << "^2\n";
   // a timed fit: each variable with its standard error from the exact Jacobian
   const auto errors = r.singular ? std::nullopt : synth::standardErrors(*f, r.design);
   for (size_t k = 0; k < d.index.size(); ++k) {

@@ -7,6 +7,18 @@ add_library(synth
   dataset/parameter_space.cpp
   dataset/dataset.cpp
   synthesis/simulator_physics.cpp
+  synthesis/design_space.cpp
+  synthesis/trajectory_objective.cpp
+  synthesis/path_objective.cpp
+  synthesis/design_requirements.cpp
+  synthesis/solver_options.cpp
+  synthesis/synthesis_stop.cpp
+  synthesis/nlopt_descent.cpp
+  synthesis/levenberg_marquardt.cpp
+  synthesis/local_descent.cpp
+  synthesis/path_search.cpp
+  synthesis/global_search.cpp
+  synthesis/inverse_estimates.cpp
   synthesis/synthesis.cpp
   synthesis/standard_errors.cpp
   synthesis/path_defects.cpp

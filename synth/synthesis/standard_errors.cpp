@@ -5,11 +5,11 @@
 
 namespace mechsynth::synth {
 
-std::optional<std::vector<double>> standardErrors(TrajectoryObjective& f, std::span<const double> x) {
+std::optional<std::vector<double>> standardErrors(const TrajectoryObjective& f, std::span<const double> x) {
   if (f.timing() || f.requirementsAsked().any()) return std::nullopt;  // residuals that are no measurement's
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
-  if (!f.residuals(x, r, &J) || !f.lastComplete()) return std::nullopt;
+  if (!f.residuals(x, r, &J)) return std::nullopt;  // false where the motion does not complete
   const Eigen::Index m = r.size(), n = J.cols();
   if (m <= n) return std::nullopt;
   // r and J are the raw residuals' over sqrt(K) (K points): the factors cancel

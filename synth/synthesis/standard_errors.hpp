@@ -17,6 +17,6 @@ namespace mechsynth::synth {
 /// for a path (its instants are no measurement's) or with requirements
 /// imposed (their residuals neither), a singular design, as
 /// many variables as residuals or a Jacobian without full rank.
-std::optional<std::vector<double>> standardErrors(TrajectoryObjective& f, std::span<const double> x);
+std::optional<std::vector<double>> standardErrors(const TrajectoryObjective& f, std::span<const double> x);
 
 }  // namespace mechsynth::synth

@@ -54,9 +54,11 @@ TEST_CASE("free timing: the gradient in the instants and the parameters agrees w
     if (trial % 2) x[9] = 0.93;  // the first instant late: the later points wrap past the cycle's end
     std::vector<double> g(x.size()), none;
     const double v = f(x, g);
-    REQUIRE(f.lastComplete());
+    const synth::Evaluation e = f.evaluate(x);
+    REQUIRE(e.complete);
+    CHECK(v == doctest::Approx(e.objective).epsilon(1e-6));  // with and without sensitivities alike
     CHECK(v > 0.0);
-    CHECK(f.lastOrderExcess() == 0.0);
+    CHECK(e.order_excess == 0.0);
     double worst = 0, gmax = 0;
     for (size_t j = 0; j < x.size(); ++j) {
       const double h = j < 9 ? 1e-4 : 1e-6;

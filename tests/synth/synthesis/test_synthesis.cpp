@@ -146,10 +146,8 @@ TEST_CASE("the coarse objective (rtol 1e-6) is within 2e-4 mm RMSE of the true t
     synth::TrajectoryObjective f(model, synth::DesignSpace::all(model), t);
     const std::vector<double> x(p.begin(), p.end());
     worstFine = std::max(worstFine, std::sqrt(f(x, {})));
-    f.useCoarse(true);
-    worstCoarse = std::max(worstCoarse, std::sqrt(f(x, {})));
-    f.useCoarse(false);
-    CHECK(std::sqrt(f(x, {})) <= worstFine);  // back at the scoring tolerance
+    worstCoarse = std::max(worstCoarse, std::sqrt(f(x, {}, synth::Accuracy::Coarse)));
+    CHECK(std::sqrt(f(x, {})) <= worstFine);  // the default is the scoring tolerance
   }
   MESSAGE("worst RMSE against rtol 1e-11: scoring " << worstFine << " mm, coarse " << worstCoarse << " mm");
   CHECK(worstFine < 1e-6);
