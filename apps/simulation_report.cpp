@@ -101,7 +101,7 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
   }
   j["model"] = model;
   const auto& s = r.summary;
-  json run{{"termination", terminationName(s.termination)},
+  json run{{"termination", terminationName(s.termination())},
            {"reason", stopReasonName(s.reason)},
            {"cause", s.cause},
            {"ida_flag", s.ida_flag},

@@ -67,7 +67,7 @@ bool SimulatorOptions::isValid(std::string* why) const {
 std::string SimulationSummary::briefReport() const {
   std::ostringstream os;
   os << (analysis == Analysis::Kinematic ? "kinematic" : "dynamic") << " analysis: ";
-  switch (termination) {
+  switch (termination()) {
     case Termination::Success: os << "completed"; break;
     case Termination::Singular: os << "SINGULAR"; break;
     case Termination::Failure: os << "FAILED"; break;
@@ -541,7 +541,6 @@ struct Simulator::Impl {
     for (size_t k = 0; k < p.size(); ++k)
       if (!std::isfinite(p[k])) {
         geo = Geometry();  // no driver angles from a set that has none
-        sum.termination = Termination::Failure;
         sum.reason = StopReason::NonFiniteParameter;
         sum.cause = "parameter '" + model.parameters()[k].name + "' is " + (std::isnan(p[k]) ? "NaN" : "infinite") +
                     ", not a finite number";
@@ -551,7 +550,6 @@ struct Simulator::Impl {
       }
     geo = computeGeometry(model, p, sens);
     if (!geo.value.degenerate.empty()) {
-      sum.termination = Termination::Singular;
       sum.reason = StopReason::DegenerateGeometry;
       sum.cause = "degenerate geometry: " + geo.value.degenerate;
       sum.ida_flag = "none";
@@ -563,7 +561,6 @@ struct Simulator::Impl {
     // by row relative to each row's size (scale-free).
     const DofReport rank0 = monitor.startRank(geo);
     if (!rank0.redundant.empty()) {
-      sum.termination = Termination::Singular;
       sum.reason = StopReason::SingularAtStart;
       sum.cause = "singular configuration at the start: Phi_q loses rank (" + model.constraintName(eq.constraints().modelRow(rank0.redundant[0])) + ")";
       sum.ida_flag = "none";
@@ -660,7 +657,6 @@ struct Simulator::Impl {
             os << "singular configuration the motion cannot pass: in the damped form from t = " << damped_since
                << " s, constraint " << model.constraintName(row_violated) << " is violated by " << ratio
                << " times its tolerance";
-            sum.termination = Termination::Singular;
             sum.reason = StopReason::SingularConfiguration;
             sum.cause = os.str();
             break;
@@ -672,7 +668,6 @@ struct Simulator::Impl {
         }
       } else if (sum.singularity_measure < opt.singular_threshold) {
         flag = IDA_SUCCESS;
-        sum.termination = Termination::Singular;
         sum.reason = StopReason::SingularConfiguration;
         sum.cause = monitor.stopCause(sum.singularity_measure);
         break;
@@ -690,14 +685,12 @@ struct Simulator::Impl {
       sum.singularity_measure = monitor.afresh(history.newestTime(), history.newest(), LS, A);
       // Close to a dead centre the solution's rates grow without bound and IDAS
       // fails just before the threshold is reached: say so.
-      sum.termination = sum.singularity_measure < 0.1 ? Termination::Singular : Termination::Failure;
-      sum.reason = sum.termination == Termination::Singular ? StopReason::SingularConfiguration
-                                                            : StopReason::IntegratorFailure;
-      sum.cause = sum.termination == Termination::Singular
+      const bool singular = sum.singularity_measure < 0.1;
+      sum.reason = singular ? StopReason::SingularConfiguration : StopReason::IntegratorFailure;
+      sum.cause = singular
                       ? SingularityMonitor::singularCause(sum.singularity_measure)
                       : std::string("integrator failure: ") + ida_message;
-    } else if (row < nt && sum.termination == Termination::Success) {
-      sum.termination = Termination::Failure;
+    } else if (row < nt && sum.reason == StopReason::None) {
       sum.reason = StopReason::StoppedEarly;
       sum.cause = "stopped before the last output time";
     }

@@ -111,6 +111,8 @@ struct SimulatorOptions {
   }
 };
 
+/// How a run ended, derived from its StopReason (Drake's SimulatorStatus:
+/// one stored outcome, its kinds read from it).
 enum class Termination { Success, Singular, Failure };
 
 /// Why a run ended before the span's end (None on success), typed, so that
@@ -127,10 +129,24 @@ enum class StopReason {
 /// "dead centre or lost assembly", "integrator failure", ...: the reason as
 /// the dataset counts it.
 const char* stopReasonName(StopReason r);
+/// The termination a reason means: None succeeds, the geometry's and the
+/// configuration's singularities are Singular, the rest Failure.
+constexpr Termination terminationOf(StopReason r) {
+  switch (r) {
+    case StopReason::None: return Termination::Success;
+    case StopReason::DegenerateGeometry:
+    case StopReason::SingularAtStart:
+    case StopReason::SingularConfiguration: return Termination::Singular;
+    case StopReason::NonFiniteParameter:
+    case StopReason::IntegratorFailure:
+    case StopReason::StoppedEarly: return Termination::Failure;
+  }
+  return Termination::Failure;
+}
 
 struct SimulationSummary {
-  Termination termination = Termination::Success;
-  StopReason reason = StopReason::None;
+  StopReason reason = StopReason::None;  ///< the one stored outcome
+  Termination termination() const { return terminationOf(reason); }
   Analysis analysis = Analysis::Kinematic;
   std::string cause;          ///< empty on success
   std::string ida_flag;       ///< IDAS return flag name
@@ -157,7 +173,7 @@ struct SimulationSummary {
   double atol_angle = 0.0;   ///< and on angles [rad]
   long sens_newton_iterations = 0, sens_residual_evals = 0;
   double wall_s = 0.0;
-  bool ok() const { return termination == Termination::Success; }
+  bool ok() const { return reason == StopReason::None; }
   std::string briefReport() const;
 };
 

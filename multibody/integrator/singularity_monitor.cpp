@@ -125,7 +125,6 @@ bool SingularityMonitor::foldAhead(double t, const StepHistory& history, Simulat
   eq_.fullCoordinates(data_, history.newestTime(), history.newest(), q.data());
   const FoldPoint f = locateFold(eq_.constraints(), geo_->value, q.data(), t, 3 * (t_lin - t) + 1e-9 * span);
   if (!f.found || f.t < t - 1e-12 * span || f.t > t1_) return false;
-  sum.termination = Termination::Singular;
   sum.reason = StopReason::SingularConfiguration;
   sum.t_end = f.t;
   std::ostringstream os;

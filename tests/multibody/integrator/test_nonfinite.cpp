@@ -22,7 +22,7 @@ TEST_CASE("a NaN or infinite parameter is a failed run naming it, with or withou
         o.sensitivities = sens;
         const SimulationResult r = Simulator(m, o).run(p);
         INFO(std::string(name) << ", p0 = " << bad << ", sensitivities " << sens << ": " << r.summary.briefReport());
-        CHECK(r.summary.termination == Termination::Failure);
+        CHECK(r.summary.termination() == Termination::Failure);
         CHECK(r.summary.cause.find(m.parameters()[0].name) != std::string::npos);
         CHECK(r.points.allFinite());
       }

@@ -50,7 +50,7 @@ TEST_CASE("a long chain driven flat stops where det Phi_q changes sign, between 
     const Model model = parseLinkage(text, "flat chain");
     Simulator sim(model, {});
     const SimulationResult r = sim.run({});
-    CHECK(r.summary.termination == Termination::Singular);
+    CHECK(r.summary.termination() == Termination::Singular);
     CHECK(r.summary.reason == StopReason::SingularConfiguration);
     CHECK(r.summary.cause.find("det Phi_q changes sign") != std::string::npos);
     // the step that crosses t = 0.8 s ends the run

@@ -166,7 +166,7 @@ output D
   const SimulationResult r = sim.run(m.nominal());
   const double t_dead = (4.0 - (0.5 + std::sqrt(9.0 - 0.75))) / 0.5;
   CAPTURE(r.summary.cause);
-  CHECK(r.summary.termination == Termination::Singular);
+  CHECK(r.summary.termination() == Termination::Singular);
   CHECK(r.summary.t_end == doctest::Approx(t_dead).epsilon(0.02));
   CHECK(!r.summary.cause.empty());
 }

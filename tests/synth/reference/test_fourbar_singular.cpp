@@ -36,7 +36,7 @@ TEST_CASE("four-bar driven into a dead centre stops at the closed-form toggle an
     if (!toggle || *toggle < theta0 + 2 * M_PI / 180 || *toggle > theta0 + 28 * M_PI / 180) continue;
     for (Simulator* s : {&sim, &simSens, &simCrawl}) {
       const SimulationResult r = s->run(p);
-      REQUIRE_MESSAGE(r.summary.termination == Termination::Singular, r.summary.briefReport());
+      REQUIRE_MESSAGE(r.summary.termination() == Termination::Singular, r.summary.briefReport());
       CHECK(r.summary.reason == StopReason::SingularConfiguration);
       REQUIRE(r.summary.driver_positions.size() == 1);
       CHECK(r.summary.cause.find("singular") != std::string::npos);
@@ -65,7 +65,7 @@ TEST_CASE("a zero-length link is reported as degenerate, not simulated") {
   Simulator sim(model);
   const std::array<double, 6> p{70, 120, 270, 40, 270, 40};  // B0 = O2: zero-length rocker
   const SimulationResult r = sim.run(p);
-  CHECK(r.summary.termination == Termination::Singular);
+  CHECK(r.summary.termination() == Termination::Singular);
   CHECK(r.summary.reason == StopReason::DegenerateGeometry);
   CHECK(r.summary.cause.find("coincide") != std::string::npos);
   CHECK(r.t.size() == 0);
