@@ -6,7 +6,7 @@ find_library(XXHASH_LIBRARY xxhash REQUIRED)
 add_library(common atomic_file.cpp bounded_read.cpp checksum.cpp folder_lock.cpp npy.cpp progress.cpp)
 target_include_directories(common PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
 target_include_directories(common PRIVATE ${XXHASH_INCLUDE_DIR})
-target_link_libraries(common PRIVATE ${XXHASH_LIBRARY})
+target_link_libraries(common PUBLIC Threads::Threads PRIVATE ${XXHASH_LIBRARY})
 target_compile_options(common PRIVATE ${MECHSYNTH_WARNINGS})
 # Eigen's objects are laid out for the vector units they were compiled for:
 # code that links these libraries must use the same ones (a program built

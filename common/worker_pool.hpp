@@ -1,7 +1,7 @@
 // A fixed set of threads that run one job each per call: worker k always
 // runs part k, so per-thread state (a simulator, a workspace) stays with its
 // part and results do not depend on scheduling. The caller is worker 0.
-// (The parts of one batch are what MPI ranks will take later.)
+// (job_runner.hpp builds the sharing of a job's items on it.)
 #pragma once
 
 #include <condition_variable>
@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-namespace mechsynth::surrogate {
+namespace mechsynth::common {
 
 class WorkerPool {
  public:
@@ -81,4 +81,4 @@ class WorkerPool {
   std::exception_ptr error_;
 };
 
-}  // namespace mechsynth::surrogate
+}  // namespace mechsynth::common

@@ -28,7 +28,7 @@
 #include "surrogate/model_file.hpp"
 #include "surrogate/physics_term.hpp"
 #include "surrogate/training_data.hpp"
-#include "surrogate/worker_pool.hpp"
+#include "common/worker_pool.hpp"
 
 namespace mechsynth::surrogate {
 
@@ -111,7 +111,7 @@ class Trainer {
   const PhysicsTerm* physics_;
   TrainOptions o_;
   Adam<float> adam_;
-  WorkerPool pool_;
+  common::WorkerPool pool_;
   std::vector<std::unique_ptr<Workspace>> ws_;
   std::vector<int64_t> train_, val_;
   std::vector<EpochStats> history_;

@@ -28,6 +28,7 @@ add_executable(mechsynth_tests
   common/test_atomic_file.cpp
   common/test_checksum.cpp
   common/test_folder_lock.cpp
+  common/test_job_runner.cpp
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
   surrogate/test_mixture.cpp

@@ -1,12 +1,11 @@
 #include "synth/comparison/comparison.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 #include <random>
-#include <thread>
 
+#include "common/job_runner.hpp"
 #include "common/progress.hpp"
 #include "synth/synthesis/cognates.hpp"
 #include "synth/synthesis/distinct_mechanisms.hpp"
@@ -177,48 +176,25 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
   for (int k = 0; k < sp.samples; ++k) proto.t.push_back(sp.t0 + (sp.t1 - sp.t0) * k / (sp.samples - 1));
   // this rank's cases: r, r + R, ... (all of them alone)
   const common::Ranks& ranks = o.ranks ? *o.ranks : common::loneProcess();
-  const int R = ranks.size(), mine = o.cases > ranks.rank() ? (o.cases - ranks.rank() - 1) / R + 1 : 0;
-  common::ProgressBar bar(R == 1 ? "comparing" : "comparing (rank 0's share)", mine, o.progress && ranks.root());
-  std::atomic<int> next{0}, done{0};
-  std::exception_ptr error;
-  std::mutex m;
-  auto worker = [&] {
-    try {
-      for (int j = next++; j < mine; j = next++) {
-        const int i = ranks.rank() + j * R;
-        CaseResult& c = cases[static_cast<size_t>(i)];
-        TargetPoints t = proto;
-        if (o.free_points > 0) t.t.clear(), t.timed = false;
-        for (Eigen::Index k = 0; k < c.target.rows(); ++k) t.x.push_back(c.target(k, 0)), t.y.push_back(c.target(k, 1));
-        TrajectoryObjective f(model, design, t);
-        for (const auto& meth : methods) {
-          SolverOptions so = o.solver;
-          so.seed = o.seed + static_cast<uint64_t>(i);
-          c.result.push_back(synthesise(f, meth.method, so, meth.network, meth.index, meth.nearest));
-        }
-        if (o.free_points > 0) c.chamfer = cycleChamfers(model, c), countExact(model, c);
-        std::lock_guard<std::mutex> l(m);
-        bar.update(++done);
+  const int R = ranks.size();
+  common::ProgressBar bar(R == 1 ? "comparing" : "comparing (rank 0's share)",
+                          common::itemsOfRank(o.cases, ranks.rank(), R), o.progress && ranks.root());
+  common::runJob(o.cases, {&ranks, o.threads, &bar}, [&] {
+    return [&](int64_t i) {
+      CaseResult& c = cases[static_cast<size_t>(i)];
+      TargetPoints t = proto;
+      if (o.free_points > 0) t.t.clear(), t.timed = false;
+      for (Eigen::Index k = 0; k < c.target.rows(); ++k) t.x.push_back(c.target(k, 0)), t.y.push_back(c.target(k, 1));
+      TrajectoryObjective f(model, design, t);
+      for (const auto& meth : methods) {
+        SolverOptions so = o.solver;
+        so.seed = o.seed + static_cast<uint64_t>(i);
+        c.result.push_back(synthesise(f, meth.method, so, meth.network, meth.index, meth.nearest));
       }
-    } catch (...) {
-      std::lock_guard<std::mutex> l(m);
-      if (!error) error = std::current_exception();
-      next = mine;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < o.threads; ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (R > 1) {
-    if (!ranks.all(!error)) {
-      if (error) std::rethrow_exception(error);
-      throw common::RankFailure("another rank failed (its message says why)");
-    }
-    shareResults(ranks, cases);
-  }
-  if (error) std::rethrow_exception(error);
-  bar.finish(mine);
+      if (o.free_points > 0) c.chamfer = cycleChamfers(model, c), countExact(model, c);
+    };
+  });
+  if (R > 1) shareResults(ranks, cases);
   return cases;
 }
 

@@ -1,13 +1,11 @@
 #include "synth/synthesis/path_network.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <mutex>
 #include <numeric>
 #include <random>
 #include <stdexcept>
-#include <thread>
 
+#include "common/job_runner.hpp"
 #include "common/progress.hpp"
 #include "multibody/integrator/simulator.hpp"
 #include "surrogate/trainer.hpp"
@@ -101,30 +99,12 @@ PathDesigns drawPathDesigns(const multibody::Model& model, const PathTrainingOpt
   if (set.shape.empty()) throw std::invalid_argument("every design variable places the motion: there is no shape to predict");
   // the designs, in parallel, each from its own stream
   set.designs.resize(static_cast<size_t>(o.designs));
-  std::atomic<int> next{0}, done{0};
-  std::mutex m;
-  std::exception_ptr error;
   common::ProgressBar bar(whole && o.views == 0 ? "path index" : "path training set", o.designs, o.progress);
-  auto worker = [&] {
-    try {
-      multibody::Simulator sim(model, {});
-      for (int i = next++; i < o.designs; i = next++) {
-        set.designs[static_cast<size_t>(i)] = drawDesign(sim, model, o, freedom, static_cast<uint64_t>(i) + 1, whole);
-        std::lock_guard<std::mutex> l(m);
-        bar.update(++done);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> l(m);
-      if (!error) error = std::current_exception();
-      next = o.designs;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < o.threads; ++k) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-  bar.finish(o.designs);
+  common::runJob(o.designs, {nullptr, o.threads, &bar}, [&] {
+    return [&, sim = multibody::Simulator(model, {})](int64_t i) mutable {
+      set.designs[static_cast<size_t>(i)] = drawDesign(sim, model, o, freedom, static_cast<uint64_t>(i) + 1, whole);
+    };
+  });
   return set;
 }
 
