@@ -6,6 +6,11 @@ add_library(synth
   reference/fourbar_closed_form.cpp
   dataset/parameter_space.cpp
   dataset/dataset.cpp
+  dataset/dataset_reader.cpp
+  dataset/dataset_folder.cpp
+  dataset/chunk_file.cpp
+  dataset/joined_file.cpp
+  dataset/chunked_run.cpp
   synthesis/simulator_physics.cpp
   synthesis/design_space.cpp
   synthesis/trajectory_objective.cpp

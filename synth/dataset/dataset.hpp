@@ -54,6 +54,9 @@ struct DatasetOptions {
   /// (docs/engineering-notes.md has the measurements).
   multibody::SimulatorOptions simulator = datasetSimulatorOptions();
   std::string describe() const;
+  /// Whether the options make a job (a shard K/M with 0 <= K < M, threads
+  /// and chunk size positive, valid simulator options); why not in *why.
+  bool isValid(std::string* why) const;
 };
 
 /// What the run did is in DatasetSummary and in the folder's run.json
@@ -116,6 +119,10 @@ class DatasetReader final : public surrogate::TrainingData {
     int64_t first;
   };
   const Part& part(int64_t i, int64_t& local) const;
+  /// Folder f, checked, as the next part; `first` names the first folder in messages.
+  void addFolder(const std::string& f, const std::string& first, DatasetCheck check);
+  void gatherFirstOutput();
+  void requireDisjoint() const;
   std::vector<Part> parts_;
   std::vector<std::string> names_;
   std::vector<double> lower_, upper_;

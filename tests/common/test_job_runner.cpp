@@ -52,7 +52,7 @@ TEST_CASE("job runner: each item of this rank once, on any number of threads") {
   CHECK(common::itemsOfRank(2, 3, 4) == 0);  // more ranks than items
 }
 
-TEST_CASE("job runner: the first failure stops the rank and reaches the caller; another rank's too") {
+TEST_CASE("job runner: the first failure stops the rank and reaches the caller, and another rank's too") {
   std::atomic<int> done{0};
   auto failAt = [&](int64_t bad) {
     return [&, bad] {
