@@ -24,6 +24,8 @@ add_library(multibody_core
   builder/model_builder.cpp
   format/linkage_lexer.cpp
   format/linkage_parser.cpp
+  format/linkage_expressions.cpp
+  format/linkage_statements.cpp
   format/linkage_writer.cpp
   format/linkage_rewrite.cpp
 )

@@ -1,0 +1,154 @@
+// The linkage file's reader: its statements by keyword, its expressions
+// into the model's, its points resolved on demand (linkage_parser.cpp says
+// the order); linkage_expressions.cpp and linkage_statements.cpp define it.
+#pragma once
+
+#include <cmath>
+#include <map>
+#include <set>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "multibody/builder/model_builder.hpp"
+#include "multibody/format/linkage_syntax.hpp"
+
+namespace mechsynth::multibody::linkage_detail {
+
+struct Value {
+  bool vector = false;
+  Expr s;
+  PointExpr v{0.0, 0.0};
+};
+
+class Reader {
+ public:
+  Reader(std::string_view text, std::string file) : file_(std::move(file)) {
+    std::vector<Token> tokens = tokenize(text, file_);
+    Statement cur;
+    for (auto& t : tokens) {
+      if (t.kind == Token::Kind::EndOfLine || t.kind == Token::Kind::EndOfFile) {
+        if (!cur.tokens.empty()) statements_.push_back(std::move(cur));
+        cur = Statement();
+      } else {
+        cur.tokens.push_back(std::move(t));
+      }
+    }
+  }
+
+  Model read();
+
+ private:
+  [[noreturn]] void fail(SourceLocation at, const std::string& msg) const { throw LinkageError(file_, at, msg); }
+
+  std::string hint(const std::string& name, const std::vector<std::string>& known) const {
+    const std::string n = nearestName(name, known);
+    return n.empty() ? "" : "; did you mean '" + n + "'?";
+  }
+
+  struct Scope {
+    bool time = false;    // t allowed (drive laws)
+    bool params = true;   // parameters allowed
+    bool points = true;   // points allowed
+  };
+
+  Value eval(const Ast& a, const Scope& sc, int depth = 0);
+  Value evalName(const Ast& a, const Scope& sc);
+  Value evalBinary(const Ast& a, const Value& l, const Value& r) const;
+  Value evalCall(const Ast& a, const Scope& sc, int depth);
+  // Angles in the file's unit to radians and back (no factor in radians, so
+  // that writing and reading a model is a fixed point).
+  Expr toRadians(const Expr& e) const { return angle_scale_ == 1.0 ? e : e * Expr(angle_scale_); }
+  Expr fromRadians(const Expr& e) const { return angle_scale_ == 1.0 ? e : e / Expr(angle_scale_); }
+  Expr scalar(const Ast& a, const Scope& sc, const char* what) {
+    Value v = eval(a, sc);
+    if (v.vector) fail(a.at, std::string("expected a number for ") + what + ", found a point");
+    return v.s;
+  }
+  PointExpr vector(const Ast& a, const Scope& sc, const char* what) {
+    Value v = eval(a, sc);
+    if (!v.vector) fail(a.at, std::string("expected a point (x, y) for ") + what + ", found a number");
+    return v.v;
+  }
+  double constant(const Ast& a, const char* what) {
+    const Expr e = scalar(a, Scope{false, false, false}, what);
+    const double x = e.eval<double>(std::span<const double>());
+    if (!std::isfinite(x)) fail(a.at, std::string(what) + " is not a finite number");
+    return x;
+  }
+  double constantExpression(Cursor& c, const char* what) {
+    const AstPtr a = c.expression();
+    return constant(*a, what);
+  }
+  /// A physical value: an expression of the parameters (no points, no t).
+  Expr physical(Cursor& c, const char* what) {
+    const AstPtr a = c.expression();
+    return scalar(*a, Scope{false, true, false}, what);
+  }
+
+  PointIndex resolvePoint(const std::string& name, SourceLocation usedAt);
+  /// Fails at t unless it names a point (with the nearest name as a hint).
+  void requirePoint(Cursor& c, const Token& t) const {
+    if (points_.count(t.text)) return;
+    std::vector<std::string> known;
+    for (const auto& [n, p] : points_) known.push_back(n);
+    c.fail(t, "unknown point '" + t.text + "'" + hint(t.text, known));
+  }
+  /// The element t names in `by_name` (joints by their point), or a failure at t.
+  template <class Map>
+  typename Map::mapped_type named(Cursor& c, const Token& t, const Map& by_name, const char* kind) const {
+    if (auto it = by_name.find(t.text); it != by_name.end()) return it->second;
+    std::vector<std::string> known;
+    for (const auto& [n, j] : by_name) known.push_back(n);
+    c.fail(t, std::string("unknown ") + kind + " '" + t.text + "'" + hint(t.text, known));
+  }
+  /// Every point, each after the points it uses: an iterative depth-first
+  /// order, so that a chain of 100,000 points defined by later ones needs no
+  /// deeper stack than one point does.
+  void resolvePointsInOrder();
+  BodyIndex body(const Token& t) const;
+  void claim(const std::string& kind, const Token& name);
+  void declareNames();
+
+  // statements by keyword
+  void units(Cursor& c);
+  void param(Cursor& c);
+  void body(Cursor& c);
+  void revolute(Cursor& c);
+  void prismatic(Cursor& c);
+  void drive(Cursor& c);
+  void spring(Cursor& c);
+  void torque(Cursor& c);
+  void gravity(Cursor& c);
+  void force(Cursor& c);
+  void initial(Cursor& c);
+  void simulate(Cursor& c);
+  void output(Cursor& c);
+
+  std::string file_;
+  std::vector<Statement> statements_;
+  ModelBuilder b_ = [] {
+    ModelBuilder b;
+    b.setAngleUnit("deg");  // the file's default
+    return b;
+  }();
+  double angle_scale_ = M_PI / 180.0;  // degrees unless `units angle rad`
+  std::map<std::string, SourceLocation> defined_;  // "kind:name" -> where
+  std::map<std::string, Expr> params_;
+  struct PendingPoint {
+    const Statement* stmt;
+    AstPtr ast;
+    int state = 0;  // 0 not yet, 1 being resolved, 2 done
+    PointIndex index;
+  };
+  std::map<std::string, PendingPoint> points_;
+  std::set<std::string> rates_set_;  // what has an initial rate ("crank", "revolute A")
+  std::vector<std::string> point_order_;
+  std::map<std::string, BodyIndex> bodies_;
+  std::map<std::string, JointIndex> joints_;
+  std::map<std::string, PrismaticIndex> prismatics_;
+  std::vector<std::string> body_names_;
+  bool span_set_ = false;
+};
+
+}  // namespace mechsynth::multibody::linkage_detail
