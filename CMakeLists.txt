@@ -72,6 +72,13 @@ if(MECHSYNTH_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 
 include(GNUInstallDirs)
+# Code includes mechsynth's headers as they are installed,
+# "mechsynth/LAYER/...": in the build tree, links to the layer folders.
+set(MECHSYNTH_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${MECHSYNTH_INCLUDE_DIR}/mechsynth)
+foreach(layer common multibody surrogate synth)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${layer} ${MECHSYNTH_INCLUDE_DIR}/mechsynth/${layer} SYMBOLIC)
+endforeach()
 add_subdirectory(common)
 add_subdirectory(multibody)
 add_subdirectory(surrogate)

@@ -24,6 +24,7 @@ add_executable(mechsynth
   svg.cpp
 )
 target_link_libraries(mechsynth PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_include_directories(mechsynth PRIVATE ${PROJECT_SOURCE_DIR})  # its own "apps/..." headers
 if(MECHSYNTH_MPI)
   target_link_libraries(mechsynth PRIVATE MPI::MPI_C)
   target_compile_definitions(mechsynth PRIVATE MECHSYNTH_WITH_MPI)

@@ -14,12 +14,12 @@
 
 #include "apps/bench_median.hpp"
 #include "apps/commands.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "synth/dataset/dataset.hpp"
-#include "synth/reference/fourbar_closed_form.hpp"
-#include "synth/reference/paper_case.hpp"
-#include "synth/dataset/parameter_space.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/synth/dataset/dataset.hpp"
+#include "mechsynth/synth/reference/fourbar_closed_form.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
+#include "mechsynth/synth/dataset/parameter_space.hpp"
 
 namespace mechsynth::apps {
 

@@ -21,8 +21,8 @@
 #include "apps/mpi_ranks.hpp"
 #include "apps/paper_training_data.hpp"
 #include "apps/train.hpp"
-#include "synth/synthesis/simulator_physics.hpp"
-#include "surrogate/trainer.hpp"
+#include "mechsynth/synth/synthesis/simulator_physics.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
 
 namespace mechsynth::apps {
 

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "apps/commands.hpp"
-#include "multibody/model/linkage_catalogue.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/model/linkage_catalogue.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 namespace mechsynth::apps {
 

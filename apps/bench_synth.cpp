@@ -12,9 +12,9 @@
 #include <string>
 
 #include "apps/commands.hpp"
-#include "surrogate/model_file.hpp"
-#include "synth/comparison/comparison.hpp"
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/synth/comparison/comparison.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 
 namespace mechsynth::apps {
 

@@ -18,9 +18,9 @@
 #include "apps/commands.hpp"
 #include "apps/paper_training_data.hpp"
 #include "apps/train.hpp"
-#include "synth/reference/paper_case.hpp"
-#include "synth/synthesis/simulator_physics.hpp"
-#include "surrogate/trainer.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
+#include "mechsynth/synth/synthesis/simulator_physics.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
 
 namespace mechsynth::apps {
 

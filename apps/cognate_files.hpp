@@ -5,7 +5,7 @@
 #include <span>
 #include <string>
 
-#include "multibody/model/model.hpp"
+#include "mechsynth/multibody/model/model.hpp"
 
 namespace mechsynth::apps {
 

@@ -6,9 +6,9 @@
 #include "apps/cognate_files.hpp"
 #include "apps/commands.hpp"
 #include "apps/parameter_values.hpp"
-#include "common/atomic_file.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "synth/synthesis/cognates.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/synth/synthesis/cognates.hpp"
 
 namespace mechsynth::apps {
 

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "apps/lambda_sweep.hpp"
-#include "synth/comparison/comparison.hpp"
+#include "mechsynth/synth/comparison/comparison.hpp"
 
 namespace mechsynth::apps {
 

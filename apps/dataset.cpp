@@ -10,8 +10,8 @@
 
 #include "apps/commands.hpp"
 #include "apps/mpi_ranks.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "synth/dataset/dataset.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/synth/dataset/dataset.hpp"
 
 namespace mechsynth::apps {
 

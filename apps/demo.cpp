@@ -9,10 +9,10 @@
 #include "apps/commands.hpp"
 #include "apps/compare.hpp"
 #include "apps/lambda_sweep.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "common/atomic_file.hpp"
-#include "synth/dataset/dataset.hpp"
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/synth/dataset/dataset.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 
 namespace mechsynth::apps {
 

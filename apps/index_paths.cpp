@@ -7,8 +7,8 @@
 #include <iostream>
 
 #include "apps/commands.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "synth/synthesis/path_index.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/synth/synthesis/path_index.hpp"
 
 namespace mechsynth::apps {
 

@@ -11,7 +11,7 @@
 #include "apps/mpi_ranks.hpp"
 #include "apps/svg.hpp"
 #include "apps/train.hpp"
-#include "common/ranks.hpp"
+#include "mechsynth/common/ranks.hpp"
 
 namespace mechsynth::apps {
 

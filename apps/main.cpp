@@ -7,8 +7,8 @@
 
 #include "apps/commands.hpp"
 #include "apps/mpi_ranks.hpp"
-#include "common/errors.hpp"
-#include "multibody/format/linkage_lexer.hpp"
+#include "mechsynth/common/errors.hpp"
+#include "mechsynth/multibody/format/linkage_lexer.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 // A build without MPI (MECHSYNTH_WITH_MPI undefined) is always a lone process.
 #pragma once
 
-#include "common/ranks.hpp"
+#include "mechsynth/common/ranks.hpp"
 
 namespace mechsynth::apps {
 

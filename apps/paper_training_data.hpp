@@ -5,10 +5,10 @@
 #include <cstdint>
 #include <random>
 
-#include "multibody/integrator/simulator.hpp"
-#include "surrogate/model_file.hpp"
-#include "surrogate/training_data.hpp"
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/surrogate/training_data.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 
 namespace mechsynth::apps {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "apps/commands.hpp"
-#include "multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
 
 namespace mechsynth::apps {
 

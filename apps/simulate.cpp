@@ -8,11 +8,11 @@
 
 #include "apps/commands.hpp"
 #include "apps/parameter_values.hpp"
-#include "common/atomic_file.hpp"
+#include "mechsynth/common/atomic_file.hpp"
 #include "apps/simulation_report.hpp"
-#include "multibody/analysis/derivative_check.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/analysis/derivative_check.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 namespace mechsynth::apps {
 

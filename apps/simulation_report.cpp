@@ -4,12 +4,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "common/atomic_file.hpp"
+#include "mechsynth/common/atomic_file.hpp"
 
 #include "apps/svg.hpp"
-#include "multibody/analysis/energy.hpp"
-#include "multibody/model/geometry.hpp"
-#include "multibody/analysis/inverse_dynamics.hpp"
+#include "mechsynth/multibody/analysis/energy.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/multibody/analysis/inverse_dynamics.hpp"
 
 namespace mechsynth::apps {
 

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/svg.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "multibody/model/geometry.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
 
 namespace mechsynth::apps {
 

@@ -2,8 +2,8 @@
 
 #include "apps/simulation_report.hpp"
 #include "apps/svg.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "multibody/model/geometry.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
 
 namespace mechsynth::apps {
 

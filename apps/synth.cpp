@@ -13,14 +13,14 @@
 #include "apps/commands.hpp"
 #include "apps/parameter_values.hpp"
 #include "apps/overlay_svg.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "common/atomic_file.hpp"
-#include "common/bounded_read.hpp"
-#include "synth/synthesis/cognates.hpp"
-#include "synth/synthesis/distinct_mechanisms.hpp"
-#include "synth/synthesis/path_index.hpp"
-#include "synth/synthesis/standard_errors.hpp"
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/common/bounded_read.hpp"
+#include "mechsynth/synth/synthesis/cognates.hpp"
+#include "mechsynth/synth/synthesis/distinct_mechanisms.hpp"
+#include "mechsynth/synth/synthesis/path_index.hpp"
+#include "mechsynth/synth/synthesis/standard_errors.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 namespace mechsynth::apps {
 

@@ -13,14 +13,14 @@
 #include "apps/mpi_ranks.hpp"
 #include "apps/svg.hpp"
 #include "apps/train.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "common/atomic_file.hpp"
-#include "common/bounded_read.hpp"
-#include "synth/dataset/dataset.hpp"
-#include "synth/synthesis/model_identity.hpp"
-#include "common/progress.hpp"
-#include "synth/synthesis/simulator_physics.hpp"
-#include "surrogate/trainer.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/common/bounded_read.hpp"
+#include "mechsynth/synth/dataset/dataset.hpp"
+#include "mechsynth/synth/synthesis/model_identity.hpp"
+#include "mechsynth/common/progress.hpp"
+#include "mechsynth/synth/synthesis/simulator_physics.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
 
 namespace mechsynth::apps {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "surrogate/trainer.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
 
 namespace mechsynth::apps {
 

@@ -9,8 +9,8 @@
 #include "apps/commands.hpp"
 #include "apps/mpi_ranks.hpp"
 #include "apps/train.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "synth/synthesis/path_network.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/synth/synthesis/path_network.hpp"
 
 namespace mechsynth::apps {
 

@@ -12,7 +12,7 @@ foreach(lib common multibody_core multibody surrogate synth)
   set_target_properties(${lib} PROPERTIES OUTPUT_NAME mechsynth_${lib})
 endforeach()
 install(TARGETS common multibody_core multibody surrogate synth EXPORT mechsynthTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mechsynth)
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS mechsynth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # the public headers, in their layer folders: everything but the SUNDIALS
 # adapters (tests/public_headers_check.cmake)

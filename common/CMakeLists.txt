@@ -4,7 +4,7 @@
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
 add_library(common atomic_file.cpp bounded_read.cpp checksum.cpp folder_lock.cpp npy.cpp progress.cpp)
-target_include_directories(common PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
+target_include_directories(common PUBLIC $<BUILD_INTERFACE:${MECHSYNTH_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(common PRIVATE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(common PUBLIC Threads::Threads PRIVATE ${XXHASH_LIBRARY})
 target_compile_options(common PRIVATE ${MECHSYNTH_WARNINGS})

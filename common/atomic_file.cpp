@@ -1,5 +1,5 @@
-#include "common/atomic_file.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/common/errors.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -1,5 +1,5 @@
-#include "common/bounded_read.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/common/bounded_read.hpp"
+#include "mechsynth/common/errors.hpp"
 
 #include <cerrno>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "common/checksum.hpp"
+#include "mechsynth/common/checksum.hpp"
 
 #include <cstdio>
 #include <new>

@@ -1,5 +1,5 @@
-#include "common/folder_lock.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/common/folder_lock.hpp"
+#include "mechsynth/common/errors.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

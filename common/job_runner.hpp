@@ -10,10 +10,10 @@
 #include <exception>
 #include <mutex>
 
-#include "common/errors.hpp"
-#include "common/progress.hpp"
-#include "common/ranks.hpp"
-#include "common/worker_pool.hpp"
+#include "mechsynth/common/errors.hpp"
+#include "mechsynth/common/progress.hpp"
+#include "mechsynth/common/ranks.hpp"
+#include "mechsynth/common/worker_pool.hpp"
 
 namespace mechsynth::common {
 

@@ -1,5 +1,5 @@
-#include "common/npy.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/common/npy.hpp"
+#include "mechsynth/common/errors.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "common/progress.hpp"
+#include "mechsynth/common/progress.hpp"
 
 #include <unistd.h>
 

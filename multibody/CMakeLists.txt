@@ -29,7 +29,7 @@ add_library(multibody_core
   format/linkage_writer.cpp
   format/linkage_rewrite.cpp
 )
-target_include_directories(multibody_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
+target_include_directories(multibody_core PUBLIC $<BUILD_INTERFACE:${MECHSYNTH_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(multibody_core PRIVATE ${KLU_INCLUDE_DIR})
 target_link_libraries(multibody_core PUBLIC common Eigen3::Eigen PRIVATE ${SPQR_LIBRARY} ${CHOLMOD_LIBRARY})
 target_compile_options(multibody_core PRIVATE ${MECHSYNTH_WARNINGS})
@@ -50,7 +50,7 @@ add_library(multibody
   analysis/inverse_dynamics.cpp
   analysis/energy.cpp
 )
-target_include_directories(multibody PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
+target_include_directories(multibody PUBLIC $<BUILD_INTERFACE:${MECHSYNTH_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(multibody PRIVATE ${KLU_INCLUDE_DIR})
 target_link_libraries(multibody
   PUBLIC multibody_core

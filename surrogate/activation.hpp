@@ -1,7 +1,7 @@
 // Element-wise activations: ReLU, tanh, identity.
 #pragma once
 
-#include "surrogate/layer.hpp"
+#include "mechsynth/surrogate/layer.hpp"
 
 namespace mechsynth::surrogate {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "surrogate/layer.hpp"
+#include "mechsynth/surrogate/layer.hpp"
 
 namespace mechsynth::surrogate {
 

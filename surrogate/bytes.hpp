@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "surrogate/layer.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/surrogate/layer.hpp"
+#include "mechsynth/common/errors.hpp"
 
 namespace mechsynth::surrogate {
 

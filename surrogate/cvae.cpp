@@ -1,12 +1,12 @@
-#include "surrogate/cvae.hpp"
+#include "mechsynth/surrogate/cvae.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <random>
 
-#include "surrogate/activation.hpp"
-#include "surrogate/dense.hpp"
-#include "surrogate/init.hpp"
+#include "mechsynth/surrogate/activation.hpp"
+#include "mechsynth/surrogate/dense.hpp"
+#include "mechsynth/surrogate/init.hpp"
 
 namespace mechsynth::surrogate {
 

@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "surrogate/sequential.hpp"
+#include "mechsynth/surrogate/sequential.hpp"
 
 namespace mechsynth::surrogate {
 

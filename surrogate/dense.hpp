@@ -1,7 +1,7 @@
 // Dense: out = in W + b, row by row (W: in x units, b: 1 x units).
 #pragma once
 
-#include "surrogate/layer.hpp"
+#include "mechsynth/surrogate/layer.hpp"
 
 namespace mechsynth::surrogate {
 

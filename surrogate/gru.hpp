@@ -8,7 +8,7 @@
 // so the recurrent product is a matrix product and the gates vectorise.
 #pragma once
 
-#include "surrogate/layer.hpp"
+#include "mechsynth/surrogate/layer.hpp"
 
 namespace mechsynth::surrogate {
 

@@ -7,7 +7,7 @@
 
 #include <Eigen/QR>
 
-#include "surrogate/sequential.hpp"
+#include "mechsynth/surrogate/sequential.hpp"
 
 namespace mechsynth::surrogate {
 

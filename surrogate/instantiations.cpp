@@ -2,13 +2,13 @@
 // training) and double (the gradient checks). Their headers declare these
 // instantiations extern: the files that use them compile none of it again,
 // which halves the compile time of a file that builds a network.
-#include "surrogate/activation.hpp"
-#include "surrogate/adam.hpp"
-#include "surrogate/dense.hpp"
-#include "surrogate/gru.hpp"
-#include "surrogate/max_pool1d.hpp"
-#include "surrogate/separable_conv1d.hpp"
-#include "surrogate/sequential.hpp"
+#include "mechsynth/surrogate/activation.hpp"
+#include "mechsynth/surrogate/adam.hpp"
+#include "mechsynth/surrogate/dense.hpp"
+#include "mechsynth/surrogate/gru.hpp"
+#include "mechsynth/surrogate/max_pool1d.hpp"
+#include "mechsynth/surrogate/separable_conv1d.hpp"
+#include "mechsynth/surrogate/sequential.hpp"
 
 namespace mechsynth::surrogate {
 

@@ -2,7 +2,7 @@
 // (in a batch, row t n + b of the output from rows (t pool + j) n + b).
 #pragma once
 
-#include "surrogate/layer.hpp"
+#include "mechsynth/surrogate/layer.hpp"
 
 namespace mechsynth::surrogate {
 

@@ -1,4 +1,4 @@
-#include "surrogate/mixture.hpp"
+#include "mechsynth/surrogate/mixture.hpp"
 
 #include <algorithm>
 #include <cmath>

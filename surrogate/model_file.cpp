@@ -1,10 +1,10 @@
-#include "surrogate/model_file.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
 
-#include "common/atomic_file.hpp"
-#include "common/bounded_read.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/common/bounded_read.hpp"
 
-#include "surrogate/bytes.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/common/errors.hpp"
 
 #include <unistd.h>
 

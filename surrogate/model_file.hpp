@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "surrogate/cvae.hpp"
-#include "surrogate/mixture.hpp"
-#include "surrogate/sequential.hpp"
+#include "mechsynth/surrogate/cvae.hpp"
+#include "mechsynth/surrogate/mixture.hpp"
+#include "mechsynth/surrogate/sequential.hpp"
 
 namespace mechsynth::surrogate {
 

@@ -1,4 +1,4 @@
-#include "surrogate/physics_term.hpp"
+#include "mechsynth/surrogate/physics_term.hpp"
 
 #include <vector>
 

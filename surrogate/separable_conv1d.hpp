@@ -5,7 +5,7 @@
 // (rows t n + b) tap k of every sample is the same shift by k n rows.
 #pragma once
 
-#include "surrogate/layer.hpp"
+#include "mechsynth/surrogate/layer.hpp"
 
 namespace mechsynth::surrogate {
 

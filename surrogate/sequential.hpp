@@ -5,11 +5,11 @@
 #include <stdexcept>
 #include <utility>
 
-#include "surrogate/activation.hpp"
-#include "surrogate/dense.hpp"
-#include "surrogate/gru.hpp"
-#include "surrogate/max_pool1d.hpp"
-#include "surrogate/separable_conv1d.hpp"
+#include "mechsynth/surrogate/activation.hpp"
+#include "mechsynth/surrogate/dense.hpp"
+#include "mechsynth/surrogate/gru.hpp"
+#include "mechsynth/surrogate/max_pool1d.hpp"
+#include "mechsynth/surrogate/separable_conv1d.hpp"
 
 namespace mechsynth::surrogate {
 

@@ -1,4 +1,4 @@
-#include "surrogate/trainer.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,9 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "surrogate/bytes.hpp"
-#include "surrogate/init.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/surrogate/init.hpp"
+#include "mechsynth/common/errors.hpp"
 
 namespace mechsynth::surrogate {
 

@@ -23,12 +23,12 @@
 #include <string>
 #include <vector>
 
-#include "common/ranks.hpp"
-#include "surrogate/adam.hpp"
-#include "surrogate/model_file.hpp"
-#include "surrogate/physics_term.hpp"
-#include "surrogate/training_data.hpp"
-#include "common/worker_pool.hpp"
+#include "mechsynth/common/ranks.hpp"
+#include "mechsynth/surrogate/adam.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/surrogate/physics_term.hpp"
+#include "mechsynth/surrogate/training_data.hpp"
+#include "mechsynth/common/worker_pool.hpp"
 
 namespace mechsynth::surrogate {
 

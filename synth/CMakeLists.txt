@@ -40,7 +40,7 @@ add_library(synth
   synthesis/target_csv.cpp
   comparison/comparison.cpp
 )
-target_include_directories(synth PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/mechsynth>)
+target_include_directories(synth PUBLIC $<BUILD_INTERFACE:${MECHSYNTH_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(synth PUBLIC common multibody surrogate Threads::Threads
                       PRIVATE nlohmann_json::nlohmann_json ${MECHSYNTH_NLOPT})
 target_compile_options(synth PRIVATE ${MECHSYNTH_WARNINGS})

@@ -79,8 +79,13 @@ add_test(NAME test_case_names_hold_no_semicolon
 # No public header pulls SUNDIALS (the installable libraries' contract).
 get_target_property(eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 add_test(NAME public_headers_pull_no_sundials_header
-         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DCXX=${CMAKE_CXX_COMPILER}
-                 -DEIGEN_DIR=${eigen_include} -P ${CMAKE_CURRENT_SOURCE_DIR}/public_headers_check.cmake)
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DINCLUDE_DIR=${MECHSYNTH_INCLUDE_DIR}
+                 -DCXX=${CMAKE_CXX_COMPILER} -DEIGEN_DIR=${eigen_include}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/public_headers_check.cmake)
+option(MECHSYNTH_HEADER_CHECK "compile every installed header alone, as part of the build" OFF)
+if(MECHSYNTH_HEADER_CHECK)
+  include(header_check.cmake)
+endif()
 # Includes run downward through the layers (model, elements, dae, builder, format, integrator, analysis; synth's).
 add_test(NAME includes_run_downward_through_the_layers
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering_check.cmake)

@@ -30,6 +30,7 @@ foreach(f ${sources})
   file(STRINGS ${SOURCE_DIR}/${f} includes REGEX "^#include \"")
   foreach(line ${includes})
     string(REGEX REPLACE "^#include \"([^\"]+)\".*" "\\1" inc "${line}")
+    string(REGEX REPLACE "^mechsynth/" "" inc "${inc}")  # the installed spelling of a layer's header
     get_filename_component(idir ${inc} DIRECTORY)
     math(EXPR checked "${checked} + 1")
     if(idir STREQUAL dir)

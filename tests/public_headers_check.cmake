@@ -14,7 +14,7 @@ if(count LESS 20)
   message(FATAL_ERROR "found only ${count} public headers under ${SOURCE_DIR}")
 endif()
 foreach(h ${headers})
-  execute_process(COMMAND ${CXX} -std=c++20 -M -x c++ -I${SOURCE_DIR} -I${EIGEN_DIR} ${SOURCE_DIR}/${h}
+  execute_process(COMMAND ${CXX} -std=c++20 -M -x c++ -I${INCLUDE_DIR} -I${EIGEN_DIR} ${SOURCE_DIR}/${h}
                   OUTPUT_VARIABLE deps ERROR_VARIABLE err RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "${h} does not preprocess on its own:\n${err}")

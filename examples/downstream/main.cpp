@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <exception>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include <mechsynth/multibody/format/linkage_format.hpp>
+#include <mechsynth/multibody/integrator/simulator.hpp>
 
 int main(int argc, char** argv) {
   if (argc != 2) {

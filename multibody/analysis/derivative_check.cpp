@@ -1,4 +1,4 @@
-#include "multibody/analysis/derivative_check.hpp"
+#include "mechsynth/multibody/analysis/derivative_check.hpp"
 
 #include <algorithm>
 #include <cmath>

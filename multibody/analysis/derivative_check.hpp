@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 namespace mechsynth::multibody {
 

@@ -1,9 +1,9 @@
-#include "multibody/analysis/energy.hpp"
+#include "mechsynth/multibody/analysis/energy.hpp"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "multibody/dae/forces.hpp"
+#include "mechsynth/multibody/dae/forces.hpp"
 
 namespace mechsynth::multibody {
 

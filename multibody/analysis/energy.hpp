@@ -7,7 +7,7 @@
 
 #include <span>
 
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 namespace mechsynth::multibody {
 

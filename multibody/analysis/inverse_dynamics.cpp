@@ -1,9 +1,9 @@
-#include "multibody/analysis/inverse_dynamics.hpp"
+#include "mechsynth/multibody/analysis/inverse_dynamics.hpp"
 
 #include <Eigen/Dense>
 
-#include "multibody/dae/constraints.hpp"
-#include "multibody/dae/forces.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/dae/forces.hpp"
 
 namespace mechsynth::multibody {
 

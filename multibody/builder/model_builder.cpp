@@ -1,4 +1,4 @@
-#include "multibody/builder/model_builder.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
-#include "multibody/dae/constraints.hpp"
-#include "multibody/dae/dof.hpp"
-#include "multibody/elements/initial_rate.hpp"
-#include "multibody/model/geometry.hpp"
-#include "multibody/model/jet.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/dae/dof.hpp"
+#include "mechsynth/multibody/elements/initial_rate.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/multibody/model/jet.hpp"
 
 namespace mechsynth::multibody {
 

@@ -9,7 +9,7 @@
 
 #include <unordered_set>
 
-#include "multibody/model/model.hpp"
+#include "mechsynth/multibody/model/model.hpp"
 
 namespace mechsynth::multibody {
 

@@ -1,4 +1,4 @@
-#include "multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
 
 #include <algorithm>
 

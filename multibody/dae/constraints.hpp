@@ -9,10 +9,10 @@
 #include <type_traits>
 #include <vector>
 
-#include "multibody/elements/angle_driver.hpp"
-#include "multibody/elements/linear_driver.hpp"
-#include "multibody/elements/prismatic_joint.hpp"
-#include "multibody/elements/revolute_joint.hpp"
+#include "mechsynth/multibody/elements/angle_driver.hpp"
+#include "mechsynth/multibody/elements/linear_driver.hpp"
+#include "mechsynth/multibody/elements/prismatic_joint.hpp"
+#include "mechsynth/multibody/elements/revolute_joint.hpp"
 
 // The composers run once per non-zero of every evaluation: each is compiled
 // as one body with its elements and the caller's callback inlined (GCC's

@@ -1,4 +1,4 @@
-#include "multibody/dae/dof.hpp"
+#include "mechsynth/multibody/dae/dof.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
 
 namespace mechsynth::multibody {
 

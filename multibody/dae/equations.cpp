@@ -1,12 +1,12 @@
-#include "multibody/dae/equations.hpp"
+#include "mechsynth/multibody/dae/equations.hpp"
 
 #include <algorithm>
 
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 
-#include "multibody/dae/dof.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/multibody/dae/dof.hpp"
+#include "mechsynth/common/errors.hpp"
 
 namespace mechsynth::multibody {
 

@@ -14,10 +14,10 @@
 
 #include <Eigen/LU>
 
-#include "multibody/dae/constraints.hpp"
-#include "multibody/dae/forces.hpp"
-#include "multibody/dae/prescribed.hpp"
-#include "multibody/elements/initial_rate.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/dae/forces.hpp"
+#include "mechsynth/multibody/dae/prescribed.hpp"
+#include "mechsynth/multibody/elements/initial_rate.hpp"
 
 namespace mechsynth::multibody {
 

@@ -1,11 +1,11 @@
-#include "multibody/dae/fold.hpp"
+#include "mechsynth/multibody/dae/fold.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <Eigen/LU>
 
-#include "multibody/dae/dof.hpp"
+#include "mechsynth/multibody/dae/dof.hpp"
 
 namespace mechsynth::multibody {
 

@@ -12,7 +12,7 @@
 
 #include <Eigen/Core>
 
-#include "multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
 
 namespace mechsynth::multibody {
 

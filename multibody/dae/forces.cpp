@@ -1,4 +1,4 @@
-#include "multibody/dae/forces.hpp"
+#include "mechsynth/multibody/dae/forces.hpp"
 
 namespace mechsynth::multibody {
 

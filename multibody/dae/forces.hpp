@@ -8,10 +8,10 @@
 
 #include <vector>
 
-#include "multibody/elements/constant_torque.hpp"
-#include "multibody/elements/gravity.hpp"
-#include "multibody/elements/point_force.hpp"
-#include "multibody/elements/spring_damper.hpp"
+#include "mechsynth/multibody/elements/constant_torque.hpp"
+#include "mechsynth/multibody/elements/gravity.hpp"
+#include "mechsynth/multibody/elements/point_force.hpp"
+#include "mechsynth/multibody/elements/spring_damper.hpp"
 
 namespace mechsynth::multibody {
 

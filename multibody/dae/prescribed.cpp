@@ -1,4 +1,4 @@
-#include "multibody/dae/prescribed.hpp"
+#include "mechsynth/multibody/dae/prescribed.hpp"
 
 #include <cmath>
 #include <tuple>

@@ -11,7 +11,7 @@
 
 #include <vector>
 
-#include "multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
 
 namespace mechsynth::multibody {
 

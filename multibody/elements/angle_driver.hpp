@@ -7,7 +7,7 @@
 // body j (the row has +1 at the driven angle).
 #pragma once
 
-#include "multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/body_frames.hpp"
 
 namespace mechsynth::multibody {
 

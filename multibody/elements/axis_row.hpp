@@ -12,7 +12,7 @@
 // The parameters enter through e(p) and the attachments s(p).
 #pragma once
 
-#include "multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/body_frames.hpp"
 
 namespace mechsynth::multibody {
 

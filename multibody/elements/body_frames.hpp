@@ -6,7 +6,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "multibody/model/geometry.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
 
 namespace mechsynth::multibody {
 

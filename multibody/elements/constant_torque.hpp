@@ -4,7 +4,7 @@
 // through tau.
 #pragma once
 
-#include "multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/body_frames.hpp"
 
 namespace mechsynth::multibody {
 

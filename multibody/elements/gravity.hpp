@@ -4,7 +4,7 @@
 // and g.
 #pragma once
 
-#include "multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/body_frames.hpp"
 
 namespace mechsynth::multibody {
 

@@ -5,7 +5,7 @@
 // solve the constraints' velocity rows and these together (equations.cpp).
 #pragma once
 
-#include "multibody/elements/axis_row.hpp"
+#include "mechsynth/multibody/elements/axis_row.hpp"
 
 namespace mechsynth::multibody {
 

@@ -7,7 +7,7 @@
 // the axis (the opposite on body i).
 #pragma once
 
-#include "multibody/elements/axis_row.hpp"
+#include "mechsynth/multibody/elements/axis_row.hpp"
 
 namespace mechsynth::multibody {
 

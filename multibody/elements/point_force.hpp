@@ -7,7 +7,7 @@
 // through s_P and F. Fixed in the world it has the potential -F . r_P.
 #pragma once
 
-#include "multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/body_frames.hpp"
 
 namespace mechsynth::multibody {
 

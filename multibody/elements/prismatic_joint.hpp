@@ -11,7 +11,7 @@
 
 #include <algorithm>
 
-#include "multibody/elements/axis_row.hpp"
+#include "mechsynth/multibody/elements/axis_row.hpp"
 
 namespace mechsynth::multibody {
 

@@ -11,7 +11,7 @@
 
 #include <algorithm>
 
-#include "multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/body_frames.hpp"
 
 namespace mechsynth::multibody {
 

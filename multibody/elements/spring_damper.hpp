@@ -13,7 +13,7 @@
 #include <Eigen/Core>  // before AutoDiff, which does not include it
 #include <unsupported/Eigen/AutoDiff>
 
-#include "multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/body_frames.hpp"
 
 namespace mechsynth::multibody {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "multibody/format/linkage_reader.hpp"
+#include "mechsynth/multibody/format/linkage_reader.hpp"
 
 namespace mechsynth::multibody::linkage_detail {
 

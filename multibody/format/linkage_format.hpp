@@ -7,8 +7,8 @@
 #include <string>
 #include <string_view>
 
-#include "multibody/format/linkage_lexer.hpp"
-#include "multibody/model/model.hpp"
+#include "mechsynth/multibody/format/linkage_lexer.hpp"
+#include "mechsynth/multibody/model/model.hpp"
 
 namespace mechsynth::multibody {
 

@@ -1,4 +1,4 @@
-#include "multibody/format/linkage_lexer.hpp"
+#include "mechsynth/multibody/format/linkage_lexer.hpp"
 
 #include <cctype>
 #include <charconv>

@@ -17,11 +17,11 @@
 #include <set>
 #include <sstream>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/format/linkage_reader.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/format/linkage_reader.hpp"
 
-#include "multibody/builder/model_builder.hpp"
-#include "common/bounded_read.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
+#include "mechsynth/common/bounded_read.hpp"
 
 namespace mechsynth::multibody {
 

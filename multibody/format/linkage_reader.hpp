@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "multibody/builder/model_builder.hpp"
-#include "multibody/format/linkage_syntax.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
+#include "mechsynth/multibody/format/linkage_syntax.hpp"
 
 namespace mechsynth::multibody::linkage_detail {
 

@@ -3,7 +3,7 @@
 // `intersect` stays an intersect) and the comments stay where they were.
 #include <charconv>
 
-#include "multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
 
 namespace mechsynth::multibody {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/format/linkage_lexer.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/format/linkage_lexer.hpp"
 
 namespace mechsynth::multibody::linkage_detail {
 

@@ -3,7 +3,7 @@
 // the same model.
 #include <sstream>
 
-#include "multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
 
 namespace mechsynth::multibody {
 

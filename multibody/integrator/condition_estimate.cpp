@@ -1,4 +1,4 @@
-#include "multibody/integrator/condition_estimate.hpp"
+#include "mechsynth/multibody/integrator/condition_estimate.hpp"
 
 #include <type_traits>
 

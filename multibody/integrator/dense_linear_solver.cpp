@@ -1,4 +1,4 @@
-#include "multibody/integrator/dense_linear_solver.hpp"
+#include "mechsynth/multibody/integrator/dense_linear_solver.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "multibody/integrator/fast_nvector.hpp"
+#include "mechsynth/multibody/integrator/fast_nvector.hpp"
 
 namespace mechsynth::multibody {
 

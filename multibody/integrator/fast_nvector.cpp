@@ -1,4 +1,4 @@
-#include "multibody/integrator/fast_nvector.hpp"
+#include "mechsynth/multibody/integrator/fast_nvector.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,8 +1,8 @@
-#include "multibody/integrator/fresh_newton.hpp"
+#include "mechsynth/multibody/integrator/fresh_newton.hpp"
 
 #include <sunnonlinsol/sunnonlinsol_newton.h>
 
-#include "multibody/integrator/dense_linear_solver.hpp"
+#include "mechsynth/multibody/integrator/dense_linear_solver.hpp"
 
 // The staggered sensitivity corrector's vectors wrap one N_Vector per
 // sensitivity; the header that says how is installed by scripts/

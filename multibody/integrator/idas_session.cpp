@@ -1,4 +1,4 @@
-#include "multibody/integrator/idas_session.hpp"
+#include "mechsynth/multibody/integrator/idas_session.hpp"
 
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>

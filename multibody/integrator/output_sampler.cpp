@@ -1,8 +1,8 @@
-#include "multibody/integrator/output_sampler.hpp"
+#include "mechsynth/multibody/integrator/output_sampler.hpp"
 
 #include <algorithm>
 
-#include "multibody/integrator/sample_batch.hpp"
+#include "mechsynth/multibody/integrator/sample_batch.hpp"
 
 namespace mechsynth::multibody {
 

@@ -12,10 +12,10 @@
 #include <utility>
 #include <vector>
 
-#include "multibody/dae/equations.hpp"
-#include "multibody/integrator/rotation_near.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "multibody/integrator/step_history.hpp"
+#include "mechsynth/multibody/dae/equations.hpp"
+#include "mechsynth/multibody/integrator/rotation_near.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/integrator/step_history.hpp"
 
 namespace mechsynth::multibody {
 

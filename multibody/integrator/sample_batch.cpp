@@ -1,4 +1,4 @@
-#include "multibody/integrator/sample_batch.hpp"
+#include "mechsynth/multibody/integrator/sample_batch.hpp"
 
 namespace mechsynth::multibody::batch {
 

@@ -2,7 +2,7 @@
 // nonlinear solvers and the callbacks into the equations) composed with the
 // output sampler and the singularity monitor. Callbacks never let an
 // exception cross into C: they store it and return -1.
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -20,18 +20,18 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
-#include "multibody/integrator/condition_estimate.hpp"
-#include "multibody/integrator/dense_linear_solver.hpp"
-#include "multibody/dae/dof.hpp"
-#include "multibody/dae/equations.hpp"
-#include "multibody/integrator/fast_nvector.hpp"
-#include "multibody/dae/fold.hpp"
-#include "multibody/integrator/fresh_newton.hpp"
-#include "multibody/integrator/idas_session.hpp"
-#include "multibody/integrator/output_sampler.hpp"
-#include "multibody/integrator/singularity_monitor.hpp"
-#include "multibody/integrator/step_history.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/multibody/integrator/condition_estimate.hpp"
+#include "mechsynth/multibody/integrator/dense_linear_solver.hpp"
+#include "mechsynth/multibody/dae/dof.hpp"
+#include "mechsynth/multibody/dae/equations.hpp"
+#include "mechsynth/multibody/integrator/fast_nvector.hpp"
+#include "mechsynth/multibody/dae/fold.hpp"
+#include "mechsynth/multibody/integrator/fresh_newton.hpp"
+#include "mechsynth/multibody/integrator/idas_session.hpp"
+#include "mechsynth/multibody/integrator/output_sampler.hpp"
+#include "mechsynth/multibody/integrator/singularity_monitor.hpp"
+#include "mechsynth/multibody/integrator/step_history.hpp"
+#include "mechsynth/common/errors.hpp"
 
 namespace mechsynth::multibody {
 

@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "multibody/model/model.hpp"
+#include "mechsynth/multibody/model/model.hpp"
 
 namespace mechsynth::multibody {
 

@@ -1,4 +1,4 @@
-#include "multibody/integrator/singularity_monitor.hpp"
+#include "mechsynth/multibody/integrator/singularity_monitor.hpp"
 
 #include <sstream>
 #include <vector>
@@ -7,9 +7,9 @@
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
-#include "multibody/dae/fold.hpp"
-#include "multibody/integrator/condition_estimate.hpp"
-#include "multibody/integrator/dense_linear_solver.hpp"
+#include "mechsynth/multibody/dae/fold.hpp"
+#include "mechsynth/multibody/integrator/condition_estimate.hpp"
+#include "mechsynth/multibody/integrator/dense_linear_solver.hpp"
 
 namespace mechsynth::multibody {
 

@@ -17,11 +17,11 @@
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
 
-#include "multibody/dae/dof.hpp"
-#include "multibody/dae/equations.hpp"
-#include "multibody/integrator/dense_linear_solver.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "multibody/integrator/step_history.hpp"
+#include "mechsynth/multibody/dae/dof.hpp"
+#include "mechsynth/multibody/dae/equations.hpp"
+#include "mechsynth/multibody/integrator/dense_linear_solver.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/integrator/step_history.hpp"
 
 namespace mechsynth::multibody {
 

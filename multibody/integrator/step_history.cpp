@@ -1,4 +1,4 @@
-#include "multibody/integrator/step_history.hpp"
+#include "mechsynth/multibody/integrator/step_history.hpp"
 
 #include <cassert>
 

@@ -15,8 +15,8 @@
 #include <span>
 #include <type_traits>
 
-#include "multibody/model/expression.hpp"
-#include "multibody/model/jet.hpp"
+#include "mechsynth/multibody/model/expression.hpp"
+#include "mechsynth/multibody/model/jet.hpp"
 
 namespace mechsynth::multibody {
 

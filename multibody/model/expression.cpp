@@ -1,7 +1,7 @@
-#include "multibody/model/expression.hpp"
+#include "mechsynth/multibody/model/expression.hpp"
 
-#include "multibody/model/dual_math.hpp"
-#include "multibody/model/jet.hpp"
+#include "mechsynth/multibody/model/dual_math.hpp"
+#include "mechsynth/multibody/model/jet.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,9 +1,9 @@
-#include "multibody/model/geometry.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
 
 #include <cmath>
 #include <type_traits>
 
-#include "multibody/model/dual_math.hpp"
+#include "mechsynth/multibody/model/dual_math.hpp"
 
 namespace mechsynth::multibody {
 

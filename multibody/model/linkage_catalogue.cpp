@@ -1,4 +1,4 @@
-#include "multibody/model/linkage_catalogue.hpp"
+#include "mechsynth/multibody/model/linkage_catalogue.hpp"
 
 #include <cmath>
 #include <set>

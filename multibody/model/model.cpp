@@ -1,10 +1,10 @@
-#include "multibody/model/model.hpp"
+#include "mechsynth/multibody/model/model.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <set>
 
-#include "multibody/model/jet.hpp"
+#include "mechsynth/multibody/model/jet.hpp"
 
 namespace mechsynth::multibody {
 

@@ -19,7 +19,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "multibody/model/expression.hpp"
+#include "mechsynth/multibody/model/expression.hpp"
 
 namespace mechsynth::multibody {
 

@@ -1,17 +1,17 @@
-#include "synth/comparison/comparison.hpp"
+#include "mechsynth/synth/comparison/comparison.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 
-#include "common/job_runner.hpp"
-#include "common/progress.hpp"
-#include "synth/synthesis/cognates.hpp"
-#include "synth/synthesis/distinct_mechanisms.hpp"
-#include "synth/synthesis/path_alignment.hpp"
-#include "surrogate/bytes.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/common/job_runner.hpp"
+#include "mechsynth/common/progress.hpp"
+#include "mechsynth/synth/synthesis/cognates.hpp"
+#include "mechsynth/synth/synthesis/distinct_mechanisms.hpp"
+#include "mechsynth/synth/synthesis/path_alignment.hpp"
+#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/common/errors.hpp"
 
 namespace mechsynth::synth {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "common/ranks.hpp"
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/common/ranks.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,10 +1,10 @@
-#include "synth/dataset/chunk_file.hpp"
+#include "mechsynth/synth/dataset/chunk_file.hpp"
 
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 
-#include "surrogate/bytes.hpp"
+#include "mechsynth/surrogate/bytes.hpp"
 
 namespace mechsynth::synth {
 

@@ -7,7 +7,7 @@
 // joins the chunks in order as they are done, its own once its workers say
 // so, the others' once their files are there (written atomically, so a file
 // there is whole); joining afterwards took a seventh of the job.
-#include "synth/dataset/chunked_run.hpp"
+#include "mechsynth/synth/dataset/chunked_run.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -19,11 +19,11 @@
 #include <thread>
 #include <vector>
 
-#include "common/atomic_file.hpp"
-#include "common/errors.hpp"
-#include "common/progress.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "synth/dataset/chunk_file.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/common/errors.hpp"
+#include "mechsynth/common/progress.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/synth/dataset/chunk_file.hpp"
 
 namespace mechsynth::synth {
 

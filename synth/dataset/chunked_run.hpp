@@ -8,11 +8,11 @@
 #include <filesystem>
 #include <optional>
 
-#include "common/ranks.hpp"
-#include "multibody/model/model.hpp"
-#include "synth/dataset/dataset.hpp"
-#include "synth/dataset/joined_file.hpp"
-#include "synth/dataset/parameter_space.hpp"
+#include "mechsynth/common/ranks.hpp"
+#include "mechsynth/multibody/model/model.hpp"
+#include "mechsynth/synth/dataset/dataset.hpp"
+#include "mechsynth/synth/dataset/joined_file.hpp"
+#include "mechsynth/synth/dataset/parameter_space.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/dataset/dataset.hpp"
+#include "mechsynth/synth/dataset/dataset.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -6,12 +6,12 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/errors.hpp"
-#include "common/folder_lock.hpp"
-#include "surrogate/bytes.hpp"
-#include "synth/dataset/chunked_run.hpp"
-#include "synth/dataset/dataset_folder.hpp"
-#include "synth/dataset/parameter_space.hpp"
+#include "mechsynth/common/errors.hpp"
+#include "mechsynth/common/folder_lock.hpp"
+#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/synth/dataset/chunked_run.hpp"
+#include "mechsynth/synth/dataset/dataset_folder.hpp"
+#include "mechsynth/synth/dataset/parameter_space.hpp"
 
 namespace mechsynth::synth {
 

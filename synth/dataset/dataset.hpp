@@ -24,10 +24,10 @@
 #include <string>
 #include <vector>
 
-#include "multibody/integrator/simulator.hpp"
-#include "common/npy.hpp"
-#include "common/ranks.hpp"
-#include "surrogate/training_data.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/common/npy.hpp"
+#include "mechsynth/common/ranks.hpp"
+#include "mechsynth/surrogate/training_data.hpp"
 
 namespace mechsynth::synth {
 

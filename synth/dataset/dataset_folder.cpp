@@ -1,12 +1,12 @@
-#include "synth/dataset/dataset_folder.hpp"
+#include "mechsynth/synth/dataset/dataset_folder.hpp"
 
 #include <fstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
-#include "common/atomic_file.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/common/errors.hpp"
 
 namespace mechsynth::synth {
 

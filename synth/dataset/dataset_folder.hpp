@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <string>
 
-#include "multibody/model/model.hpp"
-#include "synth/dataset/dataset.hpp"
-#include "synth/dataset/joined_file.hpp"
-#include "synth/dataset/parameter_space.hpp"
+#include "mechsynth/multibody/model/model.hpp"
+#include "mechsynth/synth/dataset/dataset.hpp"
+#include "mechsynth/synth/dataset/joined_file.hpp"
+#include "mechsynth/synth/dataset/parameter_space.hpp"
 
 namespace mechsynth::synth {
 

@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/checksum.hpp"
-#include "synth/dataset/dataset.hpp"
+#include "mechsynth/common/checksum.hpp"
+#include "mechsynth/synth/dataset/dataset.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/dataset/joined_file.hpp"
+#include "mechsynth/synth/dataset/joined_file.hpp"
 
 namespace mechsynth::synth {
 

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "common/atomic_file.hpp"
-#include "common/checksum.hpp"
-#include "common/npy.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/common/checksum.hpp"
+#include "mechsynth/common/npy.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/dataset/parameter_space.hpp"
+#include "mechsynth/synth/dataset/parameter_space.hpp"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "synth/reference/fourbar_closed_form.hpp"
+#include "mechsynth/synth/reference/fourbar_closed_form.hpp"
 
 #include <cmath>
 

@@ -1,9 +1,9 @@
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 
 #include <cmath>
 
-#include "multibody/builder/model_builder.hpp"
-#include "synth/reference/fourbar_closed_form.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
+#include "mechsynth/synth/reference/fourbar_closed_form.hpp"
 
 namespace mechsynth::synth {
 

@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "multibody/model/model.hpp"
+#include "mechsynth/multibody/model/model.hpp"
 
 namespace mechsynth::synth {
 

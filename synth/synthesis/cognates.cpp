@@ -1,4 +1,4 @@
-#include "synth/synthesis/cognates.hpp"
+#include "mechsynth/synth/synthesis/cognates.hpp"
 
 #include <Eigen/Cholesky>
 
@@ -7,11 +7,11 @@
 #include <set>
 #include <stdexcept>
 
-#include "multibody/builder/model_builder.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "multibody/model/geometry.hpp"
-#include "synth/synthesis/path_defects.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/synth/synthesis/path_defects.hpp"
 
 namespace mechsynth::synth {
 

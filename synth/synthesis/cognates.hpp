@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "multibody/model/model.hpp"
+#include "mechsynth/multibody/model/model.hpp"
 
 namespace mechsynth::synth {
 

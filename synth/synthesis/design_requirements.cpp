@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "synth/synthesis/trajectory_objective.hpp"
+#include "mechsynth/synth/synthesis/trajectory_objective.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/synthesis/design_space.hpp"
+#include "mechsynth/synth/synthesis/design_space.hpp"
 
 namespace mechsynth::synth {
 

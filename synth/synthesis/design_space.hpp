@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-#include "multibody/model/model.hpp"
+#include "mechsynth/multibody/model/model.hpp"
 
 namespace mechsynth::synth {
 

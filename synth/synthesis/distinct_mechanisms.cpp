@@ -1,9 +1,9 @@
-#include "synth/synthesis/distinct_mechanisms.hpp"
+#include "mechsynth/synth/synthesis/distinct_mechanisms.hpp"
 
 #include <stdexcept>
 
-#include "multibody/model/geometry.hpp"
-#include "synth/synthesis/cognates.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/synth/synthesis/cognates.hpp"
 
 namespace mechsynth::synth {
 

@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "multibody/model/model.hpp"
+#include "mechsynth/multibody/model/model.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,11 +1,11 @@
-#include "synth/synthesis/global_search.hpp"
+#include "mechsynth/synth/synthesis/global_search.hpp"
 
 #include <cmath>
 #include <random>
 
-#include "synth/synthesis/local_descent.hpp"
-#include "synth/synthesis/nlopt_descent.hpp"
-#include "synth/synthesis/path_search.hpp"
+#include "mechsynth/synth/synthesis/local_descent.hpp"
+#include "mechsynth/synth/synthesis/nlopt_descent.hpp"
+#include "mechsynth/synth/synthesis/path_search.hpp"
 
 namespace mechsynth::synth {
 

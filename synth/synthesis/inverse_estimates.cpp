@@ -1,17 +1,17 @@
-#include "synth/synthesis/inverse_estimates.hpp"
+#include "mechsynth/synth/synthesis/inverse_estimates.hpp"
 
 #include <algorithm>
 #include <random>
 #include <span>
 #include <stdexcept>
 
-#include "surrogate/trainer.hpp"
-#include "synth/synthesis/local_descent.hpp"
-#include "synth/synthesis/model_identity.hpp"
-#include "synth/synthesis/path_index.hpp"
-#include "synth/synthesis/path_network.hpp"
-#include "synth/synthesis/path_search.hpp"
-#include "synth/synthesis/trajectory_index.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
+#include "mechsynth/synth/synthesis/local_descent.hpp"
+#include "mechsynth/synth/synthesis/model_identity.hpp"
+#include "mechsynth/synth/synthesis/path_index.hpp"
+#include "mechsynth/synth/synthesis/path_network.hpp"
+#include "mechsynth/synth/synthesis/path_search.hpp"
+#include "mechsynth/synth/synthesis/trajectory_index.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/synthesis/levenberg_marquardt.hpp"
+#include "mechsynth/synth/synthesis/levenberg_marquardt.hpp"
 
 #include <Eigen/Cholesky>
 

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "synth/synthesis/synthesis_stop.hpp"
+#include "mechsynth/synth/synthesis/synthesis_stop.hpp"
 
 namespace mechsynth::synth {
 

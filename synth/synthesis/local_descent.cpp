@@ -1,10 +1,10 @@
-#include "synth/synthesis/local_descent.hpp"
+#include "mechsynth/synth/synthesis/local_descent.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "synth/synthesis/levenberg_marquardt.hpp"
-#include "synth/synthesis/nlopt_descent.hpp"
+#include "mechsynth/synth/synthesis/levenberg_marquardt.hpp"
+#include "mechsynth/synth/synthesis/nlopt_descent.hpp"
 
 namespace mechsynth::synth {
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "synth/synthesis/solver_options.hpp"
-#include "synth/synthesis/synthesis_stop.hpp"
-#include "synth/synthesis/trajectory_objective.hpp"
+#include "mechsynth/synth/synthesis/solver_options.hpp"
+#include "mechsynth/synth/synthesis/synthesis_stop.hpp"
+#include "mechsynth/synth/synthesis/trajectory_objective.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/synthesis/minima.hpp"
+#include "mechsynth/synth/synthesis/minima.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "synth/synthesis/model_identity.hpp"
+#include "mechsynth/synth/synthesis/model_identity.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "common/checksum.hpp"
-#include "multibody/format/linkage_format.hpp"
+#include "mechsynth/common/checksum.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
 
 namespace mechsynth::synth {
 

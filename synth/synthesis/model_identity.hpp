@@ -7,8 +7,8 @@
 
 #include <string>
 
-#include "multibody/model/model.hpp"
-#include "surrogate/model_file.hpp"
+#include "mechsynth/multibody/model/model.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
 
 namespace mechsynth::synth {
 

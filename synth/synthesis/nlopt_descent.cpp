@@ -1,4 +1,4 @@
-#include "synth/synthesis/nlopt_descent.hpp"
+#include "mechsynth/synth/synthesis/nlopt_descent.hpp"
 
 #include <nlopt.hpp>
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "synth/synthesis/synthesis_stop.hpp"
-#include "synth/synthesis/trajectory_objective.hpp"
+#include "mechsynth/synth/synthesis/synthesis_stop.hpp"
+#include "mechsynth/synth/synthesis/trajectory_objective.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/synthesis/path_alignment.hpp"
+#include "mechsynth/synth/synthesis/path_alignment.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,10 +1,10 @@
-#include "synth/synthesis/path_defects.hpp"
+#include "mechsynth/synth/synthesis/path_defects.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
-#include "multibody/model/geometry.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
 
 namespace mechsynth::synth {
 

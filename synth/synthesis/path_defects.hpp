@@ -16,7 +16,7 @@
 
 #include <Eigen/Core>
 
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/synthesis/path_descriptor.hpp"
+#include "mechsynth/synth/synthesis/path_descriptor.hpp"
 
 #include <cmath>
 #include <complex>

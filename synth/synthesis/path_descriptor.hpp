@@ -12,7 +12,7 @@
 #include <span>
 #include <vector>
 
-#include "synth/synthesis/path_alignment.hpp"
+#include "mechsynth/synth/synthesis/path_alignment.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/synthesis/path_index.hpp"
+#include "mechsynth/synth/synthesis/path_index.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,11 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "common/atomic_file.hpp"
-#include "common/bounded_read.hpp"
-#include "surrogate/bytes.hpp"
-#include "synth/synthesis/model_identity.hpp"
-#include "common/errors.hpp"
+#include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/common/bounded_read.hpp"
+#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/synth/synthesis/model_identity.hpp"
+#include "mechsynth/common/errors.hpp"
 
 namespace mechsynth::synth {
 

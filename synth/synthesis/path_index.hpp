@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "multibody/model/model.hpp"
-#include "synth/synthesis/path_network.hpp"
+#include "mechsynth/multibody/model/model.hpp"
+#include "mechsynth/synth/synthesis/path_network.hpp"
 
 namespace mechsynth::synth {
 

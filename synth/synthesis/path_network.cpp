@@ -1,16 +1,16 @@
-#include "synth/synthesis/path_network.hpp"
+#include "mechsynth/synth/synthesis/path_network.hpp"
 
 #include <algorithm>
 #include <numeric>
 #include <random>
 #include <stdexcept>
 
-#include "common/job_runner.hpp"
-#include "common/progress.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "surrogate/trainer.hpp"
-#include "synth/synthesis/model_identity.hpp"
-#include "synth/synthesis/path_descriptor.hpp"
+#include "mechsynth/common/job_runner.hpp"
+#include "mechsynth/common/progress.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
+#include "mechsynth/synth/synthesis/model_identity.hpp"
+#include "mechsynth/synth/synthesis/path_descriptor.hpp"
 
 namespace mechsynth::synth {
 

@@ -11,11 +11,11 @@
 #include <span>
 #include <vector>
 
-#include "multibody/model/model.hpp"
-#include "surrogate/model_file.hpp"
-#include "surrogate/training_data.hpp"
-#include "synth/synthesis/path_descriptor.hpp"
-#include "synth/synthesis/placement.hpp"
+#include "mechsynth/multibody/model/model.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/surrogate/training_data.hpp"
+#include "mechsynth/synth/synthesis/path_descriptor.hpp"
+#include "mechsynth/synth/synthesis/placement.hpp"
 
 namespace mechsynth::synth {
 

@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "multibody/model/geometry.hpp"
-#include "synth/synthesis/path_alignment.hpp"
-#include "synth/synthesis/trajectory_objective.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/synth/synthesis/path_alignment.hpp"
+#include "mechsynth/synth/synthesis/trajectory_objective.hpp"
 
 namespace mechsynth::synth {
 

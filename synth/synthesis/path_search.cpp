@@ -1,10 +1,10 @@
-#include "synth/synthesis/path_search.hpp"
+#include "mechsynth/synth/synthesis/path_search.hpp"
 
 #include <algorithm>
 #include <span>
 
-#include "synth/synthesis/local_descent.hpp"
-#include "synth/synthesis/placement.hpp"
+#include "mechsynth/synth/synthesis/local_descent.hpp"
+#include "mechsynth/synth/synthesis/placement.hpp"
 
 namespace mechsynth::synth {
 

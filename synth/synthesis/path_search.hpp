@@ -14,11 +14,11 @@
 
 #include <Eigen/Core>
 
-#include "synth/synthesis/minima.hpp"
-#include "synth/synthesis/path_alignment.hpp"
-#include "synth/synthesis/solver_options.hpp"
-#include "synth/synthesis/synthesis_stop.hpp"
-#include "synth/synthesis/trajectory_objective.hpp"
+#include "mechsynth/synth/synthesis/minima.hpp"
+#include "mechsynth/synth/synthesis/path_alignment.hpp"
+#include "mechsynth/synth/synthesis/solver_options.hpp"
+#include "mechsynth/synth/synthesis/synthesis_stop.hpp"
+#include "mechsynth/synth/synthesis/trajectory_objective.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,10 +1,10 @@
-#include "synth/synthesis/placement.hpp"
+#include "mechsynth/synth/synthesis/placement.hpp"
 
 #include <cmath>
 #include <limits>
 #include <numbers>
 
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 namespace mechsynth::synth {
 

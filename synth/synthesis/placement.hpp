@@ -16,8 +16,8 @@
 
 #include <Eigen/Core>
 
-#include "multibody/model/model.hpp"
-#include "synth/synthesis/path_alignment.hpp"
+#include "mechsynth/multibody/model/model.hpp"
+#include "mechsynth/synth/synthesis/path_alignment.hpp"
 
 namespace mechsynth::synth {
 

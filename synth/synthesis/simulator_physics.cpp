@@ -1,4 +1,4 @@
-#include "synth/synthesis/simulator_physics.hpp"
+#include "mechsynth/synth/synthesis/simulator_physics.hpp"
 
 namespace mechsynth::synth {
 

@@ -7,8 +7,8 @@
 #include <mutex>
 #include <thread>
 
-#include "multibody/integrator/simulator.hpp"
-#include "surrogate/physics_term.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/surrogate/physics_term.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/synthesis/solver_options.hpp"
+#include "mechsynth/synth/synthesis/solver_options.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "synth/synthesis/standard_errors.hpp"
+#include "mechsynth/synth/synthesis/standard_errors.hpp"
 
 #include <Eigen/Cholesky>
 #include <cmath>

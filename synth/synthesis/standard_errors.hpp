@@ -9,7 +9,7 @@
 #include <span>
 #include <vector>
 
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,15 +1,15 @@
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-#include "synth/synthesis/global_search.hpp"
-#include "synth/synthesis/inverse_estimates.hpp"
-#include "synth/synthesis/local_descent.hpp"
-#include "synth/synthesis/minima.hpp"
-#include "synth/synthesis/nlopt_descent.hpp"
+#include "mechsynth/synth/synthesis/global_search.hpp"
+#include "mechsynth/synth/synthesis/inverse_estimates.hpp"
+#include "mechsynth/synth/synthesis/local_descent.hpp"
+#include "mechsynth/synth/synthesis/minima.hpp"
+#include "mechsynth/synth/synthesis/nlopt_descent.hpp"
 
 namespace mechsynth::synth {
 

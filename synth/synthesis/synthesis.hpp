@@ -18,10 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "surrogate/model_file.hpp"
-#include "synth/synthesis/solver_options.hpp"
-#include "synth/synthesis/synthesis_stop.hpp"
-#include "synth/synthesis/trajectory_objective.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/synth/synthesis/solver_options.hpp"
+#include "mechsynth/synth/synthesis/synthesis_stop.hpp"
+#include "mechsynth/synth/synthesis/trajectory_objective.hpp"
 
 namespace mechsynth::synth {
 

@@ -1,4 +1,4 @@
-#include "synth/synthesis/synthesis_stop.hpp"
+#include "mechsynth/synth/synthesis/synthesis_stop.hpp"
 
 #include <sstream>
 

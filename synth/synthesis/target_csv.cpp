@@ -1,4 +1,4 @@
-#include "synth/synthesis/target_csv.hpp"
+#include "mechsynth/synth/synthesis/target_csv.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -6,8 +6,8 @@
 #include <sstream>
 #include <utility>
 
-#include "common/bounded_read.hpp"
-#include "multibody/format/linkage_lexer.hpp"
+#include "mechsynth/common/bounded_read.hpp"
+#include "mechsynth/multibody/format/linkage_lexer.hpp"
 
 namespace mechsynth::synth {
 

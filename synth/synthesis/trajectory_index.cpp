@@ -1,4 +1,4 @@
-#include "synth/synthesis/trajectory_index.hpp"
+#include "mechsynth/synth/synthesis/trajectory_index.hpp"
 
 #include <algorithm>
 #include <limits>

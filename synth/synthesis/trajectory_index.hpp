@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "surrogate/training_data.hpp"
+#include "mechsynth/surrogate/training_data.hpp"
 
 namespace mechsynth::synth {
 

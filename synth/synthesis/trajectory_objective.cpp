@@ -1,4 +1,4 @@
-#include "synth/synthesis/trajectory_objective.hpp"
+#include "mechsynth/synth/synthesis/trajectory_objective.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -20,12 +20,12 @@
 
 #include <Eigen/Core>
 
-#include "multibody/integrator/simulator.hpp"
-#include "synth/synthesis/design_space.hpp"
-#include "synth/synthesis/free_timing.hpp"
-#include "synth/synthesis/path_defects.hpp"
-#include "synth/synthesis/placement.hpp"
-#include "synth/synthesis/target_csv.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/synth/synthesis/design_space.hpp"
+#include "mechsynth/synth/synthesis/free_timing.hpp"
+#include "mechsynth/synth/synthesis/path_defects.hpp"
+#include "mechsynth/synth/synthesis/placement.hpp"
+#include "mechsynth/synth/synthesis/target_csv.hpp"
 
 namespace mechsynth::synth {
 

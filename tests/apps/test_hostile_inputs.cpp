@@ -16,8 +16,8 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
-#include "common/checksum.hpp"
-#include "common/folder_lock.hpp"
+#include "mechsynth/common/checksum.hpp"
+#include "mechsynth/common/folder_lock.hpp"
 #include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;

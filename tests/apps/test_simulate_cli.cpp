@@ -20,10 +20,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "synth/reference/fourbar_closed_form.hpp"
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/synth/reference/fourbar_closed_form.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 #include "../multibody/format/malformed_linkages.hpp"
 #include "scratch_folder.hpp"
 

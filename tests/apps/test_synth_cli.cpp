@@ -15,8 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 #include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;

@@ -15,7 +15,7 @@
 #include <sstream>
 #include <thread>
 
-#include "common/atomic_file.hpp"
+#include "mechsynth/common/atomic_file.hpp"
 #include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;

@@ -7,7 +7,7 @@
 #include <random>
 #include <string>
 
-#include "common/checksum.hpp"
+#include "mechsynth/common/checksum.hpp"
 
 using mechsynth::common::Xxh3Stream;
 using mechsynth::common::xxh3Hex;

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "common/folder_lock.hpp"
+#include "mechsynth/common/folder_lock.hpp"
 #include "scratch_folder.hpp"
 
 using mechsynth::common::FolderLock;

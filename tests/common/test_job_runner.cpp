@@ -6,7 +6,7 @@
 #include <thread>
 #include <vector>
 
-#include "common/job_runner.hpp"
+#include "mechsynth/common/job_runner.hpp"
 
 using namespace mechsynth;
 

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace mechsynth::multibody;

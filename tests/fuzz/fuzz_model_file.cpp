@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "surrogate/model_file.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace mechsynth::surrogate;

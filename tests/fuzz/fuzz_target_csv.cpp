@@ -8,8 +8,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "multibody/format/linkage_lexer.hpp"
-#include "synth/synthesis/target_csv.hpp"
+#include "mechsynth/multibody/format/linkage_lexer.hpp"
+#include "mechsynth/synth/synthesis/target_csv.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace mechsynth;

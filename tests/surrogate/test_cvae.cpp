@@ -11,9 +11,9 @@
 
 #include "scratch_folder.hpp"
 #include "two_answers.hpp"
-#include "surrogate/cvae.hpp"
-#include "surrogate/model_file.hpp"
-#include "surrogate/trainer.hpp"
+#include "mechsynth/surrogate/cvae.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
 
 using namespace mechsynth::surrogate;
 

@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "surrogate/sequential.hpp"
+#include "mechsynth/surrogate/sequential.hpp"
 
 using namespace mechsynth::surrogate;
 using D = double;

@@ -12,10 +12,10 @@
 
 #include "scratch_folder.hpp"
 #include "two_answers.hpp"
-#include "surrogate/init.hpp"
-#include "surrogate/mixture.hpp"
-#include "surrogate/model_file.hpp"
-#include "surrogate/trainer.hpp"
+#include "mechsynth/surrogate/init.hpp"
+#include "mechsynth/surrogate/mixture.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
 
 using namespace mechsynth::surrogate;
 

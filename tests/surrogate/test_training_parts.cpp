@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <random>
 #include <fstream>
-#include "surrogate/bytes.hpp"
+#include "mechsynth/surrogate/bytes.hpp"
 #include <sstream>
 #include <limits>
 #include <unistd.h>
@@ -15,9 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "surrogate/adam.hpp"
-#include "surrogate/init.hpp"
-#include "surrogate/model_file.hpp"
+#include "mechsynth/surrogate/adam.hpp"
+#include "mechsynth/surrogate/init.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
 #include "scratch_folder.hpp"
 
 using namespace mechsynth::surrogate;

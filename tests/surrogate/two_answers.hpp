@@ -6,9 +6,9 @@
 #include <cmath>
 #include <vector>
 
-#include "surrogate/model_file.hpp"
-#include "surrogate/trainer.hpp"
-#include "surrogate/training_data.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
+#include "mechsynth/surrogate/training_data.hpp"
 
 namespace mechsynth::testing {
 

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "multibody/analysis/inverse_dynamics.hpp"
-#include "multibody/builder/model_builder.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/analysis/inverse_dynamics.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;
 

@@ -7,9 +7,9 @@
 
 #include <random>
 
-#include "multibody/dae/constraints.hpp"
-#include "multibody/model/geometry.hpp"
-#include "multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

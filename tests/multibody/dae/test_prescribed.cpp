@@ -3,9 +3,9 @@
 // for the bodies, the output points and all their sensitivities.
 #include <doctest/doctest.h>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/dae/prescribed.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/dae/prescribed.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;
 

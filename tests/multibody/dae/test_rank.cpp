@@ -11,11 +11,11 @@
 
 #include <Eigen/Dense>
 
-#include "multibody/dae/constraints.hpp"
-#include "multibody/dae/dof.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/model/geometry.hpp"
-#include "multibody/model/linkage_catalogue.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/dae/dof.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/multibody/model/linkage_catalogue.hpp"
 #include "multibody/random_linkages.hpp"
 
 using namespace mechsynth::multibody;

@@ -11,8 +11,8 @@
 
 #include <Eigen/Core>
 
-#include "multibody/elements/body_frames.hpp"
-#include "multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
 #include "multibody/random_linkages.hpp"
 
 namespace mechsynth::test {

@@ -5,7 +5,7 @@
 // polynomial and harmonic laws, one of them relative to a moving body.
 #include "element_checks.hpp"
 
-#include "multibody/elements/angle_driver.hpp"
+#include "mechsynth/multibody/elements/angle_driver.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

@@ -3,8 +3,8 @@
 // checked by central differences on seeded chains, and both are constant.
 #include "element_checks.hpp"
 
-#include "multibody/elements/constant_torque.hpp"
-#include "multibody/elements/gravity.hpp"
+#include "mechsynth/multibody/elements/constant_torque.hpp"
+#include "mechsynth/multibody/elements/gravity.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

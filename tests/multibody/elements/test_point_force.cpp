@@ -7,8 +7,8 @@
 // relative error < 1e-7.
 #include "element_checks.hpp"
 
-#include "multibody/dae/forces.hpp"
-#include "multibody/elements/point_force.hpp"
+#include "mechsynth/multibody/dae/forces.hpp"
+#include "mechsynth/multibody/elements/point_force.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

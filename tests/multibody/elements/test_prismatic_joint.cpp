@@ -5,9 +5,9 @@
 // through the geometry and the batched sensitivity residual.
 #include "element_checks.hpp"
 
-#include "multibody/builder/model_builder.hpp"
-#include "multibody/elements/linear_driver.hpp"
-#include "multibody/elements/prismatic_joint.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
+#include "mechsynth/multibody/elements/linear_driver.hpp"
+#include "mechsynth/multibody/elements/prismatic_joint.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

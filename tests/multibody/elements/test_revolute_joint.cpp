@@ -4,7 +4,7 @@
 // through the geometry, the batched sensitivity residual and its reaction.
 #include "element_checks.hpp"
 
-#include "multibody/elements/revolute_joint.hpp"
+#include "mechsynth/multibody/elements/revolute_joint.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

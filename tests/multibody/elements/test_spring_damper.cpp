@@ -4,7 +4,7 @@
 // potential energy, whose negative gradient is Q at rest (v = 0).
 #include "element_checks.hpp"
 
-#include "multibody/elements/spring_damper.hpp"
+#include "mechsynth/multibody/elements/spring_damper.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

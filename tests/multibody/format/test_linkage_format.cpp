@@ -10,8 +10,8 @@
 
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 #include "malformed_linkages.hpp"
 
 using namespace mechsynth;

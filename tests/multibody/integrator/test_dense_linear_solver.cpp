@@ -10,7 +10,7 @@
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "multibody/integrator/dense_linear_solver.hpp"
+#include "mechsynth/multibody/integrator/dense_linear_solver.hpp"
 
 using namespace mechsynth::multibody;
 

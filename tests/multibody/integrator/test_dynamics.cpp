@@ -9,11 +9,11 @@
 #include <cmath>
 #include <sstream>
 
-#include "multibody/builder/model_builder.hpp"
-#include "multibody/dae/constraints.hpp"
-#include "multibody/analysis/energy.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
+#include "mechsynth/multibody/analysis/energy.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;
 

@@ -7,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "multibody/integrator/fast_nvector.hpp"
+#include "mechsynth/multibody/integrator/fast_nvector.hpp"
 
 using namespace mechsynth::multibody;
 

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;
 

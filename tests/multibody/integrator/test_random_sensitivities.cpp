@@ -8,12 +8,12 @@
 #include <map>
 #include <random>
 
-#include "multibody/analysis/derivative_check.hpp"
-#include "multibody/model/geometry.hpp"
-#include "multibody/model/dual_math.hpp"
-#include "multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/analysis/derivative_check.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/multibody/model/dual_math.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
 #include "multibody/random_linkages.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;
 using mechsynth::test::familyName;

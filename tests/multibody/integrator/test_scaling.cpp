@@ -8,9 +8,9 @@
 #include <cmath>
 #include <string>
 
-#include "multibody/model/linkage_catalogue.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/model/linkage_catalogue.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;
 

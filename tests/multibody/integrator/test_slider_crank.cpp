@@ -10,8 +10,8 @@
 #include <functional>
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;
 

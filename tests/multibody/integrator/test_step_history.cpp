@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "multibody/integrator/step_history.hpp"
+#include "mechsynth/multibody/integrator/step_history.hpp"
 
 using namespace mechsynth::multibody;
 

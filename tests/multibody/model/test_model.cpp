@@ -5,10 +5,10 @@
 
 #include <cmath>
 
-#include "multibody/model/geometry.hpp"
-#include "multibody/builder/model_builder.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 
 using namespace mechsynth::multibody;
 

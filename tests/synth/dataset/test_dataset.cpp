@@ -18,12 +18,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/builder/model_builder.hpp"
-#include "synth/dataset/dataset.hpp"
-#include "synth/dataset/parameter_space.hpp"
-#include "synth/reference/fourbar_closed_form.hpp"
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/builder/model_builder.hpp"
+#include "mechsynth/synth/dataset/dataset.hpp"
+#include "mechsynth/synth/dataset/parameter_space.hpp"
+#include "mechsynth/synth/reference/fourbar_closed_form.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 #include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;

@@ -9,10 +9,10 @@
 #include <cmath>
 #include <random>
 
-#include "multibody/analysis/derivative_check.hpp"
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "synth/reference/fourbar_closed_form.hpp"
+#include "mechsynth/multibody/analysis/derivative_check.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/synth/reference/fourbar_closed_form.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

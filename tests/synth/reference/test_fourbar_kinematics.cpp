@@ -5,10 +5,10 @@
 
 #include <random>
 
-#include "multibody/analysis/derivative_check.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "synth/reference/fourbar_closed_form.hpp"
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/multibody/analysis/derivative_check.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/synth/reference/fourbar_closed_form.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <random>
 
-#include "multibody/integrator/simulator.hpp"
-#include "synth/reference/fourbar_closed_form.hpp"
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/synth/reference/fourbar_closed_form.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

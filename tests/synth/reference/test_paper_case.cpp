@@ -4,9 +4,9 @@
 
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;

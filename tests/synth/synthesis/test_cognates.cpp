@@ -11,13 +11,13 @@
 #include <complex>
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
 #include "../../multibody/format/malformed_linkages.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "multibody/model/geometry.hpp"
-#include "synth/comparison/comparison.hpp"
-#include "synth/synthesis/cognates.hpp"
-#include "synth/synthesis/path_defects.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
+#include "mechsynth/synth/comparison/comparison.hpp"
+#include "mechsynth/synth/synthesis/cognates.hpp"
+#include "mechsynth/synth/synthesis/path_defects.hpp"
 
 using namespace mechsynth;
 

@@ -9,12 +9,12 @@
 #include <complex>
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "surrogate/model_file.hpp"
-#include "synth/synthesis/cognates.hpp"
-#include "synth/synthesis/distinct_mechanisms.hpp"
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/synth/synthesis/cognates.hpp"
+#include "mechsynth/synth/synthesis/distinct_mechanisms.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 using namespace mechsynth;
 using Cx = std::complex<double>;

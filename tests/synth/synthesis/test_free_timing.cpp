@@ -9,10 +9,10 @@
 #include <cmath>
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/format/linkage_lexer.hpp"
-#include "synth/comparison/comparison.hpp"
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/format/linkage_lexer.hpp"
+#include "mechsynth/synth/comparison/comparison.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 using namespace mechsynth;
 

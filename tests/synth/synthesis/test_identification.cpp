@@ -8,9 +8,9 @@
 
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "synth/synthesis/standard_errors.hpp"
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/synth/synthesis/standard_errors.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 using namespace mechsynth;
 

@@ -13,10 +13,10 @@
 #include <numbers>
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "surrogate/model_file.hpp"
-#include "synth/reference/paper_case.hpp"
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 using namespace mechsynth;
 

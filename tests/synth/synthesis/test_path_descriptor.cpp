@@ -10,7 +10,7 @@
 #include <numbers>
 #include <random>
 
-#include "synth/synthesis/path_descriptor.hpp"
+#include "mechsynth/synth/synthesis/path_descriptor.hpp"
 
 using namespace mechsynth;
 

@@ -9,9 +9,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "multibody/format/linkage_format.hpp"
-#include "surrogate/trainer.hpp"
-#include "synth/synthesis/path_network.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
+#include "mechsynth/synth/synthesis/path_network.hpp"
 
 using namespace mechsynth;
 

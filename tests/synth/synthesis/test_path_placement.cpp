@@ -12,10 +12,10 @@
 #include <numbers>
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "synth/synthesis/path_alignment.hpp"
-#include "synth/synthesis/placement.hpp"
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/synth/synthesis/path_alignment.hpp"
+#include "mechsynth/synth/synthesis/placement.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 using namespace mechsynth;
 

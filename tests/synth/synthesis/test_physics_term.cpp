@@ -8,9 +8,9 @@
 
 #include <random>
 
-#include "surrogate/init.hpp"
-#include "synth/reference/paper_case.hpp"
-#include "synth/synthesis/simulator_physics.hpp"
+#include "mechsynth/surrogate/init.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
+#include "mechsynth/synth/synthesis/simulator_physics.hpp"
 
 using namespace mechsynth;
 using surrogate::Seq;

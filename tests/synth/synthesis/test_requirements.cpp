@@ -12,11 +12,11 @@
 #include <numbers>
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "synth/synthesis/minima.hpp"
-#include "synth/synthesis/path_defects.hpp"
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/synth/synthesis/minima.hpp"
+#include "mechsynth/synth/synthesis/path_defects.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 
 using namespace mechsynth;
 

@@ -8,13 +8,13 @@
 #include <cmath>
 #include <random>
 
-#include "multibody/format/linkage_format.hpp"
-#include "surrogate/model_file.hpp"
-#include "surrogate/trainer.hpp"
-#include "synth/reference/fourbar_closed_form.hpp"
-#include "synth/comparison/comparison.hpp"
-#include "synth/synthesis/path_network.hpp"
-#include "synth/reference/paper_case.hpp"
+#include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/surrogate/model_file.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
+#include "mechsynth/synth/reference/fourbar_closed_form.hpp"
+#include "mechsynth/synth/comparison/comparison.hpp"
+#include "mechsynth/synth/synthesis/path_network.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
 
 using namespace mechsynth;
 

@@ -11,13 +11,13 @@
 #include <fstream>
 #include <random>
 
-#include "multibody/format/linkage_lexer.hpp"
-#include "synth/reference/paper_case.hpp"
-#include "multibody/integrator/simulator.hpp"
-#include "surrogate/init.hpp"
-#include "surrogate/trainer.hpp"
-#include "synth/synthesis/model_identity.hpp"
-#include "synth/synthesis/synthesis.hpp"
+#include "mechsynth/multibody/format/linkage_lexer.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/surrogate/init.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
+#include "mechsynth/synth/synthesis/model_identity.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
 #include "scratch_folder.hpp"
 
 using namespace mechsynth;

@@ -9,9 +9,9 @@
 #include <limits>
 #include <random>
 
-#include "surrogate/trainer.hpp"
-#include "synth/reference/paper_case.hpp"
-#include "synth/synthesis/simulator_physics.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
+#include "mechsynth/synth/synthesis/simulator_physics.hpp"
 
 using namespace mechsynth;
 

@@ -8,10 +8,10 @@
 #include <numeric>
 #include <random>
 
-#include "multibody/integrator/simulator.hpp"
-#include "synth/reference/paper_case.hpp"
-#include "synth/synthesis/synthesis.hpp"
-#include "synth/synthesis/trajectory_index.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
+#include "mechsynth/synth/reference/paper_case.hpp"
+#include "mechsynth/synth/synthesis/synthesis.hpp"
+#include "mechsynth/synth/synthesis/trajectory_index.hpp"
 
 using namespace mechsynth;
 
