@@ -159,6 +159,9 @@ int runSynth(SynthCommand& c) {
     c.opt.start = x;
   }
   synth::TargetPoints target = synth::readTarget(c.target, &model.span());
+  if (!target.point.empty())
+    std::cerr << "note: the target is point " << target.point << " of " << c.target << " (its columns " << target.point
+              << ".x, " << target.point << ".y)\n";
   if (!target.timed && !target.ignored.empty()) {  // a time column under another name would make it a path
     std::cerr << "note: " << c.target << " has no column t (or time), so its points are a path whose timing is free;"
               << " its other columns are ignored:";

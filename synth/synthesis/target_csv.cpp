@@ -80,8 +80,19 @@ TargetPoints parseTarget(const std::string& text, const std::string& path, const
                   "a second column '" + head[k].first + "' (the first is '" + head[static_cast<size_t>(*slot)].first + "')");
     *slot = static_cast<int>(k);
   }
+  if (cx < 0 && cy < 0) {
+    // `simulate --csv` names a point's columns P.x, P.y, the output points first: the first such pair is the point
+    for (size_t k = 0; k + 1 < head.size() && cx < 0; ++k) {
+      const std::string& a = head[k].first;
+      if (a.size() > 2 && a.compare(a.size() - 2, 2, ".x") == 0 && head[k + 1].first == a.substr(0, a.size() - 2) + ".y")
+        cx = static_cast<int>(k), cy = static_cast<int>(k + 1), tp.point = a.substr(0, a.size() - 2);
+    }
+    if (cx >= 0) std::erase_if(tp.ignored, [&](const std::string& n) { return n == head[static_cast<size_t>(cx)].first ||
+                                                                              n == head[static_cast<size_t>(cy)].first; });
+  }
   if (cx < 0 || cy < 0)
-    return fail(lineNo, 1, "the header must name the columns x and y (and t for a timed target); it names " + joined(head));
+    return fail(lineNo, 1, "the header must name the columns x and y (or P.x, P.y as simulate --csv writes them; and t "
+                           "for a timed target); it names " + joined(head));
   tp.timed = ct >= 0;
   std::vector<int> rows;  // each point's line
   while (std::getline(in, line)) {

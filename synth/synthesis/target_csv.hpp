@@ -16,6 +16,7 @@ struct TargetPoints {
   bool timed = true;   ///< false: a path, its instants free
   bool dense = false;  ///< the model's own sample instants (what a surrogate needs)
   std::vector<std::string> ignored;  ///< the header's other columns, in order
+  std::string point;  ///< P where the columns are P.x, P.y (a simulate --csv file); empty for x, y
   size_t size() const { return x.size(); }
 };
 

@@ -110,8 +110,16 @@ TEST_CASE("target files: t, x, y columns in any order, errors name file, line an
   CHECK(ok.y == std::vector<double>{2, 4});
   const std::string noY = write("noy.csv", "t,x\n0,1\n");
   CHECK_THROWS_WITH_AS(synth::readTarget(noY),
-                       (noY + ":1:1: the header must name the columns x and y (and t for a timed target); it names 't', 'x'").c_str(),
+                       (noY + ":1:1: the header must name the columns x and y (or P.x, P.y as simulate --csv writes "
+                              "them; and t for a timed target); it names 't', 'x'").c_str(),
                        multibody::LinkageError);
+  // a simulate --csv file: its first point's columns P.x, P.y (the output points come first)
+  const auto simulated = synth::readTarget(write("sim.csv", "t,E.x,E.y,crank.x,crank.y,crank.phi\n0,1,2,0,0,0\n0.5,3,4,0,0,0\n"));
+  CHECK(simulated.point == "E");
+  CHECK(simulated.x == std::vector<double>{1, 3});
+  CHECK(simulated.y == std::vector<double>{2, 4});
+  CHECK(simulated.ignored == std::vector<std::string>{"crank.x", "crank.y", "crank.phi"});
+  CHECK(ok.point.empty());
   // the names in any case, "time" for t, a spreadsheet's byte-order mark; other columns listed
   const auto spelled = synth::readTarget(write("spelled.csv", "\xEF\xBB\xBFTime, X ,Y,note\n0,1,2,a\n0.5,3,4,b\n"));
   CHECK(spelled.timed);
