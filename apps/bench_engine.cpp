@@ -115,7 +115,7 @@ int runEngineBench(const EngineBenchOptions& o) {
     sink = sink + J(1, 0);
   });
   // What the time bought: the worst error over the sets against the closed
-  // form (untimed), in the units of issue 2's accuracy targets.
+  // form (untimed), in the units of the engine's accuracy targets (1e-6 mm, 1e-6 of |J|).
   double errE = 0.0, errJ = 0.0;
   std::vector<double> perSet;  // each set's largest error [mm]
   for (int c = 0; c < o.cases; ++c) {

@@ -20,12 +20,12 @@ namespace {
 bool started = false;
 
 // Waits for a collective without spinning a core: MPI's blocking calls poll
-// at 100 % CPU, so a rank that waits (for rank 0's join of a dataset, for
-// the slowest rank in training) took the core the others' work and the
-// kernel's writeback needed (2 ranks lost 10 s of 42 on a 4 GB dataset).
-// It polls for 20 ms (a training step's waits are shorter, and sleeping in
-// them cost 4 % of the step), then sleeps an eighth of the time waited so far
-// (at most 1 ms): in long waits 1 ms more latency at most, next to no CPU.
+// at 100 % CPU, and a rank that waits (for rank 0's join of a dataset, for
+// the slowest rank in training) would take the core the others' work and the
+// kernel's writeback need. It polls for 20 ms (a training step's waits are
+// shorter, and sleeping in them slows the step), then sleeps an eighth of the
+// time waited so far (at most 1 ms): in long waits 1 ms more latency at
+// most, next to no CPU.
 void await(MPI_Request& request) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();

@@ -17,7 +17,7 @@ using namespace mechsynth::multibody;
 
 namespace {
 // The shortest text that reads back to the same double (to_chars: some 5x
-// faster than printf's %.17g, which took 8 s for a run of 2 million samples).
+// faster than printf's %.17g, which matters for runs of millions of samples).
 void appendFull(std::string& out, double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);

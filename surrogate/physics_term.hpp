@@ -1,4 +1,4 @@
-// The physics term of the loss (spec eq. 6), as an interface: given
+// The physics term of the loss (the paper's eq. 6), as an interface: given
 // predicted parameters, the simulated trajectory and its Jacobian, or
 // "invalid" with a reason. `synth` implements it with the multibody
 // simulator; the surrogate library knows nothing of mechanisms.

@@ -75,7 +75,7 @@ struct PaperNetworkOptions {
   int steps = 500, channels = 2, filters = 32, kernel = 5, pool = 2, gru1 = 64, gru2 = 16, outputs = 6;
 };
 
-/// SeparableConv1D -> ReLU -> MaxPool1D -> GRU(sequences) -> GRU(last) -> Dense (spec section 3.3).
+/// SeparableConv1D -> ReLU -> MaxPool1D -> GRU(sequences) -> GRU(last) -> Dense (the paper's section 3.3).
 template <class S>
 Sequential<S> paperNetwork(const PaperNetworkOptions& o = {}) {
   Sequential<S> net;

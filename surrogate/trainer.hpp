@@ -1,4 +1,4 @@
-// Training the inverse network (spec, section 4):
+// Training the inverse network (the paper's section 4):
 //   L = (1 - lambda) L_data + lambda L_physics,
 //   L_data    = mean_i sum_j (a_ij - u_ij)^2            (normalised parameters)
 //   L_physics = mean_i mean_k |E_ik - Ehat_ik|^2 / s^2   (s: length scale, mm)

@@ -1,7 +1,8 @@
 // Reads the linkage text format into a Model.
 //
 // One statement per line, in any order: units, param, point, body, revolute,
-// drive, spring, torque, gravity, simulate, output. Points are expressions of
+// prismatic, drive, spring, torque, gravity, force, initial, simulate,
+// output. Points are expressions of
 // parameters and other points and are resolved on demand (a cycle is an
 // error), so a point may be used before the line that defines it. Every
 // error is a LinkageError at the token it concerns, with the nearest known

@@ -116,9 +116,8 @@ void OutputSampler::evalSensitivities(double t) {
   }
 }
 
-// IDAS's y' at tn is the BDF formula's, not this interpolant's derivative
-// (with it, E was 3x farther from the closed form): rates come from here only
-// between step ends.
+// IDAS's y' at tn is the BDF formula's, more accurate there than this
+// interpolant's derivative: rates come from here only between step ends.
 void OutputSampler::evalInterpolant(double t) {
   const double dt = t - interp_tn_;
   const int ld = static_cast<int>(Dn_.rows());

@@ -175,8 +175,8 @@ struct Simulator::Impl {
   }
 
   /// What a run records is held in memory: refuse up front, with the sizes,
-  /// a run that would hold more than kRecordingBudget (samples 10,000,000
-  /// with three outputs or with sensitivities used to end in bad_alloc).
+  /// a run that would hold more than kRecordingBudget (10,000,000 samples
+  /// of three outputs, or with sensitivities, would end in bad_alloc).
   void checkRecordingBudget() const {
     const double nq = model.nq(), outputs = 2.0 * static_cast<double>(model.outputs().size());
     const bool bodies = opt.record_bodies || eq.analysis() == Analysis::Dynamic;
@@ -701,10 +701,9 @@ struct Simulator::Impl {
 
   /// The first step: opt.initial_step if set; otherwise (kinematic analysis)
   /// the step whose first-order error h^2/2 |y''| is a fixed fraction of the
-  /// tolerance, in IDAS's weights 1 / (rtol |y| + atol). A fixed 1e-5 s cost
-  /// the reference four-bar 7 of its 23 steps at 1e-5 and 4 of 56 at 3e-9
-  /// (steps grow by at most 4x), and its errors were no smaller; near a dead
-  /// centre, where y'' is large, this starts smaller.
+  /// tolerance, in IDAS's weights 1 / (rtol |y| + atol). A fixed small step
+  /// spends steps growing (by at most 4x each) for no smaller error; near a
+  /// dead centre, where y'' is large, this starts smaller.
   double firstStep(const Eigen::VectorXd& y_0, const Eigen::VectorXd& ypp_0) const {
     if (opt.initial_step > 0.0) return opt.initial_step;
     if (ypp_0.size() == 0) return 1e-5;

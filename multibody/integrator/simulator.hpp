@@ -66,10 +66,10 @@ struct SimulatorOptions {
   double initial_step = 0.0;
   /// Kinematic analysis: IDAS keeps its step until the error test allows
   /// this growth factor (IDAS's default 2 holds a step that could grow 1.9x
-  /// for many steps); then it grows by up to max_step_growth. 1.2 and 4 took
-  /// 28 % fewer steps on the reference four-bar at a smaller error (bench
-  /// engine). The dynamic GGL form keeps IDAS's 2 and 2: with frequent step
-  /// changes its error test failed on a four-bar swinging under gravity.
+  /// for many steps); then it grows by up to max_step_growth. 1.2 and 4 take
+  /// fewer steps on the reference four-bar at a smaller error. The dynamic
+  /// GGL form keeps IDAS's 2 and 2: with frequent step changes its error
+  /// test fails on a four-bar swinging under gravity.
   double step_growth_threshold = 1.2;
   double max_step_growth = 4.0;
   /// End a step at every output instant (IDAS's stop time moved from each

@@ -19,8 +19,8 @@ namespace mechsynth::multibody {
 /// Forward-mode dual number: value and gradient with respect to the parameters.
 using Dual = Eigen::AutoDiffScalar<Eigen::VectorXd>;
 /// The same for up to kInlineDuals parameters, its gradient held inline: no
-/// allocation per operation (the geometry of one sensitivity run took 5.6 us
-/// with Dual, most of it in malloc and free).
+/// allocation per operation (with Dual, a sensitivity run's geometry spends
+/// most of its time in malloc and free).
 inline constexpr int kInlineDuals = 8;
 using InlineDual = Eigen::AutoDiffScalar<Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kInlineDuals, 1>>;
 

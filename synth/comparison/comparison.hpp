@@ -1,4 +1,4 @@
-// The paper's evaluation protocol (spec, section 5) for every method: N
+// The paper's evaluation protocol (the paper's section 5) for every method: N
 // seeded random non-singular cases inside the parameter ranges, the true
 // trajectory of each simulated, every method asked for the parameters, the
 // estimate simulated and compared. Cases run in parallel, each with its

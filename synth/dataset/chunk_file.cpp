@@ -18,7 +18,7 @@ constexpr char kChunkMagic[8] = {'M', 'S', 'C', 'H', 'U', 'N', 'K', '2'};
 
 // The chunks' checksum, against torn or damaged files (not an adversary):
 // 64-bit words in four independent lanes, some 10x faster than byte-wise
-// FNV-1a, which took 7 % of the job (the grid's chunks hold 16 GB).
+// FNV-1a (the grid's chunks hold 16 GB).
 uint64_t checksum(const char* data, size_t n) {
   constexpr uint64_t kMul = 0x9E3779B97F4A7C15ull;
   uint64_t lane[4] = {0x243F6A8885A308D3ull, 0x13198A2E03707344ull, 0xA4093822299F31D0ull, 0x082EFA98EC4E6C89ull};

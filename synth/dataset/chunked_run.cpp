@@ -2,11 +2,11 @@
 // list). A chunk whose file is there but not whole is removed first, so that
 // once every rank has looked at its list a chunk's file there is whole: a
 // rank that has finished its list helps the others from the ends of theirs,
-// and each rank skips a chunk another has written (a rank's share of the
-// join, or slower chunks, left one rank idle for a tenth of the job). Rank 0
-// joins the chunks in order as they are done, its own once its workers say
-// so, the others' once their files are there (written atomically, so a file
-// there is whole); joining afterwards took a seventh of the job.
+// and each rank skips a chunk another has written, so that no rank idles
+// while another has a share of the join or slower chunks. Rank 0 joins the
+// chunks in order as they are done, its own once its workers say so, the
+// others' once their files are there (written atomically, so a file there
+// is whole): the join runs beside the simulation, not after it.
 #include "mechsynth/synth/dataset/chunked_run.hpp"
 
 #include <atomic>
@@ -132,7 +132,7 @@ void ChunkedRun::makeChunk(multibody::Simulator& sim, multibody::SimulationResul
   }
   setsDone_ += c.count - c.valid();
   // Not synced: a chunk torn by a crash fails its checksum and is computed
-  // again (a sync per chunk cost the job some 10 %).
+  // again, cheaper than a sync per chunk.
   common::writeFileAtomically(chunkPath(job_.chunks, k).string(), encodeChunk(c, job_.P, T2_), false);
   ++chunksMade_;
   {

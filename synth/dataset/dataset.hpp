@@ -74,8 +74,10 @@ struct DatasetSummary {
   bool already_complete = false;
 };
 
-/// Runs (or resumes) the job; throws std::runtime_error with a clear message
-/// for an unwritable folder, a full disk, or a folder that holds another job.
+/// Runs (or resumes) the job. Throws std::invalid_argument for options that
+/// make no job or a folder that holds another job, common::FileError for a
+/// folder or file that cannot be written (a full disk among them), and
+/// common::RankFailure where another rank failed.
 /// Under ranks, a collective: every rank calls it with the same options; the
 /// summary's counts are rank 0's (the whole job's).
 DatasetSummary generateDataset(const multibody::Model& model, const std::string& model_text,
@@ -84,8 +86,6 @@ DatasetSummary generateDataset(const multibody::Model& model, const std::string&
 /// The singular-set category of a run's summary ("dead centre", "degenerate", ...).
 std::string singularCategory(const multibody::SimulationSummary& s);
 
-/// One or more dataset folders read as one, memory-mapped (never loaded
-/// whole); the folders must come from the same linkage file.
 /// How much of a dataset folder is checked when it is opened. Header: the
 /// files' sizes against meta.json, the arrays' shapes and counts, every value
 /// finite. Full: also the XXH3 checksum of each file's data, the bytes after
@@ -94,6 +94,8 @@ std::string singularCategory(const multibody::SimulationSummary& s);
 /// checked one by one; folders of earlier versions: the whole file's).
 enum class DatasetCheck { Header, Full };
 
+/// One or more dataset folders read as one, memory-mapped (never loaded
+/// whole); the folders must come from the same linkage file.
 class DatasetReader final : public surrogate::TrainingData {
  public:
   /// Throws std::invalid_argument naming the folder, the file and the fault.

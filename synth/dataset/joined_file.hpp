@@ -1,9 +1,8 @@
 // One of a dataset's final .npy files as the join writes it: a header sized
 // for the largest count (the final one replaces it at the end), then the
-// rows, hashed as they go (meta.json's checksum of the data: reading 4 GB
-// back afterwards took a second) and sent to disk every 64 MB (the commit's
-// sync, which took 1.4 s more, then finds them there). Both were the job's
-// serial tail.
+// rows, hashed as they go (meta.json's checksum of the data, without reading
+// the file back) and sent to disk every 64 MB (so the commit's sync finds
+// them there): neither is left to the job's serial tail.
 #pragma once
 
 #include <cstdint>

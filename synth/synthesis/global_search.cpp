@@ -12,17 +12,12 @@ namespace mechsynth::synth {
 // The global method: its search over the whole box, then the local polish;
 // restarted (up to o.global_restarts times) while the result is not
 // converged. Even restarts search again with another seed; odd ones run the
-// polish from kMultistarts seeded random points of the box instead: a
-// population method can settle, seed after seed, in the same wide basin on a
-// bound while the answer sits in a narrow one (seen on case 0 of seed 1:
-// CRS2 four times at yO2 = 0, RMSE 1.34 mm). 16 starts: that case's basin
-// is narrow, and which start finds it moves with the integrator's rounding
-// (4 starts took restart 3; 8 took restart 1 until a change of 1e-13 in the
-// interpolant made all 16 of restarts 1 and 3 miss; 16 find it at start 10
-// of restart 1). Each start costs only where the search did not converge. Starts
-// drawn only among designs whose motion completes did worse (99 % instead of
-// 100 % on two of three 100-case seeds): LM from a singular start follows the
-// penalty out. Returns the best design found.
+// polish from kMultistarts seeded random points of the box instead, since a
+// population method can settle, seed after seed, in a wide basin on a bound
+// while the answer sits in a narrow one. The starts are drawn from the whole
+// box, singular designs too: LM from a singular start follows the penalty
+// out. Returns the best design found. (docs/engineering-notes.md, "The
+// global search's restarts", has the cases behind the 16 starts.)
 std::vector<double> globalSearch(const TrajectoryObjective& f, const std::string& alg, const SolverOptions& o,
                                  StageStop& termination, Minima& seen) {
   if (f.timing()) return pathSearch(f, o, termination, seen);

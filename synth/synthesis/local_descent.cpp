@@ -28,8 +28,8 @@ void runLocal(const TrajectoryObjective& f, const std::string& name, std::vector
   if (name == "LM") {
     if (const auto cost = levenbergMarquardt(f, x, evals, stopRmse, termination, a)) {
       // stuck (a valley of singular designs, the box): SLSQP from where LM
-      // stopped; not for a path, whose LM runs out of budget in a long valley
-      // (SLSQP's 300 more evaluations took none of 575 descents nearer, on 10 cases)
+      // stopped; not for a path, whose LM stops in a long valley that SLSQP
+      // does not shorten either
       if (std::sqrt(*cost) > 10 * stopRmse && !f.timing() && !termination.stationary) {
         runNlopt(f, "LD_SLSQP", x, evals, stopRmse, termination, a);
         termination.text = "LM stalled, then LD_SLSQP: " + termination.text;
@@ -57,9 +57,8 @@ void descend(const TrajectoryObjective& f, const std::string& name, std::vector<
   runLocal(f, name, x, left, o.stop_rmse, termination);
 }
 
-// A path's descent options: a descent's valley can be long (a step's
-// geodesic probe counts too): a budget of 300 stopped descents that 650
-// evaluations finish.
+// A path's descent options: four times the budget, as a path's valleys are
+// long and each geodesic step costs two evaluations.
 SolverOptions pathDescent(const SolverOptions& o) {
   SolverOptions each = o;
   each.max_evals = 4 * o.max_evals;

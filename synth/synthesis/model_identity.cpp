@@ -32,8 +32,8 @@ std::string modelIdentity(const multibody::Model& m) {
       char buf[32];
       const int n = 1001;  // fixed: a change of samples is the simulate line's, not the law's
       for (int k = 0; k < n; ++k) {
-        // to_chars with a precision prints as printf's %.12g does, some 5x faster
-        // (every use of a network checks this: 1001 printf calls were 165 us of it)
+        // to_chars with a precision prints as printf's %.12g does, some 5x
+        // faster: every use of a network computes this identity
         const double v = law.derivative(0, span.t0 + (span.t1 - span.t0) * k / (n - 1));
         values.append(buf, std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 12).ptr);
         values += ',';

@@ -1,5 +1,5 @@
 // What makes a synthesised mechanism a solution or not, beyond its error:
-// the classical defects (../shared/spec/classical-synthesis.md). Order: a
+// the classical defects of path synthesis (examples/classical/README.md). Order: a
 // path's points visited in their order within one cycle. Circuit: the motion
 // is simulated continuously from t0, so a completed run stays on one
 // assembly branch by construction; a run that would need to change branch

@@ -1,4 +1,4 @@
-// Hostile input, as an adversarial user would bring it (issue 17): each case
+// Hostile input, as an adversarial user would bring it: each case
 // through the built binary, with its exit code and message, under a memory
 // cap of 1 GiB (address space; not under AddressSanitizer, which reserves
 // terabytes) and a CPU cap of 10 s (50 s under the sanitizers). A case that

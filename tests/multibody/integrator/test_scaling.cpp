@@ -1,4 +1,4 @@
-// The engine on models of growing size (issue 18): chains of N parallelogram
+// The engine on models of growing size: chains of N parallelogram
 // four-bars, where a determinant-based measure had called a well-conditioned
 // chain singular (N = 16, 32) or printed nan (N = 64, 128). Every chain
 // completes with a measure near 1 and its output on the closed form; a chain

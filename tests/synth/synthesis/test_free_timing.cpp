@@ -156,7 +156,7 @@ TEST_CASE("untimed targets: too few points, a repeated point and a NaN are error
   CHECK(ok.x[2] == 6.0);
 }
 
-// Case A of ../shared/spec/classical-synthesis.md: five timed points, six
+// Case A of examples/classical/README.md: five timed points, six
 // variables, the Grashof crank-rocker imposed; the best SSE known is about
 // 7.4e-7 (the targets are rounded to three decimals). Two seeds.
 TEST_CASE("classical case A: SSE <= 1e-6 with the Grashof crank-rocker, a crank-rocker found" * doctest::test_suite("slow")) {
@@ -185,7 +185,7 @@ TEST_CASE("classical case A: SSE <= 1e-6 with the Grashof crank-rocker, a crank-
   }
 }
 
-// Case B of ../shared/spec/classical-synthesis.md: six points on a straight
+// Case B of examples/classical/README.md: six points on a straight
 // line without timing, all nine variables, the Grashof crank-rocker and the
 // order imposed; the literature reaches SSE about 1e-10 and below. The
 // default global search (screened multistart) on the first circuit (the
