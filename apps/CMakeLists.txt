@@ -1,6 +1,7 @@
 add_executable(mechsynth
   main.cpp
   mpi_ranks.cpp
+  search_options.cpp
   whole_numbers.cpp
   bench_scaling.cpp
   bench_engine.cpp

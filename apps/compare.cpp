@@ -2,6 +2,7 @@
 // method on the paper's protocol, with report.md, report.json, overlays of
 // true and estimated trajectories and the RMSE distribution as SVG.
 #include "apps/compare.hpp"
+#include "apps/search_options.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -39,13 +40,14 @@ std::string fmt(double v, int digits = 3) {
   return os.str();
 }
 
-std::string table(const std::vector<synth::MethodStats>& st) {
+std::string table(const std::vector<synth::MethodStats>& st, const std::string& u) {
   std::ostringstream os;
   // paths: the shapes' Chamfer distance too
   const bool chamfer = !st.empty() && !std::isnan(st.front().chamfer_median);
   // --solutions N: the distinct exact mechanisms per case
   const bool several = chamfer && std::any_of(st.begin(), st.end(), [](const auto& s) { return s.exact_found_median > 1 || s.two_or_more > 0; });
-  os << "| method | RMSE median [mm] | p90 | max | < 0.01 mm | < 1 mm | <= 1e-6 of size | singular | param. error median [mm] | "
+  os << "| method | RMSE median [" << u << "] | p90 | max | < 0.01 " << u << " | < 1 " << u
+     << " | <= 1e-6 of size | singular | param. error median [" << u << "] | "
      << (chamfer ? "Chamfer median | Chamfer p90 | candidates complete | " : "")
      << (several ? "exact mechanisms (median) | cases with >= 2 | with cognates (median) | " : "")
      << "simulator calls (median) | ms per case (median) |\n"
@@ -65,7 +67,8 @@ std::string table(const std::vector<synth::MethodStats>& st) {
 }
 
 // sorted log10 RMSE per method against the case's rank: the whole distribution at a glance
-std::string distribution(const std::vector<synth::CaseResult>& cases, const std::vector<std::string>& labels) {
+std::string distribution(const std::vector<synth::CaseResult>& cases, const std::vector<std::string>& labels,
+                         const std::string& unit) {
   std::vector<std::vector<double>> ys(labels.size());
   std::vector<double> all;
   for (size_t m = 0; m < labels.size(); ++m) {
@@ -87,7 +90,7 @@ std::string distribution(const std::vector<synth::CaseResult>& cases, const std:
   }
   svg.legend(legend);
   svg.title("trajectory RMSE per method, cases sorted");
-  svg.axisLabels("share of cases [%]", "log10 RMSE [mm]");
+  svg.axisLabels("share of cases [%]", "log10 RMSE [" + unit + "]");
   return svg.str();
 }
 
@@ -127,6 +130,7 @@ std::string drawSolutions(const multibody::Model& model, const std::vector<synth
 
 std::string runCompare(const CompareJob& job) {
   namespace fs = std::filesystem;
+  requireValidSearch(job.opt.solver);
   const multibody::Model model = job.model.empty() ? synth::paperFourBar() : multibody::loadLinkage(job.model);
   std::vector<surrogate::SurrogateModel> nets;
   std::vector<std::string> netLabels;
@@ -213,7 +217,7 @@ std::string runCompare(const CompareJob& job) {
   for (size_t k = 0; k < sweep.size(); ++k)
     sweep[k].cases_rmse_median = stats[shown + k].rmse_median, sweep[k].cases_rmse_p90 = stats[shown + k].rmse_p90;
   stats.resize(shown), labels.resize(shown);
-  const std::string tab = table(stats);
+  const std::string tab = table(stats, model.lengthUnit());
 
   nlohmann::json j;
   j["timing"] = job.timing, j["points"] = opt.free_points;
@@ -274,9 +278,9 @@ std::string runCompare(const CompareJob& job) {
                                    {"cases_rmse_median_mm", spread(s.cases_rmse_median)},
                                    {"cases_rmse_p90_mm", spread(s.cases_rmse_p90)}});
   }
-  if (!sweep.empty()) common::writeFileAtomically((fs::path(job.out) / "lambda_sweep.svg").string(), sweepSvg(sweep));
+  if (!sweep.empty()) common::writeFileAtomically((fs::path(job.out) / "lambda_sweep.svg").string(), sweepSvg(sweep, model.lengthUnit()));
   common::writeFileAtomically((fs::path(job.out) / "report.json").string(), j.dump(1) + "\n");
-  common::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels));
+  common::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels, model.lengthUnit()));
 
   // overlays: the true trajectory and each method's, for the first cases (the paper's figures 9 and 10)
   multibody::Simulator sim(model, {});
@@ -288,13 +292,14 @@ std::string runCompare(const CompareJob& job) {
           methods[m].method != synth::Method::Local)
         continue;
       const auto r = sim.run(cases[static_cast<size_t>(i)].result[m].parameters);
-      curves.push_back({methods[m].label + " (" + fmt(cases[static_cast<size_t>(i)].result[m].score) + " mm)", r.points.leftCols(2)});
+      curves.push_back({methods[m].label + " (" + fmt(cases[static_cast<size_t>(i)].result[m].score) + " " + model.lengthUnit() + ")",
+                        r.points.leftCols(2)});
     }
     const std::string name = "case_" + std::to_string(i) + ".svg";
     common::writeFileAtomically((fs::path(job.out) / name).string(),
                                trajectoryOverlay("case " + std::to_string(i) + ": true and estimated trajectories",
                                                  {opt.free_points ? "target path" : "true trajectory", cases[static_cast<size_t>(i)].target},
-                                                 opt.free_points == 0, curves));
+                                                 opt.free_points == 0, curves, model.lengthUnit()));
     overlayFiles.push_back(name);
   }
 
@@ -314,7 +319,7 @@ std::string runCompare(const CompareJob& job) {
   if (surrogates.size() > 1) {
     std::sort(surrogates.begin(), surrogates.end());
     md << "Networks by median RMSE:";
-    for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " mm)";
+    for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " " << model.lengthUnit() << ")";
     md << ". Best: **" << surrogates.front().second << "**.";
     // the paper's claim, where its three networks are here
     std::map<std::string, double> by;
@@ -322,8 +327,8 @@ std::string runCompare(const CompareJob& job) {
     if (by.count("lambda0") && by.count("lambda0.3") && by.count("lambda0.9")) {
       const bool beats = by["lambda0.3"] < by["lambda0"] && by["lambda0.3"] < by["lambda0.9"];
       md << " The paper finds lambda = 0.3 best of 0, 0.3 and 0.9: " << (beats ? "**holds** here" : "**does not hold** here")
-         << " (median " << fmt(by["lambda0.3"]) << " mm against " << fmt(by["lambda0"]) << " mm at 0 and "
-         << fmt(by["lambda0.9"]) << " mm at 0.9).";
+         << " (median " << fmt(by["lambda0.3"]) << " " << model.lengthUnit() << " against " << fmt(by["lambda0"]) << " " << model.lengthUnit() << " at 0 and "
+         << fmt(by["lambda0.9"]) << " " << model.lengthUnit() << " at 0.9).";
     }
     md << "\n\n";
   }
@@ -334,7 +339,7 @@ std::string runCompare(const CompareJob& job) {
        << (seeds > 1 ? std::to_string(seeds) + " seeds per lambda (" + std::to_string(job.sweep.seed) + " to " +
                            std::to_string(job.sweep.seed + static_cast<uint64_t>(seeds) - 1) + ": first weights and batches)"
                      : "seed " + std::to_string(job.sweep.seed))
-       << ". Trajectory RMSE [mm] on the validation subset (last epoch) and on the cases above"
+       << ". Trajectory RMSE [" << model.lengthUnit() << "] on the validation subset (last epoch) and on the cases above"
        << (seeds > 1 ? ": mean ± standard deviation over the seeds, and the range" : "") << ".\n\n"
        << "| lambda | validation median | validation mean | cases median | cases median range | cases p90 |\n"
           "|---|---|---|---|---|---|\n";
@@ -347,7 +352,7 @@ std::string runCompare(const CompareJob& job) {
       if (s.cases_rmse_median.mean < best->cases_rmse_median.mean) best = &s;
     }
     md << "\nLowest median on the cases" << (seeds > 1 ? " (mean over the seeds)" : "") << ": **lambda = " << best->lambda
-       << "** (" << pm(best->cases_rmse_median) << " mm).";
+       << "** (" << pm(best->cases_rmse_median) << " " << model.lengthUnit() << ").";
     if (seeds > 1) {
       // is the best lambda set apart from the others by more than the seeds' spread?
       int within = 0;
@@ -371,26 +376,19 @@ std::string runCompare(const CompareJob& job) {
 void addCompareCommand(CLI::App& app) {
   auto c = std::make_shared<CompareJob>();
   auto* cmd = app.add_subcommand("compare", "every synthesis method on random cases: the paper's evaluation protocol");
-  cmd->add_option("--model", c->model, "linkage file (default: the built-in reference four-bar)");
+  cmd->add_option("model", c->model, "linkage file (default: the built-in reference four-bar)");
+  addOldSpelling(cmd, "--model", "the positional MODEL", c->model);
   cmd->add_option("--network", c->networks, "trained network (repeatable; labelled by its file name)");
   cmd->add_option("--index", c->indexes, "path index of `mechsynth index-paths` (repeatable; labelled by its file name): "
                                          "surrogate and hybrid from its nearest designs");
   cmd->add_option("--nearest", c->nearest, "dataset folder of `mechsynth dataset` from the same linkage file: timed "
                                          "cases' surrogate and hybrid from its nearest sets (--candidates of them)");
-  cmd->add_option("--candidates", c->opt.solver.candidates, "nearest designs of each --index to start from")->check(CLI::Range(1, 100000));
   cmd->add_option("--methods", c->methods, "methods to run")->delimiter(',');
-  cmd->add_option("--solutions", c->opt.solver.solutions,
-                  "untimed cases: each method's search goes on until it holds N distinct designs at the target (or "
-                  "its starts end); the report counts the distinct exact mechanisms per case, and with their cognates")
-      ->check(CLI::Range(1, 1000));
   cmd->add_option("--cases", c->opt.cases, "random cases")->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", c->opt.seed, "seed of the cases");
   cmd->add_option("--threads", c->opt.threads, "cases run at a time")->check(CLI::Range(1, 256));
-  cmd->add_option("--budget", c->opt.solver.global_evals, "global evaluation budget")->check(CLI::Range(1, 100000000));
+  addSearchOptions(cmd, c->opt.solver);
   cmd->add_option("--overlays", c->overlays, "cases drawn as overlays")->check(CLI::Range(0, 1000));
-  cmd->add_option("--coarse-rmse", c->opt.solver.coarse_rmse,
-                  "descend at IDAS tolerance 1e-6 down to this RMSE [mm] before the scoring 1e-9 (0: never)")
-      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--out", c->out, "report folder");
   cmd->add_option("--timing", c->timing,
                   "given (timed trajectories) or free (untimed paths: --points at random instants of a random valid "
@@ -409,9 +407,6 @@ void addCompareCommand(CLI::App& app) {
          },
          "Gaussian noise on every target point's x and y: a standard deviation in the model's length unit, or "
          "with % in percent of the target's size (its RMS radius)");
-  cmd->add_flag("--exhaustive", c->opt.solver.exhaustive,
-                "untimed cases: every method's path search runs every round, not only until two descents agree "
-                "(the reference the agreement rule is measured against)");
   cmd->add_flag("!--no-progress", c->opt.progress, "no progress bar");
   cmd->add_option("--lambda-sweep", c->sweep.data, "dataset folders: train (or take) one network per lambda and "
                                                    "add the curve of RMSE against lambda");

@@ -97,7 +97,7 @@ std::vector<SweepSummary> summariseSweep(const std::vector<SweepPoint>& points) 
   return out;
 }
 
-std::string sweepSvg(const std::vector<SweepPoint>& points) {
+std::string sweepSvg(const std::vector<SweepPoint>& points, const std::string& unit) {
   const auto sums = summariseSweep(points);
   using Measure = SweepSummary::Spread SweepSummary::*;
   const std::vector<std::pair<Measure, double SweepPoint::*>> measures{
@@ -136,7 +136,7 @@ std::string sweepSvg(const std::vector<SweepPoint>& points) {
               {"comparison cases, median", styles[2]},
               {"comparison cases, 90th percentile", styles[3]}});
   svg.title("the network alone: trajectory RMSE against the physics weight lambda");
-  svg.axisLabels("lambda", "trajectory RMSE [mm]");
+  svg.axisLabels("lambda", "trajectory RMSE [" + unit + "]");
   return svg.str();
 }
 

@@ -52,6 +52,6 @@ std::vector<SweepSummary> summariseSweep(const std::vector<SweepPoint>& points);
 /// Validation and comparison RMSE (median and mean or p90) against lambda:
 /// the mean over the seeds, a bar of one standard deviation either side and
 /// each network as a dot.
-std::string sweepSvg(const std::vector<SweepPoint>& points);
+std::string sweepSvg(const std::vector<SweepPoint>& points, const std::string& unit);
 
 }  // namespace mechsynth::apps

@@ -6,7 +6,8 @@
 
 namespace mechsynth::apps {
 
-std::string trajectoryOverlay(const std::string& title, const Curve& target, bool dense, const std::vector<Curve>& curves) {
+std::string trajectoryOverlay(const std::string& title, const Curve& target, bool dense, const std::vector<Curve>& curves,
+                              const std::string& unit) {
   std::vector<double> xs, ys;
   auto collect = [&](const Eigen::MatrixXd& p) {
     for (Eigen::Index k = 0; k < p.rows(); ++k) xs.push_back(p(k, 0)), ys.push_back(p(k, 1));
@@ -36,7 +37,7 @@ std::string trajectoryOverlay(const std::string& title, const Curve& target, boo
   }
   svg.legend(legend);
   svg.title(title);
-  svg.axisLabels("x [mm]", "y [mm]");
+  svg.axisLabels("x [" + unit + "]", "y [" + unit + "]");
   return svg.str();
 }
 

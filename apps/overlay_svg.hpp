@@ -15,6 +15,8 @@ struct Curve {
 };
 
 /// The target as dots (precision points) or a thick grey line (dense), each curve on top.
-std::string trajectoryOverlay(const std::string& title, const Curve& target, bool dense, const std::vector<Curve>& curves);
+/// The curves in the plane; `unit` labels the axes (the model's length unit).
+std::string trajectoryOverlay(const std::string& title, const Curve& target, bool dense, const std::vector<Curve>& curves,
+                              const std::string& unit);
 
 }  // namespace mechsynth::apps

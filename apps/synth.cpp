@@ -11,6 +11,7 @@
 
 #include "apps/cognate_files.hpp"
 #include "apps/commands.hpp"
+#include "apps/search_options.hpp"
 #include "apps/parameter_values.hpp"
 #include "apps/overlay_svg.hpp"
 #include "mechsynth/multibody/format/linkage_format.hpp"
@@ -116,6 +117,7 @@ std::vector<std::string> resultWarnings(const multibody::Model& m, const synth::
 }
 
 int runSynth(SynthCommand& c) {
+  requireValidSearch(c.opt);
   // the text kept: --out writes it back with the fitted values
   const std::string source = common::readFileBounded(c.model, common::kLinkageFileBudget, "linkage file");
   const multibody::Model model = multibody::parseLinkage(source, c.model);
@@ -289,7 +291,7 @@ int runSynth(SynthCommand& c) {
     }
     std::ostringstream title;
     title << r.method << ": RMSE " << r.rmse << " " << model.lengthUnit();
-    common::writeFileAtomically(c.svg, trajectoryOverlay(title.str(), t, target.dense, curves));
+    common::writeFileAtomically(c.svg, trajectoryOverlay(title.str(), t, target.dense, curves, model.lengthUnit()));
   }
   return r.singular ? 3 : 0;
 }
@@ -300,34 +302,20 @@ void addSynthCommand(CLI::App& app) {
   auto c = std::make_shared<SynthCommand>();
   auto* cmd = app.add_subcommand("synth", "find the dimensions whose output point follows a target trajectory");
   cmd->add_option("model", c->model, "linkage file (its parameters' ranges bound the design)")->required();
-  cmd->add_option("--target", c->target, "CSV with columns t,x,y: a dense trajectory or precision points")->required();
+  cmd->add_option("--target", c->target, "CSV with columns t,x,y (or t,P.x,P.y as simulate --csv writes): a dense "
+                  "trajectory or precision points; x,y alone: a path, its timing free")->required();
   cmd->add_option("--method", c->method, "surrogate, local, derivative-free, global or hybrid (default: hybrid with --network or --index, global without)");
   cmd->add_option("--network", c->surrogate, "trained network for surrogate and hybrid: of `mechsynth train` for a timed target, of `mechsynth train-paths` for a path");
   addOldSpelling(cmd, "--surrogate", "--network", c->surrogate);
   cmd->add_option("--index", c->index, "path index of `mechsynth index-paths` for surrogate and hybrid on a path: its nearest designs as starts");
-  cmd->add_option("--candidates", c->opt.candidates, "nearest designs of --index to start from")->check(CLI::Range(1, 100000));
   cmd->add_option("--algorithm", c->opt.algorithm, "NLopt algorithm (LD_SLSQP, LD_LBFGS, LD_MMA, LN_BOBYQA, LN_SBPLX, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS)");
   cmd->add_option("--vars", c->vars, "design variables (default: every parameter)")->delimiter(',');
   cmd->add_option("--bound", c->bounds, "NAME=LO:HI, instead of the file's range (repeatable)");
   cmd->add_option("--start", c->start, "NAME=VALUE for the local methods (default: the centre of the bounds)");
-  cmd->add_option("--max-evals", c->opt.max_evals, "local evaluation budget")->check(CLI::Range(1, 10000000));
-  cmd->add_option("--budget", c->opt.global_evals, "global evaluation budget")->check(CLI::Range(1, 100000000));
-  cmd->add_option("--stop-rmse", c->opt.stop_rmse, "stop below this RMSE [mm]")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", c->opt.seed, "seed of the stochastic global methods");
-  cmd->add_option("--solutions", c->opt.solutions,
-                  "list the N best distinct designs the descents found (text, --json, --svg); a path's search runs "
-                  "until it has N")
-      ->check(CLI::Range(1, 1000));
-  cmd->add_flag("--exhaustive", c->opt.exhaustive,
-                "a path on an inexact target: run every round of the search, not only until two descents agree");
-  cmd->add_option("--coarse-rmse", c->opt.coarse_rmse,
-                  "descend at IDAS tolerance 1e-6 down to this RMSE [mm] before the scoring --tol (0: never)")
-      ->check(CLI::NonNegativeNumber);
+  addSearchOptions(cmd, c->opt);
   cmd->add_option("--rtol", c->tol, "IDAS rtol of the objective (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
   addOldSpelling(cmd, "--tol", "--rtol", c->tol)->check(CLI::PositiveNumber);
-  cmd->add_option("--starts", c->opt.multistarts,
-                  "random starts of each multistart round of the global method (default 16); a path without timing: LM descents per round from the best of 40 times as many screened designs (default 24)")
-      ->check(CLI::Range(1, 1000000));
   cmd->add_option("--require", c->require,
                   "what a four-bar must meet, imposed in the search (repeatable): grashof-crank (its crank turns "
                   "fully: s + l <= p + q, the crank the shortest link), grashof-margin=F (p + q - s - l >= F times "

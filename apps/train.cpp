@@ -79,7 +79,7 @@ std::string lossCurves(const std::vector<surrogate::EpochStats>& h, const std::s
   SvgCanvas rmse(1, e1, std::max(0.0, r0), r1, 520, 400, false);
   rmse.polyline(e, rm, val);
   rmse.title("validation trajectory RMSE (mean over the fixed subset)");
-  rmse.axisLabels("epoch", "RMSE [mm]");
+  rmse.axisLabels("epoch", "RMSE [the model's length unit]");
   // side by side in one file
   std::string a = loss.str(), b = rmse.str();
   auto inner = [](const std::string& s) {
@@ -239,7 +239,7 @@ void addTrainCommand(CLI::App& app) {
   cmd->add_option("--validation", c->opt.validation_fraction, "share of the sets held out")->check(CLI::Range(0.0, 0.9));
   cmd->add_option("--rmse-samples", c->opt.rmse_samples, "validation sets simulated for the RMSE")
       ->check(CLI::Range(0, 1000000));
-  cmd->add_option("--length-scale", c->opt.length_scale, "s of the physics term [mm]")->check(CLI::PositiveNumber);
+  cmd->add_option("--length-scale", c->opt.length_scale, "s of the physics term [the model's length unit]")->check(CLI::PositiveNumber);
   cmd->add_option("--physics-tol", c->physics_tol, "IDAS rtol of the physics term (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
   cmd->add_option("--model", c->linkage, "the dataset's linkage file (default: the one its meta.json names)");
   cmd->add_flag("--resume", c->resume, "continue from MODEL.checkpoint");

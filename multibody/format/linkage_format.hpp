@@ -1,5 +1,5 @@
 // The linkage text format: reading a file into a Model and writing a Model
-// back as text. The format is documented in examples/README.md.
+// back as text. The format is documented in docs/linkage-format.md.
 #pragma once
 
 #include <optional>

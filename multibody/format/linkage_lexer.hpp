@@ -1,4 +1,4 @@
-// Tokens of the linkage text format (see examples/README.md): names,
+// Tokens of the linkage text format (see docs/linkage-format.md): names,
 // numbers, punctuation, ends of lines; '#' starts a comment.
 #pragma once
 

@@ -303,7 +303,7 @@ TEST_CASE("hostile: a network trained for another model is refused where it is u
       CHECK_SAYS(r, 2, "the network does not fit this model: it was trained for another model");
       CHECK_SAYS(r, 2, o.says);
     }
-    CHECK_SAYS(run("compare --model " + model.string() + " --network " + net + " --cases 2 --methods surrogate --out " +
+    CHECK_SAYS(run("compare " + model.string() + " --network " + net + " --cases 2 --methods surrogate --out " +
                    (scratch() / "cmp").string()),
                2, "the network does not fit this model");
   }
@@ -314,7 +314,7 @@ TEST_CASE("hostile: a network trained for another model is refused where it is u
   same.replace(same.find("step 10"), 7, "step 5");
   same.replace(same.find("= 70 "), 5, "= 71 ");
   write(model, same);
-  CHECK_SAYS(run("compare --model " + model.string() + " --network " + net + " --cases 2 --methods surrogate --out " +
+  CHECK_SAYS(run("compare " + model.string() + " --network " + net + " --cases 2 --methods surrogate --out " +
                  (scratch() / "cmp").string()),
              0, "");
 }

@@ -197,14 +197,14 @@ TEST_CASE("synth: what a user meets is answered, each with its exit code and mes
 
 // The whole pipeline on a slider-crank: the shipped network of the offset
 // slider-crank (examples/networks/README.md says how `dataset` and `train`
-// made it; its output is the slider's pin B) and `compare --model`: the
+// made it; its output is the slider's pin B) and `compare MODEL`: the
 // hybrid (network estimate, then Levenberg-Marquardt on the exact Jacobian)
 // reaches the exact mechanism, RMSE <= 1e-6 mm, on every one of 100 cases.
-TEST_CASE("compare --model on the offset slider-crank: hybrid exact (<= 1e-6 mm) on 100 % of 100 cases") {
+TEST_CASE("compare on the offset slider-crank: hybrid exact (<= 1e-6 mm) on 100 % of 100 cases") {
   const std::string model = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/slider_crank_offset.linkage";
   const std::string net = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/networks/slider_crank_offset.msnet";
   const fs::path out = dir() / "slider_compare";
-  const std::string cmd = kBin + " compare --model " + model + " --network " + net +
+  const std::string cmd = kBin + " compare " + model + " --network " + net +
                           " --methods surrogate hybrid --cases 100 --seed 7 --overlays 0 --no-progress --out " +
                           out.string() + " >" + (dir() / "cmp.txt").string() + " 2>&1";
   const int status = std::system(cmd.c_str());
@@ -228,7 +228,7 @@ TEST_CASE("compare --model on the offset slider-crank: hybrid exact (<= 1e-6 mm)
 TEST_CASE("compare --timing free: untimed cases of the nine-variable four-bar, the report's fields") {
   const std::string model = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/fourbar9.linkage";
   const fs::path out = dir() / "free_compare";
-  const std::string cmd = kBin + " compare --model " + model + " --timing free --points 6 --methods local " +
+  const std::string cmd = kBin + " compare " + model + " --timing free --points 6 --methods local " +
                           "--cases 3 --seed 4 --overlays 1 --no-progress --out " + out.string() + " >" +
                           (dir() / "free.txt").string() + " 2>&1";
   const int status = std::system(cmd.c_str());
@@ -243,9 +243,22 @@ TEST_CASE("compare --timing free: untimed cases of the nine-variable four-bar, t
   CHECK((share >= 0.0 && share <= 1.0));
   CHECK(fs::exists(out / "case_0.svg"));
   // no network given: surrogate alone is no method
-  const int none = std::system((kBin + " compare --model " + model + " --timing free --methods surrogate --cases 1 " +
+  const int none = std::system((kBin + " compare " + model + " --timing free --methods surrogate --cases 1 " +
                                 "--no-progress --out " + (dir() / "free_none").string() + " >/dev/null 2>&1").c_str());
   CHECK((WIFEXITED(none) && WEXITSTATUS(none) == 2));
+  // the old spelling --model still reads the model, and says the new one
+  const std::string old = kBin + " compare --model " + model + " --timing free --methods surrogate --cases 1 " +
+                          "--no-progress --out " + (dir() / "free_old").string() + " 2>&1";
+  const std::string said = [&] {
+    std::string text;
+    if (FILE* f = popen(old.c_str(), "r")) {
+      char buf[512];
+      while (fgets(buf, sizeof buf, f)) text += buf;
+      pclose(f);
+    }
+    return text;
+  }();
+  CHECK(said.find("note: --model is now the positional MODEL") != std::string::npos);
 }
 
 // A path without timing: synth's default method is then the global search
@@ -360,7 +373,7 @@ TEST_CASE("index-paths, compare --index and synth --index: the report's fields a
   REQUIRE(run("index-paths " + model + " --designs 200 --seed 2 --no-progress --out " + idx.string()) == 0);
   CHECK(slurp(dir() / "idx.txt").find("200 designs (seed 2)") != std::string::npos);
   const fs::path out = dir() / "idx_compare";
-  REQUIRE(run("compare --model " + model + " --timing free --index " + idx.string() +
+  REQUIRE(run("compare " + model + " --timing free --index " + idx.string() +
               " --methods surrogate --cases 3 --seed 4 --overlays 0 --no-progress --out " + out.string()) == 0);
   const auto report = nlohmann::json::parse(slurp(out / "report.json"));
   const auto& m = report.at("methods").at("surrogate fb9");
@@ -419,7 +432,7 @@ TEST_CASE("synth and compare --solutions: each solution's cognates, the exact me
     CHECK(fs::exists(cognates / f));
 
   const fs::path report = dir() / "solutions_compare";
-  const std::string cmp = kBin + " compare --model " + model + " --timing free --network " + net +
+  const std::string cmp = kBin + " compare " + model + " --timing free --network " + net +
                           " --methods hybrid --solutions 3 --cases 2 --seed 1 --overlays 0 --no-progress --out " +
                           report.string() + " >" + (dir() / "cmp.txt").string() + " 2>&1";
   const int cs = std::system(cmp.c_str());
@@ -445,7 +458,7 @@ TEST_CASE("compare --nearest: a dataset's nearest sets as a timed inverse, and t
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   };
   REQUIRE(run("dataset " + kModel + " --random 600 --seed 3 --no-progress --out " + data.string()) == 0);
-  const int code = run("compare --model " + kModel + " --nearest " + data.string() +
+  const int code = run("compare " + kModel + " --nearest " + data.string() +
                        " --methods surrogate,hybrid --cases 3 --seed 2 --overlays 0 --no-progress --out " + out.string());
   INFO(slurp(dir() / "nearest.txt"));
   REQUIRE(code == 0);
@@ -454,11 +467,11 @@ TEST_CASE("compare --nearest: a dataset's nearest sets as a timed inverse, and t
   const auto& h = rep.at("methods").at("hybrid nearest nearest_sets");
   CHECK(s.at("rmse_median_mm").get<double>() > 1e-3);  // a set of the index, not the truth
   CHECK(h.at("share_under_1e-6_of_size").get<double>() == doctest::Approx(1.0));
-  CHECK(run("compare --model " + kModel + " --nearest " + data.string() + " --timing free --methods surrogate --cases 1 "
+  CHECK(run("compare " + kModel + " --nearest " + data.string() + " --timing free --methods surrogate --cases 1 "
             "--no-progress --out " + out.string()) == 2);
   CHECK(slurp(dir() / "nearest.txt").find("--nearest serves timed cases") != std::string::npos);
   const std::string other = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/classical/fourbar9.linkage";
-  CHECK(run("compare --model " + other + " --nearest " + data.string() + " --methods surrogate --cases 1 --no-progress "
+  CHECK(run("compare " + other + " --nearest " + data.string() + " --methods surrogate --cases 1 --no-progress "
             "--out " + out.string()) == 2);
   CHECK(slurp(dir() / "nearest.txt").find("made from another linkage file") != std::string::npos);
 }
