@@ -86,6 +86,11 @@ option(MECHSYNTH_HEADER_CHECK "compile every installed header alone, as part of 
 if(MECHSYNTH_HEADER_CHECK)
   include(header_check.cmake)
 endif()
+# The README's tour runs as written (a training with the physics term: the
+# release stage's, label "slow").
+add_test(NAME readme_tour_runs_as_written
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_tour.sh $<TARGET_FILE:mechsynth> ${PROJECT_SOURCE_DIR})
+set_tests_properties(readme_tour_runs_as_written PROPERTIES LABELS slow)
 # Includes run downward through the layers (model, elements, dae, builder, format, integrator, analysis; synth's).
 add_test(NAME includes_run_downward_through_the_layers
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/layering_check.cmake)

@@ -1,5 +1,6 @@
 // Simulates a linkage file with an installed mechsynth and prints where its
-// first output point ends, and the run's summary.
+// first output point ends, its derivative in the first parameter, and the
+// run's summary.
 #include <cstdio>
 #include <exception>
 
@@ -14,8 +15,9 @@ int main(int argc, char** argv) {
   try {
     using namespace mechsynth::multibody;
     const Model model = loadLinkage(argv[1]);
-    Simulator sim(model, {});
-    const SimulationResult r = sim.run(model.nominal());  // the parameters at their nominal values
+    SimulatorOptions options;
+    options.sensitivities = true;  // d(points)/d(parameters), from IDAS
+    const SimulationResult r = Simulator(model, options).run(model.nominal());  // at the nominal values
     if (r.points.rows() == 0 || r.points.cols() < 2) {
       std::fprintf(stderr, "no output recorded: %s\n", r.summary.cause.c_str());
       return 3;
@@ -25,6 +27,9 @@ int main(int argc, char** argv) {
     const int x = *model.outputColumn(first);
     const auto last = r.points.rows() - 1;
     std::printf("%.17g %.17g\n", r.points(last, x), r.points(last, x + 1));
+    if (model.np() > 0)
+      std::fprintf(stderr, "d%s.x/d%s at the end: %.6g\n", first.c_str(), model.parameters()[0].name.c_str(),
+                   r.dpoints[0](last, x));
     std::fprintf(stderr, "%s\n", r.summary.briefReport().c_str());
     return r.summary.ok() ? 0 : 3;
   } catch (const std::exception& e) {
