@@ -237,7 +237,8 @@ std::string mechanismSvg(const Model& m, std::span<const double> p, const Simula
   }
   if (nt > 0) {
     drawPose(c, m, g, r, 0, "#222", "#dde6f0");
-    // a prismatic joint: its guide line through the slider's point, and the slider as a square
+    // a prismatic joint: its guide line through the slider's point, and the slider as a square;
+    // a pin in a slot: the slot as a band along the axis, and the pin as a circle in it
     for (size_t k = 0; k < m.prismatics().size(); ++k) {
       const auto& j = m.prismatics()[k];
       const double phi = j.i.value != 0 ? g.value.q0(3 * (j.i.value - 1) + 2) : 0.0;
@@ -245,6 +246,12 @@ std::string mechanismSvg(const Model& m, std::span<const double> p, const Simula
       const Vec2<double> a(std::cos(phi) * u.x() - std::sin(phi) * u.y(), std::sin(phi) * u.x() + std::cos(phi) * u.y());
       const Vec2<double> w = world(m, g, r, 0, j.j.value != 0 ? j.j.value : j.i.value, j.at);
       const double L = 1.5 * m.lengthScale();
+      if (j.turns) {
+        c.polyline({w.x() - L * a.x(), w.x() + L * a.x()}, {w.y() - L * a.y(), w.y() + L * a.y()},
+                   Style{"#999", 7.0, "none", 0.5, ""});
+        c.circle(w.x(), w.y(), 4.0, Style{"#222", 1.2, "#fff", 1.0, ""});
+        continue;
+      }
       c.polyline({w.x() - L * a.x(), w.x() + L * a.x()}, {w.y() - L * a.y(), w.y() + L * a.y()},
                  Style{"#555", 1.2, "none", 1.0, "6,4"});
       const double h = 0.06 * m.lengthScale();

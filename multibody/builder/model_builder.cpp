@@ -92,24 +92,34 @@ DriverIndex ModelBuilder::addJointAngleDriver(const std::string& name, JointInde
 
 PrismaticIndex ModelBuilder::addPrismatic(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j,
                                           std::optional<Expr> angle, PointIndex toward) {
-  claimName(kPrismatic, name);
+  return addSlide({name, at, i, j, std::move(angle), toward, false});
+}
+
+PrismaticIndex ModelBuilder::addPinInSlot(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j,
+                                          std::optional<Expr> angle, PointIndex toward) {
+  return addSlide({name, at, i, j, std::move(angle), toward, true});
+}
+
+PrismaticIndex ModelBuilder::addSlide(PrismaticJoint s) {
+  const std::string what = std::string(s.kind()) + " '" + s.name + "'";
+  claimName(kPrismatic, s.name);
   auto known = [&](BodyIndex b) { return b.valid() && b.u() < m_.bodies_.size(); };
-  if (!at.valid() || at.u() >= m_.points_.size()) throw ModelError("prismatic '" + name + "': unknown point");
-  if (!known(i) || !known(j)) throw ModelError("prismatic '" + name + "': unknown body");
-  if (i == j) throw ModelError("prismatic '" + name + "' joins body '" + m_.bodies_[i.u()].name + "' to itself");
-  if (j.value != 0) {
-    const auto& pts = m_.bodies_[j.u()].points;
-    if (std::find(pts.begin(), pts.end(), at) == pts.end())
-      throw ModelError("prismatic '" + name + "': the slider '" + m_.bodies_[j.u()].name + "' does not carry point '" +
-                       m_.points_[at.u()].name + "'");
+  if (!s.at.valid() || s.at.u() >= m_.points_.size()) throw ModelError(what + ": unknown point");
+  if (!known(s.i) || !known(s.j)) throw ModelError(what + ": unknown body");
+  if (s.i == s.j) throw ModelError(what + " joins body '" + m_.bodies_[s.i.u()].name + "' to itself");
+  if (s.j.value != 0) {
+    const auto& pts = m_.bodies_[s.j.u()].points;
+    if (std::find(pts.begin(), pts.end(), s.at) == pts.end())
+      throw ModelError(what + ": the " + (s.turns ? "pin's body '" : "slider '") + m_.bodies_[s.j.u()].name +
+                       "' does not carry point '" + m_.points_[s.at.u()].name + "'");
   }
-  if (!angle) {
-    if (!toward.valid() || toward.u() >= m_.points_.size())
-      throw ModelError("prismatic '" + name + "': the axis needs an angle or a second point");
-    if (toward == at) throw ModelError("prismatic '" + name + "': the axis runs from '" + m_.points_[at.u()].name +
-                                       "' toward itself");
+  if (!s.angle) {
+    if (!s.toward.valid() || s.toward.u() >= m_.points_.size())
+      throw ModelError(what + ": the axis needs an angle or a second point");
+    if (s.toward == s.at)
+      throw ModelError(what + ": the axis runs from '" + m_.points_[s.at.u()].name + "' toward itself");
   }
-  m_.prismatics_.push_back({name, at, i, j, std::move(angle), toward});
+  m_.prismatics_.push_back(std::move(s));
   return PrismaticIndex(static_cast<int>(m_.prismatics_.size()) - 1);
 }
 
@@ -202,7 +212,7 @@ void ModelBuilder::assignRows(Model& m) {
   m.joint_row_.clear(), m.prismatic_row_.clear(), m.driver_row_.clear(), m.row_owner_.clear();
   for (size_t k = 0; k < m.joints_.size(); ++k) m.joint_row_.push_back(claim(Kind::Joint, k, RevoluteConstraint::kRows));
   for (size_t k = 0; k < m.prismatics_.size(); ++k)
-    m.prismatic_row_.push_back(claim(Kind::Prismatic, k, PrismaticConstraint::kRows));
+    m.prismatic_row_.push_back(claim(Kind::Prismatic, k, PrismaticConstraint::rowsOf(m.prismatics_[k])));
   for (size_t k = 0; k < m.drivers_.size(); ++k)
     m.driver_row_.push_back(claim(Kind::Driver, k, AngleDriverConstraint::kRows));
 }

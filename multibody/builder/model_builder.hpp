@@ -32,6 +32,10 @@ class ModelBuilder {
   /// world, t = 0] or, without one, toward the point `toward`.
   PrismaticIndex addPrismatic(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j,
                               std::optional<Expr> angle, PointIndex toward = PointIndex());
+  /// A pin of body j at `at` in a straight slot of body i along the same
+  /// axis: j slides along it and turns about `at` (one constraint row).
+  PrismaticIndex addPinInSlot(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j,
+                              std::optional<Expr> angle, PointIndex toward = PointIndex());
   /// The slide of a prismatic joint's body j along its axis: law(t) - law(0) [length].
   DriverIndex addSlideDriver(const std::string& name, PrismaticIndex joint, MotionLaw law);
   void setGravity(const PointExpr& g);
@@ -55,6 +59,7 @@ class ModelBuilder {
   enum Kind { kValue, kBody, kJoint, kPrismatic, kDriver, kForce, kKinds };
   void claimName(Kind kind, const std::string& name);
   static void assignRows(Model& m);  // each element's constraint rows, stored once
+  PrismaticIndex addSlide(PrismaticJoint joint);  // a prismatic joint or a pin in a slot, checked
   Model m_;
   std::unordered_set<std::string> names_[kKinds];  // hashed: a file of 100,000 points parses in linear time
 };

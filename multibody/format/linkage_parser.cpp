@@ -1,8 +1,8 @@
 // Reads the linkage text format into a Model.
 //
 // One statement per line, in any order: units, param, point, body, revolute,
-// prismatic, drive, spring, torque, gravity, force, initial, simulate,
-// output. Points are expressions of
+// prismatic, slot, drive, spring, torque, gravity, force, initial,
+// simulate, output. Points are expressions of
 // parameters and other points and are resolved on demand (a cycle is an
 // error), so a point may be used before the line that defines it. Every
 // error is a LinkageError at the token it concerns, with the nearest known
@@ -59,7 +59,7 @@ namespace linkage_detail {
 
 Model Reader::read() {
   static const std::vector<std::string> keywords = {"units",  "param",    "point",  "body",    "revolute",
-                                                    "prismatic", "drive", "spring", "torque", "gravity",
+                                                    "prismatic", "slot", "drive", "spring", "torque", "gravity",
                                                     "force", "initial", "simulate", "output"};
   // Pass 1: keywords, names and their places, so that any order works.
   std::vector<std::pair<const Statement*, std::string>> byKind;
@@ -108,6 +108,7 @@ Model Reader::read() {
   each("body", [&](Cursor& c) { body(c); });
   each("revolute", [&](Cursor& c) { revolute(c); });
   each("prismatic", [&](Cursor& c) { prismatic(c); });
+  each("slot", [&](Cursor& c) { slot(c); });
   each("drive", [&](Cursor& c) { drive(c); });
   each("spring", [&](Cursor& c) { spring(c); });
   each("torque", [&](Cursor& c) { torque(c); });

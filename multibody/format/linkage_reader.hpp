@@ -116,6 +116,8 @@ class Reader {
   void body(Cursor& c);
   void revolute(Cursor& c);
   void prismatic(Cursor& c);
+  void slot(Cursor& c);
+  void slide(Cursor& c, bool turns);  // a prismatic joint, or a pin in a slot
   void drive(Cursor& c);
   void spring(Cursor& c);
   void torque(Cursor& c);

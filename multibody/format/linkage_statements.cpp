@@ -112,13 +112,19 @@ void Reader::revolute(Cursor& c) {
   defined_["joint:" + name] = at.at;
 }
 
+void Reader::prismatic(Cursor& c) { slide(c, false); }
+void Reader::slot(Cursor& c) { slide(c, true); }
+
 // prismatic P GUIDE SLIDER angle EXPR | toward Q: SLIDER slides on GUIDE
-// through P along the angle (the file's unit, at t = 0) or toward point Q.
-void Reader::prismatic(Cursor& c) {
+// through P along the angle (the file's unit, at t = 0) or toward point Q;
+// slot P GUIDE PIN ...: the same axis is a slot of GUIDE in which PIN's
+// point P slides and turns.
+void Reader::slide(Cursor& c, bool turns) {
+  const char* kind = turns ? "slot" : "prismatic";
   const Token& at = c.expectName("the joint's point");
   requirePoint(c, at);
   const Token& bi = c.expectName("the guide body");
-  const Token& bj = c.expectName("the sliding body");
+  const Token& bj = c.expectName(turns ? "the body of the pin" : "the sliding body");
   const Token& how = c.expectName("'angle' or 'toward'");
   std::optional<Expr> angle;
   PointIndex toward;
@@ -136,24 +142,25 @@ void Reader::prismatic(Cursor& c) {
   c.expectEnd();
   const PointIndex p = resolvePoint(at.text, at.at);
   const BodyIndex i = body(bi), j = body(bj);
-  if (i == j) c.fail(bj, "a prismatic joint joins two different bodies");
+  if (i == j) c.fail(bj, std::string("a ") + kind + " joint joins two different bodies");
   if (j.value != 0) {
     const auto& pts = b_.bodyPoints(j);
     if (std::find(pts.begin(), pts.end(), p) == pts.end())
-      c.fail(bj, "the sliding body '" + bj.text + "' does not carry point '" + at.text + "' (list it on the body's line)");
+      c.fail(bj, std::string(turns ? "the pin's body '" : "the sliding body '") + bj.text + "' does not carry point '" +
+                     at.text + "' (list it on the body's line)");
   }
   std::string name = at.text;
   for (int k = 2; prismatics_.count(name); ++k) name = at.text + "_" + std::to_string(k);
-  prismatics_[name] = b_.addPrismatic(name, p, i, j, angle, toward);
+  prismatics_[name] = turns ? b_.addPinInSlot(name, p, i, j, angle, toward) : b_.addPrismatic(name, p, i, j, angle, toward);
   defined_["prismatic:" + name] = at.at;
 }
 
 void Reader::drive(Cursor& c) {
-  const Token& first = c.expectName("a body, 'revolute' or 'prismatic'");
+  const Token& first = c.expectName("a body, 'revolute', 'prismatic' or 'slot'");
   std::string name = first.text;
   bool joint = false;
   const Token* target = &first;
-  if (first.isName("prismatic")) {
+  if (first.isName("prismatic") || first.isName("slot")) {
     target = &c.expectName("the driven joint's point");
     name = target->text;
     c.expectKeyword("distance");
@@ -163,7 +170,7 @@ void Reader::drive(Cursor& c) {
     MotionLaw m = MotionLaw::expression(scalar(*law, Scope{true, false, false}, "the drive law"));
     if (!std::isfinite(m.derivative(0, 0.0)) || !std::isfinite(m.derivative(2, 0.0)))
       fail(law->at, "the drive law is not finite at t = 0");
-    b_.addSlideDriver(name, named(c, *target, prismatics_, "prismatic joint"), m);
+    b_.addSlideDriver(name, named(c, *target, prismatics_, first.isName("slot") ? "slot" : "prismatic joint"), m);
     defined_["driver:" + name] = target->at;
     return;
   }
@@ -287,18 +294,18 @@ void Reader::force(Cursor& c) {
 // prismatic P rate = EXPR: a rate at t0 of a dynamic analysis, in the file's
 // angle unit per second (a prismatic's: length unit per second).
 void Reader::initial(Cursor& c) {
-  const Token& first = c.expectName("a body, 'revolute' or 'prismatic'");
+  const Token& first = c.expectName("a body, 'revolute', 'prismatic' or 'slot'");
   InitialRate r;
   const Token* target = &first;
   std::string subject;
-  if (first.isName("revolute") || first.isName("prismatic")) {
+  if (first.isName("revolute") || first.isName("prismatic") || first.isName("slot")) {
     target = &c.expectName("the joint's point");
     if (first.isName("revolute")) {
       r.kind = Driver::Kind::JointAngle;
       r.joint = named(c, *target, joints_, "revolute");
     } else {
       r.kind = Driver::Kind::Slide;
-      r.prismatic = named(c, *target, prismatics_, "prismatic joint");
+      r.prismatic = named(c, *target, prismatics_, first.isName("slot") ? "slot" : "prismatic joint");
     }
     subject = first.text + " " + target->text;
   } else {

@@ -90,7 +90,7 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
        << '\n';
   }
   for (const auto& j : m.prismatics()) {
-    os << "prismatic " << m.points()[j.at.u()].name << ' ' << bodies[j.i.u()].name << ' ' << bodies[j.j.u()].name;
+    os << j.kind() << ' ' << m.points()[j.at.u()].name << ' ' << bodies[j.i.u()].name << ' ' << bodies[j.j.u()].name;
     if (j.angle) os << " angle " << j.angle->toString(names, named);
     else os << " toward " << m.points()[j.toward.u()].name;
     os << '\n';
@@ -101,7 +101,8 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
     else if (d.kind == Driver::Kind::JointAngle)
       os << "drive revolute " << m.points()[m.joints()[d.joint.u()].at.u()].name << " angle = ";
     else
-      os << "drive prismatic " << m.points()[m.prismatics()[d.prismatic.u()].at.u()].name << " distance = ";
+      os << "drive " << m.prismatics()[d.prismatic.u()].kind() << ' '
+         << m.points()[m.prismatics()[d.prismatic.u()].at.u()].name << " distance = ";
     os << law(d.law) << '\n';
   }
   for (const auto& s : m.springs()) {
@@ -120,7 +121,9 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
   for (const auto& r : m.initialRates()) {
     if (r.kind == Driver::Kind::BodyAngle) os << "initial " << bodies[r.body.u()].name;
     else if (r.kind == Driver::Kind::JointAngle) os << "initial revolute " << m.points()[m.joints()[r.joint.u()].at.u()].name;
-    else os << "initial prismatic " << m.points()[m.prismatics()[r.prismatic.u()].at.u()].name;
+    else
+      os << "initial " << m.prismatics()[r.prismatic.u()].kind() << ' '
+         << m.points()[m.prismatics()[r.prismatic.u()].at.u()].name;
     os << " rate = " << value(r.value) << '\n';
   }
   os << "simulate t = " << number(m.span().t0) << " .. " << number(m.span().t1) << " samples " << m.span().samples

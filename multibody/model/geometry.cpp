@@ -136,7 +136,7 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
       const Vec2<S> d = world[pj.toward.u()] - world[pj.at.u()];
       const S L = hypotOf(d.x(), d.y());
       if (!(value(L) > 0.0) && g.degenerate.empty()) {
-        g.degenerate = "prismatic '" + pj.name + "': its axis points '" + model.points()[pj.at.u()].name + "' and '" +
+        g.degenerate = std::string(pj.kind()) + " '" + pj.name + "': its axis points '" + model.points()[pj.at.u()].name + "' and '" +
                        model.points()[pj.toward.u()].name + "' coincide";
         g.degenerate_subject = "joint:" + pj.name;
       }

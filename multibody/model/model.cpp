@@ -117,9 +117,10 @@ std::string Model::constraintName(int row) const {
   const RowOwner& o = rowOwner(row);
   if (o.kind == RowOwner::Kind::Joint)
     return "revolute '" + joints_[static_cast<size_t>(o.index)].name + "' (" + (o.component ? "y" : "x") + ")";
-  if (o.kind == RowOwner::Kind::Prismatic)
-    return "prismatic '" + prismatics_[static_cast<size_t>(o.index)].name + "' (" +
-           (o.component ? "across the axis" : "rotation") + ")";
+  if (o.kind == RowOwner::Kind::Prismatic) {
+    const PrismaticJoint& j = prismatics_[static_cast<size_t>(o.index)];
+    return std::string(j.kind()) + " '" + j.name + "' (" + (o.component || j.turns ? "across the axis" : "rotation") + ")";
+  }
   return "driver '" + drivers_[static_cast<size_t>(o.index)].name + "'";
 }
 

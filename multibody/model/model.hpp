@@ -88,7 +88,8 @@ struct RevoluteJoint {
 };
 
 /// Body j slides on body i along an axis fixed in body i, through the point
-/// `at` (which both bodies carry at t = 0), without turning relative to it.
+/// `at` (which both bodies carry at t = 0): without turning relative to it (a
+/// prismatic joint), or turning freely about `at` (a pin in a straight slot).
 struct PrismaticJoint {
   std::string name;
   PointIndex at;
@@ -97,6 +98,8 @@ struct PrismaticJoint {
   /// empty) the line from `at` toward the point `toward`.
   std::optional<Expr> angle;
   PointIndex toward;
+  bool turns = false;  ///< a pin in a slot: body j turns about `at` (no rotation lock)
+  const char* kind() const { return turns ? "slot" : "prismatic"; }
 };
 
 /// Prescribed motion f(t) [rad]; a driver imposes angle(t) = angle(0) + f(t) - f(0).
@@ -267,7 +270,7 @@ class Model {
   struct RowOwner {
     enum class Kind { Joint, Prismatic, Driver } kind = Kind::Joint;
     int index = 0;      ///< its index among the revolute joints, prismatic joints or drivers
-    int component = 0;  ///< which of its rows (a revolute's x = 0, y = 1; a prismatic's lock = 0, across = 1)
+    int component = 0;  ///< which of its rows (a revolute's x = 0, y = 1; a prismatic's lock = 0, across = 1; a slot's across = 0)
   };
   const RowOwner& rowOwner(int row) const { return row_owner_.at(static_cast<size_t>(row)); }
   /// Rows that depend on the others and hold along every motion (a

@@ -16,6 +16,7 @@ const char* familyName(LinkageFamily f) {
     case LinkageFamily::JansenChain: return "Jansen-like chain";
     case LinkageFamily::SwingingFourBar: return "four-bar under gravity";
     case LinkageFamily::DoublePendulum: return "double pendulum";
+    case LinkageFamily::SlottedLever: return "slotted lever";
   }
   return "?";
 }
@@ -225,6 +226,30 @@ std::string randomLinkage(LinkageFamily family, std::uint64_t seed) {
       w.line("revolute D thigh foot\nrevolute C foot front");
       crankDrive(w);
       w.line("output F");
+      break;
+    }
+    case LinkageFamily::SlottedLever: {
+      // The crank's pin A slides and turns in a slot of a lever pivoted at
+      // O2, the slot's axis toward O2 or at a fixed angle (then off the
+      // pivot by as much as A's parameters move it): a quick-return drive.
+      const Vec O1{w.uniform(-20, 20), w.uniform(-20, 20)};
+      w.groundPoint("O1", O1);
+      const double r = w.uniform(15, 25), th = w.uniform(0, 360);
+      const Vec A = O1 + polar(r, th);
+      w.point("A", "O1 + polar(" + w.length(r) + ", " + w.angle(th) + ")", A);
+      w.groundPoint("O2", O1 + polar(w.uniform(45, 70), w.uniform(0, 360)));
+      const double len = w.uniform(90, 130);
+      const Vec O2 = w.at("O2"), L = O2 + polar(len, angleDeg(A - O2));
+      // L's distance only frames the lever: a number, not a parameter (it would move nothing)
+      w.point("L", "O2 + (A - O2) * (" + num(len * w.unit()) + " / dist(A, O2))", L);
+      w.onBody("P", "O2", "L");
+      w.line("body crank O1 A\nbody lever O2 L P");
+      w.line("revolute O1 ground crank\nrevolute O2 lever ground");
+      const double axis = angleDeg(A - O2);
+      w.line(w.coin(0.5) ? std::string("slot A lever crank toward O2")
+                         : "slot A lever crank angle " + (w.degrees() ? num(axis) : num(axis * kPi / 180)));
+      crankDrive(w);
+      w.line("output P");
       break;
     }
     case LinkageFamily::DoublePendulum: {

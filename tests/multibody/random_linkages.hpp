@@ -1,6 +1,7 @@
 // Random parameterised linkages, written as linkage files, for tests that
 // claim something of every model: four-bars, Watt and Stephenson six-bars and
-// Jansen-like chains (kinematic, crank-driven) and open and closed chains
+// Jansen-like chains and slotted levers (a crank's pin in a slot: the
+// pin-in-slot joint), kinematic and crank-driven, and open and closed chains
 // swinging under gravity (dynamic). Each numeric quantity (ground pivots,
 // crank pins, dyad lengths, coupler-point offsets and angles) becomes a
 // parameter by chance; points are built with intersect (both sides), polar,
@@ -12,10 +13,13 @@
 
 namespace mechsynth::test {
 
-enum class LinkageFamily { FourBar, WattSixBar, StephensonSixBar, JansenChain, SwingingFourBar, DoublePendulum };
+enum class LinkageFamily {
+  FourBar, WattSixBar, StephensonSixBar, JansenChain, SwingingFourBar, DoublePendulum, SlottedLever
+};
 inline constexpr LinkageFamily kLinkageFamilies[] = {
-    LinkageFamily::FourBar,     LinkageFamily::WattSixBar,      LinkageFamily::StephensonSixBar,
-    LinkageFamily::JansenChain, LinkageFamily::SwingingFourBar, LinkageFamily::DoublePendulum};
+    LinkageFamily::FourBar,         LinkageFamily::WattSixBar,      LinkageFamily::StephensonSixBar,
+    LinkageFamily::JansenChain,     LinkageFamily::SwingingFourBar, LinkageFamily::DoublePendulum,
+    LinkageFamily::SlottedLever};
 
 const char* familyName(LinkageFamily f);
 

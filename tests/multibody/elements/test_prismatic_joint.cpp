@@ -1,6 +1,7 @@
-// The prismatic joint's and the linear driver's blocks against central
-// differences, on seeded models where the guide is ground and where it is a
-// turning body, the axis given by an angle parameter or by a second point:
+// The prismatic joint's, the pin-in-slot joint's and the linear driver's
+// blocks against central differences, on seeded models where the guide is
+// ground and where it is a turning body, the axis given by an angle
+// parameter or by a second point:
 // Phi_q, (Phi_q v)_q and gamma, (Phi_q^T lambda)_q, the parameter derivatives
 // through the geometry and the batched sensitivity residual.
 #include "element_checks.hpp"
@@ -16,8 +17,10 @@ namespace {
 
 // A slider on a guide: the guide is ground (axis at an angle parameter) or a
 // body turning about O2 (axis toward its second point G); a linear driver
-// moves the slider, an angle driver the guide. Seeded positions.
-Model sliderOnGuide(bool moving_guide, std::uint64_t seed) {
+// moves the slider, an angle driver the guide. With `pin`, the slider's
+// point is a pin in a slot of the guide and a third driver turns it.
+// Seeded positions.
+Model sliderOnGuide(bool moving_guide, std::uint64_t seed, bool pin = false) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   ModelBuilder b;
@@ -35,10 +38,13 @@ Model sliderOnGuide(bool moving_guide, std::uint64_t seed) {
     b.addRevolute("O2", O2, kGround, guide);
     b.addBodyAngleDriver("turn", guide, MotionLaw::harmonic(0.3, 5.0, 0.2));
     const BodyIndex slider = b.addBody("slider", {B, C});
-    pj = b.addPrismatic("slide", B, guide, slider, std::nullopt, G);
+    pj = pin ? b.addPinInSlot("slide", B, guide, slider, std::nullopt, G)
+             : b.addPrismatic("slide", B, guide, slider, std::nullopt, G);
+    if (pin) b.addBodyAngleDriver("spin", slider, MotionLaw::harmonic(0.5, 3.0, 0.1));
   } else {
     const BodyIndex slider = b.addBody("slider", {B, C});
-    pj = b.addPrismatic("slide", B, kGround, slider, alpha);
+    pj = pin ? b.addPinInSlot("slide", B, kGround, slider, alpha) : b.addPrismatic("slide", B, kGround, slider, alpha);
+    if (pin) b.addBodyAngleDriver("spin", slider, MotionLaw::harmonic(0.5, 3.0, 0.1));
   }
   b.addSlideDriver("push", pj, MotionLaw::polynomial({0.0, 40.0, -25.0}));
   b.addOutput(C);
@@ -126,7 +132,10 @@ double worstError(const Model& m, const E& e, std::mt19937_64& rng, double t) {
   RowMajor res = RowMajor::Zero(nc, np);
   e.sensitivityResidual(geo, q.data(), fr, np, dqr.data(), res.data());
   const Eigen::MatrixXd expect = Phi_q * dq + Phi_p;
-  for (int r = e.row; r < e.row + E::kRows; ++r) worst = std::max(worst, test::relativeError(res.row(r), expect.row(r)));
+  int rows = 0;
+  if constexpr (requires { e.rows(); }) rows = e.rows();
+  else rows = E::kRows;
+  for (int r = e.row; r < e.row + rows; ++r) worst = std::max(worst, test::relativeError(res.row(r), expect.row(r)));
   CHECK(Phi_q.cwiseAbs().sum() > 0.5);  // not vacuous
   return worst;
 }
@@ -144,6 +153,26 @@ TEST_CASE("prismatic joint and linear driver: every block against central differ
       CHECK(pj.bi() == (moving ? 0 : -1));
       CHECK(worstError(m, pj, rng, 0.4) < 1e-7);
       const auto slide = static_cast<size_t>(m.drivers().size() - 1);
+      const LinearDriverConstraint ld(m, m.drivers()[slide], m.driverRow(DriverIndex(static_cast<int>(slide))));
+      CHECK(worstError(m, ld, rng, 0.4) < 1e-7);
+    }
+}
+
+TEST_CASE("pin-in-slot joint: one row, every block against central differences, fixed and turning slots") {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed)
+    for (bool moving : {false, true}) {
+      CAPTURE(seed);
+      CAPTURE(moving);
+      const Model m = sliderOnGuide(moving, seed, true);
+      REQUIRE(m.prismatics()[0].turns);
+      CHECK(m.nc() == (moving ? 6 : 3));  // no lock row: the pin turns
+      std::mt19937_64 rng(seed);
+      const PrismaticConstraint slot(m, m.prismatics()[0], 0, m.prismaticRow(PrismaticIndex(0)));
+      CHECK(slot.rows() == 1);
+      CHECK(slot.acrossRow() == slot.row);
+      CHECK(m.constraintName(slot.row) == "slot 'slide' (across the axis)");
+      CHECK(worstError(m, slot, rng, 0.4) < 1e-7);
+      const auto slide = static_cast<size_t>(m.drivers().size() - 1);  // the push, added last
       const LinearDriverConstraint ld(m, m.drivers()[slide], m.driverRow(DriverIndex(static_cast<int>(slide))));
       CHECK(worstError(m, ld, rng, 0.4) < 1e-7);
     }

@@ -85,17 +85,17 @@ int checkRandomLinkages(int perFamily) {
 
 // Ten models a family: 200 s under the sanitizers, so the sanitizer stage
 // runs the two-model case below, whose models are these' first two.
-TEST_CASE("random linkages of six families: every sensitivity against central differences (1e-6, 5e-6 dynamic)" *
+TEST_CASE("random linkages of seven families: every sensitivity against central differences (1e-6, 5e-6 dynamic)" *
           doctest::test_suite("slow")) {
   // 10 models per family and 2.5 to 4 parameters per model give well over
   // 200 (model, parameter) pairs.
   const int pairs = checkRandomLinkages(10);
   CHECK(pairs >= 200);
-  MESSAGE(pairs << " (model, parameter) pairs of 60 models");
+  MESSAGE(pairs << " (model, parameter) pairs of 70 models");
 }
 
 TEST_CASE("random linkages, two of each family: every sensitivity against central differences") {
-  CHECK(checkRandomLinkages(2) >= 50);  // 65 pairs
+  CHECK(checkRandomLinkages(2) >= 55);  // 65 pairs of the first six families, and the slotted levers'
 }
 
 TEST_CASE("the issue's four-bar: a parameter-free crank and a ground pivot as parameter") {

@@ -6,6 +6,7 @@
 // largest, over seeded random parameter sets (in-line ones among them).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -178,4 +179,22 @@ TEST_CASE("knuckle-joint press example: the ram against the closed form over ran
     return R;
   };
   MESSAGE("knuckle press: worst position error " << checkAgainstClosedForm(m, f, 10, 23) << " mm");
+}
+
+TEST_CASE("Scotch yoke example: a pin in a slot, the yoke's harmonic travel against the closed form") {
+  const Model m = example("scotch_yoke.linkage");
+  REQUIRE(m.prismatics().size() == 2);
+  // the slot (the crank's pin slides and turns in it) and the yoke's prismatic guide
+  CHECK(std::count_if(m.prismatics().begin(), m.prismatics().end(), [](const auto& j) { return j.turns; }) == 1);
+  CHECK(m.dof() == 0);  // crank (3) + yoke (3) = revolute 2 + drive 1 + slot 1 + prismatic 2
+  const ClosedForm f = [](const std::vector<double>& p, const Eigen::VectorXd& t) {
+    const double r = p[0], th0 = p[1], h = p[2];
+    Eigen::MatrixXd Y(t.size(), 2);
+    for (Eigen::Index k = 0; k < t.size(); ++k) {
+      Y(k, 0) = r * std::cos((th0 + 360.0 * t(k)) * M_PI / 180.0);
+      Y(k, 1) = -h;
+    }
+    return Y;
+  };
+  MESSAGE("Scotch yoke: worst position error " << checkAgainstClosedForm(m, f, 10, 23) << " mm");
 }
