@@ -31,7 +31,6 @@ void shuffle(std::vector<int64_t>& v, uint64_t seed, uint64_t stream) {
   }
 }
 
-constexpr char kMagic[8] = {'M', 'S', 'C', 'K', 'P', 'T', 0, 1};
 constexpr uint64_t kSplitStream = 1, kEpochStream = 1000;
 
 double median(std::vector<double> v) {
@@ -144,54 +143,6 @@ void Trainer::initialiseFrom(SurrogateModel start, const std::string& tag) {
   adam_ = Adam<float>(o_.adam);
   history_.clear();
   start_tag_ = tag;
-}
-
-void batchInput(const SurrogateModel& m, const float* const* traj, Eigen::Index n, Eigen::Index steps, Seq<float>& in) {
-  in.resize(steps * n, 2);
-  const float o0 = static_cast<float>(m.input_offset[0]), o1 = static_cast<float>(m.input_offset[1]);
-  const float s0 = static_cast<float>(1.0 / m.input_scale[0]), s1 = static_cast<float>(1.0 / m.input_scale[1]);
-  for (Eigen::Index b = 0; b < n; ++b)
-    for (Eigen::Index t = 0; t < steps; ++t) {
-      in(t * n + b, 0) = (traj[b][2 * t] - o0) * s0;
-      in(t * n + b, 1) = (traj[b][2 * t + 1] - o1) * s1;
-    }
-}
-
-std::vector<std::vector<double>> predictCandidates(const SurrogateModel& m, const float* trajectory) {
-  Trace<float> tr;
-  Seq<float> in;
-  batchInput(m, &trajectory, 1, m.arch.steps, in);
-  m.net.forward(in, tr, 1);
-  const Seq<float> out = tr.output.row(0);
-  auto physical = [&m](auto u) {
-    std::vector<double> p(m.names.size());
-    for (size_t j = 0; j < p.size(); ++j) p[j] = m.lower[j] + static_cast<double>(u(j)) * (m.upper[j] - m.lower[j]);
-    return p;
-  };
-  if (m.cvae.latent > 0) {
-    // the prior's K points decoded in one batch
-    const std::vector<std::vector<double>> z = cvaeLatents(m.cvae.latent, m.cvae.candidates);
-    const auto K = static_cast<Eigen::Index>(z.size()), H = out.cols();
-    Seq<float> dec(K, H + m.cvae.latent);
-    for (Eigen::Index k = 0; k < K; ++k) {
-      dec.row(k).head(H) = out.row(0);
-      for (int j = 0; j < m.cvae.latent; ++j) dec(k, H + j) = static_cast<float>(z[static_cast<size_t>(k)][static_cast<size_t>(j)]);
-    }
-    Trace<float> dt;
-    m.decoder.forward(dec, dt, K);
-    std::vector<std::vector<double>> c;
-    for (Eigen::Index k = 0; k < K; ++k) c.push_back(physical([&dt, k](size_t j) { return dt.output(k, static_cast<Eigen::Index>(j)); }));
-    return c;
-  }
-  if (m.mixture == 0) return {physical([&out](size_t j) { return out(0, static_cast<Eigen::Index>(j)); })};
-  std::vector<std::vector<double>> c;
-  for (const MixtureComponent& k : mixtureComponents(m.mixtureHead(), out.data()))
-    c.push_back(physical([&k](size_t j) { return k.mean[j]; }));
-  return c;
-}
-
-std::vector<double> predict(const SurrogateModel& m, const float* trajectory) {
-  return predictCandidates(m, trajectory).front();
 }
 
 // One worker's part of a batch: forward, per-sample losses and dL/du, and
@@ -480,80 +431,6 @@ void Trainer::validate(EpochStats& s) {
   for (const double r : subset.rmse) m2 += r;
   s.val_rmse_mm = subset.rmse.empty() ? 0.0 : m2 / static_cast<double>(subset.rmse.size());
   s.val_rmse_median_mm = median(subset.rmse);
-}
-
-// --- checkpoints -------------------------------------------------------------
-
-std::string Trainer::identity() const {
-  std::ostringstream os;
-  os << o_.describe() << " | data " << data_.size() << " sets, hash " << std::hex << data_hash_;
-  if (model_.mixture > 0) os << " | mixture " << std::dec << model_.mixture << " components, -log p data term";
-  if (!start_tag_.empty()) os << " | start " << start_tag_;
-  return os.str();
-}
-
-namespace {
-constexpr int kStatsFields = 16;
-void putStats(ByteWriter& w, const EpochStats& s) {
-  const double v[kStatsFields] = {double(s.epoch), s.data, s.physics, s.total, double(s.invalid), s.val_data,
-                                  s.val_physics, s.val_total, s.val_rmse_mm, s.val_rmse_median_mm,
-                                  double(s.val_invalid), s.train_s, s.wall_s, s.samples_per_s, s.learning_rate, 0.0};
-  for (double x : v) w.value(x);
-}
-EpochStats getStats(ByteReader& r) {
-  double v[kStatsFields];
-  for (double& x : v) x = r.value<double>();
-  EpochStats s;
-  s.epoch = static_cast<int>(v[0]), s.data = v[1], s.physics = v[2], s.total = v[3];
-  s.invalid = static_cast<int64_t>(v[4]), s.val_data = v[5], s.val_physics = v[6], s.val_total = v[7];
-  s.val_rmse_mm = v[8], s.val_rmse_median_mm = v[9], s.val_invalid = static_cast<int64_t>(v[10]);
-  s.train_s = v[11], s.wall_s = v[12], s.samples_per_s = v[13], s.learning_rate = v[14];
-  return s;
-}
-}  // namespace
-
-std::string Trainer::checkpoint() const {
-  ByteWriter w;
-  w.string(std::string(kMagic, 8));
-  w.string(identity());
-  w.string(encodeModel(model_));
-  w.value<int64_t>(adam_.steps());
-  w.value<uint64_t>(adam_.moments1().size());
-  for (size_t k = 0; k < adam_.moments1().size(); ++k) w.array(adam_.moments1()[k]), w.array(adam_.moments2()[k]);
-  w.value<uint64_t>(history_.size());
-  for (const auto& s : history_) putStats(w, s);
-  std::string b = w.bytes();
-  const uint64_t sum = fnv1a(b.data(), b.size());
-  b.append(reinterpret_cast<const char*>(&sum), 8);
-  return b;
-}
-
-void Trainer::restore(const std::string& b, const std::string& name) {
-  if (b.size() < 16) throw common::FileError(name + ": not a mechsynth checkpoint (too short)");
-  uint64_t sum = 0;
-  std::memcpy(&sum, b.data() + b.size() - 8, 8);
-  ByteReader r(b, 0, b.size() - 8, name);
-  if (r.string() != std::string(kMagic, 8)) throw common::FileError(name + ": not a mechsynth checkpoint");
-  if (fnv1a(b.data(), b.size() - 8) != sum) throw common::FileError(name + ": truncated or corrupt (checksum mismatch)");
-  const std::string id = r.string();
-  if (id != identity())
-    throw common::FileError(name + ": made with other options or data\n  checkpoint: " + id + "\n  this run:   " +
-                             identity());
-  SurrogateModel m = decodeModel(r.string(), name);
-  if (m.parameterCount() != model_.parameterCount() || m.names != model_.names)
-    throw common::FileError(name + ": the checkpoint's network differs from this run's");
-  const auto steps = r.value<int64_t>();
-  const auto arrays = r.value<uint64_t>();
-  Adam<float> adam(o_.adam);
-  for (uint64_t k = 0; k < arrays; ++k) adam.moments1().push_back(r.array()), adam.moments2().push_back(r.array());
-  adam.setSteps(steps);
-  const auto epochs = r.value<uint64_t>();
-  std::vector<EpochStats> history;
-  for (uint64_t k = 0; k < epochs; ++k) history.push_back(getStats(r));
-  if (!r.atEnd()) throw common::FileError(name + ": trailing bytes");
-  model_ = std::move(m);
-  adam_ = std::move(adam);
-  history_ = std::move(history);
 }
 
 }  // namespace mechsynth::surrogate

@@ -1,0 +1,92 @@
+// A training's checkpoint: the network, the optimiser's moments and the
+// epochs so far, with the run's identity (options and data) and a checksum,
+// so that a resumed run continues only the run that wrote it.
+#include <cstring>
+#include <sstream>
+#include <string>
+
+#include "mechsynth/common/errors.hpp"
+#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/surrogate/trainer.hpp"
+
+namespace mechsynth::surrogate {
+
+namespace {
+
+constexpr char kMagic[8] = {'M', 'S', 'C', 'K', 'P', 'T', 0, 1};
+
+}  // namespace
+
+std::string Trainer::identity() const {
+  std::ostringstream os;
+  os << o_.describe() << " | data " << data_.size() << " sets, hash " << std::hex << data_hash_;
+  if (model_.mixture > 0) os << " | mixture " << std::dec << model_.mixture << " components, -log p data term";
+  if (!start_tag_.empty()) os << " | start " << start_tag_;
+  return os.str();
+}
+
+namespace {
+constexpr int kStatsFields = 16;
+void putStats(ByteWriter& w, const EpochStats& s) {
+  const double v[kStatsFields] = {double(s.epoch), s.data, s.physics, s.total, double(s.invalid), s.val_data,
+                                  s.val_physics, s.val_total, s.val_rmse_mm, s.val_rmse_median_mm,
+                                  double(s.val_invalid), s.train_s, s.wall_s, s.samples_per_s, s.learning_rate, 0.0};
+  for (double x : v) w.value(x);
+}
+EpochStats getStats(ByteReader& r) {
+  double v[kStatsFields];
+  for (double& x : v) x = r.value<double>();
+  EpochStats s;
+  s.epoch = static_cast<int>(v[0]), s.data = v[1], s.physics = v[2], s.total = v[3];
+  s.invalid = static_cast<int64_t>(v[4]), s.val_data = v[5], s.val_physics = v[6], s.val_total = v[7];
+  s.val_rmse_mm = v[8], s.val_rmse_median_mm = v[9], s.val_invalid = static_cast<int64_t>(v[10]);
+  s.train_s = v[11], s.wall_s = v[12], s.samples_per_s = v[13], s.learning_rate = v[14];
+  return s;
+}
+}  // namespace
+
+std::string Trainer::checkpoint() const {
+  ByteWriter w;
+  w.string(std::string(kMagic, 8));
+  w.string(identity());
+  w.string(encodeModel(model_));
+  w.value<int64_t>(adam_.steps());
+  w.value<uint64_t>(adam_.moments1().size());
+  for (size_t k = 0; k < adam_.moments1().size(); ++k) w.array(adam_.moments1()[k]), w.array(adam_.moments2()[k]);
+  w.value<uint64_t>(history_.size());
+  for (const auto& s : history_) putStats(w, s);
+  std::string b = w.bytes();
+  const uint64_t sum = fnv1a(b.data(), b.size());
+  b.append(reinterpret_cast<const char*>(&sum), 8);
+  return b;
+}
+
+void Trainer::restore(const std::string& b, const std::string& name) {
+  if (b.size() < 16) throw common::FileError(name + ": not a mechsynth checkpoint (too short)");
+  uint64_t sum = 0;
+  std::memcpy(&sum, b.data() + b.size() - 8, 8);
+  ByteReader r(b, 0, b.size() - 8, name);
+  if (r.string() != std::string(kMagic, 8)) throw common::FileError(name + ": not a mechsynth checkpoint");
+  if (fnv1a(b.data(), b.size() - 8) != sum) throw common::FileError(name + ": truncated or corrupt (checksum mismatch)");
+  const std::string id = r.string();
+  if (id != identity())
+    throw common::FileError(name + ": made with other options or data\n  checkpoint: " + id + "\n  this run:   " +
+                             identity());
+  SurrogateModel m = decodeModel(r.string(), name);
+  if (m.parameterCount() != model_.parameterCount() || m.names != model_.names)
+    throw common::FileError(name + ": the checkpoint's network differs from this run's");
+  const auto steps = r.value<int64_t>();
+  const auto arrays = r.value<uint64_t>();
+  Adam<float> adam(o_.adam);
+  for (uint64_t k = 0; k < arrays; ++k) adam.moments1().push_back(r.array()), adam.moments2().push_back(r.array());
+  adam.setSteps(steps);
+  const auto epochs = r.value<uint64_t>();
+  std::vector<EpochStats> history;
+  for (uint64_t k = 0; k < epochs; ++k) history.push_back(getStats(r));
+  if (!r.atEnd()) throw common::FileError(name + ": trailing bytes");
+  model_ = std::move(m);
+  adam_ = std::move(adam);
+  history_ = std::move(history);
+}
+
+}  // namespace mechsynth::surrogate
