@@ -116,50 +116,54 @@ std::vector<std::string> resultWarnings(const multibody::Model& m, const synth::
   return w;
 }
 
-int runSynth(SynthCommand& c) {
-  requireValidSearch(c.opt);
-  // the text kept: --out writes it back with the fitted values
-  const std::string source = common::readFileBounded(c.model, common::kLinkageFileBudget, "linkage file");
-  const multibody::Model model = multibody::parseLinkage(source, c.model);
+// The design variable that names parameter `name` (for --bound, --start): its place in d.
+size_t designVariable(const multibody::Model& model, const synth::DesignSpace& d, const std::string& name,
+                      const std::string& option, const std::string& given) {
+  const int k = parameterIndex(model, name, option);
+  const auto it = std::find(d.index.begin(), d.index.end(), k);
+  if (it == d.index.end()) throw ExitError(2, option + " " + given + ": not a design variable");
+  return static_cast<size_t>(it - d.index.begin());
+}
+
+// The design variables (--vars), their bounds (--bound) and the start (--start, into c.opt).
+synth::DesignSpace designOf(const multibody::Model& model, SynthCommand& c) {
   synth::DesignSpace d = synth::DesignSpace::all(model);
   if (!c.vars.empty()) {
     synth::DesignSpace sub;
     sub.base = d.base;
     for (const auto& v : c.vars) {
-      const int k = parameterIndex(model, v, "--vars");
-      sub.index.push_back(k), sub.lower.push_back(d.lower[static_cast<size_t>(k)]), sub.upper.push_back(d.upper[static_cast<size_t>(k)]);
+      const auto k = static_cast<size_t>(parameterIndex(model, v, "--vars"));
+      sub.index.push_back(static_cast<int>(k)), sub.lower.push_back(d.lower[k]), sub.upper.push_back(d.upper[k]);
     }
     d = sub;
   }
   for (const auto& b : c.bounds) {  // NAME=LO:HI
     const auto eq = b.find('='), colon = b.find(':', eq == std::string::npos ? 0 : eq);
     if (eq == std::string::npos || colon == std::string::npos) throw ExitError(2, "--bound " + b + ": expected NAME=LO:HI");
-    const int k = parameterIndex(model, b.substr(0, eq), "--bound");
-    const auto it = std::find(d.index.begin(), d.index.end(), k);
-    if (it == d.index.end()) throw ExitError(2, "--bound " + b + ": not a design variable");
-    const auto i = static_cast<size_t>(it - d.index.begin());
+    const size_t i = designVariable(model, d, b.substr(0, eq), "--bound", b);
     d.lower[i] = parseNumber(b.substr(eq + 1, colon - eq - 1), "--bound"), d.upper[i] = parseNumber(b.substr(colon + 1), "--bound");
     if (!(d.lower[i] < d.upper[i])) throw ExitError(2, "--bound " + b + ": the lower bound must be below the upper");
   }
-  if (!c.start.empty()) {
-    std::vector<double> x = d.centre();
-    for (const auto& s : c.start) {
-      const auto eq = s.find('=');
-      if (eq == std::string::npos) throw ExitError(2, "--start " + s + ": expected NAME=VALUE");
-      const int k = parameterIndex(model, s.substr(0, eq), "--start");
-      const auto it = std::find(d.index.begin(), d.index.end(), k);
-      if (it == d.index.end()) throw ExitError(2, "--start " + s + ": not a design variable");
-      const auto i = static_cast<size_t>(it - d.index.begin());
-      x[i] = parseNumber(s.substr(eq + 1), "--start");
-      if (x[i] < d.lower[i] || x[i] > d.upper[i]) {
-        std::ostringstream msg;
-        msg << "--start " << s << ": outside the bounds [" << d.lower[i] << ", " << d.upper[i] << "] of '"
-            << s.substr(0, eq) << "' (--bound NAME=LO:HI moves them)";
-        throw ExitError(2, msg.str());
-      }
+  if (c.start.empty()) return d;
+  std::vector<double> x = d.centre();
+  for (const auto& s : c.start) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) throw ExitError(2, "--start " + s + ": expected NAME=VALUE");
+    const size_t i = designVariable(model, d, s.substr(0, eq), "--start", s);
+    x[i] = parseNumber(s.substr(eq + 1), "--start");
+    if (x[i] < d.lower[i] || x[i] > d.upper[i]) {
+      std::ostringstream msg;
+      msg << "--start " << s << ": outside the bounds [" << d.lower[i] << ", " << d.upper[i] << "] of '"
+          << s.substr(0, eq) << "' (--bound NAME=LO:HI moves them)";
+      throw ExitError(2, msg.str());
     }
-    c.opt.start = x;
   }
+  c.opt.start = x;
+  return d;
+}
+
+// The target file, its timing as --timing asks, with a note for what it took or left.
+synth::TargetPoints targetOf(const multibody::Model& model, const SynthCommand& c) {
   synth::TargetPoints target = synth::readTarget(c.target, &model.span());
   if (!target.point.empty())
     std::cerr << "note: the target is point " << target.point << " of " << c.target << " (its columns " << target.point
@@ -173,37 +177,95 @@ int runSynth(SynthCommand& c) {
   if (c.timing == "free" && target.timed) target.t.clear(), target.timed = false;  // the path alone
   if (c.timing == "given" && !target.timed)
     throw ExitError(2, c.target + ": --timing given needs a column t (the target has x and y only)");
+  return target;
+}
+
+// The inverses given (--network, --index) and the method: the hybrid with one, the global search without.
+struct Inverses {
   std::optional<surrogate::SurrogateModel> net;
-  if (!c.surrogate.empty()) {
-    try {
-      net = surrogate::loadModel(c.surrogate);
-    } catch (const std::exception& e) {
-      throw ExitError(2, e.what());
-    }
-  }
   std::optional<synth::PathIndex> index;
-  if (!c.index.empty()) {
-    try {
-      index = synth::loadPathIndex(c.index);
-    } catch (const std::exception& e) {
-      throw ExitError(2, e.what());
-    }
-  }
-  synth::Method method;
+  synth::Method method = synth::Method::Global;
+};
+
+Inverses inversesOf(const SynthCommand& c) {
+  Inverses v;
   try {
-    // The hybrid with a network or an index to start from, the global search without.
-    method = synth::parseMethod(!c.method.empty() ? c.method : net || index ? "hybrid" : "global");
-  } catch (const std::invalid_argument& e) {
+    if (!c.surrogate.empty()) v.net = surrogate::loadModel(c.surrogate);
+    if (!c.index.empty()) v.index = synth::loadPathIndex(c.index);
+    v.method = synth::parseMethod(!c.method.empty() ? c.method : v.net || v.index ? "hybrid" : "global");
+  } catch (const std::exception& e) {
     throw ExitError(2, e.what());
   }
-  if (c.method.empty() && !net && !index)
+  if (c.method.empty() && !v.net && !v.index)
     std::cerr << "note: no network (--network) or path index (--index): the global search (--method global)\n";
+  return v;
+}
+
+// The --solutions list on stdout, each with its defects and cognates; the same as JSON.
+nlohmann::json printSolutions(const multibody::Model& model, const synth::DesignSpace& d,
+                              const synth::SynthesisResult& r, int asked) {
+  nlohmann::json solutions = nlohmann::json::array();
+  std::cout << "  the " << r.solutions.size() << " best distinct designs found (of " << asked << " asked):\n";
+  for (size_t k = 0; k < r.solutions.size(); ++k) {
+    const synth::Solution& s = r.solutions[k];
+    const synth::PathDefects sd = synth::pathDefects(model, s.parameters, 0.0);
+    std::cout << "  " << k + 1 << ". RMSE " << s.rmse << " " << model.lengthUnit() << " (" << s.descents
+              << (s.descents == 1 ? " descent" : " descents") << " ended there); " << sd.text() << "\n     ";
+    nlohmann::json js{{"rmse", s.rmse}, {"descents", s.descents}, {"defects", defectsJson(sd)}};
+    for (size_t i = 0; i < d.index.size(); ++i) {
+      const std::string& name = model.parameters()[static_cast<size_t>(d.index[i])].name;
+      std::cout << ' ' << name << " = " << s.design[i];
+      js["parameters"][name] = s.design[i];
+    }
+    if (!s.instants.empty()) js["instants_s"] = s.instants;
+    std::cout << "\n";
+    if (const auto cognates = cognatesJson(model, s.parameters); !cognates.empty()) {
+      std::cout << "     its cognates:";
+      for (const auto& g : cognates) {
+        std::cout << " " << g["name"].get<std::string>() << " (fixed pivots";
+        for (const auto& v : g["fixed_pivots"]) std::cout << " (" << v[0].get<double>() << ", " << v[1].get<double>() << ")";
+        std::cout << (g["timed"].get<bool>() ? "; keeps the timing)" : "; driven by its coupler)");
+      }
+      std::cout << "\n";
+      js["cognates"] = cognates;
+    }
+    solutions.push_back(js);
+  }
+  return solutions;
+}
+
+// The target and the result (and the other solutions) in the plane, the achieved paths densely.
+void writeOverlay(const multibody::Model& model, const synth::TargetPoints& target, const synth::SynthesisResult& r,
+                  int asked, const std::string& path) {
+  Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.size()), 2)};
+  for (size_t k = 0; k < target.size(); ++k) t.points(static_cast<Eigen::Index>(k), 0) = target.x[k], t.points(static_cast<Eigen::Index>(k), 1) = target.y[k];
+  multibody::Simulator sim(model, {});
+  std::vector<Curve> curves{{"synthesised", sim.run(r.parameters).points.leftCols(2)}};
+  for (size_t k = 1; asked > 1 && k < r.solutions.size(); ++k) {
+    std::ostringstream label;
+    label.precision(3);
+    label << "design " << k + 1 << ": RMSE " << r.solutions[k].rmse << " " << model.lengthUnit();
+    curves.push_back({label.str(), sim.run(r.solutions[k].parameters).points.leftCols(2)});
+  }
+  std::ostringstream title;
+  title << r.method << ": RMSE " << r.rmse << " " << model.lengthUnit();
+  common::writeFileAtomically(path, trajectoryOverlay(title.str(), t, target.dense, curves, model.lengthUnit()));
+}
+
+int runSynth(SynthCommand& c) {
+  requireValidSearch(c.opt);
+  // the text kept: --out writes it back with the fitted values
+  const std::string source = common::readFileBounded(c.model, common::kLinkageFileBudget, "linkage file");
+  const multibody::Model model = multibody::parseLinkage(source, c.model);
+  const synth::DesignSpace d = designOf(model, c);
+  const synth::TargetPoints target = targetOf(model, c);
+  const Inverses inv = inversesOf(c);
   std::unique_ptr<synth::TrajectoryObjective> f;
   synth::SynthesisResult r;
   try {
     f = std::make_unique<synth::TrajectoryObjective>(model, d, target, c.tol);
     f->require(requirements(c.require));
-    r = synth::synthesise(*f, method, c.opt, net ? &*net : nullptr, index ? &*index : nullptr);
+    r = synth::synthesise(*f, inv.method, c.opt, inv.net ? &*inv.net : nullptr, inv.index ? &*inv.index : nullptr);
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
   }
@@ -226,35 +288,7 @@ int runSynth(SynthCommand& c) {
   for (const auto& w : defects.warnings()) std::cout << "  warning: " << w << "\n";
   const std::vector<std::string> suspect = resultWarnings(model, d, target, r);
   for (const auto& w : suspect) std::cout << "  warning: " << w << "\n";
-  nlohmann::json solutions = nlohmann::json::array();
-  if (c.opt.solutions > 1) {
-    std::cout << "  the " << r.solutions.size() << " best distinct designs found (of " << c.opt.solutions << " asked):\n";
-    for (size_t k = 0; k < r.solutions.size(); ++k) {
-      const synth::Solution& s = r.solutions[k];
-      const synth::PathDefects sd = synth::pathDefects(model, s.parameters, 0.0);
-      std::cout << "  " << k + 1 << ". RMSE " << s.rmse << " " << model.lengthUnit() << " (" << s.descents
-                << (s.descents == 1 ? " descent" : " descents") << " ended there); " << sd.text() << "\n     ";
-      nlohmann::json js{{"rmse", s.rmse}, {"descents", s.descents}, {"defects", defectsJson(sd)}};
-      for (size_t i = 0; i < d.index.size(); ++i) {
-        const std::string& name = model.parameters()[static_cast<size_t>(d.index[i])].name;
-        std::cout << ' ' << name << " = " << s.design[i];
-        js["parameters"][name] = s.design[i];
-      }
-      if (!s.instants.empty()) js["instants_s"] = s.instants;
-      std::cout << "\n";
-      if (const auto cognates = cognatesJson(model, s.parameters); !cognates.empty()) {
-        std::cout << "     its cognates:";
-        for (const auto& g : cognates) {
-          std::cout << " " << g["name"].get<std::string>() << " (fixed pivots";
-          for (const auto& v : g["fixed_pivots"]) std::cout << " (" << v[0].get<double>() << ", " << v[1].get<double>() << ")";
-          std::cout << (g["timed"].get<bool>() ? "; keeps the timing)" : "; driven by its coupler)");
-        }
-        std::cout << "\n";
-        js["cognates"] = cognates;
-      }
-      solutions.push_back(js);
-    }
-  }
+  const nlohmann::json solutions = c.opt.solutions > 1 ? printSolutions(model, d, r, c.opt.solutions) : nlohmann::json::array();
   if (!c.out.empty()) {
     // The user's file with the parameters' new values; whole from the model where that cannot read back.
     const auto kept = multibody::rewriteParameterValues(source, c.model, model, r.parameters);
@@ -277,22 +311,7 @@ int runSynth(SynthCommand& c) {
     if (!solutions.empty()) j["solutions"] = solutions;
     common::writeFileAtomically(c.json, j.dump(1) + "\n");
   }
-  if (!c.svg.empty()) {
-    Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.size()), 2)};
-    for (size_t k = 0; k < target.size(); ++k) t.points(static_cast<Eigen::Index>(k), 0) = target.x[k], t.points(static_cast<Eigen::Index>(k), 1) = target.y[k];
-    // the achieved path densely, not only at the target's instants
-    multibody::Simulator sim(model, {});
-    std::vector<Curve> curves{{"synthesised", sim.run(r.parameters).points.leftCols(2)}};
-    for (size_t k = 1; c.opt.solutions > 1 && k < r.solutions.size(); ++k) {
-      std::ostringstream label;
-      label.precision(3);
-      label << "design " << k + 1 << ": RMSE " << r.solutions[k].rmse << " " << model.lengthUnit();
-      curves.push_back({label.str(), sim.run(r.solutions[k].parameters).points.leftCols(2)});
-    }
-    std::ostringstream title;
-    title << r.method << ": RMSE " << r.rmse << " " << model.lengthUnit();
-    common::writeFileAtomically(c.svg, trajectoryOverlay(title.str(), t, target.dense, curves, model.lengthUnit()));
-  }
+  if (!c.svg.empty()) writeOverlay(model, target, r, c.opt.solutions, c.svg);
   return r.singular ? 3 : 0;
 }
 
