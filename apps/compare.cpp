@@ -128,48 +128,55 @@ std::string drawSolutions(const multibody::Model& model, const std::vector<synth
 
 }  // namespace
 
-std::string runCompare(const CompareJob& job) {
-  namespace fs = std::filesystem;
-  requireValidSearch(job.opt.solver);
-  const multibody::Model model = job.model.empty() ? synth::paperFourBar() : multibody::loadLinkage(job.model);
+// The inverses the surrogate and hybrid methods start from, each checked against the model.
+struct ComparedInverses {
   std::vector<surrogate::SurrogateModel> nets;
   std::vector<std::string> netLabels;
+  std::vector<synth::PathIndex> indexes;
+  std::vector<std::string> indexLabels;
+  // a timed target's nearest-neighbour inverse: a dataset folder of the same linkage file
+  std::optional<synth::DatasetReader> nearestData;
+  std::optional<synth::TrajectoryIndex> nearest;
+};
+
+void loadInverses(const CompareJob& job, const multibody::Model& model, ComparedInverses& v) {
+  namespace fs = std::filesystem;
   for (const auto& n : job.networks) {
     try {
-      nets.push_back(surrogate::loadModel(n));
-      synth::requireNetworkFor(nets.back(), model);
+      v.nets.push_back(surrogate::loadModel(n));
+      synth::requireNetworkFor(v.nets.back(), model);
     } catch (const std::exception& e) {
       throw ExitError(2, e.what());
     }
-    netLabels.push_back(fs::path(n).stem().string());
+    v.netLabels.push_back(fs::path(n).stem().string());
   }
-  std::vector<synth::PathIndex> indexes;
-  std::vector<std::string> indexLabels;
   for (const auto& n : job.indexes) {
     try {
-      indexes.push_back(synth::loadPathIndex(n));
-      synth::requireIndexFor(indexes.back(), model);
+      v.indexes.push_back(synth::loadPathIndex(n));
+      synth::requireIndexFor(v.indexes.back(), model);
     } catch (const std::exception& e) {
       throw ExitError(2, e.what());
     }
     if (job.timing != "free") throw ExitError(2, n + ": a path index serves paths without timing (--timing free)");
-    indexLabels.push_back(fs::path(n).stem().string());
+    v.indexLabels.push_back(fs::path(n).stem().string());
   }
-  // a timed target's nearest-neighbour inverse: a dataset folder of the same linkage file
-  std::optional<synth::DatasetReader> nearestData;
-  std::optional<synth::TrajectoryIndex> nearest;
   if (!job.nearest.empty()) {
     if (job.timing == "free") throw ExitError(2, "--nearest serves timed cases; a path's index is --index");
     try {
-      nearestData.emplace(std::vector<std::string>{job.nearest});
+      v.nearestData.emplace(std::vector<std::string>{job.nearest});
     } catch (const std::exception& e) {
       throw ExitError(2, e.what());
     }
     if (!job.model.empty() &&
-        synth::textHash(common::readFileBounded(job.model, common::kLinkageFileBudget, "linkage file")) != nearestData->modelHash())
+        synth::textHash(common::readFileBounded(job.model, common::kLinkageFileBudget, "linkage file")) != v.nearestData->modelHash())
       throw ExitError(2, job.nearest + ": made from another linkage file than " + job.model);
-    nearest.emplace(*nearestData, nearestData->parameterNames());
+    v.nearest.emplace(*v.nearestData, v.nearestData->parameterNames());
   }
+}
+
+// The methods by name, a surrogate and a hybrid per inverse that serves the cases' kind.
+std::vector<synth::ComparedMethod> methodsOf(const CompareJob& job, ComparedInverses& v) {
+  namespace fs = std::filesystem;
   std::vector<synth::ComparedMethod> methods;
   for (const auto& name : job.methods) {
     synth::Method m;
@@ -180,11 +187,11 @@ std::string runCompare(const CompareJob& job) {
     }
     if (m == synth::Method::Surrogate || m == synth::Method::Hybrid) {
       // a path network for untimed cases, a trajectory network for timed ones; a path index beside them
-      for (size_t k = 0; k < nets.size(); ++k)
-        if (nets[k].path.has_value() == (job.timing == "free")) methods.push_back({name + " " + netLabels[k], m, &nets[k]});
-      for (size_t k = 0; k < indexes.size(); ++k) methods.push_back({name + " " + indexLabels[k], m, nullptr, &indexes[k]});
-      if (nearest)
-        methods.push_back({name + " nearest " + fs::path(job.nearest).filename().string(), m, nullptr, nullptr, &*nearest});
+      for (size_t k = 0; k < v.nets.size(); ++k)
+        if (v.nets[k].path.has_value() == (job.timing == "free")) methods.push_back({name + " " + v.netLabels[k], m, &v.nets[k]});
+      for (size_t k = 0; k < v.indexes.size(); ++k) methods.push_back({name + " " + v.indexLabels[k], m, nullptr, &v.indexes[k]});
+      if (v.nearest)
+        methods.push_back({name + " nearest " + fs::path(job.nearest).filename().string(), m, nullptr, nullptr, &*v.nearest});
     } else {
       methods.push_back({name, m, nullptr});
     }
@@ -193,32 +200,14 @@ std::string runCompare(const CompareJob& job) {
     throw ExitError(2, job.timing == "free" ? "no method to compare (untimed cases: local, derivative-free, global, or "
                                               "surrogate and hybrid with a path network of `mechsynth train-paths`)"
                                             : "no method to compare (surrogate and hybrid need --network)");
-  // the sweep's networks, scored alone, after the other methods
-  const size_t shown = methods.size();  // the methods drawn in the distribution and overlays
-  std::vector<SweepPoint> sweep;
-  std::vector<surrogate::SurrogateModel> sweepNets;
-  if (!job.sweep.data.empty()) {
-    sweep = trainSweep(job.sweep);
-    for (const auto& p : sweep) sweepNets.push_back(surrogate::loadModel(p.network));
-    for (size_t k = 0; k < sweep.size(); ++k)
-      methods.push_back({"surrogate sweep " + fs::path(sweep[k].network).stem().string(), synth::Method::Surrogate, &sweepNets[k]});
-  }
-  fs::create_directories(job.out);
-  synth::ComparisonOptions opt = job.opt;
-  if (job.timing == "free" && opt.free_points <= 0) opt.free_points = 10;
-  if (job.timing != "free") opt.free_points = 0;
-  opt.ranks = &worldRanks();  // under mpirun the ranks share the cases; rank 0 writes the report
-  const auto cases = synth::runComparison(model, methods, opt);
-  if (!worldRanks().root()) return {};
+  return methods;
+}
 
-  std::vector<synth::MethodStats> stats;
-  std::vector<std::string> labels;
-  for (size_t m = 0; m < methods.size(); ++m) stats.push_back(synth::summarise(cases, m, methods[m].label)), labels.push_back(methods[m].label);
-  for (size_t k = 0; k < sweep.size(); ++k)
-    sweep[k].cases_rmse_median = stats[shown + k].rmse_median, sweep[k].cases_rmse_p90 = stats[shown + k].rmse_p90;
-  stats.resize(shown), labels.resize(shown);
-  const std::string tab = table(stats, model.lengthUnit());
-
+// report.json: the options, each method's statistics, each case's results, the sweep.
+nlohmann::json reportJson(const CompareJob& job, const synth::ComparisonOptions& opt,
+                          const std::vector<synth::MethodStats>& stats, const std::vector<synth::CaseResult>& cases,
+                          const std::vector<synth::ComparedMethod>& methods, const std::vector<SweepPoint>& sweep,
+                          const std::vector<SweepSummary>& sweepSums) {
   nlohmann::json j;
   j["timing"] = job.timing, j["points"] = opt.free_points;
   j["noise"] = opt.noise, j["noise_relative"] = opt.noise_relative;
@@ -267,7 +256,6 @@ std::string runCompare(const CompareJob& job) {
     j["lambda_sweep"].push_back({{"lambda", p.lambda}, {"seed", p.seed}, {"network", p.network},
                                  {"val_rmse_mean_mm", p.val_rmse_mean}, {"val_rmse_median_mm", p.val_rmse_median},
                                  {"cases_rmse_median_mm", p.cases_rmse_median}, {"cases_rmse_p90_mm", p.cases_rmse_p90}});
-  const auto sweepSums = summariseSweep(sweep);
   for (const auto& s : sweepSums) {
     auto spread = [](const SweepSummary::Spread& v) {
       return nlohmann::json{{"mean", v.mean}, {"sd", v.sd}, {"min", v.min}, {"max", v.max}};
@@ -278,11 +266,15 @@ std::string runCompare(const CompareJob& job) {
                                    {"cases_rmse_median_mm", spread(s.cases_rmse_median)},
                                    {"cases_rmse_p90_mm", spread(s.cases_rmse_p90)}});
   }
-  if (!sweep.empty()) common::writeFileAtomically((fs::path(job.out) / "lambda_sweep.svg").string(), sweepSvg(sweep, model.lengthUnit()));
-  common::writeFileAtomically((fs::path(job.out) / "report.json").string(), j.dump(1) + "\n");
-  common::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels, model.lengthUnit()));
+  return j;
+}
 
-  // overlays: the true trajectory and each method's, for the first cases (the paper's figures 9 and 10)
+// The true trajectory and each method's, for the first cases (the paper's figures 9 and 10); their file names.
+std::vector<std::string> writeOverlays(const CompareJob& job, const multibody::Model& model,
+                                       const synth::ComparisonOptions& opt,
+                                       const std::vector<synth::ComparedMethod>& methods, size_t shown,
+                                       const std::vector<synth::CaseResult>& cases) {
+  namespace fs = std::filesystem;
   multibody::Simulator sim(model, {});
   std::vector<std::string> overlayFiles;
   for (int i = 0; i < std::min<int>(job.overlays, static_cast<int>(cases.size())); ++i) {
@@ -303,36 +295,13 @@ std::string runCompare(const CompareJob& job) {
     overlayFiles.push_back(name);
   }
 
-  const std::string solutionsFile = drawSolutions(model, methods, cases, job.out);
+  return overlayFiles;
+}
 
-  // which lambda is best, from the networks' labels (the paper: 0.3, then 0.9; 0 fails)
-  std::ostringstream md;
-  md << "# mechsynth comparison\n\n" << cases.size() << " random non-singular cases (seed " << job.opt.seed
-     << ") of " << (job.model.empty() ? "the reference four-bar" : job.model)
-     << "; every method on every case; the estimate is simulated and compared with the true trajectory.\n\n"
-     << tab << "\nRMSE = sqrt(mean_k |E_k − Ê_k|²) over the 500 instants; a singular estimate scores the points it "
-        "reached plus a penalty per point it did not. Times are per case on one thread ("
-     << job.opt.threads << " cases at a time).\n\n";
-  std::vector<std::pair<double, std::string>> surrogates;
-  for (const auto& s : stats)
-    if (s.label.rfind("surrogate ", 0) == 0) surrogates.emplace_back(s.rmse_median, s.label.substr(10));
-  if (surrogates.size() > 1) {
-    std::sort(surrogates.begin(), surrogates.end());
-    md << "Networks by median RMSE:";
-    for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " " << model.lengthUnit() << ")";
-    md << ". Best: **" << surrogates.front().second << "**.";
-    // the paper's claim, where its three networks are here
-    std::map<std::string, double> by;
-    for (const auto& [v, n] : surrogates) by[n] = v;
-    if (by.count("lambda0") && by.count("lambda0.3") && by.count("lambda0.9")) {
-      const bool beats = by["lambda0.3"] < by["lambda0"] && by["lambda0.3"] < by["lambda0.9"];
-      md << " The paper finds lambda = 0.3 best of 0, 0.3 and 0.9: " << (beats ? "**holds** here" : "**does not hold** here")
-         << " (median " << fmt(by["lambda0.3"]) << " " << model.lengthUnit() << " against " << fmt(by["lambda0"]) << " " << model.lengthUnit() << " at 0 and "
-         << fmt(by["lambda0.9"]) << " " << model.lengthUnit() << " at 0.9).";
-    }
-    md << "\n\n";
-  }
-  if (!sweep.empty()) {
+// The report's section on the network alone against lambda.
+void sweepSection(std::ostringstream& md, const CompareJob& job, const multibody::Model& model,
+                  const std::vector<SweepPoint>& sweep, const std::vector<SweepSummary>& sweepSums) {
+  {
     const int seeds = job.sweep.seeds;
     md << "## The network alone against lambda\n\n" << sweep.size() << " networks on the same data, "
        << job.sweep.epochs << " epochs each, "
@@ -364,6 +333,81 @@ std::string runCompare(const CompareJob& job) {
     }
     md << "\n\n![RMSE against lambda](lambda_sweep.svg)\n\n";
   }
+}
+
+std::string runCompare(const CompareJob& job) {
+  namespace fs = std::filesystem;
+  requireValidSearch(job.opt.solver);
+  const multibody::Model model = job.model.empty() ? synth::paperFourBar() : multibody::loadLinkage(job.model);
+  ComparedInverses inv;
+  loadInverses(job, model, inv);
+  std::vector<synth::ComparedMethod> methods = methodsOf(job, inv);
+  // the sweep's networks, scored alone, after the other methods
+  const size_t shown = methods.size();  // the methods drawn in the distribution and overlays
+  std::vector<SweepPoint> sweep;
+  std::vector<surrogate::SurrogateModel> sweepNets;
+  if (!job.sweep.data.empty()) {
+    sweep = trainSweep(job.sweep);
+    for (const auto& p : sweep) sweepNets.push_back(surrogate::loadModel(p.network));
+    for (size_t k = 0; k < sweep.size(); ++k)
+      methods.push_back({"surrogate sweep " + fs::path(sweep[k].network).stem().string(), synth::Method::Surrogate, &sweepNets[k]});
+  }
+  fs::create_directories(job.out);
+  synth::ComparisonOptions opt = job.opt;
+  if (job.timing == "free" && opt.free_points <= 0) opt.free_points = 10;
+  if (job.timing != "free") opt.free_points = 0;
+  opt.ranks = &worldRanks();  // under mpirun the ranks share the cases; rank 0 writes the report
+  const auto cases = synth::runComparison(model, methods, opt);
+  if (!worldRanks().root()) return {};
+
+  std::vector<synth::MethodStats> stats;
+  std::vector<std::string> labels;
+  for (size_t m = 0; m < methods.size(); ++m) stats.push_back(synth::summarise(cases, m, methods[m].label)), labels.push_back(methods[m].label);
+  for (size_t k = 0; k < sweep.size(); ++k)
+    sweep[k].cases_rmse_median = stats[shown + k].rmse_median, sweep[k].cases_rmse_p90 = stats[shown + k].rmse_p90;
+  stats.resize(shown), labels.resize(shown);
+  const std::string tab = table(stats, model.lengthUnit());
+
+  const auto sweepSums = summariseSweep(sweep);
+  const nlohmann::json j = reportJson(job, opt, stats, cases, methods, sweep, sweepSums);
+  if (!sweep.empty()) common::writeFileAtomically((fs::path(job.out) / "lambda_sweep.svg").string(), sweepSvg(sweep, model.lengthUnit()));
+  common::writeFileAtomically((fs::path(job.out) / "report.json").string(), j.dump(1) + "\n");
+  common::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels, model.lengthUnit()));
+
+  const std::vector<std::string> overlayFiles = writeOverlays(job, model, opt, methods, shown, cases);
+  const std::string solutionsFile = drawSolutions(model, methods, cases, job.out);
+
+  // which lambda is best, from the networks' labels (the paper: 0.3, then 0.9; 0 fails)
+  std::ostringstream md;
+  md << "# mechsynth comparison\n\n" << cases.size() << " random non-singular cases (seed " << job.opt.seed
+     << ") of " << (job.model.empty() ? "the reference four-bar" : job.model)
+     << "; every method on every case; the estimate is simulated and compared with the true trajectory.\n\n"
+     << tab << "\nRMSE = sqrt(mean_k |E_k − Ê_k|²) over "
+     << (opt.free_points > 0 ? "each path's " + std::to_string(opt.free_points) + " points"
+                             : "the " + std::to_string(model.span().samples) + " instants")
+     << "; a singular estimate scores the points it "
+        "reached plus a penalty per point it did not. Times are per case on one thread ("
+     << job.opt.threads << " cases at a time).\n\n";
+  std::vector<std::pair<double, std::string>> surrogates;
+  for (const auto& s : stats)
+    if (s.label.rfind("surrogate ", 0) == 0) surrogates.emplace_back(s.rmse_median, s.label.substr(10));
+  if (surrogates.size() > 1) {
+    std::sort(surrogates.begin(), surrogates.end());
+    md << "Networks by median RMSE:";
+    for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " " << model.lengthUnit() << ")";
+    md << ". Best: **" << surrogates.front().second << "**.";
+    // the paper's claim, where its three networks are here
+    std::map<std::string, double> by;
+    for (const auto& [v, n] : surrogates) by[n] = v;
+    if (by.count("lambda0") && by.count("lambda0.3") && by.count("lambda0.9")) {
+      const bool beats = by["lambda0.3"] < by["lambda0"] && by["lambda0.3"] < by["lambda0.9"];
+      md << " The paper finds lambda = 0.3 best of 0, 0.3 and 0.9: " << (beats ? "**holds** here" : "**does not hold** here")
+         << " (median " << fmt(by["lambda0.3"]) << " " << model.lengthUnit() << " against " << fmt(by["lambda0"]) << " " << model.lengthUnit() << " at 0 and "
+         << fmt(by["lambda0.9"]) << " " << model.lengthUnit() << " at 0.9).";
+    }
+    md << "\n\n";
+  }
+  if (!sweep.empty()) sweepSection(md, job, model, sweep, sweepSums);
   md << "![RMSE distribution](rmse_distribution.svg)\n\n";
   for (const auto& f : overlayFiles) md << "![" << f << "](" << f << ")\n";
   if (!solutionsFile.empty())
