@@ -57,14 +57,7 @@ int runDataset(DatasetCommand& c) {
   const synth::DatasetSummary s = synth::generateDataset(model, text.str(), path, o);
   if (!worldRanks().root()) return 0;  // rank 0 speaks for the job
   if (s.already_complete) std::cerr << "'" << c.out << "' is already complete; nothing to do\n";
-  std::cout << "sets " << s.requested << ", valid " << s.valid << ", singular " << s.singular;
-  for (const auto& [cause, n] : s.causes) std::cout << " (" << cause << ": " << n << ")";
-  std::cout << "; " << s.chunks << " chunks, " << s.chunks_reused << " reused";
-  if (s.chunks_made.size() > 1) {  // how the ranks shared them (they help each other at the end)
-    std::cout << ", made by the ranks";
-    for (size_t r = 0; r < s.chunks_made.size(); ++r) std::cout << (r ? " + " : " ") << s.chunks_made[r];
-  }
-  std::cout << "; " << s.wall_s << " s -> " << c.out << "\n";
+  std::cout << s.briefReport() << " -> " << c.out << "\n";
   return 0;
 }
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <stdexcept>
+#include <string>
 
 namespace mechsynth::common {
 
@@ -26,5 +27,11 @@ struct NumericalFailure : std::runtime_error {
 struct RankFailure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+/// For an options struct's isValid(why): says what in *why (when given) and returns false.
+inline bool invalid(std::string* why, const std::string& what) {
+  if (why) *why = what;
+  return false;
+}
 
 }  // namespace mechsynth::common

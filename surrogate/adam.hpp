@@ -5,6 +5,10 @@
 #pragma once
 
 #include <cmath>
+#include <string>
+
+#include "mechsynth/common/errors.hpp"
+#include <cmath>
 #include <vector>
 
 #include "mechsynth/surrogate/layer.hpp"
@@ -16,6 +20,16 @@ struct AdamOptions {
   double clip_norm = 0.0;  ///< > 0: scale the whole gradient to at most this norm
   bool sgd = false;        ///< plain SGD instead of Adam (beta and epsilon unused)
   double momentum = 0.0;   ///< SGD only
+  /// Whether the options make sense (a positive finite learning rate, betas in [0, 1), ...); why not in *why.
+  bool isValid(std::string* why) const {
+    auto ok = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v < hi; };
+    if (!(ok(learning_rate, 0, HUGE_VAL) && learning_rate > 0)) return common::invalid(why, "the learning rate must be positive");
+    if (!ok(beta1, 0, 1) || !ok(beta2, 0, 1)) return common::invalid(why, "Adam's betas must lie in [0, 1)");
+    if (!(ok(epsilon, 0, HUGE_VAL) && epsilon > 0)) return common::invalid(why, "Adam's epsilon must be positive");
+    if (!ok(clip_norm, 0, HUGE_VAL)) return common::invalid(why, "the clip norm must not be negative (0: off)");
+    if (!(momentum >= 0 && momentum <= 1)) return common::invalid(why, "the momentum must lie in [0, 1]");
+    return true;
+  }
 };
 
 template <class S>

@@ -42,6 +42,18 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+bool TrainOptions::isValid(std::string* why) const {
+  if (!(lambda >= 0.0 && lambda <= 1.0)) return common::invalid(why, "lambda must lie in [0, 1]");
+  if (epochs < 1 || batch < 1 || threads < 1) return common::invalid(why, "epochs, batch and threads must be positive");
+  if (!(validation_fraction >= 0.0 && validation_fraction < 1.0))
+    return common::invalid(why, "the validation share must lie in [0, 1)");
+  if (rmse_samples < 0) return common::invalid(why, "the RMSE samples must not be negative");
+  if (!(std::isfinite(length_scale) && length_scale > 0)) return common::invalid(why, "the length scale must be positive");
+  if (!(lr_decay >= 0 && lr_decay <= 1)) return common::invalid(why, "lr_decay must lie in [0, 1]");
+  if (std::string a; !adam.isValid(&a)) return common::invalid(why, a);
+  return true;
+}
+
 std::string TrainOptions::describe() const {
   std::ostringstream os;
   os.precision(10);
@@ -81,8 +93,7 @@ Trainer::Trainer(SurrogateModel& model, const TrainingData& data, const PhysicsT
     : model_(model), data_(data), physics_(physics), o_(options), adam_(options.adam), pool_(options.threads) {
   if (!physics_ && (o_.lambda > 0 || o_.rmse_samples > 0))
     throw std::invalid_argument("a physics term is needed for lambda > 0 or the validation RMSE");
-  if (o_.lambda < 0 || o_.lambda > 1) throw std::invalid_argument("lambda must be in [0, 1]");
-  if (o_.batch < 1) throw std::invalid_argument("the batch size must be at least 1");
+  if (std::string why; !o_.isValid(&why)) throw std::invalid_argument("training options: " + why);
   const int64_t P = static_cast<int64_t>(model_.names.size());
   const int64_t outputs = model_.mixture > 0 ? model_.mixtureHead().outputs() : model_.cvae.latent > 0 ? model_.arch.outputs : P;
   if (data_.trajectoryFloats() != 2 * model_.arch.steps || outputs != model_.arch.outputs || P < 1)

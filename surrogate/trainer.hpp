@@ -47,6 +47,10 @@ struct TrainOptions {
   /// The options that fix the result, one line (printed with every run and
   /// kept in checkpoints: a resume must match it).
   std::string describe() const;
+  /// Whether the options make sense (lambda in [0, 1], positive epochs,
+  /// batch and threads, a validation share in [0, 1), valid Adam options);
+  /// why not in *why.
+  bool isValid(std::string* why) const;
 };
 
 struct EpochStats {

@@ -29,6 +29,7 @@ add_executable(mechsynth_tests
   common/test_checksum.cpp
   common/test_folder_lock.cpp
   common/test_job_runner.cpp
+  synth/test_options_valid.cpp
   surrogate/test_layers.cpp
   surrogate/test_training_parts.cpp
   surrogate/test_mixture.cpp

@@ -146,6 +146,7 @@ DerivativeCheck checkSensitivities(const Model& model, std::span<const double> p
 
 DerivativeCheck checkDerivatives(const Model& model, std::span<const double> p, SimulatorOptions options,
                                  DerivativeCheckOptions check) {
+  if (std::string why; !check.isValid(&why)) throw std::invalid_argument("derivative check options: " + why);
   SimulatorOptions o = checkOptions(model, options, check);
   o.sensitivities = true;
   const SimulationResult given = Simulator(model, o).run(p);

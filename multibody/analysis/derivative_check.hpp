@@ -15,9 +15,11 @@
 // max |S - R2| over samples and outputs is within twice that bound.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
+#include "mechsynth/common/errors.hpp"
 #include "mechsynth/multibody/integrator/simulator.hpp"
 
 namespace mechsynth::multibody {
@@ -27,6 +29,12 @@ struct DerivativeCheckOptions {
   /// model's size.
   double rtol = 0.0;
   double relative_step = 1e-3;  ///< h_k = relative_step * max(|p_k|, range width of p_k)
+  /// Whether rtol is finite and not negative and the step in (0, 0.5); why not in *why.
+  bool isValid(std::string* why) const {
+    if (!(std::isfinite(rtol) && rtol >= 0)) return common::invalid(why, "rtol must be finite and not negative (0: 1e-11)");
+    if (!(relative_step > 0 && relative_step < 0.5)) return common::invalid(why, "the relative step must lie in (0, 0.5)");
+    return true;
+  }
 };
 
 struct DerivativeCheck {

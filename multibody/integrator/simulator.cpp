@@ -46,10 +46,7 @@ std::string flagName(int flag) {
 }  // namespace
 
 bool SimulatorOptions::isValid(std::string* why) const {
-  auto fail = [&](const char* msg) {
-    if (why) *why = msg;
-    return false;
-  };
+  auto fail = [why](const char* msg) { return common::invalid(why, msg); };
   if (!(rtol >= 0.0) || !(atol >= 0.0) || !(atol_multipliers > 0.0))
     return fail("tolerances must be positive (or 0 for the default)");
   if (!(initial_step >= 0.0)) return fail("initial_step must be positive, or 0 (automatic)");

@@ -142,8 +142,17 @@ void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
 
 }  // namespace
 
+bool ComparisonOptions::isValid(std::string* why) const {
+  if (cases < 1 || threads < 1) return common::invalid(why, "cases and threads must be positive");
+  if (free_points != 0 && free_points < 3) return common::invalid(why, "an untimed case needs at least 3 points");
+  if (!(std::isfinite(noise) && noise >= 0)) return common::invalid(why, "the noise must be finite and not negative");
+  if (std::string s; !solver.isValid(&s)) return common::invalid(why, s);
+  return true;
+}
+
 std::vector<CaseResult> runComparison(const multibody::Model& model, const std::vector<ComparedMethod>& methods,
                                       const ComparisonOptions& o) {
+  if (std::string why; !o.isValid(&why)) throw std::invalid_argument("comparison options: " + why);
   const DesignSpace design = DesignSpace::all(model);
   // the cases: uniform draws in the ranges (off any grid), kept if they complete the motion
   std::vector<CaseResult> cases;

@@ -75,6 +75,9 @@ struct ComparisonOptions {
   double noise = 0;
   bool noise_relative = false;
   const common::Ranks* ranks = nullptr;  ///< the processes sharing the cases (null: this one alone)
+  /// Whether the options make sense (cases and threads positive, 0 or at
+  /// least 3 points, noise finite and not negative, a valid search); why not in *why.
+  bool isValid(std::string* why) const;
 };
 
 std::vector<CaseResult> runComparison(const multibody::Model& model, const std::vector<ComparedMethod>& methods,

@@ -29,19 +29,26 @@ std::string singularCategory(const multibody::SimulationSummary& s) {
 }
 
 bool DatasetOptions::isValid(std::string* why) const {
-  auto fail = [why](const char* what) {
-    if (why) *why = what;
-    return false;
-  };
+  auto fail = [why](const char* what) { return common::invalid(why, what); };
   if (shards < 1 || shard < 0 || shard >= shards) return fail("shard must be K/M with 0 <= K < M");
   if (threads < 1) return fail("threads must be at least 1");
   if (chunk < 1) return fail("chunk must be at least 1");
   if (mode == Mode::Random && random_count < 0) return fail("the number of random sets must not be negative");
-  if (std::string s; !simulator.isValid(&s)) {
-    if (why) *why = "simulator options: " + s;
-    return false;
-  }
+  if (std::string s; !simulator.isValid(&s)) return common::invalid(why, "simulator options: " + s);
   return true;
+}
+
+std::string DatasetSummary::briefReport() const {
+  std::ostringstream os;
+  os << "sets " << requested << ", valid " << valid << ", singular " << singular;
+  for (const auto& [cause, n] : causes) os << " (" << cause << ": " << n << ")";
+  os << "; " << chunks << " chunks, " << chunks_reused << " reused";
+  if (chunks_made.size() > 1) {  // how the ranks shared them (they help each other at the end)
+    os << ", made by the ranks";
+    for (size_t r = 0; r < chunks_made.size(); ++r) os << (r ? " + " : " ") << chunks_made[r];
+  }
+  os << "; " << wall_s << " s";
+  return os.str();
 }
 
 std::string DatasetOptions::describe() const {

@@ -72,6 +72,8 @@ struct DatasetSummary {
   std::vector<int64_t> chunks_made;
   double wall_s = 0.0;
   bool already_complete = false;
+  /// One line for people: the counts, the chunks, the time.
+  std::string briefReport() const;
 };
 
 /// Runs (or resumes) the job. Throws std::invalid_argument for options that

@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "mechsynth/common/errors.hpp"
 #include "mechsynth/common/job_runner.hpp"
 #include "mechsynth/common/progress.hpp"
 #include "mechsynth/multibody/integrator/simulator.hpp"
@@ -71,8 +72,18 @@ PathDesign drawDesign(multibody::Simulator& sim, const multibody::Model& model, 
 
 }  // namespace
 
+bool PathTrainingOptions::isValid(std::string* why) const {
+  if (designs < 1 || views < 0 || threads < 1)
+    return common::invalid(why, "designs and threads must be positive, views not negative (0: the whole cycle only)");
+  if (points_min < 3 || points_max < points_min) return common::invalid(why, "points per view: 3 <= min <= max");
+  if (samples < 8) return common::invalid(why, "the descriptor needs at least 8 samples");
+  if (mixture < 0 || cvae < 0 || (mixture > 0 && cvae > 0))
+    return common::invalid(why, "a mixture or a CVAE, not both, and neither of negative size");
+  return true;
+}
+
 PathDesigns drawPathDesigns(const multibody::Model& model, const PathTrainingOptions& o, bool whole) {
-  if (o.points_min < 3 || o.points_max < o.points_min) throw std::invalid_argument("points per view: 3 <= min <= max");
+  if (std::string why; !o.isValid(&why)) throw std::invalid_argument(why);
   PathDesigns set;
   std::vector<int> index(static_cast<size_t>(model.np()));
   std::iota(index.begin(), index.end(), 0);

@@ -29,6 +29,9 @@ struct PathTrainingOptions {
   uint64_t seed = 1;
   int threads = 2;
   bool progress = true;
+  /// Whether the options make sense (positive counts, views 0 or more, 3 <= points_min <=
+  /// points_max, one generative head at most); why not in *why.
+  bool isValid(std::string* why) const;
 };
 
 struct PathTrainingSet {

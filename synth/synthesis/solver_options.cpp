@@ -2,13 +2,12 @@
 
 #include <cmath>
 
+#include "mechsynth/common/errors.hpp"
+
 namespace mechsynth::synth {
 
 bool SolverOptions::isValid(std::string* why) const {
-  auto fail = [why](const char* what) {
-    if (why) *why = what;
-    return false;
-  };
+  auto fail = [why](const char* what) { return common::invalid(why, what); };
   if (max_evals < 1) return fail("max_evals must be at least 1");
   if (global_evals < 1) return fail("global_evals must be at least 1");
   if (global_restarts < 0) return fail("global_restarts must not be negative");
