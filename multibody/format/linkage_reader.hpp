@@ -119,6 +119,7 @@ class Reader {
   void slot(Cursor& c);
   void slide(Cursor& c, bool turns);  // a prismatic joint, or a pin in a slot
   void drive(Cursor& c);
+  MotionLaw driveLaw(Cursor& c, const char* keyword, bool angle);
   void spring(Cursor& c);
   void torque(Cursor& c);
   void gravity(Cursor& c);

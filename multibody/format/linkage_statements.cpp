@@ -155,6 +155,21 @@ void Reader::slide(Cursor& c, bool turns) {
   defined_["prismatic:" + name] = at.at;
 }
 
+// `KEYWORD = EXPR(t)` to the statement's end: a law in t (an angle's in
+// radians), refused where it is not finite at t = 0 (a division by t, a
+// square root of a negative).
+MotionLaw Reader::driveLaw(Cursor& c, const char* keyword, bool angle) {
+  c.expectKeyword(keyword);
+  c.expectPunct("=");
+  const AstPtr law = c.expression();
+  c.expectEnd();
+  const Expr f = scalar(*law, Scope{true, false, false}, "the drive law");
+  MotionLaw m = MotionLaw::expression(angle ? toRadians(f) : f);
+  if (!std::isfinite(m.derivative(0, 0.0)) || !std::isfinite(m.derivative(2, 0.0)))
+    fail(law->at, "the drive law is not finite at t = 0");
+  return m;
+}
+
 void Reader::drive(Cursor& c) {
   const Token& first = c.expectName("a body, 'revolute', 'prismatic' or 'slot'");
   std::string name = first.text;
@@ -163,13 +178,7 @@ void Reader::drive(Cursor& c) {
   if (first.isName("prismatic") || first.isName("slot")) {
     target = &c.expectName("the driven joint's point");
     name = target->text;
-    c.expectKeyword("distance");
-    c.expectPunct("=");
-    const AstPtr law = c.expression();
-    c.expectEnd();
-    MotionLaw m = MotionLaw::expression(scalar(*law, Scope{true, false, false}, "the drive law"));
-    if (!std::isfinite(m.derivative(0, 0.0)) || !std::isfinite(m.derivative(2, 0.0)))
-      fail(law->at, "the drive law is not finite at t = 0");
+    const MotionLaw m = driveLaw(c, "distance", false);
     b_.addSlideDriver(name, named(c, *target, prismatics_, first.isName("slot") ? "slot" : "prismatic joint"), m);
     defined_["driver:" + name] = target->at;
     return;
@@ -179,15 +188,7 @@ void Reader::drive(Cursor& c) {
     target = &c.expectName("the driven joint's point");
     name = target->text;
   }
-  c.expectKeyword("angle");
-  c.expectPunct("=");
-  const AstPtr law = c.expression();
-  c.expectEnd();
-  const Expr f = toRadians(scalar(*law, Scope{true, false, false}, "the drive law"));
-  MotionLaw m = MotionLaw::expression(f);
-  // Reject laws that are not finite at t = 0 (division by t, sqrt of negative...).
-  if (!std::isfinite(m.derivative(0, 0.0)) || !std::isfinite(m.derivative(2, 0.0)))
-    fail(law->at, "the drive law is not finite at t = 0");
+  const MotionLaw m = driveLaw(c, "angle", true);
   if (joint) {
     b_.addJointAngleDriver(name, named(c, *target, joints_, "revolute"), m);
     defined_["driver:" + name] = target->at;

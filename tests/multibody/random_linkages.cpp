@@ -153,6 +153,17 @@ void fourBarPoints(Writer& w) {
   w.dyad("B", "A", "O2", w.sign());
 }
 
+// The ground pivot O1 within +-spread of the origin and the crank pin A at
+// a radius in [rlo, rhi], in polar form: A's position.
+Vec crankPin(Writer& w, double spread, double rlo, double rhi) {
+  const Vec O1{w.uniform(-spread, spread), w.uniform(-spread, spread)};
+  w.groundPoint("O1", O1);
+  const double r = w.uniform(rlo, rhi), th = w.uniform(0, 360);
+  const Vec A = O1 + polar(r, th);
+  w.point("A", "O1 + polar(" + w.length(r) + ", " + w.angle(th) + ")", A);
+  return A;
+}
+
 void crankDrive(Writer& w) {
   const double sweep = (w.coin(0.5) ? 360.0 : w.uniform(90, 200)) * w.sign();
   w.line("drive crank angle = " + (w.degrees() ? num(sweep) : num(sweep * kPi / 180)) + " * t");
@@ -209,11 +220,8 @@ std::string randomLinkage(LinkageFamily family, std::uint64_t seed) {
     case LinkageFamily::JansenChain: {
       // Two dyads from the crank pin to one ground pivot, on either side, and
       // a third between them that carries the foot.
-      const Vec O1{w.uniform(-10, 10), w.uniform(-10, 10)};
-      w.groundPoint("O1", O1);
-      const double r = w.uniform(12, 18), th = w.uniform(0, 360);
-      w.point("A", "O1 + polar(" + w.length(r) + ", " + w.angle(th) + ")", O1 + polar(r, th));
-      w.groundPoint("O2", O1 + polar(w.uniform(50, 65), w.uniform(160, 200)));
+      crankPin(w, 10, 12, 18);
+      w.groundPoint("O2", w.at("O1") + polar(w.uniform(50, 65), w.uniform(160, 200)));
       w.dyad("B", "A", "O2", 1.0);
       w.dyad("C", "A", "O2", -1.0);
       w.onBody("E", "O2", "B");
@@ -232,12 +240,8 @@ std::string randomLinkage(LinkageFamily family, std::uint64_t seed) {
       // The crank's pin A slides and turns in a slot of a lever pivoted at
       // O2, the slot's axis toward O2 or at a fixed angle (then off the
       // pivot by as much as A's parameters move it): a quick-return drive.
-      const Vec O1{w.uniform(-20, 20), w.uniform(-20, 20)};
-      w.groundPoint("O1", O1);
-      const double r = w.uniform(15, 25), th = w.uniform(0, 360);
-      const Vec A = O1 + polar(r, th);
-      w.point("A", "O1 + polar(" + w.length(r) + ", " + w.angle(th) + ")", A);
-      w.groundPoint("O2", O1 + polar(w.uniform(45, 70), w.uniform(0, 360)));
+      const Vec A = crankPin(w, 20, 15, 25);
+      w.groundPoint("O2", w.at("O1") + polar(w.uniform(45, 70), w.uniform(0, 360)));
       const double len = w.uniform(90, 130);
       const Vec O2 = w.at("O2"), L = O2 + polar(len, angleDeg(A - O2));
       // L's distance only frames the lever: a number, not a parameter (it would move nothing)
