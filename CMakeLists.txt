@@ -28,7 +28,7 @@ set(MECHSYNTH_SUNDIALS_PREFIX "${PROJECT_SOURCE_DIR}/.deps/sundials" CACHE PATH 
 # The command line's files share the header-only CLI11 and nlohmann-json,
 # whose code each file compiles again (CLI11 alone is 7 s a file at -O3):
 # compiled in batches, it is compiled once a batch.
-option(MECHSYNTH_UNITY "Compile the command line's files in batches (unity build)" ON)
+option(MECHSYNTH_UNITY "Compile each library's and the command line's files in batches (unity build)" ON)
 # SuiteSparse: KLU for the integrator's sparse solves, SuiteSparseQR (on
 # CHOLMOD's matrices) for the rank analysis of large models.
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)

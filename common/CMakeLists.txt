@@ -14,3 +14,5 @@ target_compile_options(common PRIVATE ${MECHSYNTH_WARNINGS})
 if(MECHSYNTH_NATIVE)
   target_compile_options(common INTERFACE -march=native)
 endif()
+# Batches of files compile as one (MECHSYNTH_UNITY): their headers are parsed once a batch.
+set_target_properties(common PROPERTIES UNITY_BUILD ${MECHSYNTH_UNITY} UNITY_BUILD_BATCH_SIZE 8)

@@ -57,3 +57,9 @@ target_link_libraries(multibody
   PRIVATE SUNDIALS::idas SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
           SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu ${KLU_LIBRARY})
 target_compile_options(multibody PRIVATE ${MECHSYNTH_WARNINGS})
+# Batches of files compile as one (MECHSYNTH_UNITY): their headers are parsed once a batch.
+set_target_properties(multibody_core PROPERTIES UNITY_BUILD ${MECHSYNTH_UNITY} UNITY_BUILD_BATCH_SIZE 8)
+set_target_properties(multibody PROPERTIES UNITY_BUILD ${MECHSYNTH_UNITY} UNITY_BUILD_BATCH_SIZE 8)
+# The SUNDIALS adapters name their callbacks alike (content, solve, ...): each alone.
+set_source_files_properties(integrator/dense_linear_solver.cpp integrator/fast_nvector.cpp integrator/fresh_newton.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

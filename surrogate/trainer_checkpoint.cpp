@@ -13,7 +13,7 @@ namespace mechsynth::surrogate {
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'S', 'C', 'K', 'P', 'T', 0, 1};
+constexpr char kCheckpointMagic[8] = {'M', 'S', 'C', 'K', 'P', 'T', 0, 1};
 
 }  // namespace
 
@@ -47,7 +47,7 @@ EpochStats getStats(ByteReader& r) {
 
 std::string Trainer::checkpoint() const {
   ByteWriter w;
-  w.string(std::string(kMagic, 8));
+  w.string(std::string(kCheckpointMagic, 8));
   w.string(identity());
   w.string(encodeModel(model_));
   w.value<int64_t>(adam_.steps());
@@ -66,7 +66,7 @@ void Trainer::restore(const std::string& b, const std::string& name) {
   uint64_t sum = 0;
   std::memcpy(&sum, b.data() + b.size() - 8, 8);
   ByteReader r(b, 0, b.size() - 8, name);
-  if (r.string() != std::string(kMagic, 8)) throw common::FileError(name + ": not a mechsynth checkpoint");
+  if (r.string() != std::string(kCheckpointMagic, 8)) throw common::FileError(name + ": not a mechsynth checkpoint");
   if (fnv1a(b.data(), b.size() - 8) != sum) throw common::FileError(name + ": truncated or corrupt (checksum mismatch)");
   const std::string id = r.string();
   if (id != identity())

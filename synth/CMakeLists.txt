@@ -44,3 +44,5 @@ target_include_directories(synth PUBLIC $<BUILD_INTERFACE:${MECHSYNTH_INCLUDE_DI
 target_link_libraries(synth PUBLIC common multibody surrogate Threads::Threads
                       PRIVATE nlohmann_json::nlohmann_json ${MECHSYNTH_NLOPT})
 target_compile_options(synth PRIVATE ${MECHSYNTH_WARNINGS})
+# Batches of files compile as one (MECHSYNTH_UNITY): their headers are parsed once a batch.
+set_target_properties(synth PROPERTIES UNITY_BUILD ${MECHSYNTH_UNITY} UNITY_BUILD_BATCH_SIZE 8)
