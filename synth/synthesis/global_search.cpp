@@ -22,13 +22,12 @@ std::vector<double> globalSearch(const TrajectoryObjective& f, const std::string
                                  StageStop& termination, Minima& seen) {
   if (f.timing()) return pathSearch(f, o, termination, seen);
   const int kMultistarts = o.multistarts > 0 ? o.multistarts : 16;
-  std::vector<double> best;
-  double bestF = 0;
+  BestDesign best;
   auto keep = [&](const std::vector<double>& x, bool stationary) {
     const double v = f(x, {});
     seen.add(x, v, stationary);
-    if (best.empty() || v < bestF) best = x, bestF = v;
-    return std::sqrt(bestF) <= 10 * o.stop_rmse;
+    best.offer(x, v);
+    return o.atTarget(best.objective);
   };
   const DesignSpace& d = f.design();
   for (int k = 0; k <= o.global_restarts; ++k) {
@@ -56,7 +55,7 @@ std::vector<double> globalSearch(const TrajectoryObjective& f, const std::string
     termination = {second.reason, (k ? "restart " + std::to_string(k) + ": " : std::string()) + first.text + ", then " + second.text};
     if (keep(x, second.stationary)) break;
   }
-  return best;
+  return best.x;
 }
 
 }  // namespace mechsynth::synth

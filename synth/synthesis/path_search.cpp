@@ -85,7 +85,7 @@ std::optional<std::vector<double>> placedStart(const TrajectoryObjective& f, std
 }
 
 bool enoughExact(const SolverOptions& o, const Minima& seen) {
-  const double exact = 10 * o.stop_rmse;
+  const double exact = o.exactRmse();
   return static_cast<int>(seen.countAtMost(exact * exact)) >= std::max(1, o.solutions);
 }
 

@@ -1,6 +1,7 @@
 // How a synthesis searches: its budgets, thresholds and seeds.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -35,6 +36,10 @@ struct SolverOptions {
   bool exhaustive = false;
   int candidates = 16;  ///< a path index's nearest designs the surrogate and hybrid methods start from
   std::optional<std::vector<double>> start;  ///< local methods; default the centre of the bounds
+  /// The RMSE at which a design counts as exact: 10x the stopping one [length].
+  double exactRmse() const { return 10 * stop_rmse; }
+  /// Whether an objective (a mean square [length^2]) is at the target: its RMSE within exactRmse().
+  bool atTarget(double objective) const { return std::sqrt(objective) <= exactRmse(); }
   /// Whether the options make sense (budgets and counts positive, the RMSE
   /// thresholds finite and non-negative); why not in *why.
   bool isValid(std::string* why) const;

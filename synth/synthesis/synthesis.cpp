@@ -49,9 +49,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The exact target's threshold: within 10x the stopping RMSE.
-bool exact(const SolverOptions& o, double objective) { return std::sqrt(objective) <= 10 * o.stop_rmse; }
-
 // The local and hybrid methods from x. The hybrid starts close: LM without
 // a coarse descent (it only adds calls), then a mixture's next candidates
 // while the best so far is neither exact nor at the noise (judged again
@@ -68,8 +65,8 @@ void refine(const TrajectoryObjective& f, Method method, const SolverOptions& o,
     return ratio && *ratio <= kNoiseRatio;
   };
   double best = f(x, {});
-  bool noise = candidates.size() > 1 && !exact(o, best) && atNoise();
-  for (size_t k = 1; k < candidates.size() && !exact(o, best) && !noise; ++k) {
+  bool noise = candidates.size() > 1 && !o.atTarget(best) && atNoise();
+  for (size_t k = 1; k < candidates.size() && !o.atTarget(best) && !noise; ++k) {
     std::vector<double> y = candidates[k];
     StageStop how;
     runLocal(f, alg, y, o.max_evals, o.stop_rmse, how);
@@ -119,11 +116,11 @@ std::vector<double> solveFromStart(const TrajectoryObjective& f, Method method, 
 // estimate lay in another basin (the inverse is not unique): search globally.
 void hybridFallback(const TrajectoryObjective& f, const SolverOptions& o, std::vector<double>& x, Evaluation& e,
                     StageStop& stop, Minima& seen) {
-  if (!f.timing() && !exact(o, e.objective) && stop.stationary)
+  if (!f.timing() && !o.atTarget(e.objective) && stop.stationary)
     if (const auto ratio = noiseRatio(f, x); ratio && *ratio <= kNoiseRatio)
       stop = {SynthesisStop::NoiseLevel, stop.text + "; its residuals are noise (mean square " + shortNumber(*ratio) +
                                              " x half that of their successive differences)", true};
-  if (exact(o, e.objective) || stop.reason == SynthesisStop::NoiseLevel || stop.reason == SynthesisStop::Agreed)
+  if (o.atTarget(e.objective) || stop.reason == SynthesisStop::NoiseLevel || stop.reason == SynthesisStop::Agreed)
     return;
   StageStop how;
   const std::vector<double> g = globalSearch(f, "GN_CRS2_LM", o, how, seen);
