@@ -17,16 +17,16 @@ namespace mechsynth::multibody {
 
 ModelBuilder::ModelBuilder() {
   m_.bodies_.push_back(Body{"ground", {}, std::nullopt});
-  names_[kBody].insert("ground");
+  names_["body"].insert("ground");
 }
 
-void ModelBuilder::claimName(Kind kind, const std::string& name) {
+void ModelBuilder::claimName(const std::string& kind, const std::string& name) {
   if (name.empty()) throw ModelError("empty name");
   if (!names_[kind].insert(name).second) throw ModelError("duplicate name '" + name + "'");
 }
 
 Expr ModelBuilder::addParameter(const std::string& name, double nominal, double lower, double upper, double step) {
-  claimName(kValue, name);
+  claimName("value", name);
   const std::string subject = "parameter:" + name;
   if (!(lower <= upper)) throw ModelError("parameter '" + name + "': empty range", subject);
   if (nominal < lower || nominal > upper)
@@ -37,14 +37,14 @@ Expr ModelBuilder::addParameter(const std::string& name, double nominal, double 
 }
 
 PointIndex ModelBuilder::addPoint(const std::string& name, const PointExpr& p0) {
-  claimName(kValue, name);
+  claimName("value", name);
   m_.points_.push_back({name, p0});
   return PointIndex(static_cast<int>(m_.points_.size()) - 1);
 }
 
 BodyIndex ModelBuilder::addBody(const std::string& name, const std::vector<PointIndex>& points,
                                 std::optional<MassProperties> mass) {
-  claimName(kBody, name);
+  claimName("body", name);
   if (points.size() < 2) throw ModelError("body '" + name + "' needs at least two points (they define its frame)");
   for (auto p : points)
     if (!p.valid() || p.u() >= m_.points_.size()) throw ModelError("body '" + name + "': unknown point");
@@ -57,26 +57,11 @@ BodyIndex ModelBuilder::addBody(const std::string& name, const std::vector<Point
 }
 
 JointIndex ModelBuilder::addRevolute(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j) {
-  claimName(kJoint, name);
-  auto check = [&](BodyIndex b) {
-    if (!b.valid() || b.u() >= m_.bodies_.size()) throw ModelError("revolute '" + name + "': unknown body");
-    if (b.value != 0) {
-      const auto& pts = m_.bodies_[b.u()].points;
-      if (std::find(pts.begin(), pts.end(), at) == pts.end())
-        throw ModelError("revolute '" + name + "': body '" + m_.bodies_[b.u()].name + "' does not carry point '" +
-                         m_.points_.at(at.u()).name + "'");
-    }
-  };
-  if (!at.valid() || at.u() >= m_.points_.size()) throw ModelError("revolute '" + name + "': unknown point");
-  check(i);
-  check(j);
-  if (i == j) throw ModelError("revolute '" + name + "' joins body '" + m_.bodies_[i.u()].name + "' to itself");
-  m_.joints_.push_back({name, at, i, j});
-  return JointIndex(static_cast<int>(m_.joints_.size()) - 1);
+  return addJoint(RevoluteJoint{name, at, i, j});
 }
 
 DriverIndex ModelBuilder::addBodyAngleDriver(const std::string& name, BodyIndex body, MotionLaw law) {
-  claimName(kDriver, name);
+  claimName("driver", name);
   if (!body.valid() || body.value == 0 || body.u() >= m_.bodies_.size())
     throw ModelError("driver '" + name + "': needs a moving body");
   m_.drivers_.push_back({name, Driver::Kind::BodyAngle, body, JointIndex(), PrismaticIndex(), std::move(law)});
@@ -84,48 +69,25 @@ DriverIndex ModelBuilder::addBodyAngleDriver(const std::string& name, BodyIndex 
 }
 
 DriverIndex ModelBuilder::addJointAngleDriver(const std::string& name, JointIndex joint, MotionLaw law) {
-  claimName(kDriver, name);
-  if (!joint.valid() || joint.u() >= m_.joints_.size()) throw ModelError("driver '" + name + "': unknown joint");
+  claimName("driver", name);
+  if (!joint.valid() || joint.u() >= m_.joints().size()) throw ModelError("driver '" + name + "': unknown joint");
   m_.drivers_.push_back({name, Driver::Kind::JointAngle, BodyIndex(), joint, PrismaticIndex(), std::move(law)});
   return DriverIndex(static_cast<int>(m_.drivers_.size()) - 1);
 }
 
 PrismaticIndex ModelBuilder::addPrismatic(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j,
                                           std::optional<Expr> angle, PointIndex toward) {
-  return addSlide({name, at, i, j, std::move(angle), toward, false});
+  return addJoint(PrismaticJoint{name, at, i, j, std::move(angle), toward, false});
 }
 
 PrismaticIndex ModelBuilder::addPinInSlot(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j,
                                           std::optional<Expr> angle, PointIndex toward) {
-  return addSlide({name, at, i, j, std::move(angle), toward, true});
-}
-
-PrismaticIndex ModelBuilder::addSlide(PrismaticJoint s) {
-  const std::string what = std::string(s.kind()) + " '" + s.name + "'";
-  claimName(kPrismatic, s.name);
-  auto known = [&](BodyIndex b) { return b.valid() && b.u() < m_.bodies_.size(); };
-  if (!s.at.valid() || s.at.u() >= m_.points_.size()) throw ModelError(what + ": unknown point");
-  if (!known(s.i) || !known(s.j)) throw ModelError(what + ": unknown body");
-  if (s.i == s.j) throw ModelError(what + " joins body '" + m_.bodies_[s.i.u()].name + "' to itself");
-  if (s.j.value != 0) {
-    const auto& pts = m_.bodies_[s.j.u()].points;
-    if (std::find(pts.begin(), pts.end(), s.at) == pts.end())
-      throw ModelError(what + ": the " + (s.turns ? "pin's body '" : "slider '") + m_.bodies_[s.j.u()].name +
-                       "' does not carry point '" + m_.points_[s.at.u()].name + "'");
-  }
-  if (!s.angle) {
-    if (!s.toward.valid() || s.toward.u() >= m_.points_.size())
-      throw ModelError(what + ": the axis needs an angle or a second point");
-    if (s.toward == s.at)
-      throw ModelError(what + ": the axis runs from '" + m_.points_[s.at.u()].name + "' toward itself");
-  }
-  m_.prismatics_.push_back(std::move(s));
-  return PrismaticIndex(static_cast<int>(m_.prismatics_.size()) - 1);
+  return addJoint(PrismaticJoint{name, at, i, j, std::move(angle), toward, true});
 }
 
 DriverIndex ModelBuilder::addSlideDriver(const std::string& name, PrismaticIndex joint, MotionLaw law) {
-  claimName(kDriver, name);
-  if (!joint.valid() || joint.u() >= m_.prismatics_.size()) throw ModelError("driver '" + name + "': unknown prismatic joint");
+  claimName("driver", name);
+  if (!joint.valid() || joint.u() >= m_.prismatics().size()) throw ModelError("driver '" + name + "': unknown prismatic joint");
   m_.drivers_.push_back({name, Driver::Kind::Slide, BodyIndex(), JointIndex(), joint, std::move(law)});
   return DriverIndex(static_cast<int>(m_.drivers_.size()) - 1);
 }
@@ -133,7 +95,7 @@ DriverIndex ModelBuilder::addSlideDriver(const std::string& name, PrismaticIndex
 void ModelBuilder::setGravity(const PointExpr& g) { m_.gravity_ = g; }
 
 void ModelBuilder::addSpringDamper(SpringDamper s) {
-  claimName(kForce, s.name);
+  claimName("force", s.name);
   auto carries = [&](BodyIndex b, PointIndex p) {
     if (!b.valid() || b.u() >= m_.bodies_.size() || !p.valid() || p.u() >= m_.points_.size()) return false;
     if (b.value == 0) return true;
@@ -146,14 +108,14 @@ void ModelBuilder::addSpringDamper(SpringDamper s) {
 }
 
 void ModelBuilder::addTorque(const std::string& name, BodyIndex body, const Expr& value) {
-  claimName(kForce, name);
+  claimName("force", name);
   if (!body.valid() || body.value == 0 || body.u() >= m_.bodies_.size())
     throw ModelError("torque '" + name + "': needs a moving body");
   m_.torques_.push_back({name, body, value});
 }
 
 void ModelBuilder::addPointForce(PointForce f) {
-  claimName(kForce, f.name);
+  claimName("force", f.name);
   if (!f.body.valid() || f.body.value == 0 || f.body.u() >= m_.bodies_.size())
     throw ModelError("force '" + f.name + "': needs a moving body");
   const auto& pts = m_.bodies_[f.body.u()].points;
@@ -165,8 +127,8 @@ void ModelBuilder::addPointForce(PointForce f) {
 void ModelBuilder::addInitialRate(InitialRate r) {
   const bool known = (r.kind == Driver::Kind::BodyAngle && r.body.valid() && r.body.value > 0 &&
                       r.body.u() < m_.bodies_.size()) ||
-                     (r.kind == Driver::Kind::JointAngle && r.joint.valid() && r.joint.u() < m_.joints_.size()) ||
-                     (r.kind == Driver::Kind::Slide && r.prismatic.valid() && r.prismatic.u() < m_.prismatics_.size());
+                     (r.kind == Driver::Kind::JointAngle && r.joint.valid() && r.joint.u() < m_.joints().size()) ||
+                     (r.kind == Driver::Kind::Slide && r.prismatic.valid() && r.prismatic.u() < m_.prismatics().size());
   if (!known) throw ModelError("initial rate: unknown moving body or joint");
   m_.rates_.push_back(std::move(r));
 }
@@ -203,19 +165,32 @@ double lengthScaleOf(const Model& m, const std::vector<double>& p) {
 }  // namespace
 
 void ModelBuilder::assignRows(Model& m) {
-  using Kind = Model::RowOwner::Kind;
-  auto claim = [&](Kind kind, size_t index, int rows) {
+  auto claim = [&](int kind, size_t index, int rows) {
     const int first = static_cast<int>(m.row_owner_.size());
     for (int c = 0; c < rows; ++c) m.row_owner_.push_back({kind, static_cast<int>(index), c});
     return first;
   };
-  m.joint_row_.clear(), m.prismatic_row_.clear(), m.driver_row_.clear(), m.row_owner_.clear();
-  for (size_t k = 0; k < m.joints_.size(); ++k) m.joint_row_.push_back(claim(Kind::Joint, k, RevoluteConstraint::kRows));
-  for (size_t k = 0; k < m.prismatics_.size(); ++k)
-    m.prismatic_row_.push_back(claim(Kind::Prismatic, k, PrismaticConstraint::rowsOf(m.prismatics_[k])));
+  m.row_owner_.clear(), m.driver_row_.clear();
+  JointKinds::forEach([&](auto kind) {  // the joints kind by kind, then the drivers
+    using K = typename decltype(kind)::type;
+    auto& first = m.joint_row_[JointKinds::position<K>()];
+    first.clear();
+    const auto& joints = m.joints<K>();
+    for (size_t k = 0; k < joints.size(); ++k) first.push_back(claim(JointKinds::position<K>(), k, joints[k].rows()));
+  });
   for (size_t k = 0; k < m.drivers_.size(); ++k)
-    m.driver_row_.push_back(claim(Kind::Driver, k, AngleDriverConstraint::kRows));
+    m.driver_row_.push_back(claim(Model::RowOwner::kDriver, k, AngleDriverConstraint::kRows));
 }
+
+namespace {
+// f(body, point) for every end of every joint, kind by kind.
+template <class F>
+void forEachJointEnd(const Model& m, F&& f) {
+  JointKinds::forEach([&](auto kind) {
+    for (const auto& j : m.joints<typename decltype(kind)::type>()) j.forEachEnd(f);
+  });
+}
+}  // namespace
 
 namespace {
 
@@ -327,10 +302,9 @@ Model ModelBuilder::build() const {
   auto addGround = [&](PointIndex p) {
     if (on_ground.insert(p.value).second) ground.push_back(p);
   };
-  for (const auto& j : m.joints_)
-    if (j.i.value == 0 || j.j.value == 0) addGround(j.at);
-  for (const auto& j : m.prismatics_)
-    if (j.i.value == 0 || j.j.value == 0) addGround(j.at);
+  forEachJointEnd(m, [&](BodyIndex b, PointIndex p) {
+    if (b.value == 0) addGround(p);
+  });
   for (const auto& s : m.springs_) {
     if (s.body_a.value == 0) addGround(s.a);
     if (s.body_b.value == 0) addGround(s.b);
@@ -338,8 +312,7 @@ Model ModelBuilder::build() const {
 
   // Every moving body must be connected to something.
   std::vector<char> joined(nb, 0);
-  for (const auto& j : m.joints_) joined[j.i.u()] = joined[j.j.u()] = 1;
-  for (const auto& j : m.prismatics_) joined[j.i.u()] = joined[j.j.u()] = 1;
+  forEachJointEnd(m, [&](BodyIndex b, PointIndex) { joined[b.u()] = 1; });
   for (size_t b = 1; b < nb; ++b)
     if (!joined[b])
       throw ModelError("body '" + m.bodies_[b].name + "' is not connected by any joint", "body:" + m.bodies_[b].name);
@@ -361,9 +334,9 @@ Model ModelBuilder::build() const {
   };
   for (size_t b = 0; b < nb; ++b)
     for (auto p : m.bodies_[b].points) attach(BodyIndex(static_cast<int>(b)), p);
-  // A prismatic joint's point rides on its guide too, which need not list it
-  // (listing it would move the guide's default centre of mass).
-  for (const auto& j : m.prismatics_) attach(j.i, j.at);
+  // A joint's point rides on both its bodies, which need not list it (a
+  // prismatic joint's guide: listing it would move its centre of mass).
+  forEachJointEnd(m, attach);
 
   // Rank analysis at the nominal parameters with kinematic frames (the rank
   // does not depend on where the frames sit).

@@ -7,9 +7,10 @@
 // its equations because validating needs all three.
 #pragma once
 
+#include <map>
 #include <unordered_set>
 
-#include "mechsynth/multibody/model/model.hpp"
+#include "mechsynth/multibody/dae/constraints.hpp"
 
 namespace mechsynth::multibody {
 
@@ -25,6 +26,16 @@ class ModelBuilder {
   const std::vector<PointIndex>& bodyPoints(BodyIndex b) const { return m_.bodies_.at(b.u()).points; }
   BodyIndex addBody(const std::string& name, const std::vector<PointIndex>& points,
                     std::optional<MassProperties> mass = std::nullopt);
+  /// A joint of any kind in JointKinds, checked by its element (ElementOf<K>::fault).
+  template <class K>
+  Index<K> addJoint(K joint) {
+    claimName(K::kSubject, joint.name);
+    if (const std::string fault = ElementOf<K>::type::fault(m_, joint); !fault.empty())
+      throw ModelError(std::string(joint.kind()) + " '" + joint.name + "'" + fault);
+    auto& joints = std::get<std::vector<K>>(m_.joints_);
+    joints.push_back(std::move(joint));
+    return Index<K>(static_cast<int>(joints.size()) - 1);
+  }
   JointIndex addRevolute(const std::string& name, PointIndex at, BodyIndex i, BodyIndex j);
   DriverIndex addBodyAngleDriver(const std::string& name, BodyIndex body, MotionLaw law);
   DriverIndex addJointAngleDriver(const std::string& name, JointIndex joint, MotionLaw law);
@@ -55,13 +66,12 @@ class ModelBuilder {
 
  private:
   // Names are unique within a kind: parameters and points share one
-  // namespace (both appear in expressions), then bodies, joints, drivers, forces.
-  enum Kind { kValue, kBody, kJoint, kPrismatic, kDriver, kForce, kKinds };
-  void claimName(Kind kind, const std::string& name);
+  // namespace ("value": both appear in expressions), then bodies, each joint
+  // kind (its kSubject), drivers, forces.
+  void claimName(const std::string& kind, const std::string& name);
   static void assignRows(Model& m);  // each element's constraint rows, stored once
-  PrismaticIndex addSlide(PrismaticJoint joint);  // a prismatic joint or a pin in a slot, checked
   Model m_;
-  std::unordered_set<std::string> names_[kKinds];  // hashed: a file of 100,000 points parses in linear time
+  std::map<std::string, std::unordered_set<std::string>> names_;  // hashed: 100,000 points parse in linear time
 };
 
 }  // namespace mechsynth::multibody

@@ -19,21 +19,24 @@ Constraints::Constraints(const Model& model, bool all_rows) : nq_(model.nq()), n
       }
     nc_ = static_cast<int>(model_row_.size());
   }
-  for (size_t k = 0; k < model.joints().size(); ++k)
-    rev_.emplace_back(model, model.joints()[k], model.jointRow(JointIndex(static_cast<int>(k))));
-  for (size_t k = 0; k < model.prismatics().size(); ++k)
-    pri_.emplace_back(model, model.prismatics()[k], static_cast<int>(k),
-                      model.prismaticRow(PrismaticIndex(static_cast<int>(k))));
+  JointKinds::forEach([&](auto kind) {
+    using K = typename decltype(kind)::type;
+    auto& elements = std::get<std::vector<typename ElementOf<K>::type>>(elements_);
+    const auto& joints = model.joints<K>();
+    for (size_t k = 0; k < joints.size(); ++k) {
+      const Index<K> index(static_cast<int>(k));
+      elements.emplace_back(model, joints[k], index.value, model.jointRow(index));
+    }
+  });
+  auto& angle = std::get<std::vector<AngleDriverConstraint>>(elements_);
+  auto& linear = std::get<std::vector<LinearDriverConstraint>>(elements_);
   for (size_t k = 0; k < model.drivers().size(); ++k) {
     const auto& d = model.drivers()[k];
     const int row = model.driverRow(DriverIndex(static_cast<int>(k)));
-    if (d.kind == Driver::Kind::Slide) {
-      driver_slot_.emplace_back(true, static_cast<int>(lin_.size()));
-      lin_.emplace_back(model, d, row);
-    } else {
-      driver_slot_.emplace_back(false, static_cast<int>(drv_.size()));
-      drv_.emplace_back(model, d, static_cast<int>(k), row);
-    }
+    const bool slide = d.kind == Driver::Kind::Slide;
+    driver_slot_.emplace_back(slide, static_cast<int>(slide ? linear.size() : angle.size()));
+    if (slide) linear.emplace_back(model, d, static_cast<int>(k), row);
+    else angle.emplace_back(model, d, static_cast<int>(k), row);
   }
 }
 
@@ -63,40 +66,29 @@ void Constraints::sensitivityResidual(const Geometry& g, const double* q, const 
 
 void Constraints::phiTAll(double t, double* out) const {
   for (int k = 0; k < nc_all_; ++k) out[k] = 0.0;
-  for (const auto& d : drv_) d.phiT(t, out);
-  for (const auto& d : lin_) d.phiT(t, out);
+  forEachElement([&](const auto& e) { e.phiT(t, out); });
 }
 
 MECHSYNTH_FLATTEN void Constraints::addPhi_pAll(const Geometry& g, const double* q, const Frames<double>& fr, int k,
                                                 double* out) const {
-  for (const auto& j : rev_) j.addPhi_p(g, fr, k, out);
-  for (const auto& d : drv_) d.addPhi_p(g, k, out);
-  for (const auto& j : pri_) j.addPhi_p(g, q, fr, k, out);
-  for (const auto& d : lin_) d.addPhi_p(g, q, fr, k, out);
+  forEachElement([&](const auto& e) { e.addPhi_p(g, q, fr, k, out); });
 }
 
 MECHSYNTH_FLATTEN void Constraints::sensitivityResidualAll(const Geometry& g, const double* q,
                                                            const Frames<double>& fr, int ns, const double* dq,
                                                            double* out) const {
-  for (const auto& j : rev_) j.sensitivityResidual(g, fr, ns, dq, out);
-  for (const auto& d : drv_) d.sensitivityResidual(g, ns, dq, out);
-  for (const auto& j : pri_) j.sensitivityResidual(g, q, fr, ns, dq, out);
-  for (const auto& d : lin_) d.sensitivityResidual(g, q, fr, ns, dq, out);
+  forEachElement([&](const auto& e) { e.sensitivityResidual(g, q, fr, ns, dq, out); });
 }
 
 void Constraints::addPhiqV_pAll(const Geometry& g, const double* q, const Frames<double>& fr, const double* v, int k,
                                 double* out) const {
-  for (const auto& j : rev_) j.addPhiqV_p(g, fr, v, k, out);
-  for (const auto& j : pri_) j.addPhiqV_p(g, q, fr, v, k, out);
-  for (const auto& d : lin_) d.addPhiqV_p(g, q, fr, v, k, out);
+  forEachElement([&](const auto& e) { e.addPhiqV_p(g, q, fr, v, k, out); });
 }
 
 void Constraints::addPhiqTL_p(const Geometry& g, const double* q, const Frames<double>& fr, const double* lambda,
                               int k, double* out) const {
   lambda = spread(lambda);
-  for (const auto& j : rev_) j.addPhiqTL_p(g, fr, lambda, k, out);
-  for (const auto& j : pri_) j.addPhiqTL_p(g, q, fr, lambda, k, out);
-  for (const auto& d : lin_) d.addPhiqTL_p(g, q, fr, lambda, k, out);
+  forEachElement([&](const auto& e) { e.addPhiqTL_p(g, q, fr, lambda, k, out); });
 }
 
 }  // namespace mechsynth::multibody

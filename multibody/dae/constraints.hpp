@@ -1,11 +1,12 @@
 // The constraint equations Phi(q, t) = 0 of a model: its elements' rows
-// (multibody/elements/: revolute and prismatic joints, angle and linear
-// drivers) composed at the row offsets the model assigns them, in absolute
-// planar coordinates. Every function visits the elements in one fixed order
-// (revolutes, angle drivers, prismatics, linear drivers), so the same code
-// fills a dense matrix, a sparse pattern or a matrix-vector product.
+// (multibody/elements/, each with the signatures of constraint_element.hpp)
+// composed at the row offsets the model assigns them, in absolute planar
+// coordinates. Every function is one fold over ConstraintElements, in its
+// order, so the same code fills a dense matrix, a sparse pattern or a
+// matrix-vector product.
 #pragma once
 
+#include <tuple>
 #include <type_traits>
 #include <vector>
 
@@ -24,6 +25,13 @@
 #endif
 
 namespace mechsynth::multibody {
+
+/// Every constraint element kind: the joints' (ElementOf each of
+/// JointKinds) and the drivers'. Sums over elements (a column of Phi_q^T mu)
+/// run in this order, so a new kind goes before the linear drivers, where it
+/// leaves every existing model's results as they are.
+using ConstraintElements =
+    std::tuple<RevoluteConstraint, AngleDriverConstraint, PrismaticConstraint, LinearDriverConstraint>;
 
 class Constraints {
  public:
@@ -108,24 +116,15 @@ class Constraints {
   // arithmetic makes one function of minutes' compilation under ASan).
   template <class S>
   void phiOf(const GeometryT<S>& g, const S* q, const Frames<S>& f, double t, S* out) const {
-    for (const auto& j : rev_) j.phi(g, q, f, out);
-    for (const auto& d : drv_) d.phi(g, q, t, out);
-    for (const auto& j : pri_) j.phi(g, q, f, out);
-    for (const auto& d : lin_) d.phi(g, q, f, t, out);
+    forEachElement([&](const auto& e) { e.phi(g, q, f, t, out); });
   }
   template <class S, class F>
   void forEachPhiqOf(const GeometryT<S>& g, const S* q, const Frames<S>& fr, F&& f) const {
-    for (const auto& j : rev_) j.forEachPhiq(g, fr, f);
-    for (const auto& d : drv_) d.template forEachPhiq<S>(f);
-    for (const auto& j : pri_) j.forEachPhiq(g, q, fr, f);
-    for (const auto& d : lin_) d.forEachPhiq(g, q, fr, f);
+    forEachElement([&](const auto& e) { e.forEachPhiq(g, q, fr, f); });
   }
   template <class S>
   void gammaOf(const GeometryT<S>& g, const S* q, const Frames<S>& fr, const S* v, double t, S* out) const {
-    for (const auto& j : rev_) j.gamma(g, fr, v, out);
-    for (const auto& d : drv_) d.gamma(t, out);
-    for (const auto& j : pri_) j.gamma(g, q, fr, v, out);
-    for (const auto& d : lin_) d.gamma(g, q, fr, v, t, out);
+    forEachElement([&](const auto& e) { e.gamma(g, q, fr, v, t, out); });
   }
   MECHSYNTH_FLATTEN void phiFlat(const GeometryT<double>& g, const double* q, const Frames<double>& f, double t,
                                  double* out) const {
@@ -175,30 +174,42 @@ class Constraints {
   /// Where model driver d puts its joint at time t: an angle [rad] or a slide [length].
   double driverPosition(const GeometryT<double>& g, int d, double t) const {
     const auto [linear, k] = driver_slot_[static_cast<size_t>(d)];
-    return linear ? lin_[static_cast<size_t>(k)].slide(t) : drv_[static_cast<size_t>(k)].angle(g, t);
+    return linear ? linearDrivers()[static_cast<size_t>(k)].slide(t) : drivers()[static_cast<size_t>(k)].angle(g, t);
   }
 
-  /// The elements; their rows are the model's (modelRow).
-  const std::vector<RevoluteConstraint>& revolutes() const { return rev_; }
-  const std::vector<AngleDriverConstraint>& drivers() const { return drv_; }  ///< the angle drivers
-  const std::vector<PrismaticConstraint>& prismatics() const { return pri_; }
-  const std::vector<LinearDriverConstraint>& linearDrivers() const { return lin_; }
+  /// The elements of kind E (ConstraintElements); their rows are the model's (modelRow).
+  template <class E>
+  const std::vector<E>& elements() const { return std::get<std::vector<E>>(elements_); }
+  const std::vector<RevoluteConstraint>& revolutes() const { return elements<RevoluteConstraint>(); }
+  const std::vector<AngleDriverConstraint>& drivers() const { return elements<AngleDriverConstraint>(); }
+  const std::vector<PrismaticConstraint>& prismatics() const { return elements<PrismaticConstraint>(); }
+  const std::vector<LinearDriverConstraint>& linearDrivers() const { return elements<LinearDriverConstraint>(); }
+
+  /// f(element) for every element, kind by kind in ConstraintElements' order.
+  template <class F>
+  void forEachElement(F&& f) const {
+    std::apply([&](const auto&... kind) { (forEachOf(kind, f), ...); }, elements_);
+  }
 
  private:
+  template <class V, class F>
+  static void forEachOf(const V& elements, F& f) {
+    for (const auto& e : elements) f(e);
+  }
+  template <class... E>
+  static std::tuple<std::vector<E>...> vectorsOf(std::tuple<E...>*);
+  using ElementVectors = decltype(vectorsOf(static_cast<ConstraintElements*>(nullptr)));
+
   Constraints(const Model& model, bool all_rows);
   template <class F>
   MECHSYNTH_FLATTEN void forEachPhiqV_qFlat(const GeometryT<double>& g, const double* q, const Frames<double>& fr,
                                             const double* v, F&& f) const {
-    for (const auto& j : rev_) j.forEachPhiqV_q(g, fr, v, f);
-    for (const auto& j : pri_) j.forEachPhiqV_q(g, q, fr, v, f);
-    for (const auto& d : lin_) d.forEachPhiqV_q(g, q, fr, v, f);
+    forEachElement([&](const auto& e) { e.forEachPhiqV_q(g, q, fr, v, f); });
   }
   template <class F>
   MECHSYNTH_FLATTEN void forEachPhiqTL_qFlat(const GeometryT<double>& g, const double* q, const Frames<double>& fr,
                                              const double* lambda, F&& f) const {
-    for (const auto& j : rev_) j.forEachPhiqTL_q(g, fr, lambda, f);
-    for (const auto& j : pri_) j.forEachPhiqTL_q(g, q, fr, lambda, f);
-    for (const auto& d : lin_) d.forEachPhiqTL_q(g, q, fr, lambda, f);
+    forEachElement([&](const auto& e) { e.forEachPhiqTL_q(g, q, fr, lambda, f); });
   }
   void phiTAll(double t, double* out) const;
   void addPhi_pAll(const Geometry& g, const double* q, const Frames<double>& fr, int k, double* out) const;
@@ -210,11 +221,8 @@ class Constraints {
   int nq_ = 0, nc_ = 0, nc_all_ = 0;
   std::vector<int> model_row_;  // row -> the model's; empty: every row, in order
   std::vector<int> row_;        // the model's row -> row, -1 for a redundant one
-  std::vector<RevoluteConstraint> rev_;
-  std::vector<AngleDriverConstraint> drv_;
-  std::vector<PrismaticConstraint> pri_;
-  std::vector<LinearDriverConstraint> lin_;
-  std::vector<std::pair<bool, int>> driver_slot_;  // model driver -> (linear, its place in drv_ or lin_)
+  ElementVectors elements_;
+  std::vector<std::pair<bool, int>> driver_slot_;  // model driver -> (linear, its place among the angle or linear drivers)
 };
 
 template <class S>

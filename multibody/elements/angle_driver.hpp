@@ -7,11 +7,11 @@
 // body j (the row has +1 at the driven angle).
 #pragma once
 
-#include "mechsynth/multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/constraint_element.hpp"
 
 namespace mechsynth::multibody {
 
-struct AngleDriverConstraint {
+struct AngleDriverConstraint : ConstraintElement {
   static constexpr int kRows = 1;
   int bi = -1, bj = -1;  ///< moving bodies (-1: ground)
   MotionLaw law;
@@ -30,7 +30,7 @@ struct AngleDriverConstraint {
   }
 
   template <class S>
-  void phi(const GeometryT<S>& g, const S* q, double t, S* out) const {
+  void phi(const GeometryT<S>& g, const S* q, const Frames<S>& /*f*/, double t, S* out) const {
     S v = S(-g.driver_offset[static_cast<size_t>(index)] - (law.derivative(0, t) - f0));
     if (bj >= 0) v += q[3 * bj + 2];
     if (bi >= 0) v -= q[3 * bi + 2];
@@ -38,7 +38,7 @@ struct AngleDriverConstraint {
   }
 
   template <class S, class F>
-  void forEachPhiq(F&& f) const {
+  void forEachPhiq(const GeometryT<S>& /*g*/, const S* /*q*/, const Frames<S>& /*fr*/, F&& f) const {
     if (bj >= 0) f(row, 3 * bj + 2, S(1.0));
     if (bi >= 0) f(row, 3 * bi + 2, S(-1.0));
   }
@@ -46,13 +46,15 @@ struct AngleDriverConstraint {
   void phiT(double t, double* out) const { out[row] = -law.derivative(1, t); }
 
   template <class S>
-  void gamma(double t, S* out) const { out[row] = S(law.derivative(2, t)); }
+  void gamma(const GeometryT<S>& /*g*/, const S* /*q*/, const Frames<S>& /*fr*/, const S* /*v*/, double t,
+             S* out) const { out[row] = S(law.derivative(2, t)); }
 
   /// dPhi/dp_k, added to out[row].
-  void addPhi_p(const Geometry& g, int k, double* out) const { out[row] -= g.offset_p(index, k); }
+  void addPhi_p(const Geometry& g, const double* /*q*/, const Frames<double>& /*fr*/, int k, double* out) const { out[row] -= g.offset_p(index, k); }
 
   /// Phi_q dq/dp + Phi_p for all ns parameters (row-major), its row overwritten.
-  void sensitivityResidual(const Geometry& g, int ns, const double* dq, double* out) const {
+  void sensitivityResidual(const Geometry& g, const double* /*q*/, const Frames<double>& /*fr*/, int ns,
+                           const double* dq, double* out) const {
     const auto m = static_cast<size_t>(ns);
     double* o = out + static_cast<size_t>(row) * m;
     for (size_t k = 0; k < m; ++k) {

@@ -12,7 +12,7 @@
 // The parameters enter through e(p) and the attachments s(p).
 #pragma once
 
-#include "mechsynth/multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/constraint_element.hpp"
 
 namespace mechsynth::multibody {
 

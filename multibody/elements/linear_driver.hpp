@@ -11,7 +11,7 @@
 
 namespace mechsynth::multibody {
 
-struct LinearDriverConstraint {
+struct LinearDriverConstraint : ConstraintElement {
   static constexpr int kRows = 1;
   AxisRow along;     ///< the driven joint's bodies and attachments
   int prismatic = 0;  ///< the driven joint's number (the geometry's axis)
@@ -19,7 +19,7 @@ struct LinearDriverConstraint {
   double f0 = 0.0;    ///< law(0)
   int row = 0;
 
-  LinearDriverConstraint(const Model& m, const Driver& d, int first_row)
+  LinearDriverConstraint(const Model& m, const Driver& d, int /*index*/, int first_row)
       : along(AxisRow::of(m, m.prismatics()[d.prismatic.u()])),
         prismatic(d.prismatic.value),
         law(d.law),

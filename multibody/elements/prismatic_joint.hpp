@@ -16,9 +16,7 @@
 
 namespace mechsynth::multibody {
 
-struct PrismaticConstraint {
-  /// Its rows: the lock and the across row, or the across row alone for a pin in a slot.
-  static int rowsOf(const PrismaticJoint& j) { return j.turns ? 1 : 2; }
+struct PrismaticConstraint : ConstraintElement {
   AxisRow across;  ///< bodies and attachments
   int index = 0;   ///< its number among the slide joints (the geometry's axis, slide_angle)
   int row = 0;     ///< its first row: the lock row if it locks, else the across row
@@ -40,7 +38,7 @@ struct PrismaticConstraint {
   Vec2<S> normal(const GeometryT<S>& g) const { return AxisRow::perpOf(g.axis[static_cast<size_t>(index)]); }
 
   template <class S>
-  void phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, S* out) const {
+  void phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, double /*t*/, S* out) const {
     if (lock) {
       S turn = S(-g.slide_angle[static_cast<size_t>(index)]);
       if (bj() >= 0) turn += q[3 * bj() + 2];
@@ -58,7 +56,7 @@ struct PrismaticConstraint {
   }
 
   template <class S>
-  void gamma(const GeometryT<S>& g, const S* q, const Frames<S>& fr, const S* v, S* out) const {
+  void gamma(const GeometryT<S>& g, const S* q, const Frames<S>& fr, const S* v, double /*t*/, S* out) const {
     if (lock) out[row] = S(0.0);
     out[acrossRow()] = across.gamma(across.parts(g, normal(g), q, fr), v);
   }
@@ -113,11 +111,32 @@ struct PrismaticConstraint {
     across.addGradient_p(across.parts(g.value, normal(g.value), q, fr), partsP(g, fr, k), lambda[acrossRow()], out);
   }
 
+  /// Why the builder refuses joint s, to follow "prismatic 'name'" (empty: it accepts it).
+  static std::string fault(const Model& m, const PrismaticJoint& s) {
+    const auto& points = m.points();
+    if (!s.at.valid() || s.at.u() >= points.size()) return ": unknown point";
+    if (!bodyFault(m, s.i).empty() || !bodyFault(m, s.j).empty()) return ": unknown body";
+    if (s.i == s.j) return " joins body '" + m.bodies()[s.i.u()].name + "' to itself";
+    if (!carries(m, s.j, s.at))
+      return std::string(": the ") + (s.turns ? "pin's body '" : "slider '") + m.bodies()[s.j.u()].name +
+             "' does not carry point '" + points[s.at.u()].name + "'";
+    if (!s.angle) {
+      if (!s.toward.valid() || s.toward.u() >= points.size()) return ": the axis needs an angle or a second point";
+      if (s.toward == s.at) return ": the axis runs from '" + points[s.at.u()].name + "' toward itself";
+    }
+    return "";
+  }
+
   /// The force across the axis on body j [force unit, world axes], and the torque that locks the rotation.
   Vec2<double> forceOnJ(const Geometry& g, const Frames<double>& fr, const double* lambda) const {
     return lambda[acrossRow()] * rotate(fr, bi(), normal(g.value));
   }
   double torqueOnJ(const double* lambda) const { return lock ? -lambda[row] : 0.0; }
+};
+
+template <>
+struct ElementOf<PrismaticJoint> {
+  using type = PrismaticConstraint;
 };
 
 }  // namespace mechsynth::multibody

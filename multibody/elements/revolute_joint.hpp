@@ -11,23 +11,23 @@
 
 #include <algorithm>
 
-#include "mechsynth/multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/elements/constraint_element.hpp"
 
 namespace mechsynth::multibody {
 
-struct RevoluteConstraint {
+struct RevoluteConstraint : ConstraintElement {
   static constexpr int kRows = 2;
   int bi = -1, bj = -1;  ///< moving bodies (-1: ground)
   int ai = 0, aj = 0;    ///< attachments of P to body i and body j
   int row = 0;           ///< first of its two rows
 
-  RevoluteConstraint(const Model& m, const RevoluteJoint& j, int first_row)
+  RevoluteConstraint(const Model& m, const RevoluteJoint& j, int /*index*/, int first_row)
       : bi(movingBody(j.i)), bj(movingBody(j.j)), ai(m.attachment(j.i, j.at)), aj(m.attachment(j.j, j.at)),
         row(first_row) {}
 
   /// Phi -> out[row], out[row + 1].
   template <class S>
-  void phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, S* out) const {
+  void phi(const GeometryT<S>& g, const S* q, const Frames<S>& f, double /*t*/, S* out) const {
     Vec2<S> d = rotate(f, bi, g.s[static_cast<size_t>(ai)]) - rotate(f, bj, g.s[static_cast<size_t>(aj)]);
     if (bi >= 0) d += Vec2<S>(q[3 * bi], q[3 * bi + 1]);
     if (bj >= 0) d -= Vec2<S>(q[3 * bj], q[3 * bj + 1]);
@@ -37,7 +37,7 @@ struct RevoluteConstraint {
 
   /// f(row, col, value) for each non-zero of Phi_q.
   template <class S, class F>
-  void forEachPhiq(const GeometryT<S>& g, const Frames<S>& fr, F&& f) const {
+  void forEachPhiq(const GeometryT<S>& g, const S* /*q*/, const Frames<S>& fr, F&& f) const {
     const int r = row;
     if (bi >= 0) {
       const Vec2<S> a = rotate(fr, bi, g.s[static_cast<size_t>(ai)]);
@@ -57,7 +57,7 @@ struct RevoluteConstraint {
 
   /// gamma (the acceleration right-hand side) -> out[row], out[row + 1].
   template <class S>
-  void gamma(const GeometryT<S>& g, const Frames<S>& fr, const S* v, S* out) const {
+  void gamma(const GeometryT<S>& g, const S* /*q*/, const Frames<S>& fr, const S* v, double /*t*/, S* out) const {
     Vec2<S> gm(S(0.0), S(0.0));
     if (bi >= 0) gm += v[3 * bi + 2] * v[3 * bi + 2] * rotate(fr, bi, g.s[static_cast<size_t>(ai)]);
     if (bj >= 0) gm -= v[3 * bj + 2] * v[3 * bj + 2] * rotate(fr, bj, g.s[static_cast<size_t>(aj)]);
@@ -67,7 +67,8 @@ struct RevoluteConstraint {
 
   /// f(row, col, value) for d(Phi_q v)/dq: d/dphi of w perp(a) is -w a.
   template <class F>
-  void forEachPhiqV_q(const GeometryT<double>& g, const Frames<double>& fr, const double* v, F&& f) const {
+  void forEachPhiqV_q(const GeometryT<double>& g, const double* /*q*/, const Frames<double>& fr, const double* v,
+                      F&& f) const {
     if (bi >= 0) {
       const Vec2<double> a = rotate(fr, bi, g.s[static_cast<size_t>(ai)]);
       const double w = v[3 * bi + 2];
@@ -85,14 +86,15 @@ struct RevoluteConstraint {
   /// f(row, col, value) for d(Phi_q^T lambda)/dq: the angle row of body i
   /// holds perp(a_i) . l, whose derivative is -a_i . l; body j the opposite.
   template <class F>
-  void forEachPhiqTL_q(const GeometryT<double>& g, const Frames<double>& fr, const double* lambda, F&& f) const {
+  void forEachPhiqTL_q(const GeometryT<double>& g, const double* /*q*/, const Frames<double>& fr, const double* lambda,
+                       F&& f) const {
     const Vec2<double> l(lambda[row], lambda[row + 1]);
     if (bi >= 0) f(3 * bi + 2, 3 * bi + 2, -rotate(fr, bi, g.s[static_cast<size_t>(ai)]).dot(l));
     if (bj >= 0) f(3 * bj + 2, 3 * bj + 2, rotate(fr, bj, g.s[static_cast<size_t>(aj)]).dot(l));
   }
 
   /// dPhi/dp_k through the attachments, added to out[row..].
-  void addPhi_p(const Geometry& g, const Frames<double>& fr, int k, double* out) const {
+  void addPhi_p(const Geometry& g, const double* /*q*/, const Frames<double>& fr, int k, double* out) const {
     const Vec2<double> d = rotatedSp(g, fr, bi, ai, k) - rotatedSp(g, fr, bj, aj, k);
     out[row] += d.x();
     out[row + 1] += d.y();
@@ -100,7 +102,8 @@ struct RevoluteConstraint {
 
   /// Phi_q dq/dp + Phi_p for all ns parameters: dq row-major (nq x ns),
   /// out row-major (nc x ns), its two rows overwritten.
-  void sensitivityResidual(const Geometry& g, const Frames<double>& fr, int ns, const double* dq, double* out) const {
+  void sensitivityResidual(const Geometry& g, const double* /*q*/, const Frames<double>& fr, int ns, const double* dq,
+                           double* out) const {
     const auto m = static_cast<size_t>(ns);
     double* ox = out + static_cast<size_t>(row) * m;
     double* oy = ox + m;
@@ -110,7 +113,8 @@ struct RevoluteConstraint {
   }
 
   /// d(Phi_q v)/dp_k, added to out[row..].
-  void addPhiqV_p(const Geometry& g, const Frames<double>& fr, const double* v, int k, double* out) const {
+  void addPhiqV_p(const Geometry& g, const double* /*q*/, const Frames<double>& fr, const double* v, int k,
+                  double* out) const {
     Vec2<double> d(0.0, 0.0);
     if (bi >= 0) d += v[3 * bi + 2] * perp(rotatedSp(g, fr, bi, ai, k));
     if (bj >= 0) d -= v[3 * bj + 2] * perp(rotatedSp(g, fr, bj, aj, k));
@@ -119,10 +123,23 @@ struct RevoluteConstraint {
   }
 
   /// d(Phi_q^T lambda)/dp_k, added to out (nq).
-  void addPhiqTL_p(const Geometry& g, const Frames<double>& fr, const double* lambda, int k, double* out) const {
+  void addPhiqTL_p(const Geometry& g, const double* /*q*/, const Frames<double>& fr, const double* lambda, int k,
+                   double* out) const {
     const Vec2<double> l(lambda[row], lambda[row + 1]);
     if (bi >= 0) out[3 * bi + 2] += perp(rotatedSp(g, fr, bi, ai, k)).dot(l);
     if (bj >= 0) out[3 * bj + 2] -= perp(rotatedSp(g, fr, bj, aj, k)).dot(l);
+  }
+
+  /// Why the builder refuses joint j, to follow "revolute 'name'" (empty: it accepts it).
+  static std::string fault(const Model& m, const RevoluteJoint& j) {
+    if (!j.at.valid() || j.at.u() >= m.points().size()) return ": unknown point";
+    for (BodyIndex b : {j.i, j.j}) {
+      if (!bodyFault(m, b).empty()) return ": unknown body";
+      if (!carries(m, b, j.at))
+        return ": body '" + m.bodies()[b.u()].name + "' does not carry point '" + m.points()[j.at.u()].name + "'";
+    }
+    if (j.i == j.j) return " joins body '" + m.bodies()[j.i.u()].name + "' to itself";
+    return "";
   }
 
   /// The force the joint applies to body j [force unit, world axes].
@@ -152,6 +169,11 @@ struct RevoluteConstraint {
       oy[k] += sign * dy[k] + ax * dphi[k] + sn * px + c * py;
     }
   }
+};
+
+template <>
+struct ElementOf<RevoluteJoint> {
+  using type = RevoluteConstraint;
 };
 
 }  // namespace mechsynth::multibody

@@ -58,9 +58,11 @@ std::string nearestName(const std::string& name, const std::vector<std::string>&
 namespace linkage_detail {
 
 Model Reader::read() {
-  static const std::vector<std::string> keywords = {"units",  "param",    "point",  "body",    "revolute",
-                                                    "prismatic", "slot", "drive", "spring", "torque", "gravity",
-                                                    "force", "initial", "simulate", "output"};
+  static const std::vector<std::string> keywords = [] {
+    std::vector<std::string> k{"point"};
+    for (const auto& s : statements()) k.emplace_back(s.keyword);
+    return k;
+  }();
   // Pass 1: keywords, names and their places, so that any order works.
   std::vector<std::pair<const Statement*, std::string>> byKind;
   for (const auto& s : statements_) {
@@ -90,9 +92,23 @@ Model Reader::read() {
         }
       }
   };
-  each("units", [&](Cursor& c) { units(c); });
-  each("param", [&](Cursor& c) { param(c); });
-  // Points: parse all, then resolve in file order (dependencies on demand).
+  // The statements in the table's order; points after the parameters: parse
+  // all, then resolve in file order (dependencies on demand).
+  for (const auto& statement : statements()) {
+    each(statement.keyword, [&](Cursor& c) { (this->*statement.read)(c); });
+    if (std::string_view(statement.keyword) == "param") readPoints(byKind);
+  }
+  if (bodies_.empty()) fail({1, 1}, "the file defines no body");
+  try {
+    return b_.build();
+  } catch (const ModelError& e) {
+    SourceLocation at{1, 1};
+    if (auto it = defined_.find(e.subject); it != defined_.end()) at = it->second;
+    fail(at, e.what());
+  }
+}
+
+void Reader::readPoints(const std::vector<std::pair<const Statement*, std::string>>& byKind) {
   for (const auto& [s, k] : byKind)
     if (k == "point") {
       Cursor c(*s, file_);
@@ -105,26 +121,6 @@ Model Reader::read() {
       point_order_.push_back(name.text);
     }
   resolvePointsInOrder();
-  each("body", [&](Cursor& c) { body(c); });
-  each("revolute", [&](Cursor& c) { revolute(c); });
-  each("prismatic", [&](Cursor& c) { prismatic(c); });
-  each("slot", [&](Cursor& c) { slot(c); });
-  each("drive", [&](Cursor& c) { drive(c); });
-  each("spring", [&](Cursor& c) { spring(c); });
-  each("torque", [&](Cursor& c) { torque(c); });
-  each("gravity", [&](Cursor& c) { gravity(c); });
-  each("force", [&](Cursor& c) { force(c); });
-  each("initial", [&](Cursor& c) { initial(c); });
-  each("simulate", [&](Cursor& c) { simulate(c); });
-  each("output", [&](Cursor& c) { output(c); });
-  if (bodies_.empty()) fail({1, 1}, "the file defines no body");
-  try {
-    return b_.build();
-  } catch (const ModelError& e) {
-    SourceLocation at{1, 1};
-    if (auto it = defined_.find(e.subject); it != defined_.end()) at = it->second;
-    fail(at, e.what());
-  }
 }
 
 }  // namespace linkage_detail

@@ -21,6 +21,17 @@ struct Value {
   PointExpr v{0.0, 0.0};
 };
 
+/// The names an expression is written with: the parameters', and points'
+/// coordinates ("P.x") where they share an expression.
+struct ExprNames {
+  const std::vector<std::string>& parameters;
+  const std::vector<std::pair<Expr, std::string>>& points;
+};
+
+/// Every joint's statement, kind by kind, one per line (written beside the
+/// readers in linkage_statements.cpp).
+std::string jointStatements(const Model& m, const ExprNames& names);
+
 class Reader {
  public:
   Reader(std::string_view text, std::string file) : file_(std::move(file)) {
@@ -37,6 +48,14 @@ class Reader {
   }
 
   Model read();
+
+  /// A statement's keyword and its reader, in the order they are read.
+  struct StatementKind {
+    const char* keyword;
+    void (Reader::*read)(Cursor&);
+  };
+  /// Every statement but `point` (parsed first, resolved on demand).
+  static const std::vector<StatementKind>& statements();
 
  private:
   [[noreturn]] void fail(SourceLocation at, const std::string& msg) const { throw LinkageError(file_, at, msg); }
@@ -106,15 +125,19 @@ class Reader {
   /// order, so that a chain of 100,000 points defined by later ones needs no
   /// deeper stack than one point does.
   void resolvePointsInOrder();
+  /// Every `point` statement parsed, then resolved (resolvePointsInOrder).
+  void readPoints(const std::vector<std::pair<const Statement*, std::string>>& byKind);
   BodyIndex body(const Token& t) const;
   void claim(const std::string& kind, const Token& name);
   void declareNames();
 
-  // statements by keyword
+  // statements by keyword (linkage_statements.cpp lists them)
   void units(Cursor& c);
   void param(Cursor& c);
   void body(Cursor& c);
-  void revolute(Cursor& c);
+  /// A joint of kind K (JointKinds) by its keyword.
+  template <class K>
+  void joint(Cursor& c);
   void prismatic(Cursor& c);
   void slot(Cursor& c);
   void slide(Cursor& c, bool turns);  // a prismatic joint, or a pin in a slot

@@ -1,4 +1,5 @@
-// The reader's statements, one function per keyword.
+// The reader's statements, one function per keyword, and their table; each
+// joint kind's statement is read and written here, side by side.
 #include <algorithm>
 #include <cmath>
 
@@ -88,7 +89,8 @@ void Reader::body(Cursor& c) {
   bodies_[name.text] = b_.addBody(name.text, pts, mp);
 }
 
-void Reader::revolute(Cursor& c) {
+template <>
+void Reader::joint<RevoluteJoint>(Cursor& c) {
   const Token& at = c.expectName("the joint's point");
   requirePoint(c, at);
   const Token& bi = c.expectName("a body");
@@ -350,6 +352,53 @@ void Reader::output(Cursor& c) {
     requirePoint(c, t);
     b_.addOutput(resolvePoint(t.text, t.at));
   }
+}
+
+const std::vector<Reader::StatementKind>& Reader::statements() {
+  static const std::vector<StatementKind> table = {
+      {"units", &Reader::units},
+      {"param", &Reader::param},
+      {"body", &Reader::body},
+      {"revolute", &Reader::joint<RevoluteJoint>},
+      {"prismatic", &Reader::prismatic},
+      {"slot", &Reader::slot},
+      {"drive", &Reader::drive},
+      {"spring", &Reader::spring},
+      {"torque", &Reader::torque},
+      {"gravity", &Reader::gravity},
+      {"force", &Reader::force},
+      {"initial", &Reader::initial},
+      {"simulate", &Reader::simulate},
+      {"output", &Reader::output}};
+  return table;
+}
+
+namespace {
+
+// Each joint kind's statement, as its reader above reads it.
+std::string jointStatement(const Model& m, const RevoluteJoint& j, const ExprNames&) {
+  // a joint is named by its point
+  const auto& bodies = m.bodies();
+  return "revolute " + m.points()[j.at.u()].name + ' ' + bodies[j.i.u()].name + ' ' + bodies[j.j.u()].name;
+}
+
+std::string jointStatement(const Model& m, const PrismaticJoint& j, const ExprNames& names) {
+  const auto& bodies = m.bodies();
+  std::string s = std::string(j.kind()) + ' ' + m.points()[j.at.u()].name + ' ' + bodies[j.i.u()].name + ' ' +
+                  bodies[j.j.u()].name;
+  if (j.angle) s += " angle " + j.angle->toString(names.parameters, names.points);
+  else s += " toward " + m.points()[j.toward.u()].name;
+  return s;
+}
+
+}  // namespace
+
+std::string jointStatements(const Model& m, const ExprNames& names) {
+  std::string out;
+  JointKinds::forEach([&](auto kind) {
+    for (const auto& j : m.joints<typename decltype(kind)::type>()) out += jointStatement(m, j, names) + '\n';
+  });
+  return out;
 }
 
 }  // namespace mechsynth::multibody::linkage_detail

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "mechsynth/multibody/format/linkage_format.hpp"
+#include "mechsynth/multibody/format/linkage_reader.hpp"
 
 namespace mechsynth::multibody {
 
@@ -84,17 +85,7 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
     }
     os << '\n';
   }
-  for (const auto& j : m.joints()) {
-    // a joint is named by its point
-    os << "revolute " << m.points()[j.at.u()].name << ' ' << bodies[j.i.u()].name << ' ' << bodies[j.j.u()].name
-       << '\n';
-  }
-  for (const auto& j : m.prismatics()) {
-    os << j.kind() << ' ' << m.points()[j.at.u()].name << ' ' << bodies[j.i.u()].name << ' ' << bodies[j.j.u()].name;
-    if (j.angle) os << " angle " << j.angle->toString(names, named);
-    else os << " toward " << m.points()[j.toward.u()].name;
-    os << '\n';
-  }
+  os << linkage_detail::jointStatements(m, {names, named});
   for (const auto& d : m.drivers()) {
     if (d.kind == Driver::Kind::BodyAngle)
       os << "drive " << bodies[d.body.u()].name << " angle = ";

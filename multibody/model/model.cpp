@@ -89,7 +89,7 @@ void Model::compileGeometry() {
   for (size_t b = 1; b < bodies_.size(); ++b) roots.insert(roots.end(), {frame_origin_[b].x, frame_origin_[b].y});
   for (const auto& s : springs_)
     if (s.free_length) roots.push_back(*s.free_length);
-  for (const auto& j : prismatics_)
+  for (const auto& j : prismatics())
     if (j.angle) roots.push_back(*j.angle);
   // The physical values, in physicalLayout()'s order.
   const size_t first = roots.size();
@@ -113,22 +113,33 @@ void Model::compileGeometry() {
   geometry_tape_ = ExprTape(roots);
 }
 
+namespace {
+// f(joint) with the joint of kind `kind` (its place in JointKinds) at `index`.
+template <class F>
+void withJoint(const JointKinds::Vectors& joints, int kind, int index, F&& f) {
+  JointKinds::forEach([&](auto k) {
+    using K = typename decltype(k)::type;
+    if (JointKinds::position<K>() == kind) f(std::get<std::vector<K>>(joints)[static_cast<size_t>(index)]);
+  });
+}
+}  // namespace
+
 std::string Model::constraintName(int row) const {
   const RowOwner& o = rowOwner(row);
-  if (o.kind == RowOwner::Kind::Joint)
-    return "revolute '" + joints_[static_cast<size_t>(o.index)].name + "' (" + (o.component ? "y" : "x") + ")";
-  if (o.kind == RowOwner::Kind::Prismatic) {
-    const PrismaticJoint& j = prismatics_[static_cast<size_t>(o.index)];
-    return std::string(j.kind()) + " '" + j.name + "' (" + (o.component || j.turns ? "across the axis" : "rotation") + ")";
-  }
-  return "driver '" + drivers_[static_cast<size_t>(o.index)].name + "'";
+  if (o.kind == RowOwner::kDriver) return "driver '" + drivers_[static_cast<size_t>(o.index)].name + "'";
+  std::string name;
+  withJoint(joints_, o.kind, o.index, [&](const auto& j) {
+    name = std::string(j.kind()) + " '" + j.name + "' (" + j.rowName(o.component) + ")";
+  });
+  return name;
 }
 
 std::string Model::constraintSubject(int row) const {
   const RowOwner& o = rowOwner(row);
-  if (o.kind == RowOwner::Kind::Joint) return "joint:" + joints_[static_cast<size_t>(o.index)].name;
-  if (o.kind == RowOwner::Kind::Prismatic) return "prismatic:" + prismatics_[static_cast<size_t>(o.index)].name;
-  return "driver:" + drivers_[static_cast<size_t>(o.index)].name;
+  if (o.kind == RowOwner::kDriver) return "driver:" + drivers_[static_cast<size_t>(o.index)].name;
+  std::string subject;
+  withJoint(joints_, o.kind, o.index, [&](const auto& j) { subject = std::string(j.kSubject) + ":" + j.name; });
+  return subject;
 }
 
 }  // namespace mechsynth::multibody

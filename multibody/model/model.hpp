@@ -16,6 +16,8 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <type_traits>
 #include <unordered_map>
 #include <vector>
 
@@ -36,9 +38,12 @@ struct Index {
 using ParamIndex = Index<struct ParamTag>;
 using PointIndex = Index<struct PointTag>;
 using BodyIndex = Index<struct BodyTag>;
-using JointIndex = Index<struct JointTag>;
 using DriverIndex = Index<struct DriverTag>;
-using PrismaticIndex = Index<struct PrismaticTag>;
+// A joint's index is typed by its kind (below).
+struct RevoluteJoint;
+struct PrismaticJoint;
+using JointIndex = Index<RevoluteJoint>;
+using PrismaticIndex = Index<PrismaticJoint>;
 
 inline constexpr BodyIndex kGround{0};
 
@@ -81,10 +86,22 @@ struct Body {
   std::optional<MassProperties> mass;
 };
 
+// The joint kinds. Each says what the model's bookkeeping needs of it: its
+// keyword, its constraint rows and their names, and the (body, point) pairs
+// its rows read (ground carries such a point; the body need not list it).
+// Its equations are its element in elements/, its statement is read and
+// written in format/linkage_statements.cpp; JointKinds lists them all.
+
 struct RevoluteJoint {
+  static constexpr const char* kSubject = "joint";  ///< ModelError's "kind:name"
   std::string name;
   PointIndex at;
   BodyIndex i, j;  ///< the two bodies (either may be ground)
+  const char* kind() const { return "revolute"; }
+  int rows() const { return 2; }
+  const char* rowName(int c) const { return c ? "y" : "x"; }
+  template <class F>
+  void forEachEnd(F&& f) const { f(i, at), f(j, at); }
 };
 
 /// Body j slides on body i along an axis fixed in body i, through the point
@@ -99,8 +116,32 @@ struct PrismaticJoint {
   std::optional<Expr> angle;
   PointIndex toward;
   bool turns = false;  ///< a pin in a slot: body j turns about `at` (no rotation lock)
+  static constexpr const char* kSubject = "prismatic";
   const char* kind() const { return turns ? "slot" : "prismatic"; }
+  int rows() const { return turns ? 1 : 2; }  ///< the lock (unless it turns), then across the axis
+  const char* rowName(int c) const { return c || turns ? "across the axis" : "rotation"; }
+  template <class F>
+  void forEachEnd(F&& f) const { f(i, at), f(j, at); }
 };
+
+/// A list of element kinds, visited in its order (their rows come in it).
+template <class... Kinds>
+struct KindList {
+  static constexpr int size = sizeof...(Kinds);
+  /// f(std::type_identity<K>()) for each kind K in order.
+  template <class F>
+  static void forEach(F&& f) { (f(std::type_identity<Kinds>()), ...); }
+  /// The place of kind K in the list.
+  template <class K>
+  static constexpr int position() {
+    int i = 0, found = -1;
+    ((std::is_same_v<K, Kinds> ? (found = i, ++i) : ++i), ...);
+    return found;
+  }
+  using Vectors = std::tuple<std::vector<Kinds>...>;  ///< one array per kind
+};
+
+using JointKinds = KindList<RevoluteJoint, PrismaticJoint>;
 
 /// Prescribed motion f(t) [rad]; a driver imposes angle(t) = angle(0) + f(t) - f(0).
 struct MotionLaw {
@@ -216,8 +257,11 @@ class Model {
   const std::vector<Parameter>& parameters() const { return parameters_; }
   const std::vector<Point>& points() const { return points_; }
   const std::vector<Body>& bodies() const { return bodies_; }  ///< bodies()[0] is ground
-  const std::vector<RevoluteJoint>& joints() const { return joints_; }
-  const std::vector<PrismaticJoint>& prismatics() const { return prismatics_; }
+  /// The joints of kind K (JointKinds), in the order they were added.
+  template <class K>
+  const std::vector<K>& joints() const { return std::get<std::vector<K>>(joints_); }
+  const std::vector<RevoluteJoint>& joints() const { return joints<RevoluteJoint>(); }
+  const std::vector<PrismaticJoint>& prismatics() const { return joints<PrismaticJoint>(); }
   const std::vector<Driver>& drivers() const { return drivers_; }
   const std::vector<SpringDamper>& springs() const { return springs_; }
   const std::vector<Torque>& torques() const { return torques_; }
@@ -263,14 +307,16 @@ class Model {
   int attachment(BodyIndex b, PointIndex p) const;  ///< index in attachments(), -1 if none
   /// The first constraint row of a joint or a driver (each element's rows
   /// are consecutive; the row counts are the elements' own, see elements/).
-  int jointRow(JointIndex j) const { return joint_row_.at(j.u()); }
+  template <class K>
+  int jointRow(Index<K> j) const { return joint_row_[JointKinds::position<K>()].at(j.u()); }
   int driverRow(DriverIndex d) const { return driver_row_.at(d.u()); }
-  int prismaticRow(PrismaticIndex k) const { return prismatic_row_.at(k.u()); }
+  int prismaticRow(PrismaticIndex k) const { return jointRow(k); }
   /// The element that owns constraint row r.
   struct RowOwner {
-    enum class Kind { Joint, Prismatic, Driver } kind = Kind::Joint;
-    int index = 0;      ///< its index among the revolute joints, prismatic joints or drivers
-    int component = 0;  ///< which of its rows (a revolute's x = 0, y = 1; a prismatic's lock = 0, across = 1; a slot's across = 0)
+    static constexpr int kDriver = JointKinds::size;
+    int kind = 0;       ///< its kind's place in JointKinds, or kDriver
+    int index = 0;      ///< its index among the joints of its kind, or the drivers
+    int component = 0;  ///< which of its rows (the kind's rowName)
   };
   const RowOwner& rowOwner(int row) const { return row_owner_.at(static_cast<size_t>(row)); }
   /// Rows that depend on the others and hold along every motion (a
@@ -292,8 +338,7 @@ class Model {
   std::vector<Parameter> parameters_;
   std::vector<Point> points_;
   std::vector<Body> bodies_;
-  std::vector<RevoluteJoint> joints_;
-  std::vector<PrismaticJoint> prismatics_;
+  JointKinds::Vectors joints_;
   std::vector<Driver> drivers_;
   std::vector<SpringDamper> springs_;
   std::vector<Torque> torques_;
@@ -308,7 +353,7 @@ class Model {
   Analysis analysis_ = Analysis::Kinematic;
   int dof_ = 0;
   double length_scale_ = 1.0;
-  std::vector<int> joint_row_, prismatic_row_, driver_row_;
+  std::vector<int> joint_row_[JointKinds::size], driver_row_;  // each element's first row
   std::vector<RowOwner> row_owner_;
   std::vector<int> redundant_rows_;
   std::vector<Attachment> attachments_;

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "mechsynth/multibody/elements/body_frames.hpp"
+#include "mechsynth/multibody/model/geometry.hpp"
 #include "mechsynth/multibody/format/linkage_format.hpp"
 #include "multibody/random_linkages.hpp"
 
@@ -56,6 +57,98 @@ inline Eigen::VectorXd randomVector(Eigen::Index n, std::mt19937_64& rng) {
   for (auto& x : v) x = u(rng);
   return v;
 }
+
+/// The worst relative error of an element's blocks at a random (q, v,
+/// lambda) and time t against central differences: Phi_q, (Phi_q v)_q,
+/// Phi_t, gamma, (Phi_q^T lambda)_q, the parameter derivatives through the
+/// geometry and the batched sensitivity residual.
+template <class E>
+double elementWorstError(const multibody::Model& m, const E& e, std::mt19937_64& rng, double t) {
+  using namespace multibody;
+  const int nq = m.nq(), nc = m.nc(), np = m.np();
+  std::vector<int> all(static_cast<size_t>(np));
+  for (int k = 0; k < np; ++k) all[static_cast<size_t>(k)] = k;
+  const std::vector<double> p = m.nominal();
+  const Eigen::VectorXd p0 = Eigen::Map<const Eigen::VectorXd>(p.data(), np);
+  const Geometry geo = computeGeometry(m, p, all);
+  const Eigen::VectorXd q = randomState(m, rng, m.lengthScale()), v = randomVector(nq, rng),
+                        lambda = randomVector(nc, rng);
+  const Frames<double> fr = framesOf(q);
+  auto phiAt = [&](const GeometryT<double>& g, const Eigen::VectorXd& qq) {
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(nc);
+    e.phi(g, qq.data(), framesOf(qq), t, out.data());
+    return out;
+  };
+  auto phiQ = [&](const GeometryT<double>& g, const Eigen::VectorXd& qq) {
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(nc, nq);
+    e.forEachPhiq(g, qq.data(), framesOf(qq), [&](int r, int c, double x) { J(r, c) += x; });
+    return J;
+  };
+  auto geometryAt = [&](const Eigen::VectorXd& pp) {
+    return computeGeometry(m, std::vector<double>(pp.data(), pp.data() + np), {}).value;
+  };
+  const double hq = 1e-6, hp = 1e-6 * m.lengthScale();
+  double worst = 0.0;
+  const Eigen::MatrixXd Phi_q = phiQ(geo.value, q);
+  worst = std::max(worst, relativeError(Phi_q, centralJacobian([&](const Eigen::VectorXd& x) {
+                                                return phiAt(geo.value, x);
+                                              }, q, nc, hq)));
+  Eigen::MatrixXd PhiqV_q = Eigen::MatrixXd::Zero(nc, nq);
+  e.forEachPhiqV_q(geo.value, q.data(), fr, v.data(), [&](int r, int c, double x) { PhiqV_q(r, c) += x; });
+  const Eigen::MatrixXd fdV = centralJacobian(
+      [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(phiQ(geo.value, x) * v); }, q, nc, hq);
+  worst = std::max(worst, relativeError(PhiqV_q, fdV));
+  // gamma = -(Phi_q v)_q v - Phi_tt, and Phi_t, both against differences in t
+  const double ht = 1e-4;
+  auto phiAtT = [&](double tt) {
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(nc);
+    e.phi(geo.value, q.data(), fr, tt, out.data());
+    return out;
+  };
+  auto phiTAt = [&](double tt) {
+    Eigen::VectorXd out = Eigen::VectorXd::Zero(nc);
+    e.phiT(tt, out.data());
+    return out;
+  };
+  worst = std::max(worst, relativeError(phiTAt(t), (phiAtT(t + ht) - phiAtT(t - ht)) / (2 * ht)));
+  const Eigen::VectorXd phiTT = (phiTAt(t + ht) - phiTAt(t - ht)) / (2 * ht);
+  Eigen::VectorXd gamma = Eigen::VectorXd::Zero(nc);
+  e.gamma(geo.value, q.data(), fr, v.data(), t, gamma.data());
+  worst = std::max(worst, relativeError(gamma, -fdV * v - phiTT));
+  Eigen::MatrixXd PhiqTL_q = Eigen::MatrixXd::Zero(nq, nq);
+  e.forEachPhiqTL_q(geo.value, q.data(), fr, lambda.data(), [&](int r, int c, double x) { PhiqTL_q(r, c) += x; });
+  worst = std::max(worst, relativeError(PhiqTL_q, centralJacobian([&](const Eigen::VectorXd& x) {
+                                                return Eigen::VectorXd(phiQ(geo.value, x).transpose() * lambda);
+                                              }, q, nq, hq)));
+  Eigen::MatrixXd Phi_p = Eigen::MatrixXd::Zero(nc, np), PhiqV_p = Phi_p, PhiqTL_p = Eigen::MatrixXd::Zero(nq, np);
+  for (int j = 0; j < np; ++j) {
+    e.addPhi_p(geo, q.data(), fr, j, Phi_p.col(j).data());
+    e.addPhiqV_p(geo, q.data(), fr, v.data(), j, PhiqV_p.col(j).data());
+    e.addPhiqTL_p(geo, q.data(), fr, lambda.data(), j, PhiqTL_p.col(j).data());
+  }
+  worst = std::max(worst, relativeError(Phi_p, centralJacobian([&](const Eigen::VectorXd& pp) {
+                                                return phiAt(geometryAt(pp), q);
+                                              }, p0, nc, hp)));
+  worst = std::max(worst, relativeError(PhiqV_p, centralJacobian([&](const Eigen::VectorXd& pp) {
+                                                return Eigen::VectorXd(phiQ(geometryAt(pp), q) * v);
+                                              }, p0, nc, hp)));
+  worst = std::max(worst, relativeError(PhiqTL_p, centralJacobian([&](const Eigen::VectorXd& pp) {
+                                                return Eigen::VectorXd(phiQ(geometryAt(pp), q).transpose() * lambda);
+                                              }, p0, nq, hp)));
+  const Eigen::MatrixXd dq = Eigen::MatrixXd::Random(nq, np);
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const RowMajor dqr = dq;
+  RowMajor res = RowMajor::Zero(nc, np);
+  e.sensitivityResidual(geo, q.data(), fr, np, dqr.data(), res.data());
+  const Eigen::MatrixXd expect = Phi_q * dq + Phi_p;
+  int rows = 0;
+  if constexpr (requires { e.rows(); }) rows = e.rows();
+  else rows = E::kRows;
+  for (int r = e.row; r < e.row + rows; ++r) worst = std::max(worst, relativeError(res.row(r), expect.row(r)));
+  CHECK(Phi_q.cwiseAbs().sum() > 0.5);  // not vacuous
+  return worst;
+}
+
 
 /// Random linkages of every family (each drawn until one builds), several seeds.
 inline std::vector<multibody::Model> randomModels(int per_family, std::uint64_t seed) {
