@@ -8,6 +8,7 @@ add_executable(mechsynth_tests
   multibody/elements/test_gravity_and_torque.cpp
   multibody/elements/test_prismatic_joint.cpp
   multibody/elements/test_point_force.cpp
+  multibody/elements/test_gear_pair.cpp
   multibody/dae/test_prescribed.cpp
   multibody/dae/test_rank.cpp
   multibody/format/test_linkage_format.cpp

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mechsynth/multibody/elements/angle_driver.hpp"
+#include "mechsynth/multibody/elements/gear_pair.hpp"
 #include "mechsynth/multibody/elements/linear_driver.hpp"
 #include "mechsynth/multibody/elements/prismatic_joint.hpp"
 #include "mechsynth/multibody/elements/revolute_joint.hpp"
@@ -30,8 +31,8 @@ namespace mechsynth::multibody {
 /// JointKinds) and the drivers'. Sums over elements (a column of Phi_q^T mu)
 /// run in this order, so a new kind goes before the linear drivers, where it
 /// leaves every existing model's results as they are.
-using ConstraintElements =
-    std::tuple<RevoluteConstraint, AngleDriverConstraint, PrismaticConstraint, LinearDriverConstraint>;
+using ConstraintElements = std::tuple<RevoluteConstraint, AngleDriverConstraint, PrismaticConstraint, GearConstraint,
+                                      LinearDriverConstraint>;
 
 class Constraints {
  public:

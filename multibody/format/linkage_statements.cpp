@@ -2,6 +2,7 @@
 // joint kind's statement is read and written here, side by side.
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "mechsynth/multibody/format/linkage_reader.hpp"
 
@@ -112,6 +113,26 @@ void Reader::joint<RevoluteJoint>(Cursor& c) {
   for (int k = 2; joints_.count(name); ++k) name = at.text + "_" + std::to_string(k);
   joints_[name] = b_.addRevolute(name, p, i, j);
   defined_["joint:" + name] = at.at;
+}
+
+// gear NAME A B ratio R [carrier C]: B turns R times as fast as A, both
+// relative to C (ground unless given).
+template <>
+void Reader::joint<GearPair>(Cursor& c) {
+  const Token& name = c.expectName("a gear name");
+  const Token& a = c.expectName("the first gear's body");
+  const Token& b = c.expectName("the second gear's body");
+  GearPair gear{name.text, body(a), body(b)};
+  const Token& ratio = c.expectName("'ratio'");
+  if (!ratio.isName("ratio")) c.fail(ratio, "expected 'ratio' after the two bodies, found '" + ratio.text + "'");
+  gear.ratio = constantExpression(c, "the gear ratio");
+  if (c.peek().isName("carrier")) {
+    c.next();
+    gear.carrier = body(c.expectName("the carrier's body"));
+  }
+  c.expectEnd();
+  claim("gear", name);
+  b_.addJoint(std::move(gear));
 }
 
 void Reader::prismatic(Cursor& c) { slide(c, false); }
@@ -362,6 +383,7 @@ const std::vector<Reader::StatementKind>& Reader::statements() {
       {"revolute", &Reader::joint<RevoluteJoint>},
       {"prismatic", &Reader::prismatic},
       {"slot", &Reader::slot},
+      {"gear", &Reader::joint<GearPair>},
       {"drive", &Reader::drive},
       {"spring", &Reader::spring},
       {"torque", &Reader::torque},
@@ -389,6 +411,15 @@ std::string jointStatement(const Model& m, const PrismaticJoint& j, const ExprNa
   if (j.angle) s += " angle " + j.angle->toString(names.parameters, names.points);
   else s += " toward " + m.points()[j.toward.u()].name;
   return s;
+}
+
+std::string jointStatement(const Model& m, const GearPair& g, const ExprNames&) {
+  const auto& bodies = m.bodies();
+  std::ostringstream os;
+  os.precision(17);
+  os << "gear " << g.name << ' ' << bodies[g.a.u()].name << ' ' << bodies[g.b.u()].name << " ratio " << g.ratio;
+  if (g.carrier.value != 0) os << " carrier " << bodies[g.carrier.u()].name;
+  return os.str();
 }
 
 }  // namespace

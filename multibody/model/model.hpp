@@ -42,8 +42,10 @@ using DriverIndex = Index<struct DriverTag>;
 // A joint's index is typed by its kind (below).
 struct RevoluteJoint;
 struct PrismaticJoint;
+struct GearPair;
 using JointIndex = Index<RevoluteJoint>;
 using PrismaticIndex = Index<PrismaticJoint>;
+using GearIndex = Index<GearPair>;
 
 inline constexpr BodyIndex kGround{0};
 
@@ -124,6 +126,22 @@ struct PrismaticJoint {
   void forEachEnd(F&& f) const { f(i, at), f(j, at); }
 };
 
+/// Body b turns `ratio` times as fast as body a, both relative to the
+/// carrier: gears in mesh (a negative ratio for external teeth), a belt or a
+/// chain (a positive one). One row on the three angles; it joins no points.
+struct GearPair {
+  static constexpr const char* kSubject = "gear";
+  std::string name;
+  BodyIndex a, b;
+  BodyIndex carrier = BodyIndex(0);  ///< ground, or the arm both gears turn on
+  double ratio = -1.0;               ///< (omega_b - omega_c) / (omega_a - omega_c)
+  const char* kind() const { return "gear"; }
+  int rows() const { return 1; }
+  const char* rowName(int) const { return "angles"; }
+  template <class F>
+  void forEachEnd(F&&) const {}
+};
+
 /// A list of element kinds, visited in its order (their rows come in it).
 template <class... Kinds>
 struct KindList {
@@ -141,7 +159,7 @@ struct KindList {
   using Vectors = std::tuple<std::vector<Kinds>...>;  ///< one array per kind
 };
 
-using JointKinds = KindList<RevoluteJoint, PrismaticJoint>;
+using JointKinds = KindList<RevoluteJoint, PrismaticJoint, GearPair>;
 
 /// Prescribed motion f(t) [rad]; a driver imposes angle(t) = angle(0) + f(t) - f(0).
 struct MotionLaw {

@@ -17,6 +17,7 @@ const char* familyName(LinkageFamily f) {
     case LinkageFamily::SwingingFourBar: return "four-bar under gravity";
     case LinkageFamily::DoublePendulum: return "double pendulum";
     case LinkageFamily::SlottedLever: return "slotted lever";
+    case LinkageFamily::GearedFiveBar: return "geared five-bar";
   }
   return "?";
 }
@@ -252,6 +253,30 @@ std::string randomLinkage(LinkageFamily family, std::uint64_t seed) {
       const double axis = angleDeg(A - O2);
       w.line(w.coin(0.5) ? std::string("slot A lever crank toward O2")
                          : "slot A lever crank angle " + (w.degrees() ? num(axis) : num(axis * kPi / 180)));
+      crankDrive(w);
+      w.line("output P");
+      break;
+    }
+    case LinkageFamily::GearedFiveBar: {
+      // Two cranks on ground pivots 55-70 apart, coupled by a gear pair, and
+      // two links meeting at P; the links' lengths keep every crank angle
+      // assembled (|AB| within 36 of the pivots' distance, the links' sum
+      // above it and their difference below).
+      const Vec A = crankPin(w, 15, 12, 18);
+      w.groundPoint("O2", w.at("O1") + polar(w.uniform(55, 70), w.uniform(-20, 20)));
+      const double r2 = w.uniform(12, 18), th2 = w.uniform(0, 360);
+      const Vec B = w.at("O2") + polar(r2, th2);
+      w.point("B", "O2 + polar(" + w.length(r2) + ", " + w.angle(th2) + ")", B);
+      const double l3 = w.uniform(60, 72), l4 = l3 + w.uniform(-6, 6), side = w.sign();
+      const Vec d = B - A;
+      const double L = norm(d), x = (l3 * l3 - l4 * l4 + L * L) / (2 * L), y = std::sqrt(l3 * l3 - x * x);
+      const Vec u{d.x / L, d.y / L}, P{A.x + x * u.x - side * y * u.y, A.y + x * u.y + side * y * u.x};
+      w.point("P", "intersect(A, " + w.length(l3) + ", B, " + w.length(l4) + ", " + num(side) + ")", P);
+      w.line("body crank O1 A\nbody crank2 O2 B\nbody link3 A P\nbody link4 B P");
+      w.line("revolute O1 ground crank\nrevolute O2 ground crank2\nrevolute A crank link3\nrevolute B crank2 link4");
+      w.line("revolute P link3 link4");
+      const double ratios[] = {-1.0, -2.0, -0.5, 1.5, -1.25};
+      w.line("gear mesh crank crank2 ratio " + num(ratios[static_cast<int>(w.uniform(0, 4.999))]));
       crankDrive(w);
       w.line("output P");
       break;
