@@ -20,7 +20,8 @@ foreach(dir common multibody surrogate synth)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mechsynth/${dir}
           FILES_MATCHING PATTERN "*.hpp"
           PATTERN "dense_linear_solver.hpp" EXCLUDE PATTERN "fast_nvector.hpp" EXCLUDE PATTERN "fresh_newton.hpp" EXCLUDE
-          PATTERN "idas_session.hpp" EXCLUDE PATTERN "singularity_monitor.hpp" EXCLUDE)
+          PATTERN "idas_session.hpp" EXCLUDE PATTERN "singularity_monitor.hpp" EXCLUDE
+          PATTERN "simulator_impl.hpp" EXCLUDE)
 endforeach()
 install(EXPORT mechsynthTargets NAMESPACE mechsynth:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mechsynth)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/mechsynthConfig.cmake.in

@@ -21,6 +21,8 @@ add_library(multibody_core
   dae/fold.cpp
   dae/prescribed.cpp
   dae/equations.cpp
+  dae/equations_damped.cpp
+  dae/equations_initial.cpp
   builder/model_builder.cpp
   format/linkage_lexer.cpp
   format/linkage_parser.cpp
@@ -45,7 +47,11 @@ add_library(multibody
   integrator/idas_session.cpp
   integrator/singularity_monitor.cpp
   integrator/output_sampler.cpp
+  # the run loop in the batch of what it calls every step (history,
+  # sampler, monitor), so that those calls inline: 5 % of a run apart
+  integrator/simulator_run.cpp
   integrator/simulator.cpp
+  integrator/simulator_setup.cpp
   analysis/derivative_check.cpp
   analysis/inverse_dynamics.cpp
   analysis/energy.cpp

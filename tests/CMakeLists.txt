@@ -57,6 +57,7 @@ add_executable(mechsynth_tests
   synth/synthesis/test_training.cpp
   apps/test_hostile_inputs.cpp
   apps/test_simulate_cli.cpp
+  apps/test_train_cli.cpp
   apps/test_synth_cli.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,7 +5,7 @@
 # SUNDIALS types are internal to multibody and listed here as such.
 set(internal multibody/integrator/dense_linear_solver.hpp multibody/integrator/fast_nvector.hpp
     multibody/integrator/fresh_newton.hpp multibody/integrator/idas_session.hpp
-    multibody/integrator/singularity_monitor.hpp)
+    multibody/integrator/singularity_monitor.hpp multibody/integrator/simulator_impl.hpp)
 file(GLOB_RECURSE headers RELATIVE ${SOURCE_DIR} ${SOURCE_DIR}/common/*.hpp ${SOURCE_DIR}/multibody/*.hpp
      ${SOURCE_DIR}/surrogate/*.hpp ${SOURCE_DIR}/synth/*.hpp)
 list(REMOVE_ITEM headers ${internal})

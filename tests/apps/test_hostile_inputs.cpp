@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include "mechsynth/common/checksum.hpp"
 #include "mechsynth/common/folder_lock.hpp"
+#include "cli_runs.hpp"
 #include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
@@ -37,34 +38,19 @@ constexpr bool kSanitized = false;
 constexpr bool kSanitized = false;
 #endif
 
-const std::string kBin = MECHSYNTH_BINARY;
-const std::string kExamples = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/";
+using mechsynth::testing::kBin;
+using mechsynth::testing::kExamples;
+using mechsynth::testing::slurp;
+using Run = mechsynth::testing::CliRun;
 
 fs::path scratch() {
   return mechsynth::testing::scratchFolder("mechsynth_hostile");
 }
 
-struct Run {
-  int code;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The command under the caps: a limit hit is a signal (SIGKILL/SIGXCPU) or a
 // bad_alloc, so the code is not 2 and the case fails.
 Run run(const std::string& args) {
-  const std::string limits = kSanitized ? "ulimit -t 50; " : "ulimit -v 1048576; ulimit -t 10; ";
-  const fs::path out = scratch() / "stdout.txt", err = scratch() / "stderr.txt";
-  const std::string inner = limits + "exec " + kBin + " " + args + " >" + out.string() + " 2>" + err.string();
-  const std::string cmd = "bash -c '" + inner + "'";
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(out), slurp(err)};
+  return mechsynth::testing::runMechsynth(args, scratch(), kSanitized ? "ulimit -t 50; " : "ulimit -v 1048576; ulimit -t 10; ");
 }
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }

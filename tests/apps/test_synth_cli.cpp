@@ -17,6 +17,7 @@
 
 #include "mechsynth/multibody/format/linkage_format.hpp"
 #include "mechsynth/multibody/integrator/simulator.hpp"
+#include "cli_runs.hpp"
 #include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
@@ -24,7 +25,7 @@ using namespace mechsynth;
 
 namespace {
 
-const std::string kBin = MECHSYNTH_BINARY;
+using testing::kBin;
 const std::string kModel = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/fourbar_paper.linkage";
 const std::string kNet = std::string(MECHSYNTH_SOURCE_DIR) + "/examples/networks/lambda0.3.msnet";
 
@@ -32,24 +33,10 @@ fs::path dir() {
   return mechsynth::testing::scratchFolder("mechsynth_synth_cli");
 }
 
-struct Run {
-  int code;
-  std::string out, err;
-};
+using Run = testing::CliRun;
+using testing::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-Run synth(const std::string& args) {
-  const std::string cmd = kBin + " synth " + kModel + " " + args + " >" + (dir() / "out.txt").string() + " 2>" +
-                          (dir() / "err.txt").string();
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir() / "out.txt"), slurp(dir() / "err.txt")};
-}
+Run synth(const std::string& args) { return testing::runMechsynth("synth " + kModel + " " + args, dir()); }
 
 // The dense target of a set off the grid, and its parameters.
 const std::vector<double> kTruth{62.5, 113.0, 271.0, 126.0, 214.0, 37.0};
