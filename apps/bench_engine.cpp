@@ -60,6 +60,32 @@ double medianMicros(int cases, int repeats, F&& f) {
   return benchMedian(per);
 }
 
+// The engine's worst errors against the closed form over the sets: the
+// positions [mm] (and their median over the sets) and the sensitivities
+// (relative to the rms of the closed form's Jacobian).
+struct EngineErrors {
+  double position = 0.0, median_position = 0.0, sensitivity = 0.0;
+};
+EngineErrors engineErrors(multibody::Simulator& sim, const synth::FourBarClosedForm& cf,
+                          const std::vector<std::array<double, 6>>& sets) {
+  multibody::SimulationResult r;
+  Eigen::MatrixXd E, J;
+  EngineErrors out;
+  std::vector<double> perSet;  // each set's largest error [mm]
+  for (const auto& p : sets) {
+    sim.run(p, r);
+    if (!r.summary.ok() || !cf.trajectoryJacobian(p, E, J)) continue;
+    perSet.push_back((r.points - E).cwiseAbs().maxCoeff());
+    out.position = std::max(out.position, perSet.back());
+    const double rmsJ = J.norm() / std::sqrt(static_cast<double>(J.size()));
+    for (size_t k = 0; k < r.dpoints.size(); ++k)
+      for (Eigen::Index s = 0; s < r.dpoints[k].rows(); ++s)
+        for (int x = 0; x < 2; ++x) out.sensitivity = std::max(out.sensitivity, std::abs(r.dpoints[k](s, x) - J(2 * s + x, k)) / rmsJ);
+  }
+  out.median_position = perSet.empty() ? 0.0 : benchMedian(perSet);
+  return out;
+}
+
 int runEngineBench(const EngineBenchOptions& o) {
   using namespace mechsynth::multibody;
   const int core = pinToCore(o.cpu);
@@ -116,19 +142,7 @@ int runEngineBench(const EngineBenchOptions& o) {
   });
   // What the time bought: the worst error over the sets against the closed
   // form (untimed), in the units of the engine's accuracy targets (1e-6 mm, 1e-6 of |J|).
-  double errE = 0.0, errJ = 0.0;
-  std::vector<double> perSet;  // each set's largest error [mm]
-  for (int c = 0; c < o.cases; ++c) {
-    const auto& p = sets[static_cast<size_t>(c)];
-    withSens.run(p, r);
-    if (!r.summary.ok() || !cf.trajectoryJacobian(p, E, J)) continue;
-    perSet.push_back((r.points - E).cwiseAbs().maxCoeff());
-    errE = std::max(errE, perSet.back());
-    const double rmsJ = J.norm() / std::sqrt(static_cast<double>(J.size()));
-    for (size_t k = 0; k < r.dpoints.size(); ++k)
-      for (Eigen::Index s = 0; s < r.dpoints[k].rows(); ++s)
-        for (int x = 0; x < 2; ++x) errJ = std::max(errJ, std::abs(r.dpoints[k](s, x) - J(2 * s + x, k)) / rmsJ);
-  }
+  const EngineErrors err = engineErrors(withSens, cf, sets);
   std::printf("reference four-bar, %d random non-singular sets, best of %d, median, one core (%s%d), rtol = %g, atol = rtol x model size\n",
               o.cases, o.repeats, core >= 0 ? "cpu " : "not pinned, ", core >= 0 ? core : sched_getcpu(), o.tol);
   std::printf("  IDAS trajectory              %9.1f us  (%.1f steps)\n", nosens,
@@ -139,12 +153,12 @@ int runEngineBench(const EngineBenchOptions& o) {
   std::printf("  closed form trajectory       %9.2f us  (ratio IDAS / closed form %.0f)\n", cfPlain, nosens / cfPlain);
   std::printf("  closed form + Jacobian       %9.2f us  (ratio %.0f)\n", cfJac, sens / cfJac);
   std::printf("  runs that did not complete   %ld\n", failures);
-  std::printf("  worst |E - closed form|      %9.2e mm (target 1e-6; median over the sets %.2e)\n", errE,
-              perSet.empty() ? 0.0 : benchMedian(perSet));
-  std::printf("  worst sensitivity error      %9.2e of rms |J| (target 1e-6)\n", errJ);
+  std::printf("  worst |E - closed form|      %9.2e mm (target 1e-6; median over the sets %.2e)\n", err.position,
+              err.median_position);
+  std::printf("  worst sensitivity error      %9.2e of rms |J| (target 1e-6)\n", err.sensitivity);
   std::printf("bench engine: nosens_us=%.1f sens_us=%.1f closed_form_us=%.2f closed_form_jac_us=%.2f err_mm=%.2e "
               "sens_rel_err=%.2e\n",
-              nosens, sens, cfPlain, cfJac, errE, errJ);
+              nosens, sens, cfPlain, cfJac, err.position, err.sensitivity);
   return failures == 0 ? 0 : 3;
 }
 

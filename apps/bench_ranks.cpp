@@ -51,6 +51,50 @@ double gatherSeconds(const common::Ranks& ranks, size_t bytes, int repeats) {
   return *std::max_element(each.begin(), each.end());
 }
 
+// What a training step's gather costs: one rank's part [bytes], one
+// rank's compute per sample [s], and the allgather's latency alpha [s] and
+// bandwidth beta [bytes/s]; comm(N) for N ranks, by allgather or by a
+// fixed-order tree sum.
+struct GatherCost {
+  double record, per_sample, alpha, beta;
+  double comm(double ranksN, double a, double b, bool tree) const {
+    const double lg = std::ceil(std::log2(ranksN));
+    return tree ? 2 * a * lg + 2 * record / b : a * lg + (ranksN - 1) * record / b;
+  }
+};
+
+// The estimated efficiency at 8, 64 and 512 ranks, here and on a cluster.
+void printEfficiency(const RanksBenchOptions& o, const GatherCost& g, double inTraining) {
+  const double clusterAlpha = o.cluster_latency_us * 1e-6, clusterBeta = o.cluster_gbps * 1e9;
+  auto efficiency = [&](double ranksN, double batch, double a, double b, bool tree, double scale) {
+    const double stepN = std::ceil(batch / ranksN) * g.per_sample + scale * g.comm(ranksN, a, b, tree);
+    return batch * g.per_sample / (ranksN * stepN);
+  };
+  std::printf("  estimated efficiency, step(N) = ceil(B/N) t_sample + comm(N); (compute alone at N ranks) / step(N):\n");
+  std::printf("    %-60s %8s %8s %8s\n", "", "N = 8", "64", "512");
+  struct Row {
+    std::string what;
+    bool weak, tree, cluster;
+    double scale;
+  };
+  const Row rows[] = {
+      {"batch 64, allgather, this machine's alpha and beta", false, false, false, 1.0},
+      {"batch 64, the same x " + std::to_string(inTraining).substr(0, 4) + " (gather as measured in training)", false, false, false, inTraining},
+      {"batch 64, allgather, cluster network", false, false, true, 1.0},
+      {"batch 64 per rank, allgather, cluster network", true, false, true, 1.0},
+      {"batch 64 per rank, allgather, cluster, x the training ratio", true, false, true, inTraining},
+      {"batch 64 per rank, fixed-order tree sum, cluster", true, true, true, 1.0}};
+  for (const auto& r : rows) {
+    std::printf("    %-60s", r.what.c_str());
+    for (double rn : {8.0, 64.0, 512.0})
+      std::printf(" %7.1f%%", 100 * efficiency(rn, r.weak ? o.batch * rn : o.batch, r.cluster ? clusterAlpha : g.alpha,
+                                              r.cluster ? clusterBeta : g.beta, r.tree, r.scale));
+    std::printf("\n");
+  }
+  std::printf("    (cluster: alpha %.1f us, beta %.0f GB/s assumed; batch 64 at 512 ranks leaves 448 ranks without a "
+              "sample)\n", o.cluster_latency_us, o.cluster_gbps);
+}
+
 int runRanksBench(const RanksBenchOptions& o) {
   using namespace mechsynth::surrogate;
   const common::Ranks& ranks = worldRanks();
@@ -94,41 +138,11 @@ int runRanksBench(const RanksBenchOptions& o) {
   std::printf("  gather, one part  %8.0f bytes per rank per step (a part's counts, then its gradient's floats)\n", record);
   std::printf("  allgather here    8 B: %.1f us (latency alpha); one part: %.1f us; 8 parts: %.1f us -> bandwidth %.2f GB/s\n",
               1e6 * alpha, 1e6 * tRecord, 1e6 * tBig, beta / 1e9);
-  const double clusterAlpha = o.cluster_latency_us * 1e-6, clusterBeta = o.cluster_gbps * 1e9;
-  auto comm = [&](double ranksN, double a, double b, bool tree) {
-    const double lg = std::ceil(std::log2(ranksN));
-    return tree ? 2 * a * lg + 2 * record / b : a * lg + (ranksN - 1) * record / b;
-  };
   // in training the gather takes longer than lined up alone (cold buffers,
   // skew after the line-up): a row scaled by the measured ratio at N ranks
-  const double inTraining = gather / comm(N, alpha, beta, false);
-  auto efficiency = [&](double ranksN, double batch, double a, double b, bool tree, double scale) {
-    const double stepN = std::ceil(batch / ranksN) * perSample + scale * comm(ranksN, a, b, tree);
-    return batch * perSample / (ranksN * stepN);
-  };
-  std::printf("  estimated efficiency, step(N) = ceil(B/N) t_sample + comm(N); (compute alone at N ranks) / step(N):\n");
-  std::printf("    %-60s %8s %8s %8s\n", "", "N = 8", "64", "512");
-  struct Row {
-    std::string what;
-    bool weak, tree, cluster;
-    double scale;
-  };
-  const Row rows[] = {
-      {"batch 64, allgather, this machine's alpha and beta", false, false, false, 1.0},
-      {"batch 64, the same x " + std::to_string(inTraining).substr(0, 4) + " (gather as measured in training)", false, false, false, inTraining},
-      {"batch 64, allgather, cluster network", false, false, true, 1.0},
-      {"batch 64 per rank, allgather, cluster network", true, false, true, 1.0},
-      {"batch 64 per rank, allgather, cluster, x the training ratio", true, false, true, inTraining},
-      {"batch 64 per rank, fixed-order tree sum, cluster", true, true, true, 1.0}};
-  for (const auto& r : rows) {
-    std::printf("    %-60s", r.what.c_str());
-    for (double rn : {8.0, 64.0, 512.0})
-      std::printf(" %7.1f%%", 100 * efficiency(rn, r.weak ? o.batch * rn : o.batch, r.cluster ? clusterAlpha : alpha,
-                                              r.cluster ? clusterBeta : beta, r.tree, r.scale));
-    std::printf("\n");
-  }
-  std::printf("    (cluster: alpha %.1f us, beta %.0f GB/s assumed; batch 64 at 512 ranks leaves 448 ranks without a "
-              "sample)\n", o.cluster_latency_us, o.cluster_gbps);
+  const GatherCost cost{record, perSample, alpha, beta};
+  const double inTraining = gather / cost.comm(N, alpha, beta, false);
+  printEfficiency(o, cost, inTraining);
   std::printf("bench ranks: step_ms=%.3f gather_ms=%.4f gather_share=%.5f wait_share=%.4f part_bytes=%.0f alpha_us=%.2f "
               "beta_gbps=%.3f in_training_ratio=%.2f\n",
               1e3 * step, 1e3 * gather, gather / step, wait / step, record, 1e6 * alpha, beta / 1e9, inTraining);

@@ -335,6 +335,30 @@ void sweepSection(std::ostringstream& md, const CompareJob& job, const multibody
   }
 }
 
+// The networks by median RMSE, the best named, and the paper's claim
+// (lambda 0.3 beats 0 and 0.9) checked where its three networks are here.
+void networksByRmse(std::ostringstream& md, const std::vector<synth::MethodStats>& stats, const std::string& unit) {
+  std::vector<std::pair<double, std::string>> surrogates;
+  for (const auto& s : stats)
+    if (s.label.rfind("surrogate ", 0) == 0) surrogates.emplace_back(s.rmse_median, s.label.substr(10));
+  if (surrogates.size() > 1) {
+    std::sort(surrogates.begin(), surrogates.end());
+    md << "Networks by median RMSE:";
+    for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " " << unit << ")";
+    md << ". Best: **" << surrogates.front().second << "**.";
+    // the paper's claim, where its three networks are here
+    std::map<std::string, double> by;
+    for (const auto& [v, n] : surrogates) by[n] = v;
+    if (by.count("lambda0") && by.count("lambda0.3") && by.count("lambda0.9")) {
+      const bool beats = by["lambda0.3"] < by["lambda0"] && by["lambda0.3"] < by["lambda0.9"];
+      md << " The paper finds lambda = 0.3 best of 0, 0.3 and 0.9: " << (beats ? "**holds** here" : "**does not hold** here")
+         << " (median " << fmt(by["lambda0.3"]) << " " << unit << " against " << fmt(by["lambda0"]) << " " << unit << " at 0 and "
+         << fmt(by["lambda0.9"]) << " " << unit << " at 0.9).";
+    }
+    md << "\n\n";
+  }
+}
+
 std::string runCompare(const CompareJob& job) {
   namespace fs = std::filesystem;
   requireValidSearch(job.opt.solver);
@@ -388,25 +412,7 @@ std::string runCompare(const CompareJob& job) {
      << "; a singular estimate scores the points it "
         "reached plus a penalty per point it did not. Times are per case on one thread ("
      << job.opt.threads << " cases at a time).\n\n";
-  std::vector<std::pair<double, std::string>> surrogates;
-  for (const auto& s : stats)
-    if (s.label.rfind("surrogate ", 0) == 0) surrogates.emplace_back(s.rmse_median, s.label.substr(10));
-  if (surrogates.size() > 1) {
-    std::sort(surrogates.begin(), surrogates.end());
-    md << "Networks by median RMSE:";
-    for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " " << model.lengthUnit() << ")";
-    md << ". Best: **" << surrogates.front().second << "**.";
-    // the paper's claim, where its three networks are here
-    std::map<std::string, double> by;
-    for (const auto& [v, n] : surrogates) by[n] = v;
-    if (by.count("lambda0") && by.count("lambda0.3") && by.count("lambda0.9")) {
-      const bool beats = by["lambda0.3"] < by["lambda0"] && by["lambda0.3"] < by["lambda0.9"];
-      md << " The paper finds lambda = 0.3 best of 0, 0.3 and 0.9: " << (beats ? "**holds** here" : "**does not hold** here")
-         << " (median " << fmt(by["lambda0.3"]) << " " << model.lengthUnit() << " against " << fmt(by["lambda0"]) << " " << model.lengthUnit() << " at 0 and "
-         << fmt(by["lambda0.9"]) << " " << model.lengthUnit() << " at 0.9).";
-    }
-    md << "\n\n";
-  }
+  networksByRmse(md, stats, model.lengthUnit());
   if (!sweep.empty()) sweepSection(md, job, model, sweep, sweepSums);
   md << "![RMSE distribution](rmse_distribution.svg)\n\n";
   for (const auto& f : overlayFiles) md << "![" << f << "](" << f << ")\n";

@@ -75,9 +75,11 @@ void writeSimulationCsv(const std::string& path, const Model& m, const Simulatio
   file.commit();
 }
 
-nlohmann::json simulationJson(const Model& m, std::span<const double> p, const SimulationResult& r) {
+namespace {
+
+// The model as it ran: analysis, redundant rows, units, bodies, joints, parameters at p.
+nlohmann::json modelJson(const Model& m, std::span<const double> p) {
   using nlohmann::json;
-  json j;
   json model;
   model["analysis"] = m.analysis() == Analysis::Kinematic ? "kinematic" : "dynamic";
   model["dof"] = m.dof();
@@ -99,7 +101,15 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
     model["parameters"].push_back(
         {{"name", q.name}, {"value", p[k]}, {"lower", q.lower}, {"upper", q.upper}, {"step", q.step}});
   }
-  j["model"] = model;
+  return model;
+}
+
+}  // namespace
+
+nlohmann::json simulationJson(const Model& m, std::span<const double> p, const SimulationResult& r) {
+  using nlohmann::json;
+  json j;
+  j["model"] = modelJson(m, p);
   const auto& s = r.summary;
   json run{{"termination", terminationName(s.termination())},
            {"reason", stopReasonName(s.reason)},
@@ -185,6 +195,75 @@ void drawPose(SvgCanvas& c, const Model& m, const Geometry& g, const SimulationR
   }
 }
 
+namespace {
+
+// The slide joints at the first sample: a prismatic joint's guide line
+// through the slider's point and the slider as a square; a pin in a slot,
+// the slot as a band along the axis and the pin as a circle in it.
+void drawSlides(SvgCanvas& c, const Model& m, const Geometry& g, const SimulationResult& r) {
+  for (size_t k = 0; k < m.prismatics().size(); ++k) {
+    const auto& j = m.prismatics()[k];
+    const double phi = j.i.value != 0 ? g.value.q0(3 * (j.i.value - 1) + 2) : 0.0;
+    const Vec2<double>& u = g.value.axis[k];
+    const Vec2<double> a(std::cos(phi) * u.x() - std::sin(phi) * u.y(), std::sin(phi) * u.x() + std::cos(phi) * u.y());
+    const Vec2<double> w = world(m, g, r, 0, j.j.value != 0 ? j.j.value : j.i.value, j.at);
+    const double L = 1.5 * m.lengthScale();
+    if (j.turns) {
+      c.polyline({w.x() - L * a.x(), w.x() + L * a.x()}, {w.y() - L * a.y(), w.y() + L * a.y()},
+                 Style{"#999", 7.0, "none", 0.5, ""});
+      c.circle(w.x(), w.y(), 4.0, Style{"#222", 1.2, "#fff", 1.0, ""});
+      continue;
+    }
+    c.polyline({w.x() - L * a.x(), w.x() + L * a.x()}, {w.y() - L * a.y(), w.y() + L * a.y()},
+               Style{"#555", 1.2, "none", 1.0, "6,4"});
+    const double h = 0.06 * m.lengthScale();
+    c.polygon({w.x() - h, w.x() + h, w.x() + h, w.x() - h}, {w.y() - h, w.y() - h, w.y() + h, w.y() + h},
+              Style{"#222", 1.2, "#bbb", 1.0, ""});
+  }
+}
+
+// The springs (dashed lines between their ends) and the point forces
+// (arrows along them, their length showing the direction only).
+void drawForces(SvgCanvas& c, const Model& m, const Geometry& g, const SimulationResult& r, std::span<const double> p) {
+  // a spring-damper as a thin dashed line between its ends
+  for (const auto& sp : m.springs()) {
+    const Vec2<double> a = world(m, g, r, 0, sp.body_a.value, sp.a), b = world(m, g, r, 0, sp.body_b.value, sp.b);
+    c.polyline({a.x(), b.x()}, {a.y(), b.y()}, Style{"#2ca02c", 1.5, "none", 1.0, "3,3"});
+  }
+  // a point force as an arrow along it (its length shows the direction only)
+  for (const auto& f : m.forces()) {
+    const Vec2<double> at = world(m, g, r, 0, f.body.value, f.at);
+    Vec2<double> d(f.value.x.eval<double>(p), f.value.y.eval<double>(p));
+    if (f.in_body_frame) {
+      const double phi = r.q(0, 3 * (f.body.value - 1) + 2);
+      d = Vec2<double>(std::cos(phi) * d.x() - std::sin(phi) * d.y(), std::sin(phi) * d.x() + std::cos(phi) * d.y());
+    }
+    if (!(d.norm() > 0.0)) continue;
+    d *= 0.4 * m.lengthScale() / d.norm();
+    const Vec2<double> tip = at + d, back = -0.25 * d, side(-0.12 * d.y(), 0.12 * d.x());
+    const Style red{"#d62728", 2.0, "none", 1.0, ""};
+    c.polyline({at.x(), tip.x()}, {at.y(), tip.y()}, red);
+    c.polyline({tip.x() + back.x() + side.x(), tip.x(), tip.x() + back.x() - side.x()},
+               {tip.y() + back.y() + side.y(), tip.y(), tip.y() + back.y() - side.y()}, red);
+    c.text(tip.x(), tip.y(), f.name, 10);
+  }
+}
+
+// Each point's name beside it, on the first moving body that carries it.
+void labelPoints(SvgCanvas& c, const Model& m, const Geometry& g, const SimulationResult& r) {
+  for (const auto& pt : m.points()) {
+    for (size_t b = 1; b < m.bodies().size(); ++b) {
+      const auto& bp = m.bodies()[b].points;
+      if (std::find(bp.begin(), bp.end(), PointIndex(static_cast<int>(&pt - &m.points()[0]))) == bp.end()) continue;
+      const Vec2<double> w = world(m, g, r, 0, static_cast<int>(b), PointIndex(static_cast<int>(&pt - &m.points()[0])));
+      c.text(w.x(), w.y(), pt.name, 11);
+      break;
+    }
+  }
+}
+
+}  // namespace
+
 std::string mechanismSvg(const Model& m, std::span<const double> p, const SimulationResult& r, int ghosts) {
   const Geometry g = computeGeometry(m, p, {});
   std::vector<double> xs, ys;
@@ -237,58 +316,9 @@ std::string mechanismSvg(const Model& m, std::span<const double> p, const Simula
   }
   if (nt > 0) {
     drawPose(c, m, g, r, 0, "#222", "#dde6f0");
-    // a prismatic joint: its guide line through the slider's point, and the slider as a square;
-    // a pin in a slot: the slot as a band along the axis, and the pin as a circle in it
-    for (size_t k = 0; k < m.prismatics().size(); ++k) {
-      const auto& j = m.prismatics()[k];
-      const double phi = j.i.value != 0 ? g.value.q0(3 * (j.i.value - 1) + 2) : 0.0;
-      const Vec2<double>& u = g.value.axis[k];
-      const Vec2<double> a(std::cos(phi) * u.x() - std::sin(phi) * u.y(), std::sin(phi) * u.x() + std::cos(phi) * u.y());
-      const Vec2<double> w = world(m, g, r, 0, j.j.value != 0 ? j.j.value : j.i.value, j.at);
-      const double L = 1.5 * m.lengthScale();
-      if (j.turns) {
-        c.polyline({w.x() - L * a.x(), w.x() + L * a.x()}, {w.y() - L * a.y(), w.y() + L * a.y()},
-                   Style{"#999", 7.0, "none", 0.5, ""});
-        c.circle(w.x(), w.y(), 4.0, Style{"#222", 1.2, "#fff", 1.0, ""});
-        continue;
-      }
-      c.polyline({w.x() - L * a.x(), w.x() + L * a.x()}, {w.y() - L * a.y(), w.y() + L * a.y()},
-                 Style{"#555", 1.2, "none", 1.0, "6,4"});
-      const double h = 0.06 * m.lengthScale();
-      c.polygon({w.x() - h, w.x() + h, w.x() + h, w.x() - h}, {w.y() - h, w.y() - h, w.y() + h, w.y() + h},
-                Style{"#222", 1.2, "#bbb", 1.0, ""});
-    }
-    // a spring-damper as a thin dashed line between its ends
-    for (const auto& sp : m.springs()) {
-      const Vec2<double> a = world(m, g, r, 0, sp.body_a.value, sp.a), b = world(m, g, r, 0, sp.body_b.value, sp.b);
-      c.polyline({a.x(), b.x()}, {a.y(), b.y()}, Style{"#2ca02c", 1.5, "none", 1.0, "3,3"});
-    }
-    // a point force as an arrow along it (its length shows the direction only)
-    for (const auto& f : m.forces()) {
-      const Vec2<double> at = world(m, g, r, 0, f.body.value, f.at);
-      Vec2<double> d(f.value.x.eval<double>(p), f.value.y.eval<double>(p));
-      if (f.in_body_frame) {
-        const double phi = r.q(0, 3 * (f.body.value - 1) + 2);
-        d = Vec2<double>(std::cos(phi) * d.x() - std::sin(phi) * d.y(), std::sin(phi) * d.x() + std::cos(phi) * d.y());
-      }
-      if (!(d.norm() > 0.0)) continue;
-      d *= 0.4 * m.lengthScale() / d.norm();
-      const Vec2<double> tip = at + d, back = -0.25 * d, side(-0.12 * d.y(), 0.12 * d.x());
-      const Style red{"#d62728", 2.0, "none", 1.0, ""};
-      c.polyline({at.x(), tip.x()}, {at.y(), tip.y()}, red);
-      c.polyline({tip.x() + back.x() + side.x(), tip.x(), tip.x() + back.x() - side.x()},
-                 {tip.y() + back.y() + side.y(), tip.y(), tip.y() + back.y() - side.y()}, red);
-      c.text(tip.x(), tip.y(), f.name, 10);
-    }
-    for (const auto& pt : m.points()) {
-      for (size_t b = 1; b < m.bodies().size(); ++b) {
-        const auto& bp = m.bodies()[b].points;
-        if (std::find(bp.begin(), bp.end(), PointIndex(static_cast<int>(&pt - &m.points()[0]))) == bp.end()) continue;
-        const Vec2<double> w = world(m, g, r, 0, static_cast<int>(b), PointIndex(static_cast<int>(&pt - &m.points()[0])));
-        c.text(w.x(), w.y(), pt.name, 11);
-        break;
-      }
-    }
+    drawSlides(c, m, g, r);
+    drawForces(c, m, g, r, p);
+    labelPoints(c, m, g, r);
   }
   legend.emplace_back("mechanism at t0", Style{"#222", 2.5, "none", 1.0, ""});
   if (ghosts > 0) legend.emplace_back("intermediate poses", Style{"#999", 1.0, "none", 0.6, ""});

@@ -52,6 +52,16 @@ std::string DerivativeCheck::report() const {
 
 namespace {
 
+// o with sensitivities in the given parameters, its tolerances times `loosen`.
+SimulatorOptions sensitivityOptions(const Model& model, SimulatorOptions o, const std::vector<int>& sens, double loosen) {
+  o.rtol *= loosen;
+  o.atol *= loosen;
+  o.sensitivities = true;
+  o.sens_parameters.clear();
+  for (int j : sens) o.sens_parameters.push_back(model.parameters()[static_cast<size_t>(j)].name);
+  return o;
+}
+
 // `given` against the differences; `engine` is the engine's own sensitivity
 // run at the check's tolerance (the same run as `given` when the engine's
 // sensitivities are the ones checked).
@@ -69,20 +79,10 @@ DerivativeCheck compare(const Model& model, std::span<const double> p, const Sim
   plainOpt.sensitivities = false;
   Simulator plain(model, plainOpt);
   // The integration errors of E and of the sensitivities, from runs at 10 tol.
-  SimulatorOptions looseOpt = o;
-  looseOpt.rtol *= 10.0;
-  looseOpt.atol *= 10.0;
-  looseOpt.sensitivities = true;
-  looseOpt.sens_parameters.clear();
-  for (int j : given.sens) looseOpt.sens_parameters.push_back(model.parameters()[static_cast<size_t>(j)].name);
+  const SimulatorOptions looseOpt = sensitivityOptions(model, o, given.sens, 10.0);
   // The engine's own sensitivities at tol, not the given ones: those may be wrong.
   SimulationResult ownRun;
-  if (!engine) {
-    SimulatorOptions tightOpt = looseOpt;
-    tightOpt.rtol = o.rtol;
-    tightOpt.atol = o.atol;
-    ownRun = Simulator(model, tightOpt).run(p);
-  }
+  if (!engine) ownRun = Simulator(model, sensitivityOptions(model, o, given.sens, 1.0)).run(p);
   const SimulationResult& atTol = engine ? *engine : ownRun;
   const SimulationResult loose = Simulator(model, looseOpt).run(p);
   const bool errorsKnown = atTol.summary.ok() && loose.summary.ok() && loose.points.rows() == atTol.points.rows() &&

@@ -287,15 +287,7 @@ void checkInitialRates(const Model& m) {
 
 }  // namespace
 
-Model ModelBuilder::build() const {
-  Model m = m_;
-  const size_t nb = m.bodies_.size();
-  if (nb < 2) throw ModelError("the model has no moving body");
-  if (nb - 1 > kMaxBodies)
-    throw ModelError("the model has " + std::to_string(nb - 1) + " moving bodies; mechsynth analyses at most " +
-                     std::to_string(kMaxBodies));
-
-  // Ground carries every point that a ground joint or spring uses.
+void ModelBuilder::carryOnGround(Model& m) {
   auto& ground = m.bodies_[0].points;
   std::set<int> on_ground;  // ground's points, for a linear count of ground joints
   for (auto p : ground) on_ground.insert(p.value);
@@ -309,8 +301,10 @@ Model ModelBuilder::build() const {
     if (s.body_a.value == 0) addGround(s.a);
     if (s.body_b.value == 0) addGround(s.b);
   }
+}
 
-  // Every moving body must be connected to something.
+void ModelBuilder::checkConnected(const Model& m) {
+  const size_t nb = m.bodies_.size();
   std::vector<char> joined(nb, 0);
   forEachJointEnd(m, [&](BodyIndex b, PointIndex) { joined[b.u()] = 1; });
   for (size_t b = 1; b < nb; ++b)
@@ -324,19 +318,51 @@ Model ModelBuilder::build() const {
       throw ModelError("output point '" + m.points_[p.u()].name + "' is not on a moving body",
                        "point:" + m.points_[p.u()].name);
   }
+}
 
-  // Attachments: every point of every body, found by (body, point).
+void ModelBuilder::attachPoints(Model& m) {
   m.attachment_of_.clear();
   auto attach = [&](BodyIndex b, PointIndex p) {
     if (m.attachment_of_.emplace(static_cast<std::uint64_t>(b.u()) << 32 | p.u(), static_cast<int>(m.attachments_.size()))
             .second)
       m.attachments_.push_back({b, p});
   };
-  for (size_t b = 0; b < nb; ++b)
+  for (size_t b = 0; b < m.bodies_.size(); ++b)
     for (auto p : m.bodies_[b].points) attach(BodyIndex(static_cast<int>(b)), p);
   // A joint's point rides on both its bodies, which need not list it (a
   // prismatic joint's guide: listing it would move its centre of mass).
   forEachJointEnd(m, attach);
+}
+
+void ModelBuilder::centreFrames(Model& m) {
+  for (size_t b = 1; b < m.bodies_.size(); ++b) {
+    const auto& body = m.bodies_[b];
+    if (!body.mass)
+      throw ModelError("body '" + body.name + "' needs a mass and inertia: the model has " + std::to_string(m.dof_) +
+                           " degree(s) of freedom left by its joints and drivers, so it is analysed dynamically"
+                           " (add " + std::to_string(m.dof_) + " driver(s) for kinematic analysis)",
+                       "body:" + body.name);
+    if (body.mass->com) {
+      m.frame_origin_[b] = *body.mass->com;
+    } else {
+      PointExpr sum = m.points_[body.points[0].u()].p0;
+      for (size_t k = 1; k < body.points.size(); ++k) sum = sum + m.points_[body.points[k].u()].p0;
+      m.frame_origin_[b] = sum / Expr(static_cast<double>(body.points.size()));
+    }
+  }
+  m.compileGeometry();
+}
+
+Model ModelBuilder::build() const {
+  Model m = m_;
+  const size_t nb = m.bodies_.size();
+  if (nb < 2) throw ModelError("the model has no moving body");
+  if (nb - 1 > kMaxBodies)
+    throw ModelError("the model has " + std::to_string(nb - 1) + " moving bodies; mechsynth analyses at most " +
+                     std::to_string(kMaxBodies));
+  carryOnGround(m);  // every point that a ground joint or spring uses
+  checkConnected(m);
+  attachPoints(m);  // every point of every body, found by (body, point)
 
   // Rank analysis at the nominal parameters with kinematic frames (the rank
   // does not depend on where the frames sit).
@@ -356,24 +382,7 @@ Model ModelBuilder::build() const {
   }
   m.dof_ = dof.dof;
   m.analysis_ = dof.dof == 0 ? Analysis::Kinematic : Analysis::Dynamic;
-  if (m.analysis_ == Analysis::Dynamic) {
-    for (size_t b = 1; b < nb; ++b) {
-      const auto& body = m.bodies_[b];
-      if (!body.mass)
-        throw ModelError("body '" + body.name + "' needs a mass and inertia: the model has " + std::to_string(dof.dof) +
-                             " degree(s) of freedom left by its joints and drivers, so it is analysed dynamically"
-                             " (add " + std::to_string(dof.dof) + " driver(s) for kinematic analysis)",
-                         "body:" + body.name);
-      if (body.mass->com) {
-        m.frame_origin_[b] = *body.mass->com;
-      } else {
-        PointExpr sum = m.points_[body.points[0].u()].p0;
-        for (size_t k = 1; k < body.points.size(); ++k) sum = sum + m.points_[body.points[k].u()].p0;
-        m.frame_origin_[b] = sum / Expr(static_cast<double>(body.points.size()));
-      }
-    }
-    m.compileGeometry();
-  }
+  if (m.analysis_ == Analysis::Dynamic) centreFrames(m);  // frames at the centres of mass
   checkInitialRates(m);
   return m;
 }

@@ -70,6 +70,10 @@ class ModelBuilder {
   // kind (its kSubject), drivers, forces.
   void claimName(const std::string& kind, const std::string& name);
   static void assignRows(Model& m);  // each element's constraint rows, stored once
+  static void carryOnGround(Model& m);   // ground carries the points its joints and springs use
+  static void checkConnected(const Model& m);  // every moving body joined, every output on one
+  static void attachPoints(Model& m);    // the (body, point) pairs the elements read
+  static void centreFrames(Model& m);    // dynamic analysis: frames at the centres of mass
   Model m_;
   std::map<std::string, std::unordered_set<std::string>> names_;  // hashed: 100,000 points parse in linear time
 };

@@ -37,6 +37,38 @@ std::string law(const MotionLaw& m) {
   return "0";
 }
 
+// What a driver or an initial rate acts on, as the format names it: a body,
+// or a joint by its keyword and point ("revolute A", "slot B").
+std::string drivenName(const Model& m, Driver::Kind kind, BodyIndex body, JointIndex joint, PrismaticIndex slide) {
+  if (kind == Driver::Kind::BodyAngle) return m.bodies()[body.u()].name;
+  if (kind == Driver::Kind::JointAngle) return "revolute " + m.points()[m.joints()[joint.u()].at.u()].name;
+  const PrismaticJoint& j = m.prismatics()[slide.u()];
+  return std::string(j.kind()) + ' ' + m.points()[j.at.u()].name;
+}
+
+// The springs, torques, forces, gravity and initial rates.
+void writeForces(std::ostringstream& os, const Model& m, const linkage_detail::ExprNames& names) {
+  const auto& bodies = m.bodies();
+  // Physical values are expressions of the parameters alone.
+  auto value = [&](const Expr& e) { return e.toString(names.parameters); };
+  auto pair = [&](const PointExpr& e) { return "(" + value(e.x) + ", " + value(e.y) + ")"; };
+  for (const auto& s : m.springs()) {
+    os << "spring " << s.name << ' ' << m.points()[s.a.u()].name << '@' << bodies[s.body_a.u()].name << ' '
+       << m.points()[s.b.u()].name << '@' << bodies[s.body_b.u()].name << " stiffness " << value(s.stiffness);
+    if (!s.damping.isConstant() || s.damping.eval<double>(std::span<const double>()) != 0.0)
+      os << " damping " << value(s.damping);
+    if (s.free_length) os << " length " << s.free_length->toString(names.parameters, names.points);
+    os << '\n';
+  }
+  for (const auto& t : m.torques()) os << "torque " << t.name << ' ' << bodies[t.body.u()].name << ' ' << value(t.value) << '\n';
+  for (const auto& f : m.forces())
+    os << "force " << f.name << ' ' << m.points()[f.at.u()].name << '@' << bodies[f.body.u()].name << ' ' << pair(f.value)
+       << (f.in_body_frame ? " in body" : "") << '\n';
+  if (m.hasGravity()) os << "gravity " << pair(m.gravity()) << '\n';
+  for (const auto& r : m.initialRates())
+    os << "initial " << drivenName(m, r.kind, r.body, r.joint, r.prismatic) << " rate = " << value(r.value) << '\n';
+}
+
 }  // namespace
 
 std::string writeLinkage(const Model& m, std::span<const double> p) {
@@ -69,9 +101,7 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
     return s;
   };
   auto point = [&](const PointExpr& e) { return pointNaming(e, named.size()); };
-  // Physical values are expressions of the parameters alone.
-  auto value = [&](const Expr& e) { return e.toString(names); };
-  auto pair = [&](const PointExpr& e) { return "(" + value(e.x) + ", " + value(e.y) + ")"; };
+  auto value = [&](const Expr& e) { return e.toString(names); };  // a physical value: of the parameters alone
   for (size_t k = 0; k < m.points().size(); ++k)
     os << "point " << m.points()[k].name << " = " << pointNaming(m.points()[k].p0, 2 * k) << '\n';
   os << '\n';
@@ -86,37 +116,10 @@ std::string writeLinkage(const Model& m, std::span<const double> p) {
     os << '\n';
   }
   os << linkage_detail::jointStatements(m, {names, named});
-  for (const auto& d : m.drivers()) {
-    if (d.kind == Driver::Kind::BodyAngle)
-      os << "drive " << bodies[d.body.u()].name << " angle = ";
-    else if (d.kind == Driver::Kind::JointAngle)
-      os << "drive revolute " << m.points()[m.joints()[d.joint.u()].at.u()].name << " angle = ";
-    else
-      os << "drive " << m.prismatics()[d.prismatic.u()].kind() << ' '
-         << m.points()[m.prismatics()[d.prismatic.u()].at.u()].name << " distance = ";
-    os << law(d.law) << '\n';
-  }
-  for (const auto& s : m.springs()) {
-    os << "spring " << s.name << ' ' << m.points()[s.a.u()].name << '@' << bodies[s.body_a.u()].name << ' '
-       << m.points()[s.b.u()].name << '@' << bodies[s.body_b.u()].name << " stiffness " << value(s.stiffness);
-    if (!s.damping.isConstant() || s.damping.eval<double>(std::span<const double>()) != 0.0)
-      os << " damping " << value(s.damping);
-    if (s.free_length) os << " length " << s.free_length->toString(names, named);
-    os << '\n';
-  }
-  for (const auto& t : m.torques()) os << "torque " << t.name << ' ' << bodies[t.body.u()].name << ' ' << value(t.value) << '\n';
-  for (const auto& f : m.forces())
-    os << "force " << f.name << ' ' << m.points()[f.at.u()].name << '@' << bodies[f.body.u()].name << ' ' << pair(f.value)
-       << (f.in_body_frame ? " in body" : "") << '\n';
-  if (m.hasGravity()) os << "gravity " << pair(m.gravity()) << '\n';
-  for (const auto& r : m.initialRates()) {
-    if (r.kind == Driver::Kind::BodyAngle) os << "initial " << bodies[r.body.u()].name;
-    else if (r.kind == Driver::Kind::JointAngle) os << "initial revolute " << m.points()[m.joints()[r.joint.u()].at.u()].name;
-    else
-      os << "initial " << m.prismatics()[r.prismatic.u()].kind() << ' '
-         << m.points()[m.prismatics()[r.prismatic.u()].at.u()].name;
-    os << " rate = " << value(r.value) << '\n';
-  }
+  for (const auto& d : m.drivers())
+    os << "drive " << drivenName(m, d.kind, d.body, d.joint, d.prismatic)
+       << (d.kind == Driver::Kind::Slide ? " distance = " : " angle = ") << law(d.law) << '\n';
+  writeForces(os, m, {names, named});
   os << "simulate t = " << number(m.span().t0) << " .. " << number(m.span().t1) << " samples " << m.span().samples
      << '\n';
   if (!m.outputs().empty()) {

@@ -54,6 +54,35 @@ void physicalValues(const Model& model, const S* values, const S& zero, Geometry
       fail("a physical value (mass, force, rate ...) is not finite", "");
 }
 
+// Each slide joint's unit axis in its guide's frame and its slider's angle
+// relative to the guide at t = 0, the given angles read from `values` from
+// `next` on; returns where the values after them begin.
+template <class S>
+size_t slideAxes(const Model& model, const S* values, size_t next, const std::vector<Vec2<S>>& world,
+                 const std::vector<S>& angle, const S& zero, GeometryT<S>& g) {
+  using std::cos, std::sin;
+  for (const auto& pj : model.prismatics()) {
+    Vec2<S> w;
+    if (pj.angle) {
+      const S a = values[next++];
+      w = Vec2<S>(cos(a), sin(a));
+    } else {
+      const Vec2<S> d = world[pj.toward.u()] - world[pj.at.u()];
+      const S L = hypotOf(d.x(), d.y());
+      if (!(value(L) > 0.0) && g.degenerate.empty()) {
+        g.degenerate = std::string(pj.kind()) + " '" + pj.name + "': its axis points '" + model.points()[pj.at.u()].name + "' and '" +
+                       model.points()[pj.toward.u()].name + "' coincide";
+        g.degenerate_subject = std::string(PrismaticJoint::kSubject) + ":" + pj.name;
+      }
+      w = value(L) > 0.0 ? Vec2<S>(d / L) : Vec2<S>(S(1.0) + zero, zero);
+    }
+    const S c = cos(angle[pj.i.u()]), sn = sin(angle[pj.i.u()]);
+    g.axis.emplace_back(c * w.x() + sn * w.y(), -sn * w.x() + c * w.y());  // A_i^T w
+    g.slide_angle.push_back(S(angle[pj.j.u()] - angle[pj.i.u()]));
+  }
+  return next;
+}
+
 template <class S>
 GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
   using std::cos, std::sin, std::sqrt;
@@ -127,25 +156,7 @@ GeometryT<S> evaluateGeometry(const Model& model, std::span<const S> p) {
       g.free_length.push_back(hypotOf(d.x(), d.y()));
     }
   }
-  for (const auto& pj : model.prismatics()) {
-    Vec2<S> w;
-    if (pj.angle) {
-      const S a = values[next_length++];
-      w = Vec2<S>(cos(a), sin(a));
-    } else {
-      const Vec2<S> d = world[pj.toward.u()] - world[pj.at.u()];
-      const S L = hypotOf(d.x(), d.y());
-      if (!(value(L) > 0.0) && g.degenerate.empty()) {
-        g.degenerate = std::string(pj.kind()) + " '" + pj.name + "': its axis points '" + model.points()[pj.at.u()].name + "' and '" +
-                       model.points()[pj.toward.u()].name + "' coincide";
-        g.degenerate_subject = "joint:" + pj.name;
-      }
-      w = value(L) > 0.0 ? Vec2<S>(d / L) : Vec2<S>(S(1.0) + zero, zero);
-    }
-    const S c = cos(angle[pj.i.u()]), sn = sin(angle[pj.i.u()]);
-    g.axis.emplace_back(c * w.x() + sn * w.y(), -sn * w.x() + c * w.y());  // A_i^T w
-    g.slide_angle.push_back(S(angle[pj.j.u()] - angle[pj.i.u()]));
-  }
+  next_length = slideAxes(model, values.data(), next_length, world, angle, zero, g);
   physicalValues(model, values.data() + next_length, zero, g);
   return g;
 }

@@ -49,6 +49,51 @@ struct Layout {
   std::string header;
 };
 
+// The cognate of layout L as a builder: the original's parameters (at p)
+// and points, z and O3, the cognate's two moving pivots, its three bodies
+// and four revolutes, driven by the original's law.
+multibody::ModelBuilder cognateBuilder(const multibody::Model& m, std::span<const double> p, const FourBarShape& shape,
+                                       const Layout& L, const std::string& zName, const std::string& o3Name,
+                                       const MotionLaw& law) {
+  auto jointPoint = [&](int joint) { return m.joints()[static_cast<size_t>(joint)].at; };
+  auto pointOf = [&](PointIndex k) { return m.points()[k.u()].p0; };
+  const PointIndex iD = m.outputs().front();
+  const PointExpr O1 = pointOf(jointPoint(shape.O1)), O2 = pointOf(jointPoint(shape.O2));
+  const PointExpr A = pointOf(jointPoint(shape.A)), B = pointOf(jointPoint(shape.B)), D = pointOf(iD);
+  const PointExpr one{1.0, 0.0};
+  multibody::ModelBuilder b;
+  for (const auto& q : m.parameters()) b.addParameter(q.name, p[static_cast<size_t>(&q - m.parameters().data())], q.lower, q.upper, q.step);
+  std::vector<PointIndex> original;
+  for (const auto& q : m.points()) original.push_back(b.addPoint(q.name, q.p0));
+  const PointIndex iz = b.addPoint(zName, over(D - A, B - A));
+  const PointExpr z = b.point(iz);
+  const PointIndex iO3 = b.addPoint(o3Name, O1 + times(z, O2 - O1));
+  const PointExpr O3 = b.point(iO3);
+  PointIndex g1, c1, r1, g2;
+  if (L.name == "left") {
+    g1 = original[jointPoint(shape.O1).u()], g2 = iO3;
+    c1 = b.addPoint(L.names[1], O1 + (D - A));
+    r1 = b.addPoint(L.names[2], O3 + times(z, B - O2));
+  } else {
+    g1 = iO3, g2 = original[jointPoint(shape.O2).u()];
+    c1 = b.addPoint(L.names[1], O3 + times(one - z, A - O1));
+    r1 = b.addPoint(L.names[2], O2 + times(z - one, B - A));
+  }
+  const BodyIndex crank = b.addBody("crank", {g1, c1});
+  const BodyIndex coupler = b.addBody("coupler", {c1, r1, original[iD.u()]});
+  const BodyIndex rocker = b.addBody("rocker", {g2, r1});
+  b.addRevolute(L.names[0], g1, multibody::kGround, crank);
+  b.addRevolute(L.names[1], c1, crank, coupler);
+  b.addRevolute(L.names[2], r1, coupler, rocker);
+  b.addRevolute(L.names[3], g2, rocker, multibody::kGround);
+  b.addBodyAngleDriver(m.drivers().front().name, L.coupler_driven ? coupler : crank, law);
+  b.addOutput(original[iD.u()]);
+  b.setSpan(m.span());
+  b.setLengthUnit(m.lengthUnit());
+  b.setAngleUnit(m.angleUnit());
+  return b;
+}
+
 }  // namespace
 
 std::vector<Cognate> fourBarCognates(const multibody::Model& m, std::span<const double> p) {
@@ -88,7 +133,6 @@ std::vector<Cognate> fourBarCognates(const multibody::Model& m, std::span<const 
   };
   const std::string zName = fresh("z"), o3Name = fresh("O3");
   const std::string nO1 = m.points()[jointPoint(shape->O1).u()].name, nO2 = m.points()[jointPoint(shape->O2).u()].name;
-  const PointExpr one{1.0, 0.0};
   std::vector<Layout> layouts;
   // z and O3 are shared by both; they are added as points first, so the text names them
   layouts.push_back({"left", false, {nO1, fresh("A2"), fresh("C2"), o3Name}, true,
@@ -103,36 +147,7 @@ std::vector<Cognate> fourBarCognates(const multibody::Model& m, std::span<const 
 
   std::vector<Cognate> out;
   for (Layout& L : layouts) {
-    multibody::ModelBuilder b;
-    for (const auto& q : m.parameters()) b.addParameter(q.name, p[static_cast<size_t>(&q - m.parameters().data())], q.lower, q.upper, q.step);
-    std::vector<PointIndex> original;
-    for (const auto& q : m.points()) original.push_back(b.addPoint(q.name, q.p0));
-    const PointIndex iz = b.addPoint(zName, over(D - A, B - A));
-    const PointExpr z = b.point(iz);
-    const PointIndex iO3 = b.addPoint(o3Name, O1 + times(z, O2 - O1));
-    const PointExpr O3 = b.point(iO3);
-    PointIndex g1, c1, r1, g2;
-    if (L.name == "left") {
-      g1 = original[jointPoint(shape->O1).u()], g2 = iO3;
-      c1 = b.addPoint(L.names[1], O1 + (D - A));
-      r1 = b.addPoint(L.names[2], O3 + times(z, B - O2));
-    } else {
-      g1 = iO3, g2 = original[jointPoint(shape->O2).u()];
-      c1 = b.addPoint(L.names[1], O3 + times(one - z, A - O1));
-      r1 = b.addPoint(L.names[2], O2 + times(z - one, B - A));
-    }
-    const BodyIndex crank = b.addBody("crank", {g1, c1});
-    const BodyIndex coupler = b.addBody("coupler", {c1, r1, original[iD.u()]});
-    const BodyIndex rocker = b.addBody("rocker", {g2, r1});
-    b.addRevolute(L.names[0], g1, multibody::kGround, crank);
-    b.addRevolute(L.names[1], c1, crank, coupler);
-    b.addRevolute(L.names[2], r1, coupler, rocker);
-    b.addRevolute(L.names[3], g2, rocker, multibody::kGround);
-    b.addBodyAngleDriver(driver.name, L.coupler_driven ? coupler : crank, law);
-    b.addOutput(original[iD.u()]);
-    b.setSpan(m.span());
-    b.setLengthUnit(m.lengthUnit());
-    b.setAngleUnit(m.angleUnit());
+    const multibody::ModelBuilder b = cognateBuilder(m, p, *shape, L, zName, o3Name, law);
     try {
       Cognate c{L.name, L.timed, b.build(), ""};
       c.text = L.header + "# Its points are expressions of the original's parameters (" + zName +

@@ -1,6 +1,7 @@
 #include "mechsynth/synth/synthesis/target_csv.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <sstream>
@@ -48,26 +49,13 @@ std::string joined(const std::vector<std::pair<std::string, int>>& cells) {
   return out;
 }
 
-}  // namespace
-
-TargetPoints parseTarget(const std::string& text, const std::string& path, const multibody::TimeSpan* span) {
-  const bool bom = text.rfind("\xEF\xBB\xBF", 0) == 0;  // a UTF-8 byte-order mark, as spreadsheets write
-  std::istringstream in(bom ? text.substr(3) : text);
-  auto fail = [&](int line, int col, const std::string& msg) -> TargetPoints {
-    throw multibody::LinkageError(path, {line, col}, msg);
-  };
-  std::string line;
-  int lineNo = 0;
+// The header's columns of t, x and y (t: -1 for a path), the others
+// listed in tp.ignored and a P.x, P.y pair's point in tp.point; a header
+// without x and y fails naming what it found.
+std::array<int, 3> headerColumns(const std::vector<std::pair<std::string, int>>& head, const std::string& path,
+                                 int lineNo, TargetPoints& tp) {
+  auto fail = [&](int col, const std::string& msg) { throw multibody::LinkageError(path, {lineNo, col}, msg); };
   int ct = -1, cx = -1, cy = -1;
-  bool any = false;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    if ((any = line.find_first_not_of(" \t\r") != std::string::npos)) break;
-  }
-  if (!any) return fail(std::max(lineNo, 1), 1, "the target file is empty (expected a header t,x,y and rows)");
-  const auto head = splitCsv(line, kMostColumns + 1);
-  if (head.size() > kMostColumns) return fail(lineNo, 1, "the header has more than 10000 columns");
-  TargetPoints tp;
   for (size_t k = 0; k < head.size(); ++k) {
     const Column role = columnOf(head[k].first);
     int* slot = role == Column::Time ? &ct : role == Column::X ? &cx : role == Column::Y ? &cy : nullptr;
@@ -76,8 +64,8 @@ TargetPoints parseTarget(const std::string& text, const std::string& path, const
       continue;
     }
     if (*slot >= 0)
-      return fail(lineNo, head[k].second,
-                  "a second column '" + head[k].first + "' (the first is '" + head[static_cast<size_t>(*slot)].first + "')");
+      fail(head[k].second,
+           "a second column '" + head[k].first + "' (the first is '" + head[static_cast<size_t>(*slot)].first + "')");
     *slot = static_cast<int>(k);
   }
   if (cx < 0 && cy < 0) {
@@ -91,8 +79,31 @@ TargetPoints parseTarget(const std::string& text, const std::string& path, const
                                                                               n == head[static_cast<size_t>(cy)].first; });
   }
   if (cx < 0 || cy < 0)
-    return fail(lineNo, 1, "the header must name the columns x and y (or P.x, P.y as simulate --csv writes them; and t "
-                           "for a timed target); it names " + joined(head));
+    fail(1, "the header must name the columns x and y (or P.x, P.y as simulate --csv writes them; and t "
+            "for a timed target); it names " + joined(head));
+  return {ct, cx, cy};
+}
+
+}  // namespace
+
+TargetPoints parseTarget(const std::string& text, const std::string& path, const multibody::TimeSpan* span) {
+  const bool bom = text.rfind("\xEF\xBB\xBF", 0) == 0;  // a UTF-8 byte-order mark, as spreadsheets write
+  std::istringstream in(bom ? text.substr(3) : text);
+  auto fail = [&](int line, int col, const std::string& msg) -> TargetPoints {
+    throw multibody::LinkageError(path, {line, col}, msg);
+  };
+  std::string line;
+  int lineNo = 0;
+  bool any = false;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if ((any = line.find_first_not_of(" \t\r") != std::string::npos)) break;
+  }
+  if (!any) return fail(std::max(lineNo, 1), 1, "the target file is empty (expected a header t,x,y and rows)");
+  const auto head = splitCsv(line, kMostColumns + 1);
+  if (head.size() > kMostColumns) return fail(lineNo, 1, "the header has more than 10000 columns");
+  TargetPoints tp;
+  const auto [ct, cx, cy] = headerColumns(head, path, lineNo, tp);
   tp.timed = ct >= 0;
   std::vector<int> rows;  // each point's line
   while (std::getline(in, line)) {

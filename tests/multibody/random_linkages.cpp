@@ -176,122 +176,129 @@ void dynamicEnd(Writer& w) {
   w.line("simulate t = 0 .. " + num(w.uniform(0.2, 0.5)) + "  samples 51");
 }
 
+// A four-bar with a coupler point: crank-driven, or swinging under gravity.
+void fourBar(Writer& w, bool driven) {
+  auto dist = [&](const char* a, const char* b) { return norm(w.at(a) - w.at(b)); };
+  fourBarPoints(w);
+  w.onBody("P", "A", "B");
+  if (driven) {
+    w.line("body crank O1 A\nbody coupler A B P\nbody rocker O2 B");
+  } else {
+    w.line("body crank O1 A " + w.massOf(dist("O1", "A")) + "\nbody coupler A B P " + w.massOf(dist("A", "B")) +
+           "\nbody rocker O2 B " + w.massOf(dist("O2", "B")));
+  }
+  w.line("revolute O1 ground crank\nrevolute A crank coupler\nrevolute B coupler rocker\nrevolute O2 rocker ground");
+  if (driven) crankDrive(w);
+  else dynamicEnd(w);
+  w.line("output P");
+}
+
+// A Watt or a Stephenson six-bar: a four-bar and a second dyad.
+void sixBar(Writer& w, bool watt) {
+  fourBarPoints(w);
+  // Watt: the second dyad hangs on the rocker; Stephenson: on the coupler.
+  if (watt) w.onBody("C", "O2", "B");
+  else w.onBody("C", "A", "B");
+  w.groundPoint("O3", w.at("C") + polar(w.uniform(80, 110), w.uniform(0, 360)));
+  w.dyad("D", "C", "O3", w.sign());
+  w.onBody("P", "C", "D");
+  w.line(watt ? "body crank O1 A\nbody coupler A B\nbody rocker O2 B C"
+              : "body crank O1 A\nbody coupler A B C\nbody rocker O2 B");
+  w.line("body link C D P\nbody output O3 D");
+  w.line("revolute O1 ground crank\nrevolute A crank coupler\nrevolute B coupler rocker\nrevolute O2 rocker ground");
+  w.line(std::string("revolute C ") + (watt ? "rocker" : "coupler") +
+         " link\nrevolute D link output\nrevolute O3 output ground");
+  crankDrive(w);
+  w.line("output P");
+}
+
+void jansenChain(Writer& w) {
+  // Two dyads from the crank pin to one ground pivot, on either side, and
+  // a third between them that carries the foot.
+  crankPin(w, 10, 12, 18);
+  w.groundPoint("O2", w.at("O1") + polar(w.uniform(50, 65), w.uniform(160, 200)));
+  w.dyad("B", "A", "O2", 1.0);
+  w.dyad("C", "A", "O2", -1.0);
+  w.onBody("E", "O2", "B");
+  w.dyad("D", "E", "C", w.sign());
+  w.onBody("F", "C", "D");
+  w.line("body crank O1 A\nbody upper A B\nbody lower A C\nbody back O2 B E\nbody front O2 C");
+  w.line("body thigh E D\nbody foot C D F");
+  w.line("revolute O1 ground crank\nrevolute A crank upper\nrevolute A crank lower\nrevolute B upper back");
+  w.line("revolute O2 back ground\nrevolute C lower front\nrevolute O2 front ground\nrevolute E back thigh");
+  w.line("revolute D thigh foot\nrevolute C foot front");
+  crankDrive(w);
+  w.line("output F");
+}
+
+void slottedLever(Writer& w) {
+  // The crank's pin A slides and turns in a slot of a lever pivoted at
+  // O2, the slot's axis toward O2 or at a fixed angle (then off the
+  // pivot by as much as A's parameters move it): a quick-return drive.
+  const Vec A = crankPin(w, 20, 15, 25);
+  w.groundPoint("O2", w.at("O1") + polar(w.uniform(45, 70), w.uniform(0, 360)));
+  const double len = w.uniform(90, 130);
+  const Vec O2 = w.at("O2"), L = O2 + polar(len, angleDeg(A - O2));
+  // L's distance only frames the lever: a number, not a parameter (it would move nothing)
+  w.point("L", "O2 + (A - O2) * (" + num(len * w.unit()) + " / dist(A, O2))", L);
+  w.onBody("P", "O2", "L");
+  w.line("body crank O1 A\nbody lever O2 L P");
+  w.line("revolute O1 ground crank\nrevolute O2 lever ground");
+  const double axis = angleDeg(A - O2);
+  w.line(w.coin(0.5) ? std::string("slot A lever crank toward O2")
+                     : "slot A lever crank angle " + (w.degrees() ? num(axis) : num(axis * kPi / 180)));
+  crankDrive(w);
+  w.line("output P");
+}
+
+void gearedFiveBar(Writer& w) {
+  // Two cranks on ground pivots 55-70 apart, coupled by a gear pair, and
+  // two links meeting at P; the links' lengths keep every crank angle
+  // assembled (|AB| within 36 of the pivots' distance, the links' sum
+  // above it and their difference below).
+  const Vec A = crankPin(w, 15, 12, 18);
+  w.groundPoint("O2", w.at("O1") + polar(w.uniform(55, 70), w.uniform(-20, 20)));
+  const double r2 = w.uniform(12, 18), th2 = w.uniform(0, 360);
+  const Vec B = w.at("O2") + polar(r2, th2);
+  w.point("B", "O2 + polar(" + w.length(r2) + ", " + w.angle(th2) + ")", B);
+  const double l3 = w.uniform(60, 72), l4 = l3 + w.uniform(-6, 6), side = w.sign();
+  const Vec d = B - A;
+  const double L = norm(d), x = (l3 * l3 - l4 * l4 + L * L) / (2 * L), y = std::sqrt(l3 * l3 - x * x);
+  const Vec u{d.x / L, d.y / L}, P{A.x + x * u.x - side * y * u.y, A.y + x * u.y + side * y * u.x};
+  w.point("P", "intersect(A, " + w.length(l3) + ", B, " + w.length(l4) + ", " + num(side) + ")", P);
+  w.line("body crank O1 A\nbody crank2 O2 B\nbody link3 A P\nbody link4 B P");
+  w.line("revolute O1 ground crank\nrevolute O2 ground crank2\nrevolute A crank link3\nrevolute B crank2 link4");
+  w.line("revolute P link3 link4");
+  const double ratios[] = {-1.0, -2.0, -0.5, 1.5, -1.25};
+  w.line("gear mesh crank crank2 ratio " + num(ratios[static_cast<int>(w.uniform(0, 4.999))]));
+  crankDrive(w);
+  w.line("output P");
+}
+
+void doublePendulum(Writer& w) {
+  w.groundPoint("O", {w.uniform(-20, 20), w.uniform(-20, 20)});
+  const double l1 = w.uniform(80, 150), l2 = w.uniform(60, 120), t1 = w.uniform(-170, -10), t2 = w.uniform(-170, 0);
+  w.point("A", "O + polar(" + w.length(l1) + ", " + w.angle(t1) + ")", w.at("O") + polar(l1, t1));
+  w.point("B", "A + polar(" + w.length(l2) + ", " + w.angle(t2) + ")", w.at("A") + polar(l2, t2));
+  w.line("body upper O A " + w.massOf(l1) + "\nbody lower A B " + w.massOf(l2));
+  w.line("revolute O ground upper\nrevolute A upper lower");
+  dynamicEnd(w);
+  w.line("output B");
+}
+
 }  // namespace
 
 std::string randomLinkage(LinkageFamily family, std::uint64_t seed) {
   Writer w(seed);
-  auto dist = [&](const char* a, const char* b) { return norm(w.at(a) - w.at(b)); };
   switch (family) {
-    case LinkageFamily::FourBar:
-    case LinkageFamily::SwingingFourBar: {
-      fourBarPoints(w);
-      w.onBody("P", "A", "B");
-      if (family == LinkageFamily::FourBar) {
-        w.line("body crank O1 A\nbody coupler A B P\nbody rocker O2 B");
-      } else {
-        w.line("body crank O1 A " + w.massOf(dist("O1", "A")) + "\nbody coupler A B P " + w.massOf(dist("A", "B")) +
-               "\nbody rocker O2 B " + w.massOf(dist("O2", "B")));
-      }
-      w.line("revolute O1 ground crank\nrevolute A crank coupler\nrevolute B coupler rocker\nrevolute O2 rocker ground");
-      if (family == LinkageFamily::FourBar) crankDrive(w);
-      else dynamicEnd(w);
-      w.line("output P");
-      break;
-    }
-    case LinkageFamily::WattSixBar:
-    case LinkageFamily::StephensonSixBar: {
-      fourBarPoints(w);
-      const bool watt = family == LinkageFamily::WattSixBar;
-      // Watt: the second dyad hangs on the rocker; Stephenson: on the coupler.
-      if (watt) w.onBody("C", "O2", "B");
-      else w.onBody("C", "A", "B");
-      w.groundPoint("O3", w.at("C") + polar(w.uniform(80, 110), w.uniform(0, 360)));
-      w.dyad("D", "C", "O3", w.sign());
-      w.onBody("P", "C", "D");
-      w.line(watt ? "body crank O1 A\nbody coupler A B\nbody rocker O2 B C"
-                  : "body crank O1 A\nbody coupler A B C\nbody rocker O2 B");
-      w.line("body link C D P\nbody output O3 D");
-      w.line("revolute O1 ground crank\nrevolute A crank coupler\nrevolute B coupler rocker\nrevolute O2 rocker ground");
-      w.line(std::string("revolute C ") + (watt ? "rocker" : "coupler") +
-             " link\nrevolute D link output\nrevolute O3 output ground");
-      crankDrive(w);
-      w.line("output P");
-      break;
-    }
-    case LinkageFamily::JansenChain: {
-      // Two dyads from the crank pin to one ground pivot, on either side, and
-      // a third between them that carries the foot.
-      crankPin(w, 10, 12, 18);
-      w.groundPoint("O2", w.at("O1") + polar(w.uniform(50, 65), w.uniform(160, 200)));
-      w.dyad("B", "A", "O2", 1.0);
-      w.dyad("C", "A", "O2", -1.0);
-      w.onBody("E", "O2", "B");
-      w.dyad("D", "E", "C", w.sign());
-      w.onBody("F", "C", "D");
-      w.line("body crank O1 A\nbody upper A B\nbody lower A C\nbody back O2 B E\nbody front O2 C");
-      w.line("body thigh E D\nbody foot C D F");
-      w.line("revolute O1 ground crank\nrevolute A crank upper\nrevolute A crank lower\nrevolute B upper back");
-      w.line("revolute O2 back ground\nrevolute C lower front\nrevolute O2 front ground\nrevolute E back thigh");
-      w.line("revolute D thigh foot\nrevolute C foot front");
-      crankDrive(w);
-      w.line("output F");
-      break;
-    }
-    case LinkageFamily::SlottedLever: {
-      // The crank's pin A slides and turns in a slot of a lever pivoted at
-      // O2, the slot's axis toward O2 or at a fixed angle (then off the
-      // pivot by as much as A's parameters move it): a quick-return drive.
-      const Vec A = crankPin(w, 20, 15, 25);
-      w.groundPoint("O2", w.at("O1") + polar(w.uniform(45, 70), w.uniform(0, 360)));
-      const double len = w.uniform(90, 130);
-      const Vec O2 = w.at("O2"), L = O2 + polar(len, angleDeg(A - O2));
-      // L's distance only frames the lever: a number, not a parameter (it would move nothing)
-      w.point("L", "O2 + (A - O2) * (" + num(len * w.unit()) + " / dist(A, O2))", L);
-      w.onBody("P", "O2", "L");
-      w.line("body crank O1 A\nbody lever O2 L P");
-      w.line("revolute O1 ground crank\nrevolute O2 lever ground");
-      const double axis = angleDeg(A - O2);
-      w.line(w.coin(0.5) ? std::string("slot A lever crank toward O2")
-                         : "slot A lever crank angle " + (w.degrees() ? num(axis) : num(axis * kPi / 180)));
-      crankDrive(w);
-      w.line("output P");
-      break;
-    }
-    case LinkageFamily::GearedFiveBar: {
-      // Two cranks on ground pivots 55-70 apart, coupled by a gear pair, and
-      // two links meeting at P; the links' lengths keep every crank angle
-      // assembled (|AB| within 36 of the pivots' distance, the links' sum
-      // above it and their difference below).
-      const Vec A = crankPin(w, 15, 12, 18);
-      w.groundPoint("O2", w.at("O1") + polar(w.uniform(55, 70), w.uniform(-20, 20)));
-      const double r2 = w.uniform(12, 18), th2 = w.uniform(0, 360);
-      const Vec B = w.at("O2") + polar(r2, th2);
-      w.point("B", "O2 + polar(" + w.length(r2) + ", " + w.angle(th2) + ")", B);
-      const double l3 = w.uniform(60, 72), l4 = l3 + w.uniform(-6, 6), side = w.sign();
-      const Vec d = B - A;
-      const double L = norm(d), x = (l3 * l3 - l4 * l4 + L * L) / (2 * L), y = std::sqrt(l3 * l3 - x * x);
-      const Vec u{d.x / L, d.y / L}, P{A.x + x * u.x - side * y * u.y, A.y + x * u.y + side * y * u.x};
-      w.point("P", "intersect(A, " + w.length(l3) + ", B, " + w.length(l4) + ", " + num(side) + ")", P);
-      w.line("body crank O1 A\nbody crank2 O2 B\nbody link3 A P\nbody link4 B P");
-      w.line("revolute O1 ground crank\nrevolute O2 ground crank2\nrevolute A crank link3\nrevolute B crank2 link4");
-      w.line("revolute P link3 link4");
-      const double ratios[] = {-1.0, -2.0, -0.5, 1.5, -1.25};
-      w.line("gear mesh crank crank2 ratio " + num(ratios[static_cast<int>(w.uniform(0, 4.999))]));
-      crankDrive(w);
-      w.line("output P");
-      break;
-    }
-    case LinkageFamily::DoublePendulum: {
-      w.groundPoint("O", {w.uniform(-20, 20), w.uniform(-20, 20)});
-      const double l1 = w.uniform(80, 150), l2 = w.uniform(60, 120), t1 = w.uniform(-170, -10), t2 = w.uniform(-170, 0);
-      w.point("A", "O + polar(" + w.length(l1) + ", " + w.angle(t1) + ")", w.at("O") + polar(l1, t1));
-      w.point("B", "A + polar(" + w.length(l2) + ", " + w.angle(t2) + ")", w.at("A") + polar(l2, t2));
-      w.line("body upper O A " + w.massOf(l1) + "\nbody lower A B " + w.massOf(l2));
-      w.line("revolute O ground upper\nrevolute A upper lower");
-      dynamicEnd(w);
-      w.line("output B");
-      break;
-    }
+    case LinkageFamily::FourBar: fourBar(w, true); break;
+    case LinkageFamily::SwingingFourBar: fourBar(w, false); break;
+    case LinkageFamily::WattSixBar: sixBar(w, true); break;
+    case LinkageFamily::StephensonSixBar: sixBar(w, false); break;
+    case LinkageFamily::JansenChain: jansenChain(w); break;
+    case LinkageFamily::SlottedLever: slottedLever(w); break;
+    case LinkageFamily::GearedFiveBar: gearedFiveBar(w); break;
+    case LinkageFamily::DoublePendulum: doublePendulum(w); break;
   }
   return w.text();
 }

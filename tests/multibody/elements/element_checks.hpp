@@ -58,6 +58,27 @@ inline Eigen::VectorXd randomVector(Eigen::Index n, std::mt19937_64& rng) {
   return v;
 }
 
+/// The element's batched sensitivity residual (row-major, all parameters at
+/// once) against Phi_q dq + Phi_p for a random dq, on the element's rows.
+template <class E>
+double batchedResidualError(const multibody::Geometry& geo, const E& e, const Eigen::VectorXd& q,
+                            const multibody::Frames<double>& fr, const Eigen::MatrixXd& Phi_q,
+                            const Eigen::MatrixXd& Phi_p) {
+  const Eigen::Index nq = Phi_q.cols(), nc = Phi_q.rows(), np = Phi_p.cols();
+  const Eigen::MatrixXd dq = Eigen::MatrixXd::Random(nq, np);
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const RowMajor dqr = dq;
+  RowMajor res = RowMajor::Zero(nc, np);
+  e.sensitivityResidual(geo, q.data(), fr, static_cast<int>(np), dqr.data(), res.data());
+  const Eigen::MatrixXd expect = Phi_q * dq + Phi_p;
+  int rows = 0;
+  if constexpr (requires { e.rows(); }) rows = e.rows();
+  else rows = E::kRows;
+  double worst = 0.0;
+  for (int r = e.row; r < e.row + rows; ++r) worst = std::max(worst, relativeError(res.row(r), expect.row(r)));
+  return worst;
+}
+
 /// The worst relative error of an element's blocks at a random (q, v,
 /// lambda) and time t against central differences: Phi_q, (Phi_q v)_q,
 /// Phi_t, gamma, (Phi_q^T lambda)_q, the parameter derivatives through the
@@ -135,16 +156,7 @@ double elementWorstError(const multibody::Model& m, const E& e, std::mt19937_64&
   worst = std::max(worst, relativeError(PhiqTL_p, centralJacobian([&](const Eigen::VectorXd& pp) {
                                                 return Eigen::VectorXd(phiQ(geometryAt(pp), q).transpose() * lambda);
                                               }, p0, nq, hp)));
-  const Eigen::MatrixXd dq = Eigen::MatrixXd::Random(nq, np);
-  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const RowMajor dqr = dq;
-  RowMajor res = RowMajor::Zero(nc, np);
-  e.sensitivityResidual(geo, q.data(), fr, np, dqr.data(), res.data());
-  const Eigen::MatrixXd expect = Phi_q * dq + Phi_p;
-  int rows = 0;
-  if constexpr (requires { e.rows(); }) rows = e.rows();
-  else rows = E::kRows;
-  for (int r = e.row; r < e.row + rows; ++r) worst = std::max(worst, relativeError(res.row(r), expect.row(r)));
+  worst = std::max(worst, batchedResidualError(geo, e, q, fr, Phi_q, Phi_p));
   CHECK(Phi_q.cwiseAbs().sum() > 0.5);  // not vacuous
   return worst;
 }

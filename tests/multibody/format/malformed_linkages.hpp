@@ -58,8 +58,9 @@ struct MalformedCase {
   std::string text, where, what;  ///< where: "f.linkage:L:C:" (the file is named f.linkage)
 };
 
-inline std::vector<MalformedCase> malformedLinkages() {
-  const std::string fb = kFourBar, sc = kFreeSlider;
+/// Faults of the statements, expressions and model of the reference four-bar.
+inline std::vector<MalformedCase> malformedFourBars() {
+  const std::string fb = kFourBar;
   return {
       {"prm x = 1 in [0, 2]\n", "f.linkage:1:1:", "unknown statement 'prm'; did you mean 'param'?"},
       {"param x = 5 in [0, 2]\n", "f.linkage:1:7:", "outside its range"},
@@ -107,6 +108,13 @@ inline std::vector<MalformedCase> malformedLinkages() {
       {std::string("point A = (0, 0)\x01\n"), "f.linkage:1:17:", "unexpected byte 1"},
       {replace(fb, "output B", "output B\nbody loose A B"), "f.linkage:17:6:", "body 'loose' is not connected by any joint"},
       {replace(fb, "output B", "output B\ngravity (0, -981/0)"), "f.linkage:17:9:", "gravity is not a finite vector"},
+  };
+}
+
+/// Faults of the free slider-crank's slides, forces, rates and physical values.
+inline std::vector<MalformedCase> malformedSliders() {
+  const std::string fb = kFourBar, sc = kFreeSlider;
+  return {
       // prismatic joints and linear drivers
       {replace(sc, "prismatic B ground slider angle 0", "prismatic Q ground slider angle 0"), "f.linkage:13:11:", "unknown point 'Q'"},
       {replace(sc, "prismatic B ground slider angle 0", "prismatic B ground slider along 0"), "f.linkage:13:27:", "expected 'angle' or 'toward'"},
@@ -139,6 +147,13 @@ inline std::vector<MalformedCase> malformedLinkages() {
       {replace(sc, "mass 0.3 inertia 400", "mass A inertia 400"), "f.linkage:7:21:", "point 'A' cannot appear here"},
       {replace(sc, "stiffness k", "stiffness k * t"), "f.linkage:14:45:", "'t' (time) may only appear in a drive law"},
   };
+}
+
+/// Every malformed file, each with where and what its error says.
+inline std::vector<MalformedCase> malformedLinkages() {
+  std::vector<MalformedCase> all = malformedFourBars();
+  for (auto& c : malformedSliders()) all.push_back(std::move(c));
+  return all;
 }
 
 }  // namespace mechsynth::testing
