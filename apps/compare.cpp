@@ -168,7 +168,7 @@ void loadInverses(const CompareJob& job, const multibody::Model& model, Compared
       throw ExitError(2, e.what());
     }
     if (!job.model.empty() &&
-        synth::textHash(common::readFileBounded(job.model, common::kLinkageFileBudget, "linkage file")) != v.nearestData->modelHash())
+        !v.nearestData->madeFrom(common::readFileBounded(job.model, common::kLinkageFileBudget, "linkage file")))
       throw ExitError(2, job.nearest + ": made from another linkage file than " + job.model);
     v.nearest.emplace(*v.nearestData, v.nearestData->parameterNames());
   }

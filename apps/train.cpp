@@ -183,7 +183,7 @@ std::vector<surrogate::EpochStats> runTrain(TrainJob& c) {
   }();
   const std::string linkage = c.linkage.empty() ? data.modelFile() : c.linkage;
   const std::string text = readText(linkage, common::kLinkageFileBudget, "linkage file");
-  if (synth::textHash(text) != data.modelHash())
+  if (!data.madeFrom(text))
     throw ExitError(2, "'" + linkage + "' is not the linkage file the dataset was made from (its text changed); pass "
                        "the original with --model");
   const multibody::Model model = multibody::loadLinkage(linkage);

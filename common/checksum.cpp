@@ -15,7 +15,9 @@ std::string hex16(XXH64_hash_t h) {
 }
 }  // namespace
 
-std::string xxh3Hex(std::string_view bytes) { return hex16(XXH3_64bits(bytes.data(), bytes.size())); }
+uint64_t xxh3(std::string_view bytes) { return XXH3_64bits(bytes.data(), bytes.size()); }
+
+std::string xxh3Hex(std::string_view bytes) { return hex16(xxh3(bytes)); }
 
 struct Xxh3Stream::State {
   XXH3_state_t* s = XXH3_createState();

@@ -3,11 +3,16 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
 
 namespace mechsynth::common {
+
+/// XXH3-64 of the bytes: mechsynth's one hash (file checksums, sealed
+/// binary files, the identities of models and data).
+uint64_t xxh3(std::string_view bytes);
 
 /// XXH3-64 of the bytes, 16 lowercase hex digits.
 std::string xxh3Hex(std::string_view bytes);

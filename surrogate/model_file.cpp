@@ -3,7 +3,7 @@
 #include "mechsynth/common/atomic_file.hpp"
 #include "mechsynth/common/bounded_read.hpp"
 
-#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/common/byte_codec.hpp"
 #include "mechsynth/common/errors.hpp"
 
 #include <unistd.h>
@@ -20,7 +20,10 @@ namespace mechsynth::surrogate {
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'S', 'N', 'E', 'T', 0, 0, 1};
+// Format 2 is sealed by the codec's XXH3-64; format 1 (the same layout,
+// sealed by FNV-1a) is still read.
+constexpr char kMagic[8] = {'M', 'S', 'N', 'E', 'T', 0, 0, 2};
+constexpr char kVersion1 = 1;
 
 std::string header(const SurrogateModel& m) {
   std::ostringstream os;
@@ -51,20 +54,15 @@ std::string encodeModel(const SurrogateModel& m) {
   if (m.names.size() != m.lower.size() || m.names.size() != m.upper.size() ||
       m.input_offset.size() != m.input_scale.size() || (m.path && m.path->sized.size() != m.names.size()))
     throw std::invalid_argument("saveModel: inconsistent normalisation");
-  std::string b(kMagic, 8);
+  common::ByteWriter b(std::string(kMagic, 8));
   const std::string h = header(m);
-  const auto hl = static_cast<uint32_t>(h.size());
-  b.append(reinterpret_cast<const char*>(&hl), 4);
-  b += h;
+  b.value(static_cast<uint32_t>(h.size()));
+  b.values(h.data(), h.size());
   for (const auto* w : const_cast<SurrogateModel&>(m).allWeights()) {
-    const auto r = static_cast<uint32_t>(w->rows()), c = static_cast<uint32_t>(w->cols());
-    b.append(reinterpret_cast<const char*>(&r), 4);
-    b.append(reinterpret_cast<const char*>(&c), 4);
-    b.append(reinterpret_cast<const char*>(w->data()), static_cast<size_t>(w->size()) * 4);
+    b.value(static_cast<uint32_t>(w->rows())), b.value(static_cast<uint32_t>(w->cols()));
+    b.values(w->data(), static_cast<size_t>(w->size()));
   }
-  const uint64_t sum = fnv1a(b.data(), b.size());
-  b.append(reinterpret_cast<const char*>(&sum), 8);
-  return b;
+  return std::move(b).sealed();
 }
 
 void saveModel(const std::string& path, const SurrogateModel& m) { common::writeFileAtomically(path, encodeModel(m)); }
@@ -150,11 +148,14 @@ SurrogateModel readHeader(const std::string& text, Cvae& cvae, const std::string
 
 SurrogateModel decodeModel(const std::string& b, const std::string& path) {
   if (b.size() < 8 || std::memcmp(b.data(), kMagic, 5) != 0) fault(path, "not a mechsynth network file");
-  if (std::memcmp(b.data(), kMagic, 8) != 0) fault(path, "unsupported network file version");
+  const bool version1 = std::memcmp(b.data(), kMagic, 7) == 0 && b[7] == kVersion1;
+  if (std::memcmp(b.data(), kMagic, 8) != 0 && !version1) fault(path, "unsupported network file version");
   if (b.size() < 8 + 4 + 8) fault(path, "truncated");
   uint64_t sum = 0;
   std::memcpy(&sum, b.data() + b.size() - 8, 8);
-  if (fnv1a(b.data(), b.size() - 8) != sum) fault(path, "truncated or corrupt (checksum mismatch)");
+  const std::string_view sealed(b.data(), b.size() - 8);
+  if ((version1 ? common::legacyFnv1a(sealed) : common::xxh3(sealed)) != sum)
+    fault(path, "truncated or corrupt (checksum mismatch)");
   uint32_t hl = 0;
   std::memcpy(&hl, b.data() + 8, 4);
   if (12 + static_cast<size_t>(hl) + 8 > b.size()) fault(path, "truncated header");

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/common/checksum.hpp"
 #include "mechsynth/surrogate/init.hpp"
 #include "mechsynth/common/errors.hpp"
 
@@ -114,7 +114,7 @@ Trainer::Trainer(SurrogateModel& model, const TrainingData& data, const PhysicsT
   if (train_.empty()) throw std::invalid_argument("no training samples left after the validation split");
   // the data's fingerprint for checkpoints, once (a pass over every parameter row)
   for (int64_t i = 0; i < data_.size(); ++i)
-    data_hash_ ^= fnv1a(reinterpret_cast<const char*>(data_.params(i)), static_cast<size_t>(P) * sizeof(double)) +
+    data_hash_ ^= common::xxh3({reinterpret_cast<const char*>(data_.params(i)), static_cast<size_t>(P) * sizeof(double)}) +
                   static_cast<uint64_t>(i);
 }
 

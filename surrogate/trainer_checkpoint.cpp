@@ -6,14 +6,31 @@
 #include <string>
 
 #include "mechsynth/common/errors.hpp"
-#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/common/byte_codec.hpp"
 #include "mechsynth/surrogate/trainer.hpp"
 
 namespace mechsynth::surrogate {
 
 namespace {
 
-constexpr char kCheckpointMagic[8] = {'M', 'S', 'C', 'K', 'P', 'T', 0, 1};
+// Format 2: sealed by the codec's XXH3-64, the data's hash XXH3 too.
+constexpr char kCheckpointMagic[8] = {'M', 'S', 'C', 'K', 'P', 'T', 0, 2};
+
+using common::ByteReader;
+using common::ByteWriter;
+
+// An array's shape, then its floats.
+void putArray(ByteWriter& w, const Seq<float>& a) {
+  w.value<int64_t>(a.rows()), w.value<int64_t>(a.cols());
+  w.values(a.data(), static_cast<size_t>(a.size()));
+}
+Seq<float> getArray(ByteReader& r) {
+  const auto rows = r.value<int64_t>(), cols = r.value<int64_t>();
+  if (rows < 0 || cols < 0 || rows > (1 << 24) || cols > (1 << 24)) r.fail("corrupt array shape");
+  Seq<float> a(rows, cols);
+  r.values(a.data(), static_cast<size_t>(rows * cols));
+  return a;
+}
 
 }  // namespace
 
@@ -52,22 +69,21 @@ std::string Trainer::checkpoint() const {
   w.string(encodeModel(model_));
   w.value<int64_t>(adam_.steps());
   w.value<uint64_t>(adam_.moments1().size());
-  for (size_t k = 0; k < adam_.moments1().size(); ++k) w.array(adam_.moments1()[k]), w.array(adam_.moments2()[k]);
+  for (size_t k = 0; k < adam_.moments1().size(); ++k) putArray(w, adam_.moments1()[k]), putArray(w, adam_.moments2()[k]);
   w.value<uint64_t>(history_.size());
   for (const auto& s : history_) putStats(w, s);
-  std::string b = w.bytes();
-  const uint64_t sum = fnv1a(b.data(), b.size());
-  b.append(reinterpret_cast<const char*>(&sum), 8);
-  return b;
+  return std::move(w).sealed();
 }
 
 void Trainer::restore(const std::string& b, const std::string& name) {
   if (b.size() < 16) throw common::FileError(name + ": not a mechsynth checkpoint (too short)");
-  uint64_t sum = 0;
-  std::memcpy(&sum, b.data() + b.size() - 8, 8);
   ByteReader r(b, 0, b.size() - 8, name);
-  if (r.string() != std::string(kCheckpointMagic, 8)) throw common::FileError(name + ": not a mechsynth checkpoint");
-  if (fnv1a(b.data(), b.size() - 8) != sum) throw common::FileError(name + ": truncated or corrupt (checksum mismatch)");
+  const std::string magic = r.string();
+  if (magic.size() == 8 && magic.compare(0, 7, kCheckpointMagic, 7) == 0 && magic != std::string(kCheckpointMagic, 8))
+    throw common::FileError(name + ": a checkpoint of an earlier mechsynth (format " + std::to_string(magic[7]) +
+                            "); train again without --resume");
+  if (magic != std::string(kCheckpointMagic, 8)) throw common::FileError(name + ": not a mechsynth checkpoint");
+  if (!common::sealIntact(b)) throw common::FileError(name + ": truncated or corrupt (checksum mismatch)");
   const std::string id = r.string();
   if (id != identity())
     throw common::FileError(name + ": made with other options or data\n  checkpoint: " + id + "\n  this run:   " +
@@ -78,7 +94,7 @@ void Trainer::restore(const std::string& b, const std::string& name) {
   const auto steps = r.value<int64_t>();
   const auto arrays = r.value<uint64_t>();
   Adam<float> adam(o_.adam);
-  for (uint64_t k = 0; k < arrays; ++k) adam.moments1().push_back(r.array()), adam.moments2().push_back(r.array());
+  for (uint64_t k = 0; k < arrays; ++k) adam.moments1().push_back(getArray(r)), adam.moments2().push_back(getArray(r));
   adam.setSteps(steps);
   const auto epochs = r.value<uint64_t>();
   std::vector<EpochStats> history;

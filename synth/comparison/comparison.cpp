@@ -10,7 +10,7 @@
 #include "mechsynth/synth/synthesis/cognates.hpp"
 #include "mechsynth/synth/synthesis/distinct_mechanisms.hpp"
 #include "mechsynth/synth/synthesis/path_alignment.hpp"
-#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/common/byte_codec.hpp"
 #include "mechsynth/common/errors.hpp"
 
 namespace mechsynth::synth {
@@ -48,16 +48,16 @@ Eigen::MatrixXd pathAt(const multibody::Model& model, const std::vector<double>&
 
 
 // A result as bytes (doubles bit for bit, NaN included) and back: what ranks exchange.
-void put(surrogate::ByteWriter& w, const std::vector<double>& v) {
+void put(common::ByteWriter& w, const std::vector<double>& v) {
   w.value<uint64_t>(v.size());
   for (double x : v) w.value(x);
 }
-std::vector<double> getVector(surrogate::ByteReader& r) {
+std::vector<double> getVector(common::ByteReader& r) {
   std::vector<double> v(static_cast<size_t>(r.value<uint64_t>()));
   for (double& x : v) x = r.value<double>();
   return v;
 }
-void put(surrogate::ByteWriter& w, const SynthesisResult& s) {
+void put(common::ByteWriter& w, const SynthesisResult& s) {
   w.string(s.method), w.string(s.algorithm), w.string(s.termination), w.string(s.singular_cause);
   w.value(static_cast<int32_t>(s.stop));
   put(w, s.design), put(w, s.parameters), put(w, s.instants);
@@ -70,7 +70,7 @@ void put(surrogate::ByteWriter& w, const SynthesisResult& s) {
     put(w, e.design), put(w, e.parameters), put(w, e.instants), w.value(e.rmse), w.value(static_cast<int32_t>(e.descents)),
         w.value(static_cast<uint8_t>(e.singular));
 }
-SynthesisResult getResult(surrogate::ByteReader& r) {
+SynthesisResult getResult(common::ByteReader& r) {
   SynthesisResult s;
   s.method = r.string(), s.algorithm = r.string(), s.termination = r.string(), s.singular_cause = r.string();
   s.stop = static_cast<SynthesisStop>(r.value<int32_t>());
@@ -121,7 +121,7 @@ void countExact(const multibody::Model& model, CaseResult& c) {
 // Every rank's cases' results to every rank (rank r ran cases r, r + R, ...).
 void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
   const auto R = static_cast<size_t>(ranks.size()), me = static_cast<size_t>(ranks.rank());
-  surrogate::ByteWriter w;
+  common::ByteWriter w;
   for (size_t i = me; i < cases.size(); i += R) {
     w.value<uint64_t>(cases[i].result.size());
     for (const auto& res : cases[i].result) put(w, res);
@@ -130,7 +130,7 @@ void shareResults(const common::Ranks& ranks, std::vector<CaseResult>& cases) {
   const std::vector<std::string> all = ranks.allGatherText(w.bytes());
   for (size_t q = 0; q < R; ++q) {
     if (q == me) continue;
-    surrogate::ByteReader r(all[q], 0, all[q].size(), "rank " + std::to_string(q) + "'s results");
+    common::ByteReader r(all[q], 0, all[q].size(), "rank " + std::to_string(q) + "'s results");
     for (size_t i = q; i < cases.size(); i += R) {
       cases[i].result.resize(static_cast<size_t>(r.value<uint64_t>()));
       for (auto& res : cases[i].result) res = getResult(r);

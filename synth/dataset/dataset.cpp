@@ -8,7 +8,7 @@
 
 #include "mechsynth/common/errors.hpp"
 #include "mechsynth/common/folder_lock.hpp"
-#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/common/checksum.hpp"
 #include "mechsynth/synth/dataset/chunked_run.hpp"
 #include "mechsynth/synth/dataset/dataset_folder.hpp"
 #include "mechsynth/synth/dataset/parameter_space.hpp"
@@ -125,10 +125,6 @@ DatasetSummary generateDataset(const multibody::Model& model, const std::string&
   return sum;
 }
 
-std::string textHash(const std::string& text) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(surrogate::fnv1a(text.data(), text.size())));
-  return buf;
-}
+std::string textHash(const std::string& text) { return common::xxh3Hex(text); }
 
 }  // namespace mechsynth::synth

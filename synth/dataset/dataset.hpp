@@ -115,7 +115,9 @@ class DatasetReader final : public surrogate::TrainingData {
   const std::vector<double>& lower() const { return lower_; }  ///< the parameters' ranges
   const std::vector<double>& upper() const { return upper_; }
   const std::string& modelFile() const { return model_file_; }  ///< as given to `mechsynth dataset`
-  const std::string& modelHash() const { return model_hash_; }  ///< FNV-1a 64 of its text, hex
+  /// Whether the data was made from this linkage text (its hash, XXH3-64;
+  /// an earlier mechsynth's folders, FNV-1a).
+  bool madeFrom(const std::string& model_text) const;
 
  private:
   struct Part {
@@ -140,6 +142,6 @@ class DatasetReader final : public surrogate::TrainingData {
 }  // namespace mechsynth::synth
 
 namespace mechsynth::synth {
-/// FNV-1a 64 of a text as 16 hex digits (the dataset's model hash).
+/// XXH3-64 of a text as 16 hex digits (the dataset's model hash).
 std::string textHash(const std::string& text);
 }  // namespace mechsynth::synth

@@ -16,7 +16,7 @@ using common::writeFileAtomically;
 namespace {
 
 nlohmann::json jobJson(const DatasetJobIdentity& j) {
-  return {{"model_hash", j.model_hash}, {"job", j.description}, {"sets", j.sets}, {"rtol", j.rtol}, {"atol", j.atol}};
+  return {{"model_xxh3", j.model_hash}, {"job", j.description}, {"sets", j.sets}, {"rtol", j.rtol}, {"atol", j.atol}};
 }
 
 nlohmann::json checksumJson(const JoinedChecksum& c) {
@@ -39,6 +39,9 @@ bool claimFolder(const fs::path& dir, const fs::path& chunks, const DatasetJobId
     } catch (const std::exception&) {
       old = nullptr;
     }
+    if (old.is_object() && old.contains("model_hash") && !old.contains("model_xxh3"))
+      throw std::invalid_argument("'" + dir.string() + "' holds a dataset job of an earlier mechsynth (its model "
+                                  "named by FNV-1a, its chunks of format 2); choose another --out or remove it");
     if (old != job)
       throw std::invalid_argument("'" + dir.string() + "' holds another dataset job (" +
                                (old.is_object() ? old.value("job", std::string("?")) : std::string("unreadable")) +
@@ -86,7 +89,7 @@ void writeDatasetDescription(const fs::path& dir, const multibody::Model& model,
                              const DatasetJobIdentity& job, const DatasetOptions& o, const ParameterSpace& space,
                              const DatasetSummary& sum, const std::array<JoinedChecksum, 3>& files, int ranks) {
   nlohmann::json meta;
-  meta["model"] = {{"file", model_path}, {"fnv1a64", job.model_hash}};
+  meta["model"] = {{"file", model_path}, {"xxh3", job.model_hash}};
   for (const auto& q : model.parameters())
     meta["parameters"].push_back({{"name", q.name}, {"lower", q.lower}, {"upper", q.upper}, {"step", q.step}});
   std::vector<double> times = o.simulator.times;

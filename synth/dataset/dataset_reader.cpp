@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -7,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mechsynth/common/byte_codec.hpp"
 #include "mechsynth/common/checksum.hpp"
 #include "mechsynth/synth/dataset/dataset.hpp"
 
@@ -15,6 +17,9 @@ namespace mechsynth::synth {
 namespace fs = std::filesystem;
 
 namespace {
+
+// A folder's model hash in an earlier mechsynth's form: FNV-1a, so marked.
+const std::string kLegacyHash = "fnv1a64:";
 
 // A fault of folder f: throws std::invalid_argument "'f'" + why.
 using Fail = std::function<void(const std::string& why)>;
@@ -38,7 +43,10 @@ FolderMeta readMeta(const fs::path& d, const Fail& fail) {
       m.names.push_back(p.at("name"));
       m.lower.push_back(p.at("lower")), m.upper.push_back(p.at("upper"));
     }
-    m.hash = m.json.at("model").at("fnv1a64");
+    // an earlier mechsynth's folders name their model by FNV-1a
+    const auto& model = m.json.at("model");
+    m.hash = model.contains("xxh3") ? model.at("xxh3").get<std::string>()
+                                    : kLegacyHash + model.at("fnv1a64").get<std::string>();
     m.model_file = m.json.at("model").at("file");
     m.nt = static_cast<int64_t>(m.json.at("times").size());
     m.width = 2 * static_cast<int64_t>(m.json.at("outputs").size());
@@ -226,6 +234,15 @@ int64_t DatasetReader::index(int64_t i) const {
   int64_t l = 0;
   const Part& p = part(i, l);
   return p.index.data<int64_t>()[l];
+}
+
+bool DatasetReader::madeFrom(const std::string& model_text) const {
+  if (model_hash_.rfind(kLegacyHash, 0) == 0) {
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(common::legacyFnv1a(model_text)));
+    return model_hash_.substr(kLegacyHash.size()) == hex;
+  }
+  return model_hash_ == textHash(model_text);
 }
 
 }  // namespace mechsynth::synth

@@ -9,7 +9,7 @@
 
 #include "mechsynth/common/atomic_file.hpp"
 #include "mechsynth/common/bounded_read.hpp"
-#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/common/byte_codec.hpp"
 #include "mechsynth/synth/synthesis/model_identity.hpp"
 #include "mechsynth/common/errors.hpp"
 
@@ -17,7 +17,10 @@ namespace mechsynth::synth {
 
 namespace {
 
-constexpr char kMagic[8] = {'M', 'S', 'P', 'I', 'D', 'X', 0, 1};
+// Format 2 is sealed by the codec's XXH3-64; format 1 (the same layout,
+// sealed by FNV-1a) is still read.
+constexpr char kMagic[8] = {'M', 'S', 'P', 'I', 'D', 'X', 0, 2};
+constexpr char kVersion1 = 1;
 // 60,000 designs at 64 samples take 34 MB
 constexpr size_t kIndexFileBudget = size_t{1} << 30;
 
@@ -68,33 +71,32 @@ PathIndex buildPathIndex(const multibody::Model& model, const PathTrainingOption
 }
 
 void savePathIndex(const std::string& path, const PathIndex& idx) {
-  surrogate::ByteWriter w;
+  common::ByteWriter w(std::string(kMagic, 8));
   w.string(idx.model_identity);
   w.value<uint8_t>(idx.freedom.shift), w.value<uint8_t>(idx.freedom.rotate), w.value<uint8_t>(idx.freedom.scale);
   w.value<int32_t>(idx.samples);
   w.value<uint64_t>(idx.names.size());
   for (size_t j = 0; j < idx.names.size(); ++j) w.string(idx.names[j]), w.value<uint8_t>(idx.sized[j]);
   w.value<uint64_t>(idx.entries());
-  std::string b(kMagic, 8);
-  b += w.bytes();
-  b.append(reinterpret_cast<const char*>(idx.descriptors.data()), idx.descriptors.size() * sizeof(float));
-  b.append(reinterpret_cast<const char*>(idx.shapes.data()), idx.shapes.size() * sizeof(double));
-  b.append(reinterpret_cast<const char*>(idx.design.data()), idx.design.size() * sizeof(int32_t));
-  const uint64_t sum = surrogate::fnv1a(b.data(), b.size());
-  b.append(reinterpret_cast<const char*>(&sum), 8);
-  common::writeFileAtomically(path, b);
+  w.values(idx.descriptors.data(), idx.descriptors.size());
+  w.values(idx.shapes.data(), idx.shapes.size());
+  w.values(idx.design.data(), idx.design.size());
+  common::writeFileAtomically(path, std::move(w).sealed());
 }
 
 PathIndex loadPathIndex(const std::string& path) {
   const std::string b = common::readFileBounded(path, kIndexFileBudget, "path index");
   auto fail = [&](const std::string& why) { throw common::FileError(path + ": " + why); };
   if (b.size() < 8 || std::memcmp(b.data(), kMagic, 6) != 0) fail("not a mechsynth path index (mechsynth index-paths)");
-  if (std::memcmp(b.data(), kMagic, 8) != 0) fail("unsupported path index version");
+  const bool version1 = std::memcmp(b.data(), kMagic, 7) == 0 && b[7] == kVersion1;
+  if (std::memcmp(b.data(), kMagic, 8) != 0 && !version1) fail("unsupported path index version");
   if (b.size() < 16) fail("truncated");
   uint64_t sum = 0;
   std::memcpy(&sum, b.data() + b.size() - 8, 8);
-  if (surrogate::fnv1a(b.data(), b.size() - 8) != sum) fail("truncated or corrupt (checksum mismatch)");
-  surrogate::ByteReader r(b, 8, b.size() - 8, path);
+  const std::string_view sealed(b.data(), b.size() - 8);
+  if ((version1 ? common::legacyFnv1a(sealed) : common::xxh3(sealed)) != sum)
+    fail("truncated or corrupt (checksum mismatch)");
+  common::ByteReader r(b, 8, b.size() - 8, path);
   PathIndex idx;
   idx.model_identity = r.string();
   idx.freedom.shift = r.value<uint8_t>() != 0, idx.freedom.rotate = r.value<uint8_t>() != 0;

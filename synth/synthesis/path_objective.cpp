@@ -49,7 +49,7 @@ bool TrajectoryObjective::evaluatePath(std::span<const double> x, bool derivativ
   // The output instants: t0, the points' instants in time order (coinciding ones shared), the cycle's end.
   std::vector<size_t> order(tau.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return wrapped[a] < wrapped[b]; });
+  std::sort(order.begin(), order.end(), [&](size_t i, size_t j) { return wrapped[i] < wrapped[j]; });
   const double t1 = ft.t0 + ft.period, close = 1e-12 * ft.period;
   std::vector<double> times{ft.t0};
   std::vector<Eigen::Index> row(tau.size());

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <random>
 #include <fstream>
-#include "mechsynth/surrogate/bytes.hpp"
+#include "mechsynth/common/byte_codec.hpp"
 #include <sstream>
 #include <limits>
 #include <unistd.h>
@@ -112,7 +112,7 @@ TEST_CASE("model file: save and load give the same network, bad files are clear 
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   }();
   auto resealed = [&](std::string bytes) {
-    const uint64_t sum = fnv1a(bytes.data(), bytes.size() - 8);
+    const uint64_t sum = mechsynth::common::xxh3(std::string_view(bytes).substr(0, bytes.size() - 8));
     std::memcpy(bytes.data() + bytes.size() - 8, &sum, 8);
     return bytes;
   };
@@ -123,9 +123,16 @@ TEST_CASE("model file: save and load give the same network, bad files are clear 
     bytes.replace(at, from.size(), to);
     return resealed(bytes);
   };
-  std::string v2 = good;
-  v2[7] = 2;  // version 2
-  CHECK_THROWS_WITH(decodeModel(resealed(v2), "v2"), doctest::Contains("unsupported network file version"));
+  std::string v3 = good;
+  v3[7] = 3;  // version 3
+  CHECK_THROWS_WITH(decodeModel(resealed(v3), "v3"), doctest::Contains("unsupported network file version"));
+  // format 1 (sealed by FNV-1a), as the shipped networks are: still read, and the same network
+  std::string v1 = good;
+  v1[7] = 1;
+  const uint64_t fnv = mechsynth::common::legacyFnv1a(std::string_view(v1).substr(0, v1.size() - 8));
+  std::memcpy(v1.data() + v1.size() - 8, &fnv, 8);
+  CHECK(decodeModel(v1, "v1").names == m.names);
+  CHECK_THROWS_WITH(decodeModel(resealed(v1), "v1 sealed by XXH3"), doctest::Contains("checksum mismatch"));
   CHECK(decodeModel(resealed(good), "same").names == m.names);  // resealing alone changes nothing
   CHECK_THROWS_WITH(decodeModel(headerReplaced(" 64 16 ", " 32 16 "), "arch"), doctest::Contains("do not match"));
   std::string nanWeight = good;

@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mechsynth/common/byte_codec.hpp"
 #include "mechsynth/multibody/format/linkage_format.hpp"
 #include "mechsynth/multibody/builder/model_builder.hpp"
 #include "mechsynth/synth/dataset/dataset.hpp"
@@ -196,6 +197,33 @@ TEST_CASE("dataset errors are clear: an unwritable folder, a folder holding anot
   make(out, 100, 1);
   CHECK_THROWS_WITH_AS(make(out, 200, 1), doctest::Contains("holds another dataset job"), std::invalid_argument);
   CHECK_THROWS_WITH_AS(synth::DatasetReader({scratch("empty").string()}), doctest::Contains("no meta.json"),
+                       std::invalid_argument);
+}
+
+TEST_CASE("a dataset knows the linkage text it was made from, an earlier mechsynth's folders too") {
+  const fs::path out = scratch("made_from");
+  make(out, 100, 1);
+  const std::string text = fileBytes(kModelPath);
+  CHECK(synth::DatasetReader({out.string()}).madeFrom(text));
+  CHECK(!synth::DatasetReader({out.string()}).madeFrom(text + "\n"));
+  // an earlier mechsynth named the model by FNV-1a under "fnv1a64"
+  nlohmann::json meta = nlohmann::json::parse(fileBytes(out / "meta.json"));
+  REQUIRE(meta["model"].contains("xxh3"));
+  CHECK(meta["model"]["xxh3"] == common::xxh3Hex(text));
+  char fnv[17];
+  std::snprintf(fnv, sizeof fnv, "%016llx", static_cast<unsigned long long>(common::legacyFnv1a(text)));
+  meta["model"].erase("xxh3");
+  meta["model"]["fnv1a64"] = fnv;
+  std::ofstream(out / "meta.json") << meta.dump(1) << "\n";
+  const synth::DatasetReader earlier({out.string()}, synth::DatasetCheck::Header);
+  CHECK(earlier.madeFrom(text));
+  CHECK(!earlier.madeFrom(text + "\n"));
+  // and its unfinished job is refused as an earlier mechsynth's, not as another job
+  nlohmann::json job = nlohmann::json::parse(fileBytes(out / "job.json"));
+  job["model_hash"] = fnv;
+  job.erase("model_xxh3");
+  std::ofstream(out / "job.json") << job.dump(1) << "\n";
+  CHECK_THROWS_WITH_AS(make(out, 100, 1), doctest::Contains("a dataset job of an earlier mechsynth"),
                        std::invalid_argument);
 }
 
