@@ -222,6 +222,22 @@ void drawSlides(SvgCanvas& c, const Model& m, const Geometry& g, const Simulatio
   }
 }
 
+// Each gear pair as a dotted line between its two bodies' first points (a
+// gear on ground, a fixed sun: the carrier's first point), labelled with its ratio.
+void drawGears(SvgCanvas& c, const Model& m, const Geometry& g, const SimulationResult& r) {
+  for (const auto& gear : m.joints<GearPair>()) {
+    auto centre = [&](BodyIndex b) {
+      const BodyIndex on = b.value != 0 ? b : gear.carrier;
+      return on.value != 0 ? world(m, g, r, 0, on.value, m.bodies()[on.u()].points[0]) : Vec2<double>(0.0, 0.0);
+    };
+    const Vec2<double> pa = centre(gear.a), pb = centre(gear.b);
+    c.polyline({pa.x(), pb.x()}, {pa.y(), pb.y()}, Style{"#9467bd", 2.0, "none", 1.0, "1,3"});
+    char label[64];
+    std::snprintf(label, sizeof label, "%s %g:1", gear.name.c_str(), gear.ratio);
+    c.text(0.5 * (pa.x() + pb.x()), 0.5 * (pa.y() + pb.y()), label, 10);
+  }
+}
+
 // The springs (dashed lines between their ends) and the point forces
 // (arrows along them, their length showing the direction only).
 void drawForces(SvgCanvas& c, const Model& m, const Geometry& g, const SimulationResult& r, std::span<const double> p) {
@@ -317,6 +333,7 @@ std::string mechanismSvg(const Model& m, std::span<const double> p, const Simula
   if (nt > 0) {
     drawPose(c, m, g, r, 0, "#222", "#dde6f0");
     drawSlides(c, m, g, r);
+    drawGears(c, m, g, r);
     drawForces(c, m, g, r, p);
     labelPoints(c, m, g, r);
   }

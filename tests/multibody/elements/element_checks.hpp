@@ -176,6 +176,18 @@ inline std::vector<multibody::Model> randomModels(int per_family, std::uint64_t 
   return out;
 }
 
+/// worstError(model, rng) below 1e-7 on three random linkages of every family for the seed.
+template <class F>
+void checkOnRandomModels(std::uint64_t seed, F&& worstError) {
+  std::mt19937_64 rng(seed);
+  const auto models = randomModels(3, seed);
+  REQUIRE(models.size() >= 12);
+  for (const auto& m : models) {
+    CAPTURE(multibody::writeLinkage(m));
+    CHECK(worstError(m, rng) < 1e-7);
+  }
+}
+
 /// A two-link chain under gravity with springs (body-body and body-ground,
 /// their ends, free lengths and attachments functions of parameters), a
 /// damper and torques on both links; seeded positions, masses and rates.

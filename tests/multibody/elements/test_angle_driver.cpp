@@ -39,13 +39,7 @@ double worstError(const Model& m, std::mt19937_64& rng) {
 
 TEST_CASE("angle driver: Phi_q, Phi_t, gamma, Phi_p, torque and angle against central differences") {
   for (std::uint64_t seed : {3u, 4u}) {
-    std::mt19937_64 rng(seed);
-    const auto models = test::randomModels(3, seed);
-    REQUIRE(models.size() >= 12);
-    for (const auto& m : models) {
-      CAPTURE(writeLinkage(m));
-      CHECK(worstError(m, rng) < 1e-7);
-    }
+    test::checkOnRandomModels(seed, worstError);
     // time-varying laws: a two-link arm, its shoulder on a polynomial, its
     // elbow driven relative to the upper arm harmonically
     const Model six = parseLinkage(
@@ -57,6 +51,7 @@ TEST_CASE("angle driver: Phi_q, Phi_t, gamma, Phi_p, torque and angle against ce
         "drive revolute A angle = 15 * sin(200 * t + 20)\n"
         "simulate t = 0 .. 1 samples 11\noutput B\n",
         "arm.linkage");
+    std::mt19937_64 rng(seed);
     CHECK(worstError(six, rng) < 1e-7);
   }
 }

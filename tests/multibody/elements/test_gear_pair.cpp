@@ -9,6 +9,7 @@
 #include "mechsynth/multibody/builder/model_builder.hpp"
 #include "mechsynth/multibody/elements/gear_pair.hpp"
 #include "mechsynth/multibody/integrator/simulator.hpp"
+#include "../integrator/closed_form_check.hpp"
 
 using namespace mechsynth;
 using namespace mechsynth::multibody;
@@ -129,12 +130,8 @@ TEST_CASE("gear statement: read, written and read back, its faults at file:line:
 
 TEST_CASE("geared five-bar example: the second crank turns -1 times the first, P against the closed form") {
   const Model m = loadLinkage(MECHSYNTH_SOURCE_DIR "/examples/geared_fivebar.linkage");
-  SimulatorOptions o;
-  o.sensitivities = true;
-  o.rtol = 1e-10;
-  Simulator sim(m, o);
   // P = intersect(A, l3, B, l4, -1), A = polar(r1, 90 + 360 t), B = O2 + polar(r2, ph - 360 t)
-  auto closed = [&](const std::vector<double>& p, const Eigen::VectorXd& t) {
+  const testing::ClosedForm closed = [](const std::vector<double>& p, const Eigen::VectorXd& t) {
     const double d = p[0], r1 = p[1], r2 = p[2], l3 = p[3], l4 = p[4], ph = p[5], deg = M_PI / 180;
     Eigen::MatrixXd P(t.size(), 2);
     for (Eigen::Index k = 0; k < t.size(); ++k) {
@@ -147,25 +144,5 @@ TEST_CASE("geared five-bar example: the second crank turns -1 times the first, P
     }
     return P;
   };
-  std::mt19937_64 rng(29);
-  for (int set = 0; set <= 10; ++set) {
-    std::vector<double> p = m.nominal();
-    if (set > 0)
-      for (size_t k = 0; k < p.size(); ++k)
-        p[k] = std::uniform_real_distribution<double>(m.parameters()[k].lower, m.parameters()[k].upper)(rng);
-    CAPTURE(set);
-    const auto res = sim.run(p);
-    REQUIRE_MESSAGE(res.summary.ok(), res.summary.briefReport());
-    CHECK((res.points - closed(p, res.t)).cwiseAbs().maxCoeff() < 1e-6);
-    double largest = 0.0, worst = 0.0;
-    for (size_t k = 0; k < p.size(); ++k) {
-      const double h = 1e-5 * (m.parameters()[k].upper - m.parameters()[k].lower);
-      std::vector<double> pp = p, pm = p;
-      pp[k] += h, pm[k] -= h;
-      const Eigen::MatrixXd fd = (closed(pp, res.t) - closed(pm, res.t)) / (2 * h);
-      largest = std::max(largest, fd.cwiseAbs().maxCoeff());
-      worst = std::max(worst, (res.dpoints[k] - fd).cwiseAbs().maxCoeff());
-    }
-    CHECK(worst < 1e-6 * largest);
-  }
+  MESSAGE("geared five-bar: worst position error " << testing::checkAgainstClosedForm(m, closed, 10, 29) << " mm");
 }

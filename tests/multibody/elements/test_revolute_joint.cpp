@@ -35,12 +35,6 @@ double worstError(const Model& m, std::mt19937_64& rng) {
 TEST_CASE("revolute joint: Phi_q, (Phi_q v)_q, gamma, (Phi_q^T lambda)_q, parameter derivatives and reaction "
           "against central differences on random linkages") {
   for (std::uint64_t seed : {1u, 2u}) {
-    std::mt19937_64 rng(seed);
-    const auto models = test::randomModels(3, seed);
-    REQUIRE(models.size() >= 12);
-    for (const auto& m : models) {
-      CAPTURE(writeLinkage(m));
-      CHECK(worstError(m, rng) < 1e-7);
-    }
+    test::checkOnRandomModels(seed, worstError);
   }
 }
