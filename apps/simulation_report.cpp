@@ -158,6 +158,14 @@ nlohmann::json simulationJson(const Model& m, std::span<const double> p, const S
       j["joint_forces"][jt.name] = {{"on", m.bodies()[jt.j.u()].name}, {"from", m.bodies()[jt.i.u()].name},
                                     {"fx", fx}, {"fy", fy}};
     }
+    // A gear pair's row has +1 at body b's angle: it turns body b with the torque -lambda.
+    for (size_t k = 0; k < m.joints<GearPair>().size(); ++k) {
+      const auto& gear = m.joints<GearPair>()[k];
+      const Eigen::Index c = m.jointRow(GearIndex(static_cast<int>(k)));
+      std::vector<double> torque;
+      for (Eigen::Index row = 0; row < lambda.rows(); ++row) torque.push_back(-lambda(row, c));
+      j["gear_torques"][gear.name] = {{"on", m.bodies()[gear.b.u()].name}, {"torque", torque}};
+    }
     const Eigen::MatrixXd tau = driverTorques(m, lambda);
     for (size_t d = 0; d < m.drivers().size(); ++d) {
       std::vector<double> v(static_cast<size_t>(tau.rows()));

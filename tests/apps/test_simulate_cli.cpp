@@ -246,6 +246,33 @@ TEST_CASE("simulate: every malformed file exits 2 with its file:line:col message
   }
 }
 
+TEST_CASE("simulate --json: a gear pair's torque balances the load it carries, the driver's the power") {
+  // two gears on ground pivots, the first driven at constant speed (no inertia torques), a
+  // constant torque T on the second: the pair turns the second with -T, and the driver
+  // supplies -R T (the power T omega_b = T R omega_a comes through the mesh)
+  const fs::path file = scratch() / "gear_torque.linkage";
+  std::ofstream(file) << "units length mm  angle deg  time s  mass kg\n"
+                         "point O1 = (0, 0)\npoint A = (20, 0)\npoint O2 = (50, 0)\npoint B = (80, 0)\n"
+                         "body first O1 A mass 1 inertia 300\nbody second O2 B mass 1 inertia 700\n"
+                         "revolute O1 ground first\nrevolute O2 ground second\n"
+                         "gear mesh first second ratio -1.5\ntorque load second 250\n"
+                         "drive first angle = 90 * t\nsimulate t = 0 .. 1 samples 5\noutput A B\n";
+  const fs::path json = scratch() / "gear_torque.json";
+  const Run r = runCli("simulate " + file.string() + " --json " + json.string());
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const nlohmann::json j = readJson(json);
+  REQUIRE(j.contains("gear_torques"));
+  CHECK(j["gear_torques"]["mesh"]["on"] == "second");
+  const auto gear = j["gear_torques"]["mesh"]["torque"].get<std::vector<double>>();
+  const auto drive = j["driver_torques"]["first"].get<std::vector<double>>();
+  REQUIRE(gear.size() == 5);
+  REQUIRE(drive.size() == 5);
+  for (size_t k = 0; k < gear.size(); ++k) {
+    CHECK(std::abs(gear[k] + 250.0) < 1e-9 * 250.0);
+    CHECK(std::abs(drive[k] - 1.5 * 250.0) < 1e-9 * 375.0);
+  }
+}
+
 TEST_CASE("simulate: --rtol alone, --rtol with --atol and the help text agree") {
   const multibody::Model m = multibody::loadLinkage(kExamples + "fourbar_paper.linkage");
   auto tolerances = [&](const std::string& args) {
