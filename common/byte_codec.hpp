@@ -84,20 +84,22 @@ class ByteReader {
   std::string name_;
 };
 
-/// Whether b ends with the XXH3-64 of the bytes before it (ByteWriter::sealed).
-inline bool sealIntact(std::string_view b) {
-  if (b.size() < 8) return false;
-  uint64_t sum = 0;
-  std::memcpy(&sum, b.data() + b.size() - 8, 8);
-  return xxh3(b.substr(0, b.size() - 8)) == sum;
-}
-
 /// FNV-1a 64: the checksum of the files of mechsynth's first formats
 /// (networks of format 1, path indexes of format 1), read for them alone.
 inline uint64_t legacyFnv1a(std::string_view b) {
   uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char c : b) h = (h ^ c) * 0x100000001b3ULL;
   return h;
+}
+
+/// Whether b ends with the XXH3-64 of the bytes before it (ByteWriter::sealed),
+/// or with their FNV-1a for a file of a first format (`legacy`).
+inline bool sealIntact(std::string_view b, bool legacy = false) {
+  if (b.size() < 8) return false;
+  uint64_t sum = 0;
+  std::memcpy(&sum, b.data() + b.size() - 8, 8);
+  const std::string_view sealed = b.substr(0, b.size() - 8);
+  return (legacy ? legacyFnv1a(sealed) : xxh3(sealed)) == sum;
 }
 
 }  // namespace mechsynth::common

@@ -151,11 +151,7 @@ SurrogateModel decodeModel(const std::string& b, const std::string& path) {
   const bool version1 = std::memcmp(b.data(), kMagic, 7) == 0 && b[7] == kVersion1;
   if (std::memcmp(b.data(), kMagic, 8) != 0 && !version1) fault(path, "unsupported network file version");
   if (b.size() < 8 + 4 + 8) fault(path, "truncated");
-  uint64_t sum = 0;
-  std::memcpy(&sum, b.data() + b.size() - 8, 8);
-  const std::string_view sealed(b.data(), b.size() - 8);
-  if ((version1 ? common::legacyFnv1a(sealed) : common::xxh3(sealed)) != sum)
-    fault(path, "truncated or corrupt (checksum mismatch)");
+  if (!common::sealIntact(b, version1)) fault(path, "truncated or corrupt (checksum mismatch)");
   uint32_t hl = 0;
   std::memcpy(&hl, b.data() + 8, 4);
   if (12 + static_cast<size_t>(hl) + 8 > b.size()) fault(path, "truncated header");

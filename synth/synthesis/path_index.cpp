@@ -91,11 +91,7 @@ PathIndex loadPathIndex(const std::string& path) {
   const bool version1 = std::memcmp(b.data(), kMagic, 7) == 0 && b[7] == kVersion1;
   if (std::memcmp(b.data(), kMagic, 8) != 0 && !version1) fail("unsupported path index version");
   if (b.size() < 16) fail("truncated");
-  uint64_t sum = 0;
-  std::memcpy(&sum, b.data() + b.size() - 8, 8);
-  const std::string_view sealed(b.data(), b.size() - 8);
-  if ((version1 ? common::legacyFnv1a(sealed) : common::xxh3(sealed)) != sum)
-    fail("truncated or corrupt (checksum mismatch)");
+  if (!common::sealIntact(b, version1)) fail("truncated or corrupt (checksum mismatch)");
   common::ByteReader r(b, 8, b.size() - 8, path);
   PathIndex idx;
   idx.model_identity = r.string();
