@@ -65,6 +65,18 @@ if(MECHSYNTH_MPI)
   message(STATUS "MPI ${MPI_C_VERSION}: mpirun jobs on ranks (${MPIEXEC_EXECUTABLE})")
 endif()
 
+# The Python module (python/), on where Debian's pybind11-dev is found, for
+# Debian's /usr/bin/python3 by default: the interpreter first on PATH may be
+# another one, without Debian's numpy and torch. Its libraries go into a
+# shared module, so they are compiled position-independent.
+set(PYBIND11_FINDPYTHON ON)
+set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+find_package(pybind11 2.10 CONFIG QUIET)
+option(MECHSYNTH_PYTHON "Build the Python module mechsynth (needs pybind11 and numpy)" ${pybind11_FOUND})
+if(MECHSYNTH_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 set(MECHSYNTH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(MECHSYNTH_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 warns inside its own avx512fintrin.h when Eigen uses AVX-512 (GCC bug 105593).
@@ -84,6 +96,9 @@ add_subdirectory(multibody)
 add_subdirectory(surrogate)
 add_subdirectory(synth)
 add_subdirectory(apps)
+if(MECHSYNTH_PYTHON)
+  add_subdirectory(python)
+endif()
 include(cmake/install.cmake)
 
 enable_testing()

@@ -110,3 +110,15 @@ if(MECHSYNTH_MPI)
     set_tests_properties(${name} PROPERTIES TIMEOUT 300 PROCESSORS 2)  # two ranks: the two cores
   endforeach()
 endif()
+
+# The Python module's tests (pytest), one ctest per file so that they share
+# the cores; the package is the build tree's, run by the Python it is for.
+if(MECHSYNTH_PYTHON)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(file ${python_tests})
+    get_filename_component(name ${file} NAME_WE)
+    add_test(NAME python_${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file})
+    set_tests_properties(python_${name} PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${MECHSYNTH_PYTHON_TREE};MECHSYNTH_BIN=$<TARGET_FILE:mechsynth>;MECHSYNTH_EXAMPLES=${PROJECT_SOURCE_DIR}/examples")
+  endforeach()
+endif()

@@ -15,9 +15,11 @@ struct SourceLocation {
 
 /// A bad linkage file: what() reads "file:line:col: message".
 struct LinkageError : std::runtime_error {
-  LinkageError(const std::string& file, SourceLocation at, const std::string& message)
-      : std::runtime_error(file + ":" + std::to_string(at.line) + ":" + std::to_string(at.col) + ": " + message),
+  LinkageError(const std::string& in, SourceLocation at, const std::string& message)
+      : std::runtime_error(in + ":" + std::to_string(at.line) + ":" + std::to_string(at.col) + ": " + message),
+        file(in),
         where(at) {}
+  std::string file;  ///< the file's name as given
   SourceLocation where;
 };
 

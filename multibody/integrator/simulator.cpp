@@ -89,7 +89,7 @@ std::vector<int> sensitivityParameters(const Model& m, const SimulatorOptions& o
 }
 
 // The options' output instants, or the model's span sampled evenly.
-std::vector<double> outputTimes(const Model& m, const SimulatorOptions& opt) {
+std::vector<double> instantsOf(const Model& m, const SimulatorOptions& opt) {
   std::vector<double> times = opt.times;
   if (times.empty()) {
     const auto& sp = m.span();
@@ -104,7 +104,7 @@ Simulator::Impl::Impl(const Model& m, const SimulatorOptions& o)
       opt(o.resolved(m)),
       eq(m, opt.eliminate_prescribed),
       sens(sensitivityParameters(m, opt)),
-      times(outputTimes(m, opt)),
+      times(instantsOf(m, opt)),
       sparse(opt.linear_solver == LinearSolverKind::Sparse ||
              (opt.linear_solver == LinearSolverKind::Auto && eq.size() > 60)),
       data(eq.nq(), eq.nc()),
@@ -177,6 +177,8 @@ SimulationResult Simulator::run(std::span<const double> p) {
   return r;
 }
 void Simulator::run(std::span<const double> p, SimulationResult& out) { impl_->run(p, out); }
+
+const std::vector<double>& Simulator::outputTimes() const { return impl_->times; }
 
 void Simulator::setOutputTimes(const std::vector<double>& times) {
   auto& now = impl_->times;

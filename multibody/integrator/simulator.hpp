@@ -177,6 +177,32 @@ struct SimulationSummary {
   std::string briefReport() const;
 };
 
+/// The output points' sensitivities, one nt x (2 outputs) block per
+/// parameter, side by side in one column-major matrix: the whole set is one
+/// array (which the Python module hands to numpy without a copy), and block k
+/// is columns [k c, (k + 1) c), itself contiguous.
+class PointSensitivities {
+ public:
+  size_t size() const { return n_; }
+  bool empty() const { return n_ == 0; }
+  auto operator[](size_t k) { return all_.middleCols(static_cast<Eigen::Index>(k) * cols_, cols_); }
+  auto operator[](size_t k) const { return all_.middleCols(static_cast<Eigen::Index>(k) * cols_, cols_); }
+  /// n blocks of rows x cols; each block keeps its top-left values when only
+  /// the rows change.
+  void resize(size_t n, Eigen::Index rows, Eigen::Index cols) {
+    n_ = n, cols_ = cols;
+    all_.conservativeResize(rows, static_cast<Eigen::Index>(n) * cols);
+  }
+  /// Every block, rows x (cols n): element (i, c) of block k at (i, k cols + c).
+  const Eigen::MatrixXd& all() const { return all_; }
+  Eigen::Index cols() const { return cols_; }
+
+ private:
+  Eigen::MatrixXd all_;
+  size_t n_ = 0;
+  Eigen::Index cols_ = 0;
+};
+
 struct SimulationResult {
   Eigen::VectorXd t;        ///< (nt) output instants reached [s]
   Eigen::MatrixXd q;        ///< (nt x nq) body coordinates [length, rad], phi continuous
@@ -185,7 +211,7 @@ struct SimulationResult {
   Eigen::MatrixXd lambda;   ///< (nt x nc) constraint multipliers (dynamic analysis)
   std::vector<int> sens;    ///< parameter indices of the sensitivities
   std::vector<Eigen::MatrixXd> dq;       ///< (ns) each nt x nq; empty unless body_sensitivities
-  std::vector<Eigen::MatrixXd> dpoints;  ///< (ns) each nt x 2 outputs
+  PointSensitivities dpoints;            ///< (ns) each nt x 2 outputs
   SimulationSummary summary;
 };
 
@@ -210,6 +236,8 @@ class Simulator {
   void run(std::span<const double> p, SimulationResult& out);
   const Model& model() const;
   const SimulatorOptions& options() const;
+  /// The instants each run is asked for [s]: options().times, or the model's span.
+  const std::vector<double>& outputTimes() const;
   /// New output instants for the runs that follow, with the same first and
   /// last instant (so that the step limits derived from the span hold):
   /// what a synthesis with free timing moves. Throws std::invalid_argument.

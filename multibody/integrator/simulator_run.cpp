@@ -135,9 +135,8 @@ void Simulator::Impl::sizeResult(SimulationResult& r, Eigen::Index rows) const {
   r.points.conservativeResize(rows, sampler.pointColumns());
   if (eq.analysis() == Analysis::Dynamic) r.lambda.conservativeResize(rows, eq.nc());
   r.dq.resize(opt.body_sensitivities ? sens.size() : 0);
-  r.dpoints.resize(sens.size());
+  r.dpoints.resize(sens.size(), rows, r.points.cols());
   for (auto& m : r.dq) m.conservativeResize(rows, nq);
-  for (auto& m : r.dpoints) m.conservativeResize(rows, r.points.cols());
 }
 
 bool Simulator::Impl::startRun(std::span<const double> p, SimulationSummary& sum) {

@@ -33,7 +33,7 @@ void SimulatorPhysics::evaluate(std::span<const double> p, surrogate::PhysicsEva
     e.trajectory(2 * k + 1) = r.points(k, 1);
   }
   for (Eigen::Index j = 0; j < P; ++j) {  // column by column: contiguous writes
-    const Eigen::MatrixXd& d = r.dpoints[static_cast<size_t>(j)];
+    const auto d = r.dpoints[static_cast<size_t>(j)];
     double* col = e.jacobian.col(j).data();
     for (Eigen::Index k = 0; k < T; ++k) {
       col[2 * k] = d(k, 0);

@@ -42,7 +42,7 @@ TEST_CASE("four-bar driven into a dead centre stops at the closed-form toggle an
       CHECK(r.summary.cause.find("singular") != std::string::npos);
       CHECK(r.t.size() < synth::kPaperSamples);
       CHECK(r.points.allFinite());
-      for (const auto& d : r.dpoints) CHECK(d.allFinite());
+      CHECK(r.dpoints.all().allFinite());
       const double err = std::abs(r.summary.driver_positions[0] - *toggle) * 180 / M_PI;
       if (s == &simCrawl) {
         worstCrawl = std::max(worstCrawl, err);
