@@ -2,10 +2,10 @@
 # top-level CMakeLists.txt).
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
-pybind11_add_module(_mechsynth MODULE module.cpp bind_model.cpp bind_simulation.cpp bind_batch.cpp
+pybind11_add_module(_mechsynth MODULE NO_EXTRAS module.cpp bind_model.cpp bind_simulation.cpp bind_batch.cpp
                      bind_dataset.cpp)
 target_link_libraries(_mechsynth PRIVATE multibody synth)
-target_compile_options(_mechsynth PRIVATE ${MECHSYNTH_WARNINGS} -Wno-shadow)
+target_compile_options(_mechsynth PRIVATE ${MECHSYNTH_WARNINGS})
 # The package in the build tree as it is installed: mechsynth/ with the
 # module beside its Python files, so that tests run it from here.
 set(MECHSYNTH_PYTHON_TREE ${PROJECT_BINARY_DIR}/python)
