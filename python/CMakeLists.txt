@@ -3,7 +3,7 @@
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
 pybind11_add_module(_mechsynth MODULE NO_EXTRAS module.cpp bind_model.cpp bind_simulation.cpp bind_batch.cpp
-                     bind_dataset.cpp)
+                     bind_dataset.cpp bind_synth.cpp bind_compare.cpp)
 target_link_libraries(_mechsynth PRIVATE multibody synth)
 target_compile_options(_mechsynth PRIVATE ${MECHSYNTH_WARNINGS})
 # The package in the build tree as it is installed: mechsynth/ with the

@@ -1,6 +1,7 @@
 // The Python module's parts, each bound in its own file: the model and its
 // errors (bind_model.cpp), one run (bind_simulation.cpp), a batch of runs on
-// C++ threads (bind_batch.cpp), the dataset folders' check (bind_dataset.cpp). Arrays go to numpy as views of the C++
+// C++ threads (bind_batch.cpp), the dataset folders' check (bind_dataset.cpp),
+// synthesis (bind_synth.cpp) and the comparison of methods (bind_compare.cpp). Arrays go to numpy as views of the C++
 // results' memory, each holding its result alive (a capsule as its base),
 // so they outlive the Python objects they came from.
 #pragma once
@@ -25,6 +26,8 @@ void bindModel(py::module_& m);
 void bindSimulation(py::module_& m);
 void bindBatch(py::module_& m);
 void bindDataset(py::module_& m);
+void bindSynth(py::module_& m);
+void bindCompare(py::module_& m);
 
 /// The run options a Python call names (rtol, atol 0: the model's defaults).
 struct RunOptions {

@@ -8,5 +8,7 @@ PYBIND11_MODULE(_mechsynth, m) {
   mechsynth::python::bindSimulation(m);
   mechsynth::python::bindBatch(m);
   mechsynth::python::bindDataset(m);
+  mechsynth::python::bindSynth(m);
+  mechsynth::python::bindCompare(m);
   m.attr("sundials_version") = mechsynth::multibody::sundialsVersion();
 }

@@ -22,8 +22,10 @@ from ._mechsynth import (  # noqa: F401
     sundials_version,
 )
 from .dataset import Dataset, open_dataset  # noqa: F401
+from .synth import Comparison, SynthesisResult, compare, synth  # noqa: F401
 
 __all__ = [
     "BatchResult", "FileError", "LinkageError", "Model", "NumericalFailure", "Result", "Simulator", "Stop",
     "StopKind", "StopReason", "sundials_version", "Dataset", "open_dataset",
+    "SynthesisResult", "synth", "Comparison", "compare",
 ]
