@@ -9,10 +9,15 @@ run as its notes say.
     PYTHONPATH=build/python /usr/bin/python3 examples/python/compare_trainers.py data \\
         --bin build/apps/mechsynth --lambda 0.3 --epochs 5 --threads 2
 """
+import os
+
+# One BLAS thread under torch's own threads (OpenBLAS with two under two is up to
+# 10x slower, the PyTorch peer's notes measured); set before numpy and torch load it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import argparse
 import csv
 import json
-import os
 import pathlib
 import re
 import statistics

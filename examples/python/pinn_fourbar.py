@@ -20,6 +20,12 @@ The same options as `mechsynth train` (its defaults: batch 64, Adam 1e-3,
 physics term at rtol 1e-6), so the two can be set side by side
 (compare_trainers.py does).
 """
+import os
+
+# One BLAS thread under torch's own threads (OpenBLAS with two under two is up to
+# 10x slower, the PyTorch peer's notes measured); set before numpy and torch load it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import argparse
 import json
 import pathlib

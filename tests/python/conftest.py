@@ -4,6 +4,10 @@
 import os
 import pathlib
 
+# One BLAS thread under torch's own threads (OpenBLAS with two under two is up to
+# 10x slower); set before numpy and torch load it.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import numpy as np
 import pytest
 
