@@ -1,3 +1,8 @@
+# The view's page, compiled in as one string (reconfigured when it changes).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/view_page.html MECHSYNTH_VIEW_PAGE)
+configure_file(view_page_template.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/view_page_template.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS view_page.html)
+
 add_executable(mechsynth
   main.cpp
   mpi_ranks.cpp
@@ -23,6 +28,10 @@ add_executable(mechsynth
   solutions_svg.cpp
   simulation_report.cpp
   svg.cpp
+  view.cpp
+  view_scene.cpp
+  view_page.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/view_page_template.cpp
 )
 target_link_libraries(mechsynth PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(mechsynth PRIVATE ${PROJECT_SOURCE_DIR})  # its own "apps/..." headers

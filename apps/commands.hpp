@@ -40,6 +40,8 @@ void addRanksBench(CLI::App& bench);
 void addScalingBench(CLI::App& bench);
 /// `mechsynth simulate MODEL ...`: one run with CSV, JSON and SVG output.
 void addSimulateCommand(CLI::App& app);
+/// `mechsynth view MODEL --out PAGE.html`: the motion as an animated page (view.cpp).
+void addViewCommand(CLI::App& app);
 /// `mechsynth dataset MODEL ...`: training sets as .npy files.
 void addDatasetCommand(CLI::App& app);
 /// `mechsynth train DATA_DIR... --out MODEL`: the inverse network.

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   CLI::App app{"mechsynth: planar mechanism simulation and synthesis"};
   app.require_subcommand(1);
   mechsynth::apps::addSimulateCommand(app);
+  mechsynth::apps::addViewCommand(app);
   mechsynth::apps::addDatasetCommand(app);
   mechsynth::apps::addTrainCommand(app);
   mechsynth::apps::addTrainPathsCommand(app);

@@ -5,7 +5,8 @@ set -euo pipefail
 packages=(cmake g++ make dpkg-dev libsundials-dev libsuitesparse-dev libeigen3-dev libnlopt-cxx-dev
           doctest-dev libcli11-dev nlohmann-json3-dev libxxhash-dev clang libclang-rt-14-dev
           libopenmpi-dev openmpi-bin
-          pybind11-dev python3-dev python3-numpy python3-pytest python3-torch libopenblas0-pthread)
+          pybind11-dev python3-dev python3-numpy python3-pytest python3-torch libopenblas0-pthread
+          chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -58,6 +58,7 @@ add_executable(mechsynth_tests
   apps/test_hostile_inputs.cpp
   apps/test_simulate_cli.cpp
   apps/test_train_cli.cpp
+  apps/test_view_cli.cpp
   apps/test_synth_cli.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -121,4 +122,21 @@ if(MECHSYNTH_PYTHON)
     set_tests_properties(python_${name} PROPERTIES ENVIRONMENT
       "PYTHONPATH=${MECHSYNTH_PYTHON_TREE};MECHSYNTH_BIN=$<TARGET_FILE:mechsynth>;MECHSYNTH_EXAMPLES=${PROJECT_SOURCE_DIR}/examples")
   endforeach()
+endif()
+
+# Every example's animated page (mechsynth view) in headless Chromium, the
+# page's own self-test read from its DOM (browser/view_page.sh), one test per
+# example so that they share the cores. Where Chromium is missing, the tests
+# are not added and CMake says so (scripts/install-deps.sh installs it).
+find_program(MECHSYNTH_CHROMIUM chromium)
+if(MECHSYNTH_CHROMIUM)
+  file(GLOB view_examples CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.linkage)
+  foreach(model ${view_examples})
+    get_filename_component(name ${model} NAME_WE)
+    add_test(NAME view_in_chromium_${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_page.sh $<TARGET_FILE:mechsynth> ${model}
+                     ${CMAKE_CURRENT_BINARY_DIR}/view_pages)
+  endforeach()
+else()
+  message(WARNING "chromium not found: the view's browser tests are left out")
 endif()

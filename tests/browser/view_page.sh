@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# One example's page from `mechsynth view`, opened in headless Chromium
+# (Debian's): the page's self-test (#selftest) must find no script error and
+# no network request, its own kinematics and its drawn output markers within
+# a pixel of the engine's positions at the samples, the mechanism moved
+# between two instants, and frames drawn; the page under 1 MB.
+#   view_page.sh MECHSYNTH LINKAGE WORKDIR
+set -euo pipefail
+bin=$1 model=$2 work=$3
+name=$(basename "$model" .linkage)
+page="$work/$name.html"
+mkdir -p "$work"
+# a model whose run stops early still gets its page (exit 3 says so)
+"$bin" view "$model" --out "$page" 2> "$work/$name.log" || [ $? = 3 ]
+bytes=$(stat -c %s "$page")
+[ "$bytes" -lt 1000000 ] || { echo "$name: page of $bytes bytes (at most 1 MB)"; exit 1; }
+if grep -o -E '(src|href)="[a-z]+:' "$page" | grep -v 'data:' | head -1 | grep -q .; then
+  echo "$name: the page names an external resource"; exit 1
+fi
+report=$(timeout 120 chromium --headless --no-sandbox --disable-gpu --user-data-dir="$work/profile-$name" \
+  --virtual-time-budget=4000 --dump-dom "file://$page#selftest" 2>/dev/null | sed -n 's/.*<pre id="selftest">\([^<]*\)<.*/\1/p')
+echo "$name ($bytes bytes): $report"
+/usr/bin/python3 - "$report" "$name" <<'PY'
+import json, sys
+r, name = json.loads(sys.argv[1]), sys.argv[2]
+problems = []
+if r["errors"]: problems.append(f"script errors {r['errors']}")
+if r["requests"]: problems.append(f"{r['requests']} network requests")
+if not r["kinematic_px"] < 1: problems.append(f"its kinematics {r['kinematic_px']} px from the engine's")
+if not r["drawn_px"] < 1: problems.append(f"its markers {r['drawn_px']} px from the engine's")
+if not r["moved"]: problems.append("nothing moved between two instants")
+if not r["frames"] >= 5: problems.append(f"{r['frames']} frames drawn")
+if problems: sys.exit(f"{name}: " + "; ".join(problems))
+PY
