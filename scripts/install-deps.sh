@@ -19,3 +19,7 @@ fi
 
 # An optimised build of the same SUNDIALS, from Debian's source package.
 bash "$(dirname "$0")/build-sundials.sh"
+
+# playwright-core for the view's browser tests, at the version its lock file
+# pins (it drives the system's Chromium and downloads no browser).
+npm ci --prefix "$(dirname "$0")/../tests/browser" --no-audit --no-fund --loglevel=error >/dev/null

@@ -136,6 +136,15 @@ if(MECHSYNTH_CHROMIUM)
     add_test(NAME view_in_chromium_${name}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_page.sh $<TARGET_FILE:mechsynth> ${model}
                      ${CMAKE_CURRENT_BINARY_DIR}/view_pages)
+    set_tests_properties(view_in_chromium_${name} PROPERTIES LABELS browser)
+  endforeach()
+  # the controls driven as a user drives them (play, space, speed, scrub,
+  # reset, toggles, export), on three kinds of model
+  foreach(name jansen_leg slider_crank_dynamic scotch_yoke)
+    add_test(NAME view_interaction_${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_interaction.sh $<TARGET_FILE:mechsynth>
+                     ${PROJECT_SOURCE_DIR}/examples/${name}.linkage ${CMAKE_CURRENT_BINARY_DIR}/view_pages)
+    set_tests_properties(view_interaction_${name} PROPERTIES LABELS browser)
   endforeach()
 else()
   message(WARNING "chromium not found: the view's browser tests are left out")
