@@ -77,14 +77,13 @@ std::string distribution(const std::vector<synth::CaseResult>& cases, const std:
     all.insert(all.end(), ys[m].begin(), ys[m].end());
   }
   const auto [y0, y1] = paddedRange(all);
-  SvgCanvas svg(0, 100, y0, y1, 720, 460, false);
-  static const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
-                                  "#7f7f7f", "#bcbd22", "#17becf"};
+  // the legend beside the curves, one colour and dash per method (the case pictures' own)
+  SvgCanvas svg(0, 100, y0, y1, 720, 460, false, SvgCanvas::legendWidth(labels));
   std::vector<std::pair<std::string, Style>> legend;
   for (size_t m = 0; m < labels.size(); ++m) {
     std::vector<double> x;
     for (size_t k = 0; k < ys[m].size(); ++k) x.push_back(100.0 * (static_cast<double>(k) + 0.5) / static_cast<double>(ys[m].size()));
-    const Style s{colours[m % 10], 2.0, "none", 1.0, m >= 5 ? "6 3" : ""};
+    const Style s = seriesStyle(m);
     svg.polyline(x, ys[m], s);
     legend.emplace_back(labels[m], s);
   }
@@ -285,7 +284,7 @@ std::vector<std::string> writeOverlays(const CompareJob& job, const multibody::M
         continue;
       const auto r = sim.run(cases[static_cast<size_t>(i)].result[m].parameters);
       curves.push_back({methods[m].label + " (" + fmt(cases[static_cast<size_t>(i)].result[m].score) + " " + model.lengthUnit() + ")",
-                        r.points.leftCols(2)});
+                        r.points.leftCols(2), static_cast<int>(m)});
     }
     const std::string name = "case_" + std::to_string(i) + ".svg";
     common::writeFileAtomically((fs::path(job.out) / name).string(),

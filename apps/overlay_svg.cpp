@@ -16,9 +16,9 @@ std::string trajectoryOverlay(const std::string& title, const Curve& target, boo
   for (const auto& c : curves) collect(c.points);
   auto [x0, x1] = paddedRange(xs, 0.15);
   auto [y0, y1] = paddedRange(ys, 0.15);
-  y1 += (y1 - y0) * 0.06 * static_cast<double>(curves.size() + 1);  // room for the legend above the curves
-  SvgCanvas svg(x0, x1, y0, y1, 560, 420, true);
-  static const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  std::vector<std::string> labels{target.label};
+  for (const auto& c : curves) labels.push_back(c.label);
+  SvgCanvas svg(x0, x1, y0, y1, 560, 420, true, SvgCanvas::legendWidth(labels));
   std::vector<std::pair<std::string, Style>> legend;
   const Style tStyle{"#999", dense ? 7.0 : 1.0, dense ? "none" : "#999", 0.6, ""};
   auto column = [](const Eigen::MatrixXd& p, int c) {
@@ -31,7 +31,7 @@ std::string trajectoryOverlay(const std::string& title, const Curve& target, boo
     for (Eigen::Index k = 0; k < target.points.rows(); ++k) svg.circle(target.points(k, 0), target.points(k, 1), 5, tStyle);
   legend.emplace_back(target.label, tStyle);
   for (size_t i = 0; i < curves.size(); ++i) {
-    const Style s{colours[i % 6], 1.6, "none", 1.0, i % 2 ? "6 3" : ""};
+    const Style s = seriesStyle(curves[i].series >= 0 ? static_cast<size_t>(curves[i].series) : i, 1.6);
     svg.polyline(column(curves[i].points, 0), column(curves[i].points, 1), s);
     legend.emplace_back(curves[i].label, s);
   }

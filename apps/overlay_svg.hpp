@@ -12,9 +12,11 @@ namespace mechsynth::apps {
 struct Curve {
   std::string label;
   Eigen::MatrixXd points;  ///< rows x (x, y)
+  int series = -1;         ///< its method's index, for one colour per method across pictures (-1: its place)
 };
 
-/// The target as dots (precision points) or a thick grey line (dense), each curve on top.
+/// The target as dots (precision points) or a thick grey line (dense), each
+/// curve on top in its series' colour and dash, the legend beside them.
 /// The curves in the plane; `unit` labels the axes (the model's length unit).
 std::string trajectoryOverlay(const std::string& title, const Curve& target, bool dense, const std::vector<Curve>& curves,
                               const std::string& unit);

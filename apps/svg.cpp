@@ -57,11 +57,12 @@ std::pair<double, double> paddedRange(const std::vector<double>& v, double margi
   return {lo - margin * span, hi + margin * span};
 }
 
-SvgCanvas::SvgCanvas(double x0, double x1, double y0, double y1, int width, int height, bool equal_aspect)
-    : x0_(x0), x1_(x1), y0_(y0), y1_(y1), w_(width), h_(height) {
+SvgCanvas::SvgCanvas(double x0, double x1, double y0, double y1, int width, int height, bool equal_aspect,
+                     int legend_width)
+    : x0_(x0), x1_(x1), y0_(y0), y1_(y1), w_(width + legend_width), h_(height), legend_w_(legend_width) {
   if (!(x1_ > x0_)) x1_ = x0_ + 1;
   if (!(y1_ > y0_)) y1_ = y0_ + 1;
-  const double pw = w_ - kLeft - kRight, ph = h_ - kTop - kBottom;
+  const double pw = width - kLeft - kRight, ph = h_ - kTop - kBottom;
   sx_ = pw / (x1_ - x0_);
   sy_ = ph / (y1_ - y0_);
   if (equal_aspect) {
@@ -114,12 +115,25 @@ void SvgCanvas::text(double x, double y, const std::string& label, int size, con
 void SvgCanvas::title(const std::string& t) { title_ = t; }
 void SvgCanvas::axisLabels(const std::string& x, const std::string& y) { xlabel_ = x, ylabel_ = y; }
 
+int SvgCanvas::legendWidth(const std::vector<std::string>& labels) {
+  size_t chars = 0;
+  for (const auto& l : labels) chars = std::max(chars, l.size());
+  return static_cast<int>(56 + 7.0 * static_cast<double>(chars));
+}
+
+Style seriesStyle(size_t index, double width) {
+  static const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e",
+                                  "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+  static const char* dashes[] = {"", "6 3", "2 2", "8 3 2 3"};
+  return {colours[index % 10], width, "none", 1.0, dashes[(index / 10) % 4]};
+}
+
 void SvgCanvas::legend(const std::vector<std::pair<std::string, Style>>& entries) {
   // sized to the longest label (about 6.6 px per character at 12 px sans-serif), on a white box
   size_t chars = 0;
   for (const auto& e : entries) chars = std::max(chars, e.first.size());
   const double width = 40 + 6.6 * static_cast<double>(chars);
-  const double x = std::max<double>(kLeft + 4, w_ - kRight - 6 - width);
+  const double x = legend_w_ > 0 ? w_ - legend_w_ - kRight + 14 : std::max<double>(kLeft + 4, w_ - kRight - 6 - width);
   body_ += "<rect x=\"" + number(x - 6) + "\" y=\"" + number(kTop + 2) + "\" width=\"" + number(width + 6) + "\" height=\"" +
            number(16.0 * static_cast<double>(entries.size()) + 6) + "\" fill=\"white\" opacity=\"0.85\"/>\n";
   double y = kTop + 14;
@@ -137,7 +151,7 @@ std::string SvgCanvas::str() const {
   os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w_ << "\" height=\"" << h_ << "\" viewBox=\"0 0 " << w_
      << ' ' << h_ << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   // axes: frame, ticks, grid
-  const double l = kLeft, r = w_ - kRight, t = kTop, b = h_ - kBottom;
+  const double l = kLeft, r = w_ - legend_w_ - kRight, t = kTop, b = h_ - kBottom;
   os << "<rect x=\"" << l << "\" y=\"" << t << "\" width=\"" << r - l << "\" height=\"" << b - t
      << "\" fill=\"none\" stroke=\"#888\"/>\n";
   auto ticks = [&](double lo, double hi, bool xAxis) {

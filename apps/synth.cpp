@@ -14,6 +14,7 @@
 #include "apps/search_options.hpp"
 #include "apps/parameter_values.hpp"
 #include "apps/overlay_svg.hpp"
+#include "apps/view_scene.hpp"
 #include "mechsynth/multibody/format/linkage_format.hpp"
 #include "mechsynth/common/atomic_file.hpp"
 #include "mechsynth/common/bounded_read.hpp"
@@ -28,7 +29,7 @@ namespace mechsynth::apps {
 namespace {
 
 struct SynthCommand {
-  std::string model, target, surrogate, index, method, out, svg, json, cognates;  // method: hybrid, global for a path without a network
+  std::string model, target, surrogate, index, method, out, svg, json, cognates, view;  // method: hybrid, global for a path without a network
   std::vector<std::string> vars, bounds, start;
   synth::SolverOptions opt;
   double tol = 1e-9;
@@ -252,6 +253,18 @@ void writeOverlay(const multibody::Model& model, const synth::TargetPoints& targ
   common::writeFileAtomically(path, trajectoryOverlay(title.str(), t, target.dense, curves, model.lengthUnit()));
 }
 
+// The result's motion animated with the target beside it (view_scene.hpp).
+void writeView(const multibody::Model& model, const synth::TargetPoints& target, const synth::SynthesisResult& r,
+               const std::string& model_path, const std::string& path) {
+  const multibody::SimulationResult run = multibody::Simulator(model, {}).run(r.parameters);
+  std::ostringstream title;
+  title << std::filesystem::path(model_path).filename().string() << ", " << r.method << ": RMSE " << r.rmse << " "
+        << model.lengthUnit();
+  nlohmann::json scene = viewScene(model, r.parameters, run, title.str());
+  scene["target"] = {{"t", target.t}, {"x", target.x}, {"y", target.y}};
+  common::writeFileAtomically(path, viewPage(scene));
+}
+
 int runSynth(SynthCommand& c) {
   requireValidSearch(c.opt);
   // the text kept: --out writes it back with the fitted values
@@ -312,6 +325,7 @@ int runSynth(SynthCommand& c) {
     common::writeFileAtomically(c.json, j.dump(1) + "\n");
   }
   if (!c.svg.empty()) writeOverlay(model, target, r, c.opt.solutions, c.svg);
+  if (!c.view.empty()) writeView(model, target, r, c.model, c.view);
   return r.singular ? 3 : 0;
 }
 
@@ -349,6 +363,7 @@ void addSynthCommand(CLI::App& app) {
                   "cognate_right.linkage, the one that keeps the timing) into this folder; with --solutions, each "
                   "further solution's into DIR/solution_K");
   cmd->add_option("--svg", c->svg, "overlay of target and achieved trajectories");
+  cmd->add_option("--view", c->view, "the result's motion with the target, as an animated page (see mechsynth view)");
   cmd->add_option("--json", c->json, "summary (method, parameters, rmse_mm, objective, simulator_calls, wall_s, termination)");
   cmd->callback([c] {
     const int rc = runSynth(*c);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include "cli_runs.hpp"
@@ -78,4 +79,54 @@ TEST_CASE("mechsynth view: bad input is exit 2 with the reason") {
   CHECK(bad.code == 2);
   CHECK(bad.err.find("xQ") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "x.html"));
+}
+
+TEST_CASE("mechsynth synth --view: the fitted design's motion with the target's points") {
+  const fs::path dir = viewScratch();
+  const std::string target = std::string(MECHSYNTH_SOURCE_DIR) + "/tests/browser/fourbar_target.csv";
+  const auto run = testing::runMechsynth("synth " + testing::kExamples + "fourbar_paper.linkage --target " + target +
+                                             " --method local --vars xA xO2 --json " + (dir / "fit.json").string() +
+                                             " --view " + (dir / "fit.html").string(), dir);
+  REQUIRE(run.code == 0);
+  const auto scene = sceneOf(testing::slurp(dir / "fit.html"));
+  const auto fit = testing::readJson(dir / "fit.json");
+  REQUIRE(scene["target"]["x"].size() == 5);
+  CHECK(scene["target"]["t"].size() == 5);
+  CHECK(scene["target"]["x"][0].get<double>() == doctest::Approx(160.0).epsilon(1e-12));
+  for (const auto& p : scene["parameters"])
+    CHECK(p["value"].get<double>() == fit["parameters"][p["name"].get<std::string>()].get<double>());
+  CHECK(scene["title"].get<std::string>().find("local: RMSE") != std::string::npos);
+}
+
+// The report's pictures as a reader wants them: in case_0.svg and
+// rmse_distribution.svg each method in its own colour and dash (the same
+// in both), and the legend beside the plot, not over the data.
+TEST_CASE("compare's pictures: one colour and dash per method, the legend beside the data") {
+  const fs::path dir = viewScratch() / "pictures";
+  const std::string nets = testing::kExamples + "networks/";
+  const auto run = testing::runMechsynth(
+      "compare " + testing::kExamples + "fourbar_paper.linkage --network " + nets + "lambda0.msnet --network " + nets +
+          "lambda0.3.msnet --network " + nets + "lambda0.9.msnet --methods surrogate hybrid local --cases 2 " +
+          "--overlays 1 --no-progress --out " + dir.string(), viewScratch());
+  REQUIRE(run.code == 0);
+  for (const char* name : {"case_0.svg", "rmse_distribution.svg"}) {
+    const std::string svg = testing::slurp(dir / name);
+    // the plot's frame: the first rect after the white background
+    const size_t frame = svg.find("<rect x=", svg.find("<rect width"));
+    const double right = std::stod(svg.substr(svg.find("x=\"", frame) + 3)) +
+                         std::stod(svg.substr(svg.find("width=\"", frame) + 7));
+    std::set<std::string> styles;
+    int curves = 0;
+    for (size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) {
+      const std::string tag = svg.substr(at, svg.find("points", at) - at);
+      if (tag.find("#999") != std::string::npos) continue;  // the target
+      ++curves;
+      styles.insert(tag);
+    }
+    INFO(name);
+    CHECK(curves == 7);  // surrogate and hybrid with each of three networks, and local
+    CHECK(styles.size() == 7);
+    const size_t legend = svg.find("<text x=", svg.rfind("<rect x="));
+    CHECK(std::stod(svg.substr(legend + 9)) > right);
+  }
 }

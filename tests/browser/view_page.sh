@@ -3,15 +3,20 @@
 # (Debian's): the page's self-test (#selftest) must find no script error and
 # no network request, its own kinematics and its drawn output markers within
 # a pixel of the engine's positions at the samples, the mechanism moved
-# between two instants, and frames drawn; the page under 1 MB.
-#   view_page.sh MECHSYNTH LINKAGE WORKDIR
+# between two instants, and frames drawn; the page under 1 MB. With a
+# target CSV, the page is `synth --view`'s (a local fit), its target drawn.
+#   view_page.sh MECHSYNTH LINKAGE WORKDIR [TARGET.csv]
 set -euo pipefail
-bin=$1 model=$2 work=$3
-name=$(basename "$model" .linkage)
+bin=$1 model=$2 work=$3 target=${4:-}
+name=$(basename "$model" .linkage)${target:+_synth}
 page="$work/$name.html"
 mkdir -p "$work"
-# a model whose run stops early still gets its page (exit 3 says so)
-"$bin" view "$model" --out "$page" 2> "$work/$name.log" || [ $? = 3 ]
+if [ -n "$target" ]; then
+  "$bin" synth "$model" --target "$target" --method local --view "$page" > "$work/$name.log" 2>&1
+else
+  # a model whose run stops early still gets its page (exit 3 says so)
+  "$bin" view "$model" --out "$page" 2> "$work/$name.log" || [ $? = 3 ]
+fi
 bytes=$(stat -c %s "$page")
 [ "$bytes" -lt 1000000 ] || { echo "$name: page of $bytes bytes (at most 1 MB)"; exit 1; }
 if grep -o -E '(src|href)="[a-z]+:' "$page" | grep -v 'data:' | head -1 | grep -q .; then
@@ -20,10 +25,11 @@ fi
 report=$(timeout 120 chromium --headless --no-sandbox --disable-gpu --user-data-dir="$work/profile-$name" \
   --virtual-time-budget=4000 --dump-dom "file://$page#selftest" 2>/dev/null | sed -n 's/.*<pre id="selftest">\([^<]*\)<.*/\1/p')
 echo "$name ($bytes bytes): $report"
-/usr/bin/python3 - "$report" "$name" <<'PY'
+/usr/bin/python3 - "$report" "$name" "$target" <<'PY'
 import json, sys
-r, name = json.loads(sys.argv[1]), sys.argv[2]
+r, name, target = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3]
 problems = []
+if target and not r["targets"] > 0: problems.append("the target is not drawn")
 if r["errors"]: problems.append(f"script errors {r['errors']}")
 if r["requests"]: problems.append(f"{r['requests']} network requests")
 if not r["kinematic_px"] < 1: problems.append(f"its kinematics {r['kinematic_px']} px from the engine's")
