@@ -5,6 +5,7 @@
 // keeps the instants it reached; the rest of its rows are NaN.
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <cstring>
 #include <limits>
 
@@ -62,9 +63,10 @@ BatchResult simulateBatch(ModelPtr model, const py::array_t<double, py::array::c
   std::string why;
   if (!options.isValid(&why)) throw py::value_error(why);
 
-  // The instants and sensitivities' parameters, from one simulator built here.
-  Simulator probe(*model, options);
-  const std::vector<double>& instants = probe.outputTimes();
+  // The instants from the first thread's simulator, built here (a bad option
+  // raises before the GIL is let go); the other threads build their own.
+  const auto first = std::make_shared<Simulator>(*model, options);
+  const std::vector<double>& instants = first->outputTimes();
   const auto T = static_cast<py::ssize_t>(instants.size());
   const auto K = static_cast<py::ssize_t>(model->outputs().size());
   BatchResult b;
@@ -88,9 +90,10 @@ BatchResult simulateBatch(ModelPtr model, const py::array_t<double, py::array::c
   const double* p = P.data();
   {
     py::gil_scoped_release free;
+    std::atomic<bool> first_taken{false};
     common::runJob(N, {nullptr, threads, nullptr}, [&] {
-      return [&, sim = std::make_shared<Simulator>(*model, options), r = std::make_shared<SimulationResult>()](
-                 int64_t n) {
+      auto sim = first_taken.exchange(true) ? std::make_shared<Simulator>(*model, options) : first;
+      return [&, sim, r = std::make_shared<SimulationResult>()](int64_t n) {
         sim->run(std::span<const double>(p + n * np, static_cast<size_t>(np)), *r);
         copyRun(*r, n, T, points, J);
         ok[n] = r->summary.ok();

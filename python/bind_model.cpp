@@ -71,6 +71,11 @@ void registerErrors(py::module_& m) {
 
 }  // namespace
 
+std::string noSuch(const std::string& kind, const std::string& name, const std::vector<std::string>& known) {
+  const std::string near = multibody::nearestName(name, known);
+  return "no " + kind + " '" + name + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?");
+}
+
 void checkParameters(const Model& model, const double* p, py::ssize_t n, py::ssize_t row, bool ranges) {
   const std::string where = row >= 0 ? " in row " + std::to_string(row) : "";
   if (n != model.np())
@@ -125,10 +130,7 @@ void bindModel(py::module_& m) {
           "output_index",
           [](const Model& self, const std::string& name) {
             const auto column = self.outputColumn(name);
-            if (!column) {
-              const std::string near = multibody::nearestName(name, outputNames(self));
-              throw py::key_error("no output point '" + name + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?"));
-            }
+            if (!column) throw py::key_error(noSuch("output point", name, outputNames(self)));
             return *column / 2;
           },
           py::arg("name"), "The index of the output point `name` in a result's points.")

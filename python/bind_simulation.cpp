@@ -6,7 +6,6 @@
 #include <chrono>
 
 #include "bindings.hpp"
-#include "mechsynth/multibody/format/linkage_format.hpp"
 
 namespace mechsynth::python {
 
@@ -21,10 +20,7 @@ multibody::SimulatorOptions RunOptions::simulatorOptions(const Model& model) con
   o.rtol = rtol, o.atol = atol;
   o.sens_parameters = parameters;
   for (const auto& name : parameters)
-    if (!model.findParameter(name)) {
-      const std::string near = multibody::nearestName(name, model.parameterNames());
-      throw py::value_error("no parameter '" + name + "'" + (near.empty() ? "" : "; did you mean '" + near + "'?"));
-    }
+    if (!model.findParameter(name)) throw py::value_error(noSuch("parameter", name, model.parameterNames()));
   return o;
 }
 

@@ -9,7 +9,6 @@
 #include <optional>
 
 #include "bindings.hpp"
-#include "mechsynth/multibody/format/linkage_format.hpp"
 #include "mechsynth/surrogate/model_file.hpp"
 #include "mechsynth/synth/synthesis/path_index.hpp"
 #include "mechsynth/synth/synthesis/standard_errors.hpp"
@@ -25,9 +24,7 @@ using Bounds = std::map<std::string, std::pair<double, double>>;
 
 int parameterOf(const Model& m, const std::string& name, const char* what) {
   if (const auto k = m.findParameter(name)) return static_cast<int>(k->value);
-  const std::string near = multibody::nearestName(name, m.parameterNames());
-  throw py::value_error(std::string(what) + ": no parameter '" + name + "'" +
-                        (near.empty() ? "" : "; did you mean '" + near + "'?"));
+  throw py::value_error(std::string(what) + ": " + noSuch("parameter", name, m.parameterNames()));
 }
 
 // The design variables (default: every parameter in its range), their bounds and the start.

@@ -38,6 +38,9 @@ struct RunOptions {
   multibody::SimulatorOptions simulatorOptions(const multibody::Model& model) const;
 };
 
+/// "no KIND 'name'", with "; did you mean 'X'?" where one of `known` is near it.
+std::string noSuch(const std::string& kind, const std::string& name, const std::vector<std::string>& known);
+
 /// The options of a call, checked (a ValueError for negative tolerances).
 RunOptions runOptions(bool sensitivities, double rtol, double atol, std::optional<std::vector<std::string>> names,
                       bool check_ranges);

@@ -77,12 +77,12 @@ def losses(net, model, X, U, target, lower, width, o):
     u = net(X)
     data = ((u - U) ** 2).sum(1)
     if o.lam == 0:
-        return data, torch.zeros_like(data), torch.ones_like(data, dtype=torch.bool), u
+        return data, torch.zeros_like(data), torch.ones_like(data, dtype=torch.bool)
     p = lower + width * u.double()
     E = mt.trajectory(model, p, threads=o.threads, rtol=o.physics_tol, on_singular="nan", check_ranges=False)
     valid = torch.isfinite(E).flatten(1).all(1)
     physics = torch.nan_to_num(((E[:, :, 0, :] - target) ** 2).sum(2).mean(1) / o.length_scale**2, nan=0.0)
-    return data, physics.float(), valid, u
+    return data, physics.float(), valid
 
 
 def validation_rmse(net, model, X, T, lower, width, o):
@@ -120,7 +120,7 @@ def train(o):
         for b in range(0, len(shuffled), o.batch):
             rows = np.sort(shuffled[b: b + o.batch])
             target = torch.from_numpy(X[rows].astype(np.float64))
-            d, ph, valid, _ = losses(net, model, norm(rows), unit(rows), target, lower, width, o)
+            d, ph, valid = losses(net, model, norm(rows), unit(rows), target, lower, width, o)
             per_sample = torch.where(valid, (1 - o.lam) * d + o.lam * ph, d)
             loss = per_sample.mean()
             optimiser.zero_grad()

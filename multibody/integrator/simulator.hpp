@@ -195,7 +195,6 @@ class PointSensitivities {
   }
   /// Every block, rows x (cols n): element (i, c) of block k at (i, k cols + c).
   const Eigen::MatrixXd& all() const { return all_; }
-  Eigen::Index cols() const { return cols_; }
 
  private:
   Eigen::MatrixXd all_;
