@@ -22,6 +22,7 @@ add_executable(mechsynth
   index_paths.cpp
   synth.cpp
   compare.cpp
+  compare_pictures.cpp
   lambda_sweep.cpp
   demo.cpp
   overlay_svg.cpp
@@ -31,6 +32,7 @@ add_executable(mechsynth
   view.cpp
   view_scene.cpp
   view_page.cpp
+  view_solutions.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/view_page_template.cpp
 )
 target_link_libraries(mechsynth PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)

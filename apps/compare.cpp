@@ -13,12 +13,10 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/compare_pictures.hpp"
 #include "apps/parameter_values.hpp"
 #include "apps/mpi_ranks.hpp"
-#include "apps/overlay_svg.hpp"
-#include "apps/solutions_svg.hpp"
 #include "apps/train.hpp"
-#include "apps/svg.hpp"
 #include "mechsynth/multibody/format/linkage_format.hpp"
 #include "mechsynth/common/atomic_file.hpp"
 #include "mechsynth/common/bounded_read.hpp"
@@ -33,13 +31,6 @@ namespace mechsynth::apps {
 
 namespace {
 
-std::string fmt(double v, int digits = 3) {
-  std::ostringstream os;
-  os.precision(digits);
-  os << v;
-  return os.str();
-}
-
 std::string table(const std::vector<synth::MethodStats>& st, const std::string& u) {
   std::ostringstream os;
   // paths: the shapes' Chamfer distance too
@@ -53,76 +44,17 @@ std::string table(const std::vector<synth::MethodStats>& st, const std::string& 
      << "simulator calls (median) | ms per case (median) |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|" << (chamfer ? "---|---|---|" : "") << (several ? "---|---|---|" : "") << "\n";
   for (const auto& s : st) {
-    os << "| " << s.label << " | " << fmt(s.rmse_median) << " | " << fmt(s.rmse_p90) << " | " << fmt(s.rmse_max)
-       << " | " << fmt(100 * s.under_001) << " % | " << fmt(100 * s.under_1) << " % | " << fmt(100 * s.under_relative)
-       << " % | " << fmt(100 * s.singular) << " % | " << fmt(s.param_error_median) << " | ";
+    os << "| " << s.label << " | " << formatted(s.rmse_median) << " | " << formatted(s.rmse_p90) << " | " << formatted(s.rmse_max)
+       << " | " << formatted(100 * s.under_001) << " % | " << formatted(100 * s.under_1) << " % | " << formatted(100 * s.under_relative)
+       << " % | " << formatted(100 * s.singular) << " % | " << formatted(s.param_error_median) << " | ";
     if (chamfer)
-      os << fmt(s.chamfer_median) << " | " << fmt(s.chamfer_p90) << " | "
-         << (std::isnan(s.candidates_complete) ? std::string("-") : fmt(100 * s.candidates_complete) + " %") << " | ";
+      os << formatted(s.chamfer_median) << " | " << formatted(s.chamfer_p90) << " | "
+         << (std::isnan(s.candidates_complete) ? std::string("-") : formatted(100 * s.candidates_complete) + " %") << " | ";
     if (several)
-      os << fmt(s.exact_found_median) << " | " << fmt(100 * s.two_or_more) << " % | " << fmt(s.with_cognates_median) << " | ";
-    os << fmt(s.calls_median) << " | " << fmt(s.ms_median) << " |\n";
+      os << formatted(s.exact_found_median) << " | " << formatted(100 * s.two_or_more) << " % | " << formatted(s.with_cognates_median) << " | ";
+    os << formatted(s.calls_median) << " | " << formatted(s.ms_median) << " |\n";
   }
   return os.str();
-}
-
-// sorted log10 RMSE per method against the case's rank: the whole distribution at a glance
-std::string distribution(const std::vector<synth::CaseResult>& cases, const std::vector<std::string>& labels,
-                         const std::string& unit) {
-  std::vector<std::vector<double>> ys(labels.size());
-  std::vector<double> all;
-  for (size_t m = 0; m < labels.size(); ++m) {
-    for (const auto& c : cases) ys[m].push_back(std::log10(std::max(c.result[m].score, 1e-12)));
-    std::sort(ys[m].begin(), ys[m].end());
-    all.insert(all.end(), ys[m].begin(), ys[m].end());
-  }
-  const auto [y0, y1] = paddedRange(all);
-  // the legend beside the curves, one colour and dash per method (the case pictures' own)
-  SvgCanvas svg(0, 100, y0, y1, 720, 460, false, SvgCanvas::legendWidth(labels));
-  std::vector<std::pair<std::string, Style>> legend;
-  for (size_t m = 0; m < labels.size(); ++m) {
-    std::vector<double> x;
-    for (size_t k = 0; k < ys[m].size(); ++k) x.push_back(100.0 * (static_cast<double>(k) + 0.5) / static_cast<double>(ys[m].size()));
-    const Style s = seriesStyle(m);
-    svg.polyline(x, ys[m], s);
-    legend.emplace_back(labels[m], s);
-  }
-  svg.legend(legend);
-  svg.title("trajectory RMSE per method, cases sorted");
-  svg.axisLabels("share of cases [%]", "log10 RMSE [" + unit + "]");
-  return svg.str();
-}
-
-// The first case where a method's search found two or more distinct exact
-// mechanisms: each drawn moving through the points, its cognates dashed
-// (solutions_case_N.svg). Empty when none did.
-std::string drawSolutions(const multibody::Model& model, const std::vector<synth::ComparedMethod>& methods,
-                          const std::vector<synth::CaseResult>& cases, const std::string& out) {
-  for (size_t i = 0; i < cases.size(); ++i)
-    for (size_t m = 0; m < cases[i].exact_found.size(); ++m) {
-      if (cases[i].exact_found[m] < 2) continue;
-      const synth::CaseResult& c = cases[i];
-      const auto designs = synth::exactDesigns(model, c, m);
-      std::vector<std::vector<synth::Cognate>> cognates(designs.size());
-      std::vector<DrawnMechanism> drawn;
-      for (size_t k = 0; k < designs.size(); ++k) {
-        drawn.push_back({"solution " + std::to_string(k + 1), &model, designs[k], static_cast<int>(k), false});
-        try {
-          cognates[k] = synth::fourBarCognates(model, designs[k]);
-        } catch (const std::invalid_argument&) {
-          // no cognates to draw
-        }
-        for (const auto& g : cognates[k])
-          drawn.push_back({"its " + g.name + " cognate", &g.model, designs[k], static_cast<int>(k), true});
-      }
-      const std::string name = "solutions_case_" + std::to_string(i) + ".svg";
-      common::writeFileAtomically((std::filesystem::path(out) / name).string(),
-                                  solutionsSvg("case " + std::to_string(i) + ", " + methods[m].label + ": " +
-                                                   std::to_string(designs.size()) + " exact mechanisms",
-                                               c.target, drawn));
-      return name;
-    }
-  return {};
 }
 
 }  // namespace
@@ -268,35 +200,6 @@ nlohmann::json reportJson(const CompareJob& job, const synth::ComparisonOptions&
   return j;
 }
 
-// The true trajectory and each method's, for the first cases (the paper's figures 9 and 10); their file names.
-std::vector<std::string> writeOverlays(const CompareJob& job, const multibody::Model& model,
-                                       const synth::ComparisonOptions& opt,
-                                       const std::vector<synth::ComparedMethod>& methods, size_t shown,
-                                       const std::vector<synth::CaseResult>& cases) {
-  namespace fs = std::filesystem;
-  multibody::Simulator sim(model, {});
-  std::vector<std::string> overlayFiles;
-  for (int i = 0; i < std::min<int>(job.overlays, static_cast<int>(cases.size())); ++i) {
-    std::vector<Curve> curves;
-    for (size_t m = 0; m < shown; ++m) {
-      if (methods[m].method != synth::Method::Surrogate && methods[m].method != synth::Method::Hybrid &&
-          methods[m].method != synth::Method::Local)
-        continue;
-      const auto r = sim.run(cases[static_cast<size_t>(i)].result[m].parameters);
-      curves.push_back({methods[m].label + " (" + fmt(cases[static_cast<size_t>(i)].result[m].score) + " " + model.lengthUnit() + ")",
-                        r.points.leftCols(2), static_cast<int>(m)});
-    }
-    const std::string name = "case_" + std::to_string(i) + ".svg";
-    common::writeFileAtomically((fs::path(job.out) / name).string(),
-                               trajectoryOverlay("case " + std::to_string(i) + ": true and estimated trajectories",
-                                                 {opt.free_points ? "target path" : "true trajectory", cases[static_cast<size_t>(i)].target},
-                                                 opt.free_points == 0, curves, model.lengthUnit()));
-    overlayFiles.push_back(name);
-  }
-
-  return overlayFiles;
-}
-
 // The report's section on the network alone against lambda.
 void sweepSection(std::ostringstream& md, const CompareJob& job, const multibody::Model& model,
                   const std::vector<SweepPoint>& sweep, const std::vector<SweepSummary>& sweepSums) {
@@ -311,11 +214,11 @@ void sweepSection(std::ostringstream& md, const CompareJob& job, const multibody
        << (seeds > 1 ? ": mean ± standard deviation over the seeds, and the range" : "") << ".\n\n"
        << "| lambda | validation median | validation mean | cases median | cases median range | cases p90 |\n"
           "|---|---|---|---|---|---|\n";
-    auto pm = [&](const SweepSummary::Spread& v) { return fmt(v.mean) + (seeds > 1 ? " ± " + fmt(v.sd, 2) : std::string()); };
+    auto pm = [&](const SweepSummary::Spread& v) { return formatted(v.mean) + (seeds > 1 ? " ± " + formatted(v.sd, 2) : std::string()); };
     const SweepSummary* best = &sweepSums.front();
     for (const auto& s : sweepSums) {
       md << "| " << s.lambda << " | " << pm(s.val_rmse_median) << " | " << pm(s.val_rmse_mean) << " | "
-         << pm(s.cases_rmse_median) << " | " << fmt(s.cases_rmse_median.min) << " – " << fmt(s.cases_rmse_median.max)
+         << pm(s.cases_rmse_median) << " | " << formatted(s.cases_rmse_median.min) << " – " << formatted(s.cases_rmse_median.max)
          << " | " << pm(s.cases_rmse_p90) << " |\n";
       if (s.cases_rmse_median.mean < best->cases_rmse_median.mean) best = &s;
     }
@@ -343,7 +246,7 @@ void networksByRmse(std::ostringstream& md, const std::vector<synth::MethodStats
   if (surrogates.size() > 1) {
     std::sort(surrogates.begin(), surrogates.end());
     md << "Networks by median RMSE:";
-    for (const auto& [v, n] : surrogates) md << " " << n << " (" << fmt(v) << " " << unit << ")";
+    for (const auto& [v, n] : surrogates) md << " " << n << " (" << formatted(v) << " " << unit << ")";
     md << ". Best: **" << surrogates.front().second << "**.";
     // the paper's claim, where its three networks are here
     std::map<std::string, double> by;
@@ -351,8 +254,8 @@ void networksByRmse(std::ostringstream& md, const std::vector<synth::MethodStats
     if (by.count("lambda0") && by.count("lambda0.3") && by.count("lambda0.9")) {
       const bool beats = by["lambda0.3"] < by["lambda0"] && by["lambda0.3"] < by["lambda0.9"];
       md << " The paper finds lambda = 0.3 best of 0, 0.3 and 0.9: " << (beats ? "**holds** here" : "**does not hold** here")
-         << " (median " << fmt(by["lambda0.3"]) << " " << unit << " against " << fmt(by["lambda0"]) << " " << unit << " at 0 and "
-         << fmt(by["lambda0.9"]) << " " << unit << " at 0.9).";
+         << " (median " << formatted(by["lambda0.3"]) << " " << unit << " against " << formatted(by["lambda0"]) << " " << unit << " at 0 and "
+         << formatted(by["lambda0.9"]) << " " << unit << " at 0.9).";
     }
     md << "\n\n";
   }
@@ -398,7 +301,7 @@ std::string runCompare(const CompareJob& job) {
   common::writeFileAtomically((fs::path(job.out) / "rmse_distribution.svg").string(), distribution(cases, labels, model.lengthUnit()));
 
   const std::vector<std::string> overlayFiles = writeOverlays(job, model, opt, methods, shown, cases);
-  const std::string solutionsFile = drawSolutions(model, methods, cases, job.out);
+  const std::string solutionsFile = drawSolutions(model, methods, cases, job.out, job.view);
 
   // which lambda is best, from the networks' labels (the paper: 0.3, then 0.9; 0 fails)
   std::ostringstream md;
@@ -415,9 +318,18 @@ std::string runCompare(const CompareJob& job) {
   if (!sweep.empty()) sweepSection(md, job, model, sweep, sweepSums);
   md << "![RMSE distribution](rmse_distribution.svg)\n\n";
   for (const auto& f : overlayFiles) md << "![" << f << "](" << f << ")\n";
+  if (job.view && !overlayFiles.empty()) {
+    md << "\nThe same cases moving, every method's mechanism beside the true one:";
+    for (const auto& f : overlayFiles) {
+      const std::string page = fs::path(f).replace_extension(".html").string();
+      md << " [" << page << "](" << page << ")";
+    }
+    md << "\n";
+  }
   if (!solutionsFile.empty())
     md << "\nOne case's distinct exact mechanisms, each with its cognates (dashed): the inverse problem's several "
-          "answers.\n\n![" << solutionsFile << "](" << solutionsFile << ")\n";
+          "answers" << (job.view ? " (moving side by side: [" + solutionsFile + ".html](" + solutionsFile + ".html))" : "")
+       << ".\n\n![" << solutionsFile << ".svg](" << solutionsFile << ".svg)\n";
   common::writeFileAtomically((fs::path(job.out) / "report.md").string(), md.str());
   return tab;
 }
@@ -438,6 +350,8 @@ void addCompareCommand(CLI::App& app) {
   cmd->add_option("--threads", c->opt.threads, "cases run at a time")->check(CLI::Range(1, 256));
   addSearchOptions(cmd, c->opt.solver);
   cmd->add_option("--overlays", c->overlays, "cases drawn as overlays")->check(CLI::Range(0, 1000));
+  cmd->add_flag("--view", c->view, "also each drawn case (and the several solutions') as an animated page, case_N.html: "
+                "every method's mechanism beside the true one (see mechsynth view)");
   cmd->add_option("--out", c->out, "report folder");
   cmd->add_option("--timing", c->timing,
                   "given (timed trajectories) or free (untimed paths: --points at random instants of a random valid "

@@ -17,12 +17,14 @@ struct CompareJob {
   std::string out = "report";
   std::vector<std::string> methods{"surrogate", "hybrid", "local", "derivative-free", "global"};
   int overlays = 4;  ///< cases drawn as overlays
+  bool view = false;  ///< also each drawn case (and the solutions') as an animated page, every method beside the truth
   LambdaSweep sweep;  ///< with data: one more network per lambda, scored alone, and the RMSE-lambda curve
   synth::ComparisonOptions opt;
   std::string timing = "given";  ///< "free": untimed cases of opt.free_points points (default 10)
 };
 
-/// Runs the cases, writes report.md, report.json and the SVGs into job.out; returns the table (markdown).
+/// Runs the cases, writes report.md, report.json, the SVGs (and with job.view the pages) into job.out;
+/// returns the table (markdown).
 std::string runCompare(const CompareJob& job);
 
 }  // namespace mechsynth::apps

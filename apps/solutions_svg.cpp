@@ -7,6 +7,23 @@
 
 namespace mechsynth::apps {
 
+std::vector<DrawnMechanism> designsWithCognates(const multibody::Model& model, const std::vector<std::vector<double>>& designs,
+                                                const std::vector<std::string>& labels,
+                                                std::vector<std::vector<synth::Cognate>>& kept) {
+  kept.assign(designs.size(), {});
+  std::vector<DrawnMechanism> drawn;
+  for (size_t k = 0; k < designs.size(); ++k) {
+    drawn.push_back({labels[k], &model, designs[k], static_cast<int>(k), false});
+    try {
+      kept[k] = synth::fourBarCognates(model, designs[k]);
+    } catch (const std::invalid_argument&) {
+      continue;  // not a four-bar with its output on the coupler: no cognates
+    }
+    for (const auto& g : kept[k]) drawn.push_back({"its " + g.name + " cognate", &g.model, designs[k], static_cast<int>(k), true});
+  }
+  return drawn;
+}
+
 std::string solutionsSvg(const std::string& title, const Eigen::MatrixXd& target, const std::vector<DrawnMechanism>& drawn) {
   struct Run {
     multibody::SimulationResult r;

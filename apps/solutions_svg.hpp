@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "mechsynth/multibody/model/model.hpp"
+#include "mechsynth/synth/synthesis/cognates.hpp"
 
 namespace mechsynth::apps {
 
@@ -20,6 +21,13 @@ struct DrawnMechanism {
   int colour = 0;       ///< the solution it belongs to
   bool dashed = false;  ///< a cognate
 };
+
+/// Each design of `model` under its label, followed by its cognates ("its
+/// left cognate", dashed, in its colour) where it has them; `kept` holds the
+/// cognates' models the list points to.
+std::vector<DrawnMechanism> designsWithCognates(const multibody::Model& model, const std::vector<std::vector<double>>& designs,
+                                                const std::vector<std::string>& labels,
+                                                std::vector<std::vector<synth::Cognate>>& kept);
 
 /// Target points (rows x, y) and the mechanisms, simulated over their span.
 std::string solutionsSvg(const std::string& title, const Eigen::MatrixXd& target, const std::vector<DrawnMechanism>& drawn);

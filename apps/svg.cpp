@@ -42,6 +42,24 @@ double niceStep(double span, int target) {
 }
 }  // namespace
 
+std::string stackedSvg(const std::vector<std::string>& pictures) {
+  // each picture's size from its opening tag, as str() writes it
+  auto attribute = [](const std::string& svg, const std::string& name) {
+    const size_t at = svg.find(name + "=\"") + name.size() + 2;
+    return std::stoi(svg.substr(at, svg.find('"', at) - at));
+  };
+  std::ostringstream body;
+  int width = 0, height = 0;
+  for (const std::string& p : pictures) {
+    body << "<svg y=\"" << height << "\"" << p.substr(4);
+    width = std::max(width, attribute(p, "width")), height += attribute(p, "height");
+  }
+  std::ostringstream os;
+  os << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height << "\" viewBox=\"0 0 "
+     << width << ' ' << height << "\">\n" << body.str() << "</svg>\n";
+  return os.str();
+}
+
 std::pair<double, double> paddedRange(const std::vector<double>& v, double margin) {
   double lo = 0.0, hi = 1.0;
   bool any = false;

@@ -50,6 +50,9 @@ class SvgCanvas {
 /// One colour and dash per method (or curve) index, the same in every picture.
 Style seriesStyle(size_t index, double width = 2.0);
 
+/// Whole pictures (SvgCanvas::str) one under the other, in one picture.
+std::string stackedSvg(const std::vector<std::string>& pictures);
+
 /// Bounds of data with a relative margin: {lo, hi}.
 std::pair<double, double> paddedRange(const std::vector<double>& v, double margin = 0.08);
 

@@ -15,6 +15,7 @@
 #include "apps/parameter_values.hpp"
 #include "apps/overlay_svg.hpp"
 #include "apps/view_scene.hpp"
+#include "apps/view_solutions.hpp"
 #include "mechsynth/multibody/format/linkage_format.hpp"
 #include "mechsynth/common/atomic_file.hpp"
 #include "mechsynth/common/bounded_read.hpp"
@@ -235,34 +236,51 @@ nlohmann::json printSolutions(const multibody::Model& model, const synth::Design
   return solutions;
 }
 
-// The target and the result (and the other solutions) in the plane, the achieved paths densely.
+// The target and the result (and the other solutions) in the plane, the
+// achieved paths densely; against time as well where the target's points
+// have instants (given, or found by a free-timing fit).
 void writeOverlay(const multibody::Model& model, const synth::TargetPoints& target, const synth::SynthesisResult& r,
                   int asked, const std::string& path) {
-  Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.size()), 2)};
+  Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.size()), 2), -1, target.t};
   for (size_t k = 0; k < target.size(); ++k) t.points(static_cast<Eigen::Index>(k), 0) = target.x[k], t.points(static_cast<Eigen::Index>(k), 1) = target.y[k];
   multibody::Simulator sim(model, {});
-  std::vector<Curve> curves{{"synthesised", sim.run(r.parameters).points.leftCols(2)}};
+  auto curve = [&](const std::string& label, const std::vector<double>& p) {
+    const multibody::SimulationResult run = sim.run(p);
+    return Curve{label, run.points.leftCols(2), -1, std::vector<double>(run.t.data(), run.t.data() + run.t.size())};
+  };
+  std::vector<Curve> curves{curve("synthesised", r.parameters)};
   for (size_t k = 1; asked > 1 && k < r.solutions.size(); ++k) {
     std::ostringstream label;
     label.precision(3);
     label << "design " << k + 1 << ": RMSE " << r.solutions[k].rmse << " " << model.lengthUnit();
-    curves.push_back({label.str(), sim.run(r.solutions[k].parameters).points.leftCols(2)});
+    curves.push_back(curve(label.str(), r.solutions[k].parameters));
   }
   std::ostringstream title;
   title << r.method << ": RMSE " << r.rmse << " " << model.lengthUnit();
-  common::writeFileAtomically(path, trajectoryOverlay(title.str(), t, target.dense, curves, model.lengthUnit()));
+  // a path's points at the instants the fit found for them
+  if (!target.timed && r.instants.size() == target.size()) t.t = r.instants;
+  common::writeFileAtomically(path, !t.t.empty() ? timedOverlay(title.str(), t, target.dense, curves, model.lengthUnit())
+                                                 : trajectoryOverlay(title.str(), t, target.dense, curves, model.lengthUnit()));
 }
 
-// The result's motion animated with the target beside it (view_scene.hpp).
+// The result's motion animated with the target, beside its cognates and the
+// other solutions asked for (each with its own), on one clock (view_solutions.hpp).
 void writeView(const multibody::Model& model, const synth::TargetPoints& target, const synth::SynthesisResult& r,
-               const std::string& model_path, const std::string& path) {
-  const multibody::SimulationResult run = multibody::Simulator(model, {}).run(r.parameters);
-  std::ostringstream title;
-  title << std::filesystem::path(model_path).filename().string() << ", " << r.method << ": RMSE " << r.rmse << " "
-        << model.lengthUnit();
-  nlohmann::json scene = viewScene(model, r.parameters, run, title.str());
-  scene["target"] = {{"t", target.t}, {"x", target.x}, {"y", target.y}};
-  common::writeFileAtomically(path, viewPage(scene));
+               int asked, const std::string& model_path, const std::string& path) {
+  auto label = [&](const std::string& what, double rmse) {
+    std::ostringstream s;
+    s.precision(4);
+    s << what << ": RMSE " << rmse << " " << model.lengthUnit();
+    return s.str();
+  };
+  std::vector<std::vector<double>> designs{r.parameters};
+  std::vector<std::string> labels{label(r.method, r.rmse)};
+  for (size_t k = 1; asked > 1 && k < r.solutions.size(); ++k)
+    designs.push_back(r.solutions[k].parameters), labels.push_back(label("design " + std::to_string(k + 1), r.solutions[k].rmse));
+  std::vector<std::vector<synth::Cognate>> cognates;
+  const auto drawn = designsWithCognates(model, designs, labels, cognates);
+  const std::string title = std::filesystem::path(model_path).filename().string() + ", " + labels[0];
+  common::writeFileAtomically(path, mechanismsPage(title, drawn, targetJson(target.t, target.x, target.y)));
 }
 
 int runSynth(SynthCommand& c) {
@@ -325,7 +343,7 @@ int runSynth(SynthCommand& c) {
     common::writeFileAtomically(c.json, j.dump(1) + "\n");
   }
   if (!c.svg.empty()) writeOverlay(model, target, r, c.opt.solutions, c.svg);
-  if (!c.view.empty()) writeView(model, target, r, c.model, c.view);
+  if (!c.view.empty()) writeView(model, target, r, c.opt.solutions, c.model, c.view);
   return r.singular ? 3 : 0;
 }
 

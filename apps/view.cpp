@@ -14,11 +14,13 @@ namespace mechsynth::apps {
 
 namespace {
 
+constexpr int kDefaultSamples = 4000;
+
 struct ViewOptions {
   std::string model, out;
   std::vector<std::string> sets;
   double rtol = 0, atol = 0;
-  int samples = 4000;
+  int samples = kDefaultSamples;
 };
 
 int runView(const ViewOptions& o) {
@@ -29,8 +31,10 @@ int runView(const ViewOptions& o) {
   so.rtol = o.rtol, so.atol = o.atol;
   const SimulationResult r = Simulator(model, so).run(p);
   // A run that stopped early is drawn as far as it went, with where and why.
-  const auto scene = viewScene(model, p, r, std::filesystem::path(o.model).filename().string(), o.samples);
-  common::writeFileAtomically(o.out, viewPage(scene));
+  const std::string title = std::filesystem::path(o.model).filename().string();
+  // 150,000 numbers keep a page under 1 MB; more samples asked for let it grow to about 5 MB
+  const Eigen::Index budget = o.samples > kDefaultSamples ? 600000 : 150000;
+  common::writeFileAtomically(o.out, viewPage(title, {viewScene(model, p, r, title, o.samples, budget)}));
   std::cerr << r.summary.briefReport() << "\n" << "view: " << o.out << "\n";
   if (!r.summary.ok()) throw ExitError(3, "numerical failure: " + r.summary.cause + " (the page shows the motion up to it)");
   return 0;
@@ -44,7 +48,7 @@ void addViewCommand(CLI::App& app) {
   cmd->add_option("model", o->model, "linkage file")->required();
   cmd->add_option("--set", o->sets, "parameter value NAME=VALUE (repeatable)");
   cmd->add_option("--out", o->out, "the page to write (.html)")->required();
-  cmd->add_option("--samples", o->samples, "the most samples the page holds (evenly spaced ones of a longer run)")
+  cmd->add_option("--samples", o->samples, "the most samples the page holds (evenly spaced ones of a longer run; above 4000 the page may reach 5 MB)")
       ->check(CLI::Range(2, 1000000));
   cmd->add_option("--rtol", o->rtol, "relative tolerance (default: the analysis's)")->check(CLI::PositiveNumber);
   cmd->add_option("--atol", o->atol, "absolute tolerance on lengths [model length unit]")->check(CLI::PositiveNumber);

@@ -1,5 +1,5 @@
 // The view's page: the template (view_page.html, compiled in) with the
-// scene's JSON in place, "</" escaped so that no text of the data can close
+// panels' JSON in place, "</" escaped so that no text of the data can close
 // its script element.
 #include <stdexcept>
 #include <string>
@@ -10,8 +10,8 @@ namespace mechsynth::apps {
 
 extern const char* const kViewPageTemplate;
 
-std::string viewPage(const nlohmann::json& scene) {
-  std::string data = scene.dump();
+std::string viewPage(const std::string& title, const std::vector<nlohmann::json>& panels) {
+  std::string data = nlohmann::json{{"title", title}, {"panels", panels}}.dump();
   for (size_t at = data.find("</"); at != std::string::npos; at = data.find("</", at + 3)) data.replace(at, 2, "<\\/");
   std::string page = kViewPageTemplate;
   const size_t mark = page.find("__SCENE__");

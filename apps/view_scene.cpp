@@ -3,13 +3,14 @@
 // places every point as the engine did; ground points; the joints, springs,
 // gears and forces by the body and local point they sit on; the outputs'
 // exact positions; the drivers' travel; the driver torques where the run
-// has them; the parameters and how the run ended.
+// has them; a dynamic run's energies; the parameters and how the run ended.
 #include "apps/view_scene.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "apps/simulation_report.hpp"
+#include "mechsynth/multibody/analysis/energy.hpp"
 #include "mechsynth/multibody/model/geometry.hpp"
 
 namespace mechsynth::apps {
@@ -148,14 +149,30 @@ json torques(const json& report, const std::vector<Eigen::Index>& shown) {
   return out;
 }
 
+// A dynamic run's kinetic and potential energy (less the torques' work) and
+// the energy the dampers took out, at the samples shown (energy.hpp).
+json energies(const Model& m, std::span<const double> p, const SimulationResult& r, const std::vector<Eigen::Index>& shown) {
+  const EnergyBalance e = energyBalance(m, p, r);
+  json kinetic = json::array(), potential = json::array(), lost = json::array();
+  for (const auto k : shown)
+    kinetic.push_back(rounded(e.kinetic(k))), potential.push_back(rounded(e.potential(k))), lost.push_back(rounded(e.lost(k)));
+  return {{"kinetic", kinetic}, {"potential", potential}, {"lost", lost}};
+}
+
 }  // namespace
 
+json targetJson(std::span<const double> t, std::span<const double> x, std::span<const double> y) {
+  return {{"t", std::vector<double>(t.begin(), t.end())}, {"x", std::vector<double>(x.begin(), x.end())},
+          {"y", std::vector<double>(y.begin(), y.end())}};
+}
+
 json viewScene(const Model& m, std::span<const double> p, const SimulationResult& r, const std::string& title,
-               Eigen::Index most_samples) {
+               Eigen::Index most_samples, Eigen::Index most_numbers) {
   const Geometry g = computeGeometry(m, p, {});
-  // at most about 150,000 numbers of motion (under 1 MB): a large model's page stays small
-  const auto per_sample = static_cast<Eigen::Index>(r.q.cols() + r.points.cols()) + 1;
-  const auto shown = shownSamples(r.t.size(), std::max<Eigen::Index>(std::min(most_samples, 150000 / per_sample), 2));
+  // a budget of numbers (150,000 is under 1 MB): a large model's page stays small
+  const bool dynamic = m.analysis() == Analysis::Dynamic && r.t.size() > 0;
+  const auto per_sample = static_cast<Eigen::Index>(r.q.cols() + r.points.cols()) + 1 + (dynamic ? 3 : 0);
+  const auto shown = shownSamples(r.t.size(), std::max<Eigen::Index>(std::min(most_samples, most_numbers / per_sample), 2));
   json scene = motion(m, g, r, shown);
   scene["title"] = title;
   scene["length_unit"] = m.lengthUnit(), scene["angle_unit"] = m.angleUnit();
@@ -167,6 +184,7 @@ json viewScene(const Model& m, std::span<const double> p, const SimulationResult
   scene["parameters"] = params;
   const json report = simulationJson(m, p, r);
   scene["torques"] = torques(report, shown);
+  if (dynamic) scene["energy"] = energies(m, p, r, shown);
   scene["stop"] = {{"ok", r.summary.ok()}, {"t_end", r.summary.t_end}, {"cause", r.summary.cause},
                    {"span", {m.span().t0, m.span().t1}}};
   scene["samples_simulated"] = r.t.size();

@@ -3,6 +3,7 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -14,12 +15,18 @@ namespace mechsynth::apps {
 /// points in their own frames), body coordinates q and output positions at
 /// the samples shown (every sample up to most_samples, else evenly spaced
 /// ones; never an interpolated position), joints, springs, gears, forces,
-/// the drivers' travel, driver torques, parameters and the run's end.
+/// the drivers' travel, driver torques, a dynamic run's energies,
+/// parameters and the run's end. The motion holds at most about
+/// `most_numbers` numbers (a page's panels share one budget).
 nlohmann::json viewScene(const multibody::Model& m, std::span<const double> p, const multibody::SimulationResult& r,
-                         const std::string& title, Eigen::Index most_samples = 4000);
+                         const std::string& title, Eigen::Index most_samples = 4000, Eigen::Index most_numbers = 150000);
 
-/// The self-contained HTML page that animates `scene` (no network: its
-/// script, style and data inline; a content policy that forbids the rest).
-std::string viewPage(const nlohmann::json& scene);
+/// A target as a scene's "target": its points, with their instants when timed (t empty for a path).
+nlohmann::json targetJson(std::span<const double> t, std::span<const double> x, std::span<const double> y);
+
+/// The self-contained HTML page that animates the panels (viewScenes) side
+/// by side on one clock (no network: its script, style and data inline; a
+/// content policy that forbids the rest).
+std::string viewPage(const std::string& title, const std::vector<nlohmann::json>& panels);
 
 }  // namespace mechsynth::apps

@@ -138,12 +138,18 @@ if(MECHSYNTH_CHROMIUM)
                      ${CMAKE_CURRENT_BINARY_DIR}/view_pages)
     set_tests_properties(view_in_chromium_${name} PROPERTIES LABELS browser)
   endforeach()
-  # synth --view: a local fit of the paper's four-bar to a target of its own, the target drawn
+  # synth --view: a local fit of the paper's four-bar to a target of its own beside its cognates, the target drawn
   add_test(NAME view_in_chromium_synth_result
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_page.sh $<TARGET_FILE:mechsynth>
                    ${PROJECT_SOURCE_DIR}/examples/fourbar_paper.linkage ${CMAKE_CURRENT_BINARY_DIR}/view_pages
                    ${CMAKE_CURRENT_SOURCE_DIR}/browser/fourbar_target.csv)
   set_tests_properties(view_in_chromium_synth_result PROPERTIES LABELS browser)
+  # a 10,001-sample run with every sample on the page (under 5 MB)
+  add_test(NAME view_in_chromium_10001_samples
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_page.sh $<TARGET_FILE:mechsynth>
+                   ${PROJECT_SOURCE_DIR}/examples/slider_crank_dynamic.linkage ${CMAKE_CURRENT_BINARY_DIR}/view_pages
+                   --samples 10001)
+  set_tests_properties(view_in_chromium_10001_samples PROPERTIES LABELS browser)
   # the controls driven as a user drives them (play, space, speed, scrub,
   # reset, toggles, export), on three kinds of model
   foreach(name jansen_leg slider_crank_dynamic scotch_yoke)

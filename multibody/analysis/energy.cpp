@@ -35,11 +35,13 @@ EnergyBalance energyBalance(const Model& m, std::span<const double> p, const Sim
     lost(1) = 0.5 * (r.t(1) - r.t(0)) * (loss(0) + loss(1));
   }
   if (n > 0) e.dissipated = lost(n - 1);
+  e.kinetic.resize(n), e.potential.resize(n), e.lost = lost;
   for (Eigen::Index k = 0; k < r.t.size(); ++k) {
     const Eigen::VectorXd q = r.q.row(k).transpose(), v = r.v.row(k).transpose();
     const double T = f.kineticEnergy(g.value, v.data());
-    double E = T + f.potentialEnergy(g.value, q.data()) + lost(k);
-    E -= f.torqueWork(g.value, q0.data(), q.data());
+    const double V = f.potentialEnergy(g.value, q.data()), W = f.torqueWork(g.value, q0.data(), q.data());
+    e.kinetic(k) = T, e.potential(k) = V - W;
+    const double E = T + V + lost(k) - W;  // summed in this order since the balance was first measured
     if (k == 0) e.initial = E;
     e.max_drift = std::max(e.max_drift, std::abs(E - e.initial));
     e.max_kinetic = std::max(e.max_kinetic, T);

@@ -16,6 +16,10 @@ struct EnergyBalance {
   double max_drift = 0.0;    ///< max |E(t) - E(t0)|
   double max_kinetic = 0.0;  ///< the scale the drift is measured against
   double dissipated = 0.0;   ///< the energy the dampers took out (less body-fixed forces' work) by the end
+  /// Per output sample: kinetic energy; potential energy less the constant
+  /// torques' work since t0; the energy the dampers took out by then (less
+  /// body-fixed forces' work). Their sum is E(t), constant up to the drift.
+  Eigen::VectorXd kinetic, potential, lost;
   double relative() const { return max_kinetic > 0 ? max_drift / max_kinetic : 0.0; }
 };
 

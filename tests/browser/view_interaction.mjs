@@ -37,8 +37,8 @@ try {
   // scrub to the middle: paused there, the marker on the engine's position at that sample
   await page.$eval("#scrub", e => { e.value = 500; e.dispatchEvent(new Event("input")); });
   const at = await page.evaluate(() => {
-    const f = (N - 1) * 0.5, m = document.querySelector("circle.output"), want = px(outputAt(0, f));
-    return { t: timeAt(f), dx: Number(m.getAttribute("cx")) - want[0], dy: Number(m.getAttribute("cy")) - want[1],
+    const P = panels[0], f = P.sampleAt(start + 0.5 * length), m = P.stage.querySelector("circle.output"), want = P.px(P.outputAt(0, f));
+    return { t: P.timeAt(f), dx: Number(m.getAttribute("cx")) - want[0], dy: Number(m.getAttribute("cy")) - want[1],
              playing: document.querySelector("#play").textContent };
   });
   await page.waitForTimeout(150);
@@ -47,14 +47,14 @@ try {
   check(Math.hypot(at.dx, at.dy) < 1, `the marker on the engine's position (${Math.hypot(at.dx, at.dy)} px)`);
   await page.click("#reset");
   await page.waitForTimeout(150);
-  check(Math.abs((await time()) - (await page.evaluate(() => S.t[0]))) < 1e-9, "reset goes back to the start");
+  check(Math.abs((await time()) - (await page.evaluate(() => start))) < 1e-9, "reset goes back to the start");
   await page.check("#vel");
   await page.waitForTimeout(150);
   check((await page.$$("line.velocity")).length > 0, "the velocity toggle draws arrows");
-  const traces = (await page.$$("#stage polyline")).length;
-  await page.uncheck("#traces input >> nth=0");
+  const traces = (await page.$$(".stage polyline")).length;
+  await page.uncheck(".traces input >> nth=0");
   await page.waitForTimeout(150);
-  check((await page.$$("#stage polyline")).length === traces - 1, "a trace's toggle removes it");
+  check((await page.$$(".stage polyline")).length === traces - 1, "a trace's toggle removes it");
   const download = page.waitForEvent("download");
   await page.click("#svg");
   const svg = await (await download).createReadStream();

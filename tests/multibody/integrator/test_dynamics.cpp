@@ -6,6 +6,7 @@
 
 #include "closed_forms.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -105,6 +106,16 @@ TEST_CASE("compound pendulum: large-amplitude period matches the elliptic-integr
   const EnergyReport e = energy(model, r);
   CHECK(e.max_drift / e.max_kinetic < 1e-6);
   CHECK(e.max_phi < 1e-8);
+  // the balance's series at each sample against the closed forms: T = I_O w^2 / 2, V - V0 = m g (y - y0)
+  const EnergyBalance b = energyBalance(model, model.nominal(), r);
+  REQUIRE(b.kinetic.size() == r.t.size());
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k < r.t.size(); ++k) {
+    const double T = 0.5 * (Jc + m * L * L) * r.v(k, 2) * r.v(k, 2), dV = m * kG * (r.q(k, 1) - r.q(0, 1));
+    worst = std::max({worst, std::abs(b.kinetic(k) - T), std::abs(b.potential(k) - b.potential(0) - dV), std::abs(b.lost(k))});
+  }
+  MESSAGE("energy series against the closed forms: worst " << worst / b.max_kinetic << " of the largest kinetic energy");
+  CHECK(worst / b.max_kinetic < 1e-9);
 }
 
 TEST_CASE("double pendulum: energy conserved over 10 s, constraints held") {
