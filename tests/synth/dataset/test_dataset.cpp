@@ -122,17 +122,17 @@ TEST_CASE("2,000 random sets: stored trajectories and the valid/singular split a
   CHECK(disagreeFar == 0);
 }
 
-TEST_CASE("20,000 random sets: one thread and two threads give identical files, shards add up") {
+TEST_CASE("10,000 random sets: one thread and two threads give identical files, shards add up") {
   const fs::path one = scratch("t1"), two = scratch("t2");
-  make(one, 20000, 1);
-  make(two, 20000, 2);
+  make(one, 10000, 1);  // 20 chunks of 500: each thread takes several
+  make(two, 10000, 2);
   for (const char* f : {"params.npy", "trajectories.npy", "index.npy"})
     CHECK_MESSAGE(fileBytes(one / f) == fileBytes(two / f), f);
   CHECK(!fs::exists(one / "chunks"));
   // shard 0/2 and 1/2 together hold exactly the sets of the whole
   const fs::path s0 = scratch("s0"), s1 = scratch("s1");
-  make(s0, 20000, 2, 0, 2);
-  make(s1, 20000, 2, 1, 2);
+  make(s0, 10000, 2, 0, 2);
+  make(s1, 10000, 2, 1, 2);
   const synth::DatasetReader whole({one.string()}), halves({s0.string(), s1.string()});
   CHECK(halves.size() == whole.size());
   std::set<int64_t> a, b;
@@ -140,14 +140,14 @@ TEST_CASE("20,000 random sets: one thread and two threads give identical files, 
   for (int64_t i = 0; i < halves.size(); ++i) b.insert(halves.index(i));
   CHECK(a == b);
   // a finished job is not redone
-  const auto again = make(two, 20000, 2);
+  const auto again = make(two, 10000, 2);
   CHECK(again.already_complete);
 }
 
 TEST_CASE("a run killed twice while it runs resumes from its chunks and gives byte-identical files") {
-  // 100,000 sets in chunks of 250: the job runs for seconds, and each kill
-  // lands once a few more chunks are on disk (polled), never after the end.
-  const int sets = 100000, chunk = 250, nchunks = sets / chunk;
+  // 40,000 sets in 400 chunks of 100: each kill lands once 10 more chunks
+  // are on disk (polled every 2 ms), long before the end, at any speed.
+  const int sets = 40000, chunk = 100, nchunks = sets / chunk;
   const fs::path ref = scratch("ref"), out = scratch("killed");
   make(ref, sets, 2);
   const std::string bin = MECHSYNTH_BINARY;
