@@ -280,7 +280,9 @@ void writeView(const multibody::Model& model, const synth::TargetPoints& target,
   std::vector<std::vector<synth::Cognate>> cognates;
   const auto drawn = designsWithCognates(model, designs, labels, cognates);
   const std::string title = std::filesystem::path(model_path).filename().string() + ", " + labels[0];
-  common::writeFileAtomically(path, mechanismsPage(title, drawn, targetJson(target.t, target.x, target.y)));
+  // a path's points at the instants the fit found for them, so that the graph shows the fit in time too
+  const bool found = !target.timed && r.instants.size() == target.size();
+  common::writeFileAtomically(path, mechanismsPage(title, drawn, targetJson(found ? r.instants : target.t, target.x, target.y)));
 }
 
 int runSynth(SynthCommand& c) {

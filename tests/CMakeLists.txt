@@ -158,6 +158,12 @@ if(MECHSYNTH_CHROMIUM)
                      ${PROJECT_SOURCE_DIR}/examples/${name}.linkage ${CMAKE_CURRENT_BINARY_DIR}/view_pages)
     set_tests_properties(view_interaction_${name} PROPERTIES LABELS browser)
   endforeach()
+  # and on synth --view's page: three panels on one clock
+  add_test(NAME view_interaction_synth_result
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_interaction.sh $<TARGET_FILE:mechsynth>
+                   ${PROJECT_SOURCE_DIR}/examples/fourbar_paper.linkage ${CMAKE_CURRENT_BINARY_DIR}/view_pages
+                   ${CMAKE_CURRENT_SOURCE_DIR}/browser/fourbar_target.csv)
+  set_tests_properties(view_interaction_synth_result PROPERTIES LABELS browser)
 else()
   message(WARNING "chromium not found: the view's browser tests are left out")
 endif()

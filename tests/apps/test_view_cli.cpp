@@ -192,7 +192,7 @@ TEST_CASE("mechsynth synth --view: the fitted design and its cognates moving sid
 }
 
 // synth --svg of a timed fit draws it against time too; so does a path's
-// fit, at the instants it found for the points.
+// fit, at the instants it found for the points (and its view's graph).
 TEST_CASE("mechsynth synth --svg: a fit shown against time as well as in the plane") {
   const fs::path dir = viewScratch();
   const std::string model = testing::kExamples + "fourbar_paper.linkage";
@@ -211,6 +211,14 @@ TEST_CASE("mechsynth synth --svg: a fit shown against time as well as in the pla
     for (size_t at = svg.find("<svg"); at != std::string::npos; at = svg.find("<svg", at + 1)) ++pictures;
     CHECK(pictures == 4);  // the plane and the two coordinates, in one picture
   }
+  // the view of the path's fit: its points at the instants found, which the run passes through
+  REQUIRE(testing::runMechsynth("synth " + model + " --target " + (dir / "path.csv").string() +
+                                    " --method local --vars xA xO2 --json " + (dir / "path.json").string() + " --view " +
+                                    (dir / "path.html").string(), dir).code == 0);
+  const auto scene = dataOf(testing::slurp(dir / "path.html"))["panels"][0];
+  const auto instants = testing::readJson(dir / "path.json")["instants_s"];
+  REQUIRE(scene["target"]["t"].size() == 5);
+  for (size_t k = 0; k < 5; ++k) CHECK(scene["target"]["t"][k].get<double>() == instants[k].get<double>());
 }
 
 // The report's pictures as a reader wants them: in case_0.svg and

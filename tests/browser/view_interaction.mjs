@@ -2,7 +2,7 @@
 // playwright-core (pinned in package-lock.json; it downloads no browser) as a
 // user would: it plays, space pauses and resumes, 4x runs about four times
 // as fast as 1x, the scrub slider moves the mechanism to the instant it
-// names (the output marker on the engine's position there), reset goes back
+// names (each panel's output marker on the engine's position there), reset goes back
 // to the start, the velocity and trace toggles add and remove what they
 // name, and the frame exports as SVG; no console error, no request.
 //   node view_interaction.mjs PAGE.html
@@ -36,15 +36,18 @@ try {
   check(four / one > 2.5 && four / one < 6, `4x runs about four times 1x (measured ${four / one})`);
   // scrub to the middle: paused there, the marker on the engine's position at that sample
   await page.$eval("#scrub", e => { e.value = 500; e.dispatchEvent(new Event("input")); });
+  // every panel (a synthesis's solutions side by side) at that one instant
   const at = await page.evaluate(() => {
-    const P = panels[0], f = P.sampleAt(start + 0.5 * length), m = P.stage.querySelector("circle.output"), want = P.px(P.outputAt(0, f));
-    return { t: P.timeAt(f), dx: Number(m.getAttribute("cx")) - want[0], dy: Number(m.getAttribute("cy")) - want[1],
-             playing: document.querySelector("#play").textContent };
+    const t = start + 0.5 * length, off = panels.map(P => {
+      const f = P.sampleAt(t), m = P.stage.querySelector("circle.output"), want = P.px(P.outputAt(0, f));
+      return Math.hypot(Number(m.getAttribute("cx")) - want[0], Number(m.getAttribute("cy")) - want[1]);
+    });
+    return { t, px: Math.max(...off), panels: panels.length, playing: document.querySelector("#play").textContent };
   });
   await page.waitForTimeout(150);
   check(at.playing === "play", "the scrub pauses");
   check(Math.abs((await time()) - at.t) < 1e-3, "the read-out names the scrubbed instant");
-  check(Math.hypot(at.dx, at.dy) < 1, `the marker on the engine's position (${Math.hypot(at.dx, at.dy)} px)`);
+  check(at.px < 1, `each of ${at.panels} panels' markers on the engine's position (${at.px} px)`);
   await page.click("#reset");
   await page.waitForTimeout(150);
   check(Math.abs((await time()) - (await page.evaluate(() => start))) < 1e-9, "reset goes back to the start");
@@ -63,7 +66,7 @@ try {
   check(text.startsWith("<svg") && text.includes("circle"), "the frame exports as SVG");
   check(errors.length === 0, `no console error (${errors.join("; ")})`);
   check(requests.length === 0, `no request (${requests.join(", ")})`);
-  console.log(JSON.stringify({ page: page_path, one_x: one, four_x: four, scrub_px: Math.hypot(at.dx, at.dy), failures }));
+  console.log(JSON.stringify({ page: page_path, one_x: one, four_x: four, panels: at.panels, scrub_px: at.px, failures }));
 } finally {
   await browser.close();
 }
