@@ -14,13 +14,11 @@ namespace mechsynth::apps {
 
 namespace {
 
-constexpr int kDefaultSamples = 4000;
-
 struct ViewOptions {
   std::string model, out;
   std::vector<std::string> sets;
   double rtol = 0, atol = 0;
-  int samples = kDefaultSamples;
+  int samples = static_cast<int>(kPageSamples);
 };
 
 int runView(const ViewOptions& o) {
@@ -32,8 +30,8 @@ int runView(const ViewOptions& o) {
   const SimulationResult r = Simulator(model, so).run(p);
   // A run that stopped early is drawn as far as it went, with where and why.
   const std::string title = std::filesystem::path(o.model).filename().string();
-  // 150,000 numbers keep a page under 1 MB; more samples asked for let it grow to about 5 MB
-  const Eigen::Index budget = o.samples > kDefaultSamples ? 600000 : 150000;
+  // more samples than the default asked for let the page grow to about 5 MB
+  const Eigen::Index budget = o.samples > kPageSamples ? kLargestPageNumbers : kPageNumbers;
   common::writeFileAtomically(o.out, viewPage(title, {viewScene(model, p, r, title, o.samples, budget)}));
   std::cerr << r.summary.briefReport() << "\n" << "view: " << o.out << "\n";
   if (!r.summary.ok()) throw ExitError(3, "numerical failure: " + r.summary.cause + " (the page shows the motion up to it)");
