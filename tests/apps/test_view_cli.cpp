@@ -4,6 +4,8 @@
 // with the cause (exit 3), and bad input refused (exit 2).
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +13,7 @@
 #include <string>
 
 #include "cli_runs.hpp"
+#include "multibody/random_linkages.hpp"
 #include "scratch_folder.hpp"
 
 namespace fs = std::filesystem;
@@ -266,4 +269,53 @@ TEST_CASE("compare's pictures: one colour and dash per method, the legend beside
     const size_t legend = svg.find("<text x=", svg.rfind("<rect x="));
     CHECK(std::stod(svg.substr(legend + 9)) > right);
   }
+}
+
+// Any linkage, not the examples alone: two random models of each family
+// (random_linkages.hpp: four-bars, six-bars, Jansen chains, slotted levers,
+// geared five-bars, swinging chains; pivots and lengths as parameters, mm or
+// m, deg or rad). Each output's carrier and local point, placed by the body
+// coordinates at each sample as the page places them, lands on the engine's
+// position within a few quanta; the page stays under 1 MB.
+TEST_CASE("mechsynth view: random linkages of every family, their outputs placed as the engine placed them") {
+  const fs::path dir = viewScratch() / "random";
+  fs::create_directories(dir);
+  int pages = 0;
+  double worstQuanta = 0;
+  for (const auto family : mechsynth::test::kLinkageFamilies) {
+    std::uint64_t seed = 1;
+    for (int drawn = 0; drawn < 2 && seed < 200; ++seed) {
+      std::string name = mechsynth::test::familyName(family);
+      std::replace_if(name.begin(), name.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)); }, '_');
+      const fs::path model = dir / (name + "_" + std::to_string(seed) + ".linkage");
+      std::ofstream(model) << mechsynth::test::randomLinkage(family, seed);
+      const fs::path page = fs::path(model).replace_extension(".html");
+      if (testing::runMechsynth("view " + model.string() + " --out " + page.string(), dir).code != 0) continue;  // a draw that stops early
+      ++drawn, ++pages;
+      INFO(model.string());
+      CHECK(fs::file_size(page) < 1000000);
+      const auto scene = sceneOf(testing::slurp(page));
+      const double length = scene["quanta"]["length"].get<double>(), angle = scene["quanta"]["angle"].get<double>();
+      double worst = 0;
+      for (const auto& o : scene["outputs"]) {
+        const int b = o["on"]["body"].get<int>();
+        const double lx = o["on"]["local"][0].get<double>(), ly = o["on"]["local"][1].get<double>();
+        for (size_t k = 0; k < scene["t"].size(); ++k) {
+          double x = lx, y = ly;
+          if (b != 0) {
+            const auto& q = scene["q"][k];
+            const double px = q[3 * (b - 1)].get<double>() * length, py = q[3 * (b - 1) + 1].get<double>() * length;
+            const double phi = q[3 * (b - 1) + 2].get<double>() * angle;
+            x = px + std::cos(phi) * lx - std::sin(phi) * ly, y = py + std::sin(phi) * lx + std::cos(phi) * ly;
+          }
+          worst = std::max(worst, std::hypot(x - o["x"][k].get<double>() * length, y - o["y"][k].get<double>() * length));
+        }
+      }
+      // the quanta's rounding: half a length quantum per coordinate, half an angle quantum times the lever arm
+      CHECK(worst <= 2 * length + 1e-6 * scene["size"].get<double>());
+      worstQuanta = std::max(worstQuanta, worst / length);
+    }
+  }
+  MESSAGE(pages << " random linkages' pages checked; worst output " << worstQuanta << " length quanta off");
+  CHECK(pages >= 14);
 }
