@@ -14,6 +14,7 @@
 #include "apps/view_scene.hpp"
 #include "apps/view_solutions.hpp"
 #include "mechsynth/common/atomic_file.hpp"
+#include "mechsynth/multibody/integrator/simulator.hpp"
 #include "mechsynth/synth/synthesis/cognates.hpp"
 
 namespace mechsynth::apps {
@@ -27,15 +28,11 @@ std::string formatted(double v, int digits) {
 
 namespace {
 
-// A case's target as a page draws it: a trajectory at the model's instants, or a path's points.
+// A case's target as a page draws it: a trajectory at the model's output instants, or a path's points.
 nlohmann::json caseTarget(const multibody::Model& model, const synth::CaseResult& c, bool path) {
-  std::vector<double> t, x, y;
-  const multibody::TimeSpan s = model.span();
-  for (Eigen::Index k = 0; k < c.target.rows(); ++k) {
-    if (!path) t.push_back(s.t0 + (s.t1 - s.t0) * static_cast<double>(k) / std::max(s.samples - 1, 1));
-    x.push_back(c.target(k, 0)), y.push_back(c.target(k, 1));
-  }
-  return targetJson(t, x, y);
+  std::vector<double> x, y;
+  for (Eigen::Index k = 0; k < c.target.rows(); ++k) x.push_back(c.target(k, 0)), y.push_back(c.target(k, 1));
+  return targetJson(path ? std::vector<double>{} : multibody::Simulator(model, {}).outputTimes(), x, y);
 }
 
 // One case animated: the true mechanism and each method's answer side by side on one clock (case_N.html).

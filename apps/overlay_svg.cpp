@@ -14,6 +14,13 @@ std::vector<double> column(const Eigen::MatrixXd& p, int c) {
   return v;
 }
 
+// The legend's labels: the target's, then each curve's.
+std::vector<std::string> labelsOf(const Curve& target, const std::vector<Curve>& curves) {
+  std::vector<std::string> labels{target.label};
+  for (const auto& c : curves) labels.push_back(c.label);
+  return labels;
+}
+
 Style targetStyle(bool dense) { return {"#999", dense ? 7.0 : 1.0, dense ? "none" : "#999", 0.6, ""}; }
 
 // Coordinate c (0: x, 1: y) of the target and the curves against time.
@@ -52,9 +59,7 @@ std::string trajectoryOverlay(const std::string& title, const Curve& target, boo
   for (const auto& c : curves) collect(c.points);
   auto [x0, x1] = paddedRange(xs, 0.15);
   auto [y0, y1] = paddedRange(ys, 0.15);
-  std::vector<std::string> labels{target.label};
-  for (const auto& c : curves) labels.push_back(c.label);
-  SvgCanvas svg(x0, x1, y0, y1, 560, 420, true, SvgCanvas::legendWidth(labels));
+  SvgCanvas svg(x0, x1, y0, y1, 560, 420, true, SvgCanvas::legendWidth(labelsOf(target, curves)));
   std::vector<std::pair<std::string, Style>> legend;
   const Style tStyle = targetStyle(dense);
   if (dense) svg.polyline(column(target.points, 0), column(target.points, 1), tStyle);
@@ -74,9 +79,7 @@ std::string trajectoryOverlay(const std::string& title, const Curve& target, boo
 
 std::string timedOverlay(const std::string& title, const Curve& target, bool dense, const std::vector<Curve>& curves,
                          const std::string& unit) {
-  std::vector<std::string> labels{target.label};
-  for (const auto& c : curves) labels.push_back(c.label);
-  const int legend = SvgCanvas::legendWidth(labels);
+  const int legend = SvgCanvas::legendWidth(labelsOf(target, curves));
   return stackedSvg({trajectoryOverlay(title, target, dense, curves, unit), againstTime(0, target, dense, curves, unit, legend),
                      againstTime(1, target, dense, curves, unit, legend)});
 }

@@ -236,12 +236,25 @@ nlohmann::json printSolutions(const multibody::Model& model, const synth::Design
   return solutions;
 }
 
+// The target's instants: its t column, or for a path the instants the fit found (empty without either).
+std::vector<double> targetInstants(const synth::TargetPoints& target, const synth::SynthesisResult& r) {
+  return !target.timed && r.instants.size() == target.size() ? r.instants : target.t;
+}
+
+// "WHAT: RMSE 0.0123 mm", a design's label in the pictures and pages.
+std::string fitLabel(const multibody::Model& model, const std::string& what, double rmse) {
+  std::ostringstream s;
+  s.precision(3);
+  s << what << ": RMSE " << rmse << " " << model.lengthUnit();
+  return s.str();
+}
+
 // The target and the result (and the other solutions) in the plane, the
 // achieved paths densely; against time as well where the target's points
 // have instants (given, or found by a free-timing fit).
 void writeOverlay(const multibody::Model& model, const synth::TargetPoints& target, const synth::SynthesisResult& r,
                   int asked, const std::string& path) {
-  Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.size()), 2), -1, target.t};
+  Curve t{"target", Eigen::MatrixXd(static_cast<Eigen::Index>(target.size()), 2), -1, targetInstants(target, r)};
   for (size_t k = 0; k < target.size(); ++k) t.points(static_cast<Eigen::Index>(k), 0) = target.x[k], t.points(static_cast<Eigen::Index>(k), 1) = target.y[k];
   multibody::Simulator sim(model, {});
   auto curve = [&](const std::string& label, const std::vector<double>& p) {
@@ -249,16 +262,10 @@ void writeOverlay(const multibody::Model& model, const synth::TargetPoints& targ
     return Curve{label, run.points.leftCols(2), -1, std::vector<double>(run.t.data(), run.t.data() + run.t.size())};
   };
   std::vector<Curve> curves{curve("synthesised", r.parameters)};
-  for (size_t k = 1; asked > 1 && k < r.solutions.size(); ++k) {
-    std::ostringstream label;
-    label.precision(3);
-    label << "design " << k + 1 << ": RMSE " << r.solutions[k].rmse << " " << model.lengthUnit();
-    curves.push_back(curve(label.str(), r.solutions[k].parameters));
-  }
+  for (size_t k = 1; asked > 1 && k < r.solutions.size(); ++k)
+    curves.push_back(curve(fitLabel(model, "design " + std::to_string(k + 1), r.solutions[k].rmse), r.solutions[k].parameters));
   std::ostringstream title;
   title << r.method << ": RMSE " << r.rmse << " " << model.lengthUnit();
-  // a path's points at the instants the fit found for them
-  if (!target.timed && r.instants.size() == target.size()) t.t = r.instants;
   common::writeFileAtomically(path, !t.t.empty() ? timedOverlay(title.str(), t, target.dense, curves, model.lengthUnit())
                                                  : trajectoryOverlay(title.str(), t, target.dense, curves, model.lengthUnit()));
 }
@@ -267,22 +274,15 @@ void writeOverlay(const multibody::Model& model, const synth::TargetPoints& targ
 // other solutions asked for (each with its own), on one clock (view_solutions.hpp).
 void writeView(const multibody::Model& model, const synth::TargetPoints& target, const synth::SynthesisResult& r,
                int asked, const std::string& model_path, const std::string& path) {
-  auto label = [&](const std::string& what, double rmse) {
-    std::ostringstream s;
-    s.precision(4);
-    s << what << ": RMSE " << rmse << " " << model.lengthUnit();
-    return s.str();
-  };
   std::vector<std::vector<double>> designs{r.parameters};
-  std::vector<std::string> labels{label(r.method, r.rmse)};
+  std::vector<std::string> labels{fitLabel(model, r.method, r.rmse)};
   for (size_t k = 1; asked > 1 && k < r.solutions.size(); ++k)
-    designs.push_back(r.solutions[k].parameters), labels.push_back(label("design " + std::to_string(k + 1), r.solutions[k].rmse));
+    designs.push_back(r.solutions[k].parameters),
+        labels.push_back(fitLabel(model, "design " + std::to_string(k + 1), r.solutions[k].rmse));
   std::vector<std::vector<synth::Cognate>> cognates;
   const auto drawn = designsWithCognates(model, designs, labels, cognates);
   const std::string title = std::filesystem::path(model_path).filename().string() + ", " + labels[0];
-  // a path's points at the instants the fit found for them, so that the graph shows the fit in time too
-  const bool found = !target.timed && r.instants.size() == target.size();
-  common::writeFileAtomically(path, mechanismsPage(title, drawn, targetJson(found ? r.instants : target.t, target.x, target.y)));
+  common::writeFileAtomically(path, mechanismsPage(title, drawn, targetJson(targetInstants(target, r), target.x, target.y)));
 }
 
 int runSynth(SynthCommand& c) {
