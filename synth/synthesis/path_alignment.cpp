@@ -13,6 +13,18 @@ Eigen::Vector2d Similarity::operator()(const Eigen::Vector2d& x) const {
 
 namespace {
 
+// Every row of pts moved by t: one cosine and sine for all (a screen places
+// hundreds of thousands of samples), in Similarity's own expression.
+Eigen::MatrixXd moved(const Similarity& t, const Eigen::MatrixXd& pts) {
+  const double c = std::cos(t.angle), s = std::sin(t.angle);
+  Eigen::MatrixXd m(pts.rows(), 2);
+  for (Eigen::Index i = 0; i < pts.rows(); ++i) {
+    const double x = pts(i, 0), y = pts(i, 1);
+    m.row(i) = (t.scale * Eigen::Vector2d(c * x - s * y, s * x + c * y) + t.shift).transpose();
+  }
+  return m;
+}
+
 // The ordered match with the first point at sample `anchor`: dynamic
 // programming over the samples from there around the cycle (prefix
 // minima); d2 holds each point's squared distance to each sample (K x S,
@@ -20,30 +32,28 @@ namespace {
 PathMatch matchFrom(const std::vector<double>& d2, size_t K, Eigen::Index S, Eigen::Index anchor) {
   const auto n = static_cast<size_t>(S), a = static_cast<size_t>(anchor);
   // kept between calls: a screen matches thousands of curves
-  thread_local std::vector<double> best, row;
+  thread_local std::vector<double> best;
   thread_local std::vector<int32_t> from;
-  best.assign(n, 0.0);
-  from.assign(K * n, 0);
-  // row i of the table from the anchor on: sample (anchor + j) mod S at j
-  auto rotated = [&](size_t i) {
-    row.resize(n);
-    const double* d = d2.data() + i * n;
-    std::copy(d + a, d + n, row.begin());
-    std::copy(d, d + a, row.begin() + static_cast<std::ptrdiff_t>(n - a));
-  };
-  rotated(0);
-  best[0] = row[0];
+  best.resize(n);
+  from.resize(K * n);  // row 0 is never read
+  // sample (anchor + j) mod S at j: row i's two runs, from the anchor to the end and from 0
+  const double* d = d2.data();
+  best[0] = d[a];
   std::fill(best.begin() + 1, best.end(), 1e300);
   for (size_t i = 1; i < K; ++i) {
-    rotated(i);
+    const double* row = d2.data() + i * n;
     double low = 1e300;
     int32_t arg = 0;
     int32_t* f = from.data() + i * n;
-    for (size_t j = 0; j < n; ++j) {
-      if (best[j] < low) low = best[j], arg = static_cast<int32_t>(j);
-      best[j] = low + row[j];
-      f[j] = arg;
-    }
+    auto run = [&](size_t j0, size_t j1, const double* r) {
+      for (size_t j = j0; j < j1; ++j) {
+        if (best[j] < low) low = best[j], arg = static_cast<int32_t>(j);
+        best[j] = low + r[j - j0];
+        f[j] = arg;
+      }
+    };
+    run(0, n - a, row + a);
+    run(n - a, n, row);
   }
   PathMatch m;
   m.sample.resize(K);
@@ -54,7 +64,7 @@ PathMatch matchFrom(const std::vector<double>& d2, size_t K, Eigen::Index S, Eig
     const auto at = static_cast<Eigen::Index>((a + j) % n);
     m.sample[i] = at;
     m.wrapped[i] = at < anchor;
-    j = static_cast<size_t>(from[i * n + j]);
+    if (i > 0) j = static_cast<size_t>(from[i * n + j]);
   }
   return m;
 }
@@ -75,10 +85,11 @@ PathMatch orderedMatch(const Eigen::MatrixXd& curve, std::span<const double> x, 
   // distance along the cycle (the nearest alone can belong to another
   // passage of a crossing curve).
   std::vector<std::pair<double, Eigen::Index>> minima;
-  auto first = [&](Eigen::Index s) { return d2[static_cast<size_t>((s % S + S) % S)]; };
-  for (Eigen::Index s = 0; s < S; ++s)
-    if (first(s) <= first(s - 1) && first(s) <= first(s + 1)) minima.emplace_back(first(s), s);
-  if (minima.empty()) minima.emplace_back(first(0), 0);
+  for (size_t s = 0; s < n; ++s) {
+    const double here = d2[s], before = d2[s == 0 ? n - 1 : s - 1], after = d2[s + 1 == n ? 0 : s + 1];
+    if (here <= before && here <= after) minima.emplace_back(here, static_cast<Eigen::Index>(s));
+  }
+  if (minima.empty()) minima.emplace_back(d2[0], 0);
   std::sort(minima.begin(), minima.end());
   PathMatch best;
   best.cost = -1.0;
@@ -113,11 +124,7 @@ PathAlignment alignPath(const Eigen::MatrixXd& curve, std::span<const double> x,
                         PlacementFreedom freedom) {
   const size_t K = x.size();
   const Eigen::Index S = curve.rows();
-  auto placed = [&](const Similarity& t) {
-    Eigen::MatrixXd c(S, 2);
-    for (Eigen::Index s = 0; s < S; ++s) c.row(s) = t(curve.row(s).transpose()).transpose();
-    return c;
-  };
+  auto placed = [&](const Similarity& t) { return moved(t, curve); };
   if (!freedom.any() || S < 2 || K < 2) return {Similarity{}, orderedMatch(curve, x, y)};
   Eigen::MatrixXd dst(static_cast<Eigen::Index>(K), 2), src(static_cast<Eigen::Index>(K), 2);
   for (size_t i = 0; i < K; ++i) dst(static_cast<Eigen::Index>(i), 0) = x[i], dst(static_cast<Eigen::Index>(i), 1) = y[i];
@@ -135,8 +142,9 @@ PathAlignment alignPath(const Eigen::MatrixXd& curve, std::span<const double> x,
     return static_cast<Eigen::Index>(std::lower_bound(arc.begin(), arc.end(), a) - arc.begin()) % S;
   };
   auto costOf = [&](const Similarity& t) {
+    const Eigen::MatrixXd at = moved(t, src);
     double c = 0.0;
-    for (size_t i = 0; i < K; ++i) c += (t(src.row(static_cast<Eigen::Index>(i)).transpose()) - dst.row(static_cast<Eigen::Index>(i)).transpose()).squaredNorm();
+    for (Eigen::Index i = 0; i < at.rows(); ++i) c += (at.row(i) - dst.row(i)).squaredNorm();
     return c;
   };
   // start guesses: the points spread over all, or part, of the curve from 24 starting places
