@@ -47,14 +47,16 @@ void TrajectoryObjective::requirements(std::span<const double> x, double* r, Eig
     for (int k = 0; k < 2; ++k) excess.emplace_back(e(k), row_of(de, k)), weight.push_back(1.0);
   }
   if (asked_.grashof_margin) {
-    // s + l - p - q + margin * l <= 0
+    // (s + l - p - q) / l + margin <= 0, weighted as the transmission angle's
+    // cosine: at weight 1 on the length itself a fit's optimum pressed against
+    // it kept 0.098 of 0.1 asked; 1e-4 more keeps the result at the margin asked
     const Eigen::Vector2d e = J ? l.crankRockerExcess(dl, de) : l.crankRockerExcess();
     const double v[4] = {l.ground, l.crank, l.coupler, l.rocker};
     const int longest = static_cast<int>(std::max_element(v, v + 4) - v);
-    excess.emplace_back(e(0) + *asked_.grashof_margin * v[longest],
-                        J ? Eigen::RowVectorXd(de.row(0) + *asked_.grashof_margin * dl.row(longest))
-                          : Eigen::RowVectorXd::Zero(ns));
-    weight.push_back(1.0);
+    const double L = v[longest], F = *asked_.grashof_margin + 1e-4;
+    excess.emplace_back(e(0) / L + F, J ? Eigen::RowVectorXd((de.row(0) - (e(0) / L) * dl.row(longest)) / L)
+                                        : Eigen::RowVectorXd::Zero(ns));
+    weight.push_back(100.0 * model_.lengthScale());
   }
   if (asked_.min_transmission_deg) {
     // |cos mu| <= cos(least) at both extremes of the travel

@@ -74,8 +74,9 @@ class TrajectoryObjective {
   /// a four-bar model only (std::invalid_argument otherwise).
   void requireGrashofCrank();
   /// Impose these requirements (a four-bar model only; std::invalid_argument
-  /// otherwise). A transmission angle's shortfall counts as a length: its
-  /// cosine's excess times 10 times the model's size.
+  /// otherwise). A transmission angle's shortfall and a Grashof margin's
+  /// count as lengths: the cosine's excess, or the margin's as a share of the
+  /// longest link, times 100 times the model's size.
   void require(const DesignRequirements& q);
   const DesignRequirements& requirementsAsked() const { return asked_; }
   /// Whether the parameters' part of x meets the requirements and its motion

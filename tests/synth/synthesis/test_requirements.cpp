@@ -69,6 +69,47 @@ TEST_CASE("the transmission angle's closed-form extremes match the simulated one
   }
 }
 
+TEST_CASE("the requirements' residual rows: their Jacobian against central differences (1e-6)") {
+  const multibody::Model m = multibody::loadLinkage(kDir + "classical/fourbar9.linkage");
+  synth::TargetPoints target;
+  target.timed = false;
+  target.x = {10, 30, 20, -5}, target.y = {5, 10, 30, 20};
+  synth::TrajectoryObjective f(m, synth::DesignSpace::all(m), target);
+  synth::DesignRequirements q;
+  // near nominal the crank-rocker conditions hold (their rows zero) and the other two bind
+  q.grashof_crank = true, q.grashof_margin = 0.7, q.min_transmission_deg = 60.0;
+  f.require(q);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<int> active(5, 0);
+  for (int trial = 0; trial < 12; ++trial) {
+    std::vector<double> p = m.nominal();
+    for (size_t k = 0; k < 6; ++k) p[k] += 2.0 * u(rng);
+    const std::vector<double> x = f.withInstants(p);
+    Eigen::VectorXd r, rp, rm;
+    Eigen::MatrixXd J;
+    if (!f.residuals(x, r, &J)) continue;
+    const Eigen::Index rows = 5, first = r.size() - rows;  // crank-rocker (2), margin (1), transmission (2)
+    for (Eigen::Index i = first; i < r.size(); ++i) {
+      if (r(i) < 1e-6) continue;  // a requirement that holds: its row is zero, its kink at the bound
+      ++active[static_cast<size_t>(i - first)];
+      for (size_t k = 0; k < 9; ++k) {
+        const double h = 1e-6 * (f.design().upper[k] - f.design().lower[k]);
+        std::vector<double> a = x, b = x;
+        a[k] += h, b[k] -= h;
+        REQUIRE(f.residuals(a, rp, nullptr));
+        REQUIRE(f.residuals(b, rm, nullptr));
+        CAPTURE(trial);
+        CAPTURE(i - first);
+        CAPTURE(k);
+        CHECK(std::abs(J(i, static_cast<Eigen::Index>(k)) - (rp(i) - rm(i)) / (2 * h)) <= 1e-6 * J.row(i).norm());
+      }
+    }
+  }
+  CHECK(active[2] >= 5);                   // the margin
+  CHECK(active[3] + active[4] >= 5);       // the transmission angle at either extreme
+}
+
 TEST_CASE("minima: distinct designs kept apart, the best agreed by two stationary descents, one of them blind") {
   const std::vector<double> lo{0, 0}, hi{10, 10};
   synth::Minima seen(lo, hi, 2);
