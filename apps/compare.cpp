@@ -141,7 +141,7 @@ nlohmann::json reportJson(const CompareJob& job, const synth::ComparisonOptions&
                           const std::vector<SweepSummary>& sweepSums) {
   nlohmann::json j;
   j["timing"] = job.timing, j["points"] = opt.free_points;
-  j["noise"] = opt.noise, j["noise_relative"] = opt.noise_relative;
+  j["noise"] = opt.noise, j["noise_relative"] = opt.noise_relative, j["require"] = job.require;
   j["cases"] = job.opt.cases, j["seed"] = job.opt.seed, j["protocol"] =
       "uniform random parameter sets in the model's ranges that complete the motion; every method on every case; "
       "RMSE = sqrt(mean_k |E_k - Ehat_k|^2) of the estimate's simulated trajectory";
@@ -282,6 +282,7 @@ std::string runCompare(const CompareJob& job) {
   synth::ComparisonOptions opt = job.opt;
   if (job.timing == "free" && opt.free_points <= 0) opt.free_points = 10;
   if (job.timing != "free") opt.free_points = 0;
+  opt.requirements = requirementsOf(job.require);
   opt.ranks = &worldRanks();  // under mpirun the ranks share the cases; rank 0 writes the report
   const auto cases = synth::runComparison(model, methods, opt);
   if (!worldRanks().root()) return {};
@@ -314,6 +315,11 @@ std::string runCompare(const CompareJob& job) {
      << "; a singular estimate scores the points it "
         "reached plus a penalty per point it did not. Times are per case on one thread ("
      << job.opt.threads << " cases at a time).\n\n";
+  if (!job.require.empty()) {
+    md << "Every method's search imposed:";
+    for (const auto& w : job.require) md << " `" << w << "`";
+    md << " (as `synth --require`).\n\n";
+  }
   networksByRmse(md, stats, model.lengthUnit());
   if (!sweep.empty()) sweepSection(md, job, model, sweep, sweepSums);
   md << "![RMSE distribution](rmse_distribution.svg)\n\n";
@@ -349,6 +355,7 @@ void addCompareCommand(CLI::App& app) {
   cmd->add_option("--seed", c->opt.seed, "seed of the cases");
   cmd->add_option("--threads", c->opt.threads, "cases run at a time")->check(CLI::Range(1, 256));
   addSearchOptions(cmd, c->opt.solver);
+  addRequireOption(cmd, c->require);
   cmd->add_option("--overlays", c->overlays, "cases drawn as overlays")->check(CLI::Range(0, 1000));
   cmd->add_flag("--view", c->view, "also each drawn case (and the several solutions') as an animated page, case_N.html: "
                 "every method's mechanism beside the true one (see mechsynth view)");

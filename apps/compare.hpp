@@ -20,6 +20,7 @@ struct CompareJob {
   bool view = false;  ///< also each drawn case (and the solutions') as an animated page, every method beside the truth
   LambdaSweep sweep;  ///< with data: one more network per lambda, scored alone, and the RMSE-lambda curve
   synth::ComparisonOptions opt;
+  std::vector<std::string> require;  ///< --require's words, as synth's
   std::string timing = "given";  ///< "free": untimed cases of opt.free_points points (default 10)
 };
 

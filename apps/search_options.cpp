@@ -3,6 +3,7 @@
 #include <string>
 
 #include "apps/commands.hpp"
+#include "apps/parameter_values.hpp"
 
 namespace mechsynth::apps {
 
@@ -34,6 +35,28 @@ void addSearchOptions(CLI::App* cmd, synth::SolverOptions& o) {
   cmd->add_flag("--exhaustive", o.exhaustive,
                 "a path on an inexact target: run every round of the search, not only until two descents agree")
       ->group(group);
+}
+
+void addRequireOption(CLI::App* cmd, std::vector<std::string>& words) {
+  cmd->add_option("--require", words,
+                  "what a four-bar must meet, imposed in the search (repeatable): grashof-crank (its crank turns "
+                  "fully: s + l <= p + q, the crank the shortest link), grashof-margin=F (p + q - s - l >= F times "
+                  "the longest link: away from the change point), min-transmission=DEG (the transmission angle over "
+                  "the crank's travel)");
+}
+
+synth::DesignRequirements requirementsOf(const std::vector<std::string>& words) {
+  synth::DesignRequirements q;
+  for (const auto& w : words) {
+    const auto eq = w.find('=');
+    const std::string key = w.substr(0, eq), value = eq == std::string::npos ? "" : w.substr(eq + 1);
+    if (key == "grashof-crank" && eq == std::string::npos) q.grashof_crank = true;
+    else if (key == "grashof-margin" && !value.empty()) q.grashof_margin = parseNumber(value, "--require " + w);
+    else if (key == "min-transmission" && !value.empty()) q.min_transmission_deg = parseNumber(value, "--require " + w);
+    else
+      throw ExitError(2, "--require " + w + ": expected grashof-crank, grashof-margin=SHARE or min-transmission=DEG");
+  }
+  return q;
 }
 
 void requireValidSearch(const synth::SolverOptions& o) {

@@ -50,21 +50,6 @@ nlohmann::json summaryJson(const synth::SynthesisResult& r, const multibody::Mod
   return j;
 }
 
-// --require's words: grashof-crank, grashof-margin=F, min-transmission=DEG.
-synth::DesignRequirements requirements(const std::vector<std::string>& words) {
-  synth::DesignRequirements q;
-  for (const auto& w : words) {
-    const auto eq = w.find('=');
-    const std::string key = w.substr(0, eq), value = eq == std::string::npos ? "" : w.substr(eq + 1);
-    if (key == "grashof-crank" && eq == std::string::npos) q.grashof_crank = true;
-    else if (key == "grashof-margin" && !value.empty()) q.grashof_margin = parseNumber(value, "--require " + w);
-    else if (key == "min-transmission" && !value.empty()) q.min_transmission_deg = parseNumber(value, "--require " + w);
-    else
-      throw ExitError(2, "--require " + w + ": expected grashof-crank, grashof-margin=SHARE or min-transmission=DEG");
-  }
-  return q;
-}
-
 nlohmann::json defectsJson(const synth::PathDefects& d) {
   nlohmann::json j{{"order_ok", d.order_ok}, {"order_excess_s", d.order_excess}, {"circuit_ok", d.circuit_ok},
                    {"warnings", d.warnings()}};
@@ -297,7 +282,7 @@ int runSynth(SynthCommand& c) {
   synth::SynthesisResult r;
   try {
     f = std::make_unique<synth::TrajectoryObjective>(model, d, target, c.tol);
-    f->require(requirements(c.require));
+    f->require(requirementsOf(c.require));
     r = synth::synthesise(*f, inv.method, c.opt, inv.net ? &*inv.net : nullptr, inv.index ? &*inv.index : nullptr);
   } catch (const std::invalid_argument& e) {
     throw ExitError(2, e.what());
@@ -369,11 +354,7 @@ void addSynthCommand(CLI::App& app) {
   addSearchOptions(cmd, c->opt);
   cmd->add_option("--rtol", c->tol, "IDAS rtol of the objective (atol: rtol times the model's size)")->check(CLI::PositiveNumber);
   addOldSpelling(cmd, "--tol", "--rtol", c->tol)->check(CLI::PositiveNumber);
-  cmd->add_option("--require", c->require,
-                  "what a four-bar must meet, imposed in the search (repeatable): grashof-crank (its crank turns "
-                  "fully: s + l <= p + q, the crank the shortest link), grashof-margin=F (p + q - s - l >= F times "
-                  "the longest link: away from the change point), min-transmission=DEG (the transmission angle over "
-                  "the crank's travel)");
+  addRequireOption(cmd, c->require);
   cmd->add_option("--timing", c->timing,
                   "given (the target's t column) or free (each point's instant found with the design, in order within "
                   "one cycle of the model's span); default: free exactly when the target has no t column")

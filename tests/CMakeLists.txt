@@ -60,6 +60,7 @@ add_executable(mechsynth_tests
   apps/test_train_cli.cpp
   apps/test_view_cli.cpp
   apps/test_synth_cli.cpp
+  apps/test_compare_cli.cpp
 )
 target_compile_definitions(mechsynth_tests PRIVATE MECHSYNTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(mechsynth_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

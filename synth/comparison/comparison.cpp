@@ -195,6 +195,7 @@ std::vector<CaseResult> runComparison(const multibody::Model& model, const std::
       if (o.free_points > 0) t.t.clear(), t.timed = false;
       for (Eigen::Index k = 0; k < c.target.rows(); ++k) t.x.push_back(c.target(k, 0)), t.y.push_back(c.target(k, 1));
       TrajectoryObjective f(model, design, t);
+      f.require(o.requirements);
       for (const auto& meth : methods) {
         SolverOptions so = o.solver;
         so.seed = o.seed + static_cast<uint64_t>(i);

@@ -74,6 +74,9 @@ struct ComparisonOptions {
   /// apart from the cases, which stay those without noise.
   double noise = 0;
   bool noise_relative = false;
+  /// What every method's design must meet (a four-bar's), imposed in each
+  /// search as in `synth --require`.
+  DesignRequirements requirements;
   const common::Ranks* ranks = nullptr;  ///< the processes sharing the cases (null: this one alone)
   /// Whether the options make sense (cases and threads positive, 0 or at
   /// least 3 points, noise finite and not negative, a valid search); why not in *why.
