@@ -35,9 +35,12 @@ try {
   const four = await advance(window_ms);
   check(four / one > 2.5 && four / one < 6, `4x runs about four times 1x (measured ${four / one})`);
   // scrub to the middle: paused there, the marker on the engine's position at that sample
-  await page.$eval("#scrub", e => { e.value = 500; e.dispatchEvent(new Event("input")); });
-  // every panel (a synthesis's solutions side by side) at that one instant
+  // every panel (a synthesis's solutions side by side) at that one instant, read before any
+  // frame could draw it: the scrub itself redraws
   const at = await page.evaluate(() => {
+    const e = document.querySelector("#scrub");
+    e.value = 500;
+    e.dispatchEvent(new Event("input"));
     const t = start + 0.5 * length, off = panels.map(P => {
       const f = P.sampleAt(t), m = P.stage.querySelector("circle.output"), want = P.px(P.outputAt(0, f));
       return Math.hypot(Number(m.getAttribute("cx")) - want[0], Number(m.getAttribute("cy")) - want[1]);
