@@ -84,7 +84,8 @@ int checkRandomLinkages(int perFamily) {
 }  // namespace
 
 // Ten models a family: 200 s under the sanitizers, so the sanitizer stage
-// runs the two-model case below, whose models are these' first two.
+// runs the one-model case below, whose models are these' first (two a
+// family took 109 s there, the stage's longest case by twice).
 TEST_CASE("random linkages of seven families: every sensitivity against central differences (1e-6, 5e-6 dynamic)" *
           doctest::test_suite("slow")) {
   // 10 models per family and 2.5 to 4 parameters per model give well over
@@ -94,8 +95,8 @@ TEST_CASE("random linkages of seven families: every sensitivity against central 
   MESSAGE(pairs << " (model, parameter) pairs of 70 models");
 }
 
-TEST_CASE("random linkages, two of each family: every sensitivity against central differences") {
-  CHECK(checkRandomLinkages(2) >= 55);  // 65 pairs of the first six families, and the slotted levers'
+TEST_CASE("random linkages, one of each family: every sensitivity against central differences") {
+  CHECK(checkRandomLinkages(1) >= 30);  // 35 pairs of the eight families
 }
 
 TEST_CASE("the issue's four-bar: a parameter-free crank and a ground pivot as parameter") {
